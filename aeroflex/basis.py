@@ -1,0 +1,91 @@
+"""Integrated-Legendre Galerkin basis on the span and its quadrature.
+
+The bending functions satisfy ``f_k''(y) = P_k(2y/l - 1)``, ``f_k(0) = f_k'(0) = 0`` and the twist
+functions ``h_k'(y) = P_k(2y/l - 1)``, ``h_k(0) = 0`` (DESIGN.md section 2), so only the essential
+conditions at the root are built in and the tip conditions come out of the weak form.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import legendre
+
+__all__ = ["LegendreBasis", "gauss_points"]
+
+
+def gauss_points(count: int, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre points and weights on ``[0, length]``.
+
+    Parameters
+    ----------
+    count : int
+        Number of points; exact for polynomials of degree ``2 * count - 1``.
+    length : float
+        Span length l, m.
+
+    Returns
+    -------
+    y, w : ndarray, shape (count,)
+        Points (m) and weights (m).
+    """
+    xi, w = legendre.leggauss(count)
+    return 0.5 * length * (xi + 1.0), 0.5 * length * w
+
+
+@dataclass(frozen=True)
+class LegendreBasis:
+    """The integrated-Legendre functions of order ``order`` per field on a span of length ``length``.
+
+    Parameters
+    ----------
+    order : int
+        Number N of basis functions per field (bending and twist each).
+    length : float
+        Span length l, m.
+    """
+
+    order: int
+    length: float
+
+    def _coefficients(self, integrations: int) -> list[np.ndarray]:
+        """Legendre-series coefficients (in ξ = 2y/l − 1) of the k-fold integrals of P_k."""
+        scale = (0.5 * self.length) ** integrations
+        out = []
+        for k in range(self.order):
+            c = np.zeros(k + 1)
+            c[-1] = 1.0
+            out.append(scale * legendre.legint(c, m=integrations, lbnd=-1.0) if integrations else c)
+        return out
+
+    def bending(self, y: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """Values of ``f_k`` or their derivatives at points ``y``.
+
+        Parameters
+        ----------
+        y : array_like, shape (m,)
+            Span positions, m.
+        derivative : {0, 1, 2}
+            Which derivative in y (units 1/m per derivative).
+
+        Returns
+        -------
+        ndarray, shape (m, order)
+        """
+        return self._evaluate(y, integrations=2 - derivative)
+
+    def twist(self, y: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """Values of ``h_k`` (``derivative=0``) or ``h_k'`` (``derivative=1``) at points ``y``.
+
+        Returns
+        -------
+        ndarray, shape (m, order)
+        """
+        return self._evaluate(y, integrations=1 - derivative)
+
+    def _evaluate(self, y: np.ndarray, integrations: int) -> np.ndarray:
+        if integrations < 0:
+            raise ValueError(f"derivative too high for this basis: {integrations} integrations left")
+        xi = 2.0 * np.asarray(y, dtype=float) / self.length - 1.0
+        return np.stack([legendre.legval(xi, c) for c in self._coefficients(integrations)], axis=-1)

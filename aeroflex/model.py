@@ -1,0 +1,279 @@
+"""The reduced wing model, affine in the airspeed ratio and the gains.
+
+Galerkin reduction of the weak form (DESIGN.md section 2) on the integrated-Legendre basis, written in
+a mass-orthonormal, stiffness-diagonal basis of the structure (the in-vacuo modes) and in energy
+coordinates ``x = [Ω z; ż]``, so that ``E = |x|² / 2`` and no inverse of the badly conditioned raw
+mass matrix is ever formed. At speed ratio ``s = U / U_ref`` and gains ``k1, k2, eps1, eps2``::
+
+    A = A_0 + s² A_alpha + s A_betagamma − k1 b1 b1ᵀ − k2 b2 b2ᵀ − k1 eps1 b1 c1ᵀ − k2 eps2 b2 c2ᵀ
+
+(the products act in the velocity rows only).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import control
+import numpy as np
+
+from .assembly import Assembly, assemble
+from .parameters import Controller, Parameters
+
+__all__ = ["Model", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
+
+DEFAULT_ORDER = 8
+"""Basis functions per field. Measured (see ``studies/spectrum`` and ``tests/test_convergence``):
+the smallest N at which every closed-loop eigenvalue of ``paper`` right of −1/(2η) agrees with
+order 2N to 1e-9 relative."""
+
+INPUTS = ("L_tip", "M_tip")
+OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
+
+
+def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
+    """Raw Galerkin matrices in the basis coefficients q = [a; b] (SI units per coefficient)."""
+    w, aero = p.wing, p.aero
+    ff, fh, hh = a.gram_ff, a.gram_fh, a.gram_hh
+    tf, th = a.tip_f, a.tip_h
+    mass = np.block([
+        [w.rho * ff + w.m_s * np.outer(tf, tf), w.x_c * (w.rho * fh + w.m_s * np.outer(tf, th))],
+        [w.x_c * (w.rho * fh.T + w.m_s * np.outer(th, tf)), w.I_w_star * hh + w.J_s_star * np.outer(th, th)],
+    ])  # fmt: skip
+    zero = np.zeros_like(ff)
+    stiffness = np.block([[w.EI * a.stiff_f, zero], [zero, w.GJ * a.stiff_h]])
+    kelvin_voigt = np.block([[w.eta_w * w.EI * a.stiff_f, zero], [zero, w.eta_phi * w.GJ * a.stiff_h]])
+    aero_stiffness = np.block([[zero, aero.alpha_w * fh], [zero, aero.alpha_phi * hh]])
+    aero_damping = np.block([
+        [aero.gamma_w * ff, aero.beta_w * fh],
+        [aero.gamma_phi * fh.T, aero.beta_phi * hh],
+    ])  # fmt: skip
+    tip = np.zeros((2 * a.order, 2))
+    tip[: a.order, 0], tip[a.order :, 1] = tf, th
+    return dict(mass=mass, stiffness=stiffness, kelvin_voigt=kelvin_voigt,
+                aero_stiffness=aero_stiffness, aero_damping=aero_damping, tip=tip)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Model:
+    """A reduced model of one parameter set: the affine parts of its state matrix.
+
+    Build it with `Model.build`. All state matrices are in energy coordinates ``x = [w; v]`` with
+    ``w = Ω z`` and ``v = ż``, where ``q = Φ z`` are the in-vacuo modal coordinates (mass-orthonormal
+    modes Φ, frequencies Ω, rad/s). The energy of the paper is ``E = |x|²/2``, J.
+
+    Attributes
+    ----------
+    parameters : Parameters
+    assembly : Assembly
+    omega : ndarray, shape (n,)
+        In-vacuo natural frequencies of the retained modes, ascending, rad/s.
+    modes : ndarray, shape (2N, n)
+        Mass-orthonormal modes Φ in the raw basis (``Φᵀ M Φ = I``, ``Φᵀ K_s Φ = Ω²``).
+    """
+
+    parameters: Parameters
+    assembly: Assembly
+    omega: np.ndarray
+    modes: np.ndarray
+    _raw: dict
+
+    @classmethod
+    def build(cls, parameters: Parameters, order: int = DEFAULT_ORDER, modes: int | None = None,
+              assembly: Assembly | None = None) -> Model:  # fmt: skip
+        """Reduce `parameters` on the basis of `order` functions per field.
+
+        Parameters
+        ----------
+        parameters : Parameters
+        order : int
+            Basis functions per field, N >= 1.
+        modes : int, optional
+            Keep only the `modes` lowest in-vacuo modes (modal reduction); default all 2N.
+        assembly : Assembly, optional
+            Reuse integrals already computed for this order and span.
+        """
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
+            raise ValueError(f"order = {order!r}: must be an integer >= 1")
+        if assembly is None or assembly.order != order or assembly.basis.length != parameters.wing.l:
+            assembly = assemble(int(order), parameters.wing.l)
+        raw = _structural_matrices(parameters, assembly)
+        scale = 1.0 / np.sqrt(np.diag(raw["stiffness"]))
+        # Symmetric eigensolve of the stiffness-scaled mass: its eigenvalues are 1/Ω², largest first.
+        inv_omega2, vectors = np.linalg.eigh(scale[:, None] * raw["mass"] * scale[None, :])
+        inv_omega2, vectors = inv_omega2[::-1], vectors[:, ::-1]
+        n_all = inv_omega2.size
+        if modes is not None and not (isinstance(modes, (int, np.integer)) and 1 <= modes <= n_all):
+            raise ValueError(f"modes = {modes!r}: must be an integer from 1 to {n_all} (2 x order)")
+        keep = n_all if modes is None else int(modes)
+        inv_omega2, vectors = inv_omega2[:keep], vectors[:, :keep]
+        omega = 1.0 / np.sqrt(inv_omega2)
+        return cls(parameters, assembly, omega, (scale[:, None] * vectors) * omega[None, :], raw)
+
+    # --- affine parts, in energy coordinates -------------------------------------------------------
+
+    @property
+    def order(self) -> int:
+        """Basis functions per field, N."""
+        return self.assembly.order
+
+    @property
+    def size(self) -> int:
+        """Number of retained modes n; the state has 2n entries."""
+        return self.omega.size
+
+    @cached_property
+    def input_map(self) -> np.ndarray:
+        """``Φᵀ B``, shape (n, 2): modal forces of unit ``L_tip`` (N) and ``M_tip`` (N·m)."""
+        return self.modes.T @ self._raw["tip"]
+
+    @cached_property
+    def displacement_map(self) -> np.ndarray:
+        """``Bᵀ Φ Ω⁻¹``, shape (2, n): ``[ω(l), φ(l)]`` from the displacement part ``w`` of a state."""
+        return (self._raw["tip"].T @ self.modes) / self.omega[None, :]
+
+    def _velocity_block(self, name: str) -> np.ndarray:
+        return self.modes.T @ self._raw[name] @ self.modes
+
+    @cached_property
+    def parts(self) -> dict[str, np.ndarray]:
+        """The n×n blocks of the velocity rows, by the coefficient that multiplies them.
+
+        ``v̇ = (−Ω + s² alpha) w + (−kelvin_voigt + s betagamma) v + b u``.
+        """
+        return {
+            "kelvin_voigt": self._velocity_block("kelvin_voigt"),
+            "alpha": self._velocity_block("aero_stiffness") / self.omega[None, :],
+            "betagamma": self._velocity_block("aero_damping"),
+        }
+
+    def state_matrix(self, speed_ratio=1.0, *, k1=None, k2=None, eps1=None, eps2=None,
+                     closed_loop: bool = True) -> np.ndarray:  # fmt: skip
+        """State matrix at a speed ratio and gains; every argument broadcasts (vectorised sweeps).
+
+        Parameters
+        ----------
+        speed_ratio : array_like
+            s = U / U_ref, dimensionless.
+        k1, k2, eps1, eps2 : array_like, optional
+            Controller values (SI); default the parameter set's.
+        closed_loop : bool
+            False gives the open-loop plant matrix (all gains zero).
+
+        Returns
+        -------
+        ndarray, shape ``broadcast_shape + (2n, 2n)``
+        """
+        ctrl = self.parameters.controller
+        gains = [ctrl.k1 if k1 is None else k1, ctrl.k2 if k2 is None else k2,
+                 ctrl.eps1 if eps1 is None else eps1, ctrl.eps2 if eps2 is None else eps2]  # fmt: skip
+        s, g1, g2, e1, e2 = np.broadcast_arrays(*map(np.asarray, [speed_ratio, *gains]))
+        if not closed_loop:
+            g1 = g2 = np.zeros_like(g1, dtype=float)
+        shape, n = s.shape, self.size
+        b, c, parts = self.input_map, self.displacement_map, self.parts
+        bb = [np.outer(b[:, i], b[:, i]) for i in range(2)]
+        bc = [np.outer(b[:, i], c[i]) for i in range(2)]
+        ex = (...,) + (None, None)
+        stiff = (-np.diag(self.omega) + (s**2)[ex] * parts["alpha"]
+                 - (g1 * e1)[ex] * bc[0] - (g2 * e2)[ex] * bc[1])  # fmt: skip
+        damp = -parts["kelvin_voigt"] + s[ex] * parts["betagamma"] - g1[ex] * bb[0] - g2[ex] * bb[1]
+        a = np.zeros(shape + (2 * n, 2 * n))
+        a[..., :n, n:] = np.diag(self.omega)
+        a[..., n:, :n] = stiff
+        a[..., n:, n:] = damp
+        return a
+
+    # --- python-control ----------------------------------------------------------------------------
+
+    @cached_property
+    def output_matrix(self) -> np.ndarray:
+        """C, shape (4, 2n): ``[ω(l), φ(l), ω_t(l), φ_t(l)]`` (m, rad, m/s, rad/s) from a state."""
+        n = self.size
+        out = np.zeros((4, 2 * n))
+        out[:2, :n] = self.displacement_map
+        out[2:, n:] = self.input_map.T
+        return out
+
+    @cached_property
+    def state_input_matrix(self) -> np.ndarray:
+        """B of the state space, shape (2n, 2): inputs ``[L_tip, M_tip]`` (N, N·m)."""
+        return np.vstack([np.zeros((self.size, 2)), self.input_map])
+
+    def feedback_gain(self, controller: Controller | None = None) -> np.ndarray:
+        """The paper's static law ``u = −K y`` as K, shape (2, 4)."""
+        c = controller or self.parameters.controller
+        return np.array([[c.k1 * c.eps1, 0.0, c.k1, 0.0], [0.0, c.k2 * c.eps2, 0.0, c.k2]])
+
+    def plant(self, speed_ratio: float = 1.0) -> control.StateSpace:
+        """Open-loop plant from the tip inputs to the tip measurements, as a `control.StateSpace`."""
+        return control.ss(
+            self.state_matrix(speed_ratio, closed_loop=False), self.state_input_matrix,
+            self.output_matrix, np.zeros((4, 2)),
+            inputs=list(INPUTS), outputs=list(OUTPUTS), states=self.state_names(),
+            name=f"wing_{self.parameters.name}",
+        )  # fmt: skip
+
+    def closed_loop(self, speed_ratio: float = 1.0, controller: Controller | None = None
+                    ) -> control.StateSpace:  # fmt: skip
+        """Closed loop of the paper's law, formed directly from A_N; outputs as in `plant`."""
+        c = controller or self.parameters.controller
+        a = self.state_matrix(speed_ratio, k1=c.k1, k2=c.k2, eps1=c.eps1, eps2=c.eps2)
+        return control.ss(
+            a, self.state_input_matrix, self.output_matrix, np.zeros((4, 2)),
+            inputs=list(INPUTS), outputs=list(OUTPUTS), states=self.state_names(),
+            name=f"closed_loop_{self.parameters.name}",
+        )  # fmt: skip
+
+    def state_names(self) -> list[str]:
+        """Names of the state entries: modal displacements ``w[i]`` then velocities ``v[i]``."""
+        return [f"w[{i}]" for i in range(self.size)] + [f"v[{i}]" for i in range(self.size)]
+
+    # --- states, fields, energy --------------------------------------------------------------------
+
+    def coefficients(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Raw basis coefficients ``q`` and ``q̇`` of a state (or of states along the last axis)."""
+        state = np.asarray(state, dtype=float)
+        n = self.size
+        q = (self.modes / self.omega[None, :]) @ state[..., :n, None]
+        qdot = self.modes @ state[..., n:, None]
+        return q[..., 0], qdot[..., 0]
+
+    def state_from_coefficients(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """The state whose raw coefficients are (the mass-orthogonal projection of) ``q``, ``q̇``."""
+        mass = self._raw["mass"]
+        z = self.modes.T @ mass @ np.asarray(q, dtype=float)
+        v = self.modes.T @ mass @ np.asarray(qdot, dtype=float)
+        return np.concatenate([self.omega * z, v])
+
+    def fields(self, state: np.ndarray, y: np.ndarray, derivative: int = 0, *, rate: bool = False
+               ) -> tuple[np.ndarray, np.ndarray | None]:  # fmt: skip
+        """Bending ω and twist φ, their y-derivatives or their rates, on points `y` for a state.
+
+        Parameters
+        ----------
+        state : ndarray, shape (2n,) or (k, 2n)
+        y : array_like, shape (m,)
+            Span positions, m.
+        derivative : {0, 1, 2}
+            Order of the y-derivative: 0 gives ω (m) and φ (rad), 1 gives ω_y and φ_y (per m),
+            2 gives ω_yy (1/m) and None for the twist (its basis is only once differentiable).
+        rate : bool
+            True gives the time derivatives (ω_t, φ_t and their y-derivatives, per s).
+
+        Returns
+        -------
+        omega, phi : ndarray, shape (m,) or (k, m)
+        """
+        q, qdot = self.coefficients(state)
+        coef, basis, n = (qdot if rate else q), self.assembly.basis, self.order
+        omega = coef[..., :n] @ basis.bending(y, derivative).T
+        phi = coef[..., n:] @ basis.twist(y, derivative).T if derivative <= 1 else None
+        return omega, phi
+
+    @staticmethod
+    def energy(state: np.ndarray) -> np.ndarray:
+        """Energy E of the paper (J) of a state or of states along the last axis: ``|x|²/2``."""
+        state = np.asarray(state, dtype=float)
+        return 0.5 * np.einsum("...i,...i->...", state, state)

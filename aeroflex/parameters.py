@@ -1,0 +1,363 @@
+"""Physical parameters of the wing, its aerodynamics and the tip controller; presets; TOML files.
+
+All values are SI. Names follow DESIGN.md: ``l, rho, I_w, EI, GJ, x_c, eta_w, eta_phi, m_s, J_s``
+(wing), ``alpha_w, beta_w, gamma_w, alpha_phi, beta_phi, gamma_phi, U_ref`` (aerodynamics at the
+reference airspeed) and ``k1, k2, eps1, eps2`` (controller).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+from .io import write_text
+
+__all__ = [
+    "Wing",
+    "Aerodynamics",
+    "Controller",
+    "Parameters",
+    "ParameterError",
+    "PRESETS",
+    "preset",
+    "load_toml",
+    "strip_theory",
+    "write_toml",
+]
+
+
+class ParameterError(ValueError):
+    """A parameter value or name that aeroflex cannot accept."""
+
+
+@dataclass(frozen=True)
+class Wing:
+    """Structure of the wing and its tip store.
+
+    Parameters
+    ----------
+    l : float
+        Span, m.
+    rho : float
+        Mass per unit span, kg/m.
+    I_w : float
+        Moment of inertia per unit span about the centre of mass, kg·m.
+    EI, GJ : float
+        Bending stiffness, N·m², and torsional stiffness, N·m²/rad.
+    x_c : float
+        Offset of the centre of mass from the elastic axis, m.
+    eta_w, eta_phi : float
+        Kelvin–Voigt damping coefficients of bending and twist, s.
+    m_s, J_s : float
+        Store mass, kg, and its moment of inertia about its centre of mass, kg·m².
+    """
+
+    l: float
+    rho: float
+    I_w: float
+    EI: float
+    GJ: float
+    x_c: float
+    eta_w: float
+    eta_phi: float
+    m_s: float
+    J_s: float
+
+    @property
+    def I_w_star(self) -> float:
+        """Moment of inertia per unit span about the elastic axis, kg·m."""
+        return self.I_w + self.rho * self.x_c**2
+
+    @property
+    def J_s_star(self) -> float:
+        """Store moment of inertia about the elastic axis, kg·m²."""
+        return self.J_s + self.m_s * self.x_c**2
+
+
+@dataclass(frozen=True)
+class Aerodynamics:
+    """Coefficients of the unsteady loads ``F_a``, ``M_a`` at the reference airspeed ``U_ref``.
+
+    ``F_a = alpha_w φ + beta_w φ_t + gamma_w ω_t`` (N/m) and
+    ``M_a = alpha_phi φ + beta_phi φ_t + gamma_phi ω_t`` (N·m/m). At airspeed U the alphas scale
+    with (U/U_ref)² and the betas and gammas with U/U_ref (quasi-steady theory).
+    """
+
+    alpha_w: float
+    beta_w: float
+    gamma_w: float
+    alpha_phi: float
+    beta_phi: float
+    gamma_phi: float
+    U_ref: float
+
+
+@dataclass(frozen=True)
+class Controller:
+    """The two PD laws ``L_tip = -k1 (ω_t(l) + eps1 ω(l))``, ``M_tip = -k2 (φ_t(l) + eps2 φ(l))``.
+
+    Parameters
+    ----------
+    k1 : float
+        Bending gain, N·s/m.
+    k2 : float
+        Twist gain, N·m·s/rad.
+    eps1, eps2 : float
+        Proportional-to-derivative ratios, 1/s.
+    """
+
+    k1: float
+    k2: float
+    eps1: float
+    eps2: float
+
+
+_GROUPS = {"wing": Wing, "aerodynamics": Aerodynamics, "controller": Controller}
+NAMES: tuple[str, ...] = tuple(f.name for cls in _GROUPS.values() for f in fields(cls))
+_POSITIVE = {"l", "rho", "I_w", "EI", "GJ", "U_ref"}
+_NON_NEGATIVE = {"m_s", "J_s", "eta_w", "eta_phi", "k1", "k2", "eps1", "eps2"}
+
+
+def _check(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f"parameter {name} = {value!r}: must be a real number")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f"parameter {name} = {value}: must be finite")
+    if name in _POSITIVE and value <= 0:
+        raise ParameterError(f"parameter {name} = {value}: must be > 0")
+    if name in _NON_NEGATIVE and value < 0:
+        raise ParameterError(f"parameter {name} = {value}: must be >= 0")
+    return value
+
+
+def _unknown(name: str) -> ParameterError:
+    return ParameterError(f"unknown parameter {name!r}; known parameters: {', '.join(NAMES)}")
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """A complete, validated parameter set with its provenance.
+
+    Attributes
+    ----------
+    wing : Wing
+    aero : Aerodynamics
+    controller : Controller
+    name : str
+        Preset or file the set came from.
+    assumed : frozenset of str
+        Names whose values are assumptions, not taken from a source.
+    provenance : str
+        One-paragraph note on where the values come from.
+    """
+
+    wing: Wing
+    aero: Aerodynamics
+    controller: Controller
+    name: str = "custom"
+    assumed: frozenset[str] = field(default_factory=frozenset)
+    provenance: str = ""
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any], **meta: Any) -> Parameters:
+        """Build and validate a set from a flat mapping holding every name in `NAMES`."""
+        for name in values:
+            if name not in NAMES:
+                raise _unknown(name)
+        missing = [n for n in NAMES if n not in values]
+        if missing:
+            raise ParameterError(f"missing parameters: {', '.join(missing)}")
+        checked = {n: _check(n, values[n]) for n in NAMES}
+        groups = {
+            key: cls_(**{f.name: checked[f.name] for f in fields(cls_)})
+            for key, cls_ in (("wing", Wing), ("aero", Aerodynamics), ("controller", Controller))
+        }
+        return cls(**groups, **meta)
+
+    def values(self) -> dict[str, float]:
+        """Every value by name, in the order of `NAMES`."""
+        out: dict[str, float] = {}
+        for part in (self.wing, self.aero, self.controller):
+            out.update(dataclasses.asdict(part))
+        return out
+
+    def replace(self, **overrides: float) -> Parameters:
+        """A copy with some values changed by name; changed values are no longer 'assumed'."""
+        if not overrides:
+            return self
+        values = self.values()
+        for name, value in overrides.items():
+            if name not in values:
+                raise _unknown(name)
+            values[name] = value
+        return Parameters.from_values(
+            values,
+            name=self.name,
+            assumed=self.assumed - overrides.keys(),
+            provenance=self.provenance,
+        )
+
+    def note(self) -> str:
+        """Provenance line for printed outputs, naming the assumed values."""
+        text = f"parameters: {self.name}. {self.provenance}".strip()
+        if self.assumed:
+            shown = ", ".join(n for n in NAMES if n in self.assumed)
+            text += f" Assumed values (not from a source): {shown}."
+        return text
+
+
+def strip_theory(
+    airspeed: float,
+    *,
+    air_density: float,
+    chord: float,
+    lift_slope: float,
+    eccentricity: float,
+    pitch_damping: float,
+) -> Aerodynamics:
+    """Quasi-steady strip-theory coefficients (Wright & Cooper binary model, DESIGN.md section 3).
+
+    Parameters
+    ----------
+    airspeed : float
+        Airspeed U at which the coefficients are given (becomes ``U_ref``), m/s.
+    air_density : float
+        ρ_a, kg/m³.
+    chord : float
+        c, m.
+    lift_slope : float
+        a_W, 1/rad.
+    eccentricity : float
+        e, elastic axis behind the aerodynamic centre as a fraction of chord.
+    pitch_damping : float
+        Non-dimensional pitch-damping derivative M_θ̇.
+
+    Returns
+    -------
+    Aerodynamics
+    """
+    U = _check("airspeed", airspeed)
+    if U <= 0:
+        raise ParameterError(f"parameter airspeed = {U}: must be > 0")
+    q = 0.5 * air_density * U**2
+    c, a, e = chord, lift_slope, eccentricity
+    return Aerodynamics(
+        alpha_w=q * c * a,
+        beta_w=0.0,
+        gamma_w=-q * c * a / U,
+        alpha_phi=q * c**2 * e * a,
+        beta_phi=q * c**3 * pitch_damping / (4.0 * U),
+        gamma_phi=-q * c**2 * e * a / U,
+        U_ref=U,
+    )
+
+
+def _paper() -> Parameters:
+    alpha_w, alpha_phi = 250.0, 125.0
+    values = dict(
+        l=16.2, rho=200.0, I_w=400.0, EI=2.0e8, GJ=5.0e7, x_c=2.0, eta_w=0.02, eta_phi=0.02,
+        m_s=1000.0, J_s=500.0,
+        alpha_w=alpha_w, beta_w=alpha_w / 3, gamma_w=alpha_w / 3,
+        alpha_phi=alpha_phi, beta_phi=-alpha_phi / 2, gamma_phi=-alpha_phi / 2, U_ref=240.0,
+        k1=5000.0, k2=2500.0, eps1=3.189e-4, eps2=1.195e-3,
+    )  # fmt: skip
+    assumed = {"rho", "I_w", "EI", "GJ", "alpha_w", "alpha_phi"}
+    # beta and gamma are the paper's ratios of the assumed alphas, so their values are assumed too.
+    assumed |= {"beta_w", "gamma_w", "beta_phi", "gamma_phi"}
+    return Parameters.from_values(
+        values,
+        name="paper",
+        assumed=frozenset(assumed),
+        provenance=(
+            "Simulation case of Lhachemi, Saussie & Zhu (l, x_c, eta, m_s, J_s, U_ref, gains, eps and "
+            "the beta/gamma ratios from the paper); rho, I_w, EI, GJ, alpha_w, alpha_phi come from a "
+            "thesis the paper does not reproduce and are aeroflex's assumptions."
+        ),
+    )
+
+
+GOLAND_AIR = dict(air_density=1.02, chord=1.8288, lift_slope=2.0 * math.pi, eccentricity=0.08,
+                  pitch_damping=-1.2)  # fmt: skip
+"""Strip-theory inputs of the Goland wing (DESIGN.md section 4)."""
+
+GOLAND_U_REF = 100.0
+"""Reference airspeed of the goland preset, m/s: a scaling convention; results do not depend on it."""
+
+
+def _goland() -> Parameters:
+    rho, x_c = 35.71, 0.18288
+    wing = dict(l=6.096, rho=rho, I_w=8.64 - rho * x_c**2, EI=9.77e6, GJ=0.987e6, x_c=x_c,
+                eta_w=0.0, eta_phi=0.0, m_s=0.0, J_s=0.0)  # fmt: skip
+    aero = dataclasses.asdict(strip_theory(GOLAND_U_REF, **GOLAND_AIR))
+    return Parameters.from_values(
+        wing | aero | dict(k1=0.0, k2=0.0, eps1=0.0, eps2=0.0),
+        name="goland",
+        provenance=(
+            "Goland wing benchmark (cantilever, no store, no Kelvin-Voigt damping, no controller) with "
+            "quasi-steady strip theory: rho_a = 1.02 kg/m3, chord 1.8288 m, a_W = 2 pi, e = 0.08, "
+            f"M_thetadot = -1.2; U_ref = {GOLAND_U_REF:g} m/s is a scaling convention only."
+        ),
+    )
+
+
+PRESETS = {"paper": _paper, "goland": _goland}
+
+
+def preset(name: str) -> Parameters:
+    """The named preset (``'paper'`` or ``'goland'``)."""
+    try:
+        return PRESETS[name]()
+    except KeyError:
+        raise ParameterError(
+            f"unknown preset {name!r}; known presets: {', '.join(PRESETS)}"
+        ) from None
+
+
+def load_toml(path: str | Path) -> Parameters:
+    """Read a parameter file.
+
+    The file holds ``name = value`` pairs with the names of `NAMES`, at top level or under tables
+    ``[wing]``, ``[aerodynamics]``, ``[controller]``. A top-level ``preset = "paper"`` starts from
+    that preset and the file's values override it; without it, every value must be given.
+    Values the file sets are no longer marked as assumed.
+    """
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except OSError as exc:
+        raise ParameterError(f"parameter file {str(path)!r}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"parameter file {str(path)!r}: not valid TOML ({exc})") from None
+    base_name = data.pop("preset", None)
+    values: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, dict):
+            if key not in _GROUPS:
+                raise ParameterError(
+                    f"parameter file {str(path)!r}: unknown table [{key}]; known: {', '.join(_GROUPS)}"
+                )
+            values.update(value)
+        else:
+            values[key] = value
+    if base_name is None:
+        return Parameters.from_values(values, name=str(path))
+    base = preset(str(base_name))
+    return dataclasses.replace(base.replace(**values), name=f"{base.name} + {path}")
+
+
+def write_toml(parameters: Parameters, path: str | Path) -> None:
+    """Write every value to a parameter file that `load_toml` reads back exactly.
+
+    The file is written under a temporary name and renamed, so a reader never sees half a file.
+    """
+    values = parameters.values()
+    lines = [f"# aeroflex parameters, from {parameters.name}"]
+    for key, cls in _GROUPS.items():
+        lines.append(f"\n[{key}]")
+        lines += [f"{f.name} = {values[f.name]!r}" for f in fields(cls)]
+    write_text(path, "\n".join(lines) + "\n")

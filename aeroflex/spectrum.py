@@ -1,0 +1,146 @@
+"""Eigenvalues of the reduced model: ordering, frequency and damping, convergence in the order N."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .model import Model
+from .parameters import Parameters
+
+__all__ = [
+    "Spectrum",
+    "sort_eigenvalues",
+    "spectrum",
+    "spectral_abscissa",
+    "convergence_table",
+    "converged_order",
+    "kelvin_voigt_cutoff",
+    "ACCUMULATION_NOTE",
+]
+
+ACCUMULATION_NOTE = (
+    "Kelvin-Voigt damping puts an accumulation point of infinitely many eigenvalues at -1/eta; "
+    "discrete eigenvalues near and left of -1/(2 eta) do not converge one by one and are "
+    "discretization artefacts, not modes."
+)
+
+
+def sort_eigenvalues(values: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+    """Order eigenvalues by real part, descending.
+
+    Real parts equal to within ``rtol`` times the largest modulus count as equal and are then ordered
+    by natural frequency ascending; each conjugate pair is adjacent with the positive imaginary part
+    first. So an undamped model lists its lowest modes first.
+    """
+    values = np.asarray(values, dtype=complex).ravel()
+    if values.size == 0:
+        return values
+    tol = rtol * np.max(np.abs(values))
+    by_real = values[np.argsort(-values.real, kind="stable")]
+    # Clusters of (chained) equal real parts, then frequency and sign of the imaginary part inside.
+    cluster = np.concatenate([[0], np.cumsum(-np.diff(by_real.real) > tol)])
+    freq = np.abs(by_real)
+    # Conjugates have equal modulus up to round-off: compare frequencies on the same tolerance.
+    freq_key = np.round(freq / max(tol, np.finfo(float).tiny))
+    order = np.lexsort((-by_real.imag, freq_key, cluster))
+    return by_real[order]
+
+
+def spectral_abscissa(matrices: np.ndarray) -> np.ndarray:
+    """Largest real part of the eigenvalues of each matrix in a stack, 1/s."""
+    return np.linalg.eigvals(matrices).real.max(axis=-1)
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """Eigenvalues of one state matrix, sorted as `sort_eigenvalues` says.
+
+    Attributes
+    ----------
+    eigenvalues : ndarray of complex, 1/s
+    order : int
+        Basis functions per field.
+    speed_ratio : float
+    closed_loop : bool
+    """
+
+    eigenvalues: np.ndarray
+    order: int
+    speed_ratio: float
+    closed_loop: bool
+
+    @property
+    def spectral_abscissa(self) -> float:
+        """Largest real part, 1/s."""
+        return float(self.eigenvalues.real.max())
+
+    @property
+    def frequency(self) -> np.ndarray:
+        """Natural frequency ``|λ|`` of each eigenvalue, rad/s."""
+        return np.abs(self.eigenvalues)
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """Damping ratio ``−Re λ / |λ|`` of each eigenvalue (NaN for λ = 0)."""
+        freq = self.frequency
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(freq > 0, -self.eigenvalues.real / freq, np.nan)
+
+    def to_frame(self) -> pd.DataFrame:
+        """Table with columns ``real``, ``imag`` (1/s), ``frequency`` (rad/s), ``damping_ratio``."""
+        ev = self.eigenvalues
+        return pd.DataFrame({"real": ev.real, "imag": ev.imag, "frequency": self.frequency,
+                             "damping_ratio": self.damping_ratio})  # fmt: skip
+
+
+def spectrum(model: Model, speed_ratio: float = 1.0, *, closed_loop: bool = True) -> Spectrum:
+    """Sorted spectrum of the model at a speed ratio, closed loop (the paper's law) or open loop."""
+    values = np.linalg.eigvals(model.state_matrix(speed_ratio, closed_loop=closed_loop))
+    return Spectrum(sort_eigenvalues(values), model.order, float(speed_ratio), closed_loop)
+
+
+def kelvin_voigt_cutoff(parameters: Parameters) -> float:
+    """−1/(2η) with the larger of the two η, 1/s (−inf without Kelvin–Voigt damping).
+
+    Right of it the discrete eigenvalues converge one by one; left of it lies the accumulation.
+    """
+    eta = max(parameters.wing.eta_w, parameters.wing.eta_phi)
+    return -np.inf if eta == 0 else -1.0 / (2.0 * eta)
+
+
+def _matched(coarse: np.ndarray, fine: np.ndarray) -> np.ndarray:
+    """For each coarse eigenvalue, the nearest fine one."""
+    return fine[np.argmin(np.abs(coarse[:, None] - fine[None, :]), axis=1)]
+
+
+def convergence_table(parameters: Parameters, order: int, *, speed_ratio: float = 1.0,
+                      closed_loop: bool = True, count: int | None = None) -> pd.DataFrame:  # fmt: skip
+    """Each eigenvalue right of the Kelvin–Voigt cutoff at order N beside its match at order 2N.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``eigenvalue_N``, ``eigenvalue_2N`` (complex, 1/s) and ``relative_error``
+        (``|λ_N − λ_2N| / |λ_2N|``, the estimated error of the order-N value).
+    """
+    coarse, fine = (
+        spectrum(Model.build(parameters, n), speed_ratio, closed_loop=closed_loop).eigenvalues
+        for n in (order, 2 * order)
+    )
+    coarse = coarse[coarse.real > kelvin_voigt_cutoff(parameters)][:count]
+    match = _matched(coarse, fine)
+    return pd.DataFrame({"eigenvalue_N": coarse, "eigenvalue_2N": match,
+                         "relative_error": np.abs(coarse - match) / np.abs(match)})  # fmt: skip
+
+
+def converged_order(parameters: Parameters, tol: float = 1e-9, *, max_order: int = 40,
+                    speed_ratio: float = 1.0) -> int:  # fmt: skip
+    """Smallest N whose closed-loop eigenvalues right of −1/(2η) agree with order 2N to `tol`."""
+    for order in range(2, max_order + 1):
+        table = convergence_table(parameters, order, speed_ratio=speed_ratio)
+        if len(table) and table["relative_error"].max() <= tol:
+            return order
+    raise RuntimeError(f"no order up to {max_order} reaches relative agreement {tol}")

@@ -1,0 +1,137 @@
+"""Parameter sets: presets as DESIGN.md section 4, strip theory, validation, TOML files."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from aeroflex import ParameterError, load_toml, preset
+from aeroflex.parameters import NAMES, strip_theory, write_toml
+
+
+def test_paper_preset_values(paper):
+    v = paper.values()
+    assert (v["l"], v["x_c"], v["eta_w"], v["eta_phi"], v["m_s"], v["J_s"]) == (16.2, 2.0, 0.02, 0.02, 1000.0, 500.0)
+    assert (v["k1"], v["k2"], v["eps1"], v["eps2"], v["U_ref"]) == (5000.0, 2500.0, 3.189e-4, 1.195e-3, 240.0)
+    assert (v["rho"], v["I_w"], v["EI"], v["GJ"]) == (200.0, 400.0, 2.0e8, 5.0e7)
+    assert v["alpha_w"] == 250.0 and v["alpha_phi"] == 125.0
+    assert v["beta_w"] == v["gamma_w"] == 250.0 / 3
+    assert v["beta_phi"] == v["gamma_phi"] == -62.5
+    assert {"rho", "I_w", "EI", "GJ", "alpha_w", "alpha_phi"} <= paper.assumed
+    assert not paper.assumed & {"l", "x_c", "m_s", "J_s", "k1", "k2", "eps1", "eps2", "U_ref"}
+    assert "Assumed values" in paper.note() and "EI" in paper.note()
+
+
+def test_goland_preset_values(goland):
+    w, a = goland.wing, goland.aero
+    assert (w.l, w.rho, w.EI, w.GJ, w.x_c) == (6.096, 35.71, 9.77e6, 0.987e6, 0.18288)
+    assert w.I_w_star == pytest.approx(8.64, rel=1e-15)
+    assert (w.m_s, w.J_s, w.eta_w, w.eta_phi) == (0, 0, 0, 0)
+    c = goland.controller
+    assert (c.k1, c.k2) == (0, 0)
+    # hand computation of the strip theory at U_ref
+    q = 0.5 * 1.02 * a.U_ref**2
+    assert a.alpha_w == pytest.approx(q * 1.8288 * 2 * math.pi, rel=1e-15)
+    assert a.alpha_phi == pytest.approx(q * 1.8288**2 * 0.08 * 2 * math.pi, rel=1e-15)
+    assert a.gamma_w == pytest.approx(-a.alpha_w / a.U_ref, rel=1e-15)
+    assert a.gamma_phi == pytest.approx(-a.alpha_phi / a.U_ref, rel=1e-15)
+    assert a.beta_phi == pytest.approx(q * 1.8288**3 * -1.2 / (4 * a.U_ref), rel=1e-15)
+    assert a.beta_w == 0
+    assert not goland.assumed
+
+
+def test_strip_theory_scales_as_quasi_steady_theory():
+    args = dict(air_density=1.2, chord=2.0, lift_slope=5.0, eccentricity=0.1, pitch_damping=-1.0)
+    a1, a2 = strip_theory(50.0, **args), strip_theory(100.0, **args)
+    assert a2.alpha_w == pytest.approx(4 * a1.alpha_w) and a2.alpha_phi == pytest.approx(4 * a1.alpha_phi)
+    assert a2.gamma_w == pytest.approx(2 * a1.gamma_w) and a2.beta_phi == pytest.approx(2 * a1.beta_phi)
+
+
+@pytest.mark.parametrize("name", ["l", "rho", "I_w", "EI", "GJ", "U_ref"])
+@pytest.mark.parametrize("value", [0.0, -1.0])
+def test_positive_parameters(paper, name, value):
+    with pytest.raises(ParameterError, match=rf"^parameter {name} = {value}: must be > 0$"):
+        paper.replace(**{name: value})
+
+
+@pytest.mark.parametrize("name", ["m_s", "J_s", "eta_w", "eta_phi", "k1", "k2", "eps1", "eps2"])
+def test_non_negative_parameters(paper, name):
+    assert paper.replace(**{name: 0.0}).values()[name] == 0.0
+    with pytest.raises(ParameterError, match=rf"^parameter {name} = -0.5: must be >= 0$"):
+        paper.replace(**{name: -0.5})
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
+def test_every_value_finite(paper, name, value):
+    with pytest.raises(ParameterError, match=rf"parameter {name} = .*: must be finite"):
+        paper.replace(**{name: value})
+
+
+def test_signed_parameters_accept_negative_values(paper):
+    for name in ("x_c", "alpha_w", "beta_w", "gamma_w", "alpha_phi", "beta_phi", "gamma_phi"):
+        assert paper.replace(**{name: -3.0}).values()[name] == -3.0
+
+
+def test_unknown_name_lists_the_known_ones(paper):
+    with pytest.raises(ParameterError, match="unknown parameter 'EJ'; known parameters: l, rho, I_w"):
+        paper.replace(EJ=1.0)
+
+
+def test_non_numbers_are_refused(paper):
+    with pytest.raises(ParameterError, match="parameter EI = 'stiff': must be a real number"):
+        paper.replace(EI="stiff")
+    with pytest.raises(ParameterError, match="must be a real number"):
+        paper.replace(EI=True)
+
+
+def test_override_clears_assumed_flag(paper):
+    assert "EI" not in paper.replace(EI=3e8).assumed
+    assert "GJ" in paper.replace(EI=3e8).assumed
+
+
+def test_unknown_preset():
+    with pytest.raises(ParameterError, match="unknown preset 'wing'; known presets: paper, goland"):
+        preset("wing")
+
+
+def test_toml_round_trip(tmp_path, paper):
+    path = tmp_path / "p.toml"
+    write_toml(paper.replace(k1=1234.5), path)
+    loaded = load_toml(path)
+    assert loaded.values() == paper.replace(k1=1234.5).values()
+    assert list(tmp_path.iterdir()) == [path]  # no temporary left behind
+
+
+def test_toml_flat_sections_and_preset_base(tmp_path, paper):
+    flat = tmp_path / "flat.toml"
+    flat.write_text("\n".join(f"{k} = {v!r}" for k, v in paper.values().items()))
+    assert load_toml(flat).values() == paper.values()
+    based = tmp_path / "based.toml"
+    based.write_text('preset = "paper"\n[controller]\nk1 = 10\n')
+    loaded = load_toml(based)
+    assert loaded.controller.k1 == 10.0 and loaded.wing == paper.wing
+    assert "EI" in loaded.assumed and "k1" not in loaded.assumed
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("l = 1.0\n", "missing parameters: rho"),
+        ('preset = "paper"\nEJ = 1\n', "unknown parameter 'EJ'"),
+        ('preset = "paper"\n[wings]\nl = 1\n', r"unknown table \[wings\]"),
+        ("l = = 1", "not valid TOML"),
+        ('preset = "paper"\nEI = -2\n', "parameter EI = -2.0: must be > 0"),
+    ],
+)
+def test_toml_errors(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ParameterError, match=message):
+        load_toml(path)
+
+
+def test_missing_toml_file(tmp_path):
+    with pytest.raises(ParameterError, match="No such file"):
+        load_toml(tmp_path / "none.toml")
