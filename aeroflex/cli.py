@@ -8,9 +8,11 @@ import math
 import sys
 from typing import Callable, Sequence
 
+import numpy as np
 from tabulate import tabulate
 
 from . import __version__
+from .io import write_text
 from .model import DEFAULT_ORDER, Model
 from .parameters import ParameterError, Parameters, load_toml, preset
 from .spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum
@@ -51,6 +53,28 @@ def _non_negative(name: str) -> Callable[[str], float]:
         if not math.isfinite(value) or value < 0:
             raise argparse.ArgumentTypeError(f"{name} = {value}: must be a finite number >= 0")
         return value
+
+    return parse
+
+
+def _range(name: str, count: bool) -> Callable[[str], tuple]:
+    """Parser of ``A:B`` (``0 <= A < B``) or, with `count`, ``A:B:N`` (N >= 2 points)."""
+    shape = "A:B:N" if count else "A:B"
+
+    def parse(text: str) -> tuple:
+        parts = text.split(":")
+        try:
+            if len(parts) != (3 if count else 2):
+                raise ValueError
+            lo, hi = float(parts[0]), float(parts[1])
+            n = int(parts[2]) if count else None
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} = {text!r}: expected {shape} with numbers") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+            raise argparse.ArgumentTypeError(f"{name} = {text!r}: need 0 <= A < B, finite")
+        if count and n < 2:
+            raise argparse.ArgumentTypeError(f"{name} = {text!r}: need N >= 2 points")
+        return (lo, hi, n) if count else (lo, hi)
 
     return parse
 
@@ -127,6 +151,97 @@ def _cmd_spectrum(args: argparse.Namespace) -> None:
     print(f"note: {params.note()}")
 
 
+def _write_csv(frame, path: str) -> None:
+    write_text(path, frame.to_csv(index=False))
+
+
+def _cmd_locus(args: argparse.Namespace) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .locus import airspeed_locus, gain_locus
+    from .plots import plot_airspeed_locus, plot_gain_locus, save_figure
+
+    params = parameters_from(args)
+    model = Model.build(params, args.order)
+    if args.vary == "airspeed":
+        data = airspeed_locus(model, args.range, closed_loop=not args.open_loop)
+        save_figure(plot_airspeed_locus(data), args.out)
+        frame = data.to_frame()
+        summary = f"{frame['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
+    else:
+        if args.open_loop:
+            raise CLIError("--open-loop applies to --vary airspeed only")
+        data = gain_locus(model, args.vary, gain_range=args.range, speed_ratio=speed_ratio_from(args, params))
+        save_figure(plot_gain_locus(data).figure, args.out)
+        frame = data.to_frame()
+        summary = f"{data.loci.shape[1]} branches over {data.gains.size} gains"
+    if args.csv:
+        _write_csv(frame, args.csv)
+    print(f"wrote {args.out}" + (f" and {args.csv}" if args.csv else "") + f" ({summary})")
+    print(f"note: {params.note()}")
+
+
+def _cmd_flutter(args: argparse.Namespace) -> None:
+    from .flutter import boundary_table, flutter_boundary
+
+    params = parameters_from(args)
+    model = Model.build(params, args.order)
+    if (args.k1_grid is None) != (args.k2_grid is None):
+        raise CLIError("--k1-grid and --k2-grid go together")
+    if args.k1_grid is not None:
+        if args.open_loop:
+            raise CLIError("--open-loop does not apply to a (k1, k2) grid")
+        table = boundary_table(model, np.linspace(*args.k1_grid), np.linspace(*args.k2_grid), args.speed_range,
+                               progress=not args.quiet)  # fmt: skip
+        if args.csv:
+            _write_csv(table, args.csv)
+        if args.json:
+            print(table.to_json(orient="records", indent=2))
+        else:
+            print(tabulate(table, headers="keys", showindex=False, floatfmt=".6g"))
+            print(f"note: {params.note()}")
+        return
+    bnd = flutter_boundary(model, args.speed_range, closed_loop=not args.open_loop)
+    if args.json:
+        print(json.dumps(bnd.to_dict(), indent=2))
+        return
+    loop = "closed loop" if bnd.closed_loop else "open loop"
+    lo, hi = bnd.speed_range
+    if bnd.speed is None:
+        print(f"{loop}, {lo:g} to {hi:g} m/s: {bnd.status}")
+    else:
+        print(f"{loop}, {lo:g} to {hi:g} m/s: {bnd.kind} at {bnd.speed:.10g} m/s "
+              f"(s = {bnd.speed_ratio:.10g}), frequency {bnd.frequency:.6g} rad/s, mode {bnd.mode}")  # fmt: skip
+    for w in bnd.windows:
+        start = "below range" if w.start is None else f"{w.start:.10g} m/s"
+        end = "beyond range" if w.end is None else f"{w.end:.10g} m/s"
+        print(f"  unstable window: {w.mode} ({w.kind}) from {start} to {end}")
+    print(f"note: {params.note()}")
+
+
+def _cmd_margins(args: argparse.Namespace) -> None:
+    from .margins import margins_table
+
+    params = parameters_from(args)
+    model = Model.build(params, args.order)
+    if args.speeds is not None:
+        lo, hi, n = args.speeds
+        ratios = np.linspace(lo, hi, n) / params.aero.U_ref
+    else:
+        ratios = np.linspace(*args.speed_ratios)
+    table = margins_table(model, ratios, disk=not args.no_disk, progress=not args.quiet)
+    if args.csv:
+        _write_csv(table, args.csv)
+    if args.markdown:
+        print(table.to_markdown(index=False, floatfmt=".5g"))
+    else:
+        print(tabulate(table, headers="keys", showindex=False, floatfmt=".5g"))
+    print("note: *_wcg is the gain-crossover frequency (phase margin), *_wcp the phase-crossover "
+          "frequency (gain margin), rad/s; each loop is broken at the plant input with the other closed.")
+    print(f"note: {params.note()}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``aeroflex`` command."""
     parser = _Parser(prog="aeroflex", description="Control engineering of a flexible wing with a tip store.")
@@ -139,6 +254,43 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--count", type=_positive_int("--count"), default=10, help="eigenvalues shown (default 10)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_spectrum)
+
+    p = sub.add_parser("locus", help="root locus against a gain or airspeed, as a PNG (and CSV)")
+    add_model_options(p)
+    add_airspeed_options(p)
+    p.add_argument("--vary", choices=["k1", "k2", "ray", "airspeed"], required=True,
+                   help="k1 or k2 (the other loop closed), ray: (k1, k2) = kappa (k1, k2)_design, or airspeed")  # fmt: skip
+    p.add_argument("--range", type=_range("--range", False), metavar="A:B",
+                   help="gain range (kappa on the ray), or airspeed range in m/s")  # fmt: skip
+    p.add_argument("--out", required=True, metavar="FILE.png", help="figure to write")
+    p.add_argument("--csv", metavar="FILE", help="also write the branches as CSV")
+    p.add_argument("--open-loop", action="store_true", help="airspeed locus of the plant without controller")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.set_defaults(run=_cmd_locus)
+
+    p = sub.add_parser("flutter", help="lowest flutter or divergence speed in a speed range")
+    add_model_options(p)
+    p.add_argument("--open-loop", action="store_true", help="the plant without controller")
+    p.add_argument("--speed-range", type=_range("--speed-range", False), metavar="A:B",
+                   help="airspeeds in m/s (default 0 to 3 U_ref)")  # fmt: skip
+    p.add_argument("--k1-grid", type=_range("--k1-grid", True), metavar="A:B:N", help="closed-loop boundary over k1 values")
+    p.add_argument("--k2-grid", type=_range("--k2-grid", True), metavar="A:B:N", help="... and k2 values")
+    p.add_argument("--csv", metavar="FILE", help="write the (k1, k2) table as CSV")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.set_defaults(run=_cmd_flutter)
+
+    p = sub.add_parser("margins", help="gain, phase and disk margins against airspeed")
+    add_model_options(p)
+    speeds = p.add_mutually_exclusive_group(required=True)
+    speeds.add_argument("--speeds", type=_range("--speeds", True), metavar="A:B:N", help="N airspeeds from A to B m/s")
+    speeds.add_argument("--speed-ratios", type=_range("--speed-ratios", True), metavar="A:B:N",
+                        help="N speed ratios U/U_ref from A to B")  # fmt: skip
+    p.add_argument("--csv", metavar="FILE", help="write the table as CSV")
+    p.add_argument("--markdown", action="store_true", help="print the table as Markdown")
+    p.add_argument("--no-disk", action="store_true", help="skip the MIMO disk margin")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=_cmd_margins)
     return parser
 
 

@@ -19,9 +19,9 @@ import control
 import numpy as np
 
 from .assembly import Assembly, assemble
-from .parameters import Controller, Parameters
+from .parameters import Controller, ParameterError, Parameters
 
-__all__ = ["Model", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
+__all__ = ["Model", "AffineFamily", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
 
 DEFAULT_ORDER = 8
 """Basis functions per field. Measured (see ``studies/spectrum`` and ``tests/test_convergence``):
@@ -53,6 +53,46 @@ def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
     tip[: a.order, 0], tip[a.order :, 1] = tf, th
     return dict(mass=mass, stiffness=stiffness, kelvin_voigt=kelvin_voigt,
                 aero_stiffness=aero_stiffness, aero_damping=aero_damping, tip=tip)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class AffineFamily:
+    """State matrices ``A(s) = a0 + s a1 + s² a2`` over the speed ratio s = U / U_ref.
+
+    The state is ``[w; v]``: a displacement-like and a velocity-like entry per mode, so the energy
+    of mode j in a state is ``|x_j|² + |x_{n+j}|²``.
+
+    Attributes
+    ----------
+    a0, a1, a2 : ndarray, shape (2n, 2n)
+    U_ref : float
+        Reference airspeed, m/s.
+    labels : tuple of str
+        Name of each of the n modes ("bending 1", "torsion 1", ...).
+    closed_loop : bool
+    """
+
+    a0: np.ndarray
+    a1: np.ndarray
+    a2: np.ndarray
+    U_ref: float
+    labels: tuple[str, ...]
+    closed_loop: bool = True
+
+    def at(self, speed_ratio) -> np.ndarray:
+        """A(s), stacked along the leading axes of `speed_ratio`."""
+        s = np.asarray(speed_ratio, dtype=float)[..., None, None]
+        return self.a0 + s * self.a1 + s**2 * self.a2
+
+    def derivative(self, speed_ratio: float) -> np.ndarray:
+        """dA/ds at one speed ratio."""
+        return self.a1 + 2.0 * speed_ratio * self.a2
+
+    def mode_of(self, vectors: np.ndarray) -> np.ndarray:
+        """Index of the mode that carries most energy of each eigenvector (columns)."""
+        n = len(self.labels)
+        energy = np.abs(vectors[..., :n, :]) ** 2 + np.abs(vectors[..., n:, :]) ** 2
+        return np.argmax(energy, axis=-2)
 
 
 @dataclass(frozen=True)
@@ -95,7 +135,7 @@ class Model:
             Reuse integrals already computed for this order and span.
         """
         if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
-            raise ValueError(f"order = {order!r}: must be an integer >= 1")
+            raise ParameterError(f"order = {order!r}: must be an integer >= 1")
         if assembly is None or assembly.order != order or assembly.basis.length != parameters.wing.l:
             assembly = assemble(int(order), parameters.wing.l)
         raw = _structural_matrices(parameters, assembly)
@@ -105,7 +145,7 @@ class Model:
         inv_omega2, vectors = inv_omega2[::-1], vectors[:, ::-1]
         n_all = inv_omega2.size
         if modes is not None and not (isinstance(modes, (int, np.integer)) and 1 <= modes <= n_all):
-            raise ValueError(f"modes = {modes!r}: must be an integer from 1 to {n_all} (2 x order)")
+            raise ParameterError(f"modes = {modes!r}: must be an integer from 1 to {n_all} (2 x order)")
         keep = n_all if modes is None else int(modes)
         inv_omega2, vectors = inv_omega2[:keep], vectors[:, :keep]
         omega = 1.0 / np.sqrt(inv_omega2)
@@ -184,6 +224,31 @@ class Model:
         a[..., n:, :n] = stiff
         a[..., n:, n:] = damp
         return a
+
+    @cached_property
+    def mode_labels(self) -> tuple[str, ...]:
+        """"bending k" or "torsion k" for each in-vacuo mode, by where its strain energy lies."""
+        n = self.order
+        bending = self.modes[:n]
+        strain = np.einsum("ij,ik,kj->j", bending, self._raw["stiffness"][:n, :n], bending) / self.omega**2
+        counts = {"bending": 0, "torsion": 0}
+        labels = []
+        for fraction in strain:
+            kind = "bending" if fraction >= 0.5 else "torsion"
+            counts[kind] += 1
+            labels.append(f"{kind} {counts[kind]}")
+        return tuple(labels)
+
+    def airspeed_family(self, *, closed_loop: bool = True, controller: Controller | None = None
+                        ) -> AffineFamily:  # fmt: skip
+        """The state matrix as a polynomial in the speed ratio, at fixed gains."""
+        c = controller or self.parameters.controller
+        a0 = self.state_matrix(0.0, k1=c.k1, k2=c.k2, eps1=c.eps1, eps2=c.eps2, closed_loop=closed_loop)
+        n = self.size
+        a1, a2 = np.zeros_like(a0), np.zeros_like(a0)
+        a1[n:, n:] = self.parts["betagamma"]
+        a2[n:, :n] = self.parts["alpha"]
+        return AffineFamily(a0, a1, a2, self.parameters.aero.U_ref, self.mode_labels, closed_loop)
 
     # --- python-control ----------------------------------------------------------------------------
 

@@ -91,3 +91,67 @@ def test_module_entry_point_exit_status():
     assert result.returncode == 2
     assert result.stderr.strip() == "aeroflex spectrum: error: parameter rho = 0.0: must be > 0"
     assert result.stdout == ""
+
+
+def test_locus_writes_figure_and_csv(tmp_path, capsys):
+    png, csv = tmp_path / "k1.png", tmp_path / "k1.csv"
+    assert main(["locus", "--vary", "k1", "--order", "4", "--out", str(png), "--csv", str(csv)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert csv.read_text().splitlines()[0] == "gain,branch,real,imag"
+    air = tmp_path / "air.png"
+    assert main(["locus", "--vary", "airspeed", "--range", "0:500", "--order", "4", "--out", str(air),
+                 "--csv", str(tmp_path / "air.csv")]) == 0  # fmt: skip
+    assert air.stat().st_size > 0
+    assert (tmp_path / "air.csv").read_text().startswith("airspeed,branch,mode,real,imag,frequency,damping_ratio")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["air.csv", "air.png", "k1.csv", "k1.png"]
+
+
+def test_flutter_json_contract(capsys, goland):
+    assert main(["flutter", "--preset", "goland", "--open-loop", "--speed-range", "0:400", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"speed", "speed_ratio", "kind", "frequency", "mode", "closed_loop"} <= set(out)
+    assert out["kind"] == "divergence" and out["closed_loop"] is False
+    assert out["speed_ratio"] == pytest.approx(out["speed"] / goland.aero.U_ref)
+    assert main(["flutter", "--speed-range", "0:500", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["speed"] is None and out["status"] == "no crossing in range"
+
+
+def test_flutter_gain_grid_csv(tmp_path, capsys):
+    path = tmp_path / "grid.csv"
+    assert main(["flutter", "--order", "4", "--k1-grid", "0:5000:2", "--k2-grid", "0:2500:2",
+                 "--speed-range", "0:7200", "--csv", str(path), "--quiet"]) == 0  # fmt: skip
+    assert path.read_text().splitlines()[0] == "k1,k2,speed,kind,frequency,mode,status"
+
+
+def test_margins_csv_and_markdown(tmp_path, capsys):
+    path = tmp_path / "m.csv"
+    assert main(["margins", "--speeds", "0:240:2", "--order", "4", "--csv", str(path), "--markdown", "--quiet"]) == 0
+    header = path.read_text().splitlines()[0].split(",")
+    assert header[:14] == ["airspeed", "speed_ratio", "spectral_abscissa", "min_damping_ratio", "L_gain_margin",
+                           "L_phase_margin_deg", "L_wcg", "L_wcp", "M_gain_margin", "M_phase_margin_deg",
+                           "M_wcg", "M_wcp", "disk_margin", "stable"]  # fmt: skip
+    first_line = capsys.readouterr().out.splitlines()[0]
+    assert first_line.startswith("|") and "airspeed" in first_line and "disk_margin" in first_line
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["flutter", "--speed-range", "5:1"], "--speed-range = '5:1': need 0 <= A < B"),
+        (["flutter", "--speed-range", "a:b"], "expected A:B with numbers"),
+        (["flutter", "--k1-grid", "0:1:3"], "--k1-grid and --k2-grid go together"),
+        (["margins"], "one of the arguments --speeds --speed-ratios is required"),
+        (["margins", "--speeds", "0:10:1"], "need N >= 2 points"),
+        (["locus", "--vary", "k3", "--out", "x.png"], "invalid choice: 'k3'"),
+        (["locus", "--vary", "k1"], "the following arguments are required: --out"),
+        (["locus", "--vary", "k1", "--range=-1:3", "--out", "x.png"], "need 0 <= A < B"),
+        (["locus", "--vary", "k1", "--open-loop", "--out", "x.png"], "--open-loop applies to --vary airspeed only"),
+    ],
+)
+def test_analysis_bad_input(capsys, args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []

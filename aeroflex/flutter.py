@@ -1,0 +1,265 @@
+"""Flutter and divergence boundaries: where the spectral abscissa crosses zero against airspeed.
+
+The branches are tracked across the speed range (a mode may go unstable and restabilise, so end
+points alone say nothing), steps are refined where a branch's real part has a hump that may reach
+zero, and each crossing is refined by a safeguarded Newton iteration on the real part of the
+crossing branch, with the derivative dλ/ds = uᴴ A'(s) v / uᴴ v from the left and right eigenvectors
+(the model is polynomial in s, so A'(s) is exact).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pandas as pd
+import scipy.linalg
+
+from .model import AffineFamily, Model
+from .parameters import Controller, ParameterError
+from .progress import progress_bar
+from .spectrum import kelvin_voigt_cutoff
+from .tracking import track
+
+__all__ = ["Boundary", "UnstableWindow", "flutter_boundary", "family_boundary", "boundary_table"]
+
+STATUS_CROSSING = "crossing"
+STATUS_NONE = "no crossing in range"
+STATUS_UNSTABLE = "unstable at lower end"
+
+
+@dataclass(frozen=True)
+class UnstableWindow:
+    """An airspeed interval in which one branch has a positive real part.
+
+    Attributes
+    ----------
+    mode : str
+        Mode the branch starts from.
+    kind : str
+        ``'flutter'`` (complex pair) or ``'divergence'`` (real eigenvalue) at the onset.
+    start, end : float or None
+        Airspeeds, m/s: ``start`` None if already unstable at the lower end of the range,
+        ``end`` None if still unstable at its upper end.
+    frequency : float
+        |Im λ| at the onset (or at the lower end), rad/s.
+    """
+
+    mode: str
+    kind: str
+    start: float | None
+    end: float | None
+    frequency: float
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """The lowest stability crossing in a speed range, and every unstable window.
+
+    Attributes
+    ----------
+    speed : float or None
+        Lowest airspeed where the spectral abscissa crosses zero, m/s (None when there is no
+        crossing in range or the model is already unstable at the lower end).
+    speed_ratio : float or None
+        ``speed / U_ref``.
+    kind : str or None
+        ``'flutter'`` or ``'divergence'``.
+    frequency : float or None
+        |Im λ| of the crossing branch there, rad/s (0 for divergence).
+    mode : str or None
+        Mode the crossing branch starts from.
+    closed_loop : bool
+    status : str
+        ``'crossing'``, ``'no crossing in range'`` or ``'unstable at lower end'``.
+    speed_range : (float, float)
+        m/s.
+    windows : tuple of UnstableWindow
+    solves : int
+        Eigenvalue problems solved.
+    """
+
+    speed: float | None
+    speed_ratio: float | None
+    kind: str | None
+    frequency: float | None
+    mode: str | None
+    closed_loop: bool
+    status: str
+    speed_range: tuple[float, float]
+    windows: tuple[UnstableWindow, ...] = field(default_factory=tuple)
+    solves: int = 0
+
+    def to_dict(self) -> dict:
+        """Plain data for JSON."""
+        out = asdict(self)
+        out["speed_range"] = list(self.speed_range)
+        return out
+
+
+def _kind(value: complex) -> str:
+    return "divergence" if abs(value.imag) <= 1e-9 * max(1.0, abs(value)) else "flutter"
+
+
+def _hump_steps(right_of: float, resolution: float):
+    """Steps next to an interior maximum of a branch's real part that a parabola puts near zero."""
+
+    def steps(grid: np.ndarray, values: np.ndarray) -> np.ndarray:
+        r = values.real
+        mid = (r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]) & (r[1:-1] < 0) & (r[1:-1] > right_of)
+        out: set[int] = set()
+        for i, b in zip(*np.nonzero(mid)):
+            x, y = grid[i : i + 3], r[i : i + 3, b]
+            curvature, slope, _ = np.polyfit(x - x[1], y, 2)
+            peak = y[1] - slope**2 / (4 * curvature) if curvature < 0 else y[1]
+            width = x[2] - x[0]
+            # reachable: the parabola's peak, padded by the change of the real part across the step
+            if peak + 0.5 * np.ptp(y) > 0 and width > resolution:
+                out |= {i, i + 1}
+        return np.array(sorted(out), dtype=int)
+
+    return steps
+
+
+def _eig_left(a: np.ndarray):
+    values, left, right = scipy.linalg.eig(a, left=True, right=True)
+    return values, left, right / np.linalg.norm(right, axis=0)
+
+
+def _refine(family: AffineFamily, s_lo: float, s_hi: float, v_lo: np.ndarray, v_hi: np.ndarray,
+            r_lo: float, r_hi: float, rtol: float) -> tuple[float, complex, np.ndarray, int]:  # fmt: skip
+    """Zero of Re λ(s) for the branch bracketed by (s_lo, s_hi), eigenvectors v_lo, v_hi.
+
+    Returns the speed ratio, the eigenvalue there, its eigenvector, and the eigen solves used.
+    """
+    solves = 0
+    s = s_lo - r_lo * (s_hi - s_lo) / (r_hi - r_lo)  # secant start
+    ref_vec = v_lo if abs(r_lo) < abs(r_hi) else v_hi
+    for _ in range(60):
+        values, left, right = _eig_left(family.at(s))
+        solves += 1
+        j = int(np.argmax(np.abs(ref_vec.conj() @ right)))
+        lam, u, v = values[j], left[:, j], right[:, j]
+        ref_vec = v
+        r = lam.real
+        if (r > 0) == (r_lo > 0):
+            s_lo, r_lo = s, r
+        else:
+            s_hi, r_hi = s, r
+        slope = (u.conj() @ family.derivative(s) @ v / (u.conj() @ v)).real
+        step = -r / slope if slope != 0 else np.inf
+        new = s + step
+        if not (s_lo < new < s_hi):
+            new = 0.5 * (s_lo + s_hi)
+        if abs(new - s) <= rtol * max(abs(s), 1e-300) or (s_hi - s_lo) <= rtol * s_hi:
+            return s, lam, v, solves
+        s = new
+    raise RuntimeError("flutter refinement did not converge")
+
+
+def family_boundary(family: AffineFamily, speed_range: tuple[float, float], *, rtol: float = 1e-8,
+                    points: int = 17, right_of: float = -np.inf, modes: int | None = None
+                    ) -> Boundary:  # fmt: skip
+    """Lowest crossing and unstable windows of an `AffineFamily` in a speed range (m/s).
+
+    Parameters
+    ----------
+    family : AffineFamily
+    speed_range : (float, float)
+        Airspeeds from, to, m/s; ``0 <= A < B``.
+    rtol : float
+        Relative tolerance on each crossing speed.
+    points : int
+        Initial uniform scan; steps are inserted where branches come close or humps may reach zero.
+    right_of : float
+        Branches left of this real part (a Kelvin–Voigt accumulation) are not resolved.
+    modes : int, optional
+        Only branches that start from the `modes` lowest modes are resolved and reported
+        (default all): the highest modes of a Galerkin basis are not converged.
+    """
+    lo, hi = speed_range
+    if not (0 <= lo < hi and math.isfinite(hi)):
+        raise ParameterError(f"speed_range = {lo}:{hi}: need 0 <= A < B, finite (m/s)")
+    grid = np.linspace(lo, hi, points) / family.U_ref
+    resolution = (grid[-1] - grid[0]) * 1e-3
+    n_modes = len(family.labels) if modes is None else modes
+
+    def watch(values0: np.ndarray, vectors0: np.ndarray) -> np.ndarray:
+        return family.mode_of(vectors0) < n_modes
+
+    branches = track(family.at, grid, right_of=right_of, min_step=resolution * 1e-2,
+                     also_refine=_hump_steps(right_of, resolution), watch=watch)  # fmt: skip
+    s, values, vectors = branches.parameter, branches.values, branches.vectors
+    start_modes = family.mode_of(vectors[0])
+    labels = [family.labels[j] for j in start_modes]
+    solves = branches.solves
+    windows: list[UnstableWindow] = []
+    first: tuple[float, complex, str] | None = None
+    for b in range(values.shape[1]):
+        r = values[:, b].real
+        # each complex pair is reported once, by its member in the upper half-plane
+        if start_modes[b] >= n_modes or r.max() <= 0 or values[np.argmax(r), b].imag < 0:
+            continue
+        start, onset_value = None, values[0, b]
+        for i in np.flatnonzero((r[:-1] > 0) != (r[1:] > 0)):
+            cross, lam, _, used = _refine(family, s[i], s[i + 1], vectors[i, :, b], vectors[i + 1, :, b],
+                                          r[i], r[i + 1], rtol)  # fmt: skip
+            solves += used
+            speed = cross * family.U_ref
+            if r[i + 1] > 0:  # onset
+                start, onset_value = speed, lam
+                if first is None or speed < first[0]:
+                    first = (speed, lam, labels[b])
+            else:
+                windows.append(UnstableWindow(labels[b], _kind(onset_value), start, speed,
+                                              abs(onset_value.imag)))  # fmt: skip
+        if r[-1] > 0:
+            windows.append(UnstableWindow(labels[b], _kind(onset_value), start, None, abs(onset_value.imag)))
+    unstable_at_lo = values[0, start_modes < n_modes].real.max() > 0
+    common = dict(closed_loop=family.closed_loop, speed_range=(float(lo), float(hi)),
+                  windows=tuple(sorted(windows, key=lambda w: w.start or 0.0)), solves=solves)  # fmt: skip
+    if unstable_at_lo:
+        return Boundary(None, None, None, None, None, status=STATUS_UNSTABLE, **common)
+    if first is None:
+        return Boundary(None, None, None, None, None, status=STATUS_NONE, **common)
+    speed, lam, mode = first
+    kind = _kind(lam)
+    frequency = 0.0 if kind == "divergence" else abs(lam.imag)
+    return Boundary(speed, speed / family.U_ref, kind, frequency, mode, status=STATUS_CROSSING, **common)
+
+
+def flutter_boundary(model: Model, speed_range: tuple[float, float] | None = None, *,
+                     closed_loop: bool = True, controller: Controller | None = None,
+                     rtol: float = 1e-8) -> Boundary:  # fmt: skip
+    """Lowest flutter or divergence speed of the model in a speed range (default 0 to 3 U_ref).
+
+    See `family_boundary`. Branches left of the Kelvin–Voigt cutoff −1/(2η), and branches starting
+    from the upper half of the in-vacuo modes (not converged in the basis), are not resolved.
+    """
+    family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
+    if speed_range is None:
+        speed_range = (0.0, 3.0 * family.U_ref)
+    return family_boundary(family, speed_range, rtol=rtol, right_of=kelvin_voigt_cutoff(model.parameters),
+                           modes=model.order)
+
+
+def boundary_table(model: Model, k1: np.ndarray, k2: np.ndarray, speed_range: tuple[float, float] | None = None,
+                   *, progress: bool = False) -> pd.DataFrame:  # fmt: skip
+    """Closed-loop boundary over a (k1, k2) grid, eps as in the model's controller.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``k1``, ``k2``, ``speed`` (m/s, NaN if none), ``kind``, ``frequency`` (rad/s),
+        ``mode``, ``status``; one row per grid point, k2 varying fastest.
+    """
+    base = model.parameters.controller
+    rows = []
+    grid = [(a, b) for a in np.atleast_1d(k1) for b in np.atleast_1d(k2)]
+    for g1, g2 in progress_bar(grid, "flutter boundary over (k1, k2)", progress):
+        ctrl = Controller(float(g1), float(g2), base.eps1, base.eps2)
+        bnd = flutter_boundary(model, speed_range, controller=ctrl)
+        rows.append(dict(k1=float(g1), k2=float(g2), speed=np.nan if bnd.speed is None else bnd.speed,
+                         kind=bnd.kind, frequency=bnd.frequency, mode=bnd.mode, status=bnd.status))  # fmt: skip
+    return pd.DataFrame(rows)

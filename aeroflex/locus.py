@@ -1,0 +1,219 @@
+"""Root loci against the gains and against airspeed, from state-space eigenvalues.
+
+python-control's ``root_locus_map`` finds the roots of polynomials built from the state space, which
+loses accuracy as the Galerkin order grows. Here every point is an eigenvalue of ``A − κ b c`` (or of
+``A(s)``), branches are tracked by eigenvector continuity with adaptive steps, and the result is
+python-control's own `PoleZeroData`, so ``data.plot()`` and its habits still apply.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import pandas as pd
+import scipy.linalg
+from control.pzmap import PoleZeroData
+
+from .model import AffineFamily, Model
+from .parameters import Controller, ParameterError
+from .spectrum import kelvin_voigt_cutoff
+from .tracking import Branches, track
+
+__all__ = ["GainLocus", "AirspeedLocus", "gain_locus", "airspeed_locus", "loop", "transmission_zeros"]
+
+VARY = ("k1", "k2", "ray")
+
+
+def transmission_zeros(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Finite invariant zeros of a square system (A, B, C, 0): the Rosenbrock pencil's eigenvalues.
+
+    A generalized eigenvalue ``α/β`` counts as infinite when ``|α| > 1e6 ‖A‖ |β|``: round-off leaves
+    ``β ≈ 1e-19`` instead of 0 for the infinite ones.
+    """
+    n, m = a.shape[0], b.shape[1]
+    pencil = np.block([[a, b], [c, np.zeros((m, m))]])
+    mass = np.zeros_like(pencil)
+    mass[:n, :n] = np.eye(n)
+    alpha, beta = scipy.linalg.eigvals(pencil, mass, homogeneous_eigvals=True)
+    finite = np.abs(alpha) <= 1e6 * np.linalg.norm(a) * np.abs(beta)
+    return alpha[finite] / beta[finite]
+
+
+def loop(model: Model, vary: str, *, speed_ratio: float = 1.0, controller: Controller | None = None
+         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:  # fmt: skip
+    """The loop broken at the plant input for one gain, the other loop closed.
+
+    Returns ``(A, B, C, design)`` such that the closed loop at locus gain κ is ``A − κ B C`` and the
+    design point is ``κ = design``: for ``'k1'`` and ``'k2'`` a SISO loop at the lift or moment input
+    (C holds ``eps`` and 1 of that PD law), for ``'ray'`` the two-loop system with
+    ``(k1, k2) = κ (k1⁰, k2⁰)``.
+    """
+    if vary not in VARY:
+        raise ParameterError(f"vary = {vary!r}: must be one of {', '.join(VARY)}")
+    c = controller or model.parameters.controller
+    plant_b, plant_c = model.state_input_matrix, model.output_matrix
+    if vary == "ray":
+        a = model.state_matrix(speed_ratio, closed_loop=False)
+        return a, plant_b, model.feedback_gain(c) @ plant_c, 1.0
+    index = VARY.index(vary)
+    others = dict(k1=c.k1, k2=c.k2, eps1=c.eps1, eps2=c.eps2)
+    others[vary] = 0.0
+    a = model.state_matrix(speed_ratio, **others)
+    eps = (c.eps1, c.eps2)[index]
+    row = eps * plant_c[index] + plant_c[2 + index]
+    return a, plant_b[:, [index]], row[None, :], (c.k1, c.k2)[index]
+
+
+class GainLocus(PoleZeroData):
+    """`PoleZeroData` of a gain locus, with the design point and what the branches tend to.
+
+    Extra attributes
+    ----------------
+    vary : str
+        ``'k1'``, ``'k2'`` or ``'ray'``.
+    design_gain : float
+        Locus gain of the design point (the preset's k1, k2, or κ = 1 on the ray).
+    design_poles : ndarray
+        Closed-loop poles at the design point.
+    relative_degree : int
+        Number of branches that leave to infinity as κ grows (states minus finite zeros).
+    cutoff : float
+        Kelvin–Voigt cutoff −1/(2η) of the model, 1/s: left of it eigenvalues are not resolved.
+    """
+
+    def __init__(self, branches: Branches, a, b, c, *, vary: str, design: float, name: str,
+                 cutoff: float = -np.inf):  # fmt: skip
+        sys = control.ss(a, b, c, np.zeros((c.shape[0], b.shape[1])), name=name)
+        zeros = transmission_zeros(a, b, c)
+        super().__init__(np.linalg.eigvals(a), zeros, branches.parameter, branches.values,
+                         sort_loci=False, sysname=name, sys=sys)  # fmt: skip
+        self.vary = vary
+        self.design_gain = design
+        self.design_poles = np.linalg.eigvals(a - design * b @ c)
+        self.relative_degree = a.shape[0] - zeros.size
+        self.solves = branches.solves
+        self.cutoff = cutoff
+
+    def to_frame(self) -> pd.DataFrame:
+        """Long table: ``gain``, ``branch``, ``real``, ``imag`` (1/s)."""
+        m, k = self.loci.shape
+        return pd.DataFrame({"gain": np.repeat(self.gains, k), "branch": np.tile(np.arange(k), m),
+                             "real": self.loci.real.ravel(), "imag": self.loci.imag.ravel()})  # fmt: skip
+
+
+def _gain_grid(lower: float, upper: float, points: int) -> np.ndarray:
+    start = lower if lower > 0 else upper * 1e-4
+    grid = np.geomspace(start, upper, points)
+    return np.concatenate([[0.0], grid]) if lower == 0 else grid
+
+
+def gain_locus(model: Model, vary: str = "k1", *, gain_range: tuple[float, float] | None = None,
+               speed_ratio: float = 1.0, controller: Controller | None = None,
+               points: int = 60) -> GainLocus:  # fmt: skip
+    """Root locus against one gain (the other loop closed) or along the gain ray.
+
+    Parameters
+    ----------
+    model : Model
+    vary : {'k1', 'k2', 'ray'}
+    gain_range : (float, float), optional
+        Locus gains from, to (N·s/m for k1, N·m·s/rad for k2, dimensionless κ on the ray). Default
+        0 to 100 times the design gain.
+    speed_ratio : float
+        s = U / U_ref.
+    points : int
+        Initial gain points; more are inserted where branches move fast or come close.
+
+    Returns
+    -------
+    GainLocus
+        python-control `PoleZeroData`: ``.loci`` (gains × branches), ``.gains``, ``.poles`` (κ = 0),
+        ``.zeros``; ``.plot()`` draws it with python-control.
+    """
+    a, b, c, design = loop(model, vary, speed_ratio=speed_ratio, controller=controller)
+    lower, upper = gain_range if gain_range is not None else (0.0, 100.0 * (design or 1.0))
+    if not (0 <= lower < upper and np.isfinite(upper)):
+        raise ParameterError(f"gain_range = {lower}:{upper}: need 0 <= A < B, finite")
+    bc = b @ c
+    cutoff = kelvin_voigt_cutoff(model.parameters)
+    branches = track(lambda g: a - g[:, None, None] * bc, _gain_grid(lower, upper, points),
+                     right_of=cutoff, max_points=1500)  # fmt: skip
+    return GainLocus(branches, a, b, c, vary=vary, design=design, name=f"loop_{vary}", cutoff=cutoff)
+
+
+@dataclass(frozen=True)
+class AirspeedLocus:
+    """Eigenvalue branches against airspeed, each labelled with the mode it starts from.
+
+    Attributes
+    ----------
+    airspeed : ndarray, shape (m,)
+        m/s.
+    values : ndarray of complex, shape (m, k)
+        Branch b at each airspeed, 1/s.
+    labels : tuple of str
+        Mode each branch starts from (most of its energy at the first airspeed).
+    relevant : ndarray of bool, shape (k,)
+        Branches with non-negative imaginary part at the start that come right of the
+        Kelvin–Voigt cutoff −1/(2η) somewhere in the range: the ones worth drawing.
+    closed_loop : bool
+    solves : int
+    """
+
+    airspeed: np.ndarray
+    values: np.ndarray
+    labels: tuple[str, ...]
+    relevant: np.ndarray
+    closed_loop: bool
+    solves: int
+
+    def to_frame(self, relevant_only: bool = True) -> pd.DataFrame:
+        """Long table: ``airspeed``, ``branch``, ``mode``, ``real``, ``imag``, ``frequency``
+        (rad/s), ``damping_ratio``."""
+        columns = np.flatnonzero(self.relevant) if relevant_only else np.arange(self.values.shape[1])
+        values = self.values[:, columns]
+        freq = np.abs(values)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            zeta = np.where(freq > 0, -values.real / freq, np.nan)
+        m = self.airspeed.size
+        return pd.DataFrame({
+            "airspeed": np.repeat(self.airspeed, columns.size),
+            "branch": np.tile(columns, m),
+            "mode": np.tile(np.array(self.labels, dtype=object)[columns], m),
+            "real": values.real.ravel(), "imag": values.imag.ravel(),
+            "frequency": freq.ravel(), "damping_ratio": zeta.ravel(),
+        })  # fmt: skip
+
+
+def branch_labels(family: AffineFamily, vectors: np.ndarray) -> tuple[str, ...]:
+    """Label of the mode that dominates each eigenvector (columns of `vectors`)."""
+    return tuple(family.labels[j] for j in family.mode_of(vectors))
+
+
+def airspeed_locus(model: Model, speed_range: tuple[float, float] | None = None, *,
+                   closed_loop: bool = True, controller: Controller | None = None,
+                   points: int = 41) -> AirspeedLocus:  # fmt: skip
+    """Track every eigenvalue against airspeed; the model is affine in s and s², so the sweep
+    reuses the assembled parts and solves the eigenvalue problems in batches.
+
+    Parameters
+    ----------
+    speed_range : (float, float), optional
+        Airspeeds from, to, m/s (default 0 to 2 U_ref).
+    points : int
+        Initial airspeed points; more are inserted where branches come close.
+    """
+    family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
+    lo, hi = speed_range if speed_range is not None else (0.0, 2.0 * family.U_ref)
+    if not (0 <= lo < hi and np.isfinite(hi)):
+        raise ParameterError(f"speed_range = {lo}:{hi}: need 0 <= A < B, finite (m/s)")
+    cutoff = kelvin_voigt_cutoff(model.parameters)
+    branches = track(family.at, np.linspace(lo, hi, points) / family.U_ref,
+                     right_of=cutoff, min_step=(hi - lo) / family.U_ref * 1e-4)  # fmt: skip
+    start = branches.values[0]
+    relevant = (start.imag >= 0) & (branches.values.real.max(axis=0) > cutoff)
+    return AirspeedLocus(branches.parameter * family.U_ref, branches.values,
+                         branch_labels(family, branches.vectors[0]), relevant, closed_loop,
+                         branches.solves)  # fmt: skip

@@ -1,0 +1,162 @@
+"""Gain, phase and disk margins of the two tip loops against airspeed, from the frequency response.
+
+python-control's ``stability_margins`` on a `StateSpace` goes through polynomials, which break on
+the Galerkin model as its order grows (at N = 8 per field it raises ``LinAlgError``). Here the loop
+frequency response is computed from the state space by batched linear solves on a dense logarithmic
+grid, the crossovers are bracketed on that grid and refined by root finding on the exact response,
+and the result is python-control's margins tuple ``(gm, pm, sm, wpc, wgc, wms)``.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import control
+import numpy as np
+import pandas as pd
+from scipy.optimize import brentq, minimize_scalar
+
+from .locus import loop
+from .model import Model
+from .parameters import Controller
+from .progress import progress_bar
+
+__all__ = ["frequency_response", "loop_margins", "margins_table", "frequency_grid", "MARGIN_COLUMNS"]
+
+MARGIN_COLUMNS = [
+    "airspeed", "speed_ratio", "spectral_abscissa", "min_damping_ratio",
+    "L_gain_margin", "L_phase_margin_deg", "L_wcg", "L_wcp",
+    "M_gain_margin", "M_phase_margin_deg", "M_wcg", "M_wcp",
+    "disk_margin", "stable",
+]  # fmt: skip
+"""Columns of `margins_table`: ``*_wcg`` is the gain-crossover frequency (where the phase margin is
+read), ``*_wcp`` the phase-crossover frequency (where the gain margin is read), rad/s."""
+
+
+def frequency_response(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """``C (jωI − A)⁻¹ B`` at each frequency, by batched linear solves.
+
+    Returns
+    -------
+    ndarray of complex, shape ``omega.shape + (p, m)``
+    """
+    omega = np.asarray(omega, dtype=float)
+    n = a.shape[0]
+    shifted = 1j * omega[..., None, None] * np.eye(n) - a
+    return c @ np.linalg.solve(shifted, np.broadcast_to(b, omega.shape + b.shape).astype(complex))
+
+
+def frequency_grid(a: np.ndarray, points: int = 3000) -> np.ndarray:
+    """Log grid from 1/100 of the smallest to 100 times the largest modal frequency below 1e4 rad/s."""
+    freq = np.abs(np.linalg.eigvals(a))
+    freq = freq[(freq > 0) & (freq < 1e4)]
+    lo, hi = (freq.min() / 100, freq.max() * 100) if freq.size else (1e-2, 1e4)
+    return np.geomspace(lo, hi, points)
+
+
+def _crossings(values: np.ndarray) -> np.ndarray:
+    return np.flatnonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0)
+
+
+def loop_margins(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray | None = None
+                 ) -> tuple[float, float, float, float, float, float]:  # fmt: skip
+    """Stability margins of the SISO loop ``L(s) = c (sI − A)⁻¹ b`` under negative feedback.
+
+    Same definitions and choices as `control.stability_margins`: gain margin ``1/|L|`` at the phase
+    crossover whose margin is closest to 1 on a log scale, phase margin of smallest magnitude, and
+    the smallest local minimum of the distance of the Nyquist curve to −1 inside the grid.
+
+    Returns
+    -------
+    gm, pm, sm, wpc, wgc, wms : float
+        Gain margin (factor, ``inf`` if no phase crossover), phase margin (deg, ``inf`` if no gain
+        crossover), stability margin, phase-crossover, gain-crossover and stability-margin
+        frequencies (rad/s, NaN where undefined).
+    """
+    omega = frequency_grid(a) if omega is None else np.asarray(omega, dtype=float)
+
+    def response(w):
+        return frequency_response(a, b, c, np.asarray(w, dtype=float))[..., 0, 0]
+
+    grid = response(omega)
+    # phase crossovers: Im L = 0 with Re L < 0; gain crossovers: |L| = 1
+    w180 = np.array([brentq(lambda w: response(w).imag, omega[i], omega[i + 1], xtol=1e-14, rtol=1e-13)
+                     for i in _crossings(grid.imag)])  # fmt: skip
+    w180 = w180[response(w180).real < 0] if w180.size else w180
+    wc = np.array([brentq(lambda w: abs(response(w)) - 1, omega[i], omega[i + 1], xtol=1e-14, rtol=1e-13)
+                   for i in _crossings(np.abs(grid) - 1)])  # fmt: skip
+    # stability margin: interior local minima of |1 + L|, refined
+    distance = np.abs(grid + 1)
+    minima = np.flatnonzero((distance[1:-1] < distance[:-2]) & (distance[1:-1] <= distance[2:])) + 1
+    refined = [minimize_scalar(lambda w: abs(response(w) + 1), bounds=(omega[i - 1], omega[i + 1]),
+                               method="bounded", options={"xatol": 1e-12 * omega[i + 1]})
+               for i in minima]  # fmt: skip
+    sm, wms = min(((float(r.fun), float(r.x)) for r in refined), default=(np.inf, np.nan))
+    with np.errstate(divide="ignore"):
+        gms = 1.0 / np.abs(response(w180)) if w180.size else np.array([])
+    if gms.size and not np.isinf(gms).all():
+        k = int(np.argmin(np.abs(np.log(gms))))
+        gm, wpc = float(gms[k]), float(w180[k])
+    else:
+        gm, wpc = np.inf, np.nan
+    if wc.size:
+        pms = np.remainder(np.angle(response(wc), deg=True), 360.0) - 180.0
+        k = int(np.argmin(np.abs(pms)))
+        pm, wgc = float(pms[k]), float(wc[k])
+    else:
+        pm, wgc = np.inf, np.nan
+    return gm, pm, sm, wpc, wgc, wms
+
+
+def _disk_margin(model: Model, speed_ratio: float, controller: Controller, omega: np.ndarray) -> float:
+    """Balanced disk margin of the two-loop system broken at the plant input (needs slycot)."""
+    a = model.state_matrix(speed_ratio, closed_loop=False)
+    gain = model.feedback_gain(controller)
+    loop_ss = control.ss(a, model.state_input_matrix, gain @ model.output_matrix, np.zeros((2, 2)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        dm, _, _ = control.disk_margins(loop_ss, omega)
+    return float(np.min(dm))
+
+
+def margins_table(model: Model, speed_ratios, *, controller: Controller | None = None,
+                  disk: bool = True, progress: bool = False) -> pd.DataFrame:  # fmt: skip
+    """Margins of each tip loop (the other closed) and the disk margin, against airspeed.
+
+    Parameters
+    ----------
+    model : Model
+    speed_ratios : array_like
+        s = U / U_ref at which to evaluate.
+    controller : Controller, optional
+        Default the parameter set's.
+    disk : bool
+        Compute the MIMO disk margin (slycot's mu bound; the slowest column).
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    DataFrame
+        Columns `MARGIN_COLUMNS`. Infinite margins stay ``inf``, undefined ones ``NaN``.
+    """
+    ctrl = controller or model.parameters.controller
+    rows = []
+    for s in progress_bar(np.atleast_1d(np.asarray(speed_ratios, dtype=float)), "margins", progress):
+        closed = np.linalg.eigvals(model.state_matrix(s, k1=ctrl.k1, k2=ctrl.k2, eps1=ctrl.eps1, eps2=ctrl.eps2))
+        freq = np.abs(closed)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            zeta = np.where(freq > 0, -closed.real / freq, np.nan)
+        row = dict(airspeed=s * model.parameters.aero.U_ref, speed_ratio=s,
+                   spectral_abscissa=float(closed.real.max()), min_damping_ratio=float(np.nanmin(zeta)))  # fmt: skip
+        omega = None
+        for name, vary in (("L", "k1"), ("M", "k2")):
+            a, b, c, design = loop(model, vary, speed_ratio=s, controller=ctrl)
+            omega = frequency_grid(a) if omega is None else omega
+            gm, pm, _, wpc, wgc, _ = loop_margins(a, b, design * c, omega)
+            row |= {f"{name}_gain_margin": gm, f"{name}_phase_margin_deg": pm,
+                    f"{name}_wcg": wgc, f"{name}_wcp": wpc}  # fmt: skip
+        row["disk_margin"] = _disk_margin(model, s, ctrl, omega[::6]) if disk else np.nan
+        row["stable"] = bool(row["spectral_abscissa"] < 0)
+        rows.append(row)
+    return pd.DataFrame(rows, columns=MARGIN_COLUMNS)

@@ -1,0 +1,16 @@
+"""Progress bars for long sweeps: shown on a terminal, switched off with ``progress=False``."""
+
+from __future__ import annotations
+
+from typing import Iterable, TypeVar
+
+from tqdm.auto import tqdm
+
+T = TypeVar("T")
+
+__all__ = ["progress_bar"]
+
+
+def progress_bar(items: Iterable[T], desc: str, enabled: bool = True, total: int | None = None) -> Iterable[T]:
+    """Wrap `items` in a tqdm bar; with ``enabled`` it still hides itself when stderr is no terminal."""
+    return tqdm(items, desc=desc, total=total, disable=None if enabled else True, leave=False)

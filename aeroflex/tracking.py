@@ -1,0 +1,138 @@
+"""Eigenvalue branches of a one-parameter family of matrices, followed by eigenvector continuity.
+
+Sorting eigenvalues by real part or frequency swaps branches wherever two of them pass each other.
+Here the eigenvalues at neighbouring parameter values are matched by the overlap of their
+eigenvectors (an assignment problem), and the parameter step is halved wherever the match is not
+clear, so each branch is a continuous curve through near-crossings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+__all__ = ["Branches", "track"]
+
+
+@dataclass(frozen=True)
+class Branches:
+    """Tracked eigenvalue branches.
+
+    Attributes
+    ----------
+    parameter : ndarray, shape (m,)
+        Parameter values, ascending.
+    values : ndarray of complex, shape (m, k)
+        ``values[i, b]`` is branch b at ``parameter[i]``.
+    vectors : ndarray of complex, shape (m, k, k)
+        Unit right eigenvectors, ``vectors[i, :, b]``.
+    solves : int
+        Eigenvalue problems solved to build the branches.
+    """
+
+    parameter: np.ndarray
+    values: np.ndarray
+    vectors: np.ndarray
+    solves: int
+
+
+def _eig(matrices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    values, vectors = np.linalg.eig(matrices)
+    return values, vectors / np.linalg.norm(vectors, axis=-2, keepdims=True)
+
+
+def _match(prev_values, prev_vectors, values, vectors) -> np.ndarray:
+    """Permutation of the new eigenpairs that follows the old ones."""
+    overlap = np.abs(prev_vectors.conj().T @ vectors)
+    scale = np.maximum(np.abs(prev_values), 1.0)[:, None]
+    distance = np.abs(prev_values[:, None] - values[None, :]) / scale
+    rows, cols = linear_sum_assignment(1.0 - overlap + 1e-3 * distance)
+    return cols[np.argsort(rows)]
+
+
+def track(
+    matrices: Callable[[np.ndarray], np.ndarray],
+    parameter: np.ndarray,
+    *,
+    min_overlap: float = 0.9,
+    max_jump: float = 0.05,
+    min_step: float = 0.0,
+    max_points: int = 4000,
+    right_of: float = -np.inf,
+    also_refine: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+    watch: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+) -> Branches:
+    """Follow every eigenvalue of ``matrices(p)`` along the parameter values `parameter`.
+
+    Parameters
+    ----------
+    matrices : callable
+        Maps an array of parameter values, shape (m,), to a stack of square matrices (m, k, k).
+    parameter : array_like
+        Initial, ascending parameter grid; points are inserted where needed.
+    min_overlap : float
+        A step is refined while some branch's eigenvector overlap ``|v_iᴴ v_{i+1}|`` is below this,
+        unless another eigenvalue lies within ``max_jump`` of it (near a coalescence).
+    max_jump : float
+        A step is refined while some branch moves more than ``max_jump · max(|λ|, |λ_min|)``, with
+        λ_min the smallest nonzero watched eigenvalue at the first parameter value.
+    min_step : float
+        Steps are not refined below this width.
+    max_points : int
+        Upper bound on the number of parameter values.
+    right_of : float
+        Only branches with real part above this at either end of a step decide refinement
+        (left of it, e.g. at a Kelvin–Voigt accumulation point, branches need not be resolved).
+    also_refine : callable, optional
+        ``also_refine(grid, values)`` returns indices i of further steps ``[grid[i], grid[i+1]]`` to
+        halve, given the tracked values so far (used to resolve humps of the real part).
+    watch : callable, optional
+        ``watch(values, vectors)`` at the first parameter value gives a boolean mask of the branches
+        that decide refinement (default all); with `right_of` both must hold.
+
+    Returns
+    -------
+    Branches
+    """
+    grid = np.asarray(parameter, dtype=float)
+    values, vectors = _eig(matrices(grid))
+    solves = grid.size
+    watched_branches = np.ones(values.shape[-1], bool) if watch is None else watch(values[0], vectors[0])
+    # Jumps are measured against |λ|, but never against less than the smallest nonzero |λ| at the start.
+    start = np.abs(values[0][watched_branches])
+    floor = start[start > 0].min() if (start > 0).any() else 1.0
+    while True:
+        refine = []
+        for i in range(grid.size - 1):
+            perm = _match(values[i], vectors[i], values[i + 1], vectors[i + 1])
+            # Reorder the next point at once so that the following step compares matched columns.
+            values[i + 1], vectors[i + 1] = values[i + 1][perm], vectors[i + 1][:, perm]
+            watched = watched_branches & (np.maximum(values[i].real, values[i + 1].real) > right_of)
+            scale = np.maximum(np.abs(values[i]), floor)
+            overlap = np.abs(np.sum(vectors[i].conj() * vectors[i + 1], axis=0))
+            jump = np.abs(values[i + 1] - values[i]) / scale
+            # Eigenvectors of two nearly equal eigenvalues (near a coalescence, where they become
+            # parallel) cannot tell the branches apart, and need not: either pairing is continuous.
+            gap = np.abs(values[i][:, None] - values[i][None, :])
+            np.fill_diagonal(gap, np.inf)
+            isolated = gap.min(axis=1) / scale > max_jump
+            lost = watched & isolated & (overlap < min_overlap)
+            unclear = lost.any() or (jump[watched] > max_jump).any()
+            if unclear and grid[i + 1] - grid[i] > min_step:
+                refine.append(i)
+        if also_refine is not None:
+            extra = [i for i in also_refine(grid, values) if grid[i + 1] - grid[i] > min_step]
+            refine = sorted(set(refine) | set(extra))
+        if not refine or grid.size + len(refine) > max_points:
+            break
+        new = 0.5 * (grid[refine] + grid[np.array(refine) + 1])
+        new_values, new_vectors = _eig(matrices(new))
+        solves += new.size
+        order = np.argsort(np.concatenate([grid, new]), kind="stable")
+        grid = np.concatenate([grid, new])[order]
+        values = np.concatenate([values, new_values])[order]
+        vectors = np.concatenate([vectors, new_vectors])[order]
+    return Branches(grid, values, vectors, solves)

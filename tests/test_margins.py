@@ -1,0 +1,80 @@
+"""Margins against independent frequency-response computations."""
+
+from __future__ import annotations
+
+import warnings
+
+import control
+import numpy as np
+import pytest
+
+from aeroflex import DEFAULT_ORDER, Model
+from aeroflex.locus import loop
+from aeroflex.margins import MARGIN_COLUMNS, loop_margins, margins_table
+
+
+def dense_reference(a, b, c):
+    """python-control's own margins on a dense frequency response from its own state-space evaluation."""
+    omega = np.geomspace(1e-2, 1e4, 20_000)
+    response = control.ss(a, b, c, 0).frequency_response(omega)
+    return control.stability_margins(control.frd(response.complex.ravel(), omega))
+
+
+@pytest.mark.parametrize("order", [DEFAULT_ORDER, 2 * DEFAULT_ORDER])
+@pytest.mark.parametrize("vary", ["k1", "k2"])
+@pytest.mark.parametrize("k_scale", [1.0, 20.0])
+def test_margins_agree_with_a_dense_frequency_grid(paper, order, vary, k_scale):
+    model = Model.build(paper, order)
+    a, b, c, design = loop(model, vary)
+    ours = loop_margins(a, b, k_scale * design * c)
+    ref = dense_reference(a, b, k_scale * design * c)
+    for mine, theirs in zip([ours[0], ours[1], ours[3], ours[4]], [ref[0], ref[1], ref[3], ref[4]]):
+        if np.isinf(theirs) or np.isnan(theirs):
+            assert np.isinf(mine) == np.isinf(theirs) and np.isnan(mine) == np.isnan(theirs)
+        else:
+            assert mine == pytest.approx(theirs, rel=1e-5)
+
+
+def test_margins_agree_with_the_polynomial_route_at_low_order(paper):
+    """At N = 3 python-control's polynomial route still works; at 8 it raises LinAlgError."""
+    model = Model.build(paper, 3)
+    a, b, c, design = loop(model, "k1")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        poly = control.stability_margins(control.ss(a, b, design * c, 0))
+    ours = loop_margins(a, b, design * c)
+    assert ours[1] == pytest.approx(poly[1], rel=1e-9) and ours[4] == pytest.approx(poly[4], rel=1e-9)
+    assert np.isinf(ours[0]) and np.isinf(poly[0])
+
+
+def test_gain_margin_of_a_loop_with_a_phase_crossover():
+    """L(s) = 8 / (s + 1)³: phase −180° at ω = √3 where |L| = 1, so the gain margin is exactly 1."""
+    sys = control.ss(control.tf([8.0], [1.0, 3.0, 3.0, 1.0]))
+    gm, pm, sm, wpc, wgc, wms = loop_margins(sys.A, sys.B, sys.C, np.geomspace(1e-2, 1e2, 2000))
+    assert wpc == pytest.approx(np.sqrt(3.0), rel=1e-10) and gm == pytest.approx(1.0, rel=1e-10)
+    assert wgc == pytest.approx(np.sqrt(3.0), rel=1e-8) and pm == pytest.approx(0.0, abs=1e-6)
+
+
+def test_margins_table_columns_and_values(paper):
+    model = Model.build(paper, 6)
+    table = margins_table(model, [0.0, 1.0])
+    assert list(table.columns) == MARGIN_COLUMNS
+    assert table["airspeed"].tolist() == [0.0, 240.0]
+    assert table["stable"].all()
+    # the twist loop never reaches |L| = 1: no crossover, infinite margins stay inf, frequencies NaN
+    assert np.isinf(table["M_phase_margin_deg"]).all() and table["M_wcg"].isna().all()
+    spec = np.linalg.eigvals(model.state_matrix(1.0))
+    assert table.loc[1, "spectral_abscissa"] == pytest.approx(spec.real.max(), rel=1e-12)
+
+
+def test_disk_margin_is_below_each_single_loop_disk_margin(paper):
+    """Perturbing both loops at once cannot leave more margin than perturbing one alone.
+    The single-loop balanced disk margin is 1 / max |S − 1/2| with S = 1/(1 + L)."""
+    model = Model.build(paper, 6)
+    dm = margins_table(model, [1.0])["disk_margin"].iloc[0]
+    omega = np.geomspace(1e-2, 1e4, 20000)
+    for vary in ("k1", "k2"):
+        a, b, c, design = loop(model, vary)
+        response = control.ss(a, b, design * c, 0).frequency_response(omega).complex.ravel()
+        single = 1.0 / np.max(np.abs(1.0 / (1.0 + response) - 0.5))
+        assert dm <= single * (1 + 1e-6)
