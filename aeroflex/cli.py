@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -242,6 +243,59 @@ def _cmd_margins(args: argparse.Namespace) -> None:
     print(f"note: {params.note()}")
 
 
+def _cmd_certify(args: argparse.Namespace) -> None:
+    from .certificate import certified_speed, optimise
+    from .flutter import flutter_boundary
+
+    params = parameters_from(args)
+    s = speed_ratio_from(args, params)
+    if (args.eps1 is None) != (args.eps2 is None):
+        raise CLIError("--eps1 and --eps2 go together")
+    eps = dict(eps1=args.eps1, eps2=args.eps2)
+    cert = optimise(params, speed_ratio=s, free_eps=args.free_eps, **eps)
+    model = Model.build(params, args.order)
+    controller = dataclasses.replace(params.controller, eps1=cert.eps1, eps2=cert.eps2)
+    abscissa = float(np.linalg.eigvals(model.state_matrix(s, eps1=cert.eps1, eps2=cert.eps2)).real.max())
+    speed = certified_speed(params, free_eps=args.free_eps, **eps)
+    speed_range = args.speed_range or (0.0, 30.0 * params.aero.U_ref)
+    flutter = flutter_boundary(model, speed_range, controller=controller)
+    out = {
+        "assumption_holds": cert.holds, "failed": list(cert.failed),
+        "K_m1": cert.constants.K_m1, "K_m2": cert.constants.K_m2,
+        "eps1_star": cert.constants.eps1_star, "eps2_star": cert.constants.eps2_star,
+        "eps1": cert.eps1, "eps2": cert.eps2, "lambdas": cert.lambdas, "mu3": cert.mu3, "mu6": cert.mu6,
+        "mu_m": cert.mu_m, "alpha": cert.alpha, "rate": _finite(cert.rate), "K_E": cert.K_E,
+        "K_omega": cert.K_omega, "K_omega_y": cert.K_omega_y, "K_phi": cert.K_phi,
+        "multipliers": cert.multipliers, "spectral_abscissa": abscissa,
+        "spectral_energy_rate": -2 * abscissa,
+        "conservatism": _finite(-2 * abscissa / cert.rate) if cert.holds else None,
+        "certified_speed": speed, "flutter_speed": flutter.speed, "flutter_status": flutter.status,
+        "flutter_speed_range": list(speed_range), "airspeed": s * params.aero.U_ref,
+        "absolute_values_used": cert.absolute_values_used, "assumed": sorted(params.assumed),
+    }  # fmt: skip
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return
+    verdict = "holds" if cert.holds else f"fails ({', '.join(cert.failed)})"
+    print(f"Assumption 1 {verdict} at eps1 = {cert.eps1:.6g}, eps2 = {cert.eps2:.6g} 1/s, airspeed {out['airspeed']:g} m/s")
+    print(f"  K_m1 = {cert.constants.K_m1:.6g}, K_m2 = {cert.constants.K_m2:.6g}, "
+          f"eps1* = {cert.constants.eps1_star:.6g}, eps2* = {cert.constants.eps2_star:.6g}")  # fmt: skip
+    if cert.holds:
+        print(f"  certified rate Lambda = {cert.rate:.6g} 1/s, K_E = {cert.K_E:.6g}: E(t) <= K_E E(0) exp(-Lambda t)")
+        print(f"  true energy decay rate -2 s(A_N) = {-2 * abscissa:.6g} 1/s: the certificate is "
+              f"{out['conservatism']:.4g} times slower")  # fmt: skip
+    flutter_text = "none" if flutter.speed is None else f"{flutter.speed:.6g} m/s"
+    print(f"  certified speed {speed:.6g} m/s; closed-loop flutter speed in {speed_range[0]:g}..{speed_range[1]:g} m/s: "
+          f"{flutter_text}")  # fmt: skip
+    if cert.absolute_values_used:
+        print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
+    print(f"note: {params.note()}")
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``aeroflex`` command."""
     parser = _Parser(prog="aeroflex", description="Control engineering of a flexible wing with a tip store.")
@@ -291,6 +345,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-disk", action="store_true", help="skip the MIMO disk margin")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=_cmd_margins)
+
+    p = sub.add_parser("certify", help="the paper's Lyapunov certificate beside the spectrum")
+    add_model_options(p)
+    add_airspeed_options(p)
+    eps = p.add_mutually_exclusive_group()
+    eps.add_argument("--free-eps", action="store_true", help="optimise eps1, eps2 within their bounds too")
+    eps.add_argument("--eps1", type=_non_negative("--eps1"), help="eps1, 1/s (with --eps2; default the preset's)")
+    p.add_argument("--eps2", type=_non_negative("--eps2"), help="eps2, 1/s")
+    p.add_argument("--speed-range", type=_range("--speed-range", False), metavar="A:B",
+                   help="where to look for the closed-loop flutter speed, m/s (default 0 to 30 U_ref)")  # fmt: skip
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=_cmd_certify)
     return parser
 
 

@@ -198,7 +198,7 @@ class Parameters:
         return Parameters.from_values(
             values,
             name=self.name,
-            assumed=self.assumed - overrides.keys(),
+            assumed=frozenset(self.assumed - set(overrides)),
             provenance=self.provenance,
         )
 

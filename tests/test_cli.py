@@ -155,3 +155,27 @@ def test_analysis_bad_input(capsys, args, message, tmp_path, monkeypatch):
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
     assert list(tmp_path.iterdir()) == []
+
+
+CERTIFY_KEYS = {"assumption_holds", "failed", "K_m1", "K_m2", "eps1_star", "eps2_star", "eps1", "eps2", "lambdas",
+                "mu3", "mu6", "rate", "K_E", "K_omega", "K_omega_y", "K_phi", "multipliers", "spectral_abscissa",
+                "spectral_energy_rate", "conservatism", "certified_speed", "flutter_speed",
+                "absolute_values_used"}  # fmt: skip
+
+
+def test_certify_json_contract(capsys, paper):
+    assert main(["certify", "--json", "--order", "6", "--speed-range", "0:2000"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert CERTIFY_KEYS <= set(out)
+    assert out["assumption_holds"] is True and out["failed"] == [] and out["absolute_values_used"] is True
+    assert out["eps1"] == paper.controller.eps1 and set(out["lambdas"]) == {f"lambda{i}" for i in range(1, 7)}
+    assert out["conservatism"] == pytest.approx(out["spectral_energy_rate"] / out["rate"])
+    assert 0 < out["rate"] < out["spectral_energy_rate"]
+    assert out["certified_speed"] > 240.0 and out["flutter_speed"] is None
+
+
+def test_certify_refuses_without_store(capsys):
+    assert main(["certify", "--preset", "goland"]) == 2
+    assert "the paper's certificate needs m_s > 0" in capsys.readouterr().err
+    assert main(["certify", "--eps1", "0.001"]) == 2
+    assert "--eps1 and --eps2 go together" in capsys.readouterr().err

@@ -1,0 +1,402 @@
+"""The paper's Lyapunov certificate (Sections 3–4) and its optimisation.
+
+Lemma 1 gives K_m1, K_m2 (the second inner product is equivalent to the energy norm for
+ε_i < K_mi), Lemma 3 gives ε1*, ε2* (dissipativity of A1), Assumption 1 gives λ1…λ6, μ3, μ6, and
+Theorem 3 the rate Λ = μ_m / (1 + α) with E(t) ≤ K_E E(0) e^{−Λt}, K_E = (1 + α)/(1 − α)
+(Corollary 2). Corollary 3 bounds the displacements: ‖ψ(·,t)‖∞ ≤ K_ψ √E(0) e^{−Λt/2}.
+
+The paper states α, β, γ ≥ 0, yet its own case has β_φ = γ_φ = −α_φ/2. Each Young or Poincaré bound
+of the proof stays valid with |coefficient| in place of the coefficient, so aeroflex uses absolute
+values throughout and says so (``absolute_values_used``). At speed ratio s the alphas scale by s²
+and the betas and gammas by s (DESIGN.md section 3). Λ does not involve k1, k2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import minimize
+
+from .model import Model
+from .parameters import ParameterError, Parameters
+from .spectrum import spectral_abscissa
+
+__all__ = [
+    "CertificateError",
+    "Constants",
+    "Certificate",
+    "constants",
+    "evaluate",
+    "optimise",
+    "certified_speed",
+    "against_spectrum",
+    "INEQUALITIES",
+]
+
+PI = math.pi
+INEQUALITIES = ("eps1 bound", "eps2 bound", "lambda1 > 0", "lambda3 > 0", "lambda4 > 0", "lambda6 > 0",
+                "mu3 > 0", "mu6 > 0")  # fmt: skip
+"""Names of the conditions of Assumption 1 as reported in ``failed``: ``eps1 bound`` is
+0 < ε1 < min(ε1*, K_m1), and so on."""
+
+
+class CertificateError(ParameterError):
+    """The parameter set is outside the paper's hypotheses (m_s, J_s, η must be > 0)."""
+
+
+def _div(num: float, den: float) -> float:
+    """num/den with a zero denominator read as +inf (a bound that does not bind)."""
+    return math.inf if den == 0 else num / den
+
+
+@dataclass(frozen=True)
+class Constants:
+    """Parameter-only constants of Lemmas 1 and 3."""
+
+    K_m1: float
+    K_m2: float
+    eps1_star: float
+    eps2_star: float
+    lambda_min_M: float
+    lambda_max_M: float
+    lambda_min_Ms: float
+    lambda_max_Ms: float
+
+    @property
+    def eps1_max(self) -> float:
+        """Upper bound of ε1 in Assumption 1, 1/s."""
+        return min(self.eps1_star, self.K_m1)
+
+    @property
+    def eps2_max(self) -> float:
+        """Upper bound of ε2 in Assumption 1, 1/s."""
+        return min(self.eps2_star, self.K_m2)
+
+
+def _require_hypotheses(p: Parameters) -> None:
+    w = p.wing
+    for name, value in (("m_s", w.m_s), ("J_s", w.J_s), ("eta_w", w.eta_w), ("eta_phi", w.eta_phi)):
+        if value <= 0:
+            raise CertificateError(
+                f"parameter {name} = {value}: the paper's certificate needs {name} > 0 "
+                "(Lemma 1 and Assumption 1 divide by the store and Kelvin-Voigt terms)"
+            )
+
+
+@lru_cache(maxsize=64)
+def constants(p: Parameters) -> Constants:
+    """K_m1, K_m2 (Lemma 1), ε1*, ε2* (Lemma 3) and the extreme eigenvalues of M and M_s."""
+    _require_hypotheses(p)
+    w = p.wing
+    l, rho, Iw, Iws, ms, Jss, eta_w, eta_p = w.l, w.rho, w.I_w, w.I_w_star, w.m_s, w.J_s_star, w.eta_w, w.eta_phi
+    x = abs(w.x_c)
+    cw, cp = math.sqrt(w.EI / rho), math.sqrt(w.GJ / Iw)
+    lm, lM = np.linalg.eigvalsh([[rho, rho * w.x_c], [rho * w.x_c, Iws]])
+    lms, lMs = np.linalg.eigvalsh([[ms, ms * w.x_c], [ms * w.x_c, Jss]])
+    K_m1 = min(
+        PI**4 * rho * cw**2 / (4 * l**3 * (1 + x) * (4 * l * rho**1.5 * cw + PI**2 * ms)),
+        cw * lm / (2 * math.sqrt(rho)),
+        _div(cw * lm, 2 * math.sqrt(rho) * x),
+        lms / (2 * ms),
+        _div(lms, 2 * ms * x),
+    )
+    K_m2 = min(
+        PI**2 * Iw * cp**2 / (4 * l**2 * (Iws + rho * x) * math.sqrt(Iw) * cp + PI**2 * l * (Jss + ms * x)),
+        _div(math.sqrt(Iw) * cp * lm, 2 * rho * x),
+        math.sqrt(Iw) * cp * lm / (2 * Iws),
+        _div(lms, 2 * ms * x),
+        lms / (2 * Jss),
+    )
+    eps1_star = min(
+        _div(PI**2 * Iw * eta_p * cp**2, l * x * (4 * l * rho + PI**2 * ms)),
+        2 * PI**4 * rho * eta_w * cw**2
+        / (32 * l**4 * (2 + x) * rho + 8 * PI**2 * l**3 * (2 + x) * ms + PI**4 * rho * eta_w**2 * cw**2),
+    )
+    eps2_star = min(
+        _div(PI**4 * rho * eta_w * cw**2, 4 * l**3 * x * (4 * l * rho + PI**2 * ms)),
+        2 * PI**2 * Iw * eta_p * cp**2
+        / (8 * l**2 * (2 * Iws + x * rho) + 2 * PI**2 * l * (2 * Jss + x * ms) + PI**2 * Iw * eta_p**2 * cp**2),
+    )
+    return Constants(K_m1, K_m2, eps1_star, eps2_star, float(lm), float(lM), float(lms), float(lMs))
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """Assumption 1 and Theorem 3 evaluated at given ε, multipliers and speed ratio.
+
+    Attributes
+    ----------
+    holds : bool
+        Every inequality of Assumption 1 holds.
+    failed : tuple of str
+        Names (`INEQUALITIES`) of the inequalities that fail.
+    rate : float
+        Λ, 1/s (NaN when Assumption 1 fails): E(t) ≤ K_E E(0) e^{−Λt}.
+    K_E, K_omega, K_omega_y, K_phi : float
+        Corollary 2 and 3 constants (K_ψ in m/J^½, 1/J^½, rad/J^½).
+    multipliers : dict
+        r1…r8 and the splits λ3*, λ6*: enough to re-check the certificate.
+    """
+
+    constants: Constants
+    eps1: float
+    eps2: float
+    speed_ratio: float
+    lambdas: dict[str, float]
+    mu3: float
+    mu6: float
+    mu_m: float
+    alpha: float
+    rate: float
+    K_E: float
+    K_omega: float
+    K_omega_y: float
+    K_phi: float
+    multipliers: dict[str, float]
+    failed: tuple[str, ...]
+    absolute_values_used: bool = field(default=False)
+
+    @property
+    def holds(self) -> bool:
+        """Assumption 1 holds at these values."""
+        return not self.failed
+
+
+def _aero(p: Parameters, speed_ratio: float) -> tuple[dict[str, float], bool]:
+    a = p.aero
+    raw = dict(alpha_w=a.alpha_w * speed_ratio**2, alpha_phi=a.alpha_phi * speed_ratio**2,
+               beta_w=a.beta_w * speed_ratio, gamma_w=a.gamma_w * speed_ratio,
+               beta_phi=a.beta_phi * speed_ratio, gamma_phi=a.gamma_phi * speed_ratio)  # fmt: skip
+    return {k: abs(v) for k, v in raw.items()}, any(v < 0 for v in raw.values())
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """Scalars of Assumption 1 for one parameter set and speed ratio (absolute aero values)."""
+
+    l: float
+    rho: float
+    Iw: float
+    Iws: float
+    ms: float
+    Jss: float
+    x: float
+    eta_w: float
+    eta_p: float
+    cw2: float
+    cp2: float
+    aw: float
+    bw: float
+    gw: float
+    ap: float
+    bp: float
+    gp: float
+
+    @classmethod
+    def of(cls, p: Parameters, speed_ratio: float) -> _Problem:
+        w = p.wing
+        aero, _ = _aero(p, speed_ratio)
+        return cls(w.l, w.rho, w.I_w, w.I_w_star, w.m_s, w.J_s_star, abs(w.x_c), w.eta_w, w.eta_phi,
+                   w.EI / w.rho, w.GJ / w.I_w, aero["alpha_w"], aero["beta_w"], aero["gamma_w"],
+                   aero["alpha_phi"], aero["beta_phi"], aero["gamma_phi"])  # fmt: skip
+
+    def lambdas(self, eps1: float, eps2: float, r) -> tuple[float, ...]:
+        """λ1…λ6 of Assumption 1 at ε and multipliers r1…r8."""
+        l, rho, Iw, Iws, ms, Jss, x = self.l, self.rho, self.Iw, self.Iws, self.ms, self.Jss, self.x
+        eta_w, eta_p, cw2, cp2 = self.eta_w, self.eta_p, self.cw2, self.cp2
+        aw, bw, gw, ap, bp, gp = self.aw, self.bw, self.gw, self.ap, self.bp, self.gp
+        r1, r2, r3, r4, r5, r6, r7, r8 = r
+        lam1 = eps1 * (1 - eta_w / (2 * r1) - 8 * l**4 / (PI**4 * rho * cw2) * (aw / r4 + bw / r5 + gw / r3))
+        lam2 = gw + (aw + eps2 * gp) / (2 * r6) + eps1 * gw * r3 / 2 + (bw + gp) / (2 * r7)
+        lam3 = rho * (
+            eta_w * cw2
+            - eps2 * 2 * l**3 * x / PI**2 * (4 * l / PI**2 + ms / rho)
+            - eps1 * (8 * l**4 * (2 + x) / PI**4 + eta_w * cw2 * r1 / 2 + 2 * l**3 * (2 + x) * ms / (PI**2 * rho))
+        )
+        lam4 = eps2 * (1 - eta_p / (2 * r2)) - 4 * l**2 / (PI**2 * Iw * cp2) * (
+            (aw + eps2 * gp) * r6 / 2 + (ap + eps2 * bp) / (2 * r8) + eps1 * aw * r4 / 2 + eps2 * ap
+        )
+        lam5 = bp + (bw + gp) * r7 / 2 + (ap + eps2 * bp) * r8 / 2 + eps1 * bw * r5 / 2
+        lam6 = Iw * (
+            eta_p * cp2
+            - eps1 * l * x / Iw * (2 * l * rho / PI**2 + ms / 2)
+            - eps2 * (2 * l**2 * (2 * Iws + x * rho) / (PI**2 * Iw) + eta_p * cp2 * r2 / 2
+                      + l * (2 * Jss + x * ms) / (2 * Iw))  # fmt: skip
+        )
+        return lam1, lam2, lam3, lam4, lam5, lam6
+
+    def score(self, c: Constants, eps1: float, eps2: float, r) -> float:
+        """Λ where Assumption 1 holds (best split); otherwise minus the normalised violations."""
+        lam1, lam2, lam3, lam4, lam5, lam6 = self.lambdas(eps1, eps2, r)
+        l = self.l
+        mu3 = PI**4 * lam3 / (16 * l**4) - lam2
+        mu6 = PI**2 * lam6 / (4 * l**2) - lam5
+        scale3, scale6 = self.eta_w * self.rho * self.cw2, self.eta_p * self.Iw * self.cp2
+        margins = (lam1 / eps1, lam4 / eps2, lam3 / scale3, lam6 / scale6,
+                   mu3 * 16 * l**4 / (PI**4 * scale3), mu6 * 4 * l**2 / (PI**2 * scale6))  # fmt: skip
+        if min(margins) <= 0 or not (0 < eps1 < c.eps1_max and 0 < eps2 < c.eps2_max):
+            return -sum(max(0.0, -m) for m in margins) - 1.0
+        return _mu_m(self, c, lam1, lam2, lam3, lam4, lam5, lam6, None)[0] / (1 + max(eps1 / c.K_m1, eps2 / c.K_m2))
+
+
+def _mu_m(k: _Problem, c: Constants, lam1, lam2, lam3, lam4, lam5, lam6, split):
+    """μ_m of Theorem 3 and the split (λ3*, λ6*) used; by default the one that maximises μ_m."""
+    l, a = k.l, c.lambda_max_M
+    b3, b6 = PI**2 / (4 * l**3 * c.lambda_max_Ms), 1 / (l * c.lambda_max_Ms)
+    p3, p6 = PI**4 / (16 * l**4), PI**2 / (4 * l**2)
+    if split is None:
+        # each split balances the two terms of the min it enters: (p λ* − offset)/a = b (λ − λ*)
+        split = ((b3 * lam3 + lam2 / a) / (p3 / a + b3), (b6 * lam6 + lam5 / a) / (p6 / a + b6))
+    l3s, l6s = split
+    mu_m = 2 * min(lam1, lam4, (p3 * l3s - lam2) / a, (p6 * l6s - lam5) / a, b3 * (lam3 - l3s), b6 * (lam6 - l6s))
+    return mu_m, split
+
+
+def evaluate(p: Parameters, *, eps1: float | None = None, eps2: float | None = None,
+             multipliers: np.ndarray | None = None, speed_ratio: float = 1.0,
+             split: tuple[float, float] | None = None) -> Certificate:  # fmt: skip
+    """Evaluate Assumption 1 and the constants of Theorem 3 and Corollaries 2–3.
+
+    Parameters
+    ----------
+    p : Parameters
+    eps1, eps2 : float, optional
+        ε of the control law, 1/s (default the parameter set's).
+    multipliers : array_like, shape (8,), optional
+        Young multipliers r1…r8 > 0 (default all 1).
+    speed_ratio : float
+        s = U / U_ref.
+    split : (float, float), optional
+        λ3*, λ6*; by default the split that maximises μ_m.
+    """
+    c = constants(p)
+    eps1 = p.controller.eps1 if eps1 is None else float(eps1)
+    eps2 = p.controller.eps2 if eps2 is None else float(eps2)
+    r = np.ones(8) if multipliers is None else np.asarray(multipliers, dtype=float)
+    if r.shape != (8,) or not np.all(r > 0):
+        raise ParameterError(f"multipliers = {r.tolist()}: need eight values r1..r8 > 0")
+    k = _Problem.of(p, speed_ratio)
+    lam = k.lambdas(eps1, eps2, r)
+    l = k.l
+    mu3 = PI**4 * lam[2] / (16 * l**4) - lam[1]
+    mu6 = PI**2 * lam[5] / (4 * l**2) - lam[4]
+    checks = {
+        "eps1 bound": 0 < eps1 < c.eps1_max, "eps2 bound": 0 < eps2 < c.eps2_max,
+        "lambda1 > 0": lam[0] > 0, "lambda3 > 0": lam[2] > 0, "lambda4 > 0": lam[3] > 0,
+        "lambda6 > 0": lam[5] > 0, "mu3 > 0": mu3 > 0, "mu6 > 0": mu6 > 0,
+    }  # fmt: skip
+    failed = tuple(name for name in INEQUALITIES if not checks[name])
+    alpha = max(eps1 / c.K_m1, eps2 / c.K_m2)
+    mu_m, (l3s, l6s) = _mu_m(k, c, *lam, split)
+    if not failed and not (0 < l3s < lam[2] and 0 < l6s < lam[5]):
+        failed = ("split",)
+    rate = mu_m / (1 + alpha) if not failed else math.nan
+    K_E = (1 + alpha) / (1 - alpha) if alpha < 1 else math.inf
+    K_phi = math.sqrt(8 * l * K_E / (PI * k.Iw * k.cp2))  # the paper's (2/c_phi) sqrt(2l K_E / (pi I_w))
+    K_omega_y = math.sqrt(8 * l * K_E / (PI * k.rho * k.cw2))  # Agmon + Poincare on f' (f'(0) = 0)
+    K_omega = math.sqrt(32 * l**3 * K_E / (PI**3 * k.rho * k.cw2))  # Agmon + twice Poincare on f
+    names = [f"r{i}" for i in range(1, 9)]
+    mult = dict(zip(names, map(float, r))) | {"lambda3_star": float(l3s), "lambda6_star": float(l6s)}
+    lambdas = {f"lambda{i}": float(v) for i, v in enumerate(lam, start=1)}
+    return Certificate(c, eps1, eps2, float(speed_ratio), lambdas, float(mu3), float(mu6), float(mu_m),
+                       float(alpha), float(rate), K_E, K_omega, K_omega_y, K_phi, mult, failed,
+                       _aero(p, speed_ratio)[1])  # fmt: skip
+
+
+def optimise(p: Parameters, *, speed_ratio: float = 1.0, free_eps: bool = False, eps1: float | None = None,
+             eps2: float | None = None, restarts: int = 6, seed: int = 0,
+             stop_when_feasible: bool = False) -> Certificate:  # fmt: skip
+    """The best certified rate Λ over r1…r8 (and over ε within its bounds when `free_eps`).
+
+    The splits λ3*, λ6* are set in closed form (they balance the two terms of μ_m they enter).
+    Nelder–Mead in log r (and logit of ε / its bound) from `restarts` starting points; the best
+    multipliers are returned in the certificate so the result can be re-checked with `evaluate`.
+    Free ε stays below 0.99995 of its bound, so that K_E = (1 + α)/(1 − α) stays finite.
+    With `stop_when_feasible` the search ends at the first point where Assumption 1 holds.
+    """
+    c = constants(p)
+    e1 = p.controller.eps1 if eps1 is None else eps1
+    e2 = p.controller.eps2 if eps2 is None else eps2
+
+    def unpack(z: np.ndarray) -> tuple[np.ndarray, float, float]:
+        r = [10.0 ** min(max(v, -12.0), 12.0) for v in z[:8]]
+        if not free_eps:
+            return r, e1, e2
+        u = [1 / (1 + math.exp(-min(max(v, -10.0), 10.0))) for v in z[8:]]
+        return r, u[0] * c.eps1_max, u[1] * c.eps2_max
+
+    problem = _Problem.of(p, speed_ratio)
+
+    def objective(z: np.ndarray) -> float:
+        r, a1, a2 = unpack(z)
+        return -problem.score(c, a1, a2, r)
+
+    rng = np.random.default_rng(seed)
+    dim = 10 if free_eps else 8
+    starts = [np.zeros(dim)] + [rng.uniform(-3, 3, dim) for _ in range(restarts - 1)]
+    def stop(intermediate_result) -> None:
+        if stop_when_feasible and intermediate_result.fun < 0:
+            raise StopIteration
+
+    best = None
+    for z0 in starts:
+        res = minimize(objective, z0, method="Nelder-Mead", callback=stop,
+                       options=dict(maxiter=2000 * dim, xatol=1e-6, fatol=1e-12, adaptive=True))  # fmt: skip
+        if best is None or res.fun < best.fun:
+            best = res
+        if stop_when_feasible and best.fun < 0:
+            break
+    r, a1, a2 = unpack(best.x)
+    return evaluate(p, eps1=a1, eps2=a2, multipliers=r, speed_ratio=speed_ratio)
+
+
+def certified_speed(p: Parameters, *, free_eps: bool = False, eps1: float | None = None,
+                    eps2: float | None = None, rtol: float = 1e-4, restarts: int = 4,
+                    max_ratio: float = 1e4) -> float:  # fmt: skip
+    """Largest airspeed (m/s) at which the optimiser finds Assumption 1 feasible.
+
+    With ε fixed (`eps1`, `eps2`, default the parameter set's) or free within its bounds.
+    Feasibility is found by search, not proved impossible beyond: the speed is a lower bound of the
+    true certified speed of the paper's conditions. Returns 0 if not feasible even at U = 0.
+    """
+
+    def feasible(s: float) -> bool:
+        return optimise(p, speed_ratio=s, free_eps=free_eps, eps1=eps1, eps2=eps2, restarts=restarts,
+                        stop_when_feasible=True).holds  # fmt: skip
+
+    if not feasible(0.0):
+        return 0.0
+    lo, hi = 0.0, 1.0
+    while feasible(hi):
+        lo, hi = hi, 2 * hi
+        if hi > max_ratio:
+            return math.inf
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if feasible(mid) else (lo, mid)
+    return lo * p.aero.U_ref
+
+
+def against_spectrum(model: Model, k1, k2, speed_ratios) -> pd.DataFrame:
+    """Certified rate Λ beside the true energy decay rate −2·s(A_N) over gains and airspeeds.
+
+    Λ is optimised once per speed ratio (it does not involve k1, k2); the spectrum is computed for
+    every (k1, k2, s). Returns a DataFrame with columns ``k1``, ``k2``, ``airspeed`` (m/s),
+    ``speed_ratio``, ``rate`` (Λ, 1/s, NaN where not certified), ``spectral_abscissa``,
+    ``spectral_energy_rate`` (−2 s, 1/s) and ``conservatism`` (their ratio).
+    """
+    p = model.parameters
+    rows = []
+    for s in np.atleast_1d(speed_ratios):
+        cert = optimise(p, speed_ratio=float(s))
+        g1, g2 = np.meshgrid(np.atleast_1d(k1), np.atleast_1d(k2), indexing="ij")
+        abscissa = spectral_abscissa(model.state_matrix(s, k1=g1, k2=g2))
+        for a1, a2, sa in zip(g1.ravel(), g2.ravel(), abscissa.ravel()):
+            rows.append(dict(k1=float(a1), k2=float(a2), airspeed=float(s * p.aero.U_ref), speed_ratio=float(s),
+                             rate=cert.rate, spectral_abscissa=float(sa), spectral_energy_rate=-2 * float(sa),
+                             conservatism=-2 * float(sa) / cert.rate))  # fmt: skip
+    return pd.DataFrame(rows)
