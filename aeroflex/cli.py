@@ -292,6 +292,29 @@ def _cmd_certify(args: argparse.Namespace) -> None:
     print(f"note: {params.note()}")
 
 
+def _cmd_report(args: argparse.Namespace) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .report import ReportConfig, run_report
+
+    params = parameters_from(args)
+    out = run_report(ReportConfig(params, args.order, args.quick), args.out, only=args.only,
+                     progress=not args.quiet)  # fmt: skip
+    print(f"wrote {out / 'index.md'}")
+
+
+def _cmd_explore(args: argparse.Namespace) -> None:
+    import matplotlib.pyplot as plt
+
+    from .explore import Explorer
+
+    Explorer(parameters_from(args), args.order, args.save_to)
+    if plt.get_backend().lower() == "agg":
+        raise CLIError("no interactive matplotlib backend (no display); run it on a desktop or in Jupyter with ipympl")
+    plt.show()
+
+
 def _finite(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
@@ -357,6 +380,22 @@ def build_parser() -> argparse.ArgumentParser:
                    help="where to look for the closed-loop flutter speed, m/s (default 0 to 30 U_ref)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_certify)
+
+    from .report import STUDY_NAMES
+
+    p = sub.add_parser("report", help="run the studies and write the report folder")
+    add_model_options(p)
+    p.add_argument("--out", default="reports", metavar="DIR", help="report folder (default reports)")
+    p.add_argument("--only", nargs="+", choices=STUDY_NAMES, metavar="STUDY",
+                   help=f"run only these studies ({', '.join(STUDY_NAMES)})")  # fmt: skip
+    p.add_argument("--quick", action="store_true", help="coarser grids, for a fast look")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.set_defaults(run=_cmd_report)
+
+    p = sub.add_parser("explore", help="interactive root-locus explorer with sliders")
+    add_model_options(p)
+    p.add_argument("--save-to", default="explore.toml", metavar="FILE.toml", help="where Save writes the parameters")
+    p.set_defaults(run=_cmd_explore)
     return parser
 
 

@@ -179,3 +179,11 @@ def test_certify_refuses_without_store(capsys):
     assert "the paper's certificate needs m_s > 0" in capsys.readouterr().err
     assert main(["certify", "--eps1", "0.001"]) == 2
     assert "--eps1 and --eps2 go together" in capsys.readouterr().err
+
+
+def test_report_command_writes_one_study(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["report", "--only", "spectrum", "--quick", "--order", "4", "--out", str(out), "--quiet"]) == 0
+    assert (out / "index.md").exists() and (out / "spectrum.md").exists()
+    assert main(["report", "--only", "nothing", "--out", str(out)]) == 2
+    assert "invalid choice: 'nothing'" in capsys.readouterr().err

@@ -1,0 +1,71 @@
+"""The paper's certificate Λ beside the true decay rate −2·s(A_N), and the certified speed beside
+the closed-loop flutter speed."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from aeroflex import Model
+from aeroflex.certificate import CertificateError, against_spectrum, certified_speed, optimise
+from aeroflex.flutter import flutter_boundary
+from aeroflex.report import Page, study_main
+from aeroflex.spectrum import spectral_abscissa
+
+
+def run(page: Page) -> None:
+    page.title = "The paper's Lyapunov certificate against the spectrum"
+    cfg = page.config
+    p = cfg.parameters
+    try:
+        paper_eps = optimise(p)
+    except CertificateError as exc:
+        page.text(f"The certificate does not apply to this parameter set: {exc}.")
+        return
+    model = Model.build(p, cfg.order)
+    free = optimise(p, free_eps=True, restarts=3)
+    rows = []
+    for label, cert in (("paper's ε", paper_eps), ("ε free within its bounds", free)):
+        sa = float(spectral_abscissa(model.state_matrix(eps1=cert.eps1, eps2=cert.eps2)))
+        rows.append({"choice": label, "eps1 (1/s)": cert.eps1, "eps2 (1/s)": cert.eps2, "holds": cert.holds,
+                     "Λ (1/s)": cert.rate, "K_E": cert.K_E, "−2 s(A_N) (1/s)": -2 * sa,
+                     "conservatism": -2 * sa / cert.rate})  # fmt: skip
+    page.text(
+        "Λ is the best certified energy decay rate over the free multipliers r1…r8 and the splits λ3*, λ6* "
+        "(optimised by restarted Nelder–Mead; the multipliers are in the CSV so the result can be re-checked); "
+        "−2·s(A_N) is the true decay rate of the energy of the model; their ratio is the conservatism."
+        + (" Some aerodynamic coefficients are negative: the bounds use their absolute values."
+           if paper_eps.absolute_values_used else "")
+    )  # fmt: skip
+    page.table(pd.DataFrame(rows), "eps", "The paper's ε against the free optimum")
+    page.table(pd.DataFrame([paper_eps.multipliers]), "multipliers", "Multipliers of the paper's-ε certificate")
+    ratios = [0.5, 1.0] if cfg.quick else [0.5, 1.0, 1.5]
+    k1 = p.controller.k1 * np.array([0.2, 1.0, 5.0])
+    k2 = p.controller.k2 * np.array([0.2, 1.0, 5.0])
+    table = against_spectrum(model, k1, k2, ratios)
+    page.table(table, "gains", "Λ does not depend on the gains, the spectrum does")
+    speeds = np.linspace(0.0, 1.6, 5 if cfg.quick else 9)
+    lam = [optimise(p, speed_ratio=s, restarts=3).rate for s in speeds]
+    decay = -2 * spectral_abscissa(model.state_matrix(speeds))
+    fig, ax = plt.subplots(figsize=(7, 4))
+    u = speeds * p.aero.U_ref
+    ax.semilogy(u, decay, "o-", label="−2 s(A_N): true energy decay rate")
+    ax.semilogy(u, lam, "s-", label="Λ: certified rate (paper's ε)")
+    ax.set(xlabel="airspeed U (m/s)", ylabel="rate (1/s)", title="Certified against true decay rate")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    page.figure(fig, "rates", "Certified rate Λ and true energy decay rate against airspeed")
+    top = 30.0 * p.aero.U_ref
+    flutter = flutter_boundary(model, (0.0, top))
+    fixed_speed = certified_speed(p, restarts=3)
+    free_speed = fixed_speed if cfg.quick else certified_speed(p, free_eps=True, restarts=3)
+    page.table(pd.DataFrame([{"certified speed, paper's ε (m/s)": fixed_speed,
+                              "certified speed, ε free (m/s)": free_speed,
+                              "closed-loop flutter speed (m/s)": flutter.speed,
+                              "flutter search": f"{flutter.status}, 0 to {top:g} m/s"}]),
+               "speeds", "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed")  # fmt: skip
+
+
+if __name__ == "__main__":
+    study_main("certificate")

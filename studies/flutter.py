@@ -1,0 +1,45 @@
+"""Flutter and divergence boundaries, open and closed loop, and over a (k1, k2) grid."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from aeroflex import Model
+from aeroflex.flutter import boundary_table, flutter_boundary
+from aeroflex.report import Page, study_main
+
+
+def run(page: Page) -> None:
+    page.title = "Flutter and divergence boundaries"
+    cfg = page.config
+    p = cfg.parameters
+    model = Model.build(p, cfg.order)
+    top = 30.0 * p.aero.U_ref
+    rows = []
+    for closed in (False, True):
+        b = flutter_boundary(model, (0.0, top), closed_loop=closed)
+        rows.append(dict(loop="closed" if closed else "open", status=b.status, speed=b.speed, kind=b.kind,
+                         frequency=b.frequency, mode=b.mode,
+                         windows="; ".join(f"{w.mode}: {w.start or 0:.6g} to {'beyond' if w.end is None else f'{w.end:.6g}'}"
+                                           for w in b.windows)))  # fmt: skip
+    page.text(f"Speed range 0 to {top:g} m/s (30 U_ref). Crossings refined to 1e-8 relative.")
+    page.table(pd.DataFrame(rows), "boundaries", "Lowest crossing and unstable windows (m/s, rad/s)")
+    n = 3 if cfg.quick else 7
+    k1 = np.linspace(0.0, 2 * p.controller.k1, n)
+    k2 = np.linspace(0.0, 2 * p.controller.k2, n)
+    table = boundary_table(model, k1, k2, (0.0, top))
+    page.table(table, "gain_grid", "Closed-loop boundary over a (k1, k2) grid (NaN: none in range)")
+    fig, ax = plt.subplots(figsize=(7, 5))
+    speeds = table["speed"].to_numpy().reshape(n, n)
+    mesh = ax.pcolormesh(k2, k1, np.where(np.isnan(speeds), top, speeds), shading="nearest", cmap="viridis")
+    plt.colorbar(mesh, ax=ax, label=f"flutter speed (m/s; {top:g} = none in range)")
+    ax.plot(p.controller.k2, p.controller.k1, "r*", ms=12, label="paper's gains")
+    ax.set(xlabel="k2 (N·m·s/rad)", ylabel="k1 (N·s/m)", title="Closed-loop flutter speed over the gains")
+    ax.legend()
+    page.figure(fig, "gain_grid", "Closed-loop flutter speed against k1 and k2")
+
+
+if __name__ == "__main__":
+    study_main("flutter")

@@ -1,0 +1,40 @@
+"""Root loci against k1, k2, the gain ray and airspeed, with the V-g-f view."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+
+from aeroflex import Model
+from aeroflex.locus import airspeed_locus, gain_locus
+from aeroflex.plots import plot_airspeed_locus, plot_gain_locus
+from aeroflex.report import Page, study_main
+
+
+def run(page: Page) -> None:
+    page.title = "Root loci against the gains and airspeed"
+    cfg = page.config
+    model = Model.build(cfg.parameters, cfg.order)
+    c = cfg.parameters.controller
+    page.text(
+        "Each gain locus breaks one loop at the plant input with the other closed (the ray scales both); "
+        "points are eigenvalues of A − κBC with adaptive gain steps. × open loop (κ = 0), ○ zeros where "
+        "branches end as κ → ∞, ★ the design point, arrows the direction of growing gain."
+    )
+    fig, axes = plt.subplots(1, 3, figsize=(19, 6))
+    for ax, vary in zip(axes, ("k1", "k2", "ray")):
+        plot_gain_locus(gain_locus(model, vary), ax)
+    fig.tight_layout()
+    page.figure(fig, "gains", f"Loci against k1 (0 to {100 * c.k1:g}), k2 (0 to {100 * c.k2:g}) and κ on the ray")
+    top = 4.0 * cfg.parameters.aero.U_ref if cfg.quick else 30.0 * cfg.parameters.aero.U_ref
+    for closed in (False, True):
+        loop = "closed" if closed else "open"
+        locus = airspeed_locus(model, (0.0, top), closed_loop=closed, points=21 if cfg.quick else 61)
+        page.figure(plot_airspeed_locus(locus), f"airspeed_{loop}",
+                    f"{loop.capitalize()} loop against airspeed, 0 to {top:g} m/s: branches and V-g-f")  # fmt: skip
+        frame = locus.to_frame()
+        page.table(frame.iloc[:: max(1, len(frame) // 40)], f"airspeed_{loop}",
+                   f"{loop.capitalize()}-loop branches against airspeed (every row in the CSV; a sample shown)")  # fmt: skip
+
+
+if __name__ == "__main__":
+    study_main("loci")

@@ -1,0 +1,89 @@
+"""The paper's simulations (its Figures 1–3): open- and closed-loop responses over span and time,
+and the tip control effort, from a documented initial condition."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from aeroflex import Model
+from aeroflex.report import Page, study_main
+from aeroflex.simulate import response, static_state
+
+TIP_FORCE, TIP_MOMENT = 1.0e4, 5.0e3
+"""Static tip loads of the initial condition: N and N·m."""
+
+
+def simulate(model: Model, duration: float, samples: int) -> dict:
+    """Open- and closed-loop responses from the released static deflection, and the tip effort."""
+    x0 = static_state(model, TIP_FORCE, TIP_MOMENT)
+    times = np.linspace(0.0, duration, samples)
+    out = {"times": times, "x0": x0}
+    for loop in ("open", "closed"):
+        out[loop] = response(model, x0, times, closed_loop=loop == "closed")
+    y = model.output_matrix @ out["closed"].T
+    gain = model.feedback_gain()
+    out["effort"] = -(gain @ y)  # [L_tip, M_tip](t)
+    return out
+
+
+def _field_map(ax, model, states, times, which, title):
+    y = np.linspace(0.0, model.parameters.wing.l, 81)
+    omega, phi = model.fields(states, y)
+    data = omega if which == "omega" else np.degrees(phi)
+    limit = np.abs(data).max()
+    mesh = ax.pcolormesh(times, y, data.T, cmap="RdBu_r", vmin=-limit, vmax=limit, shading="auto")
+    ax.set(xlabel="t (s)", ylabel="span y (m)", title=title)
+    plt.colorbar(mesh, ax=ax, label="ω (m)" if which == "omega" else "φ (deg)")
+
+
+def run(page: Page) -> None:
+    page.title = "Paper simulations: open and closed loop"
+    cfg = page.config
+    model = Model.build(cfg.parameters, cfg.order)
+    duration = 4.0 if cfg.quick else 10.0
+    sim = simulate(model, duration, 201 if cfg.quick else 1001)
+    t = sim["times"]
+    c = cfg.parameters.controller
+    page.text(
+        f"Initial condition: the wing at rest in its static deflection under a tip force of {TIP_FORCE:g} N "
+        f"and a tip moment of {TIP_MOMENT:g} N·m (computed without aerodynamics), released at t = 0; this "
+        "state lies in the domain of the operator. The paper gives no initial condition. Airspeed: "
+        f"U_ref = {cfg.parameters.aero.U_ref:g} m/s. Closed loop: k1 = {c.k1:g}, k2 = {c.k2:g}, "
+        f"ε1 = {c.eps1:g}, ε2 = {c.eps2:g}. Time responses by the exact matrix exponential."
+    )
+    fig, axes = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
+    for row, loop in enumerate(("open", "closed")):
+        for col, which in enumerate(("omega", "phi")):
+            name = "bending ω(y, t)" if which == "omega" else "twist φ(y, t)"
+            _field_map(axes[row, col], model, sim[loop], t, which, f"{loop} loop: {name}")
+    fig.tight_layout()
+    page.figure(fig, "fields", "Bending and twist over span and time, open loop (top) and closed loop (bottom)")
+    fig, (ax_l, ax_m) = plt.subplots(1, 2, figsize=(12, 4))
+    ax_l.plot(t, sim["effort"][0] / 1e3)
+    ax_l.set(xlabel="t (s)", ylabel="L_tip (kN)", title="Tip lift L_tip(t)")
+    ax_m.plot(t, sim["effort"][1] / 1e3, color="tab:orange")
+    ax_m.set(xlabel="t (s)", ylabel="M_tip (kN·m)", title="Tip moment M_tip(t)")
+    for ax in (ax_l, ax_m):
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    page.figure(fig, "effort", "Tip control effort of the closed loop (the paper's Figure 3)")
+    energy = {loop: model.energy(sim[loop]) for loop in ("open", "closed")}
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for loop, values in energy.items():
+        ax.semilogy(t, values / values[0], label=f"{loop} loop")
+    ax.set(xlabel="t (s)", ylabel="E(t) / E(0)", title="Energy of the paper")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    page.figure(fig, "energy", "Energy E(t)/E(0), open and closed loop")
+    picks = np.searchsorted(t, [0.0, 1.0, 2.0, duration])
+    page.table(pd.DataFrame({"t (s)": t[picks], "E_open / E(0)": energy["open"][picks] / energy["open"][0],
+                             "E_closed / E(0)": energy["closed"][picks] / energy["closed"][0],
+                             "max |L_tip| so far (N)": [np.abs(sim["effort"][0][: i + 1]).max() for i in picks],
+                             "max |M_tip| so far (N·m)": [np.abs(sim["effort"][1][: i + 1]).max() for i in picks]}),
+               "energy", "Energy and peak effort at a few times")  # fmt: skip
+
+
+if __name__ == "__main__":
+    study_main("simulation")

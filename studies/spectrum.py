@@ -1,0 +1,72 @@
+"""Spectrum: open and closed loop, the Kelvin–Voigt accumulation, convergence in N, modal reduction."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from aeroflex import Model, convergence_table, spectrum
+from aeroflex.report import Page, study_main
+from aeroflex.spectrum import kelvin_voigt_cutoff
+
+
+def _matched_error(reference: np.ndarray, values: np.ndarray) -> float:
+    return max(np.min(np.abs(values - x)) / abs(x) for x in reference)
+
+
+def run(page: Page) -> None:
+    page.title = "Spectrum, convergence and modal reduction"
+    cfg = page.config
+    p = cfg.parameters
+    model = Model.build(p, cfg.order)
+    cutoff = kelvin_voigt_cutoff(p)
+    opened, closed = spectrum(model, closed_loop=False), spectrum(model)
+    fig, ax = plt.subplots(figsize=(8, 6))
+    fine = spectrum(Model.build(p, 3 * cfg.order)).eigenvalues
+    ax.plot(fine.real, fine.imag, ".", color="0.7", ms=4, label=f"closed loop, N = {3 * cfg.order}")
+    ax.plot(opened.eigenvalues.real, opened.eigenvalues.imag, "x", label="open loop")
+    ax.plot(closed.eigenvalues.real, closed.eigenvalues.imag, "o", mfc="none", label="closed loop")
+    if np.isfinite(cutoff):
+        ax.axvline(2 * cutoff, color="tab:red", lw=0.8, ls="--", label="−1/η (accumulation)")
+        ax.axvline(cutoff, color="tab:green", lw=0.8, ls=":", label="−1/(2η)")
+        ax.set_xlim(5 * cutoff, 0.2 * abs(cutoff))
+    ax.set(xlabel="Re λ (1/s)", ylabel="Im λ (1/s)", title="Eigenvalues at U_ref")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    page.figure(fig, "eigenvalues", "Open- and closed-loop eigenvalues; grey: a finer basis shows the accumulation")
+    shown = pd.concat([opened.to_frame().assign(loop="open"), closed.to_frame().assign(loop="closed")])
+    shown = shown[shown["real"] > cutoff]
+    page.table(shown[["loop", "real", "imag", "frequency", "damping_ratio"]], "eigenvalues",
+               "Converged eigenvalues right of −1/(2η) (1/s, rad/s)")  # fmt: skip
+    table = convergence_table(p, cfg.order)
+    page.table(pd.DataFrame({"eigenvalue at N": table["eigenvalue_N"].map(lambda z: f"{z:.10g}"),
+                             "eigenvalue at 2N": table["eigenvalue_2N"].map(lambda z: f"{z:.10g}"),
+                             "estimated relative error": table["relative_error"]}),
+               "convergence", f"Closed-loop eigenvalues at N = {cfg.order} and 2N", floatfmt=".2e")  # fmt: skip
+    orders = list(range(2, 11 if cfg.quick else 15))
+    reference = spectrum(Model.build(p, 32)).eigenvalues
+    reference = reference[reference.real > cutoff]
+    errors = [_matched_error(reference, spectrum(Model.build(p, n)).eigenvalues) for n in orders]
+    modes = list(range(2, 4 * cfg.order // 2 + 1, 2))
+    full = Model.build(p, max(cfg.order, 12))
+    full_ref = spectrum(full).eigenvalues
+    full_ref = full_ref[full_ref.real > cutoff]
+    modal = [_matched_error(full_ref, spectrum(Model.build(p, full.order, modes=r)).eigenvalues) for r in modes]
+    fig, (ax_n, ax_r) = plt.subplots(1, 2, figsize=(12, 4))
+    ax_n.semilogy(orders, errors, "o-")
+    ax_n.set(xlabel="N (basis functions per field)", ylabel="max relative error",
+             title="Convergence in N (against N = 32): exponential")  # fmt: skip
+    ax_r.semilogy(modes, modal, "s-", color="tab:orange")
+    ax_r.set(xlabel="r (in-vacuo modes kept)", ylabel="max relative error",
+             title=f"Modal reduction of the N = {full.order} model")  # fmt: skip
+    for ax in (ax_n, ax_r):
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    page.figure(fig, "convergence", "Error of the eigenvalues right of −1/(2η): Galerkin order and modal reduction")
+    page.table(pd.DataFrame({"modes r": modes, "states": [2 * r for r in modes], "max relative error": modal}),
+               "modal_reduction", "Modal reduction against the full model", floatfmt=".2e")  # fmt: skip
+
+
+if __name__ == "__main__":
+    study_main("spectrum")

@@ -1,0 +1,97 @@
+"""The report, the paper simulation and the explorer."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import matplotlib
+
+matplotlib.use("Agg")
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from aeroflex import Model, load_toml, spectrum  # noqa: E402
+from aeroflex.cli import main  # noqa: E402
+from aeroflex.report import STUDY_NAMES, ReportConfig, run_report  # noqa: E402
+from studies import simulation  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory, paper):
+    out = tmp_path_factory.mktemp("report") / "reports"
+    run_report(ReportConfig(paper, 6, quick=True), out, progress=False)
+    return out
+
+
+def test_report_pages_figures_and_tables_exist(quick_report):
+    index = (quick_report / "index.md").read_text()
+    pages = re.findall(r"\]\((\w+\.md)\)", index)
+    assert pages == [f"{name}.md" for name in STUDY_NAMES]
+    for page in pages:
+        text = (quick_report / page).read_text()
+        assert "aeroflex 0.1.0" in text and "N = 6 per field" in text and "Assumed values" in text
+        assert "| EI " in text and "assumed" in text  # every parameter, the assumed ones marked
+        links = re.findall(r"\]\(([\w.]+\.(?:png|csv))\)", text)
+        assert links, page
+        for link in links:
+            assert (quick_report / link).stat().st_size > 0, link
+
+
+def test_interrupted_report_leaves_the_previous_one(quick_report, paper, monkeypatch):
+    before = {p.name: p.read_bytes() for p in quick_report.iterdir()}
+
+    def boom(page):
+        raise RuntimeError("injected failure")
+
+    monkeypatch.setattr("studies.margins.run", boom)
+    with pytest.raises(RuntimeError, match="injected failure"):
+        run_report(ReportConfig(paper, 4, quick=True), quick_report, progress=False)
+    after = {p.name: p.read_bytes() for p in quick_report.iterdir()}
+    assert after == before
+    assert [p.name for p in quick_report.parent.iterdir()] == ["reports"]  # no staging folder left
+
+
+def test_only_one_study_keeps_the_other_pages(quick_report, paper):
+    before = (quick_report / "flutter.md").read_text()
+    run_report(ReportConfig(paper, 6, quick=True), quick_report, only=["spectrum"], progress=False)
+    assert (quick_report / "flutter.md").read_text() == before
+    assert "spectrum.md" in (quick_report / "index.md").read_text()
+
+
+def test_simulation_energy_and_initial_condition(paper):
+    model = Model.build(paper, 8)
+    sim = simulation.simulate(model, 4.0, 401)
+    e_open, e_closed = model.energy(sim["open"]), model.energy(sim["closed"])
+    assert e_closed[-1] < 1e-3 * e_closed[0] and e_closed[-1] < e_open[-1]
+    assert np.all(e_closed[1:] <= e_open[1:] * (1 + 1e-12))
+    # t = 0 is the static deflection under the tip loads: ω = F y²(3l − y)/(6 EI), φ = M y / GJ
+    # (exact in this basis, and statics decouple bending and twist)
+    w = paper.wing
+    y = np.linspace(0.0, w.l, 41)
+    omega, phi = model.fields(sim["open"][0], y)
+    np.testing.assert_allclose(omega, simulation.TIP_FORCE * y**2 * (3 * w.l - y) / (6 * w.EI), rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(phi, simulation.TIP_MOMENT * y / w.GJ, rtol=1e-9, atol=1e-15)
+    assert model.energy(sim["open"][0]) > 0 and np.all(model.fields(sim["open"][0], y, rate=True)[0] == 0)
+
+
+def test_explorer_shows_the_spectrum_of_aeroflex_spectrum(tmp_path, capsys, paper):
+    from aeroflex.explore import Explorer
+
+    ex = Explorer(paper, order=6, save_to=tmp_path / "state.toml")
+    for name, value in (("k1", 12000.0), ("k2", 800.0), ("eps1", 2e-3), ("eps2", 3e-3), ("airspeed", 300.0)):
+        ex.sliders[name].set_val(value)
+    plotted = ex.points.get_offsets()
+    path = ex.save()
+    assert main(["spectrum", "--params", str(path), "--order", "6", "--count", "200", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    cli = np.array([e["real"] + 1j * e["imag"] for e in out["eigenvalues"]])
+    np.testing.assert_allclose(np.sort_complex(plotted[:, 0] + 1j * plotted[:, 1]), np.sort_complex(cli),
+                               rtol=1e-9, atol=1e-9)  # fmt: skip
+    expected = spectrum(Model.build(paper.replace(k1=12000.0, k2=800.0, eps1=2e-3, eps2=3e-3), 6), 300.0 / 240.0)
+    assert ex.state()["spectral_abscissa"] == pytest.approx(expected.spectral_abscissa, rel=1e-9)
+    loaded = load_toml(path)
+    assert loaded.controller.k1 == 12000.0 and loaded.aero.U_ref == 300.0
+    # the saved file round-trips exactly
+    ex.save(tmp_path / "again.toml")
+    assert load_toml(tmp_path / "again.toml").values() == loaded.values()
