@@ -8,7 +8,7 @@ __version__ = "0.1.0"
 
 from .model import DEFAULT_ORDER, Model
 from .parameters import Aerodynamics, Controller, ParameterError, Parameters, Wing, load_toml, preset
-from .spectrum import Spectrum, convergence_table, converged_order, sort_eigenvalues, spectrum
+from .spectrum import Spectrum, converged_order, convergence_table, sort_eigenvalues, spectrum
 
 __all__ = [
     "__version__",

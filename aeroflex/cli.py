@@ -7,7 +7,7 @@ import dataclasses
 import json
 import math
 import sys
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from tabulate import tabulate

@@ -10,7 +10,9 @@ crossing branch, with the derivative dλ/ds = uᴴ A'(s) v / uᴴ v from the lef
 from __future__ import annotations
 
 import math
+from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -18,8 +20,8 @@ import scipy.linalg
 
 from .model import AffineFamily, Model
 from .parameters import Controller, ParameterError
-from .progress import progress_bar
 from .spectrum import kelvin_voigt_cutoff
+from .sweep import map_points
 from .tracking import track
 
 __all__ = ["Boundary", "UnstableWindow", "flutter_boundary", "family_boundary", "boundary_table"]
@@ -244,9 +246,19 @@ def flutter_boundary(model: Model, speed_range: tuple[float, float] | None = Non
                            modes=model.order)
 
 
+def _boundary_row(model: Model, speed_range, gains: tuple[float, float]) -> dict:
+    base = model.parameters.controller
+    g1, g2 = gains
+    bnd = flutter_boundary(model, speed_range, controller=Controller(g1, g2, base.eps1, base.eps2))
+    return dict(k1=g1, k2=g2, speed=np.nan if bnd.speed is None else bnd.speed, kind=bnd.kind,
+                frequency=bnd.frequency, mode=bnd.mode, status=bnd.status)  # fmt: skip
+
+
 def boundary_table(model: Model, k1: np.ndarray, k2: np.ndarray, speed_range: tuple[float, float] | None = None,
-                   *, progress: bool = False) -> pd.DataFrame:  # fmt: skip
+                   *, progress: bool = False, executor: Executor | None = None) -> pd.DataFrame:  # fmt: skip
     """Closed-loop boundary over a (k1, k2) grid, eps as in the model's controller.
+
+    Grid points run on `executor` if given (one task each), with the same table as the serial run.
 
     Returns
     -------
@@ -254,12 +266,7 @@ def boundary_table(model: Model, k1: np.ndarray, k2: np.ndarray, speed_range: tu
         Columns ``k1``, ``k2``, ``speed`` (m/s, NaN if none), ``kind``, ``frequency`` (rad/s),
         ``mode``, ``status``; one row per grid point, k2 varying fastest.
     """
-    base = model.parameters.controller
-    rows = []
-    grid = [(a, b) for a in np.atleast_1d(k1) for b in np.atleast_1d(k2)]
-    for g1, g2 in progress_bar(grid, "flutter boundary over (k1, k2)", progress):
-        ctrl = Controller(float(g1), float(g2), base.eps1, base.eps2)
-        bnd = flutter_boundary(model, speed_range, controller=ctrl)
-        rows.append(dict(k1=float(g1), k2=float(g2), speed=np.nan if bnd.speed is None else bnd.speed,
-                         kind=bnd.kind, frequency=bnd.frequency, mode=bnd.mode, status=bnd.status))  # fmt: skip
+    grid = [(float(a), float(b)) for a in np.atleast_1d(k1) for b in np.atleast_1d(k2)]
+    rows = map_points(partial(_boundary_row, model, speed_range), grid, executor=executor, progress=progress,
+                      desc="flutter boundary over (k1, k2)")  # fmt: skip
     return pd.DataFrame(rows)

@@ -10,6 +10,8 @@ and the result is python-control's margins tuple ``(gm, pm, sm, wpc, wgc, wms)``
 from __future__ import annotations
 
 import warnings
+from concurrent.futures import Executor
+from functools import partial
 
 import control
 import numpy as np
@@ -19,7 +21,7 @@ from scipy.optimize import brentq, minimize_scalar
 from .locus import loop
 from .model import Model
 from .parameters import Controller
-from .progress import progress_bar
+from .sweep import map_points
 
 __all__ = ["frequency_response", "loop_margins", "margins_table", "frequency_grid", "MARGIN_COLUMNS"]
 
@@ -119,8 +121,27 @@ def _disk_margin(model: Model, speed_ratio: float, controller: Controller, omega
     return float(np.min(dm))
 
 
-def margins_table(model: Model, speed_ratios, *, controller: Controller | None = None,
-                  disk: bool = True, progress: bool = False) -> pd.DataFrame:  # fmt: skip
+def _margin_row(model: Model, ctrl: Controller, disk: bool, s: float) -> dict:
+    """One row of `margins_table` at speed ratio s."""
+    closed = np.linalg.eigvals(model.state_matrix(s, k1=ctrl.k1, k2=ctrl.k2, eps1=ctrl.eps1, eps2=ctrl.eps2))
+    freq = np.abs(closed)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = np.where(freq > 0, -closed.real / freq, np.nan)
+    row = dict(airspeed=s * model.parameters.aero.U_ref, speed_ratio=s,
+               spectral_abscissa=float(closed.real.max()), min_damping_ratio=float(np.nanmin(zeta)))  # fmt: skip
+    omega = None
+    for name, vary in (("L", "k1"), ("M", "k2")):
+        a, b, c, design = loop(model, vary, speed_ratio=s, controller=ctrl)
+        omega = frequency_grid(a) if omega is None else omega
+        gm, pm, _, wpc, wgc, _ = loop_margins(a, b, design * c, omega)
+        row |= {f"{name}_gain_margin": gm, f"{name}_phase_margin_deg": pm, f"{name}_wcg": wgc, f"{name}_wcp": wpc}
+    row["disk_margin"] = _disk_margin(model, s, ctrl, omega[::6]) if disk else np.nan
+    row["stable"] = bool(row["spectral_abscissa"] < 0)
+    return row
+
+
+def margins_table(model: Model, speed_ratios, *, controller: Controller | None = None, disk: bool = True,
+                  progress: bool = False, executor: Executor | None = None) -> pd.DataFrame:  # fmt: skip
     """Margins of each tip loop (the other closed) and the disk margin, against airspeed.
 
     Parameters
@@ -134,6 +155,8 @@ def margins_table(model: Model, speed_ratios, *, controller: Controller | None =
         Compute the MIMO disk margin (slycot's mu bound; the slowest column).
     progress : bool
         Show a progress bar.
+    executor : concurrent.futures.Executor, optional
+        Run the airspeeds there (one task each); the table is the same as the serial one.
 
     Returns
     -------
@@ -141,22 +164,7 @@ def margins_table(model: Model, speed_ratios, *, controller: Controller | None =
         Columns `MARGIN_COLUMNS`. Infinite margins stay ``inf``, undefined ones ``NaN``.
     """
     ctrl = controller or model.parameters.controller
-    rows = []
-    for s in progress_bar(np.atleast_1d(np.asarray(speed_ratios, dtype=float)), "margins", progress):
-        closed = np.linalg.eigvals(model.state_matrix(s, k1=ctrl.k1, k2=ctrl.k2, eps1=ctrl.eps1, eps2=ctrl.eps2))
-        freq = np.abs(closed)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            zeta = np.where(freq > 0, -closed.real / freq, np.nan)
-        row = dict(airspeed=s * model.parameters.aero.U_ref, speed_ratio=s,
-                   spectral_abscissa=float(closed.real.max()), min_damping_ratio=float(np.nanmin(zeta)))  # fmt: skip
-        omega = None
-        for name, vary in (("L", "k1"), ("M", "k2")):
-            a, b, c, design = loop(model, vary, speed_ratio=s, controller=ctrl)
-            omega = frequency_grid(a) if omega is None else omega
-            gm, pm, _, wpc, wgc, _ = loop_margins(a, b, design * c, omega)
-            row |= {f"{name}_gain_margin": gm, f"{name}_phase_margin_deg": pm,
-                    f"{name}_wcg": wgc, f"{name}_wcp": wpc}  # fmt: skip
-        row["disk_margin"] = _disk_margin(model, s, ctrl, omega[::6]) if disk else np.nan
-        row["stable"] = bool(row["spectral_abscissa"] < 0)
-        rows.append(row)
+    ratios = [float(s) for s in np.atleast_1d(np.asarray(speed_ratios, dtype=float))]
+    rows = map_points(partial(_margin_row, model, ctrl, disk), ratios, executor=executor, progress=progress,
+                      desc="margins")  # fmt: skip
     return pd.DataFrame(rows, columns=MARGIN_COLUMNS)

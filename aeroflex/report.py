@@ -13,14 +13,14 @@ import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import pandas as pd
 
 from . import __version__
 from .io import write_text
 from .model import DEFAULT_ORDER
-from .parameters import NAMES, Parameters
+from .parameters import Parameters
 from .progress import progress_bar
 from .spectrum import kelvin_voigt_cutoff
 

@@ -9,7 +9,7 @@ clear, so each branch is a continuous curve through near-crossings.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment

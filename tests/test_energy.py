@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+from conftest import structural
 from scipy.linalg import expm, solve_continuous_lyapunov
 
 from aeroflex import Model
 from aeroflex.basis import gauss_points
-from conftest import structural
 
 
 def field_energy(model, state):

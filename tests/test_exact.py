@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import roots, structural
 
 from aeroflex import Model, spectrum
-from conftest import roots, structural
 
 
 def cantilever_tip_mass(p, count):

@@ -8,14 +8,14 @@ import control
 import matplotlib
 
 matplotlib.use("Agg")
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from control.pzmap import PoleZeroData  # noqa: E402
+import numpy as np
+import pytest
+from control.pzmap import PoleZeroData
 
-from aeroflex import DEFAULT_ORDER, Model  # noqa: E402
-from aeroflex.locus import airspeed_locus, gain_locus  # noqa: E402
-from aeroflex.model import AffineFamily  # noqa: E402
-from aeroflex.tracking import track  # noqa: E402
+from aeroflex import DEFAULT_ORDER, Model
+from aeroflex.locus import airspeed_locus, gain_locus
+from aeroflex.model import AffineFamily
+from aeroflex.tracking import track
 
 
 def same_set(a, b, rtol):
@@ -60,7 +60,7 @@ def test_large_gain_sends_branches_to_zeros_or_infinity(paper, vary, expected_de
     escaping = np.argsort(to_zero)[-expected_degree:]
     assert np.all(np.delete(to_zero, escaping) < 1e-3)
     # high-gain asymptotes of relative degree one: λ ≈ −κ · eig(C B)
-    a, b, c = data.sys.A, data.sys.B, data.sys.C
+    b, c = data.sys.B, data.sys.C
     expected = np.sort(-np.linalg.eigvals(c @ b).real)
     np.testing.assert_allclose(np.sort(final[escaping].real) / data.gains[-1], expected, rtol=1e-2)
 

@@ -8,13 +8,13 @@ import re
 import matplotlib
 
 matplotlib.use("Agg")
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import numpy as np
+import pytest
 
-from aeroflex import Model, load_toml, spectrum  # noqa: E402
-from aeroflex.cli import main  # noqa: E402
-from aeroflex.report import STUDY_NAMES, ReportConfig, run_report  # noqa: E402
-from studies import simulation  # noqa: E402
+from aeroflex import Model, load_toml, spectrum
+from aeroflex.cli import main
+from aeroflex.report import STUDY_NAMES, ReportConfig, run_report
+from studies import simulation
 
 
 @pytest.fixture(scope="module")

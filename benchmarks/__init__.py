@@ -1,0 +1,1 @@
+"""aeroflex benchmarks: ``python -m benchmarks [--json]`` (needs the ``bench`` extra)."""

@@ -1,0 +1,186 @@
+"""Benchmarks of aeroflex, every figure a ratio measured in this run on this machine.
+
+``python -m benchmarks`` prints a table; ``--json`` prints one JSON object with the keys
+``sweep_overhead_ratio``, ``naive_route_ratio``, ``flutter_solves``, ``scan_solves``,
+``dof_ratio_vs_fem`` and the details behind them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import time
+import tracemalloc
+
+import control
+import numpy as np
+
+from aeroflex import DEFAULT_ORDER, Model, preset
+from aeroflex.flutter import flutter_boundary
+from aeroflex.sweep import abscissa_map
+from benchmarks.fem_peer import closed_loop_matrix, refine
+
+TOLERANCE = 1e-8
+
+
+def machine() -> dict:
+    """Cores, BLAS and versions of this run."""
+    try:
+        blas = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
+        blas_name = f"{blas.get('name')} {blas.get('version', '')}".strip()
+    except Exception:  # an older numpy without mode="dicts"
+        blas_name = "unknown"
+    return {"cores": os.cpu_count(), "blas": blas_name, "python": platform.python_version(),
+            "numpy": np.__version__, "control": control.__version__, "machine": platform.machine()}  # fmt: skip
+
+
+def best_of(func, repeats: int = 3) -> float:
+    """Best wall time of `repeats` calls, s."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        func()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def sweep_overhead(model: Model) -> dict:
+    """100 × 100 (k1, k2) abscissa map against bare eigvals on the same prebuilt matrices."""
+    c = model.parameters.controller
+    k1 = np.linspace(0.0, 4 * c.k1, 100)[:, None]
+    k2 = np.linspace(0.0, 4 * c.k2, 100)[None, :]
+    prebuilt = model.state_matrix(1.0, k1=k1, k2=k2)
+    bare = best_of(lambda: np.linalg.eigvals(prebuilt).real.max(axis=-1))
+    ours = best_of(lambda: abscissa_map(model, k1=k1, k2=k2))
+    assert np.array_equal(abscissa_map(model, k1=k1, k2=k2), np.linalg.eigvals(prebuilt).real.max(axis=-1))
+    # The route without aeroflex: assemble, StateSpace, feedback, poles at every point (on a sample).
+    sample = [(float(a), float(b)) for a in k1[::10, 0] for b in k2[0, ::5]]
+    params = model.parameters
+
+    def naive() -> None:
+        for a, b in sample:
+            m = Model.build(params.replace(k1=a, k2=b), model.order)
+            control.feedback(m.plant(1.0), m.feedback_gain()).poles().real.max()
+
+    naive_per_point = best_of(naive, 1) / len(sample)
+    return {"grid_points": 10_000, "bare_eigvals_s": bare, "aeroflex_s": ours,
+            "sweep_overhead_ratio": ours / bare, "naive_per_point_s": naive_per_point,
+            "naive_route_ratio": naive_per_point / (ours / 10_000)}  # fmt: skip
+
+
+def flutter_cost(model: Model) -> dict:
+    """Solves of the flutter finder at 1e-8 against a uniform scan reaching 1e-3."""
+    top = 30.0 * model.parameters.aero.U_ref
+    bnd = flutter_boundary(model, (0.0, top), closed_loop=False, rtol=TOLERANCE)
+    step = 1e-3 * bnd.speed
+    grid = np.arange(0.0, top + step, step)
+    abscissa = abscissa_map(model, speed_ratio=grid / model.parameters.aero.U_ref, closed_loop=False)
+    first = grid[np.argmax(abscissa > 0)]
+    return {"flutter_speed": bnd.speed, "flutter_solves": bnd.solves, "scan_solves": int(grid.size),
+            "scan_error": abs(first - bnd.speed) / bnd.speed}  # fmt: skip
+
+
+def _slow(a: np.ndarray, cutoff: float) -> np.ndarray:
+    values = np.linalg.eigvals(a)
+    return refine(a, values[values.real > cutoff])
+
+
+def _mismatch(reference: np.ndarray, values: np.ndarray) -> float:
+    return max(np.min(np.abs(values - x)) / abs(x) for x in reference)
+
+
+def accuracy_per_dof() -> dict:
+    """Unknowns each discretization needs for the closed-loop eigenvalues of `paper` right of −1/(2η)
+    to 1e-8 relative. Both are solved the same way (in-vacuo modal energy coordinates, dense eigvals,
+    then Rayleigh-quotient refinement of the slow eigenvalues)."""
+    p = preset("paper")
+    cutoff = -1.0 / (2 * p.wing.eta_w)
+    reference = _slow(Model.build(p, 24).state_matrix(), cutoff)
+    ours = next(n for n in range(2, 25) if _mismatch(reference, _slow(Model.build(p, n).state_matrix(), cutoff)) <= TOLERANCE)
+    elements, errors = 4, {}
+    while True:
+        errors[elements] = _mismatch(reference, _slow(closed_loop_matrix(p, elements), cutoff))
+        if errors[elements] <= TOLERANCE or elements > 400:
+            break
+        elements = int(math.ceil(elements * 1.25))
+    fem_dofs = 4 * elements  # 2 per Hermite node and 2 per P2 element, less the root DOFs
+    return {"aeroflex_order": ours, "aeroflex_dofs": 2 * ours, "fem_elements": elements, "fem_dofs": fem_dofs,
+            "fem_error": errors[elements], "dof_ratio_vs_fem": fem_dofs / (2 * ours)}  # fmt: skip
+
+
+def growth() -> dict:
+    """Time and peak traced memory against the order N and against the sweep size."""
+    p = preset("paper")
+    by_order = []
+    for n in (4, 8, 16, 32):
+        tracemalloc.start()
+        start = time.perf_counter()
+        m = Model.build(p, n)
+        np.linalg.eigvals(m.state_matrix())
+        elapsed = time.perf_counter() - start
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        by_order.append({"order": n, "states": 4 * n, "seconds": elapsed, "peak_MiB": peak / 2**20})
+    model = Model.build(p, DEFAULT_ORDER)
+    by_grid = []
+    for points in (100, 1_000, 10_000):
+        k1 = np.linspace(0.0, 2e4, points)
+        tracemalloc.start()
+        start = time.perf_counter()
+        abscissa_map(model, k1=k1)
+        elapsed = time.perf_counter() - start
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        by_grid.append({"points": points, "seconds": elapsed, "peak_MiB": peak / 2**20})
+    return {"by_order": by_order, "by_grid": by_grid,
+            "sweep_memory_ratio_1e4_vs_1e3": by_grid[2]["peak_MiB"] / by_grid[1]["peak_MiB"]}  # fmt: skip
+
+
+TARGETS = {"sweep_overhead_ratio": ("<=", 1.3), "flutter_solves": ("<=", 40), "dof_ratio_vs_fem": (">=", 10.0)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    args = parser.parse_args()
+    model = Model.build(preset("paper"), DEFAULT_ORDER)
+    result = {"machine": machine(), "order": DEFAULT_ORDER}
+    result |= sweep_overhead(model)
+    result |= flutter_cost(model)
+    result |= accuracy_per_dof()
+    result["growth"] = growth()
+    result["targets_met"] = {
+        key: (result[key] <= bound if op == "<=" else result[key] >= bound) for key, (op, bound) in TARGETS.items()
+    }
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return
+    m = result["machine"]
+    print(f"aeroflex benchmarks · {m['cores']} cores · BLAS {m['blas']} · numpy {m['numpy']} · "
+          f"python-control {m['control']} · N = {DEFAULT_ORDER}")  # fmt: skip
+    rows = [
+        ("sweep overhead (100x100 abscissa map / bare eigvals)", f"{result['sweep_overhead_ratio']:.3f}", "<= 1.3"),
+        ("naive python-control route / aeroflex, per point", f"{result['naive_route_ratio']:.0f}", ""),
+        ("flutter solves to 1e-8", str(result["flutter_solves"]), "<= 40"),
+        ("uniform scan solves to 1e-3", str(result["scan_solves"]), ""),
+        (f"unknowns to 1e-8: FEM peer {result['fem_dofs']} / aeroflex {result['aeroflex_dofs']}",
+         f"{result['dof_ratio_vs_fem']:.1f}", ">= 10"),
+        ("sweep peak memory, 10^4 / 10^3 points", f"{result['growth']['sweep_memory_ratio_1e4_vs_1e3']:.2f}", "flat"),
+    ]  # fmt: skip
+    width = max(len(r[0]) for r in rows)
+    for name, value, target in rows:
+        print(f"{name:<{width}}  {value:>8}  {target}")
+    for entry in result["growth"]["by_order"]:
+        print(f"  order {entry['order']:>2} ({entry['states']:>3} states): {entry['seconds'] * 1e3:7.1f} ms, "
+              f"{entry['peak_MiB']:6.2f} MiB peak")  # fmt: skip
+    for entry in result["growth"]["by_grid"]:
+        print(f"  sweep {entry['points']:>6} points: {entry['seconds']:7.3f} s, {entry['peak_MiB']:6.2f} MiB peak")
+    missed = [k for k, ok in result["targets_met"].items() if not ok]
+    print("targets: all met" if not missed else f"targets missed: {', '.join(missed)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,60 @@
+"""Batched sweeps: agreement with bare eigenvalues, and scale-out on executors."""
+
+from __future__ import annotations
+
+from concurrent.futures import ProcessPoolExecutor
+
+import distributed
+import numpy as np
+import pandas as pd
+import pytest
+
+from aeroflex import Model
+from aeroflex.flutter import boundary_table
+from aeroflex.margins import margins_table
+from aeroflex.sweep import abscissa_map
+
+
+@pytest.fixture(scope="module")
+def model(paper):
+    return Model.build(paper, 6)
+
+
+@pytest.fixture(scope="module")
+def grid():
+    return np.linspace(0.0, 2e4, 23)[:, None], np.linspace(0.0, 1e4, 17)[None, :]
+
+
+def test_abscissa_map_equals_eigenvalues_of_each_matrix(model, grid):
+    k1, k2 = grid
+    out = abscissa_map(model, k1=k1, k2=k2, speed_ratio=1.5, chunk_size=50)
+    assert out.shape == (23, 17)
+    for i, j in [(0, 0), (5, 3), (22, 16)]:
+        a = model.state_matrix(1.5, k1=k1[i, 0], k2=k2[0, j])
+        assert out[i, j] == np.linalg.eigvals(a).real.max()
+
+
+def run_all(model, grid, executor):
+    k1, k2 = grid
+    return (abscissa_map(model, k1=k1, k2=k2, executor=executor, chunk_size=64),
+            margins_table(model, [0.0, 1.0, 2.0], disk=False, executor=executor),
+            boundary_table(model, [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0), executor=executor))  # fmt: skip
+
+
+def assert_same(serial, other):
+    np.testing.assert_array_equal(serial[0], other[0])
+    pd.testing.assert_frame_equal(serial[1], other[1])
+    pd.testing.assert_frame_equal(serial[2], other[2])
+
+
+def test_process_pool_gives_the_serial_results_in_order(model, grid):
+    serial = run_all(model, grid, None)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        assert_same(serial, run_all(model, grid, pool))
+
+
+def test_dask_cluster_gives_the_serial_results_in_order(model, grid):
+    serial = run_all(model, grid, None)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            assert_same(serial, run_all(model, grid, client.get_executor()))
