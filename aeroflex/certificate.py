@@ -13,6 +13,7 @@ and the betas and gammas by s (DESIGN.md section 3). Λ does not involve k1, k2.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -23,6 +24,7 @@ from scipy.optimize import minimize
 
 from .model import Model
 from .parameters import ParameterError, Parameters
+from .simulate import response, sup_norms
 from .spectrum import spectral_abscissa
 
 __all__ = [
@@ -34,6 +36,7 @@ __all__ = [
     "optimise",
     "certified_speed",
     "against_spectrum",
+    "trajectory_check",
     "INEQUALITIES",
 ]
 
@@ -400,3 +403,23 @@ def against_spectrum(model: Model, k1, k2, speed_ratios) -> pd.DataFrame:
                              rate=cert.rate, spectral_abscissa=float(sa), spectral_energy_rate=-2 * float(sa),
                              conservatism=-2 * float(sa) / cert.rate))  # fmt: skip
     return pd.DataFrame(rows)
+
+
+def trajectory_check(model: Model, certificate: Certificate, x0: np.ndarray, times: np.ndarray) -> pd.DataFrame:
+    """Theorem 3 and Corollary 3 along a closed-loop trajectory of the model (exact exponential).
+
+    The closed loop uses the certificate's ε. Each ``*_ratio`` column is the measured quantity over
+    its certified bound, so the certificate holds along the trajectory where every ratio is ≤ 1:
+    ``energy_ratio = E(t) / (K_E E(0) e^{−Λt})`` and, for ψ in ω, ω_y, φ,
+    ``psi_ratio = ‖ψ(·,t)‖∞ / (K_ψ √E(0) e^{−Λt/2})``.
+    """
+    controller = dataclasses.replace(model.parameters.controller, eps1=certificate.eps1, eps2=certificate.eps2)
+    states = response(model, x0, times, speed_ratio=certificate.speed_ratio, controller=controller)
+    energy = model.energy(states)
+    decay = np.exp(-certificate.rate * np.asarray(times))
+    out = {"t": times, "energy": energy, "energy_ratio": energy / (certificate.K_E * energy[0] * decay)}
+    norms = sup_norms(model, states)
+    for name, constant in (("omega", certificate.K_omega), ("omega_y", certificate.K_omega_y),
+                           ("phi", certificate.K_phi)):  # fmt: skip
+        out[f"{name}_ratio"] = norms[name] / (constant * np.sqrt(energy[0]) * np.sqrt(decay))
+    return pd.DataFrame(out)

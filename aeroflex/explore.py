@@ -74,7 +74,7 @@ class Explorer:
     def update(self) -> None:
         """Recompute and redraw for the current slider values."""
         p, s = self.parameters, self.speed_ratio
-        model = dataclasses.replace(self.model, parameters=p)
+        model = self.model.with_controller(p.controller)
         spec = spectrum(model, s)
         self.eigenvalues = spec.eigenvalues
         locus = gain_locus(model, "k1", speed_ratio=s, points=30)

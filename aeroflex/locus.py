@@ -120,7 +120,8 @@ def gain_locus(model: Model, vary: str = "k1", *, gain_range: tuple[float, float
     vary : {'k1', 'k2', 'ray'}
     gain_range : (float, float), optional
         Locus gains from, to (N·s/m for k1, N·m·s/rad for k2, dimensionless κ on the ray). Default
-        0 to 100 times the design gain.
+        0 to 100 times the design gain; with a zero design gain, 0 to the gain whose loop term
+        ‖κ B C‖ is ten times the lowest in-vacuo frequency.
     speed_ratio : float
         s = U / U_ref.
     points : int
@@ -133,10 +134,13 @@ def gain_locus(model: Model, vary: str = "k1", *, gain_range: tuple[float, float
         ``.zeros``; ``.plot()`` draws it with python-control.
     """
     a, b, c, design = loop(model, vary, speed_ratio=speed_ratio, controller=controller)
-    lower, upper = gain_range if gain_range is not None else (0.0, 100.0 * (design or 1.0))
+    bc = b @ c
+    if gain_range is None:
+        scale = 100.0 * design if design > 0 else 10.0 * model.omega[0] / np.linalg.norm(bc, 2)
+        gain_range = (0.0, scale)
+    lower, upper = gain_range
     if not (0 <= lower < upper and np.isfinite(upper)):
         raise ParameterError(f"gain_range = {lower}:{upper}: need 0 <= A < B, finite")
-    bc = b @ c
     cutoff = kelvin_voigt_cutoff(model.parameters)
     branches = track(lambda g: a - g[:, None, None] * bc, _gain_grid(lower, upper, points),
                      right_of=cutoff, max_points=1500)  # fmt: skip

@@ -12,6 +12,7 @@ mass matrix is ever formed. At speed ratio ``s = U / U_ref`` and gains ``k1, k2,
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -24,9 +25,9 @@ from .parameters import Controller, ParameterError, Parameters
 __all__ = ["Model", "AffineFamily", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
 
 DEFAULT_ORDER = 8
-"""Basis functions per field. Measured (see ``studies/spectrum`` and ``tests/test_convergence``):
-the smallest N at which every closed-loop eigenvalue of ``paper`` right of −1/(2η) agrees with
-order 2N to 1e-9 relative."""
+"""Basis functions per field. Measured, not assumed: the smallest N at which every closed-loop
+eigenvalue of ``paper`` right of −1/(2η) agrees with order 2N to 1e-9 relative (N = 7: 1.0e-9,
+N = 8: 1.5e-10); ``tests/test_model.py`` re-measures it with `spectrum.converged_order`."""
 
 INPUTS = ("L_tip", "M_tip")
 OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
@@ -150,6 +151,12 @@ class Model:
         inv_omega2, vectors = inv_omega2[:keep], vectors[:, :keep]
         omega = 1.0 / np.sqrt(inv_omega2)
         return cls(parameters, assembly, omega, (scale[:, None] * vectors) * omega[None, :], raw)
+
+    def with_controller(self, controller: Controller) -> Model:
+        """The same reduced model with other gains and ε: nothing is re-assembled or re-factorized
+        (the controller enters only through `state_matrix`)."""
+        params = dataclasses.replace(self.parameters, controller=controller)
+        return Model(params, self.assembly, self.omega, self.modes, self._raw)
 
     # --- affine parts, in energy coordinates -------------------------------------------------------
 

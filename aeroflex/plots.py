@@ -23,14 +23,14 @@ def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 120) -> None:
 
 
 def _view(points: np.ndarray, left: float) -> tuple[tuple[float, float], tuple[float, float]]:
-    """Axis limits that show the points right of `left`."""
-    shown = points[np.isfinite(points) & (points.real > left)]
+    """Axis limits that show the points right of `left` with |Im| up to ten times |left|."""
+    shown = points[np.isfinite(points) & (points.real > left) & (np.abs(points.imag) <= 10 * abs(left))]
     if shown.size == 0:
         shown = points[np.isfinite(points)]
-    re_lo, re_hi = shown.real.min(), max(shown.real.max(), 0.0)
+    re_lo, re_hi = min(shown.real.min(), left), max(shown.real.max(), 0.0)
     im = max(np.abs(shown.imag).max(), 1.0)
     pad = 0.08 * (re_hi - re_lo + 1e-12)
-    return (re_lo - pad, re_hi + pad), (-1.1 * im, 1.1 * im)
+    return (re_lo - pad, re_hi + pad), (-1.3 * im, 1.3 * im)
 
 
 def plot_gain_locus(data: GainLocus, ax: plt.Axes | None = None, *, left: float | None = None) -> plt.Axes:
@@ -50,6 +50,7 @@ def plot_gain_locus(data: GainLocus, ax: plt.Axes | None = None, *, left: float 
     if left is None:
         slowest = design[np.argsort(np.abs(design))[:8]]
         left = 3.0 * data.cutoff if np.isfinite(data.cutoff) else 1.5 * min(slowest.real.min(), -1.0)
+    left = float(left)
     xlim, ylim = _view(np.concatenate([data.poles, design]), left)
     for b in range(data.loci.shape[1]):
         branch = data.loci[:, b]

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from typing import TypeVar
 from collections.abc import Iterable
+from typing import TypeVar
 
 from tqdm.auto import tqdm
 

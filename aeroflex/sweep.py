@@ -8,9 +8,9 @@ Chunks can run on any `concurrent.futures.Executor` (a process pool, or a Dask c
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor
 from typing import TypeVar
-from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 

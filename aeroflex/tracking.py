@@ -8,8 +8,8 @@ clear, so each branch is a continuous curve through near-crossings.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment

@@ -8,10 +8,18 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.certificate import CertificateError, against_spectrum, certified_speed, optimise
+from aeroflex.certificate import (
+    CertificateError,
+    against_spectrum,
+    certified_speed,
+    optimise,
+    trajectory_check,
+)
 from aeroflex.flutter import flutter_boundary
 from aeroflex.report import Page, study_main
+from aeroflex.simulate import static_state
 from aeroflex.spectrum import spectral_abscissa
+from studies.simulation import TIP_FORCE, TIP_MOMENT
 
 
 def run(page: Page) -> None:
@@ -56,6 +64,12 @@ def run(page: Page) -> None:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     page.figure(fig, "rates", "Certified rate Λ and true energy decay rate against airspeed")
+    times = np.linspace(0.0, 10.0, 201)
+    check = trajectory_check(model, paper_eps, static_state(model, TIP_FORCE, TIP_MOMENT), times)
+    worst = check[["energy_ratio", "omega_ratio", "omega_y_ratio", "phi_ratio"]].max()
+    page.table(pd.DataFrame([worst.to_dict()]), "trajectory",
+               "Largest ratio of each quantity to its certified bound along the closed-loop response of the "
+               "simulation study over 10 s (≤ 1: the bound holds)")  # fmt: skip
     top = 30.0 * p.aero.U_ref
     flutter = flutter_boundary(model, (0.0, top))
     fixed_speed = certified_speed(p, restarts=3)

@@ -10,9 +10,16 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from aeroflex import Model, spectrum
-from aeroflex.certificate import CertificateError, against_spectrum, constants, evaluate, optimise
+from aeroflex.certificate import (
+    CertificateError,
+    against_spectrum,
+    constants,
+    evaluate,
+    optimise,
+    trajectory_check,
+)
 from aeroflex.parameters import Parameters
-from aeroflex.simulate import response, sup_norms
+from aeroflex.simulate import response
 
 PI = math.pi
 
@@ -153,11 +160,22 @@ def test_certificate_never_beats_the_model(data):
     assert cert.rate <= -2 * abscissa
     # trajectories of the Galerkin model (exact exponential) obey Theorem 3 and Corollary 3
     x0 = np.random.default_rng(0).standard_normal(2 * model.size) / (1 + np.arange(2 * model.size) % model.size)
-    times = np.linspace(0.0, 5.0, 51)
-    states = response(model, x0, times)
-    energy = model.energy(states)
-    e0 = energy[0]
-    assert np.all(energy <= cert.K_E * e0 * np.exp(-cert.rate * times) * (1 + 1e-9))
-    norms = sup_norms(model, states)
-    for name, constant in (("omega", cert.K_omega), ("omega_y", cert.K_omega_y), ("phi", cert.K_phi)):
-        assert np.all(norms[name] <= constant * np.sqrt(e0) * np.exp(-cert.rate * times / 2) * (1 + 1e-9))
+    check = trajectory_check(model, cert, x0, np.linspace(0.0, 5.0, 51))
+    ratios = check[["energy_ratio", "omega_ratio", "omega_y_ratio", "phi_ratio"]].to_numpy()
+    assert np.all(ratios <= 1 + 1e-9)
+    # and the energy really decays: the bound is not met trivially by a growing denominator
+    assert check["energy"].iloc[-1] < check["energy"].iloc[0]
+
+
+def test_trajectory_check_by_hand(paper):
+    """The ratio columns against a direct computation at one time."""
+    cert = optimise(paper, restarts=2)
+    model = Model.build(paper, 6)
+    x0 = np.zeros(2 * model.size)
+    x0[0] = 1.0
+    check = trajectory_check(model, cert, x0, np.array([0.0, 0.5]))
+    states = response(model, x0, np.array([0.0, 0.5]))
+    energy = 0.5 * np.sum(states**2, axis=1)
+    assert check["energy_ratio"].iloc[1] == pytest.approx(energy[1] / (cert.K_E * energy[0] * np.exp(-cert.rate * 0.5)))
+    phi = np.abs(model.fields(states[1], np.linspace(0, paper.wing.l, 201))[1]).max()
+    assert check["phi_ratio"].iloc[1] == pytest.approx(phi / (cert.K_phi * np.sqrt(energy[0]) * np.exp(-cert.rate * 0.25)))
