@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import sys
 from collections.abc import Callable, Sequence
 
@@ -309,10 +310,12 @@ def _cmd_explore(args: argparse.Namespace) -> None:
 
     from .explore import Explorer
 
-    Explorer(parameters_from(args), args.order, args.save_to)
+    params = parameters_from(args)
     if plt.get_backend().lower() == "agg":
         raise CLIError("no interactive matplotlib backend (no display); run it on a desktop or in Jupyter with ipympl")
+    explorer = Explorer(params, args.order, args.save_to)
     plt.show()
+    print(f"explorer closed; Save writes {explorer.save_to}")
 
 
 def _finite(value: float) -> float | None:
@@ -410,6 +413,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ParameterError, CLIError) as exc:
         print(f"aeroflex {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into a reader that stopped early (e.g. head)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     return 0
 
 

@@ -149,7 +149,7 @@ def random_parameters(draw):
         st.floats(50.0, 1000.0), st.floats(0.005, 0.05), st.floats(0.0, 4.0)))  # fmt: skip
 
 
-@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_certificate_never_beats_the_model(data):
     p = random_parameters(data.draw)
