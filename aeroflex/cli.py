@@ -322,83 +322,80 @@ def _finite(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
+_FLAGS = {
+    "open-loop": dict(action="store_true", help="the plant without the controller"),
+    "json": dict(action="store_true", help="print one JSON object"),
+    "csv": dict(metavar="FILE", help="also write the result as CSV"),
+    "quiet": dict(action="store_true", help="no progress display"),
+}
+
+
+def _subcommand(sub, name: str, help: str, run: Callable[[argparse.Namespace], None], *,
+                airspeed: bool = False, flags: Sequence[str] = ()) -> argparse.ArgumentParser:  # fmt: skip
+    """A subcommand with the model options, optionally the airspeed options, and common flags."""
+    p = sub.add_parser(name, help=help)
+    add_model_options(p)
+    if airspeed:
+        add_airspeed_options(p)
+    for flag in flags:
+        p.add_argument(f"--{flag}", **_FLAGS[flag])
+    p.set_defaults(run=run)
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``aeroflex`` command."""
+    from .report import STUDY_NAMES
+
     parser = _Parser(prog="aeroflex", description="Control engineering of a flexible wing with a tip store.")
     parser.add_argument("--version", action="version", version=f"aeroflex {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    p = sub.add_parser("spectrum", help="eigenvalues of the reduced model")
-    add_model_options(p)
-    add_airspeed_options(p)
-    p.add_argument("--open-loop", action="store_true", help="the plant without the controller")
-    p.add_argument("--count", type=_positive_int("--count"), default=10, help="eigenvalues shown (default 10)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(run=_cmd_spectrum)
 
-    p = sub.add_parser("locus", help="root locus against a gain or airspeed, as a PNG (and CSV)")
-    add_model_options(p)
-    add_airspeed_options(p)
+    p = _subcommand(sub, "spectrum", "eigenvalues of the reduced model", _cmd_spectrum, airspeed=True,
+                    flags=("open-loop", "json"))  # fmt: skip
+    p.add_argument("--count", type=_positive_int("--count"), default=10, help="eigenvalues shown (default 10)")
+
+    p = _subcommand(sub, "locus", "root locus against a gain or airspeed, as a PNG (and CSV)", _cmd_locus,
+                    airspeed=True, flags=("open-loop", "csv", "quiet"))  # fmt: skip
     p.add_argument("--vary", choices=["k1", "k2", "ray", "airspeed"], required=True,
                    help="k1 or k2 (the other loop closed), ray: (k1, k2) = kappa (k1, k2)_design, or airspeed")  # fmt: skip
     p.add_argument("--range", type=_range("--range", False), metavar="A:B",
                    help="gain range (kappa on the ray), or airspeed range in m/s")  # fmt: skip
     p.add_argument("--out", required=True, metavar="FILE.png", help="figure to write")
-    p.add_argument("--csv", metavar="FILE", help="also write the branches as CSV")
-    p.add_argument("--open-loop", action="store_true", help="airspeed locus of the plant without controller")
-    p.add_argument("--quiet", action="store_true", help="no progress display")
-    p.set_defaults(run=_cmd_locus)
 
-    p = sub.add_parser("flutter", help="lowest flutter or divergence speed in a speed range")
-    add_model_options(p)
-    p.add_argument("--open-loop", action="store_true", help="the plant without controller")
+    p = _subcommand(sub, "flutter", "lowest flutter or divergence speed in a speed range", _cmd_flutter,
+                    flags=("open-loop", "json", "csv", "quiet"))  # fmt: skip
     p.add_argument("--speed-range", type=_range("--speed-range", False), metavar="A:B",
                    help="airspeeds in m/s (default 0 to 3 U_ref)")  # fmt: skip
     p.add_argument("--k1-grid", type=_range("--k1-grid", True), metavar="A:B:N", help="closed-loop boundary over k1 values")
     p.add_argument("--k2-grid", type=_range("--k2-grid", True), metavar="A:B:N", help="... and k2 values")
-    p.add_argument("--csv", metavar="FILE", help="write the (k1, k2) table as CSV")
-    p.add_argument("--json", action="store_true", help="print JSON")
-    p.add_argument("--quiet", action="store_true", help="no progress display")
-    p.set_defaults(run=_cmd_flutter)
 
-    p = sub.add_parser("margins", help="gain, phase and disk margins against airspeed")
-    add_model_options(p)
+    p = _subcommand(sub, "margins", "gain, phase and disk margins against airspeed", _cmd_margins,
+                    flags=("csv", "quiet"))  # fmt: skip
     speeds = p.add_mutually_exclusive_group(required=True)
     speeds.add_argument("--speeds", type=_range("--speeds", True), metavar="A:B:N", help="N airspeeds from A to B m/s")
     speeds.add_argument("--speed-ratios", type=_range("--speed-ratios", True), metavar="A:B:N",
                         help="N speed ratios U/U_ref from A to B")  # fmt: skip
-    p.add_argument("--csv", metavar="FILE", help="write the table as CSV")
     p.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     p.add_argument("--no-disk", action="store_true", help="skip the MIMO disk margin")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(run=_cmd_margins)
 
-    p = sub.add_parser("certify", help="the paper's Lyapunov certificate beside the spectrum")
-    add_model_options(p)
-    add_airspeed_options(p)
+    p = _subcommand(sub, "certify", "the paper's Lyapunov certificate beside the spectrum", _cmd_certify,
+                    airspeed=True, flags=("json",))  # fmt: skip
     eps = p.add_mutually_exclusive_group()
     eps.add_argument("--free-eps", action="store_true", help="optimise eps1, eps2 within their bounds too")
     eps.add_argument("--eps1", type=_non_negative("--eps1"), help="eps1, 1/s (with --eps2; default the preset's)")
     p.add_argument("--eps2", type=_non_negative("--eps2"), help="eps2, 1/s")
     p.add_argument("--speed-range", type=_range("--speed-range", False), metavar="A:B",
                    help="where to look for the closed-loop flutter speed, m/s (default 0 to 30 U_ref)")  # fmt: skip
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(run=_cmd_certify)
 
-    from .report import STUDY_NAMES
-
-    p = sub.add_parser("report", help="run the studies and write the report folder")
-    add_model_options(p)
+    p = _subcommand(sub, "report", "run the studies and write the report folder", _cmd_report, flags=("quiet",))
     p.add_argument("--out", default="reports", metavar="DIR", help="report folder (default reports)")
     p.add_argument("--only", nargs="+", choices=STUDY_NAMES, metavar="STUDY",
                    help=f"run only these studies ({', '.join(STUDY_NAMES)})")  # fmt: skip
     p.add_argument("--quick", action="store_true", help="coarser grids, for a fast look")
-    p.add_argument("--quiet", action="store_true", help="no progress display")
-    p.set_defaults(run=_cmd_report)
 
-    p = sub.add_parser("explore", help="interactive root-locus explorer with sliders")
-    add_model_options(p)
+    p = _subcommand(sub, "explore", "interactive root-locus explorer with sliders", _cmd_explore)
     p.add_argument("--save-to", default="explore.toml", metavar="FILE.toml", help="where Save writes the parameters")
-    p.set_defaults(run=_cmd_explore)
     return parser
 
 
