@@ -18,7 +18,7 @@ from control.pzmap import PoleZeroData
 
 from .model import AffineFamily, Model
 from .parameters import Controller, ParameterError
-from .spectrum import kelvin_voigt_cutoff
+from .spectrum import damping_ratio, kelvin_voigt_cutoff
 from .tracking import Branches, track
 
 __all__ = ["GainLocus", "AirspeedLocus", "gain_locus", "airspeed_locus", "loop", "transmission_zeros"]
@@ -178,16 +178,13 @@ class AirspeedLocus:
         (rad/s), ``damping_ratio``."""
         columns = np.flatnonzero(self.relevant) if relevant_only else np.arange(self.values.shape[1])
         values = self.values[:, columns]
-        freq = np.abs(values)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            zeta = np.where(freq > 0, -values.real / freq, np.nan)
         m = self.airspeed.size
         return pd.DataFrame({
             "airspeed": np.repeat(self.airspeed, columns.size),
             "branch": np.tile(columns, m),
             "mode": np.tile(np.array(self.labels, dtype=object)[columns], m),
             "real": values.real.ravel(), "imag": values.imag.ravel(),
-            "frequency": freq.ravel(), "damping_ratio": zeta.ravel(),
+            "frequency": np.abs(values).ravel(), "damping_ratio": damping_ratio(values).ravel(),
         })  # fmt: skip
 
 

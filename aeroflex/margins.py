@@ -21,6 +21,7 @@ from scipy.optimize import brentq, minimize_scalar
 from .locus import loop
 from .model import Model
 from .parameters import Controller
+from .spectrum import damping_ratio
 from .sweep import map_points
 
 __all__ = ["frequency_response", "loop_margins", "margins_table", "frequency_grid", "MARGIN_COLUMNS"]
@@ -124,11 +125,8 @@ def _disk_margin(model: Model, speed_ratio: float, controller: Controller, omega
 def _margin_row(model: Model, ctrl: Controller, disk: bool, s: float) -> dict:
     """One row of `margins_table` at speed ratio s."""
     closed = np.linalg.eigvals(model.state_matrix(s, k1=ctrl.k1, k2=ctrl.k2, eps1=ctrl.eps1, eps2=ctrl.eps2))
-    freq = np.abs(closed)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        zeta = np.where(freq > 0, -closed.real / freq, np.nan)
-    row = dict(airspeed=s * model.parameters.aero.U_ref, speed_ratio=s,
-               spectral_abscissa=float(closed.real.max()), min_damping_ratio=float(np.nanmin(zeta)))  # fmt: skip
+    row = dict(airspeed=s * model.parameters.aero.U_ref, speed_ratio=s, spectral_abscissa=float(closed.real.max()),
+               min_damping_ratio=float(np.nanmin(damping_ratio(closed))))  # fmt: skip
     omega = None
     for name, vary in (("L", "k1"), ("M", "k2")):
         a, b, c, design = loop(model, vary, speed_ratio=s, controller=ctrl)

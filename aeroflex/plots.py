@@ -10,6 +10,7 @@ import numpy as np
 
 from .io import write_bytes
 from .locus import AirspeedLocus, GainLocus
+from .spectrum import damping_ratio
 
 __all__ = ["plot_gain_locus", "plot_airspeed_locus", "save_figure"]
 
@@ -87,13 +88,10 @@ def plot_airspeed_locus(locus: AirspeedLocus, *, modes: int = 6) -> plt.Figure:
     u = locus.airspeed
     for b in columns:
         branch = locus.values[:, b]
-        freq = np.abs(branch)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            zeta = np.where(freq > 0, -branch.real / freq, np.nan)
         (line,) = ax_z.plot(branch.real, branch.imag, "-", lw=1.3, label=locus.labels[b])
         ax_z.plot(branch.real[0], branch.imag[0], "o", color=line.get_color(), ms=4)
         ax_z.plot(branch.real[-1], branch.imag[-1], ">", color=line.get_color(), ms=5)
-        ax_g.plot(u, zeta, "-", color=line.get_color(), label=locus.labels[b])
+        ax_g.plot(u, damping_ratio(branch), "-", color=line.get_color(), label=locus.labels[b])
         ax_f.plot(u, branch.imag, "-", color=line.get_color(), label=locus.labels[b])
     loop = "closed loop" if locus.closed_loop else "open loop"
     ax_z.axvline(0.0, color="grey", lw=0.8)

@@ -12,6 +12,8 @@ from .parameters import Parameters
 
 __all__ = [
     "Spectrum",
+    "damping_ratio",
+    "relative_mismatch",
     "sort_eigenvalues",
     "spectrum",
     "spectral_abscissa",
@@ -47,6 +49,20 @@ def sort_eigenvalues(values: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
     freq_key = np.round(freq / max(tol, np.finfo(float).tiny))
     order = np.lexsort((-by_real.imag, freq_key, cluster))
     return by_real[order]
+
+
+def damping_ratio(values: np.ndarray) -> np.ndarray:
+    """Damping ratio ``−Re λ / |λ|`` of each eigenvalue (NaN for λ = 0)."""
+    values = np.asarray(values)
+    freq = np.abs(values)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(freq > 0, -values.real / freq, np.nan)
+
+
+def relative_mismatch(reference: np.ndarray, values: np.ndarray) -> float:
+    """Largest relative distance from a reference eigenvalue to the nearest of `values`."""
+    values = np.asarray(values)
+    return float(max(np.min(np.abs(values - x)) / abs(x) for x in np.asarray(reference)))
 
 
 def spectral_abscissa(matrices: np.ndarray) -> np.ndarray:
@@ -85,9 +101,7 @@ class Spectrum:
     @property
     def damping_ratio(self) -> np.ndarray:
         """Damping ratio ``−Re λ / |λ|`` of each eigenvalue (NaN for λ = 0)."""
-        freq = self.frequency
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(freq > 0, -self.eigenvalues.real / freq, np.nan)
+        return damping_ratio(self.eigenvalues)
 
     def to_frame(self) -> pd.DataFrame:
         """Table with columns ``real``, ``imag`` (1/s), ``frequency`` (rad/s), ``damping_ratio``."""

@@ -20,6 +20,7 @@ import numpy as np
 
 from aeroflex import DEFAULT_ORDER, Model, preset
 from aeroflex.flutter import flutter_boundary
+from aeroflex.spectrum import relative_mismatch
 from aeroflex.sweep import abscissa_map
 from benchmarks.fem_peer import closed_loop_matrix, refine
 
@@ -88,10 +89,6 @@ def _slow(a: np.ndarray, cutoff: float) -> np.ndarray:
     return refine(a, values[values.real > cutoff])
 
 
-def _mismatch(reference: np.ndarray, values: np.ndarray) -> float:
-    return max(np.min(np.abs(values - x)) / abs(x) for x in reference)
-
-
 def accuracy_per_dof() -> dict:
     """Unknowns each discretization needs for the closed-loop eigenvalues of `paper` right of −1/(2η)
     to 1e-8 relative. Both are solved the same way (in-vacuo modal energy coordinates, dense eigvals,
@@ -99,10 +96,10 @@ def accuracy_per_dof() -> dict:
     p = preset("paper")
     cutoff = -1.0 / (2 * p.wing.eta_w)
     reference = _slow(Model.build(p, 24).state_matrix(), cutoff)
-    ours = next(n for n in range(2, 25) if _mismatch(reference, _slow(Model.build(p, n).state_matrix(), cutoff)) <= TOLERANCE)
+    ours = next(n for n in range(2, 25) if relative_mismatch(reference, _slow(Model.build(p, n).state_matrix(), cutoff)) <= TOLERANCE)
     elements, errors = 4, {}
     while True:
-        errors[elements] = _mismatch(reference, _slow(closed_loop_matrix(p, elements), cutoff))
+        errors[elements] = relative_mismatch(reference, _slow(closed_loop_matrix(p, elements), cutoff))
         if errors[elements] <= TOLERANCE or elements > 400:
             break
         elements = int(math.ceil(elements * 1.25))

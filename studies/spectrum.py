@@ -8,11 +8,7 @@ import pandas as pd
 
 from aeroflex import Model, convergence_table, spectrum
 from aeroflex.report import Page, study_main
-from aeroflex.spectrum import kelvin_voigt_cutoff
-
-
-def _matched_error(reference: np.ndarray, values: np.ndarray) -> float:
-    return max(np.min(np.abs(values - x)) / abs(x) for x in reference)
+from aeroflex.spectrum import kelvin_voigt_cutoff, relative_mismatch
 
 
 def run(page: Page) -> None:
@@ -47,12 +43,12 @@ def run(page: Page) -> None:
     orders = list(range(2, 11 if cfg.quick else 15))
     reference = spectrum(Model.build(p, 32)).eigenvalues
     reference = reference[reference.real > cutoff]
-    errors = [_matched_error(reference, spectrum(Model.build(p, n)).eigenvalues) for n in orders]
+    errors = [relative_mismatch(reference, spectrum(Model.build(p, n)).eigenvalues) for n in orders]
     modes = list(range(2, 4 * cfg.order // 2 + 1, 2))
     full = Model.build(p, max(cfg.order, 12))
     full_ref = spectrum(full).eigenvalues
     full_ref = full_ref[full_ref.real > cutoff]
-    modal = [_matched_error(full_ref, spectrum(Model.build(p, full.order, modes=r)).eigenvalues) for r in modes]
+    modal = [relative_mismatch(full_ref, spectrum(Model.build(p, full.order, modes=r)).eigenvalues) for r in modes]
     fig, (ax_n, ax_r) = plt.subplots(1, 2, figsize=(12, 4))
     ax_n.semilogy(orders, errors, "o-")
     ax_n.set(xlabel="N (basis functions per field)", ylabel="max relative error",
