@@ -133,8 +133,9 @@ def _margin_row(model: Model, ctrl: Controller, disk: bool, s: float) -> dict:
         omega = frequency_grid(a) if omega is None else omega
         gm, pm, _, wpc, wgc, _ = loop_margins(a, b, design * c, omega)
         row |= {f"{name}_gain_margin": gm, f"{name}_phase_margin_deg": pm, f"{name}_wcg": wgc, f"{name}_wcp": wpc}
-    row["disk_margin"] = _disk_margin(model, s, ctrl, omega[::6]) if disk else np.nan
     row["stable"] = bool(row["spectral_abscissa"] < 0)
+    # a disk margin measures how far a stable loop is from instability: undefined for an unstable one
+    row["disk_margin"] = _disk_margin(model, s, ctrl, omega[::6]) if disk and row["stable"] else np.nan
     return row
 
 
@@ -159,7 +160,8 @@ def margins_table(model: Model, speed_ratios, *, controller: Controller | None =
     Returns
     -------
     DataFrame
-        Columns `MARGIN_COLUMNS`. Infinite margins stay ``inf``, undefined ones ``NaN``.
+        Columns `MARGIN_COLUMNS`. Infinite margins stay ``inf``, undefined ones ``NaN`` (the disk
+        margin where the closed loop is not asymptotically stable).
     """
     ctrl = controller or model.parameters.controller
     ratios = [float(s) for s in np.atleast_1d(np.asarray(speed_ratios, dtype=float))]

@@ -78,3 +78,10 @@ def test_disk_margin_is_below_each_single_loop_disk_margin(paper):
         response = control.ss(a, b, design * c, 0).frequency_response(omega).complex.ravel()
         single = 1.0 / np.max(np.abs(1.0 / (1.0 + response) - 0.5))
         assert dm <= single * (1 + 1e-6)
+
+
+def test_disk_margin_is_undefined_for_an_unstable_loop(goland):
+    # the Goland wing without controller diverges beyond 276 m/s
+    table = margins_table(Model.build(goland, 6), [1.0, 3.0])
+    assert table["stable"].tolist() == [True, False]
+    assert np.isfinite(table.loc[0, "disk_margin"]) and np.isnan(table.loc[1, "disk_margin"])
