@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import lru_cache, partial
 
 import numpy as np
 import pandas as pd
@@ -26,6 +27,7 @@ from .model import Model
 from .parameters import ParameterError, Parameters
 from .simulate import response, sup_norms
 from .spectrum import spectral_abscissa
+from .sweep import map_points
 
 __all__ = [
     "CertificateError",
@@ -384,25 +386,28 @@ def certified_speed(p: Parameters, *, free_eps: bool = False, eps1: float | None
     return lo * p.aero.U_ref
 
 
-def against_spectrum(model: Model, k1, k2, speed_ratios) -> pd.DataFrame:
+def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, s: float) -> list[dict]:
+    """Rows of `against_spectrum` at one speed ratio."""
+    p = model.parameters
+    rate = optimise(p, speed_ratio=s).rate
+    g1, g2 = np.meshgrid(k1, k2, indexing="ij")
+    abscissa = spectral_abscissa(model.state_matrix(s, k1=g1, k2=g2))
+    return [dict(k1=float(a1), k2=float(a2), airspeed=s * p.aero.U_ref, speed_ratio=s, rate=rate,
+                 spectral_abscissa=float(sa), spectral_energy_rate=-2 * float(sa), conservatism=-2 * float(sa) / rate)
+            for a1, a2, sa in zip(g1.ravel(), g2.ravel(), abscissa.ravel())]  # fmt: skip
+
+
+def against_spectrum(model: Model, k1, k2, speed_ratios, *, executor: Executor | None = None) -> pd.DataFrame:
     """Certified rate Λ beside the true energy decay rate −2·s(A_N) over gains and airspeeds.
 
     Λ is optimised once per speed ratio (it does not involve k1, k2); the spectrum is computed for
-    every (k1, k2, s). Returns a DataFrame with columns ``k1``, ``k2``, ``airspeed`` (m/s),
-    ``speed_ratio``, ``rate`` (Λ, 1/s, NaN where not certified), ``spectral_abscissa``,
-    ``spectral_energy_rate`` (−2 s, 1/s) and ``conservatism`` (their ratio).
+    every (k1, k2, s). The speed ratios run on `executor` if given. Returns a DataFrame with columns
+    ``k1``, ``k2``, ``airspeed`` (m/s), ``speed_ratio``, ``rate`` (Λ, 1/s, NaN where not certified),
+    ``spectral_abscissa``, ``spectral_energy_rate`` (−2 s, 1/s) and ``conservatism`` (their ratio).
     """
-    p = model.parameters
-    rows = []
-    for s in np.atleast_1d(speed_ratios):
-        cert = optimise(p, speed_ratio=float(s))
-        g1, g2 = np.meshgrid(np.atleast_1d(k1), np.atleast_1d(k2), indexing="ij")
-        abscissa = spectral_abscissa(model.state_matrix(s, k1=g1, k2=g2))
-        for a1, a2, sa in zip(g1.ravel(), g2.ravel(), abscissa.ravel()):
-            rows.append(dict(k1=float(a1), k2=float(a2), airspeed=float(s * p.aero.U_ref), speed_ratio=float(s),
-                             rate=cert.rate, spectral_abscissa=float(sa), spectral_energy_rate=-2 * float(sa),
-                             conservatism=-2 * float(sa) / cert.rate))  # fmt: skip
-    return pd.DataFrame(rows)
+    ratios = [float(s) for s in np.atleast_1d(speed_ratios)]
+    work = partial(_rows_at_speed, model, np.atleast_1d(k1), np.atleast_1d(k2))
+    return pd.DataFrame([row for rows in map_points(work, ratios, executor=executor) for row in rows])
 
 
 def trajectory_check(model: Model, certificate: Certificate, x0: np.ndarray, times: np.ndarray) -> pd.DataFrame:

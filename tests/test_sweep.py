@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from aeroflex import Model
+from aeroflex.certificate import against_spectrum
 from aeroflex.flutter import boundary_table
 from aeroflex.margins import margins_table
 from aeroflex.sweep import abscissa_map
@@ -38,13 +39,14 @@ def run_all(model, grid, executor):
     k1, k2 = grid
     return (abscissa_map(model, k1=k1, k2=k2, executor=executor, chunk_size=64),
             margins_table(model, [0.0, 1.0, 2.0], disk=False, executor=executor),
-            boundary_table(model, [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0), executor=executor))  # fmt: skip
+            boundary_table(model, [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0), executor=executor),
+            against_spectrum(model, [1000.0, 5000.0], [2500.0], [0.5, 1.0], executor=executor))  # fmt: skip
 
 
 def assert_same(serial, other):
     np.testing.assert_array_equal(serial[0], other[0])
-    pd.testing.assert_frame_equal(serial[1], other[1])
-    pd.testing.assert_frame_equal(serial[2], other[2])
+    for a, b in zip(serial[1:], other[1:]):
+        pd.testing.assert_frame_equal(a, b)
 
 
 def test_process_pool_gives_the_serial_results_in_order(model, grid):
