@@ -22,6 +22,7 @@ from functools import lru_cache, partial
 import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
+from tqdm.auto import tqdm
 
 from .model import Model
 from .parameters import ParameterError, Parameters
@@ -361,29 +362,33 @@ def optimise(p: Parameters, *, speed_ratio: float = 1.0, free_eps: bool = False,
 
 def certified_speed(p: Parameters, *, free_eps: bool = False, eps1: float | None = None,
                     eps2: float | None = None, rtol: float = 1e-4, restarts: int = 4,
-                    max_ratio: float = 1e4) -> float:  # fmt: skip
+                    max_ratio: float = 1e4, progress: bool = False) -> float:  # fmt: skip
     """Largest airspeed (m/s) at which the optimiser finds Assumption 1 feasible.
 
     With ε fixed (`eps1`, `eps2`, default the parameter set's) or free within its bounds.
     Feasibility is found by search, not proved impossible beyond: the speed is a lower bound of the
     true certified speed of the paper's conditions. Returns 0 if not feasible even at U = 0.
+    With `progress`, a bar counts the feasibility searches (on a terminal).
     """
+    bar = tqdm(desc="certified speed: feasibility searches", disable=None if progress else True, leave=False)
 
     def feasible(s: float) -> bool:
+        bar.update()
         return optimise(p, speed_ratio=s, free_eps=free_eps, eps1=eps1, eps2=eps2, restarts=restarts,
                         stop_when_feasible=True).holds  # fmt: skip
 
-    if not feasible(0.0):
-        return 0.0
-    lo, hi = 0.0, 1.0
-    while feasible(hi):
-        lo, hi = hi, 2 * hi
-        if hi > max_ratio:
-            return math.inf
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if feasible(mid) else (lo, mid)
-    return lo * p.aero.U_ref
+    with bar:
+        if not feasible(0.0):
+            return 0.0
+        lo, hi = 0.0, 1.0
+        while feasible(hi):
+            lo, hi = hi, 2 * hi
+            if hi > max_ratio:
+                return math.inf
+        while hi - lo > rtol * hi:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if feasible(mid) else (lo, mid)
+        return lo * p.aero.U_ref
 
 
 def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, s: float) -> list[dict]:

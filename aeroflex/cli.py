@@ -257,7 +257,7 @@ def _cmd_certify(args: argparse.Namespace) -> None:
     model = Model.build(params, args.order)
     controller = dataclasses.replace(params.controller, eps1=cert.eps1, eps2=cert.eps2)
     abscissa = float(np.linalg.eigvals(model.state_matrix(s, eps1=cert.eps1, eps2=cert.eps2)).real.max())
-    speed = certified_speed(params, free_eps=args.free_eps, **eps)
+    speed = certified_speed(params, free_eps=args.free_eps, progress=not args.quiet, **eps)
     speed_range = args.speed_range or (0.0, 30.0 * params.aero.U_ref)
     flutter = flutter_boundary(model, speed_range, controller=controller)
     out = {
@@ -380,7 +380,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-disk", action="store_true", help="skip the MIMO disk margin")
 
     p = _subcommand(sub, "certify", "the paper's Lyapunov certificate beside the spectrum", _cmd_certify,
-                    airspeed=True, flags=("json",))  # fmt: skip
+                    airspeed=True, flags=("json", "quiet"))  # fmt: skip
     eps = p.add_mutually_exclusive_group()
     eps.add_argument("--free-eps", action="store_true", help="optimise eps1, eps2 within their bounds too")
     eps.add_argument("--eps1", type=_non_negative("--eps1"), help="eps1, 1/s (with --eps2; default the preset's)")
