@@ -13,6 +13,7 @@ from aeroflex import Model, spectrum
 from aeroflex.certificate import (
     CertificateError,
     against_spectrum,
+    certified_speed,
     constants,
     evaluate,
     optimise,
@@ -179,3 +180,15 @@ def test_trajectory_check_by_hand(paper):
     assert check["energy_ratio"].iloc[1] == pytest.approx(energy[1] / (cert.K_E * energy[0] * np.exp(-cert.rate * 0.5)))
     phi = np.abs(model.fields(states[1], np.linspace(0, paper.wing.l, 201))[1]).max()
     assert check["phi_ratio"].iloc[1] == pytest.approx(phi / (cert.K_phi * np.sqrt(energy[0]) * np.exp(-cert.rate * 0.25)))
+
+
+def test_certified_speed_limits(paper):
+    """Without aerodynamics Assumption 1 reduces to the conditions of Lemma 3, feasible at any speed
+    (the paper's remark after Assumption 1): the certified speed is unbounded. With them, the
+    speed found is feasible and a slightly higher one is not found feasible."""
+    quiet = paper.replace(alpha_w=0.0, beta_w=0.0, gamma_w=0.0, alpha_phi=0.0, beta_phi=0.0, gamma_phi=0.0)
+    assert certified_speed(quiet, restarts=2, max_ratio=64) == math.inf
+    speed = certified_speed(paper, restarts=3, rtol=1e-3)
+    s = speed / paper.aero.U_ref
+    assert optimise(paper, speed_ratio=s, restarts=3).holds
+    assert not optimise(paper, speed_ratio=s * 1.01, restarts=3).holds
