@@ -312,13 +312,6 @@ class Model:
         qdot = self.modes @ state[..., n:, None]
         return q[..., 0], qdot[..., 0]
 
-    def state_from_coefficients(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
-        """The state whose raw coefficients are (the mass-orthogonal projection of) ``q``, ``q̇``."""
-        mass = self._raw["mass"]
-        z = self.modes.T @ mass @ np.asarray(q, dtype=float)
-        v = self.modes.T @ mass @ np.asarray(qdot, dtype=float)
-        return np.concatenate([self.omega * z, v])
-
     def fields(self, state: np.ndarray, y: np.ndarray, derivative: int = 0, *, rate: bool = False
                ) -> tuple[np.ndarray, np.ndarray | None]:  # fmt: skip
         """Bending ω and twist φ, their y-derivatives or their rates, on points `y` for a state.
