@@ -17,7 +17,7 @@ from . import __version__
 from .io import write_text
 from .model import DEFAULT_ORDER, Model
 from .parameters import ParameterError, Parameters, load_toml, preset
-from .spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum
+from .spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectral_abscissa, spectrum
 
 __all__ = ["main", "CLIError"]
 
@@ -256,7 +256,7 @@ def _cmd_certify(args: argparse.Namespace) -> None:
     cert = optimise(params, speed_ratio=s, free_eps=args.free_eps, **eps)
     model = Model.build(params, args.order)
     controller = dataclasses.replace(params.controller, eps1=cert.eps1, eps2=cert.eps2)
-    abscissa = float(np.linalg.eigvals(model.state_matrix(s, eps1=cert.eps1, eps2=cert.eps2)).real.max())
+    abscissa = float(spectral_abscissa(model.state_matrix(s, eps1=cert.eps1, eps2=cert.eps2)))
     speed = certified_speed(params, free_eps=args.free_eps, progress=not args.quiet, **eps)
     speed_range = args.speed_range or (0.0, 30.0 * params.aero.U_ref)
     flutter = flutter_boundary(model, speed_range, controller=controller)

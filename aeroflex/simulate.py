@@ -8,7 +8,7 @@ import scipy.linalg
 from .model import Model
 from .parameters import Controller, ParameterError
 
-__all__ = ["response", "static_state", "sup_norms"]
+__all__ = ["response", "static_state", "sup_norms", "tip_effort"]
 
 
 def response(model: Model, x0: np.ndarray, times: np.ndarray, *, speed_ratio: float = 1.0,
@@ -55,3 +55,8 @@ def sup_norms(model: Model, states: np.ndarray, points: int = 201) -> dict[str, 
     omega_y, _ = model.fields(states, y, 1)
     return {"omega": np.abs(omega).max(axis=-1), "omega_y": np.abs(omega_y).max(axis=-1),
             "phi": np.abs(phi).max(axis=-1)}  # fmt: skip
+
+
+def tip_effort(model: Model, states: np.ndarray, controller: Controller | None = None) -> np.ndarray:
+    """The paper's control law along states: ``[L_tip, M_tip] = −K y``, shape (2, len(states)), N and N·m."""
+    return -(model.feedback_gain(controller) @ model.output_matrix @ np.asarray(states).T)

@@ -11,7 +11,7 @@ import pandas as pd
 
 from aeroflex import Model
 from aeroflex.report import Page, study_main
-from aeroflex.simulate import response, static_state
+from aeroflex.simulate import response, static_state, tip_effort
 from aeroflex.spectrum import spectral_abscissa
 from studies.simulation import TIP_FORCE, TIP_MOMENT
 
@@ -25,8 +25,7 @@ def peak_effort(model: Model, k1: float, k2: float, duration: float = 3.0, sampl
     controller = dataclasses.replace(model.parameters.controller, k1=k1, k2=k2)
     x0 = static_state(model, TIP_FORCE, TIP_MOMENT)
     states = response(model, x0, np.linspace(0.0, duration, samples), controller=controller)
-    effort = model.feedback_gain(controller) @ model.output_matrix @ states.T
-    return np.abs(effort).max(axis=1)
+    return np.abs(tip_effort(model, states, controller)).max(axis=1)
 
 
 def run(page: Page) -> None:

@@ -9,7 +9,7 @@ import pandas as pd
 
 from aeroflex import Model
 from aeroflex.report import Page, study_main
-from aeroflex.simulate import response, static_state
+from aeroflex.simulate import response, static_state, tip_effort
 
 TIP_FORCE, TIP_MOMENT = 1.0e4, 5.0e3
 """Static tip loads of the initial condition: N and N·m."""
@@ -22,9 +22,7 @@ def simulate(model: Model, duration: float, samples: int) -> dict:
     out = {"times": times, "x0": x0}
     for loop in ("open", "closed"):
         out[loop] = response(model, x0, times, closed_loop=loop == "closed")
-    y = model.output_matrix @ out["closed"].T
-    gain = model.feedback_gain()
-    out["effort"] = -(gain @ y)  # [L_tip, M_tip](t)
+    out["effort"] = tip_effort(model, out["closed"])  # [L_tip, M_tip](t)
     return out
 
 
