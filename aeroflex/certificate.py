@@ -44,8 +44,16 @@ __all__ = [
 ]
 
 PI = math.pi
-INEQUALITIES = ("eps1 bound", "eps2 bound", "lambda1 > 0", "lambda3 > 0", "lambda4 > 0", "lambda6 > 0",
-                "mu3 > 0", "mu6 > 0")  # fmt: skip
+INEQUALITIES = (
+    "eps1 bound",
+    "eps2 bound",
+    "lambda1 > 0",
+    "lambda3 > 0",
+    "lambda4 > 0",
+    "lambda6 > 0",
+    "mu3 > 0",
+    "mu6 > 0",
+)
 """Names of the conditions of Assumption 1 as reported in ``failed``: ``eps1 bound`` is
 0 < ε1 < min(ε1*, K_m1), and so on."""
 
@@ -98,7 +106,16 @@ def constants(p: Parameters) -> Constants:
     """K_m1, K_m2 (Lemma 1), ε1*, ε2* (Lemma 3) and the extreme eigenvalues of M and M_s."""
     _require_hypotheses(p)
     w = p.wing
-    l, rho, Iw, Iws, ms, Jss, eta_w, eta_p = w.l, w.rho, w.I_w, w.I_w_star, w.m_s, w.J_s_star, w.eta_w, w.eta_phi
+    l, rho, Iw, Iws, ms, Jss, eta_w, eta_p = (
+        w.l,
+        w.rho,
+        w.I_w,
+        w.I_w_star,
+        w.m_s,
+        w.J_s_star,
+        w.eta_w,
+        w.eta_phi,
+    )
     x = abs(w.x_c)
     cw, cp = math.sqrt(w.EI / rho), math.sqrt(w.GJ / Iw)
     lm, lM = np.linalg.eigvalsh([[rho, rho * w.x_c], [rho * w.x_c, Iws]])
@@ -119,13 +136,25 @@ def constants(p: Parameters) -> Constants:
     )
     eps1_star = min(
         _div(PI**2 * Iw * eta_p * cp**2, l * x * (4 * l * rho + PI**2 * ms)),
-        2 * PI**4 * rho * eta_w * cw**2
+        2
+        * PI**4
+        * rho
+        * eta_w
+        * cw**2
         / (32 * l**4 * (2 + x) * rho + 8 * PI**2 * l**3 * (2 + x) * ms + PI**4 * rho * eta_w**2 * cw**2),
     )
     eps2_star = min(
         _div(PI**4 * rho * eta_w * cw**2, 4 * l**3 * x * (4 * l * rho + PI**2 * ms)),
-        2 * PI**2 * Iw * eta_p * cp**2
-        / (8 * l**2 * (2 * Iws + x * rho) + 2 * PI**2 * l * (2 * Jss + x * ms) + PI**2 * Iw * eta_p**2 * cp**2),
+        2
+        * PI**2
+        * Iw
+        * eta_p
+        * cp**2
+        / (
+            8 * l**2 * (2 * Iws + x * rho)
+            + 2 * PI**2 * l * (2 * Jss + x * ms)
+            + PI**2 * Iw * eta_p**2 * cp**2
+        ),
     )
     return Constants(K_m1, K_m2, eps1_star, eps2_star, float(lm), float(lM), float(lms), float(lMs))
 
@@ -174,9 +203,14 @@ class Certificate:
 
 def _aero(p: Parameters, speed_ratio: float) -> tuple[dict[str, float], bool]:
     a = p.aero
-    raw = dict(alpha_w=a.alpha_w * speed_ratio**2, alpha_phi=a.alpha_phi * speed_ratio**2,
-               beta_w=a.beta_w * speed_ratio, gamma_w=a.gamma_w * speed_ratio,
-               beta_phi=a.beta_phi * speed_ratio, gamma_phi=a.gamma_phi * speed_ratio)  # fmt: skip
+    raw = dict(
+        alpha_w=a.alpha_w * speed_ratio**2,
+        alpha_phi=a.alpha_phi * speed_ratio**2,
+        beta_w=a.beta_w * speed_ratio,
+        gamma_w=a.gamma_w * speed_ratio,
+        beta_phi=a.beta_phi * speed_ratio,
+        gamma_phi=a.gamma_phi * speed_ratio,
+    )
     return {k: abs(v) for k, v in raw.items()}, any(v < 0 for v in raw.values())
 
 
@@ -206,9 +240,25 @@ class _Problem:
     def of(cls, p: Parameters, speed_ratio: float) -> _Problem:
         w = p.wing
         aero, _ = _aero(p, speed_ratio)
-        return cls(w.l, w.rho, w.I_w, w.I_w_star, w.m_s, w.J_s_star, abs(w.x_c), w.eta_w, w.eta_phi,
-                   w.EI / w.rho, w.GJ / w.I_w, aero["alpha_w"], aero["beta_w"], aero["gamma_w"],
-                   aero["alpha_phi"], aero["beta_phi"], aero["gamma_phi"])  # fmt: skip
+        return cls(
+            w.l,
+            w.rho,
+            w.I_w,
+            w.I_w_star,
+            w.m_s,
+            w.J_s_star,
+            abs(w.x_c),
+            w.eta_w,
+            w.eta_phi,
+            w.EI / w.rho,
+            w.GJ / w.I_w,
+            aero["alpha_w"],
+            aero["beta_w"],
+            aero["gamma_w"],
+            aero["alpha_phi"],
+            aero["beta_phi"],
+            aero["gamma_phi"],
+        )
 
     def lambdas(self, eps1: float, eps2: float, r) -> tuple[float, ...]:
         """λ1…λ6 of Assumption 1 at ε and multipliers r1…r8."""
@@ -221,7 +271,8 @@ class _Problem:
         lam3 = rho * (
             eta_w * cw2
             - eps2 * 2 * l**3 * x / PI**2 * (4 * l / PI**2 + ms / rho)
-            - eps1 * (8 * l**4 * (2 + x) / PI**4 + eta_w * cw2 * r1 / 2 + 2 * l**3 * (2 + x) * ms / (PI**2 * rho))
+            - eps1
+            * (8 * l**4 * (2 + x) / PI**4 + eta_w * cw2 * r1 / 2 + 2 * l**3 * (2 + x) * ms / (PI**2 * rho))
         )
         lam4 = eps2 * (1 - eta_p / (2 * r2)) - 4 * l**2 / (PI**2 * Iw * cp2) * (
             (aw + eps2 * gp) * r6 / 2 + (ap + eps2 * bp) / (2 * r8) + eps1 * aw * r4 / 2 + eps2 * ap
@@ -230,8 +281,12 @@ class _Problem:
         lam6 = Iw * (
             eta_p * cp2
             - eps1 * l * x / Iw * (2 * l * rho / PI**2 + ms / 2)
-            - eps2 * (2 * l**2 * (2 * Iws + x * rho) / (PI**2 * Iw) + eta_p * cp2 * r2 / 2
-                      + l * (2 * Jss + x * ms) / (2 * Iw))  # fmt: skip
+            - eps2
+            * (
+                2 * l**2 * (2 * Iws + x * rho) / (PI**2 * Iw)
+                + eta_p * cp2 * r2 / 2
+                + l * (2 * Jss + x * ms) / (2 * Iw)
+            )
         )
         return lam1, lam2, lam3, lam4, lam5, lam6
 
@@ -242,11 +297,19 @@ class _Problem:
         mu3 = PI**4 * lam3 / (16 * l**4) - lam2
         mu6 = PI**2 * lam6 / (4 * l**2) - lam5
         scale3, scale6 = self.eta_w * self.rho * self.cw2, self.eta_p * self.Iw * self.cp2
-        margins = (lam1 / eps1, lam4 / eps2, lam3 / scale3, lam6 / scale6,
-                   mu3 * 16 * l**4 / (PI**4 * scale3), mu6 * 4 * l**2 / (PI**2 * scale6))  # fmt: skip
+        margins = (
+            lam1 / eps1,
+            lam4 / eps2,
+            lam3 / scale3,
+            lam6 / scale6,
+            mu3 * 16 * l**4 / (PI**4 * scale3),
+            mu6 * 4 * l**2 / (PI**2 * scale6),
+        )
         if min(margins) <= 0 or not (0 < eps1 < c.eps1_max and 0 < eps2 < c.eps2_max):
             return -sum(max(0.0, -m) for m in margins) - 1.0
-        return _mu_m(self, c, lam1, lam2, lam3, lam4, lam5, lam6, None)[0] / (1 + max(eps1 / c.K_m1, eps2 / c.K_m2))
+        return _mu_m(self, c, lam1, lam2, lam3, lam4, lam5, lam6, None)[0] / (
+            1 + max(eps1 / c.K_m1, eps2 / c.K_m2)
+        )
 
 
 def _mu_m(k: _Problem, c: Constants, lam1, lam2, lam3, lam4, lam5, lam6, split):
@@ -258,13 +321,21 @@ def _mu_m(k: _Problem, c: Constants, lam1, lam2, lam3, lam4, lam5, lam6, split):
         # each split balances the two terms of the min it enters: (p λ* − offset)/a = b (λ − λ*)
         split = ((b3 * lam3 + lam2 / a) / (p3 / a + b3), (b6 * lam6 + lam5 / a) / (p6 / a + b6))
     l3s, l6s = split
-    mu_m = 2 * min(lam1, lam4, (p3 * l3s - lam2) / a, (p6 * l6s - lam5) / a, b3 * (lam3 - l3s), b6 * (lam6 - l6s))
+    mu_m = 2 * min(
+        lam1, lam4, (p3 * l3s - lam2) / a, (p6 * l6s - lam5) / a, b3 * (lam3 - l3s), b6 * (lam6 - l6s)
+    )
     return mu_m, split
 
 
-def evaluate(p: Parameters, *, eps1: float | None = None, eps2: float | None = None,
-             multipliers: np.ndarray | None = None, speed_ratio: float = 1.0,
-             split: tuple[float, float] | None = None) -> Certificate:  # fmt: skip
+def evaluate(
+    p: Parameters,
+    *,
+    eps1: float | None = None,
+    eps2: float | None = None,
+    multipliers: np.ndarray | None = None,
+    speed_ratio: float = 1.0,
+    split: tuple[float, float] | None = None,
+) -> Certificate:
     """Evaluate Assumption 1 and the constants of Theorem 3 and Corollaries 2–3.
 
     Parameters
@@ -291,10 +362,15 @@ def evaluate(p: Parameters, *, eps1: float | None = None, eps2: float | None = N
     mu3 = PI**4 * lam[2] / (16 * l**4) - lam[1]
     mu6 = PI**2 * lam[5] / (4 * l**2) - lam[4]
     checks = {
-        "eps1 bound": 0 < eps1 < c.eps1_max, "eps2 bound": 0 < eps2 < c.eps2_max,
-        "lambda1 > 0": lam[0] > 0, "lambda3 > 0": lam[2] > 0, "lambda4 > 0": lam[3] > 0,
-        "lambda6 > 0": lam[5] > 0, "mu3 > 0": mu3 > 0, "mu6 > 0": mu6 > 0,
-    }  # fmt: skip
+        "eps1 bound": 0 < eps1 < c.eps1_max,
+        "eps2 bound": 0 < eps2 < c.eps2_max,
+        "lambda1 > 0": lam[0] > 0,
+        "lambda3 > 0": lam[2] > 0,
+        "lambda4 > 0": lam[3] > 0,
+        "lambda6 > 0": lam[5] > 0,
+        "mu3 > 0": mu3 > 0,
+        "mu6 > 0": mu6 > 0,
+    }
     failed = tuple(name for name in INEQUALITIES if not checks[name])
     alpha = max(eps1 / c.K_m1, eps2 / c.K_m2)
     mu_m, (l3s, l6s) = _mu_m(k, c, *lam, split)
@@ -308,14 +384,38 @@ def evaluate(p: Parameters, *, eps1: float | None = None, eps2: float | None = N
     names = [f"r{i}" for i in range(1, 9)]
     mult = dict(zip(names, map(float, r))) | {"lambda3_star": float(l3s), "lambda6_star": float(l6s)}
     lambdas = {f"lambda{i}": float(v) for i, v in enumerate(lam, start=1)}
-    return Certificate(c, eps1, eps2, float(speed_ratio), lambdas, float(mu3), float(mu6), float(mu_m),
-                       float(alpha), float(rate), K_E, K_omega, K_omega_y, K_phi, mult, failed,
-                       _aero(p, speed_ratio)[1])  # fmt: skip
+    return Certificate(
+        c,
+        eps1,
+        eps2,
+        float(speed_ratio),
+        lambdas,
+        float(mu3),
+        float(mu6),
+        float(mu_m),
+        float(alpha),
+        float(rate),
+        K_E,
+        K_omega,
+        K_omega_y,
+        K_phi,
+        mult,
+        failed,
+        _aero(p, speed_ratio)[1],
+    )
 
 
-def optimise(p: Parameters, *, speed_ratio: float = 1.0, free_eps: bool = False, eps1: float | None = None,
-             eps2: float | None = None, restarts: int = 6, seed: int = 0,
-             stop_when_feasible: bool = False) -> Certificate:  # fmt: skip
+def optimise(
+    p: Parameters,
+    *,
+    speed_ratio: float = 1.0,
+    free_eps: bool = False,
+    eps1: float | None = None,
+    eps2: float | None = None,
+    restarts: int = 6,
+    seed: int = 0,
+    stop_when_feasible: bool = False,
+) -> Certificate:
     """The best certified rate Λ over r1…r8 (and over ε within its bounds when `free_eps`).
 
     The splits λ3*, λ6* are set in closed form (they balance the two terms of μ_m they enter).
@@ -344,14 +444,20 @@ def optimise(p: Parameters, *, speed_ratio: float = 1.0, free_eps: bool = False,
     rng = np.random.default_rng(seed)
     dim = 10 if free_eps else 8
     starts = [np.zeros(dim)] + [rng.uniform(-3, 3, dim) for _ in range(restarts - 1)]
+
     def stop(intermediate_result) -> None:
         if stop_when_feasible and intermediate_result.fun < 0:
             raise StopIteration
 
     best = None
     for z0 in starts:
-        res = minimize(objective, z0, method="Nelder-Mead", callback=stop,
-                       options=dict(maxiter=2000 * dim, xatol=1e-6, fatol=1e-12, adaptive=True))  # fmt: skip
+        res = minimize(
+            objective,
+            z0,
+            method="Nelder-Mead",
+            callback=stop,
+            options=dict(maxiter=2000 * dim, xatol=1e-6, fatol=1e-12, adaptive=True),
+        )
         if best is None or res.fun < best.fun:
             best = res
         if stop_when_feasible and best.fun < 0:
@@ -360,9 +466,17 @@ def optimise(p: Parameters, *, speed_ratio: float = 1.0, free_eps: bool = False,
     return evaluate(p, eps1=a1, eps2=a2, multipliers=r, speed_ratio=speed_ratio)
 
 
-def certified_speed(p: Parameters, *, free_eps: bool = False, eps1: float | None = None,
-                    eps2: float | None = None, rtol: float = 1e-4, restarts: int = 4,
-                    max_ratio: float = 1e4, progress: bool = False) -> float:  # fmt: skip
+def certified_speed(
+    p: Parameters,
+    *,
+    free_eps: bool = False,
+    eps1: float | None = None,
+    eps2: float | None = None,
+    rtol: float = 1e-4,
+    restarts: int = 4,
+    max_ratio: float = 1e4,
+    progress: bool = False,
+) -> float:
     """Largest airspeed (m/s) at which the optimiser finds Assumption 1 feasible.
 
     With ε fixed (`eps1`, `eps2`, default the parameter set's) or free within its bounds.
@@ -374,8 +488,15 @@ def certified_speed(p: Parameters, *, free_eps: bool = False, eps1: float | None
 
     def feasible(s: float) -> bool:
         bar.update()
-        return optimise(p, speed_ratio=s, free_eps=free_eps, eps1=eps1, eps2=eps2, restarts=restarts,
-                        stop_when_feasible=True).holds  # fmt: skip
+        return optimise(
+            p,
+            speed_ratio=s,
+            free_eps=free_eps,
+            eps1=eps1,
+            eps2=eps2,
+            restarts=restarts,
+            stop_when_feasible=True,
+        ).holds
 
     with bar:
         if not feasible(0.0):
@@ -397,9 +518,19 @@ def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, s: float) -> li
     rate = optimise(p, speed_ratio=s).rate
     g1, g2 = np.meshgrid(k1, k2, indexing="ij")
     abscissa = spectral_abscissa(model.state_matrix(s, k1=g1, k2=g2))
-    return [dict(k1=float(a1), k2=float(a2), airspeed=s * p.aero.U_ref, speed_ratio=s, rate=rate,
-                 spectral_abscissa=float(sa), spectral_energy_rate=-2 * float(sa), conservatism=-2 * float(sa) / rate)
-            for a1, a2, sa in zip(g1.ravel(), g2.ravel(), abscissa.ravel())]  # fmt: skip
+    return [
+        dict(
+            k1=float(a1),
+            k2=float(a2),
+            airspeed=s * p.aero.U_ref,
+            speed_ratio=s,
+            rate=rate,
+            spectral_abscissa=float(sa),
+            spectral_energy_rate=-2 * float(sa),
+            conservatism=-2 * float(sa) / rate,
+        )
+        for a1, a2, sa in zip(g1.ravel(), g2.ravel(), abscissa.ravel())
+    ]
 
 
 def against_spectrum(model: Model, k1, k2, speed_ratios, *, executor: Executor | None = None) -> pd.DataFrame:
@@ -415,7 +546,9 @@ def against_spectrum(model: Model, k1, k2, speed_ratios, *, executor: Executor |
     return pd.DataFrame([row for rows in map_points(work, ratios, executor=executor) for row in rows])
 
 
-def trajectory_check(model: Model, certificate: Certificate, x0: np.ndarray, times: np.ndarray) -> pd.DataFrame:
+def trajectory_check(
+    model: Model, certificate: Certificate, x0: np.ndarray, times: np.ndarray
+) -> pd.DataFrame:
     """Theorem 3 and Corollary 3 along a closed-loop trajectory of the model (exact exponential).
 
     The closed loop uses the certificate's ε. Each ``*_ratio`` column is the measured quantity over
@@ -423,13 +556,18 @@ def trajectory_check(model: Model, certificate: Certificate, x0: np.ndarray, tim
     ``energy_ratio = E(t) / (K_E E(0) e^{−Λt})`` and, for ψ in ω, ω_y, φ,
     ``psi_ratio = ‖ψ(·,t)‖∞ / (K_ψ √E(0) e^{−Λt/2})``.
     """
-    controller = dataclasses.replace(model.parameters.controller, eps1=certificate.eps1, eps2=certificate.eps2)
+    controller = dataclasses.replace(
+        model.parameters.controller, eps1=certificate.eps1, eps2=certificate.eps2
+    )
     states = response(model, x0, times, speed_ratio=certificate.speed_ratio, controller=controller)
     energy = model.energy(states)
     decay = np.exp(-certificate.rate * np.asarray(times))
     out = {"t": times, "energy": energy, "energy_ratio": energy / (certificate.K_E * energy[0] * decay)}
     norms = sup_norms(model, states)
-    for name, constant in (("omega", certificate.K_omega), ("omega_y", certificate.K_omega_y),
-                           ("phi", certificate.K_phi)):  # fmt: skip
+    for name, constant in (
+        ("omega", certificate.K_omega),
+        ("omega_y", certificate.K_omega_y),
+        ("phi", certificate.K_phi),
+    ):
         out[f"{name}_ratio"] = norms[name] / (constant * np.sqrt(energy[0]) * np.sqrt(decay))
     return pd.DataFrame(out)

@@ -86,19 +86,31 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
     source = parser.add_mutually_exclusive_group()
     source.add_argument("--preset", default="paper", help="parameter preset: paper or goland (default paper)")
     source.add_argument("--params", metavar="FILE.toml", help="parameter file (TOML)")
-    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
-                        help="override one parameter by name (repeatable)")  # fmt: skip
-    parser.add_argument("--order", type=_positive_int("--order"), default=DEFAULT_ORDER,
-                        help=f"basis functions per field (default {DEFAULT_ORDER})")  # fmt: skip
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override one parameter by name (repeatable)",
+    )
+    parser.add_argument(
+        "--order",
+        type=_positive_int("--order"),
+        default=DEFAULT_ORDER,
+        help=f"basis functions per field (default {DEFAULT_ORDER})",
+    )
 
 
 def add_airspeed_options(parser: argparse.ArgumentParser) -> None:
     """``--airspeed U`` or ``--speed-ratio S`` (default: the reference airspeed)."""
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--airspeed", type=_non_negative("--airspeed"), metavar="U",
-                       help="airspeed, m/s (default U_ref)")  # fmt: skip
-    group.add_argument("--speed-ratio", type=_non_negative("--speed-ratio"), metavar="S",
-                       help="airspeed as a ratio of U_ref")  # fmt: skip
+    group.add_argument(
+        "--airspeed", type=_non_negative("--airspeed"), metavar="U", help="airspeed, m/s (default U_ref)"
+    )
+    group.add_argument(
+        "--speed-ratio", type=_non_negative("--speed-ratio"), metavar="S", help="airspeed as a ratio of U_ref"
+    )
 
 
 def parameters_from(args: argparse.Namespace) -> Parameters:
@@ -131,7 +143,9 @@ def _cmd_spectrum(args: argparse.Namespace) -> None:
     airspeed = s * params.aero.U_ref
     if args.json:
         out = {
-            "eigenvalues": [{"real": float(r) + 0.0, "imag": float(i) + 0.0} for r, i in zip(shown.real, shown.imag)],
+            "eigenvalues": [
+                {"real": float(r) + 0.0, "imag": float(i) + 0.0} for r, i in zip(shown.real, shown.imag)
+            ],
             "spectral_abscissa": spec.spectral_abscissa,
             "order": spec.order,
             "airspeed": airspeed,
@@ -142,11 +156,24 @@ def _cmd_spectrum(args: argparse.Namespace) -> None:
         print(json.dumps(out, indent=2))
         return
     loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
-    print(f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {s:g}), "
-          f"integrated-Legendre basis, N = {spec.order} per field ({spec.eigenvalues.size} states)")  # fmt: skip
-    print(tabulate(shown.rename(columns={"real": "Re (1/s)", "imag": "Im (1/s)",
-                                         "frequency": "frequency (rad/s)", "damping_ratio": "damping ratio"}),
-                   headers="keys", floatfmt=".6g"))  # fmt: skip
+    print(
+        f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {s:g}), "
+        f"integrated-Legendre basis, N = {spec.order} per field ({spec.eigenvalues.size} states)"
+    )
+    print(
+        tabulate(
+            shown.rename(
+                columns={
+                    "real": "Re (1/s)",
+                    "imag": "Im (1/s)",
+                    "frequency": "frequency (rad/s)",
+                    "damping_ratio": "damping ratio",
+                }
+            ),
+            headers="keys",
+            floatfmt=".6g",
+        )
+    )
     print(f"spectral abscissa: {spec.spectral_abscissa:.9g} 1/s")
     if math.isfinite(kelvin_voigt_cutoff(params)):
         print(f"note: {ACCUMULATION_NOTE} Here -1/(2 eta) = {kelvin_voigt_cutoff(params):g} 1/s.")
@@ -194,8 +221,13 @@ def _cmd_flutter(args: argparse.Namespace) -> None:
     if args.k1_grid is not None:
         if args.open_loop:
             raise CLIError("--open-loop does not apply to a (k1, k2) grid")
-        table = boundary_table(model, np.linspace(*args.k1_grid), np.linspace(*args.k2_grid), args.speed_range,
-                               progress=not args.quiet)  # fmt: skip
+        table = boundary_table(
+            model,
+            np.linspace(*args.k1_grid),
+            np.linspace(*args.k2_grid),
+            args.speed_range,
+            progress=not args.quiet,
+        )
         if args.csv:
             _write_csv(table, args.csv)
         if args.json:
@@ -213,8 +245,10 @@ def _cmd_flutter(args: argparse.Namespace) -> None:
     if bnd.speed is None:
         print(f"{loop}, {lo:g} to {hi:g} m/s: {bnd.status}")
     else:
-        print(f"{loop}, {lo:g} to {hi:g} m/s: {bnd.kind} at {bnd.speed:.10g} m/s "
-              f"(s = {bnd.speed_ratio:.10g}), frequency {bnd.frequency:.6g} rad/s, mode {bnd.mode}")  # fmt: skip
+        print(
+            f"{loop}, {lo:g} to {hi:g} m/s: {bnd.kind} at {bnd.speed:.10g} m/s "
+            f"(s = {bnd.speed_ratio:.10g}), frequency {bnd.frequency:.6g} rad/s, mode {bnd.mode}"
+        )
     for w in bnd.windows:
         start = "below range" if w.start is None else f"{w.start:.10g} m/s"
         end = "beyond range" if w.end is None else f"{w.end:.10g} m/s"
@@ -239,8 +273,10 @@ def _cmd_margins(args: argparse.Namespace) -> None:
         print(table.to_markdown(index=False, floatfmt=".5g"))
     else:
         print(tabulate(table, headers="keys", showindex=False, floatfmt=".5g"))
-    print("note: *_wcg is the gain-crossover frequency (phase margin), *_wcp the phase-crossover "
-          "frequency (gain margin), rad/s; each loop is broken at the plant input with the other closed.")
+    print(
+        "note: *_wcg is the gain-crossover frequency (phase margin), *_wcp the phase-crossover "
+        "frequency (gain margin), rad/s; each loop is broken at the plant input with the other closed."
+    )
     print(f"note: {params.note()}")
 
 
@@ -261,33 +297,60 @@ def _cmd_certify(args: argparse.Namespace) -> None:
     speed_range = args.speed_range or (0.0, 30.0 * params.aero.U_ref)
     flutter = flutter_boundary(model, speed_range, controller=controller)
     out = {
-        "assumption_holds": cert.holds, "failed": list(cert.failed),
-        "K_m1": cert.constants.K_m1, "K_m2": cert.constants.K_m2,
-        "eps1_star": cert.constants.eps1_star, "eps2_star": cert.constants.eps2_star,
-        "eps1": cert.eps1, "eps2": cert.eps2, "lambdas": cert.lambdas, "mu3": cert.mu3, "mu6": cert.mu6,
-        "mu_m": cert.mu_m, "alpha": cert.alpha, "rate": _finite(cert.rate), "K_E": cert.K_E,
-        "K_omega": cert.K_omega, "K_omega_y": cert.K_omega_y, "K_phi": cert.K_phi,
-        "multipliers": cert.multipliers, "spectral_abscissa": abscissa,
+        "assumption_holds": cert.holds,
+        "failed": list(cert.failed),
+        "K_m1": cert.constants.K_m1,
+        "K_m2": cert.constants.K_m2,
+        "eps1_star": cert.constants.eps1_star,
+        "eps2_star": cert.constants.eps2_star,
+        "eps1": cert.eps1,
+        "eps2": cert.eps2,
+        "lambdas": cert.lambdas,
+        "mu3": cert.mu3,
+        "mu6": cert.mu6,
+        "mu_m": cert.mu_m,
+        "alpha": cert.alpha,
+        "rate": _finite(cert.rate),
+        "K_E": cert.K_E,
+        "K_omega": cert.K_omega,
+        "K_omega_y": cert.K_omega_y,
+        "K_phi": cert.K_phi,
+        "multipliers": cert.multipliers,
+        "spectral_abscissa": abscissa,
         "spectral_energy_rate": -2 * abscissa,
         "conservatism": _finite(-2 * abscissa / cert.rate) if cert.holds else None,
-        "certified_speed": speed, "flutter_speed": flutter.speed, "flutter_status": flutter.status,
-        "flutter_speed_range": list(speed_range), "airspeed": s * params.aero.U_ref,
-        "absolute_values_used": cert.absolute_values_used, "assumed": sorted(params.assumed),
-    }  # fmt: skip
+        "certified_speed": speed,
+        "flutter_speed": flutter.speed,
+        "flutter_status": flutter.status,
+        "flutter_speed_range": list(speed_range),
+        "airspeed": s * params.aero.U_ref,
+        "absolute_values_used": cert.absolute_values_used,
+        "assumed": sorted(params.assumed),
+    }
     if args.json:
         print(json.dumps(out, indent=2))
         return
     verdict = "holds" if cert.holds else f"fails ({', '.join(cert.failed)})"
-    print(f"Assumption 1 {verdict} at eps1 = {cert.eps1:.6g}, eps2 = {cert.eps2:.6g} 1/s, airspeed {out['airspeed']:g} m/s")
-    print(f"  K_m1 = {cert.constants.K_m1:.6g}, K_m2 = {cert.constants.K_m2:.6g}, "
-          f"eps1* = {cert.constants.eps1_star:.6g}, eps2* = {cert.constants.eps2_star:.6g}")  # fmt: skip
+    print(
+        f"Assumption 1 {verdict} at eps1 = {cert.eps1:.6g}, eps2 = {cert.eps2:.6g} 1/s, airspeed {out['airspeed']:g} m/s"
+    )
+    print(
+        f"  K_m1 = {cert.constants.K_m1:.6g}, K_m2 = {cert.constants.K_m2:.6g}, "
+        f"eps1* = {cert.constants.eps1_star:.6g}, eps2* = {cert.constants.eps2_star:.6g}"
+    )
     if cert.holds:
-        print(f"  certified rate Lambda = {cert.rate:.6g} 1/s, K_E = {cert.K_E:.6g}: E(t) <= K_E E(0) exp(-Lambda t)")
-        print(f"  true energy decay rate -2 s(A_N) = {-2 * abscissa:.6g} 1/s: the certificate is "
-              f"{out['conservatism']:.4g} times slower")  # fmt: skip
+        print(
+            f"  certified rate Lambda = {cert.rate:.6g} 1/s, K_E = {cert.K_E:.6g}: E(t) <= K_E E(0) exp(-Lambda t)"
+        )
+        print(
+            f"  true energy decay rate -2 s(A_N) = {-2 * abscissa:.6g} 1/s: the certificate is "
+            f"{out['conservatism']:.4g} times slower"
+        )
     flutter_text = "none" if flutter.speed is None else f"{flutter.speed:.6g} m/s"
-    print(f"  certified speed {speed:.6g} m/s; closed-loop flutter speed in {speed_range[0]:g}..{speed_range[1]:g} m/s: "
-          f"{flutter_text}")  # fmt: skip
+    print(
+        f"  certified speed {speed:.6g} m/s; closed-loop flutter speed in {speed_range[0]:g}..{speed_range[1]:g} m/s: "
+        f"{flutter_text}"
+    )
     if cert.absolute_values_used:
         print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
     print(f"note: {params.note()}")
@@ -300,8 +363,9 @@ def _cmd_report(args: argparse.Namespace) -> None:
     from .report import ReportConfig, run_report
 
     params = parameters_from(args)
-    out = run_report(ReportConfig(params, args.order, args.quick), args.out, only=args.only,
-                     progress=not args.quiet)  # fmt: skip
+    out = run_report(
+        ReportConfig(params, args.order, args.quick), args.out, only=args.only, progress=not args.quiet
+    )
     print(f"wrote {out / 'index.md'}")
 
 
@@ -312,7 +376,9 @@ def _cmd_explore(args: argparse.Namespace) -> None:
 
     params = parameters_from(args)
     if plt.get_backend().lower() == "agg":
-        raise CLIError("no interactive matplotlib backend (no display); run it on a desktop or in Jupyter with ipympl")
+        raise CLIError(
+            "no interactive matplotlib backend (no display); run it on a desktop or in Jupyter with ipympl"
+        )
     explorer = Explorer(params, args.order, args.save_to)
     plt.show()
     print(f"explorer closed; Save writes {explorer.save_to}")
@@ -330,8 +396,15 @@ _FLAGS = {
 }
 
 
-def _subcommand(sub, name: str, help: str, run: Callable[[argparse.Namespace], None], *,
-                airspeed: bool = False, flags: Sequence[str] = ()) -> argparse.ArgumentParser:  # fmt: skip
+def _subcommand(
+    sub,
+    name: str,
+    help: str,
+    run: Callable[[argparse.Namespace], None],
+    *,
+    airspeed: bool = False,
+    flags: Sequence[str] = (),
+) -> argparse.ArgumentParser:
     """A subcommand with the model options, optionally the airspeed options, and common flags."""
     p = sub.add_parser(name, help=help)
     add_model_options(p)
@@ -351,51 +424,115 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"aeroflex {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    p = _subcommand(sub, "spectrum", "eigenvalues of the reduced model", _cmd_spectrum, airspeed=True,
-                    flags=("open-loop", "json"))  # fmt: skip
-    p.add_argument("--count", type=_positive_int("--count"), default=10, help="eigenvalues shown (default 10)")
+    p = _subcommand(
+        sub,
+        "spectrum",
+        "eigenvalues of the reduced model",
+        _cmd_spectrum,
+        airspeed=True,
+        flags=("open-loop", "json"),
+    )
+    p.add_argument(
+        "--count", type=_positive_int("--count"), default=10, help="eigenvalues shown (default 10)"
+    )
 
-    p = _subcommand(sub, "locus", "root locus against a gain or airspeed, as a PNG (and CSV)", _cmd_locus,
-                    airspeed=True, flags=("open-loop", "csv", "quiet"))  # fmt: skip
-    p.add_argument("--vary", choices=["k1", "k2", "ray", "airspeed"], required=True,
-                   help="k1 or k2 (the other loop closed), ray: (k1, k2) = kappa (k1, k2)_design, or airspeed")  # fmt: skip
-    p.add_argument("--range", type=_range("--range", False), metavar="A:B",
-                   help="gain range (kappa on the ray), or airspeed range in m/s")  # fmt: skip
+    p = _subcommand(
+        sub,
+        "locus",
+        "root locus against a gain or airspeed, as a PNG (and CSV)",
+        _cmd_locus,
+        airspeed=True,
+        flags=("open-loop", "csv", "quiet"),
+    )
+    p.add_argument(
+        "--vary",
+        choices=["k1", "k2", "ray", "airspeed"],
+        required=True,
+        help="k1 or k2 (the other loop closed), ray: (k1, k2) = kappa (k1, k2)_design, or airspeed",
+    )
+    p.add_argument(
+        "--range",
+        type=_range("--range", False),
+        metavar="A:B",
+        help="gain range (kappa on the ray), or airspeed range in m/s",
+    )
     p.add_argument("--out", required=True, metavar="FILE.png", help="figure to write")
 
-    p = _subcommand(sub, "flutter", "lowest flutter or divergence speed in a speed range", _cmd_flutter,
-                    flags=("open-loop", "json", "csv", "quiet"))  # fmt: skip
-    p.add_argument("--speed-range", type=_range("--speed-range", False), metavar="A:B",
-                   help="airspeeds in m/s (default 0 to 3 U_ref)")  # fmt: skip
-    p.add_argument("--k1-grid", type=_range("--k1-grid", True), metavar="A:B:N", help="closed-loop boundary over k1 values")
+    p = _subcommand(
+        sub,
+        "flutter",
+        "lowest flutter or divergence speed in a speed range",
+        _cmd_flutter,
+        flags=("open-loop", "json", "csv", "quiet"),
+    )
+    p.add_argument(
+        "--speed-range",
+        type=_range("--speed-range", False),
+        metavar="A:B",
+        help="airspeeds in m/s (default 0 to 3 U_ref)",
+    )
+    p.add_argument(
+        "--k1-grid",
+        type=_range("--k1-grid", True),
+        metavar="A:B:N",
+        help="closed-loop boundary over k1 values",
+    )
     p.add_argument("--k2-grid", type=_range("--k2-grid", True), metavar="A:B:N", help="... and k2 values")
 
-    p = _subcommand(sub, "margins", "gain, phase and disk margins against airspeed", _cmd_margins,
-                    flags=("csv", "quiet"))  # fmt: skip
+    p = _subcommand(
+        sub, "margins", "gain, phase and disk margins against airspeed", _cmd_margins, flags=("csv", "quiet")
+    )
     speeds = p.add_mutually_exclusive_group(required=True)
-    speeds.add_argument("--speeds", type=_range("--speeds", True), metavar="A:B:N", help="N airspeeds from A to B m/s")
-    speeds.add_argument("--speed-ratios", type=_range("--speed-ratios", True), metavar="A:B:N",
-                        help="N speed ratios U/U_ref from A to B")  # fmt: skip
+    speeds.add_argument(
+        "--speeds", type=_range("--speeds", True), metavar="A:B:N", help="N airspeeds from A to B m/s"
+    )
+    speeds.add_argument(
+        "--speed-ratios",
+        type=_range("--speed-ratios", True),
+        metavar="A:B:N",
+        help="N speed ratios U/U_ref from A to B",
+    )
     p.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     p.add_argument("--no-disk", action="store_true", help="skip the MIMO disk margin")
 
-    p = _subcommand(sub, "certify", "the paper's Lyapunov certificate beside the spectrum", _cmd_certify,
-                    airspeed=True, flags=("json", "quiet"))  # fmt: skip
+    p = _subcommand(
+        sub,
+        "certify",
+        "the paper's Lyapunov certificate beside the spectrum",
+        _cmd_certify,
+        airspeed=True,
+        flags=("json", "quiet"),
+    )
     eps = p.add_mutually_exclusive_group()
     eps.add_argument("--free-eps", action="store_true", help="optimise eps1, eps2 within their bounds too")
-    eps.add_argument("--eps1", type=_non_negative("--eps1"), help="eps1, 1/s (with --eps2; default the preset's)")
+    eps.add_argument(
+        "--eps1", type=_non_negative("--eps1"), help="eps1, 1/s (with --eps2; default the preset's)"
+    )
     p.add_argument("--eps2", type=_non_negative("--eps2"), help="eps2, 1/s")
-    p.add_argument("--speed-range", type=_range("--speed-range", False), metavar="A:B",
-                   help="where to look for the closed-loop flutter speed, m/s (default 0 to 30 U_ref)")  # fmt: skip
+    p.add_argument(
+        "--speed-range",
+        type=_range("--speed-range", False),
+        metavar="A:B",
+        help="where to look for the closed-loop flutter speed, m/s (default 0 to 30 U_ref)",
+    )
 
-    p = _subcommand(sub, "report", "run the studies and write the report folder", _cmd_report, flags=("quiet",))
+    p = _subcommand(
+        sub, "report", "run the studies and write the report folder", _cmd_report, flags=("quiet",)
+    )
     p.add_argument("--out", default="reports", metavar="DIR", help="report folder (default reports)")
-    p.add_argument("--only", nargs="+", choices=STUDY_NAMES, metavar="STUDY",
-                   help=f"run only these studies ({', '.join(STUDY_NAMES)})")  # fmt: skip
+    p.add_argument(
+        "--only",
+        nargs="+",
+        choices=STUDY_NAMES,
+        metavar="STUDY",
+        help=f"run only these studies ({', '.join(STUDY_NAMES)})",
+    )
     p.add_argument("--quick", action="store_true", help="coarser grids, for a fast look")
 
     p = _subcommand(sub, "explore", "interactive root-locus explorer with sliders", _cmd_explore)
-    p.add_argument("--save-to", default="explore.toml", metavar="FILE.toml", help="where Save writes the parameters")
+    p.add_argument(
+        "--save-to", default="explore.toml", metavar="FILE.toml", help="where Save writes the parameters"
+    )
     return parser
 
 

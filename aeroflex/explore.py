@@ -36,7 +36,9 @@ class Explorer:
         Parameter file written by the Save button (a TOML file every subcommand accepts).
     """
 
-    def __init__(self, parameters: Parameters, order: int = DEFAULT_ORDER, save_to: str | Path = "explore.toml"):
+    def __init__(
+        self, parameters: Parameters, order: int = DEFAULT_ORDER, save_to: str | Path = "explore.toml"
+    ):
         self.model = Model.build(parameters, order)
         self.save_to = Path(save_to)
         c, u_ref = parameters.controller, parameters.aero.U_ref
@@ -44,9 +46,13 @@ class Explorer:
         self.ax = self.fig.add_axes([0.08, 0.38, 0.62, 0.57])
         self.info = self.fig.add_axes([0.73, 0.38, 0.25, 0.57])
         self.info.axis("off")
-        specs = [("k1", 0.0, 10 * (c.k1 or 5000.0), c.k1), ("k2", 0.0, 10 * (c.k2 or 2500.0), c.k2),
-                 ("eps1", 0.0, 10 * (c.eps1 or 1e-3), c.eps1), ("eps2", 0.0, 10 * (c.eps2 or 1e-3), c.eps2),
-                 ("airspeed", 0.0, 4 * u_ref, u_ref)]  # fmt: skip
+        specs = [
+            ("k1", 0.0, 10 * (c.k1 or 5000.0), c.k1),
+            ("k2", 0.0, 10 * (c.k2 or 2500.0), c.k2),
+            ("eps1", 0.0, 10 * (c.eps1 or 1e-3), c.eps1),
+            ("eps2", 0.0, 10 * (c.eps2 or 1e-3), c.eps2),
+            ("airspeed", 0.0, 4 * u_ref, u_ref),
+        ]
         self.sliders: dict[str, Slider] = {}
         for i, (name, lo, hi, value) in enumerate(specs):
             axis = self.fig.add_axes([0.12, 0.26 - 0.045 * i, 0.55, 0.03])
@@ -83,9 +89,11 @@ class Explorer:
             rate = optimise(p, speed_ratio=s, restarts=1).rate
         except CertificateError:
             rate = math.nan
-        self._state = {"spectral_abscissa": spec.spectral_abscissa,
-                       "flutter_speed": math.nan if flutter.speed is None else flutter.speed,
-                       "certified_rate": rate}  # fmt: skip
+        self._state = {
+            "spectral_abscissa": spec.spectral_abscissa,
+            "flutter_speed": math.nan if flutter.speed is None else flutter.speed,
+            "certified_rate": rate,
+        }
         self._draw(locus, kelvin_voigt_cutoff(p))
 
     def _draw(self, locus, cutoff: float) -> None:
@@ -93,21 +101,37 @@ class Explorer:
         ax.clear()
         for b in range(locus.loci.shape[1]):
             ax.plot(locus.loci[:, b].real, locus.loci[:, b].imag, "-", color="0.75", lw=0.8)
-        self.points = ax.scatter(self.eigenvalues.real, self.eigenvalues.imag, c="tab:red", s=25, zorder=3,
-                                 label="closed-loop eigenvalues")  # fmt: skip
+        self.points = ax.scatter(
+            self.eigenvalues.real,
+            self.eigenvalues.imag,
+            c="tab:red",
+            s=25,
+            zorder=3,
+            label="closed-loop eigenvalues",
+        )
         shown = self.eigenvalues[self.eigenvalues.real > (3 * cutoff if np.isfinite(cutoff) else -np.inf)]
         right = shown if shown.size else self.eigenvalues
-        ax.set_xlim(min(right.real.min() * 1.2, -1.0), max(0.2 * abs(right.real.min()), right.real.max() * 1.2))
+        ax.set_xlim(
+            min(right.real.min() * 1.2, -1.0), max(0.2 * abs(right.real.min()), right.real.max() * 1.2)
+        )
         ax.set_ylim(-1.2 * np.abs(right.imag).max() - 1, 1.2 * np.abs(right.imag).max() + 1)
         ax.axvline(0.0, color="k", lw=0.8)
-        ax.set(xlabel="Re λ (1/s)", ylabel="Im λ (1/s)", title="Closed-loop spectrum over the k1 root locus (grey)")
+        ax.set(
+            xlabel="Re λ (1/s)",
+            ylabel="Im λ (1/s)",
+            title="Closed-loop spectrum over the k1 root locus (grey)",
+        )
         ax.grid(True, alpha=0.3)
         ax.legend(loc="lower left", fontsize=8)
         st = self._state
-        flutter = "none up to 30 U_ref" if math.isnan(st["flutter_speed"]) else f"{st['flutter_speed']:.5g} m/s"
+        flutter = (
+            "none up to 30 U_ref" if math.isnan(st["flutter_speed"]) else f"{st['flutter_speed']:.5g} m/s"
+        )
         rate = "not certified" if math.isnan(st["certified_rate"]) else f"{st['certified_rate']:.3g} 1/s"
-        text = (f"spectral abscissa\n  {st['spectral_abscissa']:.5g} 1/s\n\nflutter speed\n  {flutter}\n\n"
-                f"certified rate Λ\n  {rate}\n\nair: {self.sliders['airspeed'].val:.4g} m/s")  # fmt: skip
+        text = (
+            f"spectral abscissa\n  {st['spectral_abscissa']:.5g} 1/s\n\nflutter speed\n  {flutter}\n\n"
+            f"certified rate Λ\n  {rate}\n\nair: {self.sliders['airspeed'].val:.4g} m/s"
+        )
         self.info.clear()
         self.info.axis("off")
         self.info.text(0.0, 1.0, text, va="top", family="monospace", fontsize=10)
@@ -124,9 +148,15 @@ class Explorer:
         if s == 0:
             return p
         a = p.aero
-        return p.replace(alpha_w=a.alpha_w * s**2, alpha_phi=a.alpha_phi * s**2, beta_w=a.beta_w * s,
-                         gamma_w=a.gamma_w * s, beta_phi=a.beta_phi * s, gamma_phi=a.gamma_phi * s,
-                         U_ref=a.U_ref * s)  # fmt: skip
+        return p.replace(
+            alpha_w=a.alpha_w * s**2,
+            alpha_phi=a.alpha_phi * s**2,
+            beta_w=a.beta_w * s,
+            gamma_w=a.gamma_w * s,
+            beta_phi=a.beta_phi * s,
+            gamma_phi=a.gamma_phi * s,
+            U_ref=a.U_ref * s,
+        )
 
     def save(self, path: str | Path | None = None) -> Path:
         """Write `saved_parameters` as a TOML file (atomically); returns its path."""

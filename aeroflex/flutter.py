@@ -129,18 +129,24 @@ def _eig_left(a: np.ndarray):
     return values, left, right / np.linalg.norm(right, axis=0)
 
 
-def _refine(family: AffineFamily, s_lo: float, s_hi: float, v_lo: np.ndarray, v_hi: np.ndarray,
-            r_lo: float, r_hi: float, rtol: float) -> tuple[float, complex, np.ndarray, int]:  # fmt: skip
+def _refine(
+    family: AffineFamily,
+    s_lo: float,
+    s_hi: float,
+    v_lo: np.ndarray,
+    v_hi: np.ndarray,
+    r_lo: float,
+    r_hi: float,
+    rtol: float,
+) -> tuple[float, complex, np.ndarray, int]:
     """Zero of Re λ(s) for the branch bracketed by (s_lo, s_hi), eigenvectors v_lo, v_hi.
 
     Returns the speed ratio, the eigenvalue there, its eigenvector, and the eigen solves used.
     """
-    solves = 0
     s = s_lo - r_lo * (s_hi - s_lo) / (r_hi - r_lo)  # secant start
     ref_vec = v_lo if abs(r_lo) < abs(r_hi) else v_hi
-    for _ in range(60):
+    for solves in range(1, 61):
         values, left, right = _eig_left(family.at(s))
-        solves += 1
         j = int(np.argmax(np.abs(ref_vec.conj() @ right)))
         lam, u, v = values[j], left[:, j], right[:, j]
         ref_vec = v
@@ -160,9 +166,15 @@ def _refine(family: AffineFamily, s_lo: float, s_hi: float, v_lo: np.ndarray, v_
     raise RuntimeError("flutter refinement did not converge")
 
 
-def family_boundary(family: AffineFamily, speed_range: tuple[float, float], *, rtol: float = 1e-8,
-                    points: int = 17, right_of: float = -np.inf, modes: int | None = None
-                    ) -> Boundary:  # fmt: skip
+def family_boundary(
+    family: AffineFamily,
+    speed_range: tuple[float, float],
+    *,
+    rtol: float = 1e-8,
+    points: int = 17,
+    right_of: float = -np.inf,
+    modes: int | None = None,
+) -> Boundary:
     """Lowest crossing and unstable windows of an `AffineFamily` in a speed range (m/s).
 
     Parameters
@@ -190,8 +202,14 @@ def family_boundary(family: AffineFamily, speed_range: tuple[float, float], *, r
     def watch(values0: np.ndarray, vectors0: np.ndarray) -> np.ndarray:
         return family.mode_of(vectors0) < n_modes
 
-    branches = track(family.at, grid, right_of=right_of, min_step=resolution * 1e-2,
-                     also_refine=_hump_steps(right_of, resolution), watch=watch)  # fmt: skip
+    branches = track(
+        family.at,
+        grid,
+        right_of=right_of,
+        min_step=resolution * 1e-2,
+        also_refine=_hump_steps(right_of, resolution),
+        watch=watch,
+    )
     s, values, vectors = branches.parameter, branches.values, branches.vectors
     start_modes = family.mode_of(vectors[0])
     labels = [family.labels[j] for j in start_modes]
@@ -205,8 +223,9 @@ def family_boundary(family: AffineFamily, speed_range: tuple[float, float], *, r
             continue
         start, onset_value = None, values[0, b]
         for i in np.flatnonzero((r[:-1] > 0) != (r[1:] > 0)):
-            cross, lam, _, used = _refine(family, s[i], s[i + 1], vectors[i, :, b], vectors[i + 1, :, b],
-                                          r[i], r[i + 1], rtol)  # fmt: skip
+            cross, lam, _, used = _refine(
+                family, s[i], s[i + 1], vectors[i, :, b], vectors[i + 1, :, b], r[i], r[i + 1], rtol
+            )
             solves += used
             speed = cross * family.U_ref
             if r[i + 1] > 0:  # onset
@@ -214,13 +233,18 @@ def family_boundary(family: AffineFamily, speed_range: tuple[float, float], *, r
                 if first is None or speed < first[0]:
                     first = (speed, lam, labels[b])
             else:
-                windows.append(UnstableWindow(labels[b], _kind(onset_value), start, speed,
-                                              abs(onset_value.imag)))  # fmt: skip
+                windows.append(
+                    UnstableWindow(labels[b], _kind(onset_value), start, speed, abs(onset_value.imag))
+                )
         if r[-1] > 0:
             windows.append(UnstableWindow(labels[b], _kind(onset_value), start, None, abs(onset_value.imag)))
     unstable_at_lo = values[0, start_modes < n_modes].real.max() > 0
-    common = dict(closed_loop=family.closed_loop, speed_range=(float(lo), float(hi)),
-                  windows=tuple(sorted(windows, key=lambda w: w.start or 0.0)), solves=solves)  # fmt: skip
+    common = dict(
+        closed_loop=family.closed_loop,
+        speed_range=(float(lo), float(hi)),
+        windows=tuple(sorted(windows, key=lambda w: w.start or 0.0)),
+        solves=solves,
+    )
     if unstable_at_lo:
         return Boundary(None, None, None, None, None, status=STATUS_UNSTABLE, **common)
     if first is None:
@@ -231,9 +255,14 @@ def family_boundary(family: AffineFamily, speed_range: tuple[float, float], *, r
     return Boundary(speed, speed / family.U_ref, kind, frequency, mode, status=STATUS_CROSSING, **common)
 
 
-def flutter_boundary(model: Model, speed_range: tuple[float, float] | None = None, *,
-                     closed_loop: bool = True, controller: Controller | None = None,
-                     rtol: float = 1e-8) -> Boundary:  # fmt: skip
+def flutter_boundary(
+    model: Model,
+    speed_range: tuple[float, float] | None = None,
+    *,
+    closed_loop: bool = True,
+    controller: Controller | None = None,
+    rtol: float = 1e-8,
+) -> Boundary:
     """Lowest flutter or divergence speed of the model in a speed range (default 0 to 3 U_ref).
 
     See `family_boundary`. Branches left of the Kelvin–Voigt cutoff −1/(2η), and branches starting
@@ -242,20 +271,35 @@ def flutter_boundary(model: Model, speed_range: tuple[float, float] | None = Non
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
     if speed_range is None:
         speed_range = (0.0, 3.0 * family.U_ref)
-    return family_boundary(family, speed_range, rtol=rtol, right_of=kelvin_voigt_cutoff(model.parameters),
-                           modes=model.order)
+    return family_boundary(
+        family, speed_range, rtol=rtol, right_of=kelvin_voigt_cutoff(model.parameters), modes=model.order
+    )
 
 
 def _boundary_row(model: Model, speed_range, gains: tuple[float, float]) -> dict:
     base = model.parameters.controller
     g1, g2 = gains
     bnd = flutter_boundary(model, speed_range, controller=Controller(g1, g2, base.eps1, base.eps2))
-    return dict(k1=g1, k2=g2, speed=np.nan if bnd.speed is None else bnd.speed, kind=bnd.kind,
-                frequency=bnd.frequency, mode=bnd.mode, status=bnd.status)  # fmt: skip
+    return dict(
+        k1=g1,
+        k2=g2,
+        speed=np.nan if bnd.speed is None else bnd.speed,
+        kind=bnd.kind,
+        frequency=bnd.frequency,
+        mode=bnd.mode,
+        status=bnd.status,
+    )
 
 
-def boundary_table(model: Model, k1: np.ndarray, k2: np.ndarray, speed_range: tuple[float, float] | None = None,
-                   *, progress: bool = False, executor: Executor | None = None) -> pd.DataFrame:  # fmt: skip
+def boundary_table(
+    model: Model,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    speed_range: tuple[float, float] | None = None,
+    *,
+    progress: bool = False,
+    executor: Executor | None = None,
+) -> pd.DataFrame:
     """Closed-loop boundary over a (k1, k2) grid, eps as in the model's controller.
 
     Grid points run on `executor` if given (one task each), with the same table as the serial run.
@@ -267,6 +311,11 @@ def boundary_table(model: Model, k1: np.ndarray, k2: np.ndarray, speed_range: tu
         ``mode``, ``status``; one row per grid point, k2 varying fastest.
     """
     grid = [(float(a), float(b)) for a in np.atleast_1d(k1) for b in np.atleast_1d(k2)]
-    rows = map_points(partial(_boundary_row, model, speed_range), grid, executor=executor, progress=progress,
-                      desc="flutter boundary over (k1, k2)")  # fmt: skip
+    rows = map_points(
+        partial(_boundary_row, model, speed_range),
+        grid,
+        executor=executor,
+        progress=progress,
+        desc="flutter boundary over (k1, k2)",
+    )
     return pd.DataFrame(rows)

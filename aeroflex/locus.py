@@ -41,8 +41,9 @@ def transmission_zeros(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarra
     return alpha[finite] / beta[finite]
 
 
-def loop(model: Model, vary: str, *, speed_ratio: float = 1.0, controller: Controller | None = None
-         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:  # fmt: skip
+def loop(
+    model: Model, vary: str, *, speed_ratio: float = 1.0, controller: Controller | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """The loop broken at the plant input for one gain, the other loop closed.
 
     Returns ``(A, B, C, design)`` such that the closed loop at locus gain κ is ``A − κ B C`` and the
@@ -83,12 +84,20 @@ class GainLocus(PoleZeroData):
         Kelvin–Voigt cutoff −1/(2η) of the model, 1/s: left of it eigenvalues are not resolved.
     """
 
-    def __init__(self, branches: Branches, a, b, c, *, vary: str, design: float, name: str,
-                 cutoff: float = -np.inf):  # fmt: skip
+    def __init__(
+        self, branches: Branches, a, b, c, *, vary: str, design: float, name: str, cutoff: float = -np.inf
+    ):
         sys = control.ss(a, b, c, np.zeros((c.shape[0], b.shape[1])), name=name)
         zeros = transmission_zeros(a, b, c)
-        super().__init__(np.linalg.eigvals(a), zeros, branches.parameter, branches.values,
-                         sort_loci=False, sysname=name, sys=sys)  # fmt: skip
+        super().__init__(
+            np.linalg.eigvals(a),
+            zeros,
+            branches.parameter,
+            branches.values,
+            sort_loci=False,
+            sysname=name,
+            sys=sys,
+        )
         self.vary = vary
         self.design_gain = design
         self.design_poles = np.linalg.eigvals(a - design * b @ c)
@@ -99,8 +108,14 @@ class GainLocus(PoleZeroData):
     def to_frame(self) -> pd.DataFrame:
         """Long table: ``gain``, ``branch``, ``real``, ``imag`` (1/s)."""
         m, k = self.loci.shape
-        return pd.DataFrame({"gain": np.repeat(self.gains, k), "branch": np.tile(np.arange(k), m),
-                             "real": self.loci.real.ravel(), "imag": self.loci.imag.ravel()})  # fmt: skip
+        return pd.DataFrame(
+            {
+                "gain": np.repeat(self.gains, k),
+                "branch": np.tile(np.arange(k), m),
+                "real": self.loci.real.ravel(),
+                "imag": self.loci.imag.ravel(),
+            }
+        )
 
 
 def _gain_grid(lower: float, upper: float, points: int) -> np.ndarray:
@@ -109,9 +124,15 @@ def _gain_grid(lower: float, upper: float, points: int) -> np.ndarray:
     return np.concatenate([[0.0], grid]) if lower == 0 else grid
 
 
-def gain_locus(model: Model, vary: str = "k1", *, gain_range: tuple[float, float] | None = None,
-               speed_ratio: float = 1.0, controller: Controller | None = None,
-               points: int = 60) -> GainLocus:  # fmt: skip
+def gain_locus(
+    model: Model,
+    vary: str = "k1",
+    *,
+    gain_range: tuple[float, float] | None = None,
+    speed_ratio: float = 1.0,
+    controller: Controller | None = None,
+    points: int = 60,
+) -> GainLocus:
     """Root locus against one gain (the other loop closed) or along the gain ray.
 
     Parameters
@@ -142,8 +163,12 @@ def gain_locus(model: Model, vary: str = "k1", *, gain_range: tuple[float, float
     if not (0 <= lower < upper and np.isfinite(upper)):
         raise ParameterError(f"gain_range = {lower}:{upper}: need 0 <= A < B, finite")
     cutoff = kelvin_voigt_cutoff(model.parameters)
-    branches = track(lambda g: a - g[:, None, None] * bc, _gain_grid(lower, upper, points),
-                     right_of=cutoff, max_points=1500)  # fmt: skip
+    branches = track(
+        lambda g: a - g[:, None, None] * bc,
+        _gain_grid(lower, upper, points),
+        right_of=cutoff,
+        max_points=1500,
+    )
     return GainLocus(branches, a, b, c, vary=vary, design=design, name=f"loop_{vary}", cutoff=cutoff)
 
 
@@ -179,13 +204,17 @@ class AirspeedLocus:
         columns = np.flatnonzero(self.relevant) if relevant_only else np.arange(self.values.shape[1])
         values = self.values[:, columns]
         m = self.airspeed.size
-        return pd.DataFrame({
-            "airspeed": np.repeat(self.airspeed, columns.size),
-            "branch": np.tile(columns, m),
-            "mode": np.tile(np.array(self.labels, dtype=object)[columns], m),
-            "real": values.real.ravel(), "imag": values.imag.ravel(),
-            "frequency": np.abs(values).ravel(), "damping_ratio": damping_ratio(values).ravel(),
-        })  # fmt: skip
+        return pd.DataFrame(
+            {
+                "airspeed": np.repeat(self.airspeed, columns.size),
+                "branch": np.tile(columns, m),
+                "mode": np.tile(np.array(self.labels, dtype=object)[columns], m),
+                "real": values.real.ravel(),
+                "imag": values.imag.ravel(),
+                "frequency": np.abs(values).ravel(),
+                "damping_ratio": damping_ratio(values).ravel(),
+            }
+        )
 
 
 def branch_labels(family: AffineFamily, vectors: np.ndarray) -> tuple[str, ...]:
@@ -193,9 +222,14 @@ def branch_labels(family: AffineFamily, vectors: np.ndarray) -> tuple[str, ...]:
     return tuple(family.labels[j] for j in family.mode_of(vectors))
 
 
-def airspeed_locus(model: Model, speed_range: tuple[float, float] | None = None, *,
-                   closed_loop: bool = True, controller: Controller | None = None,
-                   points: int = 41) -> AirspeedLocus:  # fmt: skip
+def airspeed_locus(
+    model: Model,
+    speed_range: tuple[float, float] | None = None,
+    *,
+    closed_loop: bool = True,
+    controller: Controller | None = None,
+    points: int = 41,
+) -> AirspeedLocus:
     """Track every eigenvalue against airspeed; the model is affine in s and s², so the sweep
     reuses the assembled parts and solves the eigenvalue problems in batches.
 
@@ -211,10 +245,19 @@ def airspeed_locus(model: Model, speed_range: tuple[float, float] | None = None,
     if not (0 <= lo < hi and np.isfinite(hi)):
         raise ParameterError(f"speed_range = {lo}:{hi}: need 0 <= A < B, finite (m/s)")
     cutoff = kelvin_voigt_cutoff(model.parameters)
-    branches = track(family.at, np.linspace(lo, hi, points) / family.U_ref,
-                     right_of=cutoff, min_step=(hi - lo) / family.U_ref * 1e-4)  # fmt: skip
+    branches = track(
+        family.at,
+        np.linspace(lo, hi, points) / family.U_ref,
+        right_of=cutoff,
+        min_step=(hi - lo) / family.U_ref * 1e-4,
+    )
     start = branches.values[0]
     relevant = (start.imag >= 0) & (branches.values.real.max(axis=0) > cutoff)
-    return AirspeedLocus(branches.parameter * family.U_ref, branches.values,
-                         branch_labels(family, branches.vectors[0]), relevant, closed_loop,
-                         branches.solves)  # fmt: skip
+    return AirspeedLocus(
+        branches.parameter * family.U_ref,
+        branches.values,
+        branch_labels(family, branches.vectors[0]),
+        relevant,
+        closed_loop,
+        branches.solves,
+    )

@@ -27,11 +27,21 @@ from .sweep import map_points
 __all__ = ["frequency_response", "loop_margins", "margins_table", "frequency_grid", "MARGIN_COLUMNS"]
 
 MARGIN_COLUMNS = [
-    "airspeed", "speed_ratio", "spectral_abscissa", "min_damping_ratio",
-    "L_gain_margin", "L_phase_margin_deg", "L_wcg", "L_wcp",
-    "M_gain_margin", "M_phase_margin_deg", "M_wcg", "M_wcp",
-    "disk_margin", "stable",
-]  # fmt: skip
+    "airspeed",
+    "speed_ratio",
+    "spectral_abscissa",
+    "min_damping_ratio",
+    "L_gain_margin",
+    "L_phase_margin_deg",
+    "L_wcg",
+    "L_wcp",
+    "M_gain_margin",
+    "M_phase_margin_deg",
+    "M_wcg",
+    "M_wcp",
+    "disk_margin",
+    "stable",
+]
 """Columns of `margins_table`: ``*_wcg`` is the gain-crossover frequency (where the phase margin is
 read), ``*_wcp`` the phase-crossover frequency (where the gain margin is read), rad/s."""
 
@@ -61,8 +71,9 @@ def _crossings(values: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0)
 
 
-def loop_margins(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray | None = None
-                 ) -> tuple[float, float, float, float, float, float]:  # fmt: skip
+def loop_margins(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray | None = None
+) -> tuple[float, float, float, float, float, float]:
     """Stability margins of the SISO loop ``L(s) = c (sI − A)⁻¹ b`` under negative feedback.
 
     Same definitions and choices as `control.stability_margins`: gain margin ``1/|L|`` at the phase
@@ -83,17 +94,31 @@ def loop_margins(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray 
 
     grid = response(omega)
     # phase crossovers: Im L = 0 with Re L < 0; gain crossovers: |L| = 1
-    w180 = np.array([brentq(lambda w: response(w).imag, omega[i], omega[i + 1], xtol=1e-14, rtol=1e-13)
-                     for i in _crossings(grid.imag)])  # fmt: skip
+    w180 = np.array(
+        [
+            brentq(lambda w: response(w).imag, omega[i], omega[i + 1], xtol=1e-14, rtol=1e-13)
+            for i in _crossings(grid.imag)
+        ]
+    )
     w180 = w180[response(w180).real < 0] if w180.size else w180
-    wc = np.array([brentq(lambda w: abs(response(w)) - 1, omega[i], omega[i + 1], xtol=1e-14, rtol=1e-13)
-                   for i in _crossings(np.abs(grid) - 1)])  # fmt: skip
+    wc = np.array(
+        [
+            brentq(lambda w: abs(response(w)) - 1, omega[i], omega[i + 1], xtol=1e-14, rtol=1e-13)
+            for i in _crossings(np.abs(grid) - 1)
+        ]
+    )
     # stability margin: interior local minima of |1 + L|, refined
     distance = np.abs(grid + 1)
     minima = np.flatnonzero((distance[1:-1] < distance[:-2]) & (distance[1:-1] <= distance[2:])) + 1
-    refined = [minimize_scalar(lambda w: abs(response(w) + 1), bounds=(omega[i - 1], omega[i + 1]),
-                               method="bounded", options={"xatol": 1e-12 * omega[i + 1]})
-               for i in minima]  # fmt: skip
+    refined = [
+        minimize_scalar(
+            lambda w: abs(response(w) + 1),
+            bounds=(omega[i - 1], omega[i + 1]),
+            method="bounded",
+            options={"xatol": 1e-12 * omega[i + 1]},
+        )
+        for i in minima
+    ]
     sm, wms = min(((float(r.fun), float(r.x)) for r in refined), default=(np.inf, np.nan))
     with np.errstate(divide="ignore"):
         gms = 1.0 / np.abs(response(w180)) if w180.size else np.array([])
@@ -125,22 +150,38 @@ def _disk_margin(model: Model, speed_ratio: float, controller: Controller, omega
 def _margin_row(model: Model, ctrl: Controller, disk: bool, s: float) -> dict:
     """One row of `margins_table` at speed ratio s."""
     closed = np.linalg.eigvals(model.state_matrix(s, k1=ctrl.k1, k2=ctrl.k2, eps1=ctrl.eps1, eps2=ctrl.eps2))
-    row = dict(airspeed=s * model.parameters.aero.U_ref, speed_ratio=s, spectral_abscissa=float(closed.real.max()),
-               min_damping_ratio=float(np.nanmin(damping_ratio(closed))))  # fmt: skip
+    row = dict(
+        airspeed=s * model.parameters.aero.U_ref,
+        speed_ratio=s,
+        spectral_abscissa=float(closed.real.max()),
+        min_damping_ratio=float(np.nanmin(damping_ratio(closed))),
+    )
     omega = None
     for name, vary in (("L", "k1"), ("M", "k2")):
         a, b, c, design = loop(model, vary, speed_ratio=s, controller=ctrl)
         omega = frequency_grid(a) if omega is None else omega
         gm, pm, _, wpc, wgc, _ = loop_margins(a, b, design * c, omega)
-        row |= {f"{name}_gain_margin": gm, f"{name}_phase_margin_deg": pm, f"{name}_wcg": wgc, f"{name}_wcp": wpc}
+        row |= {
+            f"{name}_gain_margin": gm,
+            f"{name}_phase_margin_deg": pm,
+            f"{name}_wcg": wgc,
+            f"{name}_wcp": wpc,
+        }
     row["stable"] = bool(row["spectral_abscissa"] < 0)
     # a disk margin measures how far a stable loop is from instability: undefined for an unstable one
     row["disk_margin"] = _disk_margin(model, s, ctrl, omega[::6]) if disk and row["stable"] else np.nan
     return row
 
 
-def margins_table(model: Model, speed_ratios, *, controller: Controller | None = None, disk: bool = True,
-                  progress: bool = False, executor: Executor | None = None) -> pd.DataFrame:  # fmt: skip
+def margins_table(
+    model: Model,
+    speed_ratios,
+    *,
+    controller: Controller | None = None,
+    disk: bool = True,
+    progress: bool = False,
+    executor: Executor | None = None,
+) -> pd.DataFrame:
     """Margins of each tip loop (the other closed) and the disk margin, against airspeed.
 
     Parameters
@@ -165,6 +206,7 @@ def margins_table(model: Model, speed_ratios, *, controller: Controller | None =
     """
     ctrl = controller or model.parameters.controller
     ratios = [float(s) for s in np.atleast_1d(np.asarray(speed_ratios, dtype=float))]
-    rows = map_points(partial(_margin_row, model, ctrl, disk), ratios, executor=executor, progress=progress,
-                      desc="margins")  # fmt: skip
+    rows = map_points(
+        partial(_margin_row, model, ctrl, disk), ratios, executor=executor, progress=progress, desc="margins"
+    )
     return pd.DataFrame(rows, columns=MARGIN_COLUMNS)

@@ -38,22 +38,35 @@ def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
     w, aero = p.wing, p.aero
     ff, fh, hh = a.gram_ff, a.gram_fh, a.gram_hh
     tf, th = a.tip_f, a.tip_h
-    mass = np.block([
-        [w.rho * ff + w.m_s * np.outer(tf, tf), w.x_c * (w.rho * fh + w.m_s * np.outer(tf, th))],
-        [w.x_c * (w.rho * fh.T + w.m_s * np.outer(th, tf)), w.I_w_star * hh + w.J_s_star * np.outer(th, th)],
-    ])  # fmt: skip
+    mass = np.block(
+        [
+            [w.rho * ff + w.m_s * np.outer(tf, tf), w.x_c * (w.rho * fh + w.m_s * np.outer(tf, th))],
+            [
+                w.x_c * (w.rho * fh.T + w.m_s * np.outer(th, tf)),
+                w.I_w_star * hh + w.J_s_star * np.outer(th, th),
+            ],
+        ]
+    )
     zero = np.zeros_like(ff)
     stiffness = np.block([[w.EI * a.stiff_f, zero], [zero, w.GJ * a.stiff_h]])
     kelvin_voigt = np.block([[w.eta_w * w.EI * a.stiff_f, zero], [zero, w.eta_phi * w.GJ * a.stiff_h]])
     aero_stiffness = np.block([[zero, aero.alpha_w * fh], [zero, aero.alpha_phi * hh]])
-    aero_damping = np.block([
-        [aero.gamma_w * ff, aero.beta_w * fh],
-        [aero.gamma_phi * fh.T, aero.beta_phi * hh],
-    ])  # fmt: skip
+    aero_damping = np.block(
+        [
+            [aero.gamma_w * ff, aero.beta_w * fh],
+            [aero.gamma_phi * fh.T, aero.beta_phi * hh],
+        ]
+    )
     tip = np.zeros((2 * a.order, 2))
     tip[: a.order, 0], tip[a.order :, 1] = tf, th
-    return dict(mass=mass, stiffness=stiffness, kelvin_voigt=kelvin_voigt,
-                aero_stiffness=aero_stiffness, aero_damping=aero_damping, tip=tip)  # fmt: skip
+    return dict(
+        mass=mass,
+        stiffness=stiffness,
+        kelvin_voigt=kelvin_voigt,
+        aero_stiffness=aero_stiffness,
+        aero_damping=aero_damping,
+        tip=tip,
+    )
 
 
 @dataclass(frozen=True)
@@ -121,8 +134,13 @@ class Model:
     _raw: dict
 
     @classmethod
-    def build(cls, parameters: Parameters, order: int = DEFAULT_ORDER, modes: int | None = None,
-              assembly: Assembly | None = None) -> Model:  # fmt: skip
+    def build(
+        cls,
+        parameters: Parameters,
+        order: int = DEFAULT_ORDER,
+        modes: int | None = None,
+        assembly: Assembly | None = None,
+    ) -> Model:
         """Reduce `parameters` on the basis of `order` functions per field.
 
         Parameters
@@ -195,8 +213,9 @@ class Model:
             "betagamma": self._velocity_block("aero_damping"),
         }
 
-    def state_matrix(self, speed_ratio=1.0, *, k1=None, k2=None, eps1=None, eps2=None,
-                     closed_loop: bool = True) -> np.ndarray:  # fmt: skip
+    def state_matrix(
+        self, speed_ratio=1.0, *, k1=None, k2=None, eps1=None, eps2=None, closed_loop: bool = True
+    ) -> np.ndarray:
         """State matrix at a speed ratio and gains; every argument broadcasts (vectorised sweeps).
 
         Parameters
@@ -213,8 +232,12 @@ class Model:
         ndarray, shape ``broadcast_shape + (2n, 2n)``
         """
         ctrl = self.parameters.controller
-        gains = [ctrl.k1 if k1 is None else k1, ctrl.k2 if k2 is None else k2,
-                 ctrl.eps1 if eps1 is None else eps1, ctrl.eps2 if eps2 is None else eps2]  # fmt: skip
+        gains = [
+            ctrl.k1 if k1 is None else k1,
+            ctrl.k2 if k2 is None else k2,
+            ctrl.eps1 if eps1 is None else eps1,
+            ctrl.eps2 if eps2 is None else eps2,
+        ]
         s, g1, g2, e1, e2 = np.broadcast_arrays(*map(np.asarray, [speed_ratio, *gains]))
         if not closed_loop:
             g1 = g2 = np.zeros_like(g1, dtype=float)
@@ -223,8 +246,9 @@ class Model:
         bb = [np.outer(b[:, i], b[:, i]) for i in range(2)]
         bc = [np.outer(b[:, i], c[i]) for i in range(2)]
         ex = (...,) + (None, None)
-        stiff = (-np.diag(self.omega) + (s**2)[ex] * parts["alpha"]
-                 - (g1 * e1)[ex] * bc[0] - (g2 * e2)[ex] * bc[1])  # fmt: skip
+        stiff = (
+            -np.diag(self.omega) + (s**2)[ex] * parts["alpha"] - (g1 * e1)[ex] * bc[0] - (g2 * e2)[ex] * bc[1]
+        )
         damp = -parts["kelvin_voigt"] + s[ex] * parts["betagamma"] - g1[ex] * bb[0] - g2[ex] * bb[1]
         a = np.zeros(shape + (2 * n, 2 * n))
         a[..., :n, n:] = np.diag(self.omega)
@@ -234,7 +258,7 @@ class Model:
 
     @cached_property
     def mode_labels(self) -> tuple[str, ...]:
-        """"bending k" or "torsion k" for each in-vacuo mode, by where its strain energy lies."""
+        """ "bending k" or "torsion k" for each in-vacuo mode, by where its strain energy lies."""
         n = self.order
         bending = self.modes[:n]
         strain = np.einsum("ij,ik,kj->j", bending, self._raw["stiffness"][:n, :n], bending) / self.omega**2
@@ -246,8 +270,9 @@ class Model:
             labels.append(f"{kind} {counts[kind]}")
         return tuple(labels)
 
-    def airspeed_family(self, *, closed_loop: bool = True, controller: Controller | None = None
-                        ) -> AffineFamily:  # fmt: skip
+    def airspeed_family(
+        self, *, closed_loop: bool = True, controller: Controller | None = None
+    ) -> AffineFamily:
         """The state matrix as a polynomial in the speed ratio, at fixed gains."""
         c = controller or self.parameters.controller
         a0 = self.state_matrix(0.0, k1=c.k1, k2=c.k2, eps1=c.eps1, eps2=c.eps2, closed_loop=closed_loop)
@@ -281,22 +306,32 @@ class Model:
     def plant(self, speed_ratio: float = 1.0) -> control.StateSpace:
         """Open-loop plant from the tip inputs to the tip measurements, as a `control.StateSpace`."""
         return control.ss(
-            self.state_matrix(speed_ratio, closed_loop=False), self.state_input_matrix,
-            self.output_matrix, np.zeros((4, 2)),
-            inputs=list(INPUTS), outputs=list(OUTPUTS), states=self.state_names(),
+            self.state_matrix(speed_ratio, closed_loop=False),
+            self.state_input_matrix,
+            self.output_matrix,
+            np.zeros((4, 2)),
+            inputs=list(INPUTS),
+            outputs=list(OUTPUTS),
+            states=self.state_names(),
             name=f"wing_{self.parameters.name}",
-        )  # fmt: skip
+        )
 
-    def closed_loop(self, speed_ratio: float = 1.0, controller: Controller | None = None
-                    ) -> control.StateSpace:  # fmt: skip
+    def closed_loop(
+        self, speed_ratio: float = 1.0, controller: Controller | None = None
+    ) -> control.StateSpace:
         """Closed loop of the paper's law, formed directly from A_N; outputs as in `plant`."""
         c = controller or self.parameters.controller
         a = self.state_matrix(speed_ratio, k1=c.k1, k2=c.k2, eps1=c.eps1, eps2=c.eps2)
         return control.ss(
-            a, self.state_input_matrix, self.output_matrix, np.zeros((4, 2)),
-            inputs=list(INPUTS), outputs=list(OUTPUTS), states=self.state_names(),
+            a,
+            self.state_input_matrix,
+            self.output_matrix,
+            np.zeros((4, 2)),
+            inputs=list(INPUTS),
+            outputs=list(OUTPUTS),
+            states=self.state_names(),
             name=f"closed_loop_{self.parameters.name}",
-        )  # fmt: skip
+        )
 
     def state_names(self) -> list[str]:
         """Names of the state entries: modal displacements ``w[i]`` then velocities ``v[i]``."""
@@ -312,8 +347,9 @@ class Model:
         qdot = self.modes @ state[..., n:, None]
         return q[..., 0], qdot[..., 0]
 
-    def fields(self, state: np.ndarray, y: np.ndarray, derivative: int = 0, *, rate: bool = False
-               ) -> tuple[np.ndarray, np.ndarray | None]:  # fmt: skip
+    def fields(
+        self, state: np.ndarray, y: np.ndarray, derivative: int = 0, *, rate: bool = False
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         """Bending ω and twist φ, their y-derivatives or their rates, on points `y` for a state.
 
         Parameters

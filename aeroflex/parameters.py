@@ -261,12 +261,28 @@ def strip_theory(
 def _paper() -> Parameters:
     alpha_w, alpha_phi = 250.0, 125.0
     values = dict(
-        l=16.2, rho=200.0, I_w=400.0, EI=2.0e8, GJ=5.0e7, x_c=2.0, eta_w=0.02, eta_phi=0.02,
-        m_s=1000.0, J_s=500.0,
-        alpha_w=alpha_w, beta_w=alpha_w / 3, gamma_w=alpha_w / 3,
-        alpha_phi=alpha_phi, beta_phi=-alpha_phi / 2, gamma_phi=-alpha_phi / 2, U_ref=240.0,
-        k1=5000.0, k2=2500.0, eps1=3.189e-4, eps2=1.195e-3,
-    )  # fmt: skip
+        l=16.2,
+        rho=200.0,
+        I_w=400.0,
+        EI=2.0e8,
+        GJ=5.0e7,
+        x_c=2.0,
+        eta_w=0.02,
+        eta_phi=0.02,
+        m_s=1000.0,
+        J_s=500.0,
+        alpha_w=alpha_w,
+        beta_w=alpha_w / 3,
+        gamma_w=alpha_w / 3,
+        alpha_phi=alpha_phi,
+        beta_phi=-alpha_phi / 2,
+        gamma_phi=-alpha_phi / 2,
+        U_ref=240.0,
+        k1=5000.0,
+        k2=2500.0,
+        eps1=3.189e-4,
+        eps2=1.195e-3,
+    )
     assumed = {"rho", "I_w", "EI", "GJ", "alpha_w", "alpha_phi"}
     # beta and gamma are the paper's ratios of the assumed alphas, so their values are assumed too.
     assumed |= {"beta_w", "gamma_w", "beta_phi", "gamma_phi"}
@@ -282,8 +298,9 @@ def _paper() -> Parameters:
     )
 
 
-GOLAND_AIR = dict(air_density=1.02, chord=1.8288, lift_slope=2.0 * math.pi, eccentricity=0.08,
-                  pitch_damping=-1.2)  # fmt: skip
+GOLAND_AIR = dict(
+    air_density=1.02, chord=1.8288, lift_slope=2.0 * math.pi, eccentricity=0.08, pitch_damping=-1.2
+)
 """Strip-theory inputs of the Goland wing (DESIGN.md section 4)."""
 
 GOLAND_U_REF = 100.0
@@ -292,8 +309,18 @@ GOLAND_U_REF = 100.0
 
 def _goland() -> Parameters:
     rho, x_c = 35.71, 0.18288
-    wing = dict(l=6.096, rho=rho, I_w=8.64 - rho * x_c**2, EI=9.77e6, GJ=0.987e6, x_c=x_c,
-                eta_w=0.0, eta_phi=0.0, m_s=0.0, J_s=0.0)  # fmt: skip
+    wing = dict(
+        l=6.096,
+        rho=rho,
+        I_w=8.64 - rho * x_c**2,
+        EI=9.77e6,
+        GJ=0.987e6,
+        x_c=x_c,
+        eta_w=0.0,
+        eta_phi=0.0,
+        m_s=0.0,
+        J_s=0.0,
+    )
     aero = dataclasses.asdict(strip_theory(GOLAND_U_REF, **GOLAND_AIR))
     return Parameters.from_values(
         wing | aero | dict(k1=0.0, k2=0.0, eps1=0.0, eps2=0.0),
@@ -314,9 +341,7 @@ def preset(name: str) -> Parameters:
     try:
         return PRESETS[name]()
     except KeyError:
-        raise ParameterError(
-            f"unknown preset {name!r}; known presets: {', '.join(PRESETS)}"
-        ) from None
+        raise ParameterError(f"unknown preset {name!r}; known presets: {', '.join(PRESETS)}") from None
 
 
 def load_toml(path: str | Path) -> Parameters:

@@ -56,18 +56,35 @@ def plot_gain_locus(data: GainLocus, ax: plt.Axes | None = None, *, left: float 
     for b in range(data.loci.shape[1]):
         branch = data.loci[:, b]
         ax.plot(branch.real, branch.imag, "-", lw=1.0, color="tab:blue", alpha=0.8)
-        inside = np.flatnonzero((branch.real > xlim[0]) & (branch.real < xlim[1]) &
-                                (np.abs(branch.imag) < ylim[1]))  # fmt: skip
+        inside = np.flatnonzero(
+            (branch.real > xlim[0]) & (branch.real < xlim[1]) & (np.abs(branch.imag) < ylim[1])
+        )
         if inside.size > 2:  # direction of growing gain
             k = inside[len(inside) // 2]
-            ax.annotate("", xy=(branch[k + 1].real, branch[k + 1].imag), xytext=(branch[k].real, branch[k].imag),
-                        arrowprops=dict(arrowstyle="->", color="tab:blue", lw=1.0))  # fmt: skip
+            ax.annotate(
+                "",
+                xy=(branch[k + 1].real, branch[k + 1].imag),
+                xytext=(branch[k].real, branch[k].imag),
+                arrowprops=dict(arrowstyle="->", color="tab:blue", lw=1.0),
+            )
     ax.plot(data.poles.real, data.poles.imag, "x", color="k", ms=7, label="open loop (κ = 0)")
     ax.plot(data.zeros.real, data.zeros.imag, "o", mfc="none", color="tab:green", ms=7, label="zeros (κ → ∞)")
-    ax.plot(design.real, design.imag, "*", color="tab:red", ms=11, label=f"design ({data.vary} = {data.design_gain:g})")
+    ax.plot(
+        design.real,
+        design.imag,
+        "*",
+        color="tab:red",
+        ms=11,
+        label=f"design ({data.vary} = {data.design_gain:g})",
+    )
     ax.axvline(0.0, color="grey", lw=0.8)
-    ax.set(xlim=xlim, ylim=ylim, xlabel="Re λ (1/s)", ylabel="Im λ (1/s)",
-           title=f"Root locus against {data.vary} ({data.relative_degree} branch(es) to infinity)")  # fmt: skip
+    ax.set(
+        xlim=xlim,
+        ylim=ylim,
+        xlabel="Re λ (1/s)",
+        ylabel="Im λ (1/s)",
+        title=f"Root locus against {data.vary} ({data.relative_degree} branch(es) to infinity)",
+    )
     ax.legend(loc="best", fontsize=8)
     ax.grid(True, alpha=0.3)
     return ax
@@ -95,10 +112,16 @@ def plot_airspeed_locus(locus: AirspeedLocus, *, modes: int = 6) -> plt.Figure:
         ax_f.plot(u, branch.imag, "-", color=line.get_color(), label=locus.labels[b])
     loop = "closed loop" if locus.closed_loop else "open loop"
     ax_z.axvline(0.0, color="grey", lw=0.8)
-    ax_z.set(xlabel="Re λ (1/s)", ylabel="Im λ (1/s)", title=f"Eigenvalues against airspeed, {loop} (○ start, ▷ end)")
+    ax_z.set(
+        xlabel="Re λ (1/s)",
+        ylabel="Im λ (1/s)",
+        title=f"Eigenvalues against airspeed, {loop} (○ start, ▷ end)",
+    )
     ax_g.axhline(0.0, color="grey", lw=0.8)
     ax_g.set(xlabel="airspeed U (m/s)", ylabel="damping ratio ζ", title="V-g: damping ratio")
-    ax_f.set(xlabel="airspeed U (m/s)", ylabel="frequency Im λ (rad/s)", title="V-f: frequency", ylim=(0, None))
+    ax_f.set(
+        xlabel="airspeed U (m/s)", ylabel="frequency Im λ (rad/s)", title="V-f: frequency", ylim=(0, None)
+    )
     for ax in (ax_z, ax_g, ax_f):
         ax.grid(True, alpha=0.3)
     ax_g.legend(fontsize=8)

@@ -12,6 +12,8 @@ T = TypeVar("T")
 __all__ = ["progress_bar"]
 
 
-def progress_bar(items: Iterable[T], desc: str, enabled: bool = True, total: int | None = None) -> Iterable[T]:
+def progress_bar(
+    items: Iterable[T], desc: str, enabled: bool = True, total: int | None = None
+) -> Iterable[T]:
     """Wrap `items` in a tqdm bar; with ``enabled`` it still hides itself when stderr is no terminal."""
     return tqdm(items, desc=desc, total=total, disable=None if enabled else True, leave=False)

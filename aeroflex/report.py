@@ -50,8 +50,10 @@ class ReportConfig:
 
 def parameter_table(parameters: Parameters) -> str:
     """Markdown table of every parameter value, assumed values marked."""
-    rows = [(name, f"{value:.6g}", "assumed" if name in parameters.assumed else "")
-            for name, value in parameters.values().items()]  # fmt: skip
+    rows = [
+        (name, f"{value:.6g}", "assumed" if name in parameters.assumed else "")
+        for name, value in parameters.values().items()
+    ]
     return pd.DataFrame(rows, columns=["parameter", "value (SI)", "provenance"]).to_markdown(index=False)
 
 
@@ -94,12 +96,15 @@ class Page:
         header = [
             f"# {self.title}",
             f"aeroflex {__version__} · preset/parameters: **{p.name}** · integrated-Legendre Galerkin basis, "
-            f"N = {cfg.order} per field ({4 * cfg.order} states)" + (" · quick configuration" if cfg.quick else ""),
+            f"N = {cfg.order} per field ({4 * cfg.order} states)"
+            + (" · quick configuration" if cfg.quick else ""),
             f"> {p.note()}",
         ]
         if cutoff > -float("inf"):
-            header.append(f"> Eigenvalues left of −1/(2η) = {cutoff:g} s⁻¹ lie by the Kelvin–Voigt accumulation "
-                          "point −1/η and are not converged one by one.")  # fmt: skip
+            header.append(
+                f"> Eigenvalues left of −1/(2η) = {cutoff:g} s⁻¹ lie by the Kelvin–Voigt accumulation "
+                "point −1/η and are not converged one by one."
+            )
         footer = ["## Parameters", parameter_table(p)]
         filename = f"{self.name}.md"
         write_text(self.folder / filename, "\n\n".join(header + self.blocks + footer) + "\n")
@@ -135,8 +140,13 @@ def _titles(folder: Path) -> dict[str, str]:
     return out
 
 
-def run_report(config: ReportConfig, out: str | Path = "reports", *, only: Sequence[str] | None = None,
-               progress: bool = True) -> Path:  # fmt: skip
+def run_report(
+    config: ReportConfig,
+    out: str | Path = "reports",
+    *,
+    only: Sequence[str] | None = None,
+    progress: bool = True,
+) -> Path:
     """Run the studies and write the report folder `out` atomically.
 
     Parameters
@@ -154,7 +164,7 @@ def run_report(config: ReportConfig, out: str | Path = "reports", *, only: Seque
     Path of the report folder.
     """
     out = Path(out)
-    names = list(STUDY_NAMES if not only else only)
+    names = list(only if only else STUDY_NAMES)
     runners = {name: _study(name) for name in names}
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))

@@ -11,8 +11,15 @@ from .parameters import Controller, ParameterError
 __all__ = ["response", "static_state", "sup_norms", "tip_effort"]
 
 
-def response(model: Model, x0: np.ndarray, times: np.ndarray, *, speed_ratio: float = 1.0,
-             closed_loop: bool = True, controller: Controller | None = None) -> np.ndarray:  # fmt: skip
+def response(
+    model: Model,
+    x0: np.ndarray,
+    times: np.ndarray,
+    *,
+    speed_ratio: float = 1.0,
+    closed_loop: bool = True,
+    controller: Controller | None = None,
+) -> np.ndarray:
     """States at uniformly spaced `times` (s) from `x0` at t = times[0], unforced.
 
     The step map e^{AΔt} is computed once, so every sample is exact up to round-off.
@@ -35,7 +42,9 @@ def response(model: Model, x0: np.ndarray, times: np.ndarray, *, speed_ratio: fl
     return out
 
 
-def static_state(model: Model, tip_force: float, tip_moment: float, *, speed_ratio: float = 0.0) -> np.ndarray:
+def static_state(
+    model: Model, tip_force: float, tip_moment: float, *, speed_ratio: float = 0.0
+) -> np.ndarray:
     """State at rest under a static tip force (N) and moment (N·m), without controller.
 
     This is the deflection the model takes under those loads, so released at t = 0 it lies in the
@@ -53,8 +62,11 @@ def sup_norms(model: Model, states: np.ndarray, points: int = 201) -> dict[str, 
     y = np.linspace(0.0, model.parameters.wing.l, points)
     omega, phi = model.fields(states, y)
     omega_y, _ = model.fields(states, y, 1)
-    return {"omega": np.abs(omega).max(axis=-1), "omega_y": np.abs(omega_y).max(axis=-1),
-            "phi": np.abs(phi).max(axis=-1)}  # fmt: skip
+    return {
+        "omega": np.abs(omega).max(axis=-1),
+        "omega_y": np.abs(omega_y).max(axis=-1),
+        "phi": np.abs(phi).max(axis=-1),
+    }
 
 
 def tip_effort(model: Model, states: np.ndarray, controller: Controller | None = None) -> np.ndarray:

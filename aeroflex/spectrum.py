@@ -106,8 +106,14 @@ class Spectrum:
     def to_frame(self) -> pd.DataFrame:
         """Table with columns ``real``, ``imag`` (1/s), ``frequency`` (rad/s), ``damping_ratio``."""
         ev = self.eigenvalues
-        return pd.DataFrame({"real": ev.real, "imag": ev.imag, "frequency": self.frequency,
-                             "damping_ratio": self.damping_ratio})  # fmt: skip
+        return pd.DataFrame(
+            {
+                "real": ev.real,
+                "imag": ev.imag,
+                "frequency": self.frequency,
+                "damping_ratio": self.damping_ratio,
+            }
+        )
 
 
 def spectrum(model: Model, speed_ratio: float = 1.0, *, closed_loop: bool = True) -> Spectrum:
@@ -130,8 +136,14 @@ def _matched(coarse: np.ndarray, fine: np.ndarray) -> np.ndarray:
     return fine[np.argmin(np.abs(coarse[:, None] - fine[None, :]), axis=1)]
 
 
-def convergence_table(parameters: Parameters, order: int, *, speed_ratio: float = 1.0,
-                      closed_loop: bool = True, count: int | None = None) -> pd.DataFrame:  # fmt: skip
+def convergence_table(
+    parameters: Parameters,
+    order: int,
+    *,
+    speed_ratio: float = 1.0,
+    closed_loop: bool = True,
+    count: int | None = None,
+) -> pd.DataFrame:
     """Each eigenvalue right of the Kelvin–Voigt cutoff at order N beside its match at order 2N.
 
     Returns
@@ -146,12 +158,18 @@ def convergence_table(parameters: Parameters, order: int, *, speed_ratio: float 
     )
     coarse = coarse[coarse.real > kelvin_voigt_cutoff(parameters)][:count]
     match = _matched(coarse, fine)
-    return pd.DataFrame({"eigenvalue_N": coarse, "eigenvalue_2N": match,
-                         "relative_error": np.abs(coarse - match) / np.abs(match)})  # fmt: skip
+    return pd.DataFrame(
+        {
+            "eigenvalue_N": coarse,
+            "eigenvalue_2N": match,
+            "relative_error": np.abs(coarse - match) / np.abs(match),
+        }
+    )
 
 
-def converged_order(parameters: Parameters, tol: float = 1e-9, *, max_order: int = 40,
-                    speed_ratio: float = 1.0) -> int:  # fmt: skip
+def converged_order(
+    parameters: Parameters, tol: float = 1e-9, *, max_order: int = 40, speed_ratio: float = 1.0
+) -> int:
     """Smallest N whose closed-loop eigenvalues right of −1/(2η) agree with order 2N to `tol`."""
     for order in range(2, max_order + 1):
         table = convergence_table(parameters, order, speed_ratio=speed_ratio)

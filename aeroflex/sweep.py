@@ -32,8 +32,15 @@ def _chunks(count: int, size: int) -> Iterator[slice]:
         yield slice(start, min(start + size, count))
 
 
-def map_chunks(func: Callable[..., np.ndarray], arrays: Sequence[np.ndarray], *, executor: Executor | None = None,
-               chunk_size: int = CHUNK_SIZE, progress: bool = False, desc: str = "sweep") -> np.ndarray:  # fmt: skip
+def map_chunks(
+    func: Callable[..., np.ndarray],
+    arrays: Sequence[np.ndarray],
+    *,
+    executor: Executor | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    progress: bool = False,
+    desc: str = "sweep",
+) -> np.ndarray:
     """Apply ``func(*chunk_arrays)`` to consecutive chunks of 1-D arrays and concatenate in order.
 
     Parameters
@@ -58,8 +65,14 @@ def map_chunks(func: Callable[..., np.ndarray], arrays: Sequence[np.ndarray], *,
     return np.concatenate(done) if done else np.empty(0)
 
 
-def map_points(func: Callable[[T], object], items: Sequence[T], *, executor: Executor | None = None,
-               progress: bool = False, desc: str = "sweep") -> list:  # fmt: skip
+def map_points(
+    func: Callable[[T], object],
+    items: Sequence[T],
+    *,
+    executor: Executor | None = None,
+    progress: bool = False,
+    desc: str = "sweep",
+) -> list:
     """``[func(item) for item in items]``, on an executor if given, in order, with a progress bar."""
     if executor is None:
         return [func(item) for item in progress_bar(items, desc, progress)]
@@ -78,20 +91,41 @@ class _AbscissaChunk:
         return np.linalg.eigvals(a).real.max(axis=-1)
 
 
-def abscissa_map(model: Model, *, speed_ratio=1.0, k1=None, k2=None, eps1=None, eps2=None,
-                 closed_loop: bool = True, executor: Executor | None = None, chunk_size: int = CHUNK_SIZE,
-                 progress: bool = False) -> np.ndarray:  # fmt: skip
+def abscissa_map(
+    model: Model,
+    *,
+    speed_ratio=1.0,
+    k1=None,
+    k2=None,
+    eps1=None,
+    eps2=None,
+    closed_loop: bool = True,
+    executor: Executor | None = None,
+    chunk_size: int = CHUNK_SIZE,
+    progress: bool = False,
+) -> np.ndarray:
     """Spectral abscissa (1/s) over a grid of speed ratios and controller values.
 
     The arguments broadcast against each other like those of `Model.state_matrix`; the result has
     their broadcast shape. Only eigenvalues are computed (no eigenvectors), chunk by chunk.
     """
     c = model.parameters.controller
-    values = [speed_ratio, c.k1 if k1 is None else k1, c.k2 if k2 is None else k2,
-              c.eps1 if eps1 is None else eps1, c.eps2 if eps2 is None else eps2]  # fmt: skip
+    values = [
+        speed_ratio,
+        c.k1 if k1 is None else k1,
+        c.k2 if k2 is None else k2,
+        c.eps1 if eps1 is None else eps1,
+        c.eps2 if eps2 is None else eps2,
+    ]
     grids = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in values])
     shape = grids[0].shape
     flat = [np.ascontiguousarray(g).ravel() for g in grids]
-    out = map_chunks(_AbscissaChunk(model, closed_loop), flat, executor=executor, chunk_size=chunk_size,
-                     progress=progress, desc="spectral abscissa")  # fmt: skip
+    out = map_chunks(
+        _AbscissaChunk(model, closed_loop),
+        flat,
+        executor=executor,
+        chunk_size=chunk_size,
+        progress=progress,
+        desc="spectral abscissa",
+    )
     return out.reshape(shape)

@@ -34,8 +34,14 @@ def machine() -> dict:
         blas_name = f"{blas.get('name')} {blas.get('version', '')}".strip()
     except Exception:  # an older numpy without mode="dicts"
         blas_name = "unknown"
-    return {"cores": os.cpu_count(), "blas": blas_name, "python": platform.python_version(),
-            "numpy": np.__version__, "control": control.__version__, "machine": platform.machine()}  # fmt: skip
+    return {
+        "cores": os.cpu_count(),
+        "blas": blas_name,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "control": control.__version__,
+        "machine": platform.machine(),
+    }
 
 
 def best_of(func, repeats: int = 3) -> float:
@@ -67,9 +73,14 @@ def sweep_overhead(model: Model) -> dict:
             control.feedback(m.plant(1.0), m.feedback_gain()).poles().real.max()
 
     naive_per_point = best_of(naive, 1) / len(sample)
-    return {"grid_points": 10_000, "bare_eigvals_s": bare, "aeroflex_s": ours,
-            "sweep_overhead_ratio": ours / bare, "naive_per_point_s": naive_per_point,
-            "naive_route_ratio": naive_per_point / (ours / 10_000)}  # fmt: skip
+    return {
+        "grid_points": 10_000,
+        "bare_eigvals_s": bare,
+        "aeroflex_s": ours,
+        "sweep_overhead_ratio": ours / bare,
+        "naive_per_point_s": naive_per_point,
+        "naive_route_ratio": naive_per_point / (ours / 10_000),
+    }
 
 
 def flutter_cost(model: Model) -> dict:
@@ -80,8 +91,12 @@ def flutter_cost(model: Model) -> dict:
     grid = np.arange(0.0, top + step, step)
     abscissa = abscissa_map(model, speed_ratio=grid / model.parameters.aero.U_ref, closed_loop=False)
     first = grid[np.argmax(abscissa > 0)]
-    return {"flutter_speed": bnd.speed, "flutter_solves": bnd.solves, "scan_solves": int(grid.size),
-            "scan_error": abs(first - bnd.speed) / bnd.speed}  # fmt: skip
+    return {
+        "flutter_speed": bnd.speed,
+        "flutter_solves": bnd.solves,
+        "scan_solves": int(grid.size),
+        "scan_error": abs(first - bnd.speed) / bnd.speed,
+    }
 
 
 def _slow(a: np.ndarray, cutoff: float) -> np.ndarray:
@@ -96,7 +111,11 @@ def accuracy_per_dof() -> dict:
     p = preset("paper")
     cutoff = -1.0 / (2 * p.wing.eta_w)
     reference = _slow(Model.build(p, 24).state_matrix(), cutoff)
-    ours = next(n for n in range(2, 25) if relative_mismatch(reference, _slow(Model.build(p, n).state_matrix(), cutoff)) <= TOLERANCE)
+    ours = next(
+        n
+        for n in range(2, 25)
+        if relative_mismatch(reference, _slow(Model.build(p, n).state_matrix(), cutoff)) <= TOLERANCE
+    )
     elements, errors = 4, {}
     while True:
         errors[elements] = relative_mismatch(reference, _slow(closed_loop_matrix(p, elements), cutoff))
@@ -104,8 +123,14 @@ def accuracy_per_dof() -> dict:
             break
         elements = int(math.ceil(elements * 1.25))
     fem_dofs = 4 * elements  # 2 per Hermite node and 2 per P2 element, less the root DOFs
-    return {"aeroflex_order": ours, "aeroflex_dofs": 2 * ours, "fem_elements": elements, "fem_dofs": fem_dofs,
-            "fem_error": errors[elements], "dof_ratio_vs_fem": fem_dofs / (2 * ours)}  # fmt: skip
+    return {
+        "aeroflex_order": ours,
+        "aeroflex_dofs": 2 * ours,
+        "fem_elements": elements,
+        "fem_dofs": fem_dofs,
+        "fem_error": errors[elements],
+        "dof_ratio_vs_fem": fem_dofs / (2 * ours),
+    }
 
 
 def growth() -> dict:
@@ -132,11 +157,18 @@ def growth() -> dict:
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
         by_grid.append({"points": points, "seconds": elapsed, "peak_MiB": peak / 2**20})
-    return {"by_order": by_order, "by_grid": by_grid,
-            "sweep_memory_ratio_1e4_vs_1e3": by_grid[2]["peak_MiB"] / by_grid[1]["peak_MiB"]}  # fmt: skip
+    return {
+        "by_order": by_order,
+        "by_grid": by_grid,
+        "sweep_memory_ratio_1e4_vs_1e3": by_grid[2]["peak_MiB"] / by_grid[1]["peak_MiB"],
+    }
 
 
-TARGETS = {"sweep_overhead_ratio": ("<=", 1.3), "flutter_solves": ("<=", 40), "dof_ratio_vs_fem": (">=", 10.0)}
+TARGETS = {
+    "sweep_overhead_ratio": ("<=", 1.3),
+    "flutter_solves": ("<=", 40),
+    "dof_ratio_vs_fem": (">=", 10.0),
+}
 
 
 def main() -> None:
@@ -150,31 +182,49 @@ def main() -> None:
     result |= accuracy_per_dof()
     result["growth"] = growth()
     result["targets_met"] = {
-        key: (result[key] <= bound if op == "<=" else result[key] >= bound) for key, (op, bound) in TARGETS.items()
+        key: (result[key] <= bound if op == "<=" else result[key] >= bound)
+        for key, (op, bound) in TARGETS.items()
     }
     if args.json:
         print(json.dumps(result, indent=2))
         return
     m = result["machine"]
-    print(f"aeroflex benchmarks · {m['cores']} cores · BLAS {m['blas']} · numpy {m['numpy']} · "
-          f"python-control {m['control']} · N = {DEFAULT_ORDER}")  # fmt: skip
+    print(
+        f"aeroflex benchmarks · {m['cores']} cores · BLAS {m['blas']} · numpy {m['numpy']} · "
+        f"python-control {m['control']} · N = {DEFAULT_ORDER}"
+    )
     rows = [
-        ("sweep overhead (100x100 abscissa map / bare eigvals)", f"{result['sweep_overhead_ratio']:.3f}", "<= 1.3"),
+        (
+            "sweep overhead (100x100 abscissa map / bare eigvals)",
+            f"{result['sweep_overhead_ratio']:.3f}",
+            "<= 1.3",
+        ),
         ("naive python-control route / aeroflex, per point", f"{result['naive_route_ratio']:.0f}", ""),
         ("flutter solves to 1e-8", str(result["flutter_solves"]), "<= 40"),
         ("uniform scan solves to 1e-3", str(result["scan_solves"]), ""),
-        (f"unknowns to 1e-8: FEM peer {result['fem_dofs']} / aeroflex {result['aeroflex_dofs']}",
-         f"{result['dof_ratio_vs_fem']:.1f}", ">= 10"),
-        ("sweep peak memory, 10^4 / 10^3 points", f"{result['growth']['sweep_memory_ratio_1e4_vs_1e3']:.2f}", "flat"),
-    ]  # fmt: skip
+        (
+            f"unknowns to 1e-8: FEM peer {result['fem_dofs']} / aeroflex {result['aeroflex_dofs']}",
+            f"{result['dof_ratio_vs_fem']:.1f}",
+            ">= 10",
+        ),
+        (
+            "sweep peak memory, 10^4 / 10^3 points",
+            f"{result['growth']['sweep_memory_ratio_1e4_vs_1e3']:.2f}",
+            "flat",
+        ),
+    ]
     width = max(len(r[0]) for r in rows)
     for name, value, target in rows:
         print(f"{name:<{width}}  {value:>8}  {target}")
     for entry in result["growth"]["by_order"]:
-        print(f"  order {entry['order']:>2} ({entry['states']:>3} states): {entry['seconds'] * 1e3:7.1f} ms, "
-              f"{entry['peak_MiB']:6.2f} MiB peak")  # fmt: skip
+        print(
+            f"  order {entry['order']:>2} ({entry['states']:>3} states): {entry['seconds'] * 1e3:7.1f} ms, "
+            f"{entry['peak_MiB']:6.2f} MiB peak"
+        )
     for entry in result["growth"]["by_grid"]:
-        print(f"  sweep {entry['points']:>6} points: {entry['seconds']:7.3f} s, {entry['peak_MiB']:6.2f} MiB peak")
+        print(
+            f"  sweep {entry['points']:>6} points: {entry['seconds']:7.3f} s, {entry['peak_MiB']:6.2f} MiB peak"
+        )
     missed = [k for k, ok in result["targets_met"].items() if not ok]
     print("targets: all met" if not missed else f"targets missed: {', '.join(missed)}")
 

@@ -74,16 +74,28 @@ def closed_loop_matrix(p: Parameters, elements: int, speed_ratio: float = 1.0) -
     kp = _twist_stiffness.assemble(bp).toarray()[np.ix_(fp, fp)]
     nw, npf = fw.size, fp.size
     zero = np.zeros((nw, npf))
-    mass = np.block([
-        [w.rho * gram_ff + w.m_s * np.outer(tw, tw), w.x_c * (w.rho * gram_fh + w.m_s * np.outer(tw, tp))],
-        [w.x_c * (w.rho * gram_fh.T + w.m_s * np.outer(tp, tw)), w.I_w_star * gram_hh + w.J_s_star * np.outer(tp, tp)],
-    ])  # fmt: skip
+    mass = np.block(
+        [
+            [
+                w.rho * gram_ff + w.m_s * np.outer(tw, tw),
+                w.x_c * (w.rho * gram_fh + w.m_s * np.outer(tw, tp)),
+            ],
+            [
+                w.x_c * (w.rho * gram_fh.T + w.m_s * np.outer(tp, tw)),
+                w.I_w_star * gram_hh + w.J_s_star * np.outer(tp, tp),
+            ],
+        ]
+    )
     s = speed_ratio
-    stiffness = np.block([[w.EI * kw, -s**2 * a.alpha_w * gram_fh], [zero.T, w.GJ * kp - s**2 * a.alpha_phi * gram_hh]])
-    damping = np.block([
-        [w.eta_w * w.EI * kw - s * a.gamma_w * gram_ff, -s * a.beta_w * gram_fh],
-        [-s * a.gamma_phi * gram_fh.T, w.eta_phi * w.GJ * kp - s * a.beta_phi * gram_hh],
-    ])  # fmt: skip
+    stiffness = np.block(
+        [[w.EI * kw, -(s**2) * a.alpha_w * gram_fh], [zero.T, w.GJ * kp - s**2 * a.alpha_phi * gram_hh]]
+    )
+    damping = np.block(
+        [
+            [w.eta_w * w.EI * kw - s * a.gamma_w * gram_ff, -s * a.beta_w * gram_fh],
+            [-s * a.gamma_phi * gram_fh.T, w.eta_phi * w.GJ * kp - s * a.beta_phi * gram_hh],
+        ]
+    )
     tips = np.zeros((nw + npf, 2))
     tips[:nw, 0], tips[nw:, 1] = tw, tp
     stiffness = stiffness + tips @ np.diag([c.k1 * c.eps1, c.k2 * c.eps2]) @ tips.T

@@ -36,18 +36,32 @@ def run(page: Page) -> None:
     rows = []
     for label, cert in (("paper's ε", paper_eps), ("ε free within its bounds", free)):
         sa = float(spectral_abscissa(model.state_matrix(eps1=cert.eps1, eps2=cert.eps2)))
-        rows.append({"choice": label, "eps1 (1/s)": cert.eps1, "eps2 (1/s)": cert.eps2, "holds": cert.holds,
-                     "Λ (1/s)": cert.rate, "K_E": cert.K_E, "−2 s(A_N) (1/s)": -2 * sa,
-                     "conservatism": -2 * sa / cert.rate})  # fmt: skip
+        rows.append(
+            {
+                "choice": label,
+                "eps1 (1/s)": cert.eps1,
+                "eps2 (1/s)": cert.eps2,
+                "holds": cert.holds,
+                "Λ (1/s)": cert.rate,
+                "K_E": cert.K_E,
+                "−2 s(A_N) (1/s)": -2 * sa,
+                "conservatism": -2 * sa / cert.rate,
+            }
+        )
     page.text(
         "Λ is the best certified energy decay rate over the free multipliers r1…r8 and the splits λ3*, λ6* "
         "(optimised by restarted Nelder–Mead; the multipliers are in the CSV so the result can be re-checked); "
         "−2·s(A_N) is the true decay rate of the energy of the model; their ratio is the conservatism."
-        + (" Some aerodynamic coefficients are negative: the bounds use their absolute values."
-           if paper_eps.absolute_values_used else "")
-    )  # fmt: skip
+        + (
+            " Some aerodynamic coefficients are negative: the bounds use their absolute values."
+            if paper_eps.absolute_values_used
+            else ""
+        )
+    )
     page.table(pd.DataFrame(rows), "eps", "The paper's ε against the free optimum")
-    page.table(pd.DataFrame([paper_eps.multipliers]), "multipliers", "Multipliers of the paper's-ε certificate")
+    page.table(
+        pd.DataFrame([paper_eps.multipliers]), "multipliers", "Multipliers of the paper's-ε certificate"
+    )
     ratios = [0.5, 1.0] if cfg.quick else [0.5, 1.0, 1.5]
     k1 = p.controller.k1 * np.array([0.2, 1.0, 5.0])
     k2 = p.controller.k2 * np.array([0.2, 1.0, 5.0])
@@ -67,18 +81,30 @@ def run(page: Page) -> None:
     times = np.linspace(0.0, 10.0, 201)
     check = trajectory_check(model, paper_eps, static_state(model, TIP_FORCE, TIP_MOMENT), times)
     worst = check[["energy_ratio", "omega_ratio", "omega_y_ratio", "phi_ratio"]].max()
-    page.table(pd.DataFrame([worst.to_dict()]), "trajectory",
-               "Largest ratio of each quantity to its certified bound along the closed-loop response of the "
-               "simulation study over 10 s (≤ 1: the bound holds)")  # fmt: skip
+    page.table(
+        pd.DataFrame([worst.to_dict()]),
+        "trajectory",
+        "Largest ratio of each quantity to its certified bound along the closed-loop response of the "
+        "simulation study over 10 s (≤ 1: the bound holds)",
+    )
     top = 30.0 * p.aero.U_ref
     flutter = flutter_boundary(model, (0.0, top))
     fixed_speed = certified_speed(p, restarts=3)
     free_speed = fixed_speed if cfg.quick else certified_speed(p, free_eps=True, restarts=3)
-    page.table(pd.DataFrame([{"certified speed, paper's ε (m/s)": fixed_speed,
-                              "certified speed, ε free (m/s)": free_speed,
-                              "closed-loop flutter speed (m/s)": flutter.speed,
-                              "flutter search": f"{flutter.status}, 0 to {top:g} m/s"}]),
-               "speeds", "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed")  # fmt: skip
+    page.table(
+        pd.DataFrame(
+            [
+                {
+                    "certified speed, paper's ε (m/s)": fixed_speed,
+                    "certified speed, ε free (m/s)": free_speed,
+                    "closed-loop flutter speed (m/s)": flutter.speed,
+                    "flutter search": f"{flutter.status}, 0 to {top:g} m/s",
+                }
+            ]
+        ),
+        "speeds",
+        "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed",
+    )
 
 
 if __name__ == "__main__":

@@ -20,10 +20,20 @@ def run(page: Page) -> None:
     rows = []
     for closed in (False, True):
         b = flutter_boundary(model, (0.0, top), closed_loop=closed)
-        rows.append(dict(loop="closed" if closed else "open", status=b.status, speed=b.speed, kind=b.kind,
-                         frequency=b.frequency, mode=b.mode,
-                         windows="; ".join(f"{w.mode}: {w.start or 0:.6g} to {'beyond' if w.end is None else f'{w.end:.6g}'}"
-                                           for w in b.windows)))  # fmt: skip
+        rows.append(
+            dict(
+                loop="closed" if closed else "open",
+                status=b.status,
+                speed=b.speed,
+                kind=b.kind,
+                frequency=b.frequency,
+                mode=b.mode,
+                windows="; ".join(
+                    f"{w.mode}: {w.start or 0:.6g} to {'beyond' if w.end is None else f'{w.end:.6g}'}"
+                    for w in b.windows
+                ),
+            )
+        )
     page.text(f"Speed range 0 to {top:g} m/s (30 U_ref). Crossings refined to 1e-8 relative.")
     page.table(pd.DataFrame(rows), "boundaries", "Lowest crossing and unstable windows (m/s, rad/s)")
     n = 3 if cfg.quick else 7

@@ -53,7 +53,11 @@ def run(page: Page) -> None:
         ax.contour(c2, c1, allowed.astype(float), levels=[0.5], colors="w", linewidths=1.2)
         ax.plot(c.k2, c.k1, "r*", ms=12, label="paper's gains")
         ax.plot(c2[best[1]], c1[best[0]], "wo", ms=8, mfc="none", mew=2, label="best under the effort bound")
-        ax.set(xlabel="k2 (N·m·s/rad)", ylabel="k1 (N·s/m)", title=f"Spectral abscissa at U = {s * p.aero.U_ref:g} m/s")
+        ax.set(
+            xlabel="k2 (N·m·s/rad)",
+            ylabel="k1 (N·s/m)",
+            title=f"Spectral abscissa at U = {s * p.aero.U_ref:g} m/s",
+        )
         ax.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
     page.figure(fig, "maps", "Spectral abscissa over the gains; white line: the effort bound")
@@ -61,9 +65,18 @@ def run(page: Page) -> None:
     for label, a, b in (("paper", c.k1, c.k2), ("best under the bound", c1[best[0]], c2[best[1]])):
         sa = [float(spectral_abscissa(model.state_matrix(s, k1=a, k2=b))) for s in (1.0, HIGH_SPEED_RATIO)]
         peaks = peak_effort(model, a, b)
-        rows.append({"gains": label, "k1": a, "k2": b, "abscissa at U_ref (1/s)": sa[0],
-                     f"abscissa at {HIGH_SPEED_RATIO:g} U_ref (1/s)": sa[1], "energy decay rate at U_ref (1/s)": -2 * sa[0],
-                     "peak |L_tip| (N)": peaks[0], "peak |M_tip| (N·m)": peaks[1]})  # fmt: skip
+        rows.append(
+            {
+                "gains": label,
+                "k1": a,
+                "k2": b,
+                "abscissa at U_ref (1/s)": sa[0],
+                f"abscissa at {HIGH_SPEED_RATIO:g} U_ref (1/s)": sa[1],
+                "energy decay rate at U_ref (1/s)": -2 * sa[0],
+                "peak |L_tip| (N)": peaks[0],
+                "peak |M_tip| (N·m)": peaks[1],
+            }
+        )
     page.text(
         f"The effort bound: peak |L_tip| ≤ {limit[0]:.4g} N and peak |M_tip| ≤ {limit[1]:.4g} N·m "
         f"({EFFORT_FACTOR:g} times the peaks of the paper's gains) over 3 s from the released static deflection "

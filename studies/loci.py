@@ -24,16 +24,24 @@ def run(page: Page) -> None:
     for ax, vary in zip(axes, ("k1", "k2", "ray")):
         plot_gain_locus(gain_locus(model, vary), ax)
     fig.tight_layout()
-    page.figure(fig, "gains", f"Loci against k1 (0 to {100 * c.k1:g}), k2 (0 to {100 * c.k2:g}) and κ on the ray")
+    page.figure(
+        fig, "gains", f"Loci against k1 (0 to {100 * c.k1:g}), k2 (0 to {100 * c.k2:g}) and κ on the ray"
+    )
     top = 4.0 * cfg.parameters.aero.U_ref if cfg.quick else 30.0 * cfg.parameters.aero.U_ref
     for closed in (False, True):
         loop = "closed" if closed else "open"
         locus = airspeed_locus(model, (0.0, top), closed_loop=closed, points=21 if cfg.quick else 61)
-        page.figure(plot_airspeed_locus(locus), f"airspeed_{loop}",
-                    f"{loop.capitalize()} loop against airspeed, 0 to {top:g} m/s: branches and V-g-f")  # fmt: skip
+        page.figure(
+            plot_airspeed_locus(locus),
+            f"airspeed_{loop}",
+            f"{loop.capitalize()} loop against airspeed, 0 to {top:g} m/s: branches and V-g-f",
+        )
         frame = locus.to_frame()
-        page.table(frame.iloc[:: max(1, len(frame) // 40)], f"airspeed_{loop}",
-                   f"{loop.capitalize()}-loop branches against airspeed (every row in the CSV; a sample shown)")  # fmt: skip
+        page.table(
+            frame.iloc[:: max(1, len(frame) // 40)],
+            f"airspeed_{loop}",
+            f"{loop.capitalize()}-loop branches against airspeed (every row in the CSV; a sample shown)",
+        )
 
 
 if __name__ == "__main__":

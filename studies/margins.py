@@ -20,14 +20,19 @@ def run(page: Page) -> None:
         "Each loop is broken at the plant input with the other closed. `*_wcg` is the gain-crossover "
         "frequency (where the phase margin is read), `*_wcp` the phase-crossover frequency (gain margin), "
         "rad/s. `inf`: no crossover; `NaN`: undefined. The disk margin is the balanced (skew 0) margin of "
-        "both loops perturbed at once." + (" (Disk margin skipped in the quick configuration.)" if cfg.quick else "")
+        "both loops perturbed at once."
+        + (" (Disk margin skipped in the quick configuration.)" if cfg.quick else "")
     )
     page.table(table, "table", "Margins against airspeed", floatfmt=".5g")
     fig, axes = plt.subplots(1, 3, figsize=(16, 4))
     u = table["airspeed"]
     axes[0].plot(u, table["L_phase_margin_deg"], "o-", label="L loop (k1)")
-    axes[0].plot(u, np.where(np.isfinite(table["M_phase_margin_deg"]), table["M_phase_margin_deg"], np.nan), "s-",
-                 label="M loop (k2)")  # fmt: skip
+    axes[0].plot(
+        u,
+        np.where(np.isfinite(table["M_phase_margin_deg"]), table["M_phase_margin_deg"], np.nan),
+        "s-",
+        label="M loop (k2)",
+    )
     axes[0].set(ylabel="phase margin (deg)", title="Phase margin")
     axes[1].plot(u, table["spectral_abscissa"], "o-")
     axes[1].set(ylabel="spectral abscissa (1/s)", title="Spectral abscissa")

@@ -57,7 +57,9 @@ def run(page: Page) -> None:
             name = "bending ω(y, t)" if which == "omega" else "twist φ(y, t)"
             _field_map(axes[row, col], model, sim[loop], t, which, f"{loop} loop: {name}")
     fig.tight_layout()
-    page.figure(fig, "fields", "Bending and twist over span and time, open loop (top) and closed loop (bottom)")
+    page.figure(
+        fig, "fields", "Bending and twist over span and time, open loop (top) and closed loop (bottom)"
+    )
     fig, (ax_l, ax_m) = plt.subplots(1, 2, figsize=(12, 4))
     ax_l.plot(t, sim["effort"][0] / 1e3)
     ax_l.set(xlabel="t (s)", ylabel="L_tip (kN)", title="Tip lift L_tip(t)")
@@ -76,11 +78,19 @@ def run(page: Page) -> None:
     ax.legend()
     page.figure(fig, "energy", "Energy E(t)/E(0), open and closed loop")
     picks = np.searchsorted(t, [0.0, 1.0, 2.0, duration])
-    page.table(pd.DataFrame({"t (s)": t[picks], "E_open / E(0)": energy["open"][picks] / energy["open"][0],
-                             "E_closed / E(0)": energy["closed"][picks] / energy["closed"][0],
-                             "max |L_tip| so far (N)": [np.abs(sim["effort"][0][: i + 1]).max() for i in picks],
-                             "max |M_tip| so far (N·m)": [np.abs(sim["effort"][1][: i + 1]).max() for i in picks]}),
-               "energy", "Energy and peak effort at a few times")  # fmt: skip
+    page.table(
+        pd.DataFrame(
+            {
+                "t (s)": t[picks],
+                "E_open / E(0)": energy["open"][picks] / energy["open"][0],
+                "E_closed / E(0)": energy["closed"][picks] / energy["closed"][0],
+                "max |L_tip| so far (N)": [np.abs(sim["effort"][0][: i + 1]).max() for i in picks],
+                "max |M_tip| so far (N·m)": [np.abs(sim["effort"][1][: i + 1]).max() for i in picks],
+            }
+        ),
+        "energy",
+        "Energy and peak effort at a few times",
+    )
 
 
 if __name__ == "__main__":

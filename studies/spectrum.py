@@ -30,16 +30,29 @@ def run(page: Page) -> None:
     ax.set(xlabel="Re λ (1/s)", ylabel="Im λ (1/s)", title="Eigenvalues at U_ref")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    page.figure(fig, "eigenvalues", "Open- and closed-loop eigenvalues; grey: a finer basis shows the accumulation")
+    page.figure(
+        fig, "eigenvalues", "Open- and closed-loop eigenvalues; grey: a finer basis shows the accumulation"
+    )
     shown = pd.concat([opened.to_frame().assign(loop="open"), closed.to_frame().assign(loop="closed")])
     shown = shown[shown["real"] > cutoff]
-    page.table(shown[["loop", "real", "imag", "frequency", "damping_ratio"]], "eigenvalues",
-               "Converged eigenvalues right of −1/(2η) (1/s, rad/s)")  # fmt: skip
+    page.table(
+        shown[["loop", "real", "imag", "frequency", "damping_ratio"]],
+        "eigenvalues",
+        "Converged eigenvalues right of −1/(2η) (1/s, rad/s)",
+    )
     table = convergence_table(p, cfg.order)
-    page.table(pd.DataFrame({"eigenvalue at N": table["eigenvalue_N"].map(lambda z: f"{z:.10g}"),
-                             "eigenvalue at 2N": table["eigenvalue_2N"].map(lambda z: f"{z:.10g}"),
-                             "estimated relative error": table["relative_error"]}),
-               "convergence", f"Closed-loop eigenvalues at N = {cfg.order} and 2N", floatfmt=".2e")  # fmt: skip
+    page.table(
+        pd.DataFrame(
+            {
+                "eigenvalue at N": table["eigenvalue_N"].map(lambda z: f"{z:.10g}"),
+                "eigenvalue at 2N": table["eigenvalue_2N"].map(lambda z: f"{z:.10g}"),
+                "estimated relative error": table["relative_error"],
+            }
+        ),
+        "convergence",
+        f"Closed-loop eigenvalues at N = {cfg.order} and 2N",
+        floatfmt=".2e",
+    )
     orders = list(range(2, 11 if cfg.quick else 15))
     reference = spectrum(Model.build(p, 32)).eigenvalues
     reference = reference[reference.real > cutoff]
@@ -48,20 +61,34 @@ def run(page: Page) -> None:
     full = Model.build(p, max(cfg.order, 12))
     full_ref = spectrum(full).eigenvalues
     full_ref = full_ref[full_ref.real > cutoff]
-    modal = [relative_mismatch(full_ref, spectrum(Model.build(p, full.order, modes=r)).eigenvalues) for r in modes]
+    modal = [
+        relative_mismatch(full_ref, spectrum(Model.build(p, full.order, modes=r)).eigenvalues) for r in modes
+    ]
     fig, (ax_n, ax_r) = plt.subplots(1, 2, figsize=(12, 4))
     ax_n.semilogy(orders, errors, "o-")
-    ax_n.set(xlabel="N (basis functions per field)", ylabel="max relative error",
-             title="Convergence in N (against N = 32): exponential")  # fmt: skip
+    ax_n.set(
+        xlabel="N (basis functions per field)",
+        ylabel="max relative error",
+        title="Convergence in N (against N = 32): exponential",
+    )
     ax_r.semilogy(modes, modal, "s-", color="tab:orange")
-    ax_r.set(xlabel="r (in-vacuo modes kept)", ylabel="max relative error",
-             title=f"Modal reduction of the N = {full.order} model")  # fmt: skip
+    ax_r.set(
+        xlabel="r (in-vacuo modes kept)",
+        ylabel="max relative error",
+        title=f"Modal reduction of the N = {full.order} model",
+    )
     for ax in (ax_n, ax_r):
         ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
-    page.figure(fig, "convergence", "Error of the eigenvalues right of −1/(2η): Galerkin order and modal reduction")
-    page.table(pd.DataFrame({"modes r": modes, "states": [2 * r for r in modes], "max relative error": modal}),
-               "modal_reduction", "Modal reduction against the full model", floatfmt=".2e")  # fmt: skip
+    page.figure(
+        fig, "convergence", "Error of the eigenvalues right of −1/(2η): Galerkin order and modal reduction"
+    )
+    page.table(
+        pd.DataFrame({"modes r": modes, "states": [2 * r for r in modes], "max relative error": modal}),
+        "modal_reduction",
+        "Modal reduction against the full model",
+        floatfmt=".2e",
+    )
 
 
 if __name__ == "__main__":

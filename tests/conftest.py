@@ -31,6 +31,7 @@ def goland():
 
 def structural(params, **overrides):
     """The structure alone: no aerodynamics, no controller, plus `overrides`."""
-    quiet = dict(alpha_w=0, beta_w=0, gamma_w=0, alpha_phi=0, beta_phi=0, gamma_phi=0,
-                 k1=0, k2=0, eps1=0, eps2=0)  # fmt: skip
+    quiet = dict(
+        alpha_w=0, beta_w=0, gamma_w=0, alpha_phi=0, beta_phi=0, gamma_phi=0, k1=0, k2=0, eps1=0, eps2=0
+    )
     return params.replace(**(quiet | overrides))

@@ -29,9 +29,29 @@ PI = math.pi
 def unit():
     """A simple set: l = ρ = I_w = EI = GJ = 1, x_c = 1, m_s = 1, J_s = 1, η = 1 (so c_ω = c_φ = 1,
     I_w* = J_s* = 2, M = M_s = [[1, 1], [1, 2]])."""
-    values = dict(l=1.0, rho=1.0, I_w=1.0, EI=1.0, GJ=1.0, x_c=1.0, eta_w=1.0, eta_phi=1.0, m_s=1.0, J_s=1.0,
-                  alpha_w=0.1, beta_w=0.2, gamma_w=0.3, alpha_phi=0.4, beta_phi=0.5, gamma_phi=0.6, U_ref=1.0,
-                  k1=1.0, k2=1.0, eps1=0.05, eps2=0.04)  # fmt: skip
+    values = dict(
+        l=1.0,
+        rho=1.0,
+        I_w=1.0,
+        EI=1.0,
+        GJ=1.0,
+        x_c=1.0,
+        eta_w=1.0,
+        eta_phi=1.0,
+        m_s=1.0,
+        J_s=1.0,
+        alpha_w=0.1,
+        beta_w=0.2,
+        gamma_w=0.3,
+        alpha_phi=0.4,
+        beta_phi=0.5,
+        gamma_phi=0.6,
+        U_ref=1.0,
+        k1=1.0,
+        k2=1.0,
+        eps1=0.05,
+        eps2=0.04,
+    )
     return Parameters.from_values(values)
 
 
@@ -47,9 +67,13 @@ def test_lemma_constants_by_hand(unit):
     # K_m2 = min(π²/(4·1·(2 + 1) + π²(2 + 1)), λm/2, λm/4, λm/2, λm/4) = λm/4
     assert c.K_m2 == pytest.approx(min(PI**2 / (12 + 3 * PI**2), LAM_MIN / 4), rel=1e-14)
     # ε1* = min(π²/(4 + π²), 2π⁴/(32·3 + 8π²·3 + π⁴))
-    assert c.eps1_star == pytest.approx(min(PI**2 / (4 + PI**2), 2 * PI**4 / (96 + 24 * PI**2 + PI**4)), rel=1e-14)
+    assert c.eps1_star == pytest.approx(
+        min(PI**2 / (4 + PI**2), 2 * PI**4 / (96 + 24 * PI**2 + PI**4)), rel=1e-14
+    )
     # ε2* = min(π⁴/(4(4 + π²)), 2π²/(8·5 + 2π²·5 + π²))
-    assert c.eps2_star == pytest.approx(min(PI**4 / (4 * (4 + PI**2)), 2 * PI**2 / (40 + 11 * PI**2)), rel=1e-14)
+    assert c.eps2_star == pytest.approx(
+        min(PI**4 / (4 * (4 + PI**2)), 2 * PI**2 / (40 + 11 * PI**2)), rel=1e-14
+    )
 
 
 def test_assumption_one_and_theorem_three_by_hand(unit):
@@ -58,7 +82,9 @@ def test_assumption_one_and_theorem_three_by_hand(unit):
     lam1 = e1 * (1 - 1 / 2 - 8 / PI**4 * (0.1 + 0.2 + 0.3))
     lam2 = 0.3 + (0.1 + e2 * 0.6) / 2 + e1 * 0.3 / 2 + (0.2 + 0.6) / 2
     lam3 = 1 - e2 * 2 / PI**2 * (4 / PI**2 + 1) - e1 * (8 * 3 / PI**4 + 1 / 2 + 2 * 3 / PI**2)
-    lam4 = e2 * (1 - 1 / 2) - 4 / PI**2 * ((0.1 + e2 * 0.6) / 2 + (0.4 + e2 * 0.5) / 2 + e1 * 0.1 / 2 + e2 * 0.4)
+    lam4 = e2 * (1 - 1 / 2) - 4 / PI**2 * (
+        (0.1 + e2 * 0.6) / 2 + (0.4 + e2 * 0.5) / 2 + e1 * 0.1 / 2 + e2 * 0.4
+    )
     lam5 = 0.5 + (0.2 + 0.6) / 2 + (0.4 + e2 * 0.5) / 2 + e1 * 0.2 / 2
     lam6 = 1 - e1 * (2 / PI**2 + 1 / 2) - e2 * (2 * 5 / PI**2 + 1 / 2 + 5 / 2)
     expected = [lam1, lam2, lam3, lam4, lam5, lam6]
@@ -72,20 +98,28 @@ def test_assumption_one_and_theorem_three_by_hand(unit):
 
 
 def test_rate_by_hand_on_a_feasible_set(unit):
-    p = unit.replace(alpha_w=0.001, beta_w=0.001, gamma_w=0.001, alpha_phi=0.001, beta_phi=0.001, gamma_phi=0.001)
+    p = unit.replace(
+        alpha_w=0.001, beta_w=0.001, gamma_w=0.001, alpha_phi=0.001, beta_phi=0.001, gamma_phi=0.001
+    )
     r = np.array([2.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
     cert = evaluate(p, multipliers=r, split=(0.5, 0.5))
     assert cert.holds
     lam = cert.lambdas
     # μ_m = 2 min(λ1, λ4, μ3*/λ_M(M), μ6*/λ_M(M), π²Δλ3/(4 l³ λ_M(M_s)), Δλ6/(l λ_M(M_s)))
     mu3s, mu6s = PI**4 * 0.5 / 16 - lam["lambda2"], PI**2 * 0.5 / 4 - lam["lambda5"]
-    mu_m = 2 * min(lam["lambda1"], lam["lambda4"], mu3s / LAM_MAX, mu6s / LAM_MAX,
-                   PI**2 * (lam["lambda3"] - 0.5) / (4 * LAM_MAX), (lam["lambda6"] - 0.5) / LAM_MAX)  # fmt: skip
+    mu_m = 2 * min(
+        lam["lambda1"],
+        lam["lambda4"],
+        mu3s / LAM_MAX,
+        mu6s / LAM_MAX,
+        PI**2 * (lam["lambda3"] - 0.5) / (4 * LAM_MAX),
+        (lam["lambda6"] - 0.5) / LAM_MAX,
+    )
     alpha = max(0.05 / (LAM_MIN / 2), 0.04 / (LAM_MIN / 4))
     assert cert.alpha == pytest.approx(alpha, rel=1e-13)
     assert cert.rate == pytest.approx(mu_m / (1 + alpha), rel=1e-12)
     K_E = (1 + alpha) / (1 - alpha)
-    assert cert.K_E == pytest.approx(K_E, rel=1e-13)
+    assert pytest.approx(K_E, rel=1e-13) == cert.K_E
     assert cert.K_phi == pytest.approx(2 * math.sqrt(2 * K_E / PI), rel=1e-13)  # (2/c_φ) √(2l K_E/(π I_w))
     assert cert.K_omega_y == pytest.approx(math.sqrt(8 * K_E / PI), rel=1e-13)
     assert cert.K_omega == pytest.approx(math.sqrt(32 * K_E / PI**3), rel=1e-13)
@@ -103,13 +137,17 @@ def test_speed_scaling_of_the_aerodynamic_terms(unit):
     """λ2 = γ_ω + ... is linear in the betas and gammas and in the alphas: at s = 2 the alphas count
     four times and the betas and gammas twice."""
     at_two = evaluate(unit, speed_ratio=2.0).lambdas["lambda2"]
-    scaled = evaluate(unit.replace(alpha_w=0.4, alpha_phi=1.6, beta_w=0.4, gamma_w=0.6, beta_phi=1.0, gamma_phi=1.2))
+    scaled = evaluate(
+        unit.replace(alpha_w=0.4, alpha_phi=1.6, beta_w=0.4, gamma_w=0.6, beta_phi=1.0, gamma_phi=1.2)
+    )
     assert at_two == pytest.approx(scaled.lambdas["lambda2"], rel=1e-14)
 
 
 @pytest.mark.parametrize("name", ["m_s", "J_s", "eta_w", "eta_phi"])
 def test_refusal_outside_the_hypotheses(paper, name):
-    with pytest.raises(CertificateError, match=rf"parameter {name} = 0.0: the paper's certificate needs {name} > 0"):
+    with pytest.raises(
+        CertificateError, match=rf"parameter {name} = 0.0: the paper's certificate needs {name} > 0"
+    ):
         evaluate(paper.replace(**{name: 0.0}))
 
 
@@ -140,14 +178,42 @@ def test_rate_does_not_depend_on_the_gains(paper):
 
 def random_parameters(draw):
     scale = draw(st.floats(0.5, 4.0))
-    return draw(st.builds(
-        lambda ei, gj, xc, ms, js, eta, aero: Parameters.from_values(dict(
-            l=16.2, rho=200.0, I_w=400.0, EI=2e8 * ei * scale, GJ=5e7 * gj * scale, x_c=xc, eta_w=eta,
-            eta_phi=eta, m_s=ms, J_s=js, alpha_w=250.0 * aero, beta_w=83.0 * aero, gamma_w=83.0 * aero,
-            alpha_phi=125.0 * aero, beta_phi=-62.5 * aero, gamma_phi=-62.5 * aero, U_ref=240.0,
-            k1=5000.0, k2=2500.0, eps1=1e-4, eps2=4e-4)),
-        st.floats(0.5, 2.0), st.floats(0.5, 2.0), st.floats(-2.0, 2.0), st.floats(100.0, 2000.0),
-        st.floats(50.0, 1000.0), st.floats(0.005, 0.05), st.floats(0.0, 4.0)))  # fmt: skip
+    return draw(
+        st.builds(
+            lambda ei, gj, xc, ms, js, eta, aero: Parameters.from_values(
+                dict(
+                    l=16.2,
+                    rho=200.0,
+                    I_w=400.0,
+                    EI=2e8 * ei * scale,
+                    GJ=5e7 * gj * scale,
+                    x_c=xc,
+                    eta_w=eta,
+                    eta_phi=eta,
+                    m_s=ms,
+                    J_s=js,
+                    alpha_w=250.0 * aero,
+                    beta_w=83.0 * aero,
+                    gamma_w=83.0 * aero,
+                    alpha_phi=125.0 * aero,
+                    beta_phi=-62.5 * aero,
+                    gamma_phi=-62.5 * aero,
+                    U_ref=240.0,
+                    k1=5000.0,
+                    k2=2500.0,
+                    eps1=1e-4,
+                    eps2=4e-4,
+                )
+            ),
+            st.floats(0.5, 2.0),
+            st.floats(0.5, 2.0),
+            st.floats(-2.0, 2.0),
+            st.floats(100.0, 2000.0),
+            st.floats(50.0, 1000.0),
+            st.floats(0.005, 0.05),
+            st.floats(0.0, 4.0),
+        )
+    )
 
 
 @settings(max_examples=10, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
@@ -160,7 +226,9 @@ def test_certificate_never_beats_the_model(data):
     abscissa = float(np.linalg.eigvals(model.state_matrix(eps1=cert.eps1, eps2=cert.eps2)).real.max())
     assert cert.rate <= -2 * abscissa
     # trajectories of the Galerkin model (exact exponential) obey Theorem 3 and Corollary 3
-    x0 = np.random.default_rng(0).standard_normal(2 * model.size) / (1 + np.arange(2 * model.size) % model.size)
+    x0 = np.random.default_rng(0).standard_normal(2 * model.size) / (
+        1 + np.arange(2 * model.size) % model.size
+    )
     check = trajectory_check(model, cert, x0, np.linspace(0.0, 5.0, 51))
     ratios = check[["energy_ratio", "omega_ratio", "omega_y_ratio", "phi_ratio"]].to_numpy()
     assert np.all(ratios <= 1 + 1e-9)
@@ -177,9 +245,13 @@ def test_trajectory_check_by_hand(paper):
     check = trajectory_check(model, cert, x0, np.array([0.0, 0.5]))
     states = response(model, x0, np.array([0.0, 0.5]))
     energy = 0.5 * np.sum(states**2, axis=1)
-    assert check["energy_ratio"].iloc[1] == pytest.approx(energy[1] / (cert.K_E * energy[0] * np.exp(-cert.rate * 0.5)))
+    assert check["energy_ratio"].iloc[1] == pytest.approx(
+        energy[1] / (cert.K_E * energy[0] * np.exp(-cert.rate * 0.5))
+    )
     phi = np.abs(model.fields(states[1], np.linspace(0, paper.wing.l, 201))[1]).max()
-    assert check["phi_ratio"].iloc[1] == pytest.approx(phi / (cert.K_phi * np.sqrt(energy[0]) * np.exp(-cert.rate * 0.25)))
+    assert check["phi_ratio"].iloc[1] == pytest.approx(
+        phi / (cert.K_phi * np.sqrt(energy[0]) * np.exp(-cert.rate * 0.25))
+    )
 
 
 def test_certified_speed_limits(paper):

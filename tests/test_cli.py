@@ -21,8 +21,15 @@ def run_json(capsys, *args):
 
 def test_spectrum_json_keys_and_values(capsys, paper):
     out = run_json(capsys)
-    assert set(out) == {"eigenvalues", "spectral_abscissa", "order", "airspeed", "closed_loop",
-                        "parameters", "assumed"}  # fmt: skip
+    assert set(out) == {
+        "eigenvalues",
+        "spectral_abscissa",
+        "order",
+        "airspeed",
+        "closed_loop",
+        "parameters",
+        "assumed",
+    }
     assert out["order"] == 8 and out["airspeed"] == 240.0 and out["closed_loop"] is True
     assert list(out["parameters"]) == list(NAMES)
     assert set(out["assumed"]) == set(paper.assumed)
@@ -43,8 +50,20 @@ def test_spectrum_json_ordering_of_an_undamped_model(capsys):
 
 
 def test_spectrum_options(capsys, paper):
-    out = run_json(capsys, "--open-loop", "--speed-ratio", "0.5", "--order", "6", "--count", "3",
-                   "--set", "k1=100", "--set", "EI=3e8")  # fmt: skip
+    out = run_json(
+        capsys,
+        "--open-loop",
+        "--speed-ratio",
+        "0.5",
+        "--order",
+        "6",
+        "--count",
+        "3",
+        "--set",
+        "k1=100",
+        "--set",
+        "EI=3e8",
+    )
     assert out["closed_loop"] is False and out["order"] == 6 and len(out["eigenvalues"]) == 3
     assert out["airspeed"] == 120.0
     assert out["parameters"]["k1"] == 100.0 and "EI" not in out["assumed"]
@@ -86,8 +105,9 @@ def test_bad_input_is_one_line_and_status_2(capsys, args, message):
 
 
 def test_module_entry_point_exit_status():
-    result = subprocess.run([sys.executable, "-m", "aeroflex", "spectrum", "--set", "rho=0"],
-                            capture_output=True, text=True)  # fmt: skip
+    result = subprocess.run(
+        [sys.executable, "-m", "aeroflex", "spectrum", "--set", "rho=0"], capture_output=True, text=True
+    )
     assert result.returncode == 2
     assert result.stderr.strip() == "aeroflex spectrum: error: parameter rho = 0.0: must be > 0"
     assert result.stdout == ""
@@ -99,10 +119,30 @@ def test_locus_writes_figure_and_csv(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert csv.read_text().splitlines()[0] == "gain,branch,real,imag"
     air = tmp_path / "air.png"
-    assert main(["locus", "--vary", "airspeed", "--range", "0:500", "--order", "4", "--out", str(air),
-                 "--csv", str(tmp_path / "air.csv")]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "locus",
+                "--vary",
+                "airspeed",
+                "--range",
+                "0:500",
+                "--order",
+                "4",
+                "--out",
+                str(air),
+                "--csv",
+                str(tmp_path / "air.csv"),
+            ]
+        )
+        == 0
+    )
     assert air.stat().st_size > 0
-    assert (tmp_path / "air.csv").read_text().startswith("airspeed,branch,mode,real,imag,frequency,damping_ratio")
+    assert (
+        (tmp_path / "air.csv")
+        .read_text()
+        .startswith("airspeed,branch,mode,real,imag,frequency,damping_ratio")
+    )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["air.csv", "air.png", "k1.csv", "k1.png"]
 
 
@@ -119,18 +159,51 @@ def test_flutter_json_contract(capsys, goland):
 
 def test_flutter_gain_grid_csv(tmp_path, capsys):
     path = tmp_path / "grid.csv"
-    assert main(["flutter", "--order", "4", "--k1-grid", "0:5000:2", "--k2-grid", "0:2500:2",
-                 "--speed-range", "0:7200", "--csv", str(path), "--quiet"]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "flutter",
+                "--order",
+                "4",
+                "--k1-grid",
+                "0:5000:2",
+                "--k2-grid",
+                "0:2500:2",
+                "--speed-range",
+                "0:7200",
+                "--csv",
+                str(path),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     assert path.read_text().splitlines()[0] == "k1,k2,speed,kind,frequency,mode,status"
 
 
 def test_margins_csv_and_markdown(tmp_path, capsys):
     path = tmp_path / "m.csv"
-    assert main(["margins", "--speeds", "0:240:2", "--order", "4", "--csv", str(path), "--markdown", "--quiet"]) == 0
+    assert (
+        main(["margins", "--speeds", "0:240:2", "--order", "4", "--csv", str(path), "--markdown", "--quiet"])
+        == 0
+    )
     header = path.read_text().splitlines()[0].split(",")
-    assert header[:14] == ["airspeed", "speed_ratio", "spectral_abscissa", "min_damping_ratio", "L_gain_margin",
-                           "L_phase_margin_deg", "L_wcg", "L_wcp", "M_gain_margin", "M_phase_margin_deg",
-                           "M_wcg", "M_wcp", "disk_margin", "stable"]  # fmt: skip
+    assert header[:14] == [
+        "airspeed",
+        "speed_ratio",
+        "spectral_abscissa",
+        "min_damping_ratio",
+        "L_gain_margin",
+        "L_phase_margin_deg",
+        "L_wcg",
+        "L_wcp",
+        "M_gain_margin",
+        "M_phase_margin_deg",
+        "M_wcg",
+        "M_wcp",
+        "disk_margin",
+        "stable",
+    ]
     first_line = capsys.readouterr().out.splitlines()[0]
     assert first_line.startswith("|") and "airspeed" in first_line and "disk_margin" in first_line
 
@@ -146,7 +219,10 @@ def test_margins_csv_and_markdown(tmp_path, capsys):
         (["locus", "--vary", "k3", "--out", "x.png"], "invalid choice: 'k3'"),
         (["locus", "--vary", "k1"], "the following arguments are required: --out"),
         (["locus", "--vary", "k1", "--range=-1:3", "--out", "x.png"], "need 0 <= A < B"),
-        (["locus", "--vary", "k1", "--open-loop", "--out", "x.png"], "--open-loop applies to --vary airspeed only"),
+        (
+            ["locus", "--vary", "k1", "--open-loop", "--out", "x.png"],
+            "--open-loop applies to --vary airspeed only",
+        ),
     ],
 )
 def test_analysis_bad_input(capsys, args, message, tmp_path, monkeypatch):
@@ -157,16 +233,37 @@ def test_analysis_bad_input(capsys, args, message, tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-CERTIFY_KEYS = {"assumption_holds", "failed", "K_m1", "K_m2", "eps1_star", "eps2_star", "eps1", "eps2", "lambdas",
-                "mu3", "mu6", "rate", "K_E", "K_omega", "K_omega_y", "K_phi", "multipliers", "spectral_abscissa",
-                "spectral_energy_rate", "conservatism", "certified_speed", "flutter_speed",
-                "absolute_values_used"}  # fmt: skip
+CERTIFY_KEYS = {
+    "assumption_holds",
+    "failed",
+    "K_m1",
+    "K_m2",
+    "eps1_star",
+    "eps2_star",
+    "eps1",
+    "eps2",
+    "lambdas",
+    "mu3",
+    "mu6",
+    "rate",
+    "K_E",
+    "K_omega",
+    "K_omega_y",
+    "K_phi",
+    "multipliers",
+    "spectral_abscissa",
+    "spectral_energy_rate",
+    "conservatism",
+    "certified_speed",
+    "flutter_speed",
+    "absolute_values_used",
+}
 
 
 def test_certify_json_contract(capsys, paper):
     assert main(["certify", "--json", "--order", "6", "--speed-range", "0:2000"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert CERTIFY_KEYS <= set(out)
+    assert set(out) >= CERTIFY_KEYS
     assert out["assumption_holds"] is True and out["failed"] == [] and out["absolute_values_used"] is True
     assert out["eps1"] == paper.controller.eps1 and set(out["lambdas"]) == {f"lambda{i}" for i in range(1, 7)}
     assert out["conservatism"] == pytest.approx(out["spectral_energy_rate"] / out["rate"])
@@ -183,7 +280,9 @@ def test_certify_refuses_without_store(capsys):
 
 def test_report_command_writes_one_study(tmp_path, capsys):
     out = tmp_path / "r"
-    assert main(["report", "--only", "spectrum", "--quick", "--order", "4", "--out", str(out), "--quiet"]) == 0
+    assert (
+        main(["report", "--only", "spectrum", "--quick", "--order", "4", "--out", str(out), "--quiet"]) == 0
+    )
     assert (out / "index.md").exists() and (out / "spectrum.md").exists()
     assert main(["report", "--only", "nothing", "--out", str(out)]) == 2
     assert "invalid choice: 'nothing'" in capsys.readouterr().err

@@ -24,7 +24,9 @@ def field_energy(model, state):
 
 
 def initial_state(model, seed=0):
-    return np.random.default_rng(seed).standard_normal(2 * model.size) * np.exp(-np.arange(2 * model.size) % model.size / 4)
+    return np.random.default_rng(seed).standard_normal(2 * model.size) * np.exp(
+        -np.arange(2 * model.size) % model.size / 4
+    )
 
 
 def test_state_norm_is_the_paper_energy(paper):
@@ -57,8 +59,12 @@ def test_dissipation_identity_under_control_with_zero_eps(paper):
     wtyy, _ = model.fields(basis_states, y, 2, rate=True)
     _, pty = model.fields(basis_states, y, 1, rate=True)
     tip_w, tip_p = (f[:, 0] for f in model.fields(basis_states, [w.l], rate=True))
-    q = (p.controller.k1 * np.outer(tip_w, tip_w) + p.controller.k2 * np.outer(tip_p, tip_p)
-         + w.eta_w * w.EI * (wtyy * wy) @ wtyy.T + w.eta_phi * w.GJ * (pty * wy) @ pty.T)  # fmt: skip
+    q = (
+        p.controller.k1 * np.outer(tip_w, tip_w)
+        + p.controller.k2 * np.outer(tip_p, tip_p)
+        + w.eta_w * w.EI * (wtyy * wy) @ wtyy.T
+        + w.eta_phi * w.GJ * (pty * wy) @ pty.T
+    )
     horizon = 0.3
     flow = expm(a * horizon)
     gramian = solve_continuous_lyapunov(a.T, flow.T @ q @ flow - q)

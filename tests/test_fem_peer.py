@@ -33,7 +33,15 @@ def test_finite_elements_converge_to_the_spectral_eigenvalues(paper):
 
 @pytest.mark.slow
 def test_benchmarks_run_and_meet_their_targets():
-    result = subprocess.run([sys.executable, "-m", "benchmarks", "--json"], capture_output=True, text=True, check=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "--json"], capture_output=True, text=True, check=True
+    )
     out = json.loads(result.stdout)
-    assert {"sweep_overhead_ratio", "naive_route_ratio", "flutter_solves", "scan_solves", "dof_ratio_vs_fem"} <= set(out)
+    assert {
+        "sweep_overhead_ratio",
+        "naive_route_ratio",
+        "flutter_solves",
+        "scan_solves",
+        "dof_ratio_vs_fem",
+    } <= set(out)
     assert all(out["targets_met"].values()), out["targets_met"]

@@ -35,8 +35,10 @@ def section_family() -> AffineFamily:
         a0=np.block([[z, i], [-minv @ K0, -minv @ C0]]),
         a1=np.block([[z, z], [z, -minv @ C1]]),
         a2=np.block([[z, z], [-minv @ K2, z]]),
-        U_ref=1.0, labels=("plunge", "pitch"), closed_loop=False,
-    )  # fmt: skip
+        U_ref=1.0,
+        labels=("plunge", "pitch"),
+        closed_loop=False,
+    )
 
 
 def section_flutter_speed() -> float:
@@ -47,8 +49,14 @@ def section_flutter_speed() -> float:
     m = M
     a4 = P([m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]])
     a3 = m[0, 0] * c[1][1] + c[0][0] * m[1, 1] - m[0, 1] * c[1][0] - c[0][1] * m[1, 0]
-    a2 = (m[0, 0] * k[1][1] + c[0][0] * c[1][1] + k[0][0] * m[1, 1]
-          - m[0, 1] * k[1][0] - c[0][1] * c[1][0] - k[0][1] * m[1, 0])  # fmt: skip
+    a2 = (
+        m[0, 0] * k[1][1]
+        + c[0][0] * c[1][1]
+        + k[0][0] * m[1, 1]
+        - m[0, 1] * k[1][0]
+        - c[0][1] * c[1][0]
+        - k[0][1] * m[1, 0]
+    )
     a1 = c[0][0] * k[1][1] + k[0][0] * c[1][1] - c[0][1] * k[1][0] - k[0][1] * c[1][0]
     a0 = k[0][0] * k[1][1] - k[0][1] * k[1][0]
     delta3 = a3 * a2 * a1 - a1 * a1 * a4 - a3 * a3 * a0

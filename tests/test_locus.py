@@ -92,8 +92,9 @@ def test_tracking_keeps_branches_through_a_crossing():
         a0=np.block([[z, i], [-(np.diag([1.0, 4.0]) + coupling), -d]]),
         a1=np.block([[z, z], [-np.diag([2.0, 0.0]), z]]),
         a2=np.block([[z, z], [-np.diag([1.0, 0.0]), z]]),
-        U_ref=1.0, labels=("slow", "fast"),
-    )  # fmt: skip
+        U_ref=1.0,
+        labels=("slow", "fast"),
+    )
     branches = track(fam.at, np.linspace(0.0, 2.0, 9))
     start = branches.values[0]
     first = int(np.argmin(np.abs(start - (-0.005 + 1j * np.sqrt(1 - 0.005**2)))))

@@ -31,8 +31,9 @@ def test_modes_are_mass_orthonormal_and_stiffness_diagonal(paper):
     m = Model.build(paper, 12)
     raw = m._raw
     np.testing.assert_allclose(m.modes.T @ raw["mass"] @ m.modes, np.eye(m.size), atol=1e-9)
-    np.testing.assert_allclose(m.modes.T @ raw["stiffness"] @ m.modes / np.outer(m.omega, m.omega),
-                               np.eye(m.size), atol=1e-9)  # fmt: skip
+    np.testing.assert_allclose(
+        m.modes.T @ raw["stiffness"] @ m.modes / np.outer(m.omega, m.omega), np.eye(m.size), atol=1e-9
+    )
 
 
 @pytest.mark.parametrize("order", [DEFAULT_ORDER, 2 * DEFAULT_ORDER])
@@ -41,8 +42,12 @@ def test_feedback_route_gives_the_direct_spectrum(paper, order, speed_ratio):
     m = Model.build(paper, order)
     via_feedback = control.feedback(m.plant(speed_ratio), m.feedback_gain()).poles()
     direct = m.closed_loop(speed_ratio).poles()
-    np.testing.assert_allclose(sort_eigenvalues(via_feedback), sort_eigenvalues(direct),
-                               rtol=1e-9, atol=1e-9 * np.max(np.abs(direct)))  # fmt: skip
+    np.testing.assert_allclose(
+        sort_eigenvalues(via_feedback),
+        sort_eigenvalues(direct),
+        rtol=1e-9,
+        atol=1e-9 * np.max(np.abs(direct)),
+    )
 
 
 def test_state_space_names_and_tip_outputs(paper):
@@ -81,8 +86,9 @@ def test_converged_eigenvalues_stay_put_as_the_order_grows(paper):
 
 def test_modal_reduction_converges_to_the_full_model(paper):
     full = converged(paper, 12)
-    errors = [max_mismatch(full, spectrum(Model.build(paper, 12, modes=r)).eigenvalues)
-              for r in (2, 4, 8, 16, 20)]  # fmt: skip
+    errors = [
+        max_mismatch(full, spectrum(Model.build(paper, 12, modes=r)).eigenvalues) for r in (2, 4, 8, 16, 20)
+    ]
     assert all(later < earlier for earlier, later in zip(errors, errors[1:])), errors
     assert errors[-1] < 1e-6
     assert max_mismatch(full, spectrum(Model.build(paper, 12, modes=24)).eigenvalues) < 1e-12

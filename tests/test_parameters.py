@@ -12,7 +12,14 @@ from aeroflex.parameters import NAMES, strip_theory, write_toml
 
 def test_paper_preset_values(paper):
     v = paper.values()
-    assert (v["l"], v["x_c"], v["eta_w"], v["eta_phi"], v["m_s"], v["J_s"]) == (16.2, 2.0, 0.02, 0.02, 1000.0, 500.0)
+    assert (v["l"], v["x_c"], v["eta_w"], v["eta_phi"], v["m_s"], v["J_s"]) == (
+        16.2,
+        2.0,
+        0.02,
+        0.02,
+        1000.0,
+        500.0,
+    )
     assert (v["k1"], v["k2"], v["eps1"], v["eps2"], v["U_ref"]) == (5000.0, 2500.0, 3.189e-4, 1.195e-3, 240.0)
     assert (v["rho"], v["I_w"], v["EI"], v["GJ"]) == (200.0, 400.0, 2.0e8, 5.0e7)
     assert v["alpha_w"] == 250.0 and v["alpha_phi"] == 125.0

@@ -70,7 +70,9 @@ def test_simulation_energy_and_initial_condition(paper):
     w = paper.wing
     y = np.linspace(0.0, w.l, 41)
     omega, phi = model.fields(sim["open"][0], y)
-    np.testing.assert_allclose(omega, simulation.TIP_FORCE * y**2 * (3 * w.l - y) / (6 * w.EI), rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(
+        omega, simulation.TIP_FORCE * y**2 * (3 * w.l - y) / (6 * w.EI), rtol=1e-9, atol=1e-15
+    )
     np.testing.assert_allclose(phi, simulation.TIP_MOMENT * y / w.GJ, rtol=1e-9, atol=1e-15)
     assert model.energy(sim["open"][0]) > 0 and np.all(model.fields(sim["open"][0], y, rate=True)[0] == 0)
 
@@ -86,9 +88,12 @@ def test_explorer_shows_the_spectrum_of_aeroflex_spectrum(tmp_path, capsys, pape
     assert main(["spectrum", "--params", str(path), "--order", "6", "--count", "200", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     cli = np.array([e["real"] + 1j * e["imag"] for e in out["eigenvalues"]])
-    np.testing.assert_allclose(np.sort_complex(plotted[:, 0] + 1j * plotted[:, 1]), np.sort_complex(cli),
-                               rtol=1e-9, atol=1e-9)  # fmt: skip
-    expected = spectrum(Model.build(paper.replace(k1=12000.0, k2=800.0, eps1=2e-3, eps2=3e-3), 6), 300.0 / 240.0)
+    np.testing.assert_allclose(
+        np.sort_complex(plotted[:, 0] + 1j * plotted[:, 1]), np.sort_complex(cli), rtol=1e-9, atol=1e-9
+    )
+    expected = spectrum(
+        Model.build(paper.replace(k1=12000.0, k2=800.0, eps1=2e-3, eps2=3e-3), 6), 300.0 / 240.0
+    )
     assert ex.state()["spectral_abscissa"] == pytest.approx(expected.spectral_abscissa, rel=1e-9)
     loaded = load_toml(path)
     assert loaded.controller.k1 == 12000.0 and loaded.aero.U_ref == 300.0

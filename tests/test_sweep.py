@@ -37,10 +37,12 @@ def test_abscissa_map_equals_eigenvalues_of_each_matrix(model, grid):
 
 def run_all(model, grid, executor):
     k1, k2 = grid
-    return (abscissa_map(model, k1=k1, k2=k2, executor=executor, chunk_size=64),
-            margins_table(model, [0.0, 1.0, 2.0], disk=False, executor=executor),
-            boundary_table(model, [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0), executor=executor),
-            against_spectrum(model, [1000.0, 5000.0], [2500.0], [0.5, 1.0], executor=executor))  # fmt: skip
+    return (
+        abscissa_map(model, k1=k1, k2=k2, executor=executor, chunk_size=64),
+        margins_table(model, [0.0, 1.0, 2.0], disk=False, executor=executor),
+        boundary_table(model, [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0), executor=executor),
+        against_spectrum(model, [1000.0, 5000.0], [2500.0], [0.5, 1.0], executor=executor),
+    )
 
 
 def assert_same(serial, other):
@@ -57,6 +59,10 @@ def test_process_pool_gives_the_serial_results_in_order(model, grid):
 
 def test_dask_cluster_gives_the_serial_results_in_order(model, grid):
     serial = run_all(model, grid, None)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        with distributed.Client(cluster) as client:
-            assert_same(serial, run_all(model, grid, client.get_executor()))
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        assert_same(serial, run_all(model, grid, client.get_executor()))
