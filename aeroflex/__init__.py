@@ -2,28 +2,45 @@
 
 The model is the coupled bending–torsion wing of Lhachemi, Saussié & Zhu under unsteady aerodynamic
 loads with two PD tip controllers, reduced on an integrated-Legendre basis to a state space model.
+The names below are loaded on first use, so that ``import aeroflex.cli`` stays light (the command
+line checks its environment before numpy, python-control or matplotlib are imported).
 """
 
-__version__ = "0.1.0"
+from __future__ import annotations
 
-from .model import DEFAULT_ORDER, Model
-from .parameters import Aerodynamics, Controller, ParameterError, Parameters, Wing, load_toml, preset
-from .spectrum import Spectrum, converged_order, convergence_table, sort_eigenvalues, spectrum
+import importlib
 
-__all__ = [
-    "__version__",
-    "DEFAULT_ORDER",
-    "Model",
-    "Aerodynamics",
-    "Controller",
-    "ParameterError",
-    "Parameters",
-    "Wing",
-    "load_toml",
-    "preset",
-    "Spectrum",
-    "convergence_table",
-    "converged_order",
-    "sort_eigenvalues",
-    "spectrum",
-]
+__version__ = "0.2.0"
+
+_EXPORTS = {
+    "DEFAULT_ORDER": "basis",
+    "MAX_ORDER": "basis",
+    "Model": "model",
+    "Aerodynamics": "parameters",
+    "Controller": "parameters",
+    "Parameters": "parameters",
+    "Wing": "parameters",
+    "load_toml": "parameters",
+    "preset": "parameters",
+    "ParameterError": "errors",
+    "NumericalError": "errors",
+    "Spectrum": "spectrum",
+    "convergence_table": "spectrum",
+    "converged_order": "spectrum",
+    "sort_eigenvalues": "spectrum",
+    "spectrum_of": "spectrum",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'aeroflex' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

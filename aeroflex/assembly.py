@@ -1,4 +1,4 @@
-"""The parameter-free matrices of the weak form (DESIGN.md section 2).
+"""The parameter-free matrices of the weak form (docs/model.md).
 
 Every physical coefficient multiplies one of a few integrals of basis products, so the integrals are
 computed once per basis and the model is assembled from them by scaling and adding: a new gain,

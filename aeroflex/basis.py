@@ -1,8 +1,9 @@
 """Integrated-Legendre Galerkin basis on the span and its quadrature.
 
 The bending functions satisfy ``f_k''(y) = P_k(2y/l - 1)``, ``f_k(0) = f_k'(0) = 0`` and the twist
-functions ``h_k'(y) = P_k(2y/l - 1)``, ``h_k(0) = 0`` (DESIGN.md section 2), so only the essential
-conditions at the root are built in and the tip conditions come out of the weak form.
+functions ``h_k'(y) = P_k(2y/l - 1)``, ``h_k(0) = 0`` (docs/model.md), so only the essential
+conditions at the root are built in and the tip conditions come out of the weak form
+(docs/model.md).
 """
 
 from __future__ import annotations
@@ -12,7 +13,26 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import legendre
 
-__all__ = ["LegendreBasis", "gauss_points"]
+from .errors import ParameterError
+
+__all__ = ["LegendreBasis", "gauss_points", "DEFAULT_ORDER", "MAX_ORDER", "check_order"]
+
+DEFAULT_ORDER = 8
+"""Basis functions per field. Measured, not assumed: the smallest N at which every closed-loop
+eigenvalue of ``paper`` right of −1/(2η) agrees with order 2N to 1e-9 relative (N = 7: 1.0e-9,
+N = 8: 1.5e-10); ``tests/test_model.py`` re-measures it with `spectrum.converged_order`."""
+
+MAX_ORDER = 64
+"""Largest order accepted. Up to it the converged eigenvalues stay put (N = 16, 32, 64 agree to
+1e-7, a test checks it) although the raw mass matrix's condition number grows like N⁸; beyond
+it round-off in the modal transformation, not the basis, sets the accuracy."""
+
+
+def check_order(order) -> int:
+    """`order` as an int, or a `ParameterError` unless it is an integer from 1 to `MAX_ORDER`."""
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 1 <= order <= MAX_ORDER:
+        raise ParameterError(f"order = {order!r}: must be an integer from 1 to {MAX_ORDER}")
+    return int(order)
 
 
 def gauss_points(count: int, length: float) -> tuple[np.ndarray, np.ndarray]:

@@ -7,8 +7,9 @@ Theorem 3 the rate Λ = μ_m / (1 + α) with E(t) ≤ K_E E(0) e^{−Λt}, K_E =
 
 The paper states α, β, γ ≥ 0, yet its own case has β_φ = γ_φ = −α_φ/2. Each Young or Poincaré bound
 of the proof stays valid with |coefficient| in place of the coefficient, so aeroflex uses absolute
-values throughout and says so (``absolute_values_used``). At speed ratio s the alphas scale by s²
-and the betas and gammas by s (DESIGN.md section 3). Λ does not involve k1, k2.
+values throughout and says so (``absolute_values_used``). At airspeed U the coefficients follow
+`Aerodynamics.scaled` (docs/model.md). Λ does not involve k1, k2. The formulas are written out with
+their derivations in docs/certificate.md.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import pandas as pd
 from scipy.optimize import minimize
 from tqdm.auto import tqdm
 
+from .flutter import Boundary, flutter_boundary
 from .model import Model
 from .parameters import ParameterError, Parameters
 from .simulate import response, sup_norms
@@ -40,6 +42,8 @@ __all__ = [
     "certified_speed",
     "against_spectrum",
     "trajectory_check",
+    "compare",
+    "Comparison",
     "INEQUALITIES",
 ]
 
@@ -159,7 +163,7 @@ def constants(p: Parameters) -> Constants:
     return Constants(K_m1, K_m2, eps1_star, eps2_star, float(lm), float(lM), float(lms), float(lMs))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Certificate:
     """Assumption 1 and Theorem 3 evaluated at given ε, multipliers and speed ratio.
 
@@ -175,12 +179,14 @@ class Certificate:
         Corollary 2 and 3 constants (K_ψ in m/J^½, 1/J^½, rad/J^½).
     multipliers : dict
         r1…r8 and the splits λ3*, λ6*: enough to re-check the certificate.
+    airspeed : float
+        U, m/s.
     """
 
     constants: Constants
     eps1: float
     eps2: float
-    speed_ratio: float
+    airspeed: float
     lambdas: dict[str, float]
     mu3: float
     mu6: float
@@ -202,15 +208,9 @@ class Certificate:
 
 
 def _aero(p: Parameters, speed_ratio: float) -> tuple[dict[str, float], bool]:
-    a = p.aero
-    raw = dict(
-        alpha_w=a.alpha_w * speed_ratio**2,
-        alpha_phi=a.alpha_phi * speed_ratio**2,
-        beta_w=a.beta_w * speed_ratio,
-        gamma_w=a.gamma_w * speed_ratio,
-        beta_phi=a.beta_phi * speed_ratio,
-        gamma_phi=a.gamma_phi * speed_ratio,
-    )
+    """Absolute values of the coefficients at a speed ratio, and whether any was negative."""
+    raw = dataclasses.asdict(p.aero.scaled(speed_ratio))
+    del raw["U_ref"]
     return {k: abs(v) for k, v in raw.items()}, any(v < 0 for v in raw.values())
 
 
@@ -220,21 +220,21 @@ class _Problem:
 
     l: float
     rho: float
-    Iw: float
-    Iws: float
-    ms: float
-    Jss: float
+    I_w: float
+    I_w_star: float
+    m_s: float
+    J_s_star: float
     x: float
     eta_w: float
-    eta_p: float
-    cw2: float
-    cp2: float
-    aw: float
-    bw: float
-    gw: float
-    ap: float
-    bp: float
-    gp: float
+    eta_phi: float
+    c_w_sq: float
+    c_phi_sq: float
+    alpha_w: float
+    beta_w: float
+    gamma_w: float
+    alpha_phi: float
+    beta_phi: float
+    gamma_phi: float
 
     @classmethod
     def of(cls, p: Parameters, speed_ratio: float) -> _Problem:
@@ -262,41 +262,79 @@ class _Problem:
 
     def lambdas(self, eps1: float, eps2: float, r) -> tuple[float, ...]:
         """λ1…λ6 of Assumption 1 at ε and multipliers r1…r8."""
-        l, rho, Iw, Iws, ms, Jss, x = self.l, self.rho, self.Iw, self.Iws, self.ms, self.Jss, self.x
-        eta_w, eta_p, cw2, cp2 = self.eta_w, self.eta_p, self.cw2, self.cp2
-        aw, bw, gw, ap, bp, gp = self.aw, self.bw, self.gw, self.ap, self.bp, self.gp
+        l, rho, I_w, I_w_star, m_s, J_s_star, x = (
+            self.l,
+            self.rho,
+            self.I_w,
+            self.I_w_star,
+            self.m_s,
+            self.J_s_star,
+            self.x,
+        )
+        eta_w, eta_phi, c_w_sq, c_phi_sq = self.eta_w, self.eta_phi, self.c_w_sq, self.c_phi_sq
+        alpha_w, beta_w, gamma_w, alpha_phi, beta_phi, gamma_phi = (
+            self.alpha_w,
+            self.beta_w,
+            self.gamma_w,
+            self.alpha_phi,
+            self.beta_phi,
+            self.gamma_phi,
+        )
         r1, r2, r3, r4, r5, r6, r7, r8 = r
-        lam1 = eps1 * (1 - eta_w / (2 * r1) - 8 * l**4 / (PI**4 * rho * cw2) * (aw / r4 + bw / r5 + gw / r3))
-        lam2 = gw + (aw + eps2 * gp) / (2 * r6) + eps1 * gw * r3 / 2 + (bw + gp) / (2 * r7)
+        lam1 = eps1 * (
+            1
+            - eta_w / (2 * r1)
+            - 8 * l**4 / (PI**4 * rho * c_w_sq) * (alpha_w / r4 + beta_w / r5 + gamma_w / r3)
+        )
+        lam2 = (
+            gamma_w
+            + (alpha_w + eps2 * gamma_phi) / (2 * r6)
+            + eps1 * gamma_w * r3 / 2
+            + (beta_w + gamma_phi) / (2 * r7)
+        )
         lam3 = rho * (
-            eta_w * cw2
-            - eps2 * 2 * l**3 * x / PI**2 * (4 * l / PI**2 + ms / rho)
+            eta_w * c_w_sq
+            - eps2 * 2 * l**3 * x / PI**2 * (4 * l / PI**2 + m_s / rho)
             - eps1
-            * (8 * l**4 * (2 + x) / PI**4 + eta_w * cw2 * r1 / 2 + 2 * l**3 * (2 + x) * ms / (PI**2 * rho))
+            * (
+                8 * l**4 * (2 + x) / PI**4
+                + eta_w * c_w_sq * r1 / 2
+                + 2 * l**3 * (2 + x) * m_s / (PI**2 * rho)
+            )
         )
-        lam4 = eps2 * (1 - eta_p / (2 * r2)) - 4 * l**2 / (PI**2 * Iw * cp2) * (
-            (aw + eps2 * gp) * r6 / 2 + (ap + eps2 * bp) / (2 * r8) + eps1 * aw * r4 / 2 + eps2 * ap
+        lam4 = eps2 * (1 - eta_phi / (2 * r2)) - 4 * l**2 / (PI**2 * I_w * c_phi_sq) * (
+            (alpha_w + eps2 * gamma_phi) * r6 / 2
+            + (alpha_phi + eps2 * beta_phi) / (2 * r8)
+            + eps1 * alpha_w * r4 / 2
+            + eps2 * alpha_phi
         )
-        lam5 = bp + (bw + gp) * r7 / 2 + (ap + eps2 * bp) * r8 / 2 + eps1 * bw * r5 / 2
-        lam6 = Iw * (
-            eta_p * cp2
-            - eps1 * l * x / Iw * (2 * l * rho / PI**2 + ms / 2)
+        lam5 = (
+            beta_phi
+            + (beta_w + gamma_phi) * r7 / 2
+            + (alpha_phi + eps2 * beta_phi) * r8 / 2
+            + eps1 * beta_w * r5 / 2
+        )
+        lam6 = I_w * (
+            eta_phi * c_phi_sq
+            - eps1 * l * x / I_w * (2 * l * rho / PI**2 + m_s / 2)
             - eps2
             * (
-                2 * l**2 * (2 * Iws + x * rho) / (PI**2 * Iw)
-                + eta_p * cp2 * r2 / 2
-                + l * (2 * Jss + x * ms) / (2 * Iw)
+                2 * l**2 * (2 * I_w_star + x * rho) / (PI**2 * I_w)
+                + eta_phi * c_phi_sq * r2 / 2
+                + l * (2 * J_s_star + x * m_s) / (2 * I_w)
             )
         )
         return lam1, lam2, lam3, lam4, lam5, lam6
 
-    def score(self, c: Constants, eps1: float, eps2: float, r) -> float:
+    def score(self, const: Constants, eps1: float, eps2: float, r) -> float:
         """Λ where Assumption 1 holds (best split); otherwise minus the normalised violations."""
+        if not (0 < eps1 < const.eps1_max and 0 < eps2 < const.eps2_max):
+            return -2.0  # outside the ε bounds of Assumption 1: no multipliers can help
         lam1, lam2, lam3, lam4, lam5, lam6 = self.lambdas(eps1, eps2, r)
         l = self.l
         mu3 = PI**4 * lam3 / (16 * l**4) - lam2
         mu6 = PI**2 * lam6 / (4 * l**2) - lam5
-        scale3, scale6 = self.eta_w * self.rho * self.cw2, self.eta_p * self.Iw * self.cp2
+        scale3, scale6 = self.eta_w * self.rho * self.c_w_sq, self.eta_phi * self.I_w * self.c_phi_sq
         margins = (
             lam1 / eps1,
             lam4 / eps2,
@@ -305,17 +343,17 @@ class _Problem:
             mu3 * 16 * l**4 / (PI**4 * scale3),
             mu6 * 4 * l**2 / (PI**2 * scale6),
         )
-        if min(margins) <= 0 or not (0 < eps1 < c.eps1_max and 0 < eps2 < c.eps2_max):
+        if min(margins) <= 0:
             return -sum(max(0.0, -m) for m in margins) - 1.0
-        return _mu_m(self, c, lam1, lam2, lam3, lam4, lam5, lam6, None)[0] / (
-            1 + max(eps1 / c.K_m1, eps2 / c.K_m2)
+        return _mu_m(self, const, lam1, lam2, lam3, lam4, lam5, lam6, None)[0] / (
+            1 + max(eps1 / const.K_m1, eps2 / const.K_m2)
         )
 
 
-def _mu_m(k: _Problem, c: Constants, lam1, lam2, lam3, lam4, lam5, lam6, split):
+def _mu_m(problem: _Problem, const: Constants, lam1, lam2, lam3, lam4, lam5, lam6, split):
     """μ_m of Theorem 3 and the split (λ3*, λ6*) used; by default the one that maximises μ_m."""
-    l, a = k.l, c.lambda_max_M
-    b3, b6 = PI**2 / (4 * l**3 * c.lambda_max_Ms), 1 / (l * c.lambda_max_Ms)
+    l, a = problem.l, const.lambda_max_M
+    b3, b6 = PI**2 / (4 * l**3 * const.lambda_max_Ms), 1 / (l * const.lambda_max_Ms)
     p3, p6 = PI**4 / (16 * l**4), PI**2 / (4 * l**2)
     if split is None:
         # each split balances the two terms of the min it enters: (p λ* − offset)/a = b (λ − λ*)
@@ -333,7 +371,7 @@ def evaluate(
     eps1: float | None = None,
     eps2: float | None = None,
     multipliers: np.ndarray | None = None,
-    speed_ratio: float = 1.0,
+    airspeed: float | None = None,
     split: tuple[float, float] | None = None,
 ) -> Certificate:
     """Evaluate Assumption 1 and the constants of Theorem 3 and Corollaries 2–3.
@@ -345,25 +383,26 @@ def evaluate(
         ε of the control law, 1/s (default the parameter set's).
     multipliers : array_like, shape (8,), optional
         Young multipliers r1…r8 > 0 (default all 1).
-    speed_ratio : float
-        s = U / U_ref.
+    airspeed : float, optional
+        U, m/s (default U_ref).
     split : (float, float), optional
         λ3*, λ6*; by default the split that maximises μ_m.
     """
-    c = constants(p)
+    const = constants(p)
+    speed_ratio = p.speed_ratio(airspeed)
     eps1 = p.controller.eps1 if eps1 is None else float(eps1)
     eps2 = p.controller.eps2 if eps2 is None else float(eps2)
     r = np.ones(8) if multipliers is None else np.asarray(multipliers, dtype=float)
     if r.shape != (8,) or not np.all(r > 0):
         raise ParameterError(f"multipliers = {r.tolist()}: need eight values r1..r8 > 0")
-    k = _Problem.of(p, speed_ratio)
-    lam = k.lambdas(eps1, eps2, r)
-    l = k.l
+    problem = _Problem.of(p, speed_ratio)
+    lam = problem.lambdas(eps1, eps2, r)
+    l = problem.l
     mu3 = PI**4 * lam[2] / (16 * l**4) - lam[1]
     mu6 = PI**2 * lam[5] / (4 * l**2) - lam[4]
     checks = {
-        "eps1 bound": 0 < eps1 < c.eps1_max,
-        "eps2 bound": 0 < eps2 < c.eps2_max,
+        "eps1 bound": 0 < eps1 < const.eps1_max,
+        "eps2 bound": 0 < eps2 < const.eps2_max,
         "lambda1 > 0": lam[0] > 0,
         "lambda3 > 0": lam[2] > 0,
         "lambda4 > 0": lam[3] > 0,
@@ -372,23 +411,24 @@ def evaluate(
         "mu6 > 0": mu6 > 0,
     }
     failed = tuple(name for name in INEQUALITIES if not checks[name])
-    alpha = max(eps1 / c.K_m1, eps2 / c.K_m2)
-    mu_m, (l3s, l6s) = _mu_m(k, c, *lam, split)
+    alpha = max(eps1 / const.K_m1, eps2 / const.K_m2)
+    mu_m, (l3s, l6s) = _mu_m(problem, const, *lam, split)
     if not failed and not (0 < l3s < lam[2] and 0 < l6s < lam[5]):
         failed = ("split",)
     rate = mu_m / (1 + alpha) if not failed else math.nan
     K_E = (1 + alpha) / (1 - alpha) if alpha < 1 else math.inf
-    K_phi = math.sqrt(8 * l * K_E / (PI * k.Iw * k.cp2))  # the paper's (2/c_phi) sqrt(2l K_E / (pi I_w))
-    K_omega_y = math.sqrt(8 * l * K_E / (PI * k.rho * k.cw2))  # Agmon + Poincare on f' (f'(0) = 0)
-    K_omega = math.sqrt(32 * l**3 * K_E / (PI**3 * k.rho * k.cw2))  # Agmon + twice Poincare on f
+    # the paper's (2/c_phi) sqrt(2l K_E / (pi I_w)); Agmon + one Poincare on f'; Agmon + two on f
+    K_phi = math.sqrt(8 * l * K_E / (PI * problem.I_w * problem.c_phi_sq))
+    K_omega_y = math.sqrt(8 * l * K_E / (PI * problem.rho * problem.c_w_sq))
+    K_omega = math.sqrt(32 * l**3 * K_E / (PI**3 * problem.rho * problem.c_w_sq))
     names = [f"r{i}" for i in range(1, 9)]
     mult = dict(zip(names, map(float, r))) | {"lambda3_star": float(l3s), "lambda6_star": float(l6s)}
     lambdas = {f"lambda{i}": float(v) for i, v in enumerate(lam, start=1)}
     return Certificate(
-        c,
+        const,
         eps1,
         eps2,
-        float(speed_ratio),
+        speed_ratio * p.aero.U_ref,
         lambdas,
         float(mu3),
         float(mu6),
@@ -408,7 +448,7 @@ def evaluate(
 def optimise(
     p: Parameters,
     *,
-    speed_ratio: float = 1.0,
+    airspeed: float | None = None,
     free_eps: bool = False,
     eps1: float | None = None,
     eps2: float | None = None,
@@ -423,8 +463,16 @@ def optimise(
     multipliers are returned in the certificate so the result can be re-checked with `evaluate`.
     Free ε stays below 0.99995 of its bound, so that K_E = (1 + α)/(1 − α) stays finite.
     With `stop_when_feasible` the search ends at the first point where Assumption 1 holds.
+    Airspeed U in m/s (default U_ref).
     """
-    c = constants(p)
+    return _optimise(p, p.speed_ratio(airspeed), free_eps, eps1, eps2, restarts, seed, stop_when_feasible)
+
+
+def _optimise(
+    p, speed_ratio, free_eps, eps1, eps2, restarts, seed=0, stop_when_feasible=False
+) -> Certificate:
+    """`optimise` at a speed ratio s = U / U_ref."""
+    const = constants(p)
     e1 = p.controller.eps1 if eps1 is None else eps1
     e2 = p.controller.eps2 if eps2 is None else eps2
 
@@ -433,13 +481,13 @@ def optimise(
         if not free_eps:
             return r, e1, e2
         u = [1 / (1 + math.exp(-min(max(v, -10.0), 10.0))) for v in z[8:]]
-        return r, u[0] * c.eps1_max, u[1] * c.eps2_max
+        return r, u[0] * const.eps1_max, u[1] * const.eps2_max
 
     problem = _Problem.of(p, speed_ratio)
 
     def objective(z: np.ndarray) -> float:
         r, a1, a2 = unpack(z)
-        return -problem.score(c, a1, a2, r)
+        return -problem.score(const, a1, a2, r)
 
     rng = np.random.default_rng(seed)
     dim = 10 if free_eps else 8
@@ -463,7 +511,7 @@ def optimise(
         if stop_when_feasible and best.fun < 0:
             break
     r, a1, a2 = unpack(best.x)
-    return evaluate(p, eps1=a1, eps2=a2, multipliers=r, speed_ratio=speed_ratio)
+    return evaluate(p, eps1=a1, eps2=a2, multipliers=r, airspeed=speed_ratio * p.aero.U_ref)
 
 
 def certified_speed(
@@ -488,15 +536,7 @@ def certified_speed(
 
     def feasible(s: float) -> bool:
         bar.update()
-        return optimise(
-            p,
-            speed_ratio=s,
-            free_eps=free_eps,
-            eps1=eps1,
-            eps2=eps2,
-            restarts=restarts,
-            stop_when_feasible=True,
-        ).holds
+        return _optimise(p, s, free_eps, eps1, eps2, restarts, stop_when_feasible=True).holds
 
     with bar:
         if not feasible(0.0):
@@ -512,18 +552,18 @@ def certified_speed(
         return lo * p.aero.U_ref
 
 
-def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, s: float) -> list[dict]:
-    """Rows of `against_spectrum` at one speed ratio."""
+def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, airspeed: float) -> list[dict]:
+    """Rows of `against_spectrum` at one airspeed, m/s."""
     p = model.parameters
-    rate = optimise(p, speed_ratio=s).rate
+    rate = optimise(p, airspeed=airspeed).rate
     g1, g2 = np.meshgrid(k1, k2, indexing="ij")
-    abscissa = spectral_abscissa(model.state_matrix(s, k1=g1, k2=g2))
+    abscissa = spectral_abscissa(model.state_matrix(airspeed, k1=g1, k2=g2))
     return [
         dict(
             k1=float(a1),
             k2=float(a2),
-            airspeed=s * p.aero.U_ref,
-            speed_ratio=s,
+            airspeed=airspeed,
+            speed_ratio=p.speed_ratio(airspeed),
             rate=rate,
             spectral_abscissa=float(sa),
             spectral_energy_rate=-2 * float(sa),
@@ -533,17 +573,17 @@ def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, s: float) -> li
     ]
 
 
-def against_spectrum(model: Model, k1, k2, speed_ratios, *, executor: Executor | None = None) -> pd.DataFrame:
-    """Certified rate Λ beside the true energy decay rate −2·s(A_N) over gains and airspeeds.
+def against_spectrum(model: Model, k1, k2, airspeeds, *, executor: Executor | None = None) -> pd.DataFrame:
+    """Certified rate Λ beside the true energy decay rate −2·s(A_N) over gains and airspeeds (m/s).
 
-    Λ is optimised once per speed ratio (it does not involve k1, k2); the spectrum is computed for
-    every (k1, k2, s). The speed ratios run on `executor` if given. Returns a DataFrame with columns
+    Λ is optimised once per airspeed (it does not involve k1, k2); the spectrum is computed for
+    every (k1, k2, U). The airspeeds run on `executor` if given. Returns a DataFrame with columns
     ``k1``, ``k2``, ``airspeed`` (m/s), ``speed_ratio``, ``rate`` (Λ, 1/s, NaN where not certified),
     ``spectral_abscissa``, ``spectral_energy_rate`` (−2 s, 1/s) and ``conservatism`` (their ratio).
     """
-    ratios = [float(s) for s in np.atleast_1d(speed_ratios)]
+    speeds = [float(u) for u in np.atleast_1d(airspeeds)]
     work = partial(_rows_at_speed, model, np.atleast_1d(k1), np.atleast_1d(k2))
-    return pd.DataFrame([row for rows in map_points(work, ratios, executor=executor) for row in rows])
+    return pd.DataFrame([row for rows in map_points(work, speeds, executor=executor) for row in rows])
 
 
 def trajectory_check(
@@ -559,7 +599,7 @@ def trajectory_check(
     controller = dataclasses.replace(
         model.parameters.controller, eps1=certificate.eps1, eps2=certificate.eps2
     )
-    states = response(model, x0, times, speed_ratio=certificate.speed_ratio, controller=controller)
+    states = response(model, x0, times, airspeed=certificate.airspeed, controller=controller).states.T
     energy = model.energy(states)
     decay = np.exp(-certificate.rate * np.asarray(times))
     out = {"t": times, "energy": energy, "energy_ratio": energy / (certificate.K_E * energy[0] * decay)}
@@ -571,3 +611,120 @@ def trajectory_check(
     ):
         out[f"{name}_ratio"] = norms[name] / (constant * np.sqrt(energy[0]) * np.sqrt(decay))
     return pd.DataFrame(out)
+
+
+@dataclass(frozen=True, eq=False)
+class Comparison:
+    """The paper's certificate at one airspeed beside what the model does: the result of `compare`.
+
+    Attributes
+    ----------
+    certificate : Certificate
+        The best certificate over the free multipliers (ε fixed, or free within its bounds).
+    spectral_abscissa : float
+        s(A_N) of the closed loop with the certificate's ε, 1/s.
+    certified_speed : float
+        Largest airspeed at which Assumption 1 was found feasible, m/s (``inf``: beyond the search).
+    flutter : Boundary
+        Closed-loop flutter search with the certificate's ε.
+    parameters : Parameters
+    """
+
+    certificate: Certificate
+    spectral_abscissa: float
+    certified_speed: float
+    flutter: Boundary
+    parameters: Parameters
+
+    @property
+    def spectral_energy_rate(self) -> float:
+        """True energy decay rate of the model, −2 s(A_N), 1/s."""
+        return -2.0 * self.spectral_abscissa
+
+    @property
+    def conservatism(self) -> float:
+        """−2 s(A_N) / Λ: how many times slower the certificate is than the model (NaN: no certificate)."""
+        return self.spectral_energy_rate / self.certificate.rate if self.certificate.holds else math.nan
+
+    def to_dict(self) -> dict:
+        """Plain data, keys as in the README (``aeroflex certify --json``); not-finite values stay floats."""
+        cert, const = self.certificate, self.certificate.constants
+        return {
+            "assumption_holds": cert.holds,
+            "failed": list(cert.failed),
+            "K_m1": const.K_m1,
+            "K_m2": const.K_m2,
+            "eps1_star": const.eps1_star,
+            "eps2_star": const.eps2_star,
+            "eps1": cert.eps1,
+            "eps2": cert.eps2,
+            "lambdas": cert.lambdas,
+            "mu3": cert.mu3,
+            "mu6": cert.mu6,
+            "mu_m": cert.mu_m,
+            "alpha": cert.alpha,
+            "rate": cert.rate,
+            "K_E": cert.K_E,
+            "K_omega": cert.K_omega,
+            "K_omega_y": cert.K_omega_y,
+            "K_phi": cert.K_phi,
+            "multipliers": cert.multipliers,
+            "spectral_abscissa": self.spectral_abscissa,
+            "spectral_energy_rate": self.spectral_energy_rate,
+            "conservatism": self.conservatism,
+            "certified_speed": self.certified_speed,
+            "flutter_speed": self.flutter.speed,
+            "flutter_status": self.flutter.status,
+            "flutter_speed_range": list(self.flutter.speed_range),
+            "airspeed": cert.airspeed,
+            "absolute_values_used": cert.absolute_values_used,
+            "assumed": sorted(self.parameters.assumed),
+        }
+
+    def to_frame(self) -> pd.DataFrame:
+        """The headline numbers as a table with columns ``quantity``, ``value``, ``unit``."""
+        rows = [
+            ("certified rate Λ", self.certificate.rate, "1/s"),
+            ("K_E", self.certificate.K_E, ""),
+            ("true energy decay rate −2 s(A_N)", self.spectral_energy_rate, "1/s"),
+            ("conservatism −2 s(A_N) / Λ", self.conservatism, ""),
+            ("certified speed", self.certified_speed, "m/s"),
+            (
+                "closed-loop flutter speed",
+                math.nan if self.flutter.speed is None else self.flutter.speed,
+                "m/s",
+            ),
+        ]
+        return pd.DataFrame(rows, columns=["quantity", "value", "unit"])
+
+
+def compare(
+    model: Model,
+    *,
+    airspeed: float | None = None,
+    eps1: float | None = None,
+    eps2: float | None = None,
+    free_eps: bool = False,
+    speed_range: tuple[float, float] | None = None,
+    restarts: int = 6,
+    speed_restarts: int = 4,
+    progress: bool = False,
+) -> Comparison:
+    """The best certificate at an airspeed (m/s) beside the model's decay rate, the certified speed
+    beside the closed-loop flutter speed (searched in `speed_range`, default 0 to 30 U_ref).
+
+    ε is the parameter set's, or `eps1`, `eps2` given together, or free within its bounds.
+    `restarts` and `speed_restarts` are the Nelder–Mead restarts of the certificate and of each
+    feasibility search of the certified speed.
+    """
+    if (eps1 is None) != (eps2 is None):
+        raise ParameterError("eps1 and eps2 go together")
+    p = model.parameters
+    cert = optimise(p, airspeed=airspeed, free_eps=free_eps, eps1=eps1, eps2=eps2, restarts=restarts)
+    controller = dataclasses.replace(p.controller, eps1=cert.eps1, eps2=cert.eps2)
+    abscissa = float(spectral_abscissa(model.state_matrix(airspeed, controller=controller)))
+    speed = certified_speed(
+        p, free_eps=free_eps, eps1=eps1, eps2=eps2, restarts=speed_restarts, progress=progress
+    )
+    flutter = flutter_boundary(model, speed_range, controller=controller)
+    return Comparison(cert, abscissa, speed, flutter, p)

@@ -1,28 +1,38 @@
-"""The ``aeroflex`` command line: thin subcommands over the Python API."""
+"""The ``aeroflex`` command line: thin subcommands over the Python API.
+
+The contract others script against (README, "Command line"): valid input exits 0; bad input prints
+one line on stderr naming the option or parameter, its value and what is allowed, and exits 2 with
+no traceback; every ``--json`` is strict JSON (``null`` for infinite or undefined numbers); every
+output file is checked before the work starts and written only when the command succeeds, so a
+failed run leaves existing files as they were. Heavy modules (numpy's linear algebra, python-control,
+matplotlib) are imported only after the environment has been checked.
+"""
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import json
+import importlib
 import math
 import os
 import sys
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from tabulate import tabulate
 
 from . import __version__
-from .io import write_text
-from .model import DEFAULT_ORDER, Model
-from .parameters import ParameterError, Parameters, load_toml, preset
-from .spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectral_abscissa, spectrum
+from .basis import DEFAULT_ORDER, MAX_ORDER
+from .errors import NumericalError, ParameterError
+from .io import OutputFiles, strict_json
+from .parameters import MAX_SPEED_RATIO, Parameters, check_range, load_toml, preset
 
-__all__ = ["main", "CLIError"]
+__all__ = ["main", "CLIError", "build_parser"]
+
+DRAWING_COMMANDS = ("explore",)
+"""Subcommands that open a window and so need the matplotlib backend the environment names; the
+others draw, if at all, into files with the Agg backend."""
 
 
-class CLIError(ValueError):
+class CLIError(ParameterError):
     """Bad command-line input: printed as one line, exit status 2."""
 
 
@@ -33,14 +43,26 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _positive_int(name: str) -> Callable[[str], int]:
+def _number(name: str, text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be finite")
+    return value
+
+
+def _integer(name: str, upper: int | None = None) -> Callable[[str], int]:
+    allowed = f"an integer from 1 to {upper}" if upper else "an integer >= 1"
+
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be an integer >= 1") from None
-        if value < 1:
-            raise argparse.ArgumentTypeError(f"{name} = {value}: must be an integer >= 1")
+            raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be {allowed}") from None
+        if value < 1 or (upper is not None and value > upper):
+            raise argparse.ArgumentTypeError(f"{name} = {value}: must be {allowed}")
         return value
 
     return parse
@@ -48,12 +70,9 @@ def _positive_int(name: str) -> Callable[[str], int]:
 
 def _non_negative(name: str) -> Callable[[str], float]:
     def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be a number >= 0") from None
-        if not math.isfinite(value) or value < 0:
-            raise argparse.ArgumentTypeError(f"{name} = {value}: must be a finite number >= 0")
+        value = _number(name, text)
+        if value < 0:
+            raise argparse.ArgumentTypeError(f"{name} = {text}: must be a finite number >= 0")
         return value
 
     return parse
@@ -72,8 +91,10 @@ def _range(name: str, count: bool) -> Callable[[str], tuple]:
             n = int(parts[2]) if count else None
         except ValueError:
             raise argparse.ArgumentTypeError(f"{name} = {text!r}: expected {shape} with numbers") from None
-        if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
-            raise argparse.ArgumentTypeError(f"{name} = {text!r}: need 0 <= A < B, finite")
+        try:
+            check_range(name, lo, hi)
+        except ParameterError:
+            raise argparse.ArgumentTypeError(f"{name} = {text!r}: need 0 <= A < B, finite") from None
         if count and n < 2:
             raise argparse.ArgumentTypeError(f"{name} = {text!r}: need N >= 2 points")
         return (lo, hi, n) if count else (lo, hi)
@@ -96,9 +117,9 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--order",
-        type=_positive_int("--order"),
+        type=_integer("--order", MAX_ORDER),
         default=DEFAULT_ORDER,
-        help=f"basis functions per field (default {DEFAULT_ORDER})",
+        help=f"basis functions per field, 1 to {MAX_ORDER} (default {DEFAULT_ORDER})",
     )
 
 
@@ -128,85 +149,98 @@ def parameters_from(args: argparse.Namespace) -> Parameters:
     return params.replace(**overrides)
 
 
-def speed_ratio_from(args: argparse.Namespace, params: Parameters) -> float:
-    """Speed ratio s = U / U_ref from ``--airspeed`` or ``--speed-ratio``."""
-    if args.airspeed is not None:
-        return args.airspeed / params.aero.U_ref
-    return 1.0 if args.speed_ratio is None else args.speed_ratio
+def airspeed_from(args: argparse.Namespace, params: Parameters) -> float:
+    """Airspeed in m/s from ``--airspeed`` or ``--speed-ratio`` (default U_ref), checked."""
+    u_ref = params.aero.U_ref
+    if args.speed_ratio is not None:
+        if args.speed_ratio > MAX_SPEED_RATIO:
+            raise CLIError(f"--speed-ratio = {args.speed_ratio:g}: must be at most {MAX_SPEED_RATIO:g}")
+        return args.speed_ratio * u_ref
+    if args.airspeed is not None and args.airspeed > MAX_SPEED_RATIO * u_ref:
+        raise CLIError(
+            f"--airspeed = {args.airspeed:g} m/s: must be at most {MAX_SPEED_RATIO:g} U_ref "
+            f"= {MAX_SPEED_RATIO * u_ref:g} m/s"
+        )
+    return u_ref if args.airspeed is None else args.airspeed
+
+
+def _model(args: argparse.Namespace, params: Parameters):
+    from .model import Model
+
+    return Model.build(params, args.order)
+
+
+def _print_json(data) -> None:
+    print(strict_json(data))
+
+
+def _table(frame, index: bool = False, **rename) -> str:
+    from tabulate import tabulate
+
+    return tabulate(frame.rename(columns=rename), headers="keys", showindex=index, floatfmt=".6g")
 
 
 def _cmd_spectrum(args: argparse.Namespace) -> None:
+    from .spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum_of
+
     params = parameters_from(args)
-    s = speed_ratio_from(args, params)
-    spec = spectrum(Model.build(params, args.order), s, closed_loop=not args.open_loop)
+    airspeed = airspeed_from(args, params)
+    spec = spectrum_of(_model(args, params), airspeed, closed_loop=not args.open_loop)
     shown = spec.to_frame().head(args.count)
-    airspeed = s * params.aero.U_ref
     if args.json:
-        out = {
-            "eigenvalues": [
-                {"real": float(r) + 0.0, "imag": float(i) + 0.0} for r, i in zip(shown.real, shown.imag)
-            ],
-            "spectral_abscissa": spec.spectral_abscissa,
-            "order": spec.order,
-            "airspeed": airspeed,
-            "closed_loop": spec.closed_loop,
-            "parameters": params.values(),
-            "assumed": sorted(params.assumed),
-        }
-        print(json.dumps(out, indent=2))
+        _print_json(
+            {
+                "eigenvalues": [
+                    {"real": float(r) + 0.0, "imag": float(i) + 0.0} for r, i in zip(shown.real, shown.imag)
+                ],
+                "spectral_abscissa": spec.spectral_abscissa,
+                "order": spec.order,
+                "airspeed": airspeed,
+                "closed_loop": spec.closed_loop,
+                "parameters": params.values(),
+                "assumed": sorted(params.assumed),
+            }
+        )
         return
     loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
     print(
-        f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {s:g}), "
+        f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {params.speed_ratio(airspeed):g}), "
         f"integrated-Legendre basis, N = {spec.order} per field ({spec.eigenvalues.size} states)"
     )
-    print(
-        tabulate(
-            shown.rename(
-                columns={
-                    "real": "Re (1/s)",
-                    "imag": "Im (1/s)",
-                    "frequency": "frequency (rad/s)",
-                    "damping_ratio": "damping ratio",
-                }
-            ),
-            headers="keys",
-            floatfmt=".6g",
-        )
-    )
+    headers = {"real": "Re (1/s)", "imag": "Im (1/s)", "frequency": "frequency (rad/s)"}
+    print(_table(shown, index=True, **headers, damping_ratio="damping ratio"))
     print(f"spectral abscissa: {spec.spectral_abscissa:.9g} 1/s")
     if math.isfinite(kelvin_voigt_cutoff(params)):
         print(f"note: {ACCUMULATION_NOTE} Here -1/(2 eta) = {kelvin_voigt_cutoff(params):g} 1/s.")
     print(f"note: {params.note()}")
 
 
-def _write_csv(frame, path: str) -> None:
-    write_text(path, frame.to_csv(index=False))
-
-
 def _cmd_locus(args: argparse.Namespace) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
     from .locus import airspeed_locus, gain_locus
-    from .plots import plot_airspeed_locus, plot_gain_locus, save_figure
+    from .plots import figure_png, gain_locus_plot
 
     params = parameters_from(args)
-    model = Model.build(params, args.order)
-    if args.vary == "airspeed":
-        data = airspeed_locus(model, args.range, closed_loop=not args.open_loop)
-        save_figure(plot_airspeed_locus(data), args.out)
-        frame = data.to_frame()
-        summary = f"{frame['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
-    else:
-        if args.open_loop:
-            raise CLIError("--open-loop applies to --vary airspeed only")
-        data = gain_locus(model, args.vary, gain_range=args.range, speed_ratio=speed_ratio_from(args, params))
-        save_figure(plot_gain_locus(data).figure, args.out)
-        frame = data.to_frame()
-        summary = f"{data.loci.shape[1]} branches over {data.gains.size} gains"
-    if args.csv:
-        _write_csv(frame, args.csv)
+    if args.vary == "airspeed" and (args.airspeed is not None or args.speed_ratio is not None):
+        raise CLIError(
+            "--airspeed and --speed-ratio apply to gain loci (--vary k1, k2 or ray); give --range A:B"
+        )
+    if args.vary != "airspeed" and args.open_loop:
+        raise CLIError("--open-loop applies to --vary airspeed only")
+    with OutputFiles() as out:
+        png = out.add(args.out, "--out")
+        csv = out.add(args.csv, "--csv") if args.csv is not None else None
+        model = _model(args, params)
+        if args.vary == "airspeed":
+            data = airspeed_locus(model, args.range, closed_loop=not args.open_loop)
+            figure = data.plot().figure
+            summary = f"{data.to_frame()['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
+        else:
+            data = gain_locus(model, args.vary, gain_range=args.range, airspeed=airspeed_from(args, params))
+            figure = gain_locus_plot(data).figure
+            summary = f"{data.loci.shape[1]} branches over {data.gains.size} gains"
+        out.write(png, figure_png(figure))
+        if csv is not None:
+            out.write(csv, data.to_frame().to_csv(index=False))
     print(f"wrote {args.out}" + (f" and {args.csv}" if args.csv else "") + f" ({summary})")
     print(f"note: {params.note()}")
 
@@ -215,30 +249,34 @@ def _cmd_flutter(args: argparse.Namespace) -> None:
     from .flutter import boundary_table, flutter_boundary
 
     params = parameters_from(args)
-    model = Model.build(params, args.order)
     if (args.k1_grid is None) != (args.k2_grid is None):
         raise CLIError("--k1-grid and --k2-grid go together")
-    if args.k1_grid is not None:
-        if args.open_loop:
-            raise CLIError("--open-loop does not apply to a (k1, k2) grid")
-        table = boundary_table(
-            model,
-            np.linspace(*args.k1_grid),
-            np.linspace(*args.k2_grid),
-            args.speed_range,
-            progress=not args.quiet,
-        )
-        if args.csv:
-            _write_csv(table, args.csv)
-        if args.json:
-            print(table.to_json(orient="records", indent=2))
-        else:
-            print(tabulate(table, headers="keys", showindex=False, floatfmt=".6g"))
-            print(f"note: {params.note()}")
-        return
-    bnd = flutter_boundary(model, args.speed_range, closed_loop=not args.open_loop)
+    if args.k1_grid is not None and args.open_loop:
+        raise CLIError("--open-loop does not apply to a (k1, k2) grid")
+    with OutputFiles() as out:
+        csv = out.add(args.csv, "--csv") if args.csv is not None else None
+        model = _model(args, params)
+        if args.k1_grid is not None:
+            table = boundary_table(
+                model,
+                np.linspace(*args.k1_grid),
+                np.linspace(*args.k2_grid),
+                args.speed_range,
+                progress=not args.quiet,
+            )
+            if csv is not None:
+                out.write(csv, table.to_csv(index=False))
+            if args.json:
+                _print_json(table.to_dict(orient="records"))
+            else:
+                print(_table(table))
+                print(f"note: {params.note()}")
+            return
+        bnd = flutter_boundary(model, args.speed_range, closed_loop=not args.open_loop)
+        if csv is not None:
+            out.write(csv, bnd.to_frame().to_csv(index=False))
     if args.json:
-        print(json.dumps(bnd.to_dict(), indent=2))
+        _print_json(bnd.to_dict())
         return
     loop = "closed loop" if bnd.closed_loop else "open loop"
     lo, hi = bnd.speed_range
@@ -260,18 +298,21 @@ def _cmd_margins(args: argparse.Namespace) -> None:
     from .margins import margins_table
 
     params = parameters_from(args)
-    model = Model.build(params, args.order)
     if args.speeds is not None:
-        lo, hi, n = args.speeds
-        ratios = np.linspace(lo, hi, n) / params.aero.U_ref
+        airspeeds = np.linspace(*args.speeds)
     else:
-        ratios = np.linspace(*args.speed_ratios)
-    table = margins_table(model, ratios, disk=not args.no_disk, progress=not args.quiet)
-    if args.csv:
-        _write_csv(table, args.csv)
+        lo, hi, n = args.speed_ratios
+        airspeeds = np.linspace(lo, hi, n) * params.aero.U_ref
+    with OutputFiles() as out:
+        csv = out.add(args.csv, "--csv") if args.csv is not None else None
+        table = margins_table(_model(args, params), airspeeds, disk=not args.no_disk, progress=not args.quiet)
+        if csv is not None:
+            out.write(csv, table.to_csv(index=False))
     if args.markdown:
         print(table.to_markdown(index=False, floatfmt=".5g"))
     else:
+        from tabulate import tabulate
+
         print(tabulate(table, headers="keys", showindex=False, floatfmt=".5g"))
     print(
         "note: *_wcg is the gain-crossover frequency (phase margin), *_wcp the phase-crossover "
@@ -281,75 +322,45 @@ def _cmd_margins(args: argparse.Namespace) -> None:
 
 
 def _cmd_certify(args: argparse.Namespace) -> None:
-    from .certificate import certified_speed, optimise
-    from .flutter import flutter_boundary
+    from .certificate import compare
 
     params = parameters_from(args)
-    s = speed_ratio_from(args, params)
     if (args.eps1 is None) != (args.eps2 is None):
         raise CLIError("--eps1 and --eps2 go together")
-    eps = dict(eps1=args.eps1, eps2=args.eps2)
-    cert = optimise(params, speed_ratio=s, free_eps=args.free_eps, **eps)
-    model = Model.build(params, args.order)
-    controller = dataclasses.replace(params.controller, eps1=cert.eps1, eps2=cert.eps2)
-    abscissa = float(spectral_abscissa(model.state_matrix(s, eps1=cert.eps1, eps2=cert.eps2)))
-    speed = certified_speed(params, free_eps=args.free_eps, progress=not args.quiet, **eps)
-    speed_range = args.speed_range or (0.0, 30.0 * params.aero.U_ref)
-    flutter = flutter_boundary(model, speed_range, controller=controller)
-    out = {
-        "assumption_holds": cert.holds,
-        "failed": list(cert.failed),
-        "K_m1": cert.constants.K_m1,
-        "K_m2": cert.constants.K_m2,
-        "eps1_star": cert.constants.eps1_star,
-        "eps2_star": cert.constants.eps2_star,
-        "eps1": cert.eps1,
-        "eps2": cert.eps2,
-        "lambdas": cert.lambdas,
-        "mu3": cert.mu3,
-        "mu6": cert.mu6,
-        "mu_m": cert.mu_m,
-        "alpha": cert.alpha,
-        "rate": _finite(cert.rate),
-        "K_E": cert.K_E,
-        "K_omega": cert.K_omega,
-        "K_omega_y": cert.K_omega_y,
-        "K_phi": cert.K_phi,
-        "multipliers": cert.multipliers,
-        "spectral_abscissa": abscissa,
-        "spectral_energy_rate": -2 * abscissa,
-        "conservatism": _finite(-2 * abscissa / cert.rate) if cert.holds else None,
-        "certified_speed": speed,
-        "flutter_speed": flutter.speed,
-        "flutter_status": flutter.status,
-        "flutter_speed_range": list(speed_range),
-        "airspeed": s * params.aero.U_ref,
-        "absolute_values_used": cert.absolute_values_used,
-        "assumed": sorted(params.assumed),
-    }
+    result = compare(
+        _model(args, params),
+        airspeed=airspeed_from(args, params),
+        eps1=args.eps1,
+        eps2=args.eps2,
+        free_eps=args.free_eps,
+        speed_range=args.speed_range,
+        progress=not args.quiet,
+    )
     if args.json:
-        print(json.dumps(out, indent=2))
+        _print_json(result.to_dict())
         return
+    cert, const = result.certificate, result.certificate.constants
     verdict = "holds" if cert.holds else f"fails ({', '.join(cert.failed)})"
     print(
-        f"Assumption 1 {verdict} at eps1 = {cert.eps1:.6g}, eps2 = {cert.eps2:.6g} 1/s, airspeed {out['airspeed']:g} m/s"
+        f"Assumption 1 {verdict} at eps1 = {cert.eps1:.6g}, eps2 = {cert.eps2:.6g} 1/s, "
+        f"airspeed {cert.airspeed:g} m/s"
     )
     print(
-        f"  K_m1 = {cert.constants.K_m1:.6g}, K_m2 = {cert.constants.K_m2:.6g}, "
-        f"eps1* = {cert.constants.eps1_star:.6g}, eps2* = {cert.constants.eps2_star:.6g}"
+        f"  K_m1 = {const.K_m1:.6g}, K_m2 = {const.K_m2:.6g}, "
+        f"eps1* = {const.eps1_star:.6g}, eps2* = {const.eps2_star:.6g}"
     )
     if cert.holds:
         print(
             f"  certified rate Lambda = {cert.rate:.6g} 1/s, K_E = {cert.K_E:.6g}: E(t) <= K_E E(0) exp(-Lambda t)"
         )
         print(
-            f"  true energy decay rate -2 s(A_N) = {-2 * abscissa:.6g} 1/s: the certificate is "
-            f"{out['conservatism']:.4g} times slower"
+            f"  true energy decay rate -2 s(A_N) = {result.spectral_energy_rate:.6g} 1/s: the certificate is "
+            f"{result.conservatism:.4g} times slower"
         )
-    flutter_text = "none" if flutter.speed is None else f"{flutter.speed:.6g} m/s"
+    lo, hi = result.flutter.speed_range
+    flutter_text = "none" if result.flutter.speed is None else f"{result.flutter.speed:.6g} m/s"
     print(
-        f"  certified speed {speed:.6g} m/s; closed-loop flutter speed in {speed_range[0]:g}..{speed_range[1]:g} m/s: "
-        f"{flutter_text}"
+        f"  certified speed {result.certified_speed:.6g} m/s; closed-loop flutter speed in {lo:g}..{hi:g} m/s: {flutter_text}"
     )
     if cert.absolute_values_used:
         print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
@@ -357,24 +368,23 @@ def _cmd_certify(args: argparse.Namespace) -> None:
 
 
 def _cmd_report(args: argparse.Namespace) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from .report import ReportConfig, run_report
+    from .page import ReportConfig
+    from .report import check_report_folder, run_report
 
     params = parameters_from(args)
-    out = run_report(
-        ReportConfig(params, args.order, args.quick), args.out, only=args.only, progress=not args.quiet
-    )
-    print(f"wrote {out / 'index.md'}")
+    folder = check_report_folder(args.out, "--out")
+    run_report(ReportConfig(params, args.order, args.quick), folder, only=args.only, progress=not args.quiet)
+    print(f"wrote {folder / 'index.md'}")
 
 
 def _cmd_explore(args: argparse.Namespace) -> None:
     import matplotlib.pyplot as plt
 
     from .explore import Explorer
+    from .io import check_output
 
     params = parameters_from(args)
+    check_output(args.save_to, "--save-to")
     if plt.get_backend().lower() == "agg":
         raise CLIError(
             "no interactive matplotlib backend (no display); run it on a desktop or in Jupyter with ipympl"
@@ -384,15 +394,11 @@ def _cmd_explore(args: argparse.Namespace) -> None:
     print(f"explorer closed; Save writes {explorer.save_to}")
 
 
-def _finite(value: float) -> float | None:
-    return value if math.isfinite(value) else None
-
-
 _FLAGS = {
     "open-loop": dict(action="store_true", help="the plant without the controller"),
-    "json": dict(action="store_true", help="print one JSON object"),
+    "json": dict(action="store_true", help="print one strict JSON object (null: infinite or undefined)"),
     "csv": dict(metavar="FILE", help="also write the result as CSV"),
-    "quiet": dict(action="store_true", help="no progress display"),
+    "quiet": dict(action="store_true", help="no progress bar"),
 }
 
 
@@ -416,10 +422,13 @@ def _subcommand(
     return p
 
 
+STUDY_NAMES = ("simulation", "spectrum", "loci", "flutter", "margins", "certificate", "gain_design")
+"""The studies of `aeroflex.studies` (a test checks that the two lists agree; the parser names them
+without importing the studies, which import matplotlib)."""
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``aeroflex`` command."""
-    from .report import STUDY_NAMES
-
     parser = _Parser(prog="aeroflex", description="Control engineering of a flexible wing with a tip store.")
     parser.add_argument("--version", action="version", version=f"aeroflex {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -432,9 +441,7 @@ def build_parser() -> argparse.ArgumentParser:
         airspeed=True,
         flags=("open-loop", "json"),
     )
-    p.add_argument(
-        "--count", type=_positive_int("--count"), default=10, help="eigenvalues shown (default 10)"
-    )
+    p.add_argument("--count", type=_integer("--count"), default=10, help="eigenvalues shown (default 10)")
 
     p = _subcommand(
         sub,
@@ -442,7 +449,7 @@ def build_parser() -> argparse.ArgumentParser:
         "root locus against a gain or airspeed, as a PNG (and CSV)",
         _cmd_locus,
         airspeed=True,
-        flags=("open-loop", "csv", "quiet"),
+        flags=("open-loop", "csv"),
     )
     p.add_argument(
         "--vary",
@@ -469,7 +476,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--speed-range",
         type=_range("--speed-range", False),
         metavar="A:B",
-        help="airspeeds in m/s (default 0 to 3 U_ref)",
+        help="airspeeds in m/s (default 0 to 30 U_ref)",
     )
     p.add_argument(
         "--k1-grid",
@@ -480,7 +487,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--k2-grid", type=_range("--k2-grid", True), metavar="A:B:N", help="... and k2 values")
 
     p = _subcommand(
-        sub, "margins", "gain, phase and disk margins against airspeed", _cmd_margins, flags=("csv", "quiet")
+        sub,
+        "margins",
+        "gain, phase and disk margins against airspeed",
+        _cmd_margins,
+        flags=("csv", "quiet"),
     )
     speeds = p.add_mutually_exclusive_group(required=True)
     speeds.add_argument(
@@ -536,6 +547,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _check_backend(command: str) -> None:
+    """A bad ``MPLBACKEND`` is one line for the commands that open windows; the others draw into
+    files with Agg and ignore it."""
+    backend = os.environ.get("MPLBACKEND")
+    if not backend:
+        return
+    try:
+        importlib.import_module("matplotlib")
+    except ValueError:
+        for name in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+            del sys.modules[name]
+        if command in DRAWING_COMMANDS:
+            raise CLIError(
+                f"MPLBACKEND = {backend!r}: not a matplotlib backend; unset it or name one"
+            ) from None
+        os.environ["MPLBACKEND"] = "Agg"
+    if command not in DRAWING_COMMANDS:
+        import matplotlib
+
+        matplotlib.use("Agg")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (2 for bad input)."""
     try:
@@ -543,13 +576,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # argparse has printed its one-line error, or --help / --version
         return int(exc.code or 0)
     try:
+        _check_backend(args.command)
         args.run(args)
-    except (ParameterError, CLIError) as exc:
+    except ParameterError as exc:
         print(f"aeroflex {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except (ArithmeticError, np.linalg.LinAlgError) as exc:
+        what = NumericalError(
+            f"the parameter set is numerically degenerate here ({type(exc).__name__}: {exc})"
+        )
+        print(f"aeroflex {args.command}: error: {what}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into a reader that stopped early (e.g. head)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+    except KeyboardInterrupt:
+        print(f"aeroflex {args.command}: interrupted; no output file was changed", file=sys.stderr)
+        return 130
     return 0
 
 

@@ -18,8 +18,8 @@ from .certificate import CertificateError, optimise
 from .flutter import flutter_boundary
 from .locus import gain_locus
 from .model import DEFAULT_ORDER, Model
-from .parameters import Parameters, write_toml
-from .spectrum import kelvin_voigt_cutoff, spectrum
+from .parameters import SPEED_RANGE_FACTOR, Parameters, write_toml
+from .spectrum import kelvin_voigt_cutoff, spectrum_of
 
 __all__ = ["Explorer"]
 
@@ -42,15 +42,16 @@ class Explorer:
         self.model = Model.build(parameters, order)
         self.save_to = Path(save_to)
         c, u_ref = parameters.controller, parameters.aero.U_ref
+        scale = c.scales()
         self.fig = plt.figure(figsize=(11, 8))
         self.ax = self.fig.add_axes([0.08, 0.38, 0.62, 0.57])
         self.info = self.fig.add_axes([0.73, 0.38, 0.25, 0.57])
         self.info.axis("off")
         specs = [
-            ("k1", 0.0, 10 * (c.k1 or 5000.0), c.k1),
-            ("k2", 0.0, 10 * (c.k2 or 2500.0), c.k2),
-            ("eps1", 0.0, 10 * (c.eps1 or 1e-3), c.eps1),
-            ("eps2", 0.0, 10 * (c.eps2 or 1e-3), c.eps2),
+            ("k1", 0.0, 10 * scale.k1, c.k1),
+            ("k2", 0.0, 10 * scale.k2, c.k2),
+            ("eps1", 0.0, 10 * scale.eps1, c.eps1),
+            ("eps2", 0.0, 10 * scale.eps2, c.eps2),
             ("airspeed", 0.0, 4 * u_ref, u_ref),
         ]
         self.sliders: dict[str, Slider] = {}
@@ -64,14 +65,14 @@ class Explorer:
 
     @property
     def parameters(self) -> Parameters:
-        """The parameter set the sliders describe (gains and ε; the airspeed is `speed_ratio`)."""
+        """The parameter set the sliders describe (gains and ε; the airspeed is `airspeed`)."""
         v = {name: float(s.val) for name, s in self.sliders.items() if name != "airspeed"}
         return self.model.parameters.replace(**v)
 
     @property
-    def speed_ratio(self) -> float:
-        """Slider airspeed over U_ref."""
-        return float(self.sliders["airspeed"].val) / self.model.parameters.aero.U_ref
+    def airspeed(self) -> float:
+        """Slider airspeed, m/s."""
+        return float(self.sliders["airspeed"].val)
 
     def state(self) -> dict[str, float]:
         """Current spectral abscissa, flutter speed and certified rate (NaN where none)."""
@@ -79,14 +80,14 @@ class Explorer:
 
     def update(self) -> None:
         """Recompute and redraw for the current slider values."""
-        p, s = self.parameters, self.speed_ratio
+        p, u = self.parameters, self.airspeed
         model = self.model.with_controller(p.controller)
-        spec = spectrum(model, s)
+        spec = spectrum_of(model, u)
         self.eigenvalues = spec.eigenvalues
-        locus = gain_locus(model, "k1", speed_ratio=s, points=30)
-        flutter = flutter_boundary(model, (0.0, 30 * p.aero.U_ref))
+        locus = gain_locus(model, "k1", airspeed=u, points=30)
+        flutter = flutter_boundary(model)
         try:
-            rate = optimise(p, speed_ratio=s, restarts=1).rate
+            rate = optimise(p, airspeed=u, restarts=1).rate
         except CertificateError:
             rate = math.nan
         self._state = {
@@ -125,7 +126,9 @@ class Explorer:
         ax.legend(loc="lower left", fontsize=8)
         st = self._state
         flutter = (
-            "none up to 30 U_ref" if math.isnan(st["flutter_speed"]) else f"{st['flutter_speed']:.5g} m/s"
+            f"none up to {SPEED_RANGE_FACTOR:g} U_ref"
+            if math.isnan(st["flutter_speed"])
+            else f"{st['flutter_speed']:.5g} m/s"
         )
         rate = "not certified" if math.isnan(st["certified_rate"]) else f"{st['certified_rate']:.3g} 1/s"
         text = (
@@ -144,19 +147,10 @@ class Explorer:
         and every subcommand run on the file at its default airspeed sees the explorer's model.
         At airspeed 0 the reference airspeed is kept (and the file describes U = U_ref).
         """
-        p, s = self.parameters, self.speed_ratio
-        if s == 0:
+        p = self.parameters
+        if self.airspeed == 0:
             return p
-        a = p.aero
-        return p.replace(
-            alpha_w=a.alpha_w * s**2,
-            alpha_phi=a.alpha_phi * s**2,
-            beta_w=a.beta_w * s,
-            gamma_w=a.gamma_w * s,
-            beta_phi=a.beta_phi * s,
-            gamma_phi=a.gamma_phi * s,
-            U_ref=a.U_ref * s,
-        )
+        return p.replace(**dataclasses.asdict(p.aero.scaled(p.speed_ratio(self.airspeed))))
 
     def save(self, path: str | Path | None = None) -> Path:
         """Write `saved_parameters` as a TOML file (atomically); returns its path."""

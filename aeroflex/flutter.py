@@ -9,7 +9,7 @@ crossing branch, with the derivative dλ/ds = uᴴ A'(s) v / uᴴ v from the lef
 
 from __future__ import annotations
 
-import math
+import dataclasses
 from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field
 from functools import partial
@@ -18,8 +18,9 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
+from .limits import MAX_BOUNDARY_POINTS, check_points
 from .model import AffineFamily, Model
-from .parameters import Controller, ParameterError
+from .parameters import MAX_SPEED_RATIO, Controller, check_range
 from .spectrum import kelvin_voigt_cutoff
 from .sweep import map_points
 from .tracking import track
@@ -98,6 +99,30 @@ class Boundary:
         out = asdict(self)
         out["speed_range"] = list(self.speed_range)
         return out
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per unstable window (one row with empty window columns where there is none):
+        ``speed``, ``speed_ratio``, ``kind``, ``frequency``, ``mode``, ``closed_loop``, ``status``
+        of the lowest crossing, then ``window_mode``, ``window_kind``, ``window_start``,
+        ``window_end`` (m/s, NaN: below or beyond the range) and ``window_frequency`` (rad/s)."""
+        head = {
+            k: getattr(self, k)
+            for k in ("speed", "speed_ratio", "kind", "frequency", "mode", "closed_loop", "status")
+        }
+        windows = self.windows or (UnstableWindow(None, None, None, None, None),)
+        return pd.DataFrame(
+            [
+                head
+                | {
+                    "window_mode": w.mode,
+                    "window_kind": w.kind,
+                    "window_start": np.nan if w.start is None else w.start,
+                    "window_end": np.nan if w.end is None else w.end,
+                    "window_frequency": np.nan if w.frequency is None else w.frequency,
+                }
+                for w in windows
+            ]
+        )
 
 
 def _kind(value: complex) -> str:
@@ -192,9 +217,10 @@ def family_boundary(
         Only branches that start from the `modes` lowest modes are resolved and reported
         (default all): the highest modes of a Galerkin basis are not converged.
     """
-    lo, hi = speed_range
-    if not (0 <= lo < hi and math.isfinite(hi)):
-        raise ParameterError(f"speed_range = {lo}:{hi}: need 0 <= A < B, finite (m/s)")
+    u_ref = family.U_ref
+    lo, hi = check_range(
+        "speed_range", *speed_range, upper=MAX_SPEED_RATIO * u_ref, min_width=1e-6 * u_ref, unit="m/s"
+    )
     grid = np.linspace(lo, hi, points) / family.U_ref
     resolution = (grid[-1] - grid[0]) * 1e-3
     n_modes = len(family.labels) if modes is None else modes
@@ -263,23 +289,24 @@ def flutter_boundary(
     controller: Controller | None = None,
     rtol: float = 1e-8,
 ) -> Boundary:
-    """Lowest flutter or divergence speed of the model in a speed range (default 0 to 3 U_ref).
+    """Lowest flutter or divergence speed of the model in a speed range (m/s; default
+    `Parameters.default_speed_range`, 0 to 30 U_ref).
 
     See `family_boundary`. Branches left of the Kelvin–Voigt cutoff −1/(2η), and branches starting
     from the upper half of the in-vacuo modes (not converged in the basis), are not resolved.
     """
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
     if speed_range is None:
-        speed_range = (0.0, 3.0 * family.U_ref)
+        speed_range = model.parameters.default_speed_range()
     return family_boundary(
         family, speed_range, rtol=rtol, right_of=kelvin_voigt_cutoff(model.parameters), modes=model.order
     )
 
 
 def _boundary_row(model: Model, speed_range, gains: tuple[float, float]) -> dict:
-    base = model.parameters.controller
     g1, g2 = gains
-    bnd = flutter_boundary(model, speed_range, controller=Controller(g1, g2, base.eps1, base.eps2))
+    controller = dataclasses.replace(model.parameters.controller, k1=g1, k2=g2)
+    bnd = flutter_boundary(model, speed_range, controller=controller)
     return dict(
         k1=g1,
         k2=g2,
@@ -310,7 +337,9 @@ def boundary_table(
         Columns ``k1``, ``k2``, ``speed`` (m/s, NaN if none), ``kind``, ``frequency`` (rad/s),
         ``mode``, ``status``; one row per grid point, k2 varying fastest.
     """
-    grid = [(float(a), float(b)) for a in np.atleast_1d(k1) for b in np.atleast_1d(k2)]
+    k1, k2 = np.atleast_1d(k1), np.atleast_1d(k2)
+    check_points("(k1, k2) grid", k1.size * k2.size, MAX_BOUNDARY_POINTS)
+    grid = [(float(a), float(b)) for a in k1 for b in k2]
     rows = map_points(
         partial(_boundary_row, model, speed_range),
         grid,

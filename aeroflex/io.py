@@ -1,28 +1,157 @@
-"""Atomic file output: write under a temporary name in the same folder, then rename."""
+"""File output that destroys nothing: checked before the work, written whole, committed together.
+
+Every file aeroflex writes goes through here. An output is checked when a command starts (it must be
+a regular file, or not exist yet, in an existing, writable folder), its bytes go to a temporary file
+beside it, and only when the whole command has succeeded are the temporaries renamed over the
+targets. A failed or interrupted run leaves every existing file as it was. New files get the mode a
+plain ``open(path, "w")`` would give (``0o666`` less the umask); a replaced file keeps its mode.
+"""
 
 from __future__ import annotations
 
+import json
+import math
 import os
+import stat
 import tempfile
 from pathlib import Path
+from typing import Any
 
-__all__ = ["write_text", "write_bytes"]
+from .errors import ParameterError
+
+__all__ = [
+    "OutputFiles",
+    "check_output",
+    "file_mode",
+    "folder_mode",
+    "strict_json",
+    "write_bytes",
+    "write_text",
+]
 
 
-def write_bytes(path: str | Path, data: bytes) -> None:
-    """Write `data` to `path` so that `path` is either the old file or the whole new one."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def file_mode(path: Path) -> int:
+    """Mode a plain write to `path` would leave: the existing file's, or ``0o666`` less the umask."""
     try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+        return stat.S_IMODE(os.stat(path).st_mode)
+    except FileNotFoundError:
+        return 0o666 & ~_umask()
 
 
-def write_text(path: str | Path, text: str) -> None:
+def folder_mode() -> int:
+    """Mode of a folder made by ``os.mkdir``: ``0o777`` less the umask."""
+    return 0o777 & ~_umask()
+
+
+def check_output(path: str | Path, name: str = "path") -> Path:
+    """The output path resolved (symbolic links followed), or a `ParameterError` naming `name`.
+
+    The target must be a regular file or not exist, and its folder must exist; whether the folder
+    is writable is found out by `OutputFiles.add`, which creates the temporary file there.
+    """
+    text = str(path)
+    if not text.strip():
+        raise ParameterError(f"{name} = {text!r}: an empty path; give a file name")
+    target = Path(os.path.realpath(os.path.expanduser(text)))
+    if target.is_dir():
+        raise ParameterError(f"{name} = {text!r}: is a directory; give a file name")
+    if target.exists() and not target.is_file():
+        raise ParameterError(f"{name} = {text!r}: exists and is not a regular file")
+    folder = target.parent
+    if not folder.is_dir():
+        what = "is not a directory" if folder.exists() else "does not exist"
+        raise ParameterError(f"{name} = {text!r}: its folder {str(folder)!r} {what}")
+    return target
+
+
+class OutputFiles:
+    """The files one command writes: checked first, staged beside their targets, renamed at the end.
+
+    Use as a context manager: the staged files are committed when the block ends normally and
+    discarded when it raises.
+
+    Examples
+    --------
+    >>> with OutputFiles() as out:                      # doctest: +SKIP
+    ...     png = out.add("locus.png", "--out")
+    ...     # ... the long computation ...
+    ...     out.write(png, figure_bytes)
+    """
+
+    def __init__(self) -> None:
+        self._staged: dict[Path, Path] = {}
+
+    def add(self, path: str | Path, name: str = "path") -> Path:
+        """Check an output and stage a temporary file for it; returns the target path."""
+        target = check_output(path, name)
+        if target in self._staged:
+            raise ParameterError(f"{name} = {str(path)!r}: the same file is given for two outputs")
+        try:
+            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+        except OSError as exc:
+            raise ParameterError(f"{name} = {str(path)!r}: cannot write there ({exc.strerror})") from None
+        os.close(fd)
+        self._staged[target] = Path(tmp)
+        return target
+
+    def write(self, target: Path, data: bytes | str) -> None:
+        """Write the whole content of a staged output (text as UTF-8)."""
+        raw = data.encode("utf-8") if isinstance(data, str) else data
+        self._staged[target].write_bytes(raw)
+
+    def commit(self) -> None:
+        """Rename every staged file over its target, with the mode a plain write would give."""
+        for target, tmp in self._staged.items():
+            os.chmod(tmp, file_mode(target))
+            os.replace(tmp, target)
+        self._staged.clear()
+
+    def discard(self) -> None:
+        """Remove every staged file; the targets stay as they were."""
+        for tmp in self._staged.values():
+            tmp.unlink(missing_ok=True)
+        self._staged.clear()
+
+    def __enter__(self) -> OutputFiles:
+        return self
+
+    def __exit__(self, kind, value, traceback) -> None:
+        if kind is None:
+            self.commit()
+        else:
+            self.discard()
+
+
+def write_bytes(path: str | Path, data: bytes, name: str = "path") -> None:
+    """Write one file whole: `path` is either the old file or the whole new one."""
+    with OutputFiles() as out:
+        out.write(out.add(path, name), data)
+
+
+def write_text(path: str | Path, text: str, name: str = "path") -> None:
     """Text version of `write_bytes` (UTF-8)."""
-    write_bytes(path, text.encode("utf-8"))
+    write_bytes(path, text.encode("utf-8"), name)
+
+
+def _plain(value: Any) -> Any:
+    """JSON-ready data: numpy scalars and arrays as Python values, not-finite floats as None."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if hasattr(value, "tolist"):  # numpy scalar or array
+        return _plain(value.tolist())
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    return value
+
+
+def strict_json(data: Any) -> str:
+    """Strict JSON text (RFC 8259): infinite and undefined numbers become ``null``."""
+    return json.dumps(_plain(data), indent=2, allow_nan=False)

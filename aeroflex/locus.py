@@ -8,6 +8,7 @@ python-control's own `PoleZeroData`, so ``data.plot()`` and its habits still app
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import control
@@ -16,14 +17,18 @@ import pandas as pd
 import scipy.linalg
 from control.pzmap import PoleZeroData
 
+from .limits import check_memory
 from .model import AffineFamily, Model
-from .parameters import Controller, ParameterError
+from .parameters import Controller, ParameterError, check_range, check_speed_range
 from .spectrum import damping_ratio, kelvin_voigt_cutoff
 from .tracking import Branches, track
 
 __all__ = ["GainLocus", "AirspeedLocus", "gain_locus", "airspeed_locus", "loop", "transmission_zeros"]
 
 VARY = ("k1", "k2", "ray")
+
+MAX_LOCUS_POINTS = 1500
+"""Most gains or airspeeds of one locus (the adaptive steps stop there)."""
 
 
 def transmission_zeros(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -37,31 +42,31 @@ def transmission_zeros(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarra
     mass = np.zeros_like(pencil)
     mass[:n, :n] = np.eye(n)
     alpha, beta = scipy.linalg.eigvals(pencil, mass, homogeneous_eigvals=True)
-    finite = np.abs(alpha) <= 1e6 * np.linalg.norm(a) * np.abs(beta)
+    finite = (beta != 0) & (np.abs(alpha) <= 1e6 * np.linalg.norm(a) * np.abs(beta))
     return alpha[finite] / beta[finite]
 
 
 def loop(
-    model: Model, vary: str, *, speed_ratio: float = 1.0, controller: Controller | None = None
+    model: Model, vary: str, *, airspeed: float | None = None, controller: Controller | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """The loop broken at the plant input for one gain, the other loop closed.
 
     Returns ``(A, B, C, design)`` such that the closed loop at locus gain κ is ``A − κ B C`` and the
     design point is ``κ = design``: for ``'k1'`` and ``'k2'`` a SISO loop at the lift or moment input
     (C holds ``eps`` and 1 of that PD law), for ``'ray'`` the two-loop system with
-    ``(k1, k2) = κ (k1⁰, k2⁰)``.
+    ``(k1, k2) = κ (k1⁰, k2⁰)``. Airspeed U in m/s (default U_ref).
     """
     if vary not in VARY:
         raise ParameterError(f"vary = {vary!r}: must be one of {', '.join(VARY)}")
     c = controller or model.parameters.controller
     plant_b, plant_c = model.state_input_matrix, model.output_matrix
     if vary == "ray":
-        a = model.state_matrix(speed_ratio, closed_loop=False)
+        if c.k1 == 0 and c.k2 == 0:
+            raise ParameterError("vary = 'ray': the design gains are k1 = k2 = 0, which give no ray; set k1 or k2")
+        a = model.state_matrix(airspeed, closed_loop=False)
         return a, plant_b, model.feedback_gain(c) @ plant_c, 1.0
     index = VARY.index(vary)
-    others = dict(k1=c.k1, k2=c.k2, eps1=c.eps1, eps2=c.eps2)
-    others[vary] = 0.0
-    a = model.state_matrix(speed_ratio, **others)
+    a = model.state_matrix(airspeed, controller=dataclasses.replace(c, **{vary: 0.0}))
     eps = (c.eps1, c.eps2)[index]
     row = eps * plant_c[index] + plant_c[2 + index]
     return a, plant_b[:, [index]], row[None, :], (c.k1, c.k2)[index]
@@ -129,7 +134,7 @@ def gain_locus(
     vary: str = "k1",
     *,
     gain_range: tuple[float, float] | None = None,
-    speed_ratio: float = 1.0,
+    airspeed: float | None = None,
     controller: Controller | None = None,
     points: int = 60,
 ) -> GainLocus:
@@ -143,8 +148,8 @@ def gain_locus(
         Locus gains from, to (N·s/m for k1, N·m·s/rad for k2, dimensionless κ on the ray). Default
         0 to 100 times the design gain; with a zero design gain, 0 to the gain whose loop term
         ‖κ B C‖ is ten times the lowest in-vacuo frequency.
-    speed_ratio : float
-        s = U / U_ref.
+    airspeed : float, optional
+        U, m/s (default U_ref).
     points : int
         Initial gain points; more are inserted where branches move fast or come close.
 
@@ -154,25 +159,24 @@ def gain_locus(
         python-control `PoleZeroData`: ``.loci`` (gains × branches), ``.gains``, ``.poles`` (κ = 0),
         ``.zeros``; ``.plot()`` draws it with python-control.
     """
-    a, b, c, design = loop(model, vary, speed_ratio=speed_ratio, controller=controller)
+    a, b, c, design = loop(model, vary, airspeed=airspeed, controller=controller)
     bc = b @ c
     if gain_range is None:
         scale = 100.0 * design if design > 0 else 10.0 * model.omega[0] / np.linalg.norm(bc, 2)
         gain_range = (0.0, scale)
-    lower, upper = gain_range
-    if not (0 <= lower < upper and np.isfinite(upper)):
-        raise ParameterError(f"gain_range = {lower}:{upper}: need 0 <= A < B, finite")
+    lower, upper = check_range("gain_range", *gain_range)
+    check_memory(MAX_LOCUS_POINTS * a.shape[0] ** 2 * 16 * 2, "the root locus")
     cutoff = kelvin_voigt_cutoff(model.parameters)
     branches = track(
         lambda g: a - g[:, None, None] * bc,
         _gain_grid(lower, upper, points),
         right_of=cutoff,
-        max_points=1500,
+        max_points=MAX_LOCUS_POINTS,
     )
     return GainLocus(branches, a, b, c, vary=vary, design=design, name=f"loop_{vary}", cutoff=cutoff)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class AirspeedLocus:
     """Eigenvalue branches against airspeed, each labelled with the mode it starts from.
 
@@ -216,6 +220,12 @@ class AirspeedLocus:
             }
         )
 
+    def plot(self, *, modes: int = 6):
+        """Branches and the V-g-f view; see `aeroflex.plots.airspeed_locus_plot`."""
+        from .plots import airspeed_locus_plot
+
+        return airspeed_locus_plot(self, modes=modes)
+
 
 def branch_labels(family: AffineFamily, vectors: np.ndarray) -> tuple[str, ...]:
     """Label of the mode that dominates each eigenvector (columns of `vectors`)."""
@@ -236,20 +246,21 @@ def airspeed_locus(
     Parameters
     ----------
     speed_range : (float, float), optional
-        Airspeeds from, to, m/s (default 0 to 2 U_ref).
+        Airspeeds from, to, m/s (default `Parameters.default_speed_range`, 0 to 30 U_ref).
     points : int
         Initial airspeed points; more are inserted where branches come close.
     """
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
-    lo, hi = speed_range if speed_range is not None else (0.0, 2.0 * family.U_ref)
-    if not (0 <= lo < hi and np.isfinite(hi)):
-        raise ParameterError(f"speed_range = {lo}:{hi}: need 0 <= A < B, finite (m/s)")
+    lo, hi = speed_range if speed_range is not None else model.parameters.default_speed_range()
+    lo, hi = check_speed_range(model.parameters, (lo, hi))
+    check_memory(MAX_LOCUS_POINTS * family.a0.shape[0] ** 2 * 16 * 2, "the airspeed locus")
     cutoff = kelvin_voigt_cutoff(model.parameters)
     branches = track(
         family.at,
         np.linspace(lo, hi, points) / family.U_ref,
         right_of=cutoff,
         min_step=(hi - lo) / family.U_ref * 1e-4,
+        max_points=MAX_LOCUS_POINTS,
     )
     start = branches.values[0]
     relevant = (start.imag >= 0) & (branches.values.real.max(axis=0) > cutoff)

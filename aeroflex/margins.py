@@ -18,13 +18,14 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq, minimize_scalar
 
+from .limits import MAX_SWEEP_POINTS, check_points
 from .locus import loop
 from .model import Model
 from .parameters import Controller
 from .spectrum import damping_ratio
 from .sweep import map_points
 
-__all__ = ["frequency_response", "loop_margins", "margins_table", "frequency_grid", "MARGIN_COLUMNS"]
+__all__ = ["state_space_response", "loop_margins", "margins_table", "frequency_grid", "MARGIN_COLUMNS"]
 
 MARGIN_COLUMNS = [
     "airspeed",
@@ -46,7 +47,7 @@ MARGIN_COLUMNS = [
 read), ``*_wcp`` the phase-crossover frequency (where the gain margin is read), rad/s."""
 
 
-def frequency_response(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
+def state_space_response(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """``C (jωI − A)⁻¹ B`` at each frequency, by batched linear solves.
 
     Returns
@@ -90,7 +91,7 @@ def loop_margins(
     omega = frequency_grid(a) if omega is None else np.asarray(omega, dtype=float)
 
     def response(w):
-        return frequency_response(a, b, c, np.asarray(w, dtype=float))[..., 0, 0]
+        return state_space_response(a, b, c, np.asarray(w, dtype=float))[..., 0, 0]
 
     grid = response(omega)
     # phase crossovers: Im L = 0 with Re L < 0; gain crossovers: |L| = 1
@@ -136,9 +137,9 @@ def loop_margins(
     return gm, pm, sm, wpc, wgc, wms
 
 
-def _disk_margin(model: Model, speed_ratio: float, controller: Controller, omega: np.ndarray) -> float:
+def _disk_margin(model: Model, airspeed: float, controller: Controller, omega: np.ndarray) -> float:
     """Balanced disk margin of the two-loop system broken at the plant input (needs slycot)."""
-    a = model.state_matrix(speed_ratio, closed_loop=False)
+    a = model.state_matrix(airspeed, closed_loop=False)
     gain = model.feedback_gain(controller)
     loop_ss = control.ss(a, model.state_input_matrix, gain @ model.output_matrix, np.zeros((2, 2)))
     with warnings.catch_warnings():
@@ -147,18 +148,18 @@ def _disk_margin(model: Model, speed_ratio: float, controller: Controller, omega
     return float(np.min(dm))
 
 
-def _margin_row(model: Model, ctrl: Controller, disk: bool, s: float) -> dict:
-    """One row of `margins_table` at speed ratio s."""
-    closed = np.linalg.eigvals(model.state_matrix(s, k1=ctrl.k1, k2=ctrl.k2, eps1=ctrl.eps1, eps2=ctrl.eps2))
+def _margin_row(model: Model, ctrl: Controller, disk: bool, airspeed: float) -> dict:
+    """One row of `margins_table` at an airspeed, m/s."""
+    closed = np.linalg.eigvals(model.state_matrix(airspeed, controller=ctrl))
     row = dict(
-        airspeed=s * model.parameters.aero.U_ref,
-        speed_ratio=s,
+        airspeed=airspeed,
+        speed_ratio=float(model.speed_ratio(airspeed)),
         spectral_abscissa=float(closed.real.max()),
         min_damping_ratio=float(np.nanmin(damping_ratio(closed))),
     )
     omega = None
     for name, vary in (("L", "k1"), ("M", "k2")):
-        a, b, c, design = loop(model, vary, speed_ratio=s, controller=ctrl)
+        a, b, c, design = loop(model, vary, airspeed=airspeed, controller=ctrl)
         omega = frequency_grid(a) if omega is None else omega
         gm, pm, _, wpc, wgc, _ = loop_margins(a, b, design * c, omega)
         row |= {
@@ -169,13 +170,13 @@ def _margin_row(model: Model, ctrl: Controller, disk: bool, s: float) -> dict:
         }
     row["stable"] = bool(row["spectral_abscissa"] < 0)
     # a disk margin measures how far a stable loop is from instability: undefined for an unstable one
-    row["disk_margin"] = _disk_margin(model, s, ctrl, omega[::6]) if disk and row["stable"] else np.nan
+    row["disk_margin"] = _disk_margin(model, airspeed, ctrl, omega[::6]) if disk and row["stable"] else np.nan
     return row
 
 
 def margins_table(
     model: Model,
-    speed_ratios,
+    airspeeds,
     *,
     controller: Controller | None = None,
     disk: bool = True,
@@ -187,8 +188,8 @@ def margins_table(
     Parameters
     ----------
     model : Model
-    speed_ratios : array_like
-        s = U / U_ref at which to evaluate.
+    airspeeds : array_like
+        Airspeeds U at which to evaluate, m/s.
     controller : Controller, optional
         Default the parameter set's.
     disk : bool
@@ -205,8 +206,14 @@ def margins_table(
         margin where the closed loop is not asymptotically stable).
     """
     ctrl = controller or model.parameters.controller
-    ratios = [float(s) for s in np.atleast_1d(np.asarray(speed_ratios, dtype=float))]
+    speeds = np.atleast_1d(np.asarray(airspeeds, dtype=float)).ravel()
+    model.speed_ratio(speeds)  # admissible airspeeds, checked before the work
+    check_points("airspeeds", speeds.size, MAX_SWEEP_POINTS)
     rows = map_points(
-        partial(_margin_row, model, ctrl, disk), ratios, executor=executor, progress=progress, desc="margins"
+        partial(_margin_row, model, ctrl, disk),
+        [float(u) for u in speeds],
+        executor=executor,
+        progress=progress,
+        desc="margins",
     )
     return pd.DataFrame(rows, columns=MARGIN_COLUMNS)

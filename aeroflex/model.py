@@ -1,6 +1,6 @@
-"""The reduced wing model, affine in the airspeed ratio and the gains.
+"""The reduced wing model, affine in the gains and quadratic in the airspeed.
 
-Galerkin reduction of the weak form (DESIGN.md section 2) on the integrated-Legendre basis, written in
+Galerkin reduction of the weak form (docs/model.md) on the integrated-Legendre basis, written in
 a mass-orthonormal, stiffness-diagonal basis of the structure (the in-vacuo modes) and in energy
 coordinates ``x = [Ω z; ż]``, so that ``E = |x|² / 2`` and no inverse of the badly conditioned raw
 mass matrix is ever formed. At speed ratio ``s = U / U_ref`` and gains ``k1, k2, eps1, eps2``::
@@ -20,14 +20,11 @@ import control
 import numpy as np
 
 from .assembly import Assembly, assemble
+from .basis import DEFAULT_ORDER, check_order
+from .errors import NumericalError
 from .parameters import Controller, ParameterError, Parameters
 
 __all__ = ["Model", "AffineFamily", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
-
-DEFAULT_ORDER = 8
-"""Basis functions per field. Measured, not assumed: the smallest N at which every closed-loop
-eigenvalue of ``paper`` right of −1/(2η) agrees with order 2N to 1e-9 relative (N = 7: 1.0e-9,
-N = 8: 1.5e-10); ``tests/test_model.py`` re-measures it with `spectrum.converged_order`."""
 
 INPUTS = ("L_tip", "M_tip")
 OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
@@ -69,7 +66,7 @@ def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class AffineFamily:
     """State matrices ``A(s) = a0 + s a1 + s² a2`` over the speed ratio s = U / U_ref.
 
@@ -109,7 +106,7 @@ class AffineFamily:
         return np.argmax(energy, axis=-2)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Model:
     """A reduced model of one parameter set: the affine parts of its state matrix.
 
@@ -121,7 +118,7 @@ class Model:
     ----------
     parameters : Parameters
     assembly : Assembly
-    omega : ndarray, shape (n,)
+    frequencies : ndarray, shape (n,)
         In-vacuo natural frequencies of the retained modes, ascending, rad/s.
     modes : ndarray, shape (2N, n)
         Mass-orthonormal modes Φ in the raw basis (``Φᵀ M Φ = I``, ``Φᵀ K_s Φ = Ω²``).
@@ -129,7 +126,7 @@ class Model:
 
     parameters: Parameters
     assembly: Assembly
-    omega: np.ndarray
+    frequencies: np.ndarray
     modes: np.ndarray
     _raw: dict
 
@@ -153,28 +150,38 @@ class Model:
         assembly : Assembly, optional
             Reuse integrals already computed for this order and span.
         """
-        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
-            raise ParameterError(f"order = {order!r}: must be an integer >= 1")
+        order = check_order(order)
         if assembly is None or assembly.order != order or assembly.basis.length != parameters.wing.l:
-            assembly = assemble(int(order), parameters.wing.l)
-        raw = _structural_matrices(parameters, assembly)
-        scale = 1.0 / np.sqrt(np.diag(raw["stiffness"]))
+            assembly = assemble(order, parameters.wing.l)
+        with np.errstate(all="ignore"):
+            raw = _structural_matrices(parameters, assembly)
+            scale = 1.0 / np.sqrt(np.diag(raw["stiffness"]))
+            scaled_mass = scale[:, None] * raw["mass"] * scale[None, :]
+        if not all(np.isfinite(m).all() for m in raw.values()) or not np.isfinite(scaled_mass).all():
+            raise NumericalError(
+                f"parameter set {parameters.name!r} is numerically degenerate: its Galerkin matrices overflow"
+            )
         # Symmetric eigensolve of the stiffness-scaled mass: its eigenvalues are 1/Ω², largest first.
-        inv_omega2, vectors = np.linalg.eigh(scale[:, None] * raw["mass"] * scale[None, :])
+        inv_omega2, vectors = np.linalg.eigh(scaled_mass)
         inv_omega2, vectors = inv_omega2[::-1], vectors[:, ::-1]
+        if not inv_omega2[-1] > 0:
+            raise NumericalError(
+                f"parameter set {parameters.name!r} is numerically degenerate: its mass matrix is not "
+                "positive definite in double precision"
+            )
         n_all = inv_omega2.size
         if modes is not None and not (isinstance(modes, (int, np.integer)) and 1 <= modes <= n_all):
             raise ParameterError(f"modes = {modes!r}: must be an integer from 1 to {n_all} (2 x order)")
         keep = n_all if modes is None else int(modes)
         inv_omega2, vectors = inv_omega2[:keep], vectors[:, :keep]
-        omega = 1.0 / np.sqrt(inv_omega2)
-        return cls(parameters, assembly, omega, (scale[:, None] * vectors) * omega[None, :], raw)
+        frequencies = 1.0 / np.sqrt(inv_omega2)
+        return cls(parameters, assembly, frequencies, (scale[:, None] * vectors) * frequencies[None, :], raw)
 
     def with_controller(self, controller: Controller) -> Model:
         """The same reduced model with other gains and ε: nothing is re-assembled or re-factorized
         (the controller enters only through `state_matrix`)."""
         params = dataclasses.replace(self.parameters, controller=controller)
-        return Model(params, self.assembly, self.omega, self.modes, self._raw)
+        return Model(params, self.assembly, self.frequencies, self.modes, self._raw)
 
     # --- affine parts, in energy coordinates -------------------------------------------------------
 
@@ -186,7 +193,7 @@ class Model:
     @property
     def size(self) -> int:
         """Number of retained modes n; the state has 2n entries."""
-        return self.omega.size
+        return self.frequencies.size
 
     @cached_property
     def input_map(self) -> np.ndarray:
@@ -196,7 +203,7 @@ class Model:
     @cached_property
     def displacement_map(self) -> np.ndarray:
         """``Bᵀ Φ Ω⁻¹``, shape (2, n): ``[ω(l), φ(l)]`` from the displacement part ``w`` of a state."""
-        return (self._raw["tip"].T @ self.modes) / self.omega[None, :]
+        return (self._raw["tip"].T @ self.modes) / self.frequencies[None, :]
 
     def _velocity_block(self, name: str) -> np.ndarray:
         return self.modes.T @ self._raw[name] @ self.modes
@@ -209,21 +216,35 @@ class Model:
         """
         return {
             "kelvin_voigt": self._velocity_block("kelvin_voigt"),
-            "alpha": self._velocity_block("aero_stiffness") / self.omega[None, :],
+            "alpha": self._velocity_block("aero_stiffness") / self.frequencies[None, :],
             "betagamma": self._velocity_block("aero_damping"),
         }
 
+    def speed_ratio(self, airspeed=None):
+        """``s = U / U_ref`` of airspeeds in m/s: `Parameters.speed_ratio`."""
+        return self.parameters.speed_ratio(airspeed)
+
     def state_matrix(
-        self, speed_ratio=1.0, *, k1=None, k2=None, eps1=None, eps2=None, closed_loop: bool = True
+        self,
+        airspeed=None,
+        *,
+        controller: Controller | None = None,
+        k1=None,
+        k2=None,
+        eps1=None,
+        eps2=None,
+        closed_loop: bool = True,
     ) -> np.ndarray:
-        """State matrix at a speed ratio and gains; every argument broadcasts (vectorised sweeps).
+        """State matrix at airspeeds and gains; every argument broadcasts (vectorised sweeps).
 
         Parameters
         ----------
-        speed_ratio : array_like
-            s = U / U_ref, dimensionless.
+        airspeed : array_like, optional
+            U, m/s (default the reference airspeed U_ref).
+        controller : Controller, optional
+            Gains and ε (default the parameter set's).
         k1, k2, eps1, eps2 : array_like, optional
-            Controller values (SI); default the parameter set's.
+            Override single controller values (SI), e.g. arrays for a gain sweep.
         closed_loop : bool
             False gives the open-loop plant matrix (all gains zero).
 
@@ -231,7 +252,21 @@ class Model:
         -------
         ndarray, shape ``broadcast_shape + (2n, 2n)``
         """
-        ctrl = self.parameters.controller
+        return self._state_matrix(
+            self.speed_ratio(airspeed),
+            controller,
+            k1=k1,
+            k2=k2,
+            eps1=eps1,
+            eps2=eps2,
+            closed_loop=closed_loop,
+        )
+
+    def _state_matrix(
+        self, speed_ratio, controller=None, *, k1=None, k2=None, eps1=None, eps2=None, closed_loop=True
+    ) -> np.ndarray:
+        """`state_matrix` at speed ratios s = U / U_ref (the internal unit of the sweeps)."""
+        ctrl = controller or self.parameters.controller
         gains = [
             ctrl.k1 if k1 is None else k1,
             ctrl.k2 if k2 is None else k2,
@@ -246,14 +281,23 @@ class Model:
         bb = [np.outer(b[:, i], b[:, i]) for i in range(2)]
         bc = [np.outer(b[:, i], c[i]) for i in range(2)]
         ex = (...,) + (None, None)
-        stiff = (
-            -np.diag(self.omega) + (s**2)[ex] * parts["alpha"] - (g1 * e1)[ex] * bc[0] - (g2 * e2)[ex] * bc[1]
-        )
-        damp = -parts["kelvin_voigt"] + s[ex] * parts["betagamma"] - g1[ex] * bb[0] - g2[ex] * bb[1]
+        with np.errstate(over="ignore", invalid="ignore"):
+            stiff = (
+                -np.diag(self.frequencies)
+                + (s**2)[ex] * parts["alpha"]
+                - (g1 * e1)[ex] * bc[0]
+                - (g2 * e2)[ex] * bc[1]
+            )
+            damp = -parts["kelvin_voigt"] + s[ex] * parts["betagamma"] - g1[ex] * bb[0] - g2[ex] * bb[1]
         a = np.zeros(shape + (2 * n, 2 * n))
-        a[..., :n, n:] = np.diag(self.omega)
+        a[..., :n, n:] = np.diag(self.frequencies)
         a[..., n:, :n] = stiff
         a[..., n:, n:] = damp
+        if not np.isfinite(a).all():
+            raise NumericalError(
+                f"parameter set {self.parameters.name!r} is numerically degenerate at these airspeeds and "
+                "gains: its state matrix overflows"
+            )
         return a
 
     @cached_property
@@ -261,7 +305,9 @@ class Model:
         """ "bending k" or "torsion k" for each in-vacuo mode, by where its strain energy lies."""
         n = self.order
         bending = self.modes[:n]
-        strain = np.einsum("ij,ik,kj->j", bending, self._raw["stiffness"][:n, :n], bending) / self.omega**2
+        strain = (
+            np.einsum("ij,ik,kj->j", bending, self._raw["stiffness"][:n, :n], bending) / self.frequencies**2
+        )
         counts = {"bending": 0, "torsion": 0}
         labels = []
         for fraction in strain:
@@ -274,8 +320,7 @@ class Model:
         self, *, closed_loop: bool = True, controller: Controller | None = None
     ) -> AffineFamily:
         """The state matrix as a polynomial in the speed ratio, at fixed gains."""
-        c = controller or self.parameters.controller
-        a0 = self.state_matrix(0.0, k1=c.k1, k2=c.k2, eps1=c.eps1, eps2=c.eps2, closed_loop=closed_loop)
+        a0 = self._state_matrix(0.0, controller, closed_loop=closed_loop)
         n = self.size
         a1, a2 = np.zeros_like(a0), np.zeros_like(a0)
         a1[n:, n:] = self.parts["betagamma"]
@@ -303,10 +348,11 @@ class Model:
         c = controller or self.parameters.controller
         return np.array([[c.k1 * c.eps1, 0.0, c.k1, 0.0], [0.0, c.k2 * c.eps2, 0.0, c.k2]])
 
-    def plant(self, speed_ratio: float = 1.0) -> control.StateSpace:
-        """Open-loop plant from the tip inputs to the tip measurements, as a `control.StateSpace`."""
+    def plant(self, airspeed: float | None = None) -> control.StateSpace:
+        """Open-loop plant from the tip inputs to the tip measurements at airspeed U (m/s, default
+        U_ref), as a `control.StateSpace`."""
         return control.ss(
-            self.state_matrix(speed_ratio, closed_loop=False),
+            self.state_matrix(airspeed, closed_loop=False),
             self.state_input_matrix,
             self.output_matrix,
             np.zeros((4, 2)),
@@ -316,12 +362,12 @@ class Model:
             name=f"wing_{self.parameters.name}",
         )
 
-    def closed_loop(
-        self, speed_ratio: float = 1.0, controller: Controller | None = None
+    def closed_loop_system(
+        self, airspeed: float | None = None, controller: Controller | None = None
     ) -> control.StateSpace:
-        """Closed loop of the paper's law, formed directly from A_N; outputs as in `plant`."""
-        c = controller or self.parameters.controller
-        a = self.state_matrix(speed_ratio, k1=c.k1, k2=c.k2, eps1=c.eps1, eps2=c.eps2)
+        """Closed loop of the paper's law at airspeed U (m/s), formed directly from A_N; inputs and
+        outputs as in `plant`."""
+        a = self.state_matrix(airspeed, controller=controller)
         return control.ss(
             a,
             self.state_input_matrix,
@@ -343,7 +389,7 @@ class Model:
         """Raw basis coefficients ``q`` and ``q̇`` of a state (or of states along the last axis)."""
         state = np.asarray(state, dtype=float)
         n = self.size
-        q = (self.modes / self.omega[None, :]) @ state[..., :n, None]
+        q = (self.modes / self.frequencies[None, :]) @ state[..., :n, None]
         qdot = self.modes @ state[..., n:, None]
         return q[..., 0], qdot[..., 0]
 
@@ -365,13 +411,13 @@ class Model:
 
         Returns
         -------
-        omega, phi : ndarray, shape (m,) or (k, m)
+        bending, twist : ndarray, shape (m,) or (k, m)
         """
         q, qdot = self.coefficients(state)
         coef, basis, n = (qdot if rate else q), self.assembly.basis, self.order
-        omega = coef[..., :n] @ basis.bending(y, derivative).T
-        phi = coef[..., n:] @ basis.twist(y, derivative).T if derivative <= 1 else None
-        return omega, phi
+        bending = coef[..., :n] @ basis.bending(y, derivative).T
+        twist = coef[..., n:] @ basis.twist(y, derivative).T if derivative <= 1 else None
+        return bending, twist
 
     @staticmethod
     def energy(state: np.ndarray) -> np.ndarray:

@@ -1,20 +1,29 @@
 """Physical parameters of the wing, its aerodynamics and the tip controller; presets; TOML files.
 
-All values are SI. Names follow DESIGN.md: ``l, rho, I_w, EI, GJ, x_c, eta_w, eta_phi, m_s, J_s``
+All values are SI. Names (docs/model.md): ``l, rho, I_w, EI, GJ, x_c, eta_w, eta_phi, m_s, J_s``
 (wing), ``alpha_w, beta_w, gamma_w, alpha_phi, beta_phi, gamma_phi, U_ref`` (aerodynamics at the
 reference airspeed) and ``k1, k2, eps1, eps2`` (controller).
+
+Admissible values (checked here, for every way a set is made): finite reals of magnitude at most
+`MAX_MAGNITUDE`; ``l, rho, I_w, EI, GJ, U_ref`` at least `MIN_POSITIVE`; ``m_s, J_s, eta_w,
+eta_phi, k1, k2, eps1, eps2`` non-negative. Airspeeds lie in ``[0, MAX_SPEED_RATIO · U_ref]``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import stat
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from .errors import ParameterError
 from .io import write_text
 
 __all__ = [
@@ -28,11 +37,26 @@ __all__ = [
     "load_toml",
     "strip_theory",
     "write_toml",
+    "check_range",
+    "check_speed_range",
+    "MAX_MAGNITUDE",
+    "MIN_POSITIVE",
+    "MAX_SPEED_RATIO",
+    "SPEED_RANGE_FACTOR",
 ]
 
+MAX_MAGNITUDE = 1e12
+"""Largest magnitude of any parameter value, SI: wider than any wing, and far enough inside the
+floating-point range that products of a few parameters (frequencies², energies) stay finite."""
 
-class ParameterError(ValueError):
-    """A parameter value or name that aeroflex cannot accept."""
+MIN_POSITIVE = 1e-6
+"""Smallest value of the quantities that must be positive (span, inertias, stiffnesses, U_ref)."""
+
+MAX_SPEED_RATIO = 1e6
+"""Largest airspeed accepted, as a multiple of U_ref."""
+
+SPEED_RANGE_FACTOR = 30.0
+"""Default upper end of the flutter searches and airspeed sweeps of the report, in U_ref."""
 
 
 @dataclass(frozen=True)
@@ -96,6 +120,22 @@ class Aerodynamics:
     gamma_phi: float
     U_ref: float
 
+    def scaled(self, speed_ratio: float) -> Aerodynamics:
+        """The same law given at airspeed ``s U_ref``: the alphas times s², betas and gammas times s.
+
+        This is the airspeed scaling of quasi-steady theory (docs/model.md), in its one home.
+        """
+        s = float(speed_ratio)
+        return Aerodynamics(
+            alpha_w=self.alpha_w * s**2,
+            beta_w=self.beta_w * s,
+            gamma_w=self.gamma_w * s,
+            alpha_phi=self.alpha_phi * s**2,
+            beta_phi=self.beta_phi * s,
+            gamma_phi=self.gamma_phi * s,
+            U_ref=self.U_ref * s,
+        )
+
 
 @dataclass(frozen=True)
 class Controller:
@@ -116,6 +156,16 @@ class Controller:
     eps1: float
     eps2: float
 
+    def scales(self) -> Controller:
+        """Each value, or where it is zero the paper's (k1 = 5000, k2 = 2500, ε = 1e-3): the scales of
+        gain grids and sliders for a parameter set without a controller."""
+        return Controller(
+            *(
+                value or reference
+                for value, reference in zip(dataclasses.astuple(self), (5000.0, 2500.0, 1e-3, 1e-3))
+            )
+        )
+
 
 _GROUPS = {"wing": Wing, "aerodynamics": Aerodynamics, "controller": Controller}
 NAMES: tuple[str, ...] = tuple(f.name for cls in _GROUPS.values() for f in fields(cls))
@@ -126,14 +176,45 @@ _NON_NEGATIVE = {"m_s", "J_s", "eta_w", "eta_phi", "k1", "k2", "eps1", "eps2"}
 def _check(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"parameter {name} = {value!r}: must be a real number")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:
+        raise ParameterError(
+            f"parameter {name} = {value!r}: magnitude must be at most {MAX_MAGNITUDE:g}"
+        ) from None
     if not math.isfinite(value):
         raise ParameterError(f"parameter {name} = {value}: must be finite")
     if name in _POSITIVE and value <= 0:
         raise ParameterError(f"parameter {name} = {value}: must be > 0")
     if name in _NON_NEGATIVE and value < 0:
         raise ParameterError(f"parameter {name} = {value}: must be >= 0")
+    if abs(value) > MAX_MAGNITUDE:
+        raise ParameterError(f"parameter {name} = {value:g}: magnitude must be at most {MAX_MAGNITUDE:g}")
+    if name in _POSITIVE and value < MIN_POSITIVE:
+        raise ParameterError(f"parameter {name} = {value:g}: must be at least {MIN_POSITIVE:g}")
     return value
+
+
+def check_range(
+    name: str, lo: float, hi: float, *, upper: float = math.inf, min_width: float = 0.0, unit: str = ""
+) -> tuple[float, float]:
+    """``(lo, hi)`` as floats, or a `ParameterError` naming `name` unless ``0 <= lo < hi <= upper``
+    and ``hi - lo >= min_width``."""
+    units = f" {unit}" if unit else ""
+    shown = f"{lo:g}:{hi:g}{units}"
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+        raise ParameterError(f"{name} = {shown}: need 0 <= A < B, finite")
+    if hi > upper:
+        raise ParameterError(f"{name} = {shown}: B must be at most {upper:g}{units}")
+    if hi - lo < min_width:
+        raise ParameterError(f"{name} = {shown}: the range must be at least {min_width:g}{units} wide")
+    return float(lo), float(hi)
+
+
+def check_speed_range(parameters: Parameters, speed_range: tuple[float, float], name: str = "speed_range"):
+    """An airspeed range (m/s) within ``[0, MAX_SPEED_RATIO · U_ref]``, at least ``1e-6 U_ref`` wide."""
+    u_ref = parameters.aero.U_ref
+    return check_range(name, *speed_range, upper=MAX_SPEED_RATIO * u_ref, min_width=1e-6 * u_ref, unit="m/s")
 
 
 def _unknown(name: str) -> ParameterError:
@@ -180,6 +261,28 @@ class Parameters:
         }
         return cls(**groups, **meta)
 
+    def speed_ratio(self, airspeed=None):
+        """``s = U / U_ref`` of airspeeds (m/s; None: U_ref), the one place where the user's airspeed
+        becomes the internal speed ratio. Airspeeds must lie in ``[0, MAX_SPEED_RATIO · U_ref]``.
+
+        Returns a float for a scalar airspeed, an ndarray for an array.
+        """
+        if airspeed is None:
+            return 1.0
+        u_ref = self.aero.U_ref
+        u = np.asarray(airspeed, dtype=float)
+        ok = np.isfinite(u) & (u >= 0) & (u <= MAX_SPEED_RATIO * u_ref)
+        if not ok.all():
+            raise ParameterError(
+                f"airspeed = {u[~ok].ravel()[0]:g} m/s: must be from 0 to {MAX_SPEED_RATIO:g} U_ref "
+                f"= {MAX_SPEED_RATIO * u_ref:g} m/s"
+            )
+        return float(u) / u_ref if u.ndim == 0 else u / u_ref
+
+    def default_speed_range(self) -> tuple[float, float]:
+        """``(0, SPEED_RANGE_FACTOR · U_ref)``, m/s: where flutter searches and sweeps look by default."""
+        return (0.0, SPEED_RANGE_FACTOR * self.aero.U_ref)
+
     def values(self) -> dict[str, float]:
         """Every value by name, in the order of `NAMES`."""
         out: dict[str, float] = {}
@@ -221,7 +324,7 @@ def strip_theory(
     eccentricity: float,
     pitch_damping: float,
 ) -> Aerodynamics:
-    """Quasi-steady strip-theory coefficients (Wright & Cooper binary model, DESIGN.md section 3).
+    """Quasi-steady strip-theory coefficients (Wright & Cooper binary model, docs/model.md).
 
     Parameters
     ----------
@@ -301,7 +404,7 @@ def _paper() -> Parameters:
 GOLAND_AIR = dict(
     air_density=1.02, chord=1.8288, lift_slope=2.0 * math.pi, eccentricity=0.08, pitch_damping=-1.2
 )
-"""Strip-theory inputs of the Goland wing (DESIGN.md section 4)."""
+"""Strip-theory inputs of the Goland wing (docs/model.md, presets)."""
 
 GOLAND_U_REF = 100.0
 """Reference airspeed of the goland preset, m/s: a scaling convention; results do not depend on it."""
@@ -344,6 +447,36 @@ def preset(name: str) -> Parameters:
         raise ParameterError(f"unknown preset {name!r}; known presets: {', '.join(PRESETS)}") from None
 
 
+MAX_FILE_SIZE = 1 << 20
+"""Largest parameter file read, bytes: a parameter set is a few hundred bytes."""
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    """The TOML data of a regular, readable, UTF-8 file of at most `MAX_FILE_SIZE` bytes."""
+    name = f"parameter file {str(path)!r}"
+    try:
+        info = os.stat(path)
+    except OSError as exc:
+        raise ParameterError(f"{name}: {exc.strerror}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ParameterError(f"{name}: not a regular file")
+    if info.st_size > MAX_FILE_SIZE:
+        raise ParameterError(f"{name}: {info.st_size} bytes, more than the {MAX_FILE_SIZE} a parameter file may have")
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_FILE_SIZE + 1)
+    except OSError as exc:
+        raise ParameterError(f"{name}: {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{name}: not UTF-8 text (byte {exc.start})") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{name}: not valid TOML ({exc})") from None
+
+
 def load_toml(path: str | Path) -> Parameters:
     """Read a parameter file.
 
@@ -353,12 +486,7 @@ def load_toml(path: str | Path) -> Parameters:
     Values the file sets are no longer marked as assumed.
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except OSError as exc:
-        raise ParameterError(f"parameter file {str(path)!r}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"parameter file {str(path)!r}: not valid TOML ({exc})") from None
+    data = _read_toml(path)
     base_name = data.pop("preset", None)
     values: dict[str, Any] = {}
     for key, value in data.items():

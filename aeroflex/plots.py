@@ -3,24 +3,35 @@
 from __future__ import annotations
 
 import io
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
 import numpy as np
+from control import ControlPlot
 
-from .io import write_bytes
 from .locus import AirspeedLocus, GainLocus
 from .spectrum import damping_ratio
 
-__all__ = ["plot_gain_locus", "plot_airspeed_locus", "save_figure"]
+if TYPE_CHECKING:
+    from .sweep import AbscissaMap
+
+__all__ = ["gain_locus_plot", "airspeed_locus_plot", "abscissa_map_plot", "figure_png"]
 
 
-def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 120) -> None:
-    """Save a figure as PNG under a temporary name, then rename; closes the figure."""
+def figure_png(fig: plt.Figure, dpi: int = 120) -> bytes:
+    """The figure as PNG bytes; closes the figure."""
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)
-    write_bytes(path, buffer.getvalue())
+    return buffer.getvalue()
+
+
+def _control_plot(lines: list[list], axes: list[plt.Axes], legend=None) -> ControlPlot:
+    """python-control's plot result for one row of axes: an object array of line lists per axes."""
+    array = np.empty((1, len(axes)), dtype=object)
+    for j, group in enumerate(lines):
+        array[0, j] = group
+    return ControlPlot(array, np.array([axes], dtype=object), axes[0].figure, legend)
 
 
 def _view(points: np.ndarray, left: float) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -34,7 +45,7 @@ def _view(points: np.ndarray, left: float) -> tuple[tuple[float, float], tuple[f
     return (re_lo - pad, re_hi + pad), (-1.3 * im, 1.3 * im)
 
 
-def plot_gain_locus(data: GainLocus, ax: plt.Axes | None = None, *, left: float | None = None) -> plt.Axes:
+def gain_locus_plot(data: GainLocus, ax: plt.Axes | None = None, *, left: float | None = None) -> ControlPlot:
     """Branches of a gain locus with the open-loop poles (×), zeros (○) and design point (★).
 
     Parameters
@@ -44,6 +55,11 @@ def plot_gain_locus(data: GainLocus, ax: plt.Axes | None = None, *, left: float 
     left : float, optional
         Leftmost real part shown, 1/s (default: 3 times the Kelvin–Voigt cutoff −1/(2η), or without
         Kelvin–Voigt damping 1.5 times the leftmost of the eight slowest design poles).
+
+    Returns
+    -------
+    control.ControlPlot
+        Lines (the branches), axes and figure, as python-control's plots return them.
     """
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 6))
@@ -53,9 +69,10 @@ def plot_gain_locus(data: GainLocus, ax: plt.Axes | None = None, *, left: float 
         left = 3.0 * data.cutoff if np.isfinite(data.cutoff) else 1.5 * min(slowest.real.min(), -1.0)
     left = float(left)
     xlim, ylim = _view(np.concatenate([data.poles, design]), left)
+    lines = []
     for b in range(data.loci.shape[1]):
         branch = data.loci[:, b]
-        ax.plot(branch.real, branch.imag, "-", lw=1.0, color="tab:blue", alpha=0.8)
+        lines += ax.plot(branch.real, branch.imag, "-", lw=1.0, color="tab:blue", alpha=0.8)
         inside = np.flatnonzero(
             (branch.real > xlim[0]) & (branch.real < xlim[1]) & (np.abs(branch.imag) < ylim[1])
         )
@@ -85,12 +102,12 @@ def plot_gain_locus(data: GainLocus, ax: plt.Axes | None = None, *, left: float 
         ylabel="Im λ (1/s)",
         title=f"Root locus against {data.vary} ({data.relative_degree} branch(es) to infinity)",
     )
-    ax.legend(loc="best", fontsize=8)
+    legend = ax.legend(loc="best", fontsize=8)
     ax.grid(True, alpha=0.3)
-    return ax
+    return _control_plot([lines], [ax], legend)
 
 
-def plot_airspeed_locus(locus: AirspeedLocus, *, modes: int = 6) -> plt.Figure:
+def airspeed_locus_plot(locus: AirspeedLocus, *, modes: int = 6) -> ControlPlot:
     """Eigenvalue branches against airspeed and the V-g-f view (damping ratio and frequency).
 
     Parameters
@@ -98,18 +115,25 @@ def plot_airspeed_locus(locus: AirspeedLocus, *, modes: int = 6) -> plt.Figure:
     locus : AirspeedLocus
     modes : int
         Draw the relevant branches of at most this many distinct starting modes (lowest first).
+
+    Returns
+    -------
+    control.ControlPlot
+        Lines per axes (eigenvalues, damping, frequency), the three axes and the figure.
     """
     fig, (ax_z, ax_g, ax_f) = plt.subplots(1, 3, figsize=(16, 5))
     columns = np.flatnonzero(locus.relevant)
     columns = columns[np.argsort(np.abs(locus.values[0, columns]))][:modes]
     u = locus.airspeed
+    lines: list[list] = [[], [], []]
     for b in columns:
         branch = locus.values[:, b]
         (line,) = ax_z.plot(branch.real, branch.imag, "-", lw=1.3, label=locus.labels[b])
         ax_z.plot(branch.real[0], branch.imag[0], "o", color=line.get_color(), ms=4)
         ax_z.plot(branch.real[-1], branch.imag[-1], ">", color=line.get_color(), ms=5)
-        ax_g.plot(u, damping_ratio(branch), "-", color=line.get_color(), label=locus.labels[b])
-        ax_f.plot(u, branch.imag, "-", color=line.get_color(), label=locus.labels[b])
+        lines[0].append(line)
+        lines[1] += ax_g.plot(u, damping_ratio(branch), "-", color=line.get_color(), label=locus.labels[b])
+        lines[2] += ax_f.plot(u, branch.imag, "-", color=line.get_color(), label=locus.labels[b])
     loop = "closed loop" if locus.closed_loop else "open loop"
     ax_z.axvline(0.0, color="grey", lw=0.8)
     ax_z.set(
@@ -124,6 +148,51 @@ def plot_airspeed_locus(locus: AirspeedLocus, *, modes: int = 6) -> plt.Figure:
     )
     for ax in (ax_z, ax_g, ax_f):
         ax.grid(True, alpha=0.3)
-    ax_g.legend(fontsize=8)
+    legend = ax_g.legend(fontsize=8)
     fig.tight_layout()
-    return fig
+    return _control_plot(lines, [ax_z, ax_g, ax_f], legend)
+
+
+_AXIS_LABELS = {
+    "airspeed": "airspeed U (m/s)",
+    "k1": "k1 (N·s/m)",
+    "k2": "k2 (N·m·s/rad)",
+    "eps1": "ε1 (1/s)",
+    "eps2": "ε2 (1/s)",
+}
+
+
+def abscissa_map_plot(data: AbscissaMap, ax: plt.Axes | None = None) -> ControlPlot:
+    """The spectral abscissa against the one or two grid variables that vary.
+
+    One variable: a curve; two: a colour map with the zero contour (the stability boundary).
+
+    Returns
+    -------
+    control.ControlPlot
+    """
+    varying = data.varying
+    if not 1 <= len(varying) <= 2:
+        raise ValueError(
+            f"abscissa map varies {len(varying)} variables ({', '.join(varying)}): can draw 1 or 2"
+        )
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 5))
+    if len(varying) == 1:
+        x = getattr(data, varying[0]).ravel()
+        order = np.argsort(x)
+        lines = ax.plot(x[order], data.abscissa.ravel()[order], "-")
+        ax.axhline(0.0, color="grey", lw=0.8)
+        ax.set(xlabel=_AXIS_LABELS[varying[0]], ylabel="spectral abscissa (1/s)")
+    else:
+        x, y = (np.squeeze(getattr(data, name)) for name in varying)
+        z = np.squeeze(data.abscissa)
+        mesh = ax.pcolormesh(x, y, z, shading="nearest", cmap="viridis_r")
+        ax.figure.colorbar(mesh, ax=ax, label="spectral abscissa (1/s)")
+        if z.min() < 0 < z.max():
+            ax.contour(x, y, z, levels=[0.0], colors="w", linewidths=1.2)
+        lines = [mesh]
+        ax.set(xlabel=_AXIS_LABELS[varying[0]], ylabel=_AXIS_LABELS[varying[1]])
+    ax.set_title("Spectral abscissa, " + ("closed loop" if data.closed_loop else "open loop"))
+    ax.grid(True, alpha=0.3)
+    return _control_plot([lines], [ax])

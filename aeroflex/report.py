@@ -1,5 +1,4 @@
-"""Report pages: a small writer for Markdown pages with PNG figures and CSV/Markdown tables, and
-the runner that builds a whole report folder atomically.
+"""The report runner: every study of `aeroflex.studies` into one folder, swapped in atomically.
 
 A report is built in a staging folder beside the target and swapped in only when every study has
 succeeded, so an interrupted or failed run leaves the last complete report in place.
@@ -7,137 +6,81 @@ succeeded, so an interrupted or failed run leaves the last complete report in pl
 
 from __future__ import annotations
 
-import importlib
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from pathlib import Path
 
-import pandas as pd
-
 from . import __version__
-from .io import write_text
-from .model import DEFAULT_ORDER
-from .parameters import Parameters
+from .errors import ParameterError
+from .io import folder_mode, write_text
+from .page import Page, ReportConfig
 from .progress import progress_bar
-from .spectrum import kelvin_voigt_cutoff
 
-__all__ = ["ReportConfig", "Page", "run_report", "study_main", "STUDY_NAMES", "parameter_table"]
+__all__ = ["run_report", "study_names", "check_report_folder"]
 
-STUDY_NAMES = ("simulation", "spectrum", "loci", "flutter", "margins", "certificate", "gain_design")
-"""Studies of the default report, in page order; each is the module ``studies.<name>``."""
+REPORT_HEADING = "# aeroflex report"
+"""First line of every report's index.md: what marks a folder as one `run_report` may replace."""
 
 
-@dataclass(frozen=True)
-class ReportConfig:
-    """What a report is computed for.
+def check_report_folder(out: str | Path, name: str = "out") -> Path:
+    """The report folder resolved, or a `ParameterError` naming `name`.
 
-    Attributes
-    ----------
-    parameters : Parameters
-    order : int
-        Basis functions per field.
-    quick : bool
-        Coarser grids and shorter sweeps (for tests); the pages say so.
+    A report replaces its folder as a whole, so the folder must be new, empty, or an earlier
+    aeroflex report (its ``index.md`` starts with `REPORT_HEADING`); it must not be the working
+    folder or one that holds it, and its parent must exist.
     """
-
-    parameters: Parameters
-    order: int = DEFAULT_ORDER
-    quick: bool = False
-
-
-def parameter_table(parameters: Parameters) -> str:
-    """Markdown table of every parameter value, assumed values marked."""
-    rows = [
-        (name, f"{value:.6g}", "assumed" if name in parameters.assumed else "")
-        for name, value in parameters.values().items()
-    ]
-    return pd.DataFrame(rows, columns=["parameter", "value (SI)", "provenance"]).to_markdown(index=False)
-
-
-@dataclass
-class Page:
-    """One study page being written into a folder: text, figures and tables, in order."""
-
-    name: str
-    title: str
-    folder: Path
-    config: ReportConfig
-    blocks: list[str] = field(default_factory=list)
-    files: list[str] = field(default_factory=list)
-
-    def text(self, markdown: str) -> None:
-        """Append a paragraph of Markdown."""
-        self.blocks.append(markdown.strip())
-
-    def figure(self, fig, stem: str, caption: str) -> None:
-        """Save a matplotlib figure as ``<page>_<stem>.png`` and show it on the page."""
-        from .plots import save_figure
-
-        filename = f"{self.name}_{stem}.png"
-        save_figure(fig, self.folder / filename)
-        self.files.append(filename)
-        self.blocks.append(f"![{caption}]({filename})\n\n*{caption}*")
-
-    def table(self, frame: pd.DataFrame, stem: str, caption: str, floatfmt: str = ".6g") -> None:
-        """Write a table as ``<page>_<stem>.csv`` and show it on the page as Markdown."""
-        filename = f"{self.name}_{stem}.csv"
-        write_text(self.folder / filename, frame.to_csv(index=False))
-        self.files.append(filename)
-        shown = frame.to_markdown(index=False, floatfmt=floatfmt)
-        self.blocks.append(f"*{caption}* ([CSV]({filename}))\n\n{shown}")
-
-    def write(self) -> str:
-        """Write ``<name>.md`` with the common header; returns its file name."""
-        p, cfg = self.config.parameters, self.config
-        cutoff = kelvin_voigt_cutoff(p)
-        header = [
-            f"# {self.title}",
-            f"aeroflex {__version__} · preset/parameters: **{p.name}** · integrated-Legendre Galerkin basis, "
-            f"N = {cfg.order} per field ({4 * cfg.order} states)"
-            + (" · quick configuration" if cfg.quick else ""),
-            f"> {p.note()}",
-        ]
-        if cutoff > -float("inf"):
-            header.append(
-                f"> Eigenvalues left of −1/(2η) = {cutoff:g} s⁻¹ lie by the Kelvin–Voigt accumulation "
-                "point −1/η and are not converged one by one."
+    text = str(out)
+    if not text.strip():
+        raise ParameterError(f"{name} = {text!r}: an empty path; give a folder name")
+    folder = Path(os.path.realpath(os.path.expanduser(text)))
+    if folder == Path.cwd() or folder in Path.cwd().parents:
+        raise ParameterError(
+            f"{name} = {text!r}: is the working folder or holds it; give a folder of its own"
+        )
+    if not folder.parent.is_dir():
+        raise ParameterError(f"{name} = {text!r}: its parent folder {str(folder.parent)!r} does not exist")
+    if folder.exists() and not folder.is_dir():
+        raise ParameterError(f"{name} = {text!r}: exists and is not a folder")
+    if folder.is_dir() and any(folder.iterdir()):
+        index = folder / "index.md"
+        try:
+            first = index.read_text(encoding="utf-8").splitlines()[:1]
+        except (OSError, UnicodeDecodeError):
+            first = []
+        if first != [REPORT_HEADING]:
+            raise ParameterError(
+                f"{name} = {text!r}: exists and is not an aeroflex report folder (the report replaces its "
+                "folder whole); give a new or empty folder"
             )
-        footer = ["## Parameters", parameter_table(p)]
-        filename = f"{self.name}.md"
-        write_text(self.folder / filename, "\n\n".join(header + self.blocks + footer) + "\n")
-        return filename
+    if not os.access(folder.parent, os.W_OK | os.X_OK):
+        raise ParameterError(f"{name} = {text!r}: cannot write in {str(folder.parent)!r}")
+    return folder
 
 
-def _study(name: str) -> Callable[[Page], None]:
-    if name not in STUDY_NAMES:
-        raise ValueError(f"study = {name!r}: known studies: {', '.join(STUDY_NAMES)}")
-    return importlib.import_module(f"studies.{name}").run
+def study_names() -> tuple[str, ...]:
+    """Names of the studies of the default report, in page order."""
+    from .studies import STUDIES
+
+    return tuple(STUDIES)
 
 
-def _index(folder: Path, config: ReportConfig, titles: dict[str, str]) -> None:
+def _index(folder: Path, config: ReportConfig) -> None:
+    from .studies import STUDIES
+
     p = config.parameters
     lines = [
-        "# aeroflex report",
+        REPORT_HEADING,
         f"aeroflex {__version__} · parameters **{p.name}** · N = {config.order} per field"
         + (" · quick configuration" if config.quick else ""),
         f"> {p.note()}",
         "",
     ]
-    lines += [f"- [{titles[name]}]({name}.md)" for name in STUDY_NAMES if name in titles]
+    lines += [
+        f"- [{study.TITLE}]({name}.md)" for name, study in STUDIES.items() if (folder / f"{name}.md").exists()
+    ]
     write_text(folder / "index.md", "\n".join(lines) + "\n")
-
-
-def _titles(folder: Path) -> dict[str, str]:
-    """Titles of the study pages already in a report folder."""
-    out = {}
-    for name in STUDY_NAMES:
-        page = folder / f"{name}.md"
-        if page.exists():
-            out[name] = page.read_text().splitlines()[0].lstrip("# ").strip()
-    return out
 
 
 def run_report(
@@ -155,7 +98,8 @@ def run_report(
     out : path
         Report folder; replaced as a whole when every study has succeeded.
     only : sequence of str, optional
-        Run just these studies; the other pages of an existing report are kept.
+        Run just these studies (names from `study_names`); the other pages of an existing report
+        are kept.
     progress : bool
         Show a progress bar on a terminal.
 
@@ -163,22 +107,27 @@ def run_report(
     -------
     Path of the report folder.
     """
-    out = Path(out)
-    names = list(only if only else STUDY_NAMES)
-    runners = {name: _study(name) for name in names}
+    from .studies import STUDIES
+
+    out = check_report_folder(out)
+    names = list(only or STUDIES)
+    for name in names:
+        if name not in STUDIES:
+            raise ParameterError(f"study = {name!r}: known studies: {', '.join(STUDIES)}")
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    os.chmod(staging, 0o755)
+    os.chmod(staging, folder_mode())
     try:
         if only and out.exists():
             shutil.copytree(out, staging, dirs_exist_ok=True)
         for name in progress_bar(names, "report", progress):
             for old in staging.glob(f"{name}_*"):
                 old.unlink()
-            page = Page(name, name, staging, config)
-            runners[name](page)
+            study = STUDIES[name]
+            page = Page(name, study.TITLE, staging, config)
+            study.run(page)
             page.write()
-        _index(staging, config, _titles(staging))
+        _index(staging, config)
         _swap(staging, out)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
@@ -196,20 +145,3 @@ def _swap(staging: Path, out: Path) -> None:
     os.replace(staging, out)
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
-
-
-def study_main(name: str, argv: Sequence[str] | None = None) -> None:
-    """Run one study alone from the command line: ``python -m studies.<name> [--out DIR] ...``."""
-    import argparse
-
-    from .parameters import load_toml, preset
-
-    parser = argparse.ArgumentParser(prog=f"python -m studies.{name}")
-    parser.add_argument("--out", default="reports")
-    parser.add_argument("--preset", default="paper")
-    parser.add_argument("--params")
-    parser.add_argument("--order", type=int, default=DEFAULT_ORDER)
-    parser.add_argument("--quick", action="store_true")
-    args = parser.parse_args(argv)
-    params = load_toml(args.params) if args.params else preset(args.preset)
-    print(run_report(ReportConfig(params, args.order, args.quick), args.out, only=[name]) / f"{name}.md")

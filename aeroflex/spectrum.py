@@ -8,14 +8,14 @@ import numpy as np
 import pandas as pd
 
 from .model import Model
-from .parameters import Parameters
+from .parameters import Controller, Parameters
 
 __all__ = [
     "Spectrum",
     "damping_ratio",
     "relative_mismatch",
     "sort_eigenvalues",
-    "spectrum",
+    "spectrum_of",
     "spectral_abscissa",
     "convergence_table",
     "converged_order",
@@ -33,21 +33,24 @@ ACCUMULATION_NOTE = (
 def sort_eigenvalues(values: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
     """Order eigenvalues by real part, descending.
 
-    Real parts equal to within ``rtol`` times the largest modulus count as equal and are then ordered
-    by natural frequency ascending; each conjugate pair is adjacent with the positive imaginary part
-    first. So an undamped model lists its lowest modes first.
+    Two neighbouring real parts count as equal when they differ by at most ``rtol`` times the larger
+    modulus of the two (round-off of a conjugate pair, or the zero real parts of an undamped model);
+    equal real parts are then ordered by natural frequency ascending, and each conjugate pair is
+    adjacent with the positive imaginary part first. The tolerance is local, so a slow mode is never
+    swallowed by the scale of a fast one: the first entry always has the largest real part.
     """
     values = np.asarray(values, dtype=complex).ravel()
     if values.size == 0:
         return values
-    tol = rtol * np.max(np.abs(values))
     by_real = values[np.argsort(-values.real, kind="stable")]
-    # Clusters of (chained) equal real parts, then frequency and sign of the imaginary part inside.
-    cluster = np.concatenate([[0], np.cumsum(-np.diff(by_real.real) > tol)])
-    freq = np.abs(by_real)
-    # Conjugates have equal modulus up to round-off: compare frequencies on the same tolerance.
-    freq_key = np.round(freq / max(tol, np.finfo(float).tiny))
-    order = np.lexsort((-by_real.imag, freq_key, cluster))
+    modulus = np.abs(by_real)
+    local = rtol * np.maximum(modulus[:-1], modulus[1:])
+    cluster = np.concatenate([[0], np.cumsum(-np.diff(by_real.real) > local)])
+    # Conjugates have equal modulus up to round-off: compare frequencies on the cluster's tolerance.
+    scale = np.zeros(cluster[-1] + 1)
+    np.maximum.at(scale, cluster, modulus)
+    tol = np.maximum(rtol * scale[cluster], np.finfo(float).tiny)
+    order = np.lexsort((-by_real.imag, np.round(modulus / tol), cluster))
     return by_real[order]
 
 
@@ -70,7 +73,7 @@ def spectral_abscissa(matrices: np.ndarray) -> np.ndarray:
     return np.linalg.eigvals(matrices).real.max(axis=-1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Spectrum:
     """Eigenvalues of one state matrix, sorted as `sort_eigenvalues` says.
 
@@ -79,13 +82,14 @@ class Spectrum:
     eigenvalues : ndarray of complex, 1/s
     order : int
         Basis functions per field.
-    speed_ratio : float
+    airspeed : float
+        U, m/s.
     closed_loop : bool
     """
 
     eigenvalues: np.ndarray
     order: int
-    speed_ratio: float
+    airspeed: float
     closed_loop: bool
 
     @property
@@ -116,10 +120,18 @@ class Spectrum:
         )
 
 
-def spectrum(model: Model, speed_ratio: float = 1.0, *, closed_loop: bool = True) -> Spectrum:
-    """Sorted spectrum of the model at a speed ratio, closed loop (the paper's law) or open loop."""
-    values = np.linalg.eigvals(model.state_matrix(speed_ratio, closed_loop=closed_loop))
-    return Spectrum(sort_eigenvalues(values), model.order, float(speed_ratio), closed_loop)
+def spectrum_of(
+    model: Model,
+    airspeed: float | None = None,
+    *,
+    closed_loop: bool = True,
+    controller: Controller | None = None,
+) -> Spectrum:
+    """Sorted spectrum of the model at airspeed U (m/s, default U_ref), closed loop (the paper's
+    law, with the model's controller or `controller`) or open loop."""
+    values = np.linalg.eigvals(model.state_matrix(airspeed, controller=controller, closed_loop=closed_loop))
+    u = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    return Spectrum(sort_eigenvalues(values), model.order, u, closed_loop)
 
 
 def kelvin_voigt_cutoff(parameters: Parameters) -> float:
@@ -140,7 +152,7 @@ def convergence_table(
     parameters: Parameters,
     order: int,
     *,
-    speed_ratio: float = 1.0,
+    airspeed: float | None = None,
     closed_loop: bool = True,
     count: int | None = None,
 ) -> pd.DataFrame:
@@ -153,7 +165,7 @@ def convergence_table(
         (``|λ_N − λ_2N| / |λ_2N|``, the estimated error of the order-N value).
     """
     coarse, fine = (
-        spectrum(Model.build(parameters, n), speed_ratio, closed_loop=closed_loop).eigenvalues
+        spectrum_of(Model.build(parameters, n), airspeed, closed_loop=closed_loop).eigenvalues
         for n in (order, 2 * order)
     )
     coarse = coarse[coarse.real > kelvin_voigt_cutoff(parameters)][:count]
@@ -168,11 +180,11 @@ def convergence_table(
 
 
 def converged_order(
-    parameters: Parameters, tol: float = 1e-9, *, max_order: int = 40, speed_ratio: float = 1.0
+    parameters: Parameters, tol: float = 1e-9, *, max_order: int = 32, airspeed: float | None = None
 ) -> int:
     """Smallest N whose closed-loop eigenvalues right of −1/(2η) agree with order 2N to `tol`."""
     for order in range(2, max_order + 1):
-        table = convergence_table(parameters, order, speed_ratio=speed_ratio)
+        table = convergence_table(parameters, order, airspeed=airspeed)
         if len(table) and table["relative_error"].max() <= tol:
             return order
     raise RuntimeError(f"no order up to {max_order} reaches relative agreement {tol}")

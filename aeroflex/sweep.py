@@ -10,14 +10,19 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor
+from dataclasses import dataclass
 from typing import TypeVar
 
 import numpy as np
+import pandas as pd
 
+from .limits import check_memory
 from .model import Model
+from .parameters import Controller
 from .progress import progress_bar
+from .spectrum import spectral_abscissa
 
-__all__ = ["map_chunks", "map_points", "abscissa_map", "CHUNK_SIZE"]
+__all__ = ["map_chunks", "map_points", "abscissa_map", "AbscissaMap", "CHUNK_SIZE"]
 
 CHUNK_SIZE = 256
 """Grid points per chunk: large enough to amortise the Python overhead, small enough that a
@@ -87,39 +92,86 @@ class _AbscissaChunk:
         self.model, self.closed_loop = model, closed_loop
 
     def __call__(self, s, k1, k2, eps1, eps2) -> np.ndarray:
-        a = self.model.state_matrix(s, k1=k1, k2=k2, eps1=eps1, eps2=eps2, closed_loop=self.closed_loop)
-        return np.linalg.eigvals(a).real.max(axis=-1)
+        matrices = self.model._state_matrix(
+            s, k1=k1, k2=k2, eps1=eps1, eps2=eps2, closed_loop=self.closed_loop
+        )
+        return spectral_abscissa(matrices)
+
+
+@dataclass(frozen=True, eq=False)
+class AbscissaMap:
+    """Spectral abscissa over a grid of airspeeds and controller values, from `abscissa_map`.
+
+    Attributes
+    ----------
+    airspeed, k1, k2, eps1, eps2 : ndarray
+        The grid, broadcast to one shape (m/s, N·s/m, N·m·s/rad, 1/s, 1/s).
+    abscissa : ndarray
+        Largest real part of the eigenvalues at each grid point, 1/s; same shape.
+    closed_loop : bool
+    """
+
+    airspeed: np.ndarray
+    k1: np.ndarray
+    k2: np.ndarray
+    eps1: np.ndarray
+    eps2: np.ndarray
+    abscissa: np.ndarray
+    closed_loop: bool
+
+    @property
+    def varying(self) -> tuple[str, ...]:
+        """Names of the grid variables that take more than one value."""
+        return tuple(name for name in GRID_NAMES if np.ptp(getattr(self, name)) > 0)
+
+    def to_frame(self) -> pd.DataFrame:
+        """Long table: one row per grid point, columns ``airspeed, k1, k2, eps1, eps2, abscissa``."""
+        return pd.DataFrame({name: getattr(self, name).ravel() for name in (*GRID_NAMES, "abscissa")})
+
+    def plot(self, ax=None):
+        """Draw the map (a curve over one varying variable, a colour map over two); see
+        `aeroflex.plots.abscissa_map_plot`."""
+        from .plots import abscissa_map_plot
+
+        return abscissa_map_plot(self, ax=ax)
+
+
+GRID_NAMES = ("airspeed", "k1", "k2", "eps1", "eps2")
 
 
 def abscissa_map(
     model: Model,
     *,
-    speed_ratio=1.0,
+    airspeed=None,
     k1=None,
     k2=None,
     eps1=None,
     eps2=None,
+    controller: Controller | None = None,
     closed_loop: bool = True,
     executor: Executor | None = None,
     chunk_size: int = CHUNK_SIZE,
     progress: bool = False,
-) -> np.ndarray:
-    """Spectral abscissa (1/s) over a grid of speed ratios and controller values.
+) -> AbscissaMap:
+    """Spectral abscissa (1/s) over a grid of airspeeds (m/s) and controller values.
 
-    The arguments broadcast against each other like those of `Model.state_matrix`; the result has
-    their broadcast shape. Only eigenvalues are computed (no eigenvectors), chunk by chunk.
+    The arguments broadcast against each other like those of `Model.state_matrix` (default: the
+    reference airspeed and the model's or `controller`'s values); the map has their broadcast
+    shape. Only eigenvalues are computed (no eigenvectors), chunk by chunk, on `executor` if given.
     """
-    c = model.parameters.controller
+    c = controller or model.parameters.controller
+    u = model.parameters.aero.U_ref if airspeed is None else airspeed
     values = [
-        speed_ratio,
+        u,
         c.k1 if k1 is None else k1,
         c.k2 if k2 is None else k2,
         c.eps1 if eps1 is None else eps1,
         c.eps2 if eps2 is None else eps2,
     ]
     grids = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in values])
-    shape = grids[0].shape
-    flat = [np.ascontiguousarray(g).ravel() for g in grids]
+    ratios = model.speed_ratio(grids[0])
+    flat = [np.ascontiguousarray(g).ravel() for g in (np.broadcast_to(ratios, grids[0].shape), *grids[1:])]
+    check_memory(chunk_size * (2 * model.size) ** 2 * 8 * 3, "a chunk of the abscissa map")
     out = map_chunks(
         _AbscissaChunk(model, closed_loop),
         flat,
@@ -128,4 +180,4 @@ def abscissa_map(
         progress=progress,
         desc="spectral abscissa",
     )
-    return out.reshape(shape)
+    return AbscissaMap(*(np.array(g) for g in grids), out.reshape(grids[0].shape), closed_loop)

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from .errors import NumericalError
+
 __all__ = ["Branches", "track"]
 
 
@@ -40,6 +42,8 @@ class Branches:
 
 
 def _eig(matrices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    if not np.isfinite(matrices).all():
+        raise NumericalError("the state matrices overflow: the parameter set is numerically degenerate here")
     values, vectors = np.linalg.eig(matrices)
     return values, vectors / np.linalg.norm(vectors, axis=-2, keepdims=True)
 

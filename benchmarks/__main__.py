@@ -59,10 +59,10 @@ def sweep_overhead(model: Model) -> dict:
     c = model.parameters.controller
     k1 = np.linspace(0.0, 4 * c.k1, 100)[:, None]
     k2 = np.linspace(0.0, 4 * c.k2, 100)[None, :]
-    prebuilt = model.state_matrix(1.0, k1=k1, k2=k2)
+    prebuilt = model.state_matrix(k1=k1, k2=k2)
     bare = best_of(lambda: np.linalg.eigvals(prebuilt).real.max(axis=-1))
     ours = best_of(lambda: abscissa_map(model, k1=k1, k2=k2))
-    assert np.array_equal(abscissa_map(model, k1=k1, k2=k2), np.linalg.eigvals(prebuilt).real.max(axis=-1))
+    assert np.array_equal(abscissa_map(model, k1=k1, k2=k2).abscissa, np.linalg.eigvals(prebuilt).real.max(axis=-1))
     # The route without aeroflex: assemble, StateSpace, feedback, poles at every point (on a sample).
     sample = [(float(a), float(b)) for a in k1[::10, 0] for b in k2[0, ::5]]
     params = model.parameters
@@ -70,7 +70,7 @@ def sweep_overhead(model: Model) -> dict:
     def naive() -> None:
         for a, b in sample:
             m = Model.build(params.replace(k1=a, k2=b), model.order)
-            control.feedback(m.plant(1.0), m.feedback_gain()).poles().real.max()
+            control.feedback(m.plant(), m.feedback_gain()).poles().real.max()
 
     naive_per_point = best_of(naive, 1) / len(sample)
     return {
@@ -89,7 +89,7 @@ def flutter_cost(model: Model) -> dict:
     bnd = flutter_boundary(model, (0.0, top), closed_loop=False, rtol=TOLERANCE)
     step = 1e-3 * bnd.speed
     grid = np.arange(0.0, top + step, step)
-    abscissa = abscissa_map(model, speed_ratio=grid / model.parameters.aero.U_ref, closed_loop=False)
+    abscissa = abscissa_map(model, airspeed=grid, closed_loop=False).abscissa
     first = grid[np.argmax(abscissa > 0)]
     return {
         "flutter_speed": bnd.speed,
@@ -133,29 +133,29 @@ def accuracy_per_dof() -> dict:
     }
 
 
+def traced(func) -> tuple[float, int]:
+    """Wall time (s) and peak traced memory (bytes) of one call."""
+    tracemalloc.start()
+    start = time.perf_counter()
+    func()
+    elapsed = time.perf_counter() - start
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return elapsed, peak
+
+
 def growth() -> dict:
     """Time and peak traced memory against the order N and against the sweep size."""
     p = preset("paper")
     by_order = []
     for n in (4, 8, 16, 32):
-        tracemalloc.start()
-        start = time.perf_counter()
-        m = Model.build(p, n)
-        np.linalg.eigvals(m.state_matrix())
-        elapsed = time.perf_counter() - start
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
+        elapsed, peak = traced(lambda n=n: np.linalg.eigvals(Model.build(p, n).state_matrix()))
         by_order.append({"order": n, "states": 4 * n, "seconds": elapsed, "peak_MiB": peak / 2**20})
     model = Model.build(p, DEFAULT_ORDER)
     by_grid = []
     for points in (100, 1_000, 10_000):
         k1 = np.linspace(0.0, 2e4, points)
-        tracemalloc.start()
-        start = time.perf_counter()
-        abscissa_map(model, k1=k1)
-        elapsed = time.perf_counter() - start
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
+        elapsed, peak = traced(lambda k1=k1: abscissa_map(model, k1=k1))
         by_grid.append({"points": points, "seconds": elapsed, "peak_MiB": peak / 2**20})
     return {
         "by_order": by_order,

@@ -1,7 +1,7 @@
 """A finite-element peer of aeroflex's basis, built with scikit-fem on the same weak form.
 
 Cubic Hermite elements (C¹) for bending, quadratic Lagrange elements for twist; the store and the
-tip inputs enter at y = l as in DESIGN.md section 2; the root conditions remove the DOFs at y = 0.
+tip inputs enter at y = l as in docs/model.md; the root conditions remove the DOFs at y = 0.
 Used only by the benchmarks (scikit-fem is the ``bench`` extra, not a runtime dependency).
 """
 

@@ -1,4 +1,21 @@
-"""Studies of the aeroflex report: one module per page, each with ``run(page)``.
+"""The studies of the aeroflex report, installed as `aeroflex.studies`: one module per page.
 
-Run them all with ``aeroflex report``, or one alone with ``python -m studies.<name>``.
+Each module has a ``TITLE`` and a ``run(page)`` that fills an `aeroflex.page.Page`. `STUDIES` lists
+them in page order. Run them all with ``aeroflex report``, some with ``aeroflex report --only NAME``,
+or one with ``python -m aeroflex.studies NAME [report options]``.
 """
+
+from . import certificate, flutter, gain_design, loci, margins, simulation, spectrum
+
+__all__ = ["STUDIES"]
+
+STUDIES = {
+    "simulation": simulation,
+    "spectrum": spectrum,
+    "loci": loci,
+    "flutter": flutter,
+    "margins": margins,
+    "certificate": certificate,
+    "gain_design": gain_design,
+}
+"""Study modules of the default report by name, in page order."""

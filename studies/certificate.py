@@ -3,39 +3,49 @@ the closed-loop flutter speed."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.certificate import (
-    CertificateError,
-    against_spectrum,
-    certified_speed,
-    optimise,
-    trajectory_check,
-)
-from aeroflex.flutter import flutter_boundary
-from aeroflex.report import Page, study_main
+from aeroflex.certificate import CertificateError, against_spectrum, compare, optimise, trajectory_check
+from aeroflex.page import Page
 from aeroflex.simulate import static_state
 from aeroflex.spectrum import spectral_abscissa
-from studies.simulation import TIP_FORCE, TIP_MOMENT
+from aeroflex.studies.simulation import TIP_FORCE, TIP_MOMENT
+
+TITLE = "The paper's Lyapunov certificate against the spectrum"
 
 
 def run(page: Page) -> None:
-    page.title = "The paper's Lyapunov certificate against the spectrum"
     cfg = page.config
     p = cfg.parameters
+    model = Model.build(p, cfg.order)
     try:
-        paper_eps = optimise(p)
+        paper = compare(model, speed_restarts=3)
     except CertificateError as exc:
         page.text(f"The certificate does not apply to this parameter set: {exc}.")
         return
-    model = Model.build(p, cfg.order)
-    free = optimise(p, free_eps=True, restarts=3)
+    free = None if cfg.quick else compare(model, free_eps=True, restarts=3, speed_restarts=3)
+    free_cert = free.certificate if free else optimise(p, free_eps=True, restarts=3)
     rows = []
-    for label, cert in (("paper's ε", paper_eps), ("ε free within its bounds", free)):
-        sa = float(spectral_abscissa(model.state_matrix(eps1=cert.eps1, eps2=cert.eps2)))
+    for label, cert, comparison in (
+        ("paper's ε", paper.certificate, paper),
+        ("ε free within its bounds", free_cert, free),
+    ):
+        sa = (
+            comparison.spectral_abscissa
+            if comparison
+            else float(
+                spectral_abscissa(
+                    model.state_matrix(
+                        controller=dataclasses.replace(p.controller, eps1=cert.eps1, eps2=cert.eps2)
+                    )
+                )
+            )
+        )
         rows.append(
             {
                 "choice": label,
@@ -54,24 +64,26 @@ def run(page: Page) -> None:
         "−2·s(A_N) is the true decay rate of the energy of the model; their ratio is the conservatism."
         + (
             " Some aerodynamic coefficients are negative: the bounds use their absolute values."
-            if paper_eps.absolute_values_used
+            if paper.certificate.absolute_values_used
             else ""
         )
     )
     page.table(pd.DataFrame(rows), "eps", "The paper's ε against the free optimum")
     page.table(
-        pd.DataFrame([paper_eps.multipliers]), "multipliers", "Multipliers of the paper's-ε certificate"
+        pd.DataFrame([paper.certificate.multipliers]),
+        "multipliers",
+        "Multipliers of the paper's-ε certificate",
     )
-    ratios = [0.5, 1.0] if cfg.quick else [0.5, 1.0, 1.5]
+    u_ref = p.aero.U_ref
+    airspeeds = u_ref * np.array([0.5, 1.0] if cfg.quick else [0.5, 1.0, 1.5])
     k1 = p.controller.k1 * np.array([0.2, 1.0, 5.0])
     k2 = p.controller.k2 * np.array([0.2, 1.0, 5.0])
-    table = against_spectrum(model, k1, k2, ratios)
+    table = against_spectrum(model, k1, k2, airspeeds)
     page.table(table, "gains", "Λ does not depend on the gains, the spectrum does")
-    speeds = np.linspace(0.0, 1.6, 5 if cfg.quick else 9)
-    lam = [optimise(p, speed_ratio=s, restarts=3).rate for s in speeds]
-    decay = -2 * spectral_abscissa(model.state_matrix(speeds))
+    u = u_ref * np.linspace(0.0, 1.6, 5 if cfg.quick else 9)
+    lam = [optimise(p, airspeed=speed, restarts=3).rate for speed in u]
+    decay = -2 * spectral_abscissa(model.state_matrix(u))
     fig, ax = plt.subplots(figsize=(7, 4))
-    u = speeds * p.aero.U_ref
     ax.semilogy(u, decay, "o-", label="−2 s(A_N): true energy decay rate")
     ax.semilogy(u, lam, "s-", label="Λ: certified rate (paper's ε)")
     ax.set(xlabel="airspeed U (m/s)", ylabel="rate (1/s)", title="Certified against true decay rate")
@@ -79,7 +91,7 @@ def run(page: Page) -> None:
     ax.legend()
     page.figure(fig, "rates", "Certified rate Λ and true energy decay rate against airspeed")
     times = np.linspace(0.0, 10.0, 201)
-    check = trajectory_check(model, paper_eps, static_state(model, TIP_FORCE, TIP_MOMENT), times)
+    check = trajectory_check(model, paper.certificate, static_state(model, TIP_FORCE, TIP_MOMENT), times)
     worst = check[["energy_ratio", "omega_ratio", "omega_y_ratio", "phi_ratio"]].max()
     page.table(
         pd.DataFrame([worst.to_dict()]),
@@ -87,25 +99,19 @@ def run(page: Page) -> None:
         "Largest ratio of each quantity to its certified bound along the closed-loop response of the "
         "simulation study over 10 s (≤ 1: the bound holds)",
     )
-    top = 30.0 * p.aero.U_ref
-    flutter = flutter_boundary(model, (0.0, top))
-    fixed_speed = certified_speed(p, restarts=3)
-    free_speed = fixed_speed if cfg.quick else certified_speed(p, free_eps=True, restarts=3)
+    lo, hi = paper.flutter.speed_range
     page.table(
         pd.DataFrame(
             [
                 {
-                    "certified speed, paper's ε (m/s)": fixed_speed,
-                    "certified speed, ε free (m/s)": free_speed,
-                    "closed-loop flutter speed (m/s)": flutter.speed,
-                    "flutter search": f"{flutter.status}, 0 to {top:g} m/s",
+                    "certified speed, paper's ε (m/s)": paper.certified_speed,
+                    "certified speed, ε free (m/s)": free.certified_speed if free else np.nan,
+                    "closed-loop flutter speed (m/s)": paper.flutter.speed,
+                    "flutter search": f"{paper.flutter.status}, {lo:g} to {hi:g} m/s",
                 }
             ]
         ),
         "speeds",
-        "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed",
+        "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed"
+        + (" (ε free: not computed in the quick configuration)" if cfg.quick else ""),
     )
-
-
-if __name__ == "__main__":
-    study_main("certificate")

@@ -8,15 +8,17 @@ import pandas as pd
 
 from aeroflex import Model
 from aeroflex.flutter import boundary_table, flutter_boundary
-from aeroflex.report import Page, study_main
+from aeroflex.page import Page
+from aeroflex.parameters import SPEED_RANGE_FACTOR
+
+TITLE = "Flutter and divergence boundaries"
 
 
 def run(page: Page) -> None:
-    page.title = "Flutter and divergence boundaries"
     cfg = page.config
     p = cfg.parameters
     model = Model.build(p, cfg.order)
-    top = 30.0 * p.aero.U_ref
+    top = p.default_speed_range()[1]
     rows = []
     for closed in (False, True):
         b = flutter_boundary(model, (0.0, top), closed_loop=closed)
@@ -34,7 +36,9 @@ def run(page: Page) -> None:
                 ),
             )
         )
-    page.text(f"Speed range 0 to {top:g} m/s (30 U_ref). Crossings refined to 1e-8 relative.")
+    page.text(
+        f"Speed range 0 to {top:g} m/s ({SPEED_RANGE_FACTOR:g} U_ref). Crossings refined to 1e-8 relative."
+    )
     page.table(pd.DataFrame(rows), "boundaries", "Lowest crossing and unstable windows (m/s, rad/s)")
     n = 3 if cfg.quick else 7
     k1 = np.linspace(0.0, 2 * p.controller.k1, n)
@@ -49,7 +53,3 @@ def run(page: Page) -> None:
     ax.set(xlabel="k2 (N·m·s/rad)", ylabel="k1 (N·s/m)", title="Closed-loop flutter speed over the gains")
     ax.legend()
     page.figure(fig, "gain_grid", "Closed-loop flutter speed against k1 and k2")
-
-
-if __name__ == "__main__":
-    study_main("flutter")

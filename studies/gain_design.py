@@ -10,44 +10,46 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.report import Page, study_main
-from aeroflex.simulate import response, static_state, tip_effort
-from aeroflex.spectrum import spectral_abscissa
-from studies.simulation import TIP_FORCE, TIP_MOMENT
+from aeroflex.page import Page
+from aeroflex.simulate import peak_effort, static_state
+from aeroflex.studies.simulation import TIP_FORCE, TIP_MOMENT
+from aeroflex.sweep import abscissa_map
+
+TITLE = "Gain design under a tip-effort bound"
 
 HIGH_SPEED_RATIO = 2.0
 EFFORT_FACTOR = 2.0
 """Effort bound: peak |L_tip| and |M_tip| at most this many times those of the paper's gains."""
 
 
-def peak_effort(model: Model, k1: float, k2: float, duration: float = 3.0, samples: int = 601) -> np.ndarray:
-    """Peak |L_tip| (N) and |M_tip| (N·m) from the released static deflection of the simulation study."""
+def _peaks(model: Model, k1: float, k2: float) -> np.ndarray:
+    """Peak |L_tip| (N) and |M_tip| (N·m) over 3 s from the released static deflection of the
+    simulation study."""
     controller = dataclasses.replace(model.parameters.controller, k1=k1, k2=k2)
     x0 = static_state(model, TIP_FORCE, TIP_MOMENT)
-    states = response(model, x0, np.linspace(0.0, duration, samples), controller=controller)
-    return np.abs(tip_effort(model, states, controller)).max(axis=1)
+    return peak_effort(model, x0, np.linspace(0.0, 3.0, 601), controller)
 
 
 def run(page: Page) -> None:
-    page.title = "Gain design under a tip-effort bound"
     cfg = page.config
     p = cfg.parameters
-    c = p.controller
+    c, scale = p.controller, p.controller.scales()
     model = Model.build(p, cfg.order)
     n = 15 if cfg.quick else 41
-    k1 = np.linspace(0.0, 4 * (c.k1 or 5000.0), n)
-    k2 = np.linspace(0.0, 4 * (c.k2 or 2500.0), n)
+    k1 = np.linspace(0.0, 4 * scale.k1, n)
+    k2 = np.linspace(0.0, 4 * scale.k2, n)
     g1, g2 = np.meshgrid(k1, k2, indexing="ij")
-    maps = {s: spectral_abscissa(model.state_matrix(s, k1=g1, k2=g2)) for s in (1.0, HIGH_SPEED_RATIO)}
+    speeds = p.aero.U_ref * np.array([1.0, HIGH_SPEED_RATIO])
+    maps = {u: abscissa_map(model, airspeed=u, k1=g1, k2=g2).abscissa for u in speeds}
     coarse = slice(None, None, 4 if not cfg.quick else 2)
     c1, c2 = k1[coarse], k2[coarse]
-    efforts = np.array([[peak_effort(model, a, b) for b in c2] for a in c1])
-    limit = EFFORT_FACTOR * peak_effort(model, c.k1, c.k2)
+    efforts = np.array([[_peaks(model, a, b) for b in c2] for a in c1])
+    limit = EFFORT_FACTOR * _peaks(model, c.k1, c.k2)
     allowed = np.all(efforts <= limit, axis=-1)
-    abscissa = maps[1.0][coarse, coarse]
+    abscissa = maps[speeds[0]][coarse, coarse]
     best = np.unravel_index(np.argmin(np.where(allowed, abscissa, np.inf)), abscissa.shape)
     fig, axes = plt.subplots(1, 2, figsize=(13, 5))
-    for ax, (s, values) in zip(axes, maps.items()):
+    for ax, (u, values) in zip(axes, maps.items()):
         mesh = ax.pcolormesh(k2, k1, values, shading="nearest", cmap="viridis_r")
         plt.colorbar(mesh, ax=ax, label="spectral abscissa (1/s)")
         ax.contour(c2, c1, allowed.astype(float), levels=[0.5], colors="w", linewidths=1.2)
@@ -56,15 +58,15 @@ def run(page: Page) -> None:
         ax.set(
             xlabel="k2 (N·m·s/rad)",
             ylabel="k1 (N·s/m)",
-            title=f"Spectral abscissa at U = {s * p.aero.U_ref:g} m/s",
+            title=f"Spectral abscissa at U = {u:g} m/s",
         )
         ax.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
     page.figure(fig, "maps", "Spectral abscissa over the gains; white line: the effort bound")
     rows = []
     for label, a, b in (("paper", c.k1, c.k2), ("best under the bound", c1[best[0]], c2[best[1]])):
-        sa = [float(spectral_abscissa(model.state_matrix(s, k1=a, k2=b))) for s in (1.0, HIGH_SPEED_RATIO)]
-        peaks = peak_effort(model, a, b)
+        sa = abscissa_map(model, airspeed=speeds, k1=a, k2=b).abscissa
+        peaks = _peaks(model, a, b)
         rows.append(
             {
                 "gains": label,
@@ -83,7 +85,3 @@ def run(page: Page) -> None:
         "of the simulation study. The search runs on the coarse grid where the effort is simulated."
     )
     page.table(pd.DataFrame(rows), "best", "The paper's gains against the best gains under the effort bound")
-
-
-if __name__ == "__main__":
-    study_main("gain_design")

@@ -6,12 +6,13 @@ import matplotlib.pyplot as plt
 
 from aeroflex import Model
 from aeroflex.locus import airspeed_locus, gain_locus
-from aeroflex.plots import plot_airspeed_locus, plot_gain_locus
-from aeroflex.report import Page, study_main
+from aeroflex.page import Page
+from aeroflex.plots import gain_locus_plot
+
+TITLE = "Root loci against the gains and airspeed"
 
 
 def run(page: Page) -> None:
-    page.title = "Root loci against the gains and airspeed"
     cfg = page.config
     model = Model.build(cfg.parameters, cfg.order)
     c = cfg.parameters.controller
@@ -22,17 +23,17 @@ def run(page: Page) -> None:
     )
     fig, axes = plt.subplots(1, 3, figsize=(19, 6))
     for ax, vary in zip(axes, ("k1", "k2", "ray")):
-        plot_gain_locus(gain_locus(model, vary), ax)
+        gain_locus_plot(gain_locus(model, vary), ax)
     fig.tight_layout()
     page.figure(
         fig, "gains", f"Loci against k1 (0 to {100 * c.k1:g}), k2 (0 to {100 * c.k2:g}) and κ on the ray"
     )
-    top = 4.0 * cfg.parameters.aero.U_ref if cfg.quick else 30.0 * cfg.parameters.aero.U_ref
+    top = 4.0 * cfg.parameters.aero.U_ref if cfg.quick else cfg.parameters.default_speed_range()[1]
     for closed in (False, True):
         loop = "closed" if closed else "open"
         locus = airspeed_locus(model, (0.0, top), closed_loop=closed, points=21 if cfg.quick else 61)
         page.figure(
-            plot_airspeed_locus(locus),
+            locus.plot().figure,
             f"airspeed_{loop}",
             f"{loop.capitalize()} loop against airspeed, 0 to {top:g} m/s: branches and V-g-f",
         )
@@ -42,7 +43,3 @@ def run(page: Page) -> None:
             f"airspeed_{loop}",
             f"{loop.capitalize()}-loop branches against airspeed (every row in the CSV; a sample shown)",
         )
-
-
-if __name__ == "__main__":
-    study_main("loci")

@@ -7,15 +7,16 @@ import numpy as np
 
 from aeroflex import Model
 from aeroflex.margins import margins_table
-from aeroflex.report import Page, study_main
+from aeroflex.page import Page
+
+TITLE = "Margins against airspeed"
 
 
 def run(page: Page) -> None:
-    page.title = "Margins against airspeed"
     cfg = page.config
     model = Model.build(cfg.parameters, cfg.order)
-    ratios = np.linspace(0.0, 4.0, 3 if cfg.quick else 9)
-    table = margins_table(model, ratios, disk=not cfg.quick)
+    airspeeds = cfg.parameters.aero.U_ref * np.linspace(0.0, 4.0, 3 if cfg.quick else 9)
+    table = margins_table(model, airspeeds, disk=not cfg.quick)
     page.text(
         "Each loop is broken at the plant input with the other closed. `*_wcg` is the gain-crossover "
         "frequency (where the phase margin is read), `*_wcp` the phase-crossover frequency (gain margin), "
@@ -46,7 +47,3 @@ def run(page: Page) -> None:
     axes[2].legend()
     fig.tight_layout()
     page.figure(fig, "plot", "Margins, spectral abscissa and damping against airspeed")
-
-
-if __name__ == "__main__":
-    study_main("margins")

@@ -8,8 +8,10 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.report import Page, study_main
-from aeroflex.simulate import response, static_state, tip_effort
+from aeroflex.page import Page
+from aeroflex.simulate import response, static_state
+
+TITLE = "Paper simulations: open and closed loop"
 
 TIP_FORCE, TIP_MOMENT = 1.0e4, 5.0e3
 """Static tip loads of the initial condition: N and N·m."""
@@ -21,8 +23,9 @@ def simulate(model: Model, duration: float, samples: int) -> dict:
     times = np.linspace(0.0, duration, samples)
     out = {"times": times, "x0": x0}
     for loop in ("open", "closed"):
-        out[loop] = response(model, x0, times, closed_loop=loop == "closed")
-    out["effort"] = tip_effort(model, out["closed"])  # [L_tip, M_tip](t)
+        result = response(model, x0, times, closed_loop=loop == "closed")
+        out[loop] = result.states.T
+    out["effort"] = result.inputs  # [L_tip, M_tip](t) of the closed loop
     return out
 
 
@@ -37,7 +40,6 @@ def _field_map(ax, model, states, times, which, title):
 
 
 def run(page: Page) -> None:
-    page.title = "Paper simulations: open and closed loop"
     cfg = page.config
     model = Model.build(cfg.parameters, cfg.order)
     duration = 4.0 if cfg.quick else 10.0
@@ -91,7 +93,3 @@ def run(page: Page) -> None:
         "energy",
         "Energy and peak effort at a few times",
     )
-
-
-if __name__ == "__main__":
-    study_main("simulation")

@@ -6,20 +6,21 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from aeroflex import Model, convergence_table, spectrum
-from aeroflex.report import Page, study_main
+from aeroflex import Model, convergence_table, spectrum_of
+from aeroflex.page import Page
 from aeroflex.spectrum import kelvin_voigt_cutoff, relative_mismatch
+
+TITLE = "Spectrum, convergence and modal reduction"
 
 
 def run(page: Page) -> None:
-    page.title = "Spectrum, convergence and modal reduction"
     cfg = page.config
     p = cfg.parameters
     model = Model.build(p, cfg.order)
     cutoff = kelvin_voigt_cutoff(p)
-    opened, closed = spectrum(model, closed_loop=False), spectrum(model)
+    opened, closed = spectrum_of(model, closed_loop=False), spectrum_of(model)
     fig, ax = plt.subplots(figsize=(8, 6))
-    fine = spectrum(Model.build(p, 3 * cfg.order)).eigenvalues
+    fine = spectrum_of(Model.build(p, 3 * cfg.order)).eigenvalues
     ax.plot(fine.real, fine.imag, ".", color="0.7", ms=4, label=f"closed loop, N = {3 * cfg.order}")
     ax.plot(opened.eigenvalues.real, opened.eigenvalues.imag, "x", label="open loop")
     ax.plot(closed.eigenvalues.real, closed.eigenvalues.imag, "o", mfc="none", label="closed loop")
@@ -54,15 +55,16 @@ def run(page: Page) -> None:
         floatfmt=".2e",
     )
     orders = list(range(2, 11 if cfg.quick else 15))
-    reference = spectrum(Model.build(p, 32)).eigenvalues
+    reference = spectrum_of(Model.build(p, 32)).eigenvalues
     reference = reference[reference.real > cutoff]
-    errors = [relative_mismatch(reference, spectrum(Model.build(p, n)).eigenvalues) for n in orders]
+    errors = [relative_mismatch(reference, spectrum_of(Model.build(p, n)).eigenvalues) for n in orders]
     modes = list(range(2, 4 * cfg.order // 2 + 1, 2))
     full = Model.build(p, max(cfg.order, 12))
-    full_ref = spectrum(full).eigenvalues
+    full_ref = spectrum_of(full).eigenvalues
     full_ref = full_ref[full_ref.real > cutoff]
     modal = [
-        relative_mismatch(full_ref, spectrum(Model.build(p, full.order, modes=r)).eigenvalues) for r in modes
+        relative_mismatch(full_ref, spectrum_of(Model.build(p, full.order, modes=r)).eigenvalues)
+        for r in modes
     ]
     fig, (ax_n, ax_r) = plt.subplots(1, 2, figsize=(12, 4))
     ax_n.semilogy(orders, errors, "o-")
@@ -89,7 +91,3 @@ def run(page: Page) -> None:
         "Modal reduction against the full model",
         floatfmt=".2e",
     )
-
-
-if __name__ == "__main__":
-    study_main("spectrum")

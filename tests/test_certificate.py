@@ -9,7 +9,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from aeroflex import Model, spectrum
+from aeroflex import Model, spectrum_of
 from aeroflex.certificate import (
     CertificateError,
     against_spectrum,
@@ -136,7 +136,7 @@ def test_negative_coefficients_use_absolute_values(unit):
 def test_speed_scaling_of_the_aerodynamic_terms(unit):
     """λ2 = γ_ω + ... is linear in the betas and gammas and in the alphas: at s = 2 the alphas count
     four times and the betas and gammas twice."""
-    at_two = evaluate(unit, speed_ratio=2.0).lambdas["lambda2"]
+    at_two = evaluate(unit, airspeed=2.0 * unit.aero.U_ref).lambdas["lambda2"]
     scaled = evaluate(
         unit.replace(alpha_w=0.4, alpha_phi=1.6, beta_w=0.4, gamma_w=0.6, beta_phi=1.0, gamma_phi=1.2)
     )
@@ -154,7 +154,7 @@ def test_refusal_outside_the_hypotheses(paper, name):
 def test_which_inequality_fails(paper):
     assert "eps1 bound" in evaluate(paper, eps1=1.0).failed
     assert "eps2 bound" in evaluate(paper, eps2=0.0).failed
-    assert "lambda1 > 0" in evaluate(paper, speed_ratio=1e3).failed
+    assert "lambda1 > 0" in evaluate(paper, airspeed=1e3 * paper.aero.U_ref).failed
 
 
 def test_paper_case_is_feasible_at_the_papers_eps(paper):
@@ -163,14 +163,14 @@ def test_paper_case_is_feasible_at_the_papers_eps(paper):
     # re-check from the reported multipliers
     again = evaluate(paper, multipliers=[cert.multipliers[f"r{i}"] for i in range(1, 9)])
     assert again.holds and again.rate == pytest.approx(cert.rate, rel=1e-12)
-    decay = -2 * spectrum(Model.build(paper)).spectral_abscissa
+    decay = -2 * spectrum_of(Model.build(paper)).spectral_abscissa
     assert 0 < cert.rate < decay
     free = optimise(paper, free_eps=True, restarts=3)
     assert free.holds and free.rate >= cert.rate
 
 
 def test_rate_does_not_depend_on_the_gains(paper):
-    table = against_spectrum(Model.build(paper, 6), [1000.0, 5000.0], [500.0, 2500.0], [0.5, 1.0])
+    table = against_spectrum(Model.build(paper, 6), [1000.0, 5000.0], [500.0, 2500.0], [120.0, 240.0])
     for _, group in table.groupby("speed_ratio"):
         assert group["rate"].nunique() == 1 and group["spectral_abscissa"].nunique() == 4
     assert (table["rate"] < table["spectral_energy_rate"]).all()
@@ -243,7 +243,7 @@ def test_trajectory_check_by_hand(paper):
     x0 = np.zeros(2 * model.size)
     x0[0] = 1.0
     check = trajectory_check(model, cert, x0, np.array([0.0, 0.5]))
-    states = response(model, x0, np.array([0.0, 0.5]))
+    states = response(model, x0, np.array([0.0, 0.5])).states.T
     energy = 0.5 * np.sum(states**2, axis=1)
     assert check["energy_ratio"].iloc[1] == pytest.approx(
         energy[1] / (cert.K_E * energy[0] * np.exp(-cert.rate * 0.5))
@@ -262,5 +262,5 @@ def test_certified_speed_limits(paper):
     assert certified_speed(quiet, restarts=2, max_ratio=64) == math.inf
     speed = certified_speed(paper, restarts=3, rtol=1e-3)
     s = speed / paper.aero.U_ref
-    assert optimise(paper, speed_ratio=s, restarts=3).holds
-    assert not optimise(paper, speed_ratio=s * 1.01, restarts=3).holds
+    assert optimise(paper, airspeed=s * paper.aero.U_ref, restarts=3).holds
+    assert not optimise(paper, airspeed=s * 1.01 * paper.aero.U_ref, restarts=3).holds

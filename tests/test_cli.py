@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from aeroflex import Model, spectrum
+from aeroflex import Model, spectrum_of
 from aeroflex.cli import main
 from aeroflex.parameters import NAMES
 
@@ -34,7 +34,7 @@ def test_spectrum_json_keys_and_values(capsys, paper):
     assert list(out["parameters"]) == list(NAMES)
     assert set(out["assumed"]) == set(paper.assumed)
     assert len(out["eigenvalues"]) == 10
-    expected = spectrum(Model.build(paper, 8)).eigenvalues[:10]
+    expected = spectrum_of(Model.build(paper, 8)).eigenvalues[:10]
     got = np.array([e["real"] + 1j * e["imag"] for e in out["eigenvalues"]])
     np.testing.assert_allclose(got, expected, rtol=1e-12)
     assert out["spectral_abscissa"] == pytest.approx(expected[0].real, rel=1e-12)
@@ -91,9 +91,9 @@ def test_spectrum_table_shows_provenance(capsys):
         (["--set", "EI=big"], "is not a number"),
         (["--set", "EI=-1"], "parameter EI = -1.0: must be > 0"),
         (["--preset", "nope"], "unknown preset 'nope'"),
-        (["--order", "0"], "--order = 0: must be an integer >= 1"),
+        (["--order", "0"], "--order = 0: must be an integer from 1 to 64"),
         (["--count", "x"], "--count = 'x'"),
-        (["--airspeed", "-3"], "--airspeed = -3.0"),
+        (["--airspeed", "-3"], "--airspeed = -3: must be a finite number >= 0"),
         (["--airspeed", "3", "--speed-ratio", "1"], "not allowed with"),
         (["--params", "/nonexistent.toml"], "No such file"),
     ],

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import structural
+from helpers import structural
 from scipy.linalg import expm, solve_continuous_lyapunov
 
 from aeroflex import Model

@@ -1,12 +1,12 @@
-"""Eigenvalues against exact transcendental solutions (DESIGN.md section 6)."""
+"""Eigenvalues against exact transcendental solutions (docs/checks.md)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import roots, structural
+from helpers import roots, structural
 
-from aeroflex import Model, spectrum
+from aeroflex import Model, spectrum_of
 
 
 def cantilever_tip_mass(p, count):
@@ -34,7 +34,7 @@ def decoupled(paper):
 
 def test_undamped_frequencies_match_exact_solutions(decoupled):
     exact = np.sort(np.concatenate([cantilever_tip_mass(decoupled, 5), torsion_tip_inertia(decoupled, 5)]))
-    spec = spectrum(Model.build(decoupled, 20))
+    spec = spectrum_of(Model.build(decoupled, 20))
     computed = spec.eigenvalues.imag[spec.eigenvalues.imag > 0][: exact.size]
     assert np.max(np.abs(spec.eigenvalues.real)) == 0.0
     # the lowest 8 of the 10 exact values are below the 6th bending and 6th torsion frequency
@@ -48,7 +48,7 @@ def test_without_store_the_classic_cantilever_roots(paper):
     bending = beta_l**2 / p.wing.l**2 * np.sqrt(p.wing.EI / p.wing.rho)
     torsion = (np.arange(1, 4) - 0.5) * np.pi / p.wing.l * np.sqrt(p.wing.GJ / p.wing.I_w_star)
     exact = np.sort(np.concatenate([bending, torsion]))
-    ev = spectrum(Model.build(p, 20)).eigenvalues
+    ev = spectrum_of(Model.build(p, 20)).eigenvalues
     np.testing.assert_allclose(ev.imag[ev.imag > 0][:4], exact[:4], rtol=1e-9)
 
 
@@ -60,7 +60,7 @@ def test_kelvin_voigt_modes_solve_the_damped_characteristic_equation(decoupled):
         # lambda^2 + eta omega^2 lambda + omega^2 = 0, complex roots while eta omega < 2
         omega = omega[eta * omega < 2]
         expected += list(-0.5 * eta * omega**2 + 1j * omega * np.sqrt(1 - (0.5 * eta * omega) ** 2))
-    ev = spectrum(Model.build(p, 20)).eigenvalues
+    ev = spectrum_of(Model.build(p, 20)).eigenvalues
     for lam in expected:
         assert np.min(np.abs(ev - lam)) / abs(lam) < 1e-9
 
@@ -70,7 +70,7 @@ def test_high_modes_accumulate_at_minus_one_over_eta(decoupled):
     p = decoupled.replace(eta_w=eta, eta_phi=eta)
     near = []
     for order in (8, 16, 32):
-        ev = spectrum(Model.build(p, order)).eigenvalues
+        ev = spectrum_of(Model.build(p, order)).eigenvalues
         distance = np.abs(ev + 1 / eta) * eta
         near.append(int(np.sum(distance < 0.05)))
         # the slow root of the highest discrete mode approaches -1/eta as the order grows
@@ -79,6 +79,6 @@ def test_high_modes_accumulate_at_minus_one_over_eta(decoupled):
     assert near[0] < near[1] < near[2]
     # and never crosses it: every real eigenvalue of a proportional KV model is left of -1/eta or
     # is the fast root of a mode, both < -1/eta for eta omega > 2
-    ev = spectrum(Model.build(p, 32)).eigenvalues
+    ev = spectrum_of(Model.build(p, 32)).eigenvalues
     real = ev[np.abs(ev.imag) == 0].real
     assert np.all(real <= -1 / eta * (1 - 1e-9))

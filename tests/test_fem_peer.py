@@ -19,7 +19,7 @@ def slow(a, cutoff=-25.0):
 
 
 def test_finite_elements_converge_to_the_spectral_eigenvalues(paper):
-    reference = slow(Model.build(paper, 16).state_matrix(1.3))
+    reference = slow(Model.build(paper, 16).state_matrix(1.3 * paper.aero.U_ref))
     errors = []
     for elements in (8, 16, 32):
         fem = slow(closed_loop_matrix(paper, elements, speed_ratio=1.3))

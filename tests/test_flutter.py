@@ -13,7 +13,7 @@ from aeroflex.model import AffineFamily
 
 def test_goland_divergence_speed_matches_the_formula(goland):
     w = goland.wing
-    # U_D = (pi / 2l) sqrt(GJ / (1/2 rho_a c^2 e a_W)), DESIGN.md section 6
+    # U_D = (pi / 2l) sqrt(GJ / (1/2 rho_a c^2 e a_W)), docs/checks.md
     exact = np.pi / (2 * w.l) * np.sqrt(w.GJ / (0.5 * 1.02 * 1.8288**2 * 0.08 * 2 * np.pi))
     bnd = flutter_boundary(Model.build(goland, 12), (0.0, 400.0), closed_loop=False)
     assert bnd.status == "crossing" and bnd.kind == "divergence" and bnd.frequency == 0.0
@@ -108,7 +108,7 @@ def test_statuses_are_answers_not_errors():
 
 
 def test_bad_speed_range_is_refused():
-    with pytest.raises(ParameterError, match="speed_range = 5.0:1.0"):
+    with pytest.raises(ParameterError, match="speed_range = 5:1 m/s: need 0 <= A < B"):
         family_boundary(hump_family(), (5.0, 1.0))
 
 

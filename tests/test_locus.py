@@ -46,7 +46,7 @@ def test_design_point_and_open_loop_limit(paper):
     # κ = 0 on the k1 locus is the loop with only the twist law closed
     only_twist = model.state_matrix(k1=0.0)
     assert same_set(data.poles, np.linalg.eigvals(only_twist), 1e-10)
-    assert same_set(data.design_poles, model.closed_loop().poles(), 1e-10)
+    assert same_set(data.design_poles, model.closed_loop_system().poles(), 1e-10)
 
 
 @pytest.mark.parametrize("vary, expected_degree", [("k1", 1), ("k2", 1), ("ray", 2)])
@@ -117,4 +117,4 @@ def test_airspeed_locus_labels_and_vgf(paper, goland):
     assert bending["damping_ratio"].iloc[0] > 0 > bending["damping_ratio"].iloc[-1]
     g = airspeed_locus(Model.build(goland), (0.0, 100.0), closed_loop=False)
     start = g.values[0][g.relevant]
-    np.testing.assert_allclose(np.sort(start.imag)[:2], Model.build(goland).omega[:2], rtol=1e-12)
+    np.testing.assert_allclose(np.sort(start.imag)[:2], Model.build(goland).frequencies[:2], rtol=1e-12)

@@ -57,13 +57,13 @@ def test_gain_margin_of_a_loop_with_a_phase_crossover():
 
 def test_margins_table_columns_and_values(paper):
     model = Model.build(paper, 6)
-    table = margins_table(model, [0.0, 1.0])
+    table = margins_table(model, [0.0, model.parameters.aero.U_ref])
     assert list(table.columns) == MARGIN_COLUMNS
     assert table["airspeed"].tolist() == [0.0, 240.0]
     assert table["stable"].all()
     # the twist loop never reaches |L| = 1: no crossover, infinite margins stay inf, frequencies NaN
     assert np.isinf(table["M_phase_margin_deg"]).all() and table["M_wcg"].isna().all()
-    spec = np.linalg.eigvals(model.state_matrix(1.0))
+    spec = np.linalg.eigvals(model.state_matrix())
     assert table.loc[1, "spectral_abscissa"] == pytest.approx(spec.real.max(), rel=1e-12)
 
 
@@ -71,7 +71,7 @@ def test_disk_margin_is_below_each_single_loop_disk_margin(paper):
     """Perturbing both loops at once cannot leave more margin than perturbing one alone.
     The single-loop balanced disk margin is 1 / max |S − 1/2| with S = 1/(1 + L)."""
     model = Model.build(paper, 6)
-    dm = margins_table(model, [1.0])["disk_margin"].iloc[0]
+    dm = margins_table(model, [model.parameters.aero.U_ref])["disk_margin"].iloc[0]
     omega = np.geomspace(1e-2, 1e4, 20000)
     for vary in ("k1", "k2"):
         a, b, c, design = loop(model, vary)
@@ -82,6 +82,6 @@ def test_disk_margin_is_below_each_single_loop_disk_margin(paper):
 
 def test_disk_margin_is_undefined_for_an_unstable_loop(goland):
     # the Goland wing without controller diverges beyond 276 m/s
-    table = margins_table(Model.build(goland, 6), [1.0, 3.0])
+    table = margins_table(Model.build(goland, 6), [100.0, 300.0])
     assert table["stable"].tolist() == [True, False]
     assert np.isfinite(table.loc[0, "disk_margin"]) and np.isnan(table.loc[1, "disk_margin"])

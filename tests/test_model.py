@@ -6,18 +6,14 @@ import control
 import numpy as np
 import pytest
 
-from aeroflex import DEFAULT_ORDER, Model, converged_order, convergence_table, sort_eigenvalues, spectrum
+from aeroflex import DEFAULT_ORDER, Model, converged_order, convergence_table, sort_eigenvalues, spectrum_of
 from aeroflex.assembly import assemble
-from aeroflex.spectrum import kelvin_voigt_cutoff
+from aeroflex.spectrum import kelvin_voigt_cutoff, relative_mismatch
 
 
 def converged(params, order, **kw):
-    ev = spectrum(Model.build(params, order), **kw).eigenvalues
+    ev = spectrum_of(Model.build(params, order), **kw).eigenvalues
     return ev[ev.real > kelvin_voigt_cutoff(params)]
-
-
-def max_mismatch(coarse, fine):
-    return max(np.min(np.abs(fine - x)) / abs(x) for x in coarse)
 
 
 def test_stiffness_of_the_basis_is_diagonal():
@@ -32,7 +28,7 @@ def test_modes_are_mass_orthonormal_and_stiffness_diagonal(paper):
     raw = m._raw
     np.testing.assert_allclose(m.modes.T @ raw["mass"] @ m.modes, np.eye(m.size), atol=1e-9)
     np.testing.assert_allclose(
-        m.modes.T @ raw["stiffness"] @ m.modes / np.outer(m.omega, m.omega), np.eye(m.size), atol=1e-9
+        m.modes.T @ raw["stiffness"] @ m.modes / np.outer(m.frequencies, m.frequencies), np.eye(m.size), atol=1e-9
     )
 
 
@@ -40,8 +36,8 @@ def test_modes_are_mass_orthonormal_and_stiffness_diagonal(paper):
 @pytest.mark.parametrize("speed_ratio", [0.0, 1.0, 2.5])
 def test_feedback_route_gives_the_direct_spectrum(paper, order, speed_ratio):
     m = Model.build(paper, order)
-    via_feedback = control.feedback(m.plant(speed_ratio), m.feedback_gain()).poles()
-    direct = m.closed_loop(speed_ratio).poles()
+    via_feedback = control.feedback(m.plant(speed_ratio * paper.aero.U_ref), m.feedback_gain()).poles()
+    direct = m.closed_loop_system(speed_ratio * paper.aero.U_ref).poles()
     np.testing.assert_allclose(
         sort_eigenvalues(via_feedback),
         sort_eigenvalues(direct),
@@ -69,7 +65,7 @@ def test_default_order_is_the_measured_one(paper):
 
 def test_convergence_in_the_order_is_exponential(paper):
     reference = converged(paper, 24)
-    errors = np.array([max_mismatch(reference, converged(paper, n)) for n in range(3, 8)])
+    errors = np.array([relative_mismatch(reference, converged(paper, n)) for n in range(3, 8)])
     # each extra basis function gains at least a factor 10 while above round-off
     assert np.all(errors[1:] < errors[:-1] / 10), errors
     slope = np.polyfit(np.arange(3, 8), np.log10(errors), 1)[0]
@@ -80,27 +76,27 @@ def test_converged_eigenvalues_stay_put_as_the_order_grows(paper):
     """The conditioning trap: with M⁻¹ formed in the raw basis these drift by 6e-4 at N = 32."""
     values = {n: converged(paper, n) for n in (16, 32, 64)}
     assert len(values[16]) == len(values[32]) == len(values[64])
-    assert max_mismatch(values[16], values[32]) < 1e-7
-    assert max_mismatch(values[16], values[64]) < 1e-7
+    assert relative_mismatch(values[16], values[32]) < 1e-7
+    assert relative_mismatch(values[16], values[64]) < 1e-7
 
 
 def test_modal_reduction_converges_to_the_full_model(paper):
     full = converged(paper, 12)
     errors = [
-        max_mismatch(full, spectrum(Model.build(paper, 12, modes=r)).eigenvalues) for r in (2, 4, 8, 16, 20)
+        relative_mismatch(full, spectrum_of(Model.build(paper, 12, modes=r)).eigenvalues) for r in (2, 4, 8, 16, 20)
     ]
     assert all(later < earlier for earlier, later in zip(errors, errors[1:])), errors
     assert errors[-1] < 1e-6
-    assert max_mismatch(full, spectrum(Model.build(paper, 12, modes=24)).eigenvalues) < 1e-12
+    assert relative_mismatch(full, spectrum_of(Model.build(paper, 12, modes=24)).eigenvalues) < 1e-12
 
 
 def test_state_matrix_broadcasts_over_gains_and_speed(paper):
     m = Model.build(paper, 6)
-    s = np.array([0.5, 1.0, 1.5])[:, None]
+    u = np.array([120.0, 240.0, 360.0])[:, None]
     k1 = np.array([0.0, 1000.0, 5000.0, 9000.0])[None, :]
-    stack = m.state_matrix(s, k1=k1)
+    stack = m.state_matrix(u, k1=k1)
     assert stack.shape == (3, 4, 4 * 6, 4 * 6)
-    np.testing.assert_array_equal(stack[2, 1], m.state_matrix(1.5, k1=1000.0))
+    np.testing.assert_array_equal(stack[2, 1], m.state_matrix(360.0, k1=1000.0))
 
 
 def test_bad_order_and_modes_are_refused(paper):

@@ -1,4 +1,4 @@
-"""Parameter sets: presets as DESIGN.md section 4, strip theory, validation, TOML files."""
+"""Parameter sets: presets as docs/model.md (presets), strip theory, validation, TOML files."""
 
 from __future__ import annotations
 

@@ -11,10 +11,12 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from aeroflex import Model, load_toml, spectrum
+from aeroflex import Model, __version__, load_toml, spectrum_of
 from aeroflex.cli import main
-from aeroflex.report import STUDY_NAMES, ReportConfig, run_report
-from studies import simulation
+from aeroflex.page import ReportConfig
+from aeroflex.report import run_report
+from aeroflex.studies import STUDIES
+from aeroflex.studies import simulation
 
 
 @pytest.fixture(scope="module")
@@ -27,10 +29,10 @@ def quick_report(tmp_path_factory, paper):
 def test_report_pages_figures_and_tables_exist(quick_report):
     index = (quick_report / "index.md").read_text()
     pages = re.findall(r"\]\((\w+\.md)\)", index)
-    assert pages == [f"{name}.md" for name in STUDY_NAMES]
+    assert pages == [f"{name}.md" for name in STUDIES]
     for page in pages:
         text = (quick_report / page).read_text()
-        assert "aeroflex 0.1.0" in text and "N = 6 per field" in text and "Assumed values" in text
+        assert f"aeroflex {__version__}" in text and "N = 6 per field" in text and "Assumed values" in text
         assert "| EI " in text and "assumed" in text  # every parameter, the assumed ones marked
         links = re.findall(r"\]\(([\w.]+\.(?:png|csv))\)", text)
         assert links, page
@@ -44,7 +46,7 @@ def test_interrupted_report_leaves_the_previous_one(quick_report, paper, monkeyp
     def boom(page):
         raise RuntimeError("injected failure")
 
-    monkeypatch.setattr("studies.margins.run", boom)
+    monkeypatch.setattr("aeroflex.studies.margins.run", boom)
     with pytest.raises(RuntimeError, match="injected failure"):
         run_report(ReportConfig(paper, 4, quick=True), quick_report, progress=False)
     after = {p.name: p.read_bytes() for p in quick_report.iterdir()}
@@ -91,9 +93,7 @@ def test_explorer_shows_the_spectrum_of_aeroflex_spectrum(tmp_path, capsys, pape
     np.testing.assert_allclose(
         np.sort_complex(plotted[:, 0] + 1j * plotted[:, 1]), np.sort_complex(cli), rtol=1e-9, atol=1e-9
     )
-    expected = spectrum(
-        Model.build(paper.replace(k1=12000.0, k2=800.0, eps1=2e-3, eps2=3e-3), 6), 300.0 / 240.0
-    )
+    expected = spectrum_of(Model.build(paper.replace(k1=12000.0, k2=800.0, eps1=2e-3, eps2=3e-3), 6), 300.0)
     assert ex.state()["spectral_abscissa"] == pytest.approx(expected.spectral_abscissa, rel=1e-9)
     loaded = load_toml(path)
     assert loaded.controller.k1 == 12000.0 and loaded.aero.U_ref == 300.0

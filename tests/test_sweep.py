@@ -28,20 +28,20 @@ def grid():
 
 def test_abscissa_map_equals_eigenvalues_of_each_matrix(model, grid):
     k1, k2 = grid
-    out = abscissa_map(model, k1=k1, k2=k2, speed_ratio=1.5, chunk_size=50)
+    out = abscissa_map(model, k1=k1, k2=k2, airspeed=360.0, chunk_size=50).abscissa
     assert out.shape == (23, 17)
     for i, j in [(0, 0), (5, 3), (22, 16)]:
-        a = model.state_matrix(1.5, k1=k1[i, 0], k2=k2[0, j])
+        a = model.state_matrix(360.0, k1=k1[i, 0], k2=k2[0, j])
         assert out[i, j] == np.linalg.eigvals(a).real.max()
 
 
 def run_all(model, grid, executor):
     k1, k2 = grid
     return (
-        abscissa_map(model, k1=k1, k2=k2, executor=executor, chunk_size=64),
-        margins_table(model, [0.0, 1.0, 2.0], disk=False, executor=executor),
+        abscissa_map(model, k1=k1, k2=k2, executor=executor, chunk_size=64).abscissa,
+        margins_table(model, [0.0, 240.0, 480.0], disk=False, executor=executor),
         boundary_table(model, [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0), executor=executor),
-        against_spectrum(model, [1000.0, 5000.0], [2500.0], [0.5, 1.0], executor=executor),
+        against_spectrum(model, [1000.0, 5000.0], [2500.0], [120.0, 240.0], executor=executor),
     )
 
 

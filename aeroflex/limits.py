@@ -1,0 +1,48 @@
+"""Sizes aeroflex accepts: memory estimated before it is allocated, and grids of bounded size.
+
+A request that cannot fit is refused before any work starts, with one line that names it and says
+what fits; long valid work shows a progress bar (`aeroflex.progress`).
+"""
+
+from __future__ import annotations
+
+import os
+
+from .errors import ParameterError
+
+__all__ = ["MAX_SWEEP_POINTS", "MAX_BOUNDARY_POINTS", "available_memory", "check_memory", "check_points"]
+
+MAX_SWEEP_POINTS = 10_000
+"""Most airspeeds or gains of one margins table or locus grid (each point costs a few solves)."""
+
+MAX_BOUNDARY_POINTS = 10_000
+"""Most (k1, k2) points of one flutter-boundary grid (each point is a whole flutter search)."""
+
+
+def available_memory() -> int:
+    """Memory available to this process now, bytes (Linux ``MemAvailable``; else physical memory)."""
+    try:
+        with open("/proc/meminfo") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def check_memory(needed: float, what: str) -> None:
+    """Refuse work whose arrays would need more than half the available memory (bytes)."""
+    budget = available_memory() / 2
+    if needed > budget:
+        raise ParameterError(
+            f"{what} needs about {needed / 2**30:.3g} GiB, more than the {budget / 2**30:.3g} GiB this machine "
+            "can spare (half its available memory); use a lower order or a smaller grid"
+        )
+
+
+def check_points(name: str, count: int, limit: int) -> int:
+    """`count` grid points, or a `ParameterError` naming `name` when more than `limit`."""
+    if count > limit:
+        raise ParameterError(f"{name}: {count} points, more than the {limit} one run accepts")
+    return count

@@ -1,0 +1,101 @@
+"""A report page: Markdown with PNG figures and CSV tables, written into a folder.
+
+Every page states the parameter set (assumed values marked), the basis and order, and the aeroflex
+version; the studies in ``studies/`` (installed as `aeroflex.studies`) fill one page each.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from . import __version__
+from .basis import DEFAULT_ORDER
+from .io import write_bytes, write_text
+from .parameters import Parameters
+from .spectrum import kelvin_voigt_cutoff
+
+__all__ = ["Page", "ReportConfig", "parameter_table"]
+
+
+@dataclass(frozen=True)
+class ReportConfig:
+    """What a report is computed for.
+
+    Attributes
+    ----------
+    parameters : Parameters
+    order : int
+        Basis functions per field.
+    quick : bool
+        Coarser grids and shorter sweeps (for tests); the pages say so.
+    """
+
+    parameters: Parameters
+    order: int = DEFAULT_ORDER
+    quick: bool = False
+
+
+def parameter_table(parameters: Parameters) -> str:
+    """Markdown table of every parameter value, assumed values marked."""
+    rows = [
+        (name, f"{value:.6g}", "assumed" if name in parameters.assumed else "")
+        for name, value in parameters.values().items()
+    ]
+    return pd.DataFrame(rows, columns=["parameter", "value (SI)", "provenance"]).to_markdown(index=False)
+
+
+@dataclass(eq=False)
+class Page:
+    """One study page being written into a folder: text, figures and tables, in order."""
+
+    name: str
+    title: str
+    folder: Path
+    config: ReportConfig
+    blocks: list[str] = field(default_factory=list)
+    files: list[str] = field(default_factory=list)
+
+    def text(self, markdown: str) -> None:
+        """Append a paragraph of Markdown."""
+        self.blocks.append(markdown.strip())
+
+    def figure(self, fig, stem: str, caption: str) -> None:
+        """Save a matplotlib figure as ``<page>_<stem>.png`` and show it on the page."""
+        from .plots import figure_png
+
+        filename = f"{self.name}_{stem}.png"
+        write_bytes(self.folder / filename, figure_png(fig))
+        self.files.append(filename)
+        self.blocks.append(f"![{caption}]({filename})\n\n*{caption}*")
+
+    def table(self, frame: pd.DataFrame, stem: str, caption: str, floatfmt: str = ".6g") -> None:
+        """Write a table as ``<page>_<stem>.csv`` and show it on the page as Markdown."""
+        filename = f"{self.name}_{stem}.csv"
+        write_text(self.folder / filename, frame.to_csv(index=False))
+        self.files.append(filename)
+        shown = frame.to_markdown(index=False, floatfmt=floatfmt)
+        self.blocks.append(f"*{caption}* ([CSV]({filename}))\n\n{shown}")
+
+    def write(self) -> str:
+        """Write ``<name>.md`` with the common header; returns its file name."""
+        p, cfg = self.config.parameters, self.config
+        cutoff = kelvin_voigt_cutoff(p)
+        header = [
+            f"# {self.title}",
+            f"aeroflex {__version__} · preset/parameters: **{p.name}** · integrated-Legendre Galerkin basis, "
+            f"N = {cfg.order} per field ({4 * cfg.order} states)"
+            + (" · quick configuration" if cfg.quick else ""),
+            f"> {p.note()}",
+        ]
+        if cutoff > -float("inf"):
+            header.append(
+                f"> Eigenvalues left of −1/(2η) = {cutoff:g} s⁻¹ lie by the Kelvin–Voigt accumulation "
+                "point −1/η and are not converged one by one."
+            )
+        footer = ["## Parameters", parameter_table(p)]
+        filename = f"{self.name}.md"
+        write_text(self.folder / filename, "\n\n".join(header + self.blocks + footer) + "\n")
+        return filename

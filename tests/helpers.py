@@ -1,0 +1,23 @@
+"""Helpers shared by the tests: root finding for transcendental equations, structural parameter sets,
+and eigenvalue mismatch."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+
+
+def roots(func, upper: float, count: int, step: float = 1e-3) -> np.ndarray:
+    """The first `count` positive roots of a smooth scalar function, bracketed on a fine grid."""
+    grid = np.arange(step, upper, step)
+    values = func(grid)
+    brackets = np.nonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0)[0]
+    found = [brentq(func, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15) for i in brackets[:count]]
+    assert len(found) == count, "not enough roots in the search interval"
+    return np.array(found)
+
+
+def structural(params, **overrides):
+    """The structure alone: no aerodynamics, no controller, plus `overrides`."""
+    quiet = dict(alpha_w=0, beta_w=0, gamma_w=0, alpha_phi=0, beta_phi=0, gamma_phi=0, k1=0, k2=0, eps1=0, eps2=0)
+    return params.replace(**(quiet | overrides))
