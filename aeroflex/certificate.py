@@ -67,8 +67,9 @@ class CertificateError(ParameterError):
 
 
 def _div(num: float, den: float) -> float:
-    """num/den with a zero denominator read as +inf (a bound that does not bind)."""
-    return math.inf if den == 0 else num / den
+    """num/den with a zero denominator read as +inf (a bound that does not bind); overflow is +inf too."""
+    with np.errstate(over="ignore"):
+        return math.inf if den == 0 else num / den
 
 
 @dataclass(frozen=True)

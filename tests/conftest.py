@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import tempfile
+
 import matplotlib
 
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+from hypothesis.configuration import set_hypothesis_home_dir  # noqa: E402
 
 from aeroflex import preset  # noqa: E402
+
+# Hermetic property tests: no example database, and hypothesis's own files outside the repository.
+set_hypothesis_home_dir(tempfile.mkdtemp(prefix="aeroflex-hypothesis-"))
+settings.register_profile("aeroflex", database=None)
+settings.load_profile("aeroflex")
 
 
 @pytest.fixture(scope="session")

@@ -19,5 +19,35 @@ def roots(func, upper: float, count: int, step: float = 1e-3) -> np.ndarray:
 
 def structural(params, **overrides):
     """The structure alone: no aerodynamics, no controller, plus `overrides`."""
-    quiet = dict(alpha_w=0, beta_w=0, gamma_w=0, alpha_phi=0, beta_phi=0, gamma_phi=0, k1=0, k2=0, eps1=0, eps2=0)
+    quiet = dict(
+        alpha_w=0, beta_w=0, gamma_w=0, alpha_phi=0, beta_phi=0, gamma_phi=0, k1=0, k2=0, eps1=0, eps2=0
+    )
     return params.replace(**(quiet | overrides))
+
+
+CERTIFY_KEYS = {
+    "assumption_holds",
+    "failed",
+    "K_m1",
+    "K_m2",
+    "eps1_star",
+    "eps2_star",
+    "eps1",
+    "eps2",
+    "lambdas",
+    "mu3",
+    "mu6",
+    "rate",
+    "K_E",
+    "K_omega",
+    "K_omega_y",
+    "K_phi",
+    "multipliers",
+    "spectral_abscissa",
+    "spectral_energy_rate",
+    "conservatism",
+    "certified_speed",
+    "flutter_speed",
+    "absolute_values_used",
+}
+"""Keys of ``aeroflex certify --json`` that the README promises."""

@@ -254,6 +254,7 @@ def test_trajectory_check_by_hand(paper):
     )
 
 
+@pytest.mark.slow
 def test_certified_speed_limits(paper):
     """Without aerodynamics Assumption 1 reduces to the conditions of Lemma 3, feasible at any speed
     (the paper's remark after Assumption 1): the certified speed is unbounded. With them, the

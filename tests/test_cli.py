@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+from helpers import CERTIFY_KEYS
 
 from aeroflex import Model, spectrum_of
 from aeroflex.cli import main
@@ -233,33 +234,7 @@ def test_analysis_bad_input(capsys, args, message, tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-CERTIFY_KEYS = {
-    "assumption_holds",
-    "failed",
-    "K_m1",
-    "K_m2",
-    "eps1_star",
-    "eps2_star",
-    "eps1",
-    "eps2",
-    "lambdas",
-    "mu3",
-    "mu6",
-    "rate",
-    "K_E",
-    "K_omega",
-    "K_omega_y",
-    "K_phi",
-    "multipliers",
-    "spectral_abscissa",
-    "spectral_energy_rate",
-    "conservatism",
-    "certified_speed",
-    "flutter_speed",
-    "absolute_values_used",
-}
-
-
+@pytest.mark.slow
 def test_certify_json_contract(capsys, paper):
     assert main(["certify", "--json", "--order", "6", "--speed-range", "0:2000"]) == 0
     out = json.loads(capsys.readouterr().out)

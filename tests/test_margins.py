@@ -20,7 +20,7 @@ def dense_reference(a, b, c):
     return control.stability_margins(control.frd(response.complex.ravel(), omega))
 
 
-@pytest.mark.parametrize("order", [DEFAULT_ORDER, 2 * DEFAULT_ORDER])
+@pytest.mark.parametrize("order", [DEFAULT_ORDER, pytest.param(2 * DEFAULT_ORDER, marks=pytest.mark.slow)])
 @pytest.mark.parametrize("vary", ["k1", "k2"])
 @pytest.mark.parametrize("k_scale", [1.0, 20.0])
 def test_margins_agree_with_a_dense_frequency_grid(paper, order, vary, k_scale):

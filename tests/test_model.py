@@ -28,7 +28,9 @@ def test_modes_are_mass_orthonormal_and_stiffness_diagonal(paper):
     raw = m._raw
     np.testing.assert_allclose(m.modes.T @ raw["mass"] @ m.modes, np.eye(m.size), atol=1e-9)
     np.testing.assert_allclose(
-        m.modes.T @ raw["stiffness"] @ m.modes / np.outer(m.frequencies, m.frequencies), np.eye(m.size), atol=1e-9
+        m.modes.T @ raw["stiffness"] @ m.modes / np.outer(m.frequencies, m.frequencies),
+        np.eye(m.size),
+        atol=1e-9,
     )
 
 
@@ -83,7 +85,8 @@ def test_converged_eigenvalues_stay_put_as_the_order_grows(paper):
 def test_modal_reduction_converges_to_the_full_model(paper):
     full = converged(paper, 12)
     errors = [
-        relative_mismatch(full, spectrum_of(Model.build(paper, 12, modes=r)).eigenvalues) for r in (2, 4, 8, 16, 20)
+        relative_mismatch(full, spectrum_of(Model.build(paper, 12, modes=r)).eigenvalues)
+        for r in (2, 4, 8, 16, 20)
     ]
     assert all(later < earlier for earlier, later in zip(errors, errors[1:])), errors
     assert errors[-1] < 1e-6

@@ -15,8 +15,9 @@ from aeroflex import Model, __version__, load_toml, spectrum_of
 from aeroflex.cli import main
 from aeroflex.page import ReportConfig
 from aeroflex.report import run_report
-from aeroflex.studies import STUDIES
-from aeroflex.studies import simulation
+from aeroflex.studies import STUDIES, simulation
+
+SMALL = ["spectrum", "margins"]
 
 
 @pytest.fixture(scope="module")
@@ -26,39 +27,60 @@ def quick_report(tmp_path_factory, paper):
     return out
 
 
-def test_report_pages_figures_and_tables_exist(quick_report):
-    index = (quick_report / "index.md").read_text()
+@pytest.fixture
+def small_report(tmp_path, paper):
+    out = tmp_path / "reports"
+    run_report(ReportConfig(paper, 4, quick=True), out, only=SMALL, progress=False)
+    return out
+
+
+def check_pages(folder, names, order):
+    index = (folder / "index.md").read_text()
     pages = re.findall(r"\]\((\w+\.md)\)", index)
-    assert pages == [f"{name}.md" for name in STUDIES]
-    for page in pages:
-        text = (quick_report / page).read_text()
-        assert f"aeroflex {__version__}" in text and "N = 6 per field" in text and "Assumed values" in text
+    assert pages == [f"{name}.md" for name in names]
+    for name, page in zip(names, pages):
+        text = (folder / page).read_text()
+        assert text.startswith(f"# {STUDIES[name].TITLE}\n")
+        assert (
+            f"aeroflex {__version__}" in text
+            and f"N = {order} per field" in text
+            and "Assumed values" in text
+        )
         assert "| EI " in text and "assumed" in text  # every parameter, the assumed ones marked
         links = re.findall(r"\]\(([\w.]+\.(?:png|csv))\)", text)
         assert links, page
         for link in links:
-            assert (quick_report / link).stat().st_size > 0, link
+            assert (folder / link).stat().st_size > 0, link
 
 
-def test_interrupted_report_leaves_the_previous_one(quick_report, paper, monkeypatch):
-    before = {p.name: p.read_bytes() for p in quick_report.iterdir()}
+@pytest.mark.slow
+def test_report_pages_figures_and_tables_exist(quick_report):
+    check_pages(quick_report, list(STUDIES), 6)
+
+
+def test_report_pages_of_some_studies(small_report):
+    check_pages(small_report, SMALL, 4)
+
+
+def test_interrupted_report_leaves_the_previous_one(small_report, paper, monkeypatch):
+    before = {p.name: p.read_bytes() for p in small_report.iterdir()}
 
     def boom(page):
         raise RuntimeError("injected failure")
 
     monkeypatch.setattr("aeroflex.studies.margins.run", boom)
     with pytest.raises(RuntimeError, match="injected failure"):
-        run_report(ReportConfig(paper, 4, quick=True), quick_report, progress=False)
-    after = {p.name: p.read_bytes() for p in quick_report.iterdir()}
+        run_report(ReportConfig(paper, 4, quick=True), small_report, only=SMALL, progress=False)
+    after = {p.name: p.read_bytes() for p in small_report.iterdir()}
     assert after == before
-    assert [p.name for p in quick_report.parent.iterdir()] == ["reports"]  # no staging folder left
+    assert [p.name for p in small_report.parent.iterdir()] == ["reports"]  # no staging folder left
 
 
-def test_only_one_study_keeps_the_other_pages(quick_report, paper):
-    before = (quick_report / "flutter.md").read_text()
-    run_report(ReportConfig(paper, 6, quick=True), quick_report, only=["spectrum"], progress=False)
-    assert (quick_report / "flutter.md").read_text() == before
-    assert "spectrum.md" in (quick_report / "index.md").read_text()
+def test_only_one_study_keeps_the_other_pages(small_report, paper):
+    before = (small_report / "margins.md").read_text()
+    run_report(ReportConfig(paper, 4, quick=True), small_report, only=["spectrum"], progress=False)
+    assert (small_report / "margins.md").read_text() == before
+    assert "spectrum.md" in (small_report / "index.md").read_text()
 
 
 def test_simulation_energy_and_initial_condition(paper):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import distributed
 import numpy as np
@@ -51,12 +51,20 @@ def assert_same(serial, other):
         pd.testing.assert_frame_equal(a, b)
 
 
+def test_thread_pool_gives_the_serial_results_in_order(model, grid):
+    serial = run_all(model, grid, None)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        assert_same(serial, run_all(model, grid, pool))
+
+
+@pytest.mark.slow
 def test_process_pool_gives_the_serial_results_in_order(model, grid):
     serial = run_all(model, grid, None)
     with ProcessPoolExecutor(max_workers=2) as pool:
         assert_same(serial, run_all(model, grid, pool))
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_serial_results_in_order(model, grid):
     serial = run_all(model, grid, None)
     with (

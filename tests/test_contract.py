@@ -1,0 +1,290 @@
+"""The command-line contract under hostile input: one line and exit 2 for bad input, exit 0 for good,
+strict JSON, no traceback, and no existing file touched by a failed run."""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from helpers import CERTIFY_KEYS
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from aeroflex import Model, preset, sort_eigenvalues, spectrum_of
+from aeroflex.cli import STUDY_NAMES, main
+from aeroflex.parameters import NAMES
+from aeroflex.studies import STUDIES
+
+
+def run(capsys, *args):
+    """Exit status, stdout and stderr of one in-process run."""
+    status = main(list(args))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def assert_contract(status, err):
+    assert status in (0, 2), err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) <= (1 if status == 2 else 3), err
+
+
+def strict(text):
+    def refuse(token):
+        raise ValueError(f"not strict JSON: {token}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_cli_names_every_study():
+    assert tuple(STUDIES) == STUDY_NAMES
+
+
+# --- values from 1e-300 to 1e308 ------------------------------------------------------------------
+
+magnitudes = st.sampled_from([1e-300, 1e-30, 1e-6, 1e-3, 0.5, 1.0, 3.0, 1e3, 1e6, 1e12, 1e15, 1e100, 1e308])
+
+
+@settings(
+    max_examples=40,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
+@given(name=st.sampled_from(NAMES), value=magnitudes, sign=st.sampled_from([1.0, -1.0]))
+def test_any_parameter_value_is_answered_by_the_contract(capsys, name, value, sign):
+    status, out, err = run(
+        capsys, "spectrum", "--order", "4", "--count", "3", "--json", "--set", f"{name}={sign * value!r}"
+    )
+    assert_contract(status, err)
+    if status == 0:
+        data = strict(out)
+        assert data["parameters"][name] == sign * value
+    else:
+        assert name in err or "degenerate" in err
+
+
+def extreme(option: str, value: float) -> list[str]:
+    """A command line that puts `value` into one airspeed option."""
+    v = repr(value)
+    return {
+        "airspeed": ["spectrum", "--order", "3", "--json", "--airspeed", v],
+        "speed-ratio": ["spectrum", "--order", "3", "--json", "--speed-ratio", v],
+        "speed-range": ["flutter", "--order", "3", "--json", "--speed-range", f"0:{v}"],
+        "speeds": ["margins", "--order", "3", "--no-disk", "--quiet", "--speeds", f"0:{v}:2"],
+    }[option]
+
+
+@settings(
+    max_examples=30,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
+@given(option=st.sampled_from(["airspeed", "speed-ratio", "speed-range", "speeds"]), value=magnitudes)
+def test_extreme_airspeeds_and_ranges(capsys, option, value):
+    status, out, err = run(capsys, *extreme(option, value))
+    assert_contract(status, err)
+    if status == 0 and "--json" in extreme(option, value):
+        strict(out)
+
+
+def test_json_outputs_are_strict(capsys, tmp_path):
+    for args in (
+        ["spectrum", "--json", "--order", "4"],
+        ["flutter", "--json", "--order", "4", "--speed-range", "0:500"],
+        [
+            "certify",
+            "--json",
+            "--order",
+            "4",
+            "--eps1",
+            "0",
+            "--eps2",
+            "0",
+            "--quiet",
+            "--speed-range",
+            "0:500",
+        ],
+        ["flutter", "--json", "--order", "3", "--k1-grid", "0:5000:2", "--k2-grid", "0:2500:2", "--quiet"],
+    ):
+        status, out, err = run(capsys, *args)
+        assert status == 0 and err == "", err
+        strict(out)
+    status, out, _ = run(capsys, "certify", "--json", "--order", "4", "--eps1", "0", "--eps2", "0", "--quiet")
+    data = strict(out)
+    assert data["assumption_holds"] is False and data["rate"] is None and data["conservatism"] is None
+    assert set(data) >= CERTIFY_KEYS and data["certified_speed"] == 0.0
+
+
+# --- output paths ------------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def existing(tmp_path):
+    """An existing output file with a known content and mode 0644."""
+    path = tmp_path / "old.png"
+    path.write_bytes(b"old content")
+    path.chmod(0o644)
+    return path
+
+
+@pytest.mark.parametrize(
+    "bad",
+    ["{dir}", "{file}/sub.csv", "{dir}/missing/x.csv", "/proc/aeroflex.csv", "", "{readonly}/x.csv"],
+)
+def test_a_failed_run_leaves_existing_files_as_they_were(capsys, tmp_path, existing, bad):
+    readonly = tmp_path / "ro"
+    readonly.mkdir()
+    readonly.chmod(0o555)
+    target = bad.format(dir=tmp_path, file=existing, readonly=readonly)
+    try:
+        status, out, err = run(
+            capsys, "locus", "--vary", "k1", "--order", "3", "--out", str(existing), "--csv", target
+        )
+    finally:
+        readonly.chmod(0o755)
+    if os.geteuid() == 0 and bad == "{readonly}/x.csv":  # root writes anywhere: the run succeeds
+        assert status == 0
+        return
+    assert status == 2 and "--csv" in err and "Traceback" not in err and len(err.splitlines()) == 1
+    assert existing.read_bytes() == b"old content"
+    leftovers = [p for p in tmp_path.rglob("*") if p.name.endswith(".tmp")]
+    assert leftovers == []
+
+
+def test_outputs_keep_the_mode_of_a_plain_write(capsys, tmp_path, existing):
+    csv = tmp_path / "new.csv"
+    old = os.umask(0o022)
+    try:
+        assert main(["locus", "--vary", "k1", "--order", "3", "--out", str(existing), "--csv", str(csv)]) == 0
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(existing.stat().st_mode) == 0o644 and existing.read_bytes()[:4] == b"\x89PNG"
+    assert stat.S_IMODE(csv.stat().st_mode) == 0o644
+
+
+def test_the_same_file_for_two_outputs_is_refused(capsys, tmp_path):
+    path = tmp_path / "x"
+    status, _, err = run(capsys, "locus", "--vary", "k1", "--out", str(path), "--csv", str(path))
+    assert status == 2 and "the same file" in err and not path.exists()
+
+
+def test_report_refuses_folders_it_would_destroy(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "thesis.tex").write_text("precious")
+    for out in (".", str(tmp_path.parent), "mine", ""):
+        status, _, err = run(capsys, "report", "--quick", "--only", "spectrum", "--out", out)
+        assert status == 2 and "--out" in err and len(err.splitlines()) == 1
+    assert (tmp_path / "mine" / "thesis.tex").read_text() == "precious"
+
+
+# --- parameter files ---------------------------------------------------------------------------------
+
+
+def test_parameter_files_that_are_not_regular_utf8_toml(capsys, tmp_path):
+    binary = tmp_path / "random.toml"
+    binary.write_bytes(bytes(range(256)) * 4)
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)
+    huge = tmp_path / "huge.toml"
+    huge.write_text("# " + "x" * (2 << 20))
+    deep = tmp_path / "deep.toml"
+    deep.write_text('preset = "paper"\n[wing]\nEI = "stiff"\n')
+    for path, message in (
+        (binary, "not UTF-8"),
+        (fifo, "not a regular file"),
+        (tmp_path, "not a regular file"),
+        (huge, "more than"),
+        (deep, "must be a real number"),
+    ):
+        status, _, err = run(capsys, "spectrum", "--params", str(path))
+        assert status == 2 and message in err and len(err.splitlines()) == 1, err
+
+
+# --- environment, ignored options, warnings ------------------------------------------------------------
+
+
+def test_a_bad_matplotlib_backend_only_stops_the_window(tmp_path):
+    env = dict(os.environ, MPLBACKEND="nonsense")
+    ok = subprocess.run(
+        [sys.executable, "-m", "aeroflex", "spectrum", "--count", "1", "--order", "3"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert ok.returncode == 0 and ok.stderr == ""
+    drawn = subprocess.run(
+        [sys.executable, "-m", "aeroflex", "locus", "--vary", "k1", "--order", "3", "--out", "k.png"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert drawn.returncode == 0 and (tmp_path / "k.png").exists()
+    window = subprocess.run(
+        [sys.executable, "-m", "aeroflex", "explore"], capture_output=True, text=True, env=env, cwd=tmp_path
+    )
+    assert window.returncode == 2 and "MPLBACKEND = 'nonsense'" in window.stderr
+    assert len(window.stderr.splitlines()) == 1
+
+
+def test_options_that_do_not_apply_are_refused_or_honoured(capsys, tmp_path):
+    status, _, err = run(
+        capsys, "locus", "--vary", "airspeed", "--airspeed", "100", "--out", str(tmp_path / "a.png")
+    )
+    assert status == 2 and "--airspeed" in err
+    csv = tmp_path / "f.csv"
+    assert main(["flutter", "--order", "4", "--speed-range", "0:7200", "--open-loop", "--csv", str(csv)]) == 0
+    header = csv.read_text().splitlines()
+    assert header[0].startswith("speed,speed_ratio,kind") and "flutter" in header[1]
+
+
+def test_successful_runs_print_no_warnings(capsys, tmp_path):
+    status, _, err = run(capsys, "certify", "--order", "4", "--eps1", "0", "--eps2", "0", "--quiet")
+    assert status == 0 and err == ""
+    status, _, err = run(
+        capsys, "locus", "--vary", "ray", "--set", "k1=0", "--set", "k2=0", "--out", str(tmp_path / "r.png")
+    )
+    assert status == 2 and "no ray" in err and not (tmp_path / "r.png").exists()
+
+
+def test_messages_name_what_the_user_gave(capsys):
+    status, _, err = run(capsys, "flutter", "--set", "U_ref=1e308")
+    assert status == 2 and "U_ref = 1e+308" in err
+    status, _, err = run(capsys, "flutter", "--speed-range", "0:1e-300")
+    assert status == 2 and "0:1e-300" in err
+
+
+def test_sizes_are_refused_before_the_work(capsys):
+    for args, message in (
+        (["spectrum", "--order", "100000"], "from 1 to 64"),
+        (["margins", "--speeds", "0:480:100000"], "100000 points"),
+        (["flutter", "--k1-grid", "0:1:1000", "--k2-grid", "0:1:1000"], "1000000 points"),
+    ):
+        status, _, err = run(capsys, *args)
+        assert status == 2 and message in err, err
+
+
+# --- the ordering of the spectrum ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("order, overrides", [(40, {}), (8, {"eta_w": 1e3}), (24, {"eta_phi": 10.0})])
+def test_the_first_eigenvalue_is_the_spectral_abscissa(order, overrides):
+    spec = spectrum_of(Model.build(preset("paper").replace(**overrides), order))
+    assert spec.eigenvalues[0].real == spec.eigenvalues.real.max()
+    assert np.all(np.diff(spec.eigenvalues.real) <= 1e-9 * np.abs(spec.eigenvalues[1:]))
+
+
+def test_conjugates_stay_adjacent_positive_first():
+    values = sort_eigenvalues(np.array([-1 - 2j, -1 + 2j, -60 + 49j, -60 - 49j, 0.0, -1.0 + 1e-20j]))
+    assert values[0] == 0.0
+    assert values[1] == -1 + 1e-20j and values[2] == -1 + 2j and values[3] == -1 - 2j
+    assert values[4] == -60 + 49j and values[5] == -60 - 49j
