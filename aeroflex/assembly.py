@@ -16,7 +16,7 @@ from .basis import LegendreBasis, gauss_points
 __all__ = ["Assembly", "assemble"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Assembly:
     """Integrals of the integrated-Legendre basis of one order on one span.
 

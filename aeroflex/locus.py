@@ -62,7 +62,9 @@ def loop(
     plant_b, plant_c = model.state_input_matrix, model.output_matrix
     if vary == "ray":
         if c.k1 == 0 and c.k2 == 0:
-            raise ParameterError("vary = 'ray': the design gains are k1 = k2 = 0, which give no ray; set k1 or k2")
+            raise ParameterError(
+                "vary = 'ray': the design gains are k1 = k2 = 0, which give no ray; set k1 or k2"
+            )
         a = model.state_matrix(airspeed, closed_loop=False)
         return a, plant_b, model.feedback_gain(c) @ plant_c, 1.0
     index = VARY.index(vary)

@@ -461,7 +461,9 @@ def _read_toml(path: Path) -> dict[str, Any]:
     if not stat.S_ISREG(info.st_mode):
         raise ParameterError(f"{name}: not a regular file")
     if info.st_size > MAX_FILE_SIZE:
-        raise ParameterError(f"{name}: {info.st_size} bytes, more than the {MAX_FILE_SIZE} a parameter file may have")
+        raise ParameterError(
+            f"{name}: {info.st_size} bytes, more than the {MAX_FILE_SIZE} a parameter file may have"
+        )
     try:
         with open(path, "rb") as handle:
             raw = handle.read(MAX_FILE_SIZE + 1)

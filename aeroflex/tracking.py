@@ -19,7 +19,7 @@ from .errors import NumericalError
 __all__ = ["Branches", "track"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Branches:
     """Tracked eigenvalue branches.
 

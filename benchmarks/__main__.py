@@ -62,7 +62,9 @@ def sweep_overhead(model: Model) -> dict:
     prebuilt = model.state_matrix(k1=k1, k2=k2)
     bare = best_of(lambda: np.linalg.eigvals(prebuilt).real.max(axis=-1))
     ours = best_of(lambda: abscissa_map(model, k1=k1, k2=k2))
-    assert np.array_equal(abscissa_map(model, k1=k1, k2=k2).abscissa, np.linalg.eigvals(prebuilt).real.max(axis=-1))
+    assert np.array_equal(
+        abscissa_map(model, k1=k1, k2=k2).abscissa, np.linalg.eigvals(prebuilt).real.max(axis=-1)
+    )
     # The route without aeroflex: assemble, StateSpace, feedback, poles at every point (on a sample).
     sample = [(float(a), float(b)) for a in k1[::10, 0] for b in k2[0, ::5]]
     params = model.parameters

@@ -1,0 +1,98 @@
+"""The house rules: the public names, layered imports, data objects, and the README's Python examples."""
+
+from __future__ import annotations
+
+import ast
+import copy
+import importlib
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import aeroflex
+from aeroflex import Model, preset, spectrum_of
+
+ROOT = Path(__file__).resolve().parents[1]
+
+LAYERS = [
+    {"errors"},
+    {"io", "limits", "progress"},
+    {"parameters"},
+    {"basis"},
+    {"assembly"},
+    {"model"},
+    {"spectrum", "tracking", "sweep"},
+    {"locus", "flutter", "simulate"},
+    {"margins", "certificate"},
+    {"plots", "page"},
+    {"explore", "report"},
+    {"cli", "__main__"},
+]
+"""Modules of `aeroflex` from the bottom up: a module imports only from its own layer or below
+(imports inside functions, which load late, included)."""
+
+
+def imported_modules(path: Path) -> set[str]:
+    """Sibling modules `path` imports, at the top or in functions, except the `plots` module that a
+    data object's ``.plot()`` imports when called (python-control's pattern: data, then picture)."""
+    tree = ast.parse(path.read_text())
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef) and node.name == "plot":
+            continue
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.ImportFrom) and child.level == 1 and child.module:
+                names.add(child.module.split(".")[0])
+    return names
+
+
+def test_imports_are_layered_and_acyclic():
+    layer_of = {name: i for i, layer in enumerate(LAYERS) for name in layer}
+    for path in sorted((ROOT / "aeroflex").glob("*.py")):
+        name = path.stem
+        if name == "__init__":
+            continue
+        for used in imported_modules(path) - {"studies"}:
+            assert layer_of[used] <= layer_of[name], f"{name} imports {used} from a later layer"
+            if layer_of[used] == layer_of[name]:
+                assert name not in imported_modules(ROOT / "aeroflex" / f"{used}.py"), f"{name} <-> {used}"
+
+
+def test_submodules_are_not_shadowed():
+    spectrum_module = importlib.import_module("aeroflex.spectrum")
+    assert spectrum_module.kelvin_voigt_cutoff(preset("paper")) == -25.0
+    assert aeroflex.spectrum_of is spectrum_module.spectrum_of
+    for name in aeroflex.__all__:
+        assert getattr(aeroflex, name) is not None
+
+
+def test_data_objects_compare_by_identity_and_hash(paper):
+    model = Model.build(paper, 3)
+    spec = spectrum_of(model)
+    for obj in (model, model.assembly, spec, model.airspeed_family()):
+        assert obj == obj and obj != copy.copy(obj)
+        assert isinstance(hash(obj), int)
+
+
+def test_airspeed_is_in_metres_per_second_everywhere(paper):
+    model = Model.build(paper, 4)
+    u = 2.0 * paper.aero.U_ref
+    np.testing.assert_allclose(model.state_matrix(u), model.airspeed_family().at(2.0), rtol=1e-14, atol=1e-14)
+    assert spectrum_of(model, u).airspeed == u
+    with pytest.raises(ValueError, match="airspeed = -1 m/s"):
+        model.state_matrix(-1.0)
+
+
+def python_blocks(text: str) -> list[str]:
+    return re.findall(r"```python\n(.*?)```", text, re.S)
+
+
+def test_readme_python_examples_run_as_written():
+    blocks = python_blocks((ROOT / "README.md").read_text())
+    assert blocks
+    for block in blocks:
+        if "Client(" in block:  # needs a Dask scheduler; the scale-out test covers the same calls
+            continue
+        exec(compile(block, "README.md", "exec"), {})
