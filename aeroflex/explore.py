@@ -41,17 +41,17 @@ class Explorer:
     ):
         self.model = Model.build(parameters, order)
         self.save_to = Path(save_to)
-        c, u_ref = parameters.controller, parameters.aero.U_ref
-        scale = c.scales()
+        ctrl, u_ref = parameters.controller, parameters.aero.U_ref
+        scale = ctrl.scales()
         self.fig = plt.figure(figsize=(11, 8))
         self.ax = self.fig.add_axes([0.08, 0.38, 0.62, 0.57])
         self.info = self.fig.add_axes([0.73, 0.38, 0.25, 0.57])
         self.info.axis("off")
         specs = [
-            ("k1", 0.0, 10 * scale.k1, c.k1),
-            ("k2", 0.0, 10 * scale.k2, c.k2),
-            ("eps1", 0.0, 10 * scale.eps1, c.eps1),
-            ("eps2", 0.0, 10 * scale.eps2, c.eps2),
+            ("k1", 0.0, 10 * scale.k1, ctrl.k1),
+            ("k2", 0.0, 10 * scale.k2, ctrl.k2),
+            ("eps1", 0.0, 10 * scale.eps1, ctrl.eps1),
+            ("eps2", 0.0, 10 * scale.eps2, ctrl.eps2),
             ("airspeed", 0.0, 4 * u_ref, u_ref),
         ]
         self.sliders: dict[str, Slider] = {}

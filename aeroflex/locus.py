@@ -58,20 +58,20 @@ def loop(
     """
     if vary not in VARY:
         raise ParameterError(f"vary = {vary!r}: must be one of {', '.join(VARY)}")
-    c = controller or model.parameters.controller
+    ctrl = controller or model.parameters.controller
     plant_b, plant_c = model.state_input_matrix, model.output_matrix
     if vary == "ray":
-        if c.k1 == 0 and c.k2 == 0:
+        if ctrl.k1 == 0 and ctrl.k2 == 0:
             raise ParameterError(
                 "vary = 'ray': the design gains are k1 = k2 = 0, which give no ray; set k1 or k2"
             )
         a = model.state_matrix(airspeed, closed_loop=False)
-        return a, plant_b, model.feedback_gain(c) @ plant_c, 1.0
+        return a, plant_b, model.feedback_gain(ctrl) @ plant_c, 1.0
     index = VARY.index(vary)
-    a = model.state_matrix(airspeed, controller=dataclasses.replace(c, **{vary: 0.0}))
-    eps = (c.eps1, c.eps2)[index]
+    a = model.state_matrix(airspeed, controller=dataclasses.replace(ctrl, **{vary: 0.0}))
+    eps = (ctrl.eps1, ctrl.eps2)[index]
     row = eps * plant_c[index] + plant_c[2 + index]
-    return a, plant_b[:, [index]], row[None, :], (c.k1, c.k2)[index]
+    return a, plant_b[:, [index]], row[None, :], (ctrl.k1, ctrl.k2)[index]
 
 
 class GainLocus(PoleZeroData):

@@ -345,8 +345,8 @@ class Model:
 
     def feedback_gain(self, controller: Controller | None = None) -> np.ndarray:
         """The paper's static law ``u = −K y`` as K, shape (2, 4)."""
-        c = controller or self.parameters.controller
-        return np.array([[c.k1 * c.eps1, 0.0, c.k1, 0.0], [0.0, c.k2 * c.eps2, 0.0, c.k2]])
+        ctrl = controller or self.parameters.controller
+        return np.array([[ctrl.k1 * ctrl.eps1, 0.0, ctrl.k1, 0.0], [0.0, ctrl.k2 * ctrl.eps2, 0.0, ctrl.k2]])
 
     def plant(self, airspeed: float | None = None) -> control.StateSpace:
         """Open-loop plant from the tip inputs to the tip measurements at airspeed U (m/s, default

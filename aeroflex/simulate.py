@@ -48,14 +48,14 @@ def response(
     steps = np.diff(times)
     if times.ndim != 1 or times.size < 1 or (steps.size and not np.allclose(steps, steps[0], rtol=1e-9)):
         raise ParameterError("times: need a 1-D, uniformly spaced array")
-    c = controller or model.parameters.controller
-    a = model.state_matrix(airspeed, controller=c, closed_loop=closed_loop)
+    ctrl = controller or model.parameters.controller
+    a = model.state_matrix(airspeed, controller=ctrl, closed_loop=closed_loop)
     step = scipy.linalg.expm(a * steps[0]) if steps.size else np.eye(a.shape[0])
     states = np.empty((times.size, a.shape[0]))
     states[0] = x0
     for k in range(1, times.size):
         states[k] = step @ states[k - 1]
-    effort = tip_effort(model, states, c) if closed_loop else np.zeros((2, times.size))
+    effort = tip_effort(model, states, ctrl) if closed_loop else np.zeros((2, times.size))
     return control.TimeResponseData(
         times,
         model.output_matrix @ states.T,

@@ -159,14 +159,14 @@ def abscissa_map(
     reference airspeed and the model's or `controller`'s values); the map has their broadcast
     shape. Only eigenvalues are computed (no eigenvectors), chunk by chunk, on `executor` if given.
     """
-    c = controller or model.parameters.controller
+    ctrl = controller or model.parameters.controller
     u = model.parameters.aero.U_ref if airspeed is None else airspeed
     values = [
         u,
-        c.k1 if k1 is None else k1,
-        c.k2 if k2 is None else k2,
-        c.eps1 if eps1 is None else eps1,
-        c.eps2 if eps2 is None else eps2,
+        ctrl.k1 if k1 is None else k1,
+        ctrl.k2 if k2 is None else k2,
+        ctrl.eps1 if eps1 is None else eps1,
+        ctrl.eps2 if eps2 is None else eps2,
     ]
     grids = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in values])
     ratios = model.speed_ratio(grids[0])

@@ -33,7 +33,7 @@ def _peaks(model: Model, k1: float, k2: float) -> np.ndarray:
 def run(page: Page) -> None:
     cfg = page.config
     p = cfg.parameters
-    c, scale = p.controller, p.controller.scales()
+    ctrl, scale = p.controller, p.controller.scales()
     model = Model.build(p, cfg.order)
     n = 15 if cfg.quick else 41
     k1 = np.linspace(0.0, 4 * scale.k1, n)
@@ -44,7 +44,7 @@ def run(page: Page) -> None:
     coarse = slice(None, None, 4 if not cfg.quick else 2)
     c1, c2 = k1[coarse], k2[coarse]
     efforts = np.array([[_peaks(model, a, b) for b in c2] for a in c1])
-    limit = EFFORT_FACTOR * _peaks(model, c.k1, c.k2)
+    limit = EFFORT_FACTOR * _peaks(model, ctrl.k1, ctrl.k2)
     allowed = np.all(efforts <= limit, axis=-1)
     abscissa = maps[speeds[0]][coarse, coarse]
     best = np.unravel_index(np.argmin(np.where(allowed, abscissa, np.inf)), abscissa.shape)
@@ -53,7 +53,7 @@ def run(page: Page) -> None:
         mesh = ax.pcolormesh(k2, k1, values, shading="nearest", cmap="viridis_r")
         plt.colorbar(mesh, ax=ax, label="spectral abscissa (1/s)")
         ax.contour(c2, c1, allowed.astype(float), levels=[0.5], colors="w", linewidths=1.2)
-        ax.plot(c.k2, c.k1, "r*", ms=12, label="paper's gains")
+        ax.plot(ctrl.k2, ctrl.k1, "r*", ms=12, label="paper's gains")
         ax.plot(c2[best[1]], c1[best[0]], "wo", ms=8, mfc="none", mew=2, label="best under the effort bound")
         ax.set(
             xlabel="k2 (N·m·s/rad)",
@@ -64,7 +64,7 @@ def run(page: Page) -> None:
     fig.tight_layout()
     page.figure(fig, "maps", "Spectral abscissa over the gains; white line: the effort bound")
     rows = []
-    for label, a, b in (("paper", c.k1, c.k2), ("best under the bound", c1[best[0]], c2[best[1]])):
+    for label, a, b in (("paper", ctrl.k1, ctrl.k2), ("best under the bound", c1[best[0]], c2[best[1]])):
         sa = abscissa_map(model, airspeed=speeds, k1=a, k2=b).abscissa
         peaks = _peaks(model, a, b)
         rows.append(
