@@ -231,11 +231,17 @@ def _cmd_locus(args: argparse.Namespace) -> None:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
         model = _model(args, params)
         if args.vary == "airspeed":
-            data = airspeed_locus(model, args.range, closed_loop=not args.open_loop)
+            data = airspeed_locus(model, args.range, closed_loop=not args.open_loop, progress=not args.quiet)
             figure = data.plot().figure
             summary = f"{data.to_frame()['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
         else:
-            data = gain_locus(model, args.vary, gain_range=args.range, airspeed=airspeed_from(args, params))
+            data = gain_locus(
+                model,
+                args.vary,
+                gain_range=args.range,
+                airspeed=airspeed_from(args, params),
+                progress=not args.quiet,
+            )
             figure = gain_locus_plot(data).figure
             summary = f"{data.loci.shape[1]} branches over {data.gains.size} gains"
         out.write(png, figure_png(figure))
@@ -449,7 +455,7 @@ def build_parser() -> argparse.ArgumentParser:
         "root locus against a gain or airspeed, as a PNG (and CSV)",
         _cmd_locus,
         airspeed=True,
-        flags=("open-loop", "csv"),
+        flags=("open-loop", "csv", "quiet"),
     )
     p.add_argument(
         "--vary",

@@ -139,6 +139,7 @@ def gain_locus(
     airspeed: float | None = None,
     controller: Controller | None = None,
     points: int = 60,
+    progress: bool = False,
 ) -> GainLocus:
     """Root locus against one gain (the other loop closed) or along the gain ray.
 
@@ -174,6 +175,7 @@ def gain_locus(
         _gain_grid(lower, upper, points),
         right_of=cutoff,
         max_points=MAX_LOCUS_POINTS,
+        progress=progress,
     )
     return GainLocus(branches, a, b, c, vary=vary, design=design, name=f"loop_{vary}", cutoff=cutoff)
 
@@ -241,6 +243,7 @@ def airspeed_locus(
     closed_loop: bool = True,
     controller: Controller | None = None,
     points: int = 41,
+    progress: bool = False,
 ) -> AirspeedLocus:
     """Track every eigenvalue against airspeed; the model is affine in s and s², so the sweep
     reuses the assembled parts and solves the eigenvalue problems in batches.
@@ -263,6 +266,7 @@ def airspeed_locus(
         right_of=cutoff,
         min_step=(hi - lo) / family.U_ref * 1e-4,
         max_points=MAX_LOCUS_POINTS,
+        progress=progress,
     )
     start = branches.values[0]
     relevant = (start.imag >= 0) & (branches.values.real.max(axis=0) > cutoff)

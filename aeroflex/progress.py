@@ -9,7 +9,7 @@ from tqdm.auto import tqdm
 
 T = TypeVar("T")
 
-__all__ = ["progress_bar"]
+__all__ = ["progress_bar", "progress_counter"]
 
 
 def progress_bar(
@@ -17,3 +17,8 @@ def progress_bar(
 ) -> Iterable[T]:
     """Wrap `items` in a tqdm bar; with ``enabled`` it still hides itself when stderr is no terminal."""
     return tqdm(items, desc=desc, total=total, disable=None if enabled else True, leave=False)
+
+
+def progress_counter(desc: str, total: int, enabled: bool = True) -> tqdm:
+    """A tqdm counter to ``update(n)`` by hand (a context manager); hidden like `progress_bar`."""
+    return tqdm(desc=desc, total=total, disable=None if enabled else True, leave=False)

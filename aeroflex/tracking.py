@@ -15,6 +15,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .errors import NumericalError
+from .progress import progress_counter
 
 __all__ = ["Branches", "track"]
 
@@ -68,6 +69,7 @@ def track(
     right_of: float = -np.inf,
     also_refine: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
     watch: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+    progress: bool = False,
 ) -> Branches:
     """Follow every eigenvalue of ``matrices(p)`` along the parameter values `parameter`.
 
@@ -96,14 +98,25 @@ def track(
     watch : callable, optional
         ``watch(values, vectors)`` at the first parameter value gives a boolean mask of the branches
         that decide refinement (default all); with `right_of` both must hold.
+    progress : bool
+        A progress bar of the eigenvalue solves, up to `max_points` (on a terminal).
 
     Returns
     -------
     Branches
     """
     grid = np.asarray(parameter, dtype=float)
+    with progress_counter("eigenvalue solves", max_points, progress) as bar:
+        return _track(
+            matrices, grid, bar, min_overlap, max_jump, min_step, max_points, right_of, also_refine, watch
+        )
+
+
+def _track(matrices, grid, bar, min_overlap, max_jump, min_step, max_points, right_of, also_refine, watch):
+    """`track` with a progress counter `bar` (``bar.update(n)`` after n solves)."""
     values, vectors = _eig(matrices(grid))
     solves = grid.size
+    bar.update(solves)
     watched_branches = np.ones(values.shape[-1], bool) if watch is None else watch(values[0], vectors[0])
     # Jumps are measured against |λ|, but never against less than the smallest nonzero |λ| at the start.
     start = np.abs(values[0][watched_branches])
@@ -135,6 +148,7 @@ def track(
         new = 0.5 * (grid[refine] + grid[np.array(refine) + 1])
         new_values, new_vectors = _eig(matrices(new))
         solves += new.size
+        bar.update(new.size)
         order = np.argsort(np.concatenate([grid, new]), kind="stable")
         grid = np.concatenate([grid, new])[order]
         values = np.concatenate([values, new_values])[order]

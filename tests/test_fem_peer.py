@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from aeroflex import Model
+from aeroflex.spectrum import relative_mismatch
 from benchmarks.fem_peer import closed_loop_matrix, refine
 
 
@@ -24,7 +25,7 @@ def test_finite_elements_converge_to_the_spectral_eigenvalues(paper):
     for elements in (8, 16, 32):
         fem = slow(closed_loop_matrix(paper, elements, speed_ratio=1.3))
         assert fem.size == reference.size
-        errors.append(max(np.min(np.abs(fem - x)) / abs(x) for x in reference))
+        errors.append(relative_mismatch(reference, fem))
     # cubic Hermite / quadratic Lagrange: eigenvalue errors fall like h⁴
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(rates > 3.5), (errors, rates)
