@@ -351,16 +351,7 @@ class Model:
     def plant(self, airspeed: float | None = None) -> control.StateSpace:
         """Open-loop plant from the tip inputs to the tip measurements at airspeed U (m/s, default
         U_ref), as a `control.StateSpace`."""
-        return control.ss(
-            self.state_matrix(airspeed, closed_loop=False),
-            self.state_input_matrix,
-            self.output_matrix,
-            np.zeros((4, 2)),
-            inputs=list(INPUTS),
-            outputs=list(OUTPUTS),
-            states=self.state_names(),
-            name=f"wing_{self.parameters.name}",
-        )
+        return self._system(self.state_matrix(airspeed, closed_loop=False), f"wing_{self.parameters.name}")
 
     def closed_loop_system(
         self, airspeed: float | None = None, controller: Controller | None = None
@@ -368,6 +359,9 @@ class Model:
         """Closed loop of the paper's law at airspeed U (m/s), formed directly from A_N; inputs and
         outputs as in `plant`."""
         a = self.state_matrix(airspeed, controller=controller)
+        return self._system(a, f"closed_loop_{self.parameters.name}")
+
+    def _system(self, a: np.ndarray, name: str) -> control.StateSpace:
         return control.ss(
             a,
             self.state_input_matrix,
@@ -376,7 +370,7 @@ class Model:
             inputs=list(INPUTS),
             outputs=list(OUTPUTS),
             states=self.state_names(),
-            name=f"closed_loop_{self.parameters.name}",
+            name=name,
         )
 
     def state_names(self) -> list[str]:
