@@ -110,19 +110,19 @@ def _require_hypotheses(p: Parameters) -> None:
 def constants(p: Parameters) -> Constants:
     """K_m1, K_m2 (Lemma 1), ε1*, ε2* (Lemma 3) and the extreme eigenvalues of M and M_s."""
     _require_hypotheses(p)
-    w = p.wing
-    l, rho, Iw, Iws, ms, Jss, eta_w, eta_p = (
-        w.l,
-        w.rho,
-        w.I_w,
-        w.I_w_star,
-        w.m_s,
-        w.J_s_star,
-        w.eta_w,
-        w.eta_phi,
+    w, k = p.wing, _Problem.of(p, 0.0)
+    l, rho, Iw, Iws, ms, Jss, eta_w, eta_p, x = (
+        k.l,
+        k.rho,
+        k.I_w,
+        k.I_w_star,
+        k.m_s,
+        k.J_s_star,
+        k.eta_w,
+        k.eta_phi,
+        k.x,
     )
-    x = abs(w.x_c)
-    cw, cp = math.sqrt(w.EI / rho), math.sqrt(w.GJ / Iw)
+    cw, cp = math.sqrt(k.c_w_sq), math.sqrt(k.c_phi_sq)
     lm, lM = np.linalg.eigvalsh([[rho, rho * w.x_c], [rho * w.x_c, Iws]])
     lms, lMs = np.linalg.eigvalsh([[ms, ms * w.x_c], [ms * w.x_c, Jss]])
     K_m1 = min(
