@@ -23,11 +23,11 @@ from functools import lru_cache, partial
 import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
-from tqdm.auto import tqdm
 
 from .flutter import Boundary, flutter_boundary
 from .model import Model
 from .parameters import ParameterError, Parameters
+from .progress import progress_counter
 from .simulate import response, sup_norms
 from .spectrum import spectral_abscissa
 from .sweep import map_points
@@ -533,7 +533,7 @@ def certified_speed(
     true certified speed of the paper's conditions. Returns 0 if not feasible even at U = 0.
     With `progress`, a bar counts the feasibility searches (on a terminal).
     """
-    bar = tqdm(desc="certified speed: feasibility searches", disable=None if progress else True, leave=False)
+    bar = progress_counter("certified speed: feasibility searches", None, progress)
 
     def feasible(s: float) -> bool:
         bar.update()

@@ -19,6 +19,6 @@ def progress_bar(
     return tqdm(items, desc=desc, total=total, disable=None if enabled else True, leave=False)
 
 
-def progress_counter(desc: str, total: int, enabled: bool = True) -> tqdm:
+def progress_counter(desc: str, total: int | None, enabled: bool = True) -> tqdm:
     """A tqdm counter to ``update(n)`` by hand (a context manager); hidden like `progress_bar`."""
     return tqdm(desc=desc, total=total, disable=None if enabled else True, leave=False)

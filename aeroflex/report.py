@@ -18,7 +18,7 @@ from .io import folder_mode, write_text
 from .page import Page, ReportConfig
 from .progress import progress_bar
 
-__all__ = ["run_report", "study_names", "check_report_folder"]
+__all__ = ["run_report", "check_report_folder"]
 
 REPORT_HEADING = "# aeroflex report"
 """First line of every report's index.md: what marks a folder as one `run_report` may replace."""
@@ -59,13 +59,6 @@ def check_report_folder(out: str | Path, name: str = "out") -> Path:
     return folder
 
 
-def study_names() -> tuple[str, ...]:
-    """Names of the studies of the default report, in page order."""
-    from .studies import STUDIES
-
-    return tuple(STUDIES)
-
-
 def _index(folder: Path, config: ReportConfig) -> None:
     from .studies import STUDIES
 
@@ -98,7 +91,7 @@ def run_report(
     out : path
         Report folder; replaced as a whole when every study has succeeded.
     only : sequence of str, optional
-        Run just these studies (names from `study_names`); the other pages of an existing report
+        Run just these studies (names of `aeroflex.studies.STUDIES`); the other pages of an existing report
         are kept.
     progress : bool
         Show a progress bar on a terminal.
