@@ -174,10 +174,10 @@ def _print_json(data) -> None:
     print(strict_json(data))
 
 
-def _table(frame, index: bool = False, **rename) -> str:
+def _table(frame, index: bool = False, floatfmt: str = ".6g", **rename) -> str:
     from tabulate import tabulate
 
-    return tabulate(frame.rename(columns=rename), headers="keys", showindex=index, floatfmt=".6g")
+    return tabulate(frame.rename(columns=rename), headers="keys", showindex=index, floatfmt=floatfmt)
 
 
 def _cmd_spectrum(args: argparse.Namespace) -> None:
@@ -317,9 +317,7 @@ def _cmd_margins(args: argparse.Namespace) -> None:
     if args.markdown:
         print(table.to_markdown(index=False, floatfmt=".5g"))
     else:
-        from tabulate import tabulate
-
-        print(tabulate(table, headers="keys", showindex=False, floatfmt=".5g"))
+        print(_table(table, floatfmt=".5g"))
     print(
         "note: *_wcg is the gain-crossover frequency (phase margin), *_wcp the phase-crossover "
         "frequency (gain margin), rad/s; each loop is broken at the plant input with the other closed."
