@@ -86,14 +86,14 @@ def map_points(
 
 
 class _AbscissaChunk:
-    """Picklable ``(s, k1, k2, eps1, eps2) -> spectral abscissa`` for one model."""
+    """Picklable ``(airspeed, k1, k2, eps1, eps2) -> spectral abscissa`` for one model."""
 
     def __init__(self, model: Model, closed_loop: bool):
         self.model, self.closed_loop = model, closed_loop
 
-    def __call__(self, s, k1, k2, eps1, eps2) -> np.ndarray:
-        matrices = self.model._state_matrix(
-            s, k1=k1, k2=k2, eps1=eps1, eps2=eps2, closed_loop=self.closed_loop
+    def __call__(self, airspeed, k1, k2, eps1, eps2) -> np.ndarray:
+        matrices = self.model.state_matrix(
+            airspeed, k1=k1, k2=k2, eps1=eps1, eps2=eps2, closed_loop=self.closed_loop
         )
         return spectral_abscissa(matrices)
 
@@ -169,8 +169,8 @@ def abscissa_map(
         ctrl.eps2 if eps2 is None else eps2,
     ]
     grids = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in values])
-    ratios = model.speed_ratio(grids[0])
-    flat = [np.ascontiguousarray(g).ravel() for g in (np.broadcast_to(ratios, grids[0].shape), *grids[1:])]
+    model.speed_ratio(grids[0])  # admissible airspeeds, checked before the work
+    flat = [np.ascontiguousarray(g).ravel() for g in grids]
     check_memory(chunk_size * (2 * model.size) ** 2 * 8 * 3, "a chunk of the abscissa map")
     out = map_chunks(
         _AbscissaChunk(model, closed_loop),
