@@ -78,6 +78,16 @@ def _non_negative(name: str) -> Callable[[str], float]:
     return parse
 
 
+def _at_least_one(name: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        value = _number(name, text)
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"{name} = {text}: must be a finite number >= 1")
+        return value
+
+    return parse
+
+
 def _range(name: str, count: bool) -> Callable[[str], tuple]:
     """Parser of ``A:B`` (``0 <= A < B``) or, with `count`, ``A:B:N`` (N >= 2 points)."""
     shape = "A:B:N" if count else "A:B"
@@ -331,6 +341,8 @@ def _cmd_certify(args: argparse.Namespace) -> None:
     params = parameters_from(args)
     if (args.eps1 is None) != (args.eps2 is None):
         raise CLIError("--eps1 and --eps2 go together")
+    if args.K is not None and not args.computed:
+        raise CLIError("--K applies to --computed only")
     result = compare(
         _model(args, params),
         airspeed=airspeed_from(args, params),
@@ -340,8 +352,21 @@ def _cmd_certify(args: argparse.Namespace) -> None:
         speed_range=args.speed_range,
         progress=not args.quiet,
     )
+    computed = None
+    if args.computed:
+        from .lyapunov import computed_certificate
+
+        K = result.certificate.K_E if args.K is None else args.K
+        if not math.isfinite(K):
+            raise CLIError("--computed: the paper's K_E is infinite here; give --K K")
+        computed = computed_certificate(
+            _model(args, params),
+            K,
+            airspeed=airspeed_from(args, params),
+            speed_range=result.flutter.speed_range,
+        )
     if args.json:
-        _print_json(result.to_dict())
+        _print_json(result.to_dict() | (computed.to_dict() if computed else {}))
         return
     cert, const = result.certificate, result.certificate.constants
     verdict = "holds" if cert.holds else f"fails ({', '.join(cert.failed)})"
@@ -366,6 +391,12 @@ def _cmd_certify(args: argparse.Namespace) -> None:
     print(
         f"  certified speed {result.certified_speed:.6g} m/s; closed-loop flutter speed in {lo:g}..{hi:g} m/s: {flutter_text}"
     )
+    if computed is not None:
+        print(
+            f"  best quadratic certificate at K = {computed.K:.6g}: Lambda = {computed.rate:.6g} 1/s "
+            f"(front converged at N = {computed.order}); numerical abscissa {computed.numerical_abscissa:.3g} 1/s"
+        )
+        print(f"  computed certified speed at K = {computed.K:.6g}: {computed.certified_speed:.6g} m/s")
     if cert.absolute_values_used:
         print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
     print(f"note: {params.note()}")
@@ -530,6 +561,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="A:B",
         help="where to look for the closed-loop flutter speed, m/s (default 0 to 30 U_ref)",
     )
+    p.add_argument(
+        "--computed",
+        action="store_true",
+        help="also the best quadratic Lyapunov certificate of the model (SDP, cvxpy + Clarabel)",
+    )
+    p.add_argument("--K", type=_at_least_one("--K"), help="its constant K >= 1 (default the paper's K_E)")
 
     p = _subcommand(
         sub, "report", "run the studies and write the report folder", _cmd_report, flags=("quiet",)

@@ -2,7 +2,7 @@
 
 ``python -m benchmarks`` prints a table; ``--json`` prints one JSON object with the keys
 ``sweep_overhead_ratio``, ``naive_route_ratio``, ``flutter_solves``, ``scan_solves``,
-``dof_ratio_vs_fem`` and the details behind them.
+``dof_ratio_vs_fem``, ``computed_certificate_s`` and the details behind them.
 """
 
 from __future__ import annotations
@@ -19,7 +19,9 @@ import control
 import numpy as np
 
 from aeroflex import DEFAULT_ORDER, Model, preset
+from aeroflex.certificate import optimise
 from aeroflex.flutter import flutter_boundary
+from aeroflex.lyapunov import computed_certificate, least_K
 from aeroflex.spectrum import relative_mismatch
 from aeroflex.sweep import abscissa_map
 from benchmarks.fem_peer import closed_loop_matrix, refine
@@ -166,10 +168,26 @@ def growth() -> dict:
     }
 
 
+def computed_certificate_cost(model: Model) -> dict:
+    """Wall time of what ``certify --computed`` adds at the default order, and one SDP against N."""
+    p = model.parameters
+    K = optimise(p, restarts=2).K_E
+    start = time.perf_counter()
+    result = computed_certificate(model, K)
+    elapsed = time.perf_counter() - start
+    by_order = []
+    for n in (2, 4, 6, 8):
+        a = Model.build(p, n).state_matrix()
+        seconds = best_of(lambda a=a: least_K(a, 0.9 * -2 * float(np.linalg.eigvals(a).real.max())), 1)
+        by_order.append({"order": n, "states": 4 * n, "sdp_s": seconds})
+    return {"computed_certificate_s": elapsed, "computed_order": result.order, "sdp_by_order": by_order}
+
+
 TARGETS = {
     "sweep_overhead_ratio": ("<=", 1.3),
     "flutter_solves": ("<=", 40),
     "dof_ratio_vs_fem": (">=", 10.0),
+    "computed_certificate_s": ("<=", 10.0),
 }
 
 
@@ -183,6 +201,7 @@ def main() -> None:
     result |= flutter_cost(model)
     result |= accuracy_per_dof()
     result["growth"] = growth()
+    result |= computed_certificate_cost(model)
     result["targets_met"] = {
         key: (result[key] <= bound if op == "<=" else result[key] >= bound)
         for key, (op, bound) in TARGETS.items()
@@ -210,6 +229,11 @@ def main() -> None:
             ">= 10",
         ),
         (
+            f"certify --computed adds (front converged at N = {result['computed_order']}), s",
+            f"{result['computed_certificate_s']:.2f}",
+            "<= 10",
+        ),
+        (
             "sweep peak memory, 10^4 / 10^3 points",
             f"{result['growth']['sweep_memory_ratio_1e4_vs_1e3']:.2f}",
             "flat",
@@ -226,6 +250,10 @@ def main() -> None:
     for entry in result["growth"]["by_grid"]:
         print(
             f"  sweep {entry['points']:>6} points: {entry['seconds']:7.3f} s, {entry['peak_MiB']:6.2f} MiB peak"
+        )
+    for entry in result["sdp_by_order"]:
+        print(
+            f"  certificate SDP, order {entry['order']:>2} ({entry['states']:>3} states): {entry['sdp_s']:7.2f} s"
         )
     missed = [k for k, ok in result["targets_met"].items() if not ok]
     print("targets: all met" if not missed else f"targets missed: {', '.join(missed)}")

@@ -11,6 +11,7 @@ import pandas as pd
 
 from aeroflex import Model
 from aeroflex.certificate import CertificateError, against_spectrum, compare, optimise, trajectory_check
+from aeroflex.lyapunov import computed_certificate, front
 from aeroflex.page import Page
 from aeroflex.simulate import static_state
 from aeroflex.spectrum import spectral_abscissa
@@ -114,4 +115,61 @@ def run(page: Page) -> None:
         "speeds",
         "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed"
         + (" (ε free: not computed in the quick configuration)" if cfg.quick else ""),
+    )
+    _computed(page, model, paper)
+
+
+def _computed(page: Page, model: Model, paper) -> None:
+    """The best quadratic certificate: the (Λ, K) front at N and 2N, the gap, and the certified speeds."""
+    p = model.parameters
+    cert = paper.certificate
+    result = computed_certificate(model, cert.K_E, speed_range=paper.flutter.speed_range)
+    n = result.order
+    fine = front(Model.build(p, 2 * n).state_matrix())
+    page.text(
+        "## The best quadratic certificate\n\n"
+        "The paper's bound has the form E(t) ≤ K E(0) e^(−Λt) of a quadratic Lyapunov function. On the model, "
+        "the least K at each rate Λ < −2·s(A) is a semidefinite program (I ≼ P ≼ K I, AᵀP + PA + ΛP ≼ 0; "
+        "cvxpy with Clarabel), and every P it returns is re-checked by symmetric eigenvalue problems, so the "
+        f"(Λ, K) below are what P provably gives. The front converges in the order: it is computed at N = {n}, "
+        f"where it agrees with N = {n + 1}, and compared with 2N = {2 * n}. The Lyapunov-equation bound "
+        "(P from (A + Λ/2)ᵀP + P(A + Λ/2) = −I, K = cond P) needs no solver."
+    )
+    table = result.front.assign(K_2N=fine["K"])
+    page.table(
+        table, "front", f"The (Λ, K) front at N = {n} and 2N = {2 * n}, with the Lyapunov-equation bound"
+    )
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(table["rate"], table["K"], "o-", label=f"best quadratic certificate, N = {n}")
+    ax.plot(fine["rate"], fine["K"], "x--", label=f"best quadratic certificate, N = {2 * n}")
+    ax.plot(table["target_rate"], table["lyapunov_K"], "s:", label="Lyapunov-equation bound (no SDP)")
+    ax.plot([cert.rate], [cert.K_E], "r*", ms=12, label="the paper's certificate (Λ, K_E)")
+    ax.axvline(result.spectral_energy_rate, color="grey", ls="--", label="spectral limit −2 s(A)")
+    ax.set(
+        xlabel="rate Λ (1/s)",
+        ylabel="constant K",
+        yscale="log",
+        title="What a quadratic certificate can give",
+    )
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    page.figure(fig, "front", "The (Λ, K) front against the paper's point and the spectral limit")
+    page.table(
+        pd.DataFrame(
+            [
+                {
+                    "K": cert.K_E,
+                    "paper's Λ (1/s)": cert.rate,
+                    "best quadratic Λ (1/s)": result.rate,
+                    "−2 s(A) (1/s)": result.spectral_energy_rate,
+                    "numerical abscissa ω(A) (1/s)": result.numerical_abscissa,
+                    "paper's certified speed (m/s)": paper.certified_speed,
+                    "computed certified speed at K (m/s)": result.certified_speed,
+                    "closed-loop flutter speed (m/s)": paper.flutter.speed,
+                }
+            ]
+        ),
+        "gap",
+        "The gap at the paper's K_E: the paper's rate, the best quadratic rate and the spectrum; ω(A) > 0 "
+        "means E itself can grow for a moment, so no positive rate exists at K = 1",
     )

@@ -25,7 +25,7 @@ LAYERS = [
     {"model"},
     {"spectrum", "tracking", "sweep"},
     {"locus", "flutter", "simulate"},
-    {"margins", "certificate"},
+    {"margins", "certificate", "lyapunov"},
     {"plots", "page"},
     {"explore", "report"},
     {"cli", "__main__"},
