@@ -96,7 +96,16 @@ class Constants:
         return min(self.eps2_star, self.K_m2)
 
 
+COEFFICIENTS = ("alpha_w", "beta_w", "gamma_w", "alpha_phi", "beta_phi", "gamma_phi")
+"""The coefficients of the paper's aerodynamic law that its certificate bounds."""
+
+
 def _require_hypotheses(p: Parameters) -> None:
+    if p.aero.unsteady:
+        raise CertificateError(
+            "parameter aerodynamics = 'theodorsen': the paper's certificate is for its coefficient law; "
+            "use --set aerodynamics=quasi-steady for the quasi-steady strip-theory equivalent"
+        )
     w = p.wing
     for name, value in (("m_s", w.m_s), ("J_s", w.J_s), ("eta_w", w.eta_w), ("eta_phi", w.eta_phi)):
         if value <= 0:
@@ -210,8 +219,8 @@ class Certificate:
 
 def _aero(p: Parameters, speed_ratio: float) -> tuple[dict[str, float], bool]:
     """Absolute values of the coefficients at a speed ratio, and whether any was negative."""
-    raw = dataclasses.asdict(p.aero.scaled(speed_ratio))
-    del raw["U_ref"]
+    scaled = p.aero.scaled(speed_ratio)
+    raw = {name: getattr(scaled, name) for name in COEFFICIENTS}
     return {k: abs(v) for k, v in raw.items()}, any(v < 0 for v in raw.values())
 
 

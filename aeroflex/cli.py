@@ -23,7 +23,7 @@ from . import __version__
 from .basis import DEFAULT_ORDER, MAX_ORDER
 from .errors import NumericalError, ParameterError
 from .io import OutputFiles, strict_json
-from .parameters import MAX_SPEED_RATIO, Parameters, check_range, load_toml, preset
+from .parameters import MAX_SPEED_RATIO, Parameters, check_range, load_toml, parse_value, preset
 
 __all__ = ["main", "CLIError", "build_parser"]
 
@@ -152,10 +152,7 @@ def parameters_from(args: argparse.Namespace) -> Parameters:
         name, sep, text = item.partition("=")
         if not sep:
             raise CLIError(f"--set {item!r}: expected NAME=VALUE")
-        try:
-            overrides[name.strip()] = float(text)
-        except ValueError:
-            raise CLIError(f"--set {item!r}: value {text!r} is not a number") from None
+        overrides[name.strip()] = parse_value(name.strip(), text)
     return params.replace(**overrides)
 
 
@@ -269,6 +266,8 @@ def _cmd_flutter(args: argparse.Namespace) -> None:
         raise CLIError("--k1-grid and --k2-grid go together")
     if args.k1_grid is not None and args.open_loop:
         raise CLIError("--open-loop does not apply to a (k1, k2) grid")
+    if args.k1_grid is not None and args.method != "state-space":
+        raise CLIError(f"--method {args.method} does not apply to a (k1, k2) grid (closed loop: state-space)")
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
         model = _model(args, params)
@@ -288,11 +287,14 @@ def _cmd_flutter(args: argparse.Namespace) -> None:
                 print(_table(table))
                 print(f"note: {params.note()}")
             return
+        if args.method != "state-space":
+            _frequency_domain_flutter(args, params, model, out, csv)
+            return
         bnd = flutter_boundary(model, args.speed_range, closed_loop=not args.open_loop)
         if csv is not None:
             out.write(csv, bnd.to_frame().to_csv(index=False))
     if args.json:
-        _print_json(bnd.to_dict())
+        _print_json(bnd.to_dict() | {"method": "state-space"})
         return
     loop = "closed loop" if bnd.closed_loop else "open loop"
     lo, hi = bnd.speed_range
@@ -307,6 +309,60 @@ def _cmd_flutter(args: argparse.Namespace) -> None:
         start = "below range" if w.start is None else f"{w.start:.10g} m/s"
         end = "beyond range" if w.end is None else f"{w.end:.10g} m/s"
         print(f"  unstable window: {w.mode} ({w.kind}) from {start} to {end}")
+    print(f"note: {params.note()}")
+
+
+def _frequency_domain_flutter(args, params: Parameters, model, out: OutputFiles, csv) -> None:
+    """``flutter --method pk|k``: the wing without the controller, exact Theodorsen function."""
+    from .pk import k_flutter, pk_flutter
+
+    c = params.controller
+    if not args.open_loop and (c.k1 or c.k2):
+        raise CLIError(
+            f"--method {args.method}: the frequency-domain methods model the wing without the controller; add --open-loop"
+        )
+    speed_range = args.speed_range or params.default_speed_range()
+    lo, hi = speed_range
+    if args.method == "pk":
+        result = pk_flutter(model, speed_range)
+        data = {
+            "speed": result.speed,
+            "frequency": result.frequency,
+            "kind": None if result.speed is None else "flutter",
+            "mode": result.mode,
+            "divergence_speed": result.divergence,
+            "solves": result.solves,
+            "iterations": result.iterations,
+        }
+        table = result.to_frame()
+    else:
+        point = k_flutter(model, speed_range)
+        data = {
+            "speed": point["speed"],
+            "frequency": point["frequency"],
+            "kind": None if point["speed"] is None else "flutter",
+            "reduced_frequency": point["k"],
+        }
+        table = None
+    data |= {"speed_range": [lo, hi], "closed_loop": False, "method": args.method}
+    if csv is not None:
+        if table is None:
+            raise CLIError(
+                "--csv with --method k: the k method's table is not tracked by mode; use --method pk"
+            )
+        out.write(csv, table.to_csv(index=False))
+    if args.json:
+        _print_json(data)
+        return
+    name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[args.method]
+    if data["speed"] is None:
+        print(f"open loop, {lo:g} to {hi:g} m/s, {name}: no flutter in range")
+    else:
+        print(
+            f"open loop, {lo:g} to {hi:g} m/s, {name}: flutter at {data['speed']:.10g} m/s, frequency {data['frequency']:.6g} rad/s"
+        )
+    if args.method == "pk":
+        print(f"  divergence (static, C = 1) at {data['divergence_speed']:.10g} m/s")
     print(f"note: {params.note()}")
 
 
@@ -520,6 +576,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="closed-loop boundary over k1 values",
     )
     p.add_argument("--k2-grid", type=_range("--k2-grid", True), metavar="A:B:N", help="... and k2 values")
+    p.add_argument(
+        "--method",
+        choices=["state-space", "pk", "k"],
+        default="state-space",
+        help="state-space (lag states, default), pk (p-k with exact C(k)) or k (k method); pk and k need Theodorsen loads",
+    )
 
     p = _subcommand(
         sub,

@@ -125,6 +125,17 @@ class Boundary:
         )
 
 
+ROUND_OFF = 1e-12
+"""Real parts within this fraction of the spectral radius count as zero: an undamped structure's
+eigenvalues come out of a dense solver with real parts of round-off size and either sign."""
+
+
+def _real_parts(values: np.ndarray) -> np.ndarray:
+    """Real parts of tracked eigenvalues (parameter × branch), round-off set to zero."""
+    floor = ROUND_OFF * np.abs(values).max(axis=1, keepdims=True)
+    return np.where(np.abs(values.real) <= floor, 0.0, values.real)
+
+
 def _kind(value: complex) -> str:
     return "divergence" if abs(value.imag) <= 1e-9 * max(1.0, abs(value)) else "flutter"
 
@@ -226,7 +237,7 @@ def family_boundary(
     n_modes = len(family.labels) if modes is None else modes
 
     def watch(values0: np.ndarray, vectors0: np.ndarray) -> np.ndarray:
-        return family.mode_of(vectors0) < n_modes
+        return (family.mode_of(vectors0) < n_modes) & family.structural(vectors0)
 
     branches = track(
         family.at,
@@ -242,8 +253,9 @@ def family_boundary(
     solves = branches.solves
     windows: list[UnstableWindow] = []
     first: tuple[float, complex, str] | None = None
+    real = _real_parts(values)
     for b in range(values.shape[1]):
-        r = values[:, b].real
+        r = real[:, b]
         # each complex pair is reported once, by its member in the upper half-plane
         if start_modes[b] >= n_modes or r.max() <= 0 or values[np.argmax(r), b].imag < 0:
             continue
@@ -264,7 +276,7 @@ def family_boundary(
                 )
         if r[-1] > 0:
             windows.append(UnstableWindow(labels[b], _kind(onset_value), start, None, abs(onset_value.imag)))
-    unstable_at_lo = values[0, start_modes < n_modes].real.max() > 0
+    unstable_at_lo = real[0, start_modes < n_modes].max() > 0
     common = dict(
         closed_loop=family.closed_loop,
         speed_range=(float(lo), float(hi)),

@@ -19,6 +19,7 @@ from functools import cached_property
 import control
 import numpy as np
 
+from .aerodynamics import RationalLag, lag_approximation, strip_matrices
 from .assembly import Assembly, assemble
 from .basis import DEFAULT_ORDER, check_order
 from .errors import NumericalError
@@ -101,9 +102,16 @@ class AffineFamily:
 
     def mode_of(self, vectors: np.ndarray) -> np.ndarray:
         """Index of the mode that carries most energy of each eigenvector (columns)."""
+        return np.argmax(self._modal_energy(vectors), axis=-2)
+
+    def structural(self, vectors: np.ndarray) -> np.ndarray:
+        """Whether each eigenvector (column) lies mostly in the structural entries, not in the lags."""
+        structural = self._modal_energy(vectors).sum(axis=-2)
+        return structural >= 0.5 * np.sum(np.abs(vectors) ** 2, axis=-2)
+
+    def _modal_energy(self, vectors: np.ndarray) -> np.ndarray:
         n = len(self.labels)
-        energy = np.abs(vectors[..., :n, :]) ** 2 + np.abs(vectors[..., n:, :]) ** 2
-        return np.argmax(energy, axis=-2)
+        return np.abs(vectors[..., :n, :]) ** 2 + np.abs(vectors[..., n : 2 * n, :]) ** 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,7 +218,7 @@ class Model:
 
     @cached_property
     def parts(self) -> dict[str, np.ndarray]:
-        """The n×n blocks of the velocity rows, by the coefficient that multiplies them.
+        """The n×n blocks of the velocity rows of the coefficient law, by what multiplies them.
 
         ``v̇ = (−Ω + s² alpha) w + (−kelvin_voigt + s betagamma) v + b u``.
         """
@@ -219,6 +227,64 @@ class Model:
             "alpha": self._velocity_block("aero_stiffness") / self.frequencies[None, :],
             "betagamma": self._velocity_block("aero_damping"),
         }
+
+    @cached_property
+    def lag(self) -> RationalLag | None:
+        """The rational approximation of C(k) in the lag states (None for the coefficient law)."""
+        aero = self.parameters.aero
+        return lag_approximation(aero.lags) if aero.unsteady else None
+
+    @property
+    def lag_size(self) -> int:
+        """Number of aerodynamic lag states: one coefficient vector of size 2N per lag term."""
+        return 0 if self.lag is None else self.lag.count * 2 * self.order
+
+    @property
+    def state_size(self) -> int:
+        """Entries of the state: 2n structural (``w``, ``v``) then the lag states."""
+        return 2 * self.size + self.lag_size
+
+    @cached_property
+    def _open_parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A0, A1, A2, B)`` of the open loop ``ẋ = (A0 + s A1 + s² A2) x + B u``."""
+        n, m = self.size, self.state_size
+        a0, a1, a2 = (np.zeros((m, m)) for _ in range(3))
+        b = np.zeros((m, 2))
+        omega = np.diag(self.frequencies)
+        a0[:n, n : 2 * n] = omega
+        a0[n : 2 * n, :n] = -omega
+        a0[n : 2 * n, n : 2 * n] = -self.parts["kelvin_voigt"]
+        b[n : 2 * n] = self.input_map
+        if self.lag is None:
+            a1[n:, n:] = self.parts["betagamma"]
+            a2[n:, :n] = self.parts["alpha"]
+            return a0, a1, a2, b
+        aero, lag = self.parameters.aero, self.lag
+        strip = strip_matrices(
+            self.assembly,
+            air_density=aero.air_density,
+            chord=aero.chord,
+            elastic_axis=aero.elastic_axis,
+            lift_slope=aero.lift_slope,
+        )
+        u_ref, semichord = aero.U_ref, strip.semichord
+        phi, phi_w = self.modes, self.modes / self.frequencies[None, :]  # q̇ = Φ v, q = Φ Ω⁻¹ w
+        v, w = slice(n, 2 * n), slice(0, n)
+        circulation = phi.T @ strip.circulation
+        a1[v, v] = u_ref * (-(phi.T @ strip.damping @ phi) + lag.c_inf * circulation @ strip.rate @ phi)
+        a2[v, w] = u_ref**2 * lag.c_inf * circulation @ strip.displacement @ phi_w
+        size = 2 * self.order
+        for i, (gain, pole) in enumerate(zip(lag.gains, lag.poles)):
+            rows = slice(2 * n + i * size, 2 * n + (i + 1) * size)
+            a1[v, rows] = u_ref * circulation
+            a1[rows, rows] = -(u_ref / semichord) * pole * np.eye(size)
+            a1[rows, v] = (u_ref / semichord) * gain * strip.rate @ phi
+            a2[rows, w] = (u_ref**2 / semichord) * gain * strip.displacement @ phi_w
+        # the apparent mass joins the structural one: (I + Φᵀ M_a Φ) v̇ = ...
+        inverse = np.linalg.inv(np.eye(n) + phi.T @ strip.mass @ phi)
+        for part in (a0, a1, a2, b):
+            part[v] = inverse @ part[v]
+        return a0, a1, a2, b
 
     def speed_ratio(self, airspeed=None):
         """``s = U / U_ref`` of airspeeds in m/s: `Parameters.speed_ratio`."""
@@ -276,23 +342,26 @@ class Model:
         s, g1, g2, e1, e2 = np.broadcast_arrays(*map(np.asarray, [speed_ratio, *gains]))
         if not closed_loop:
             g1 = g2 = np.zeros_like(g1, dtype=float)
-        shape, n = s.shape, self.size
-        b, c, parts = self.input_map, self.displacement_map, self.parts
-        bb = [np.outer(b[:, i], b[:, i]) for i in range(2)]
-        bc = [np.outer(b[:, i], c[i]) for i in range(2)]
+        a0, a1, a2, b = self._open_parts
+        c = self.output_matrix
+        # the paper's law u = −K y: −k1 b1 (ε1 c_ω + c_ω_t) − k2 b2 (ε2 c_φ + c_φ_t)
+        loops = [
+            np.outer(b[:, 0], c[0]),
+            np.outer(b[:, 0], c[2]),
+            np.outer(b[:, 1], c[1]),
+            np.outer(b[:, 1], c[3]),
+        ]
         ex = (...,) + (None, None)
         with np.errstate(over="ignore", invalid="ignore"):
-            stiff = (
-                -np.diag(self.frequencies)
-                + (s**2)[ex] * parts["alpha"]
-                - (g1 * e1)[ex] * bc[0]
-                - (g2 * e2)[ex] * bc[1]
+            a = (
+                a0
+                + s[ex] * a1
+                + (s**2)[ex] * a2
+                - (g1 * e1)[ex] * loops[0]
+                - g1[ex] * loops[1]
+                - (g2 * e2)[ex] * loops[2]
+                - g2[ex] * loops[3]
             )
-            damp = -parts["kelvin_voigt"] + s[ex] * parts["betagamma"] - g1[ex] * bb[0] - g2[ex] * bb[1]
-        a = np.zeros(shape + (2 * n, 2 * n))
-        a[..., :n, n:] = np.diag(self.frequencies)
-        a[..., n:, :n] = stiff
-        a[..., n:, n:] = damp
         if not np.isfinite(a).all():
             raise NumericalError(
                 f"parameter set {self.parameters.name!r} is numerically degenerate at these airspeeds and "
@@ -321,27 +390,24 @@ class Model:
     ) -> AffineFamily:
         """The state matrix as a polynomial in the speed ratio, at fixed gains."""
         a0 = self._state_matrix(0.0, controller, closed_loop=closed_loop)
-        n = self.size
-        a1, a2 = np.zeros_like(a0), np.zeros_like(a0)
-        a1[n:, n:] = self.parts["betagamma"]
-        a2[n:, :n] = self.parts["alpha"]
+        _, a1, a2, _ = self._open_parts
         return AffineFamily(a0, a1, a2, self.parameters.aero.U_ref, self.mode_labels, closed_loop)
 
     # --- python-control ----------------------------------------------------------------------------
 
     @cached_property
     def output_matrix(self) -> np.ndarray:
-        """C, shape (4, 2n): ``[ω(l), φ(l), ω_t(l), φ_t(l)]`` (m, rad, m/s, rad/s) from a state."""
+        """C, shape (4, state_size): ``[ω(l), φ(l), ω_t(l), φ_t(l)]`` (m, rad, m/s, rad/s) from a state."""
         n = self.size
-        out = np.zeros((4, 2 * n))
+        out = np.zeros((4, self.state_size))
         out[:2, :n] = self.displacement_map
-        out[2:, n:] = self.input_map.T
+        out[2:, n : 2 * n] = self.input_map.T
         return out
 
-    @cached_property
+    @property
     def state_input_matrix(self) -> np.ndarray:
-        """B of the state space, shape (2n, 2): inputs ``[L_tip, M_tip]`` (N, N·m)."""
-        return np.vstack([np.zeros((self.size, 2)), self.input_map])
+        """B of the state space, shape (state_size, 2): inputs ``[L_tip, M_tip]`` (N, N·m)."""
+        return self._open_parts[3]
 
     def feedback_gain(self, controller: Controller | None = None) -> np.ndarray:
         """The paper's static law ``u = −K y`` as K, shape (2, 4)."""
@@ -375,7 +441,9 @@ class Model:
 
     def state_names(self) -> list[str]:
         """Names of the state entries: modal displacements ``w[i]`` then velocities ``v[i]``."""
-        return [f"w[{i}]" for i in range(self.size)] + [f"v[{i}]" for i in range(self.size)]
+        names = [f"w[{i}]" for i in range(self.size)] + [f"v[{i}]" for i in range(self.size)]
+        size = 2 * self.order
+        return names + [f"lag{i // size + 1}[{i % size}]" for i in range(self.lag_size)]
 
     # --- states, fields, energy --------------------------------------------------------------------
 
@@ -384,7 +452,7 @@ class Model:
         state = np.asarray(state, dtype=float)
         n = self.size
         q = (self.modes / self.frequencies[None, :]) @ state[..., :n, None]
-        qdot = self.modes @ state[..., n:, None]
+        qdot = self.modes @ state[..., n : 2 * n, None]
         return q[..., 0], qdot[..., 0]
 
     def fields(
@@ -413,8 +481,8 @@ class Model:
         twist = coef[..., n:] @ basis.twist(y, derivative).T if derivative <= 1 else None
         return bending, twist
 
-    @staticmethod
-    def energy(state: np.ndarray) -> np.ndarray:
-        """Energy E of the paper (J) of a state or of states along the last axis: ``|x|²/2``."""
-        state = np.asarray(state, dtype=float)
-        return 0.5 * np.einsum("...i,...i->...", state, state)
+    def energy(self, state: np.ndarray) -> np.ndarray:
+        """Energy E of the paper (J) of a state or of states along the last axis: ``|x|²/2`` of the
+        structural entries (the lag states carry no structural energy)."""
+        structural = np.asarray(state, dtype=float)[..., : 2 * self.size]
+        return 0.5 * np.einsum("...i,...i->...", structural, structural)

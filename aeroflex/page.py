@@ -41,7 +41,11 @@ class ReportConfig:
 def parameter_table(parameters: Parameters) -> str:
     """Markdown table of every parameter value, assumed values marked."""
     rows = [
-        (name, f"{value:.6g}", "assumed" if name in parameters.assumed else "")
+        (
+            name,
+            value if isinstance(value, str) else f"{value:.6g}",
+            "assumed" if name in parameters.assumed else "",
+        )
         for name, value in parameters.values().items()
     ]
     return pd.DataFrame(rows, columns=["parameter", "value (SI)", "provenance"]).to_markdown(index=False)

@@ -105,11 +105,16 @@ class Wing:
 
 @dataclass(frozen=True)
 class Aerodynamics:
-    """Coefficients of the unsteady loads ``F_a``, ``M_a`` at the reference airspeed ``U_ref``.
+    """The aerodynamic model: the paper's coefficient law, or Theodorsen's unsteady strip theory.
 
-    ``F_a = alpha_w φ + beta_w φ_t + gamma_w ω_t`` (N/m) and
-    ``M_a = alpha_phi φ + beta_phi φ_t + gamma_phi ω_t`` (N·m/m). At airspeed U the alphas scale
-    with (U/U_ref)² and the betas and gammas with U/U_ref (quasi-steady theory).
+    With ``aerodynamics = "quasi-steady"`` the loads are the paper's ``F_a = alpha_w φ + beta_w φ_t +
+    gamma_w ω_t`` (N/m) and ``M_a = alpha_phi φ + beta_phi φ_t + gamma_phi ω_t`` (N·m/m) at the
+    reference airspeed ``U_ref``; at airspeed U the alphas scale with (U/U_ref)² and the betas and
+    gammas with U/U_ref. With ``aerodynamics = "theodorsen"`` the loads are Theodorsen's strip theory
+    (`aeroflex.aerodynamics`) from ``air_density`` (kg/m³), ``chord`` (m), ``elastic_axis``
+    (Theodorsen's a: elastic axis aft of mid-chord, semichords, |a| < 1) and ``lift_slope`` (1/rad),
+    with C(k) in the time domain by R. T. Jones' two lags (``lags = 0``) or a fit with ``lags``
+    terms; U_ref is then only the unit of the speed ratio.
     """
 
     alpha_w: float
@@ -119,6 +124,17 @@ class Aerodynamics:
     beta_phi: float
     gamma_phi: float
     U_ref: float
+    aerodynamics: str = "quasi-steady"
+    air_density: float = 0.0
+    chord: float = 0.0
+    elastic_axis: float = 0.0
+    lift_slope: float = 2.0 * math.pi
+    lags: int = 0
+
+    @property
+    def unsteady(self) -> bool:
+        """Theodorsen's strip theory (with lag states), rather than the paper's coefficient law."""
+        return self.aerodynamics == "theodorsen"
 
     def scaled(self, speed_ratio: float) -> Aerodynamics:
         """The same law given at airspeed ``s U_ref``: the alphas times s², betas and gammas times s.
@@ -126,7 +142,8 @@ class Aerodynamics:
         This is the airspeed scaling of quasi-steady theory (docs/model.md), in its one home.
         """
         s = float(speed_ratio)
-        return Aerodynamics(
+        return dataclasses.replace(
+            self,
             alpha_w=self.alpha_w * s**2,
             beta_w=self.beta_w * s,
             gamma_w=self.gamma_w * s,
@@ -169,11 +186,59 @@ class Controller:
 
 _GROUPS = {"wing": Wing, "aerodynamics": Aerodynamics, "controller": Controller}
 NAMES: tuple[str, ...] = tuple(f.name for cls in _GROUPS.values() for f in fields(cls))
+_DEFAULTS = {
+    f.name: f.default for cls in _GROUPS.values() for f in fields(cls) if f.default is not dataclasses.MISSING
+}
 _POSITIVE = {"l", "rho", "I_w", "EI", "GJ", "U_ref"}
-_NON_NEGATIVE = {"m_s", "J_s", "eta_w", "eta_phi", "k1", "k2", "eps1", "eps2"}
+_NON_NEGATIVE = {
+    "m_s",
+    "J_s",
+    "eta_w",
+    "eta_phi",
+    "k1",
+    "k2",
+    "eps1",
+    "eps2",
+    "air_density",
+    "chord",
+    "lift_slope",
+}
 
 
-def _check(name: str, value: Any) -> float:
+TEXT_NAMES = {"aerodynamics"}
+"""Parameters whose values are words, not numbers."""
+
+_LAWS = ("quasi-steady", "theodorsen")
+_MAX_LAGS = 8
+
+
+def parse_value(name: str, text: str) -> Any:
+    """The value of ``--set NAME=TEXT``: the text itself for `TEXT_NAMES`, else a number."""
+    if name in TEXT_NAMES:
+        return text.strip()
+    try:
+        return float(text)
+    except ValueError:
+        raise ParameterError(f"--set {name}={text}: value {text!r} is not a number") from None
+
+
+def _check(name: str, value: Any) -> Any:
+    if name == "aerodynamics":
+        if value not in _LAWS:
+            raise ParameterError(f"parameter aerodynamics = {value!r}: must be one of {', '.join(_LAWS)}")
+        return value
+    if name == "lags":
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+            or value != int(value)
+            or not 0 <= value <= _MAX_LAGS
+        ):
+            raise ParameterError(
+                f"parameter lags = {value!r}: must be an integer from 0 (Jones' two lags) to {_MAX_LAGS}"
+            )
+        return int(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"parameter {name} = {value!r}: must be a real number")
     try:
@@ -192,6 +257,8 @@ def _check(name: str, value: Any) -> float:
         raise ParameterError(f"parameter {name} = {value:g}: magnitude must be at most {MAX_MAGNITUDE:g}")
     if name in _POSITIVE and value < MIN_POSITIVE:
         raise ParameterError(f"parameter {name} = {value:g}: must be at least {MIN_POSITIVE:g}")
+    if name == "elastic_axis" and not abs(value) < 1:
+        raise ParameterError(f"parameter elastic_axis = {value:g}: Theodorsen's a must satisfy |a| < 1")
     return value
 
 
@@ -251,10 +318,17 @@ class Parameters:
         for name in values:
             if name not in NAMES:
                 raise _unknown(name)
+        values = dict(_DEFAULTS) | dict(values)
         missing = [n for n in NAMES if n not in values]
         if missing:
             raise ParameterError(f"missing parameters: {', '.join(missing)}")
         checked = {n: _check(n, values[n]) for n in NAMES}
+        if checked["aerodynamics"] == "theodorsen":
+            for name in ("air_density", "chord", "lift_slope"):
+                if checked[name] < MIN_POSITIVE:
+                    raise ParameterError(
+                        f"parameter {name} = {checked[name]:g}: Theodorsen strip theory needs {name} > 0"
+                    )
         groups = {
             key: cls_(**{f.name: checked[f.name] for f in fields(cls_)})
             for key, cls_ in (("wing", Wing), ("aero", Aerodynamics), ("controller", Controller))
@@ -402,16 +476,22 @@ def _paper() -> Parameters:
 
 
 GOLAND_AIR = dict(
-    air_density=1.02, chord=1.8288, lift_slope=2.0 * math.pi, eccentricity=0.08, pitch_damping=-1.2
+    air_density=1.225, chord=1.8288, lift_slope=2.0 * math.pi, eccentricity=0.08, pitch_damping=-1.2
 )
-"""Strip-theory inputs of the Goland wing (docs/model.md, presets)."""
+"""Quasi-steady strip-theory inputs of the Goland wing at sea level (docs/model.md, presets)."""
+
+GOLAND_ELASTIC_AXIS = -0.34
+"""Theodorsen's a of the Goland wing: elastic axis at 33 % chord, (0.33 − 0.5)/0.5."""
 
 GOLAND_U_REF = 100.0
 """Reference airspeed of the goland preset, m/s: a scaling convention; results do not depend on it."""
 
 
 def _goland() -> Parameters:
-    rho, x_c = 35.71, 0.18288
+    # Centre of mass 10 % chord behind the elastic axis. The kinetic energy ½∫ρ(ω_t + x_c φ_t)² puts
+    # the centre of mass at x_c ahead of the elastic axis for nose-up φ (the twist of the aerodynamic
+    # law: lift grows with +φ), so a centre of mass behind it is x_c < 0 (docs/model.md).
+    rho, x_c = 35.71, -0.18288
     wing = dict(
         l=6.096,
         rho=rho,
@@ -425,12 +505,22 @@ def _goland() -> Parameters:
         J_s=0.0,
     )
     aero = dataclasses.asdict(strip_theory(GOLAND_U_REF, **GOLAND_AIR))
+    unsteady = dict(
+        aerodynamics="theodorsen",
+        air_density=GOLAND_AIR["air_density"],
+        chord=GOLAND_AIR["chord"],
+        elastic_axis=GOLAND_ELASTIC_AXIS,
+        lift_slope=GOLAND_AIR["lift_slope"],
+        lags=0,
+    )
     return Parameters.from_values(
-        wing | aero | dict(k1=0.0, k2=0.0, eps1=0.0, eps2=0.0),
+        wing | aero | unsteady | dict(k1=0.0, k2=0.0, eps1=0.0, eps2=0.0),
         name="goland",
         provenance=(
             "Goland wing benchmark (cantilever, no store, no Kelvin-Voigt damping, no controller) with "
-            "quasi-steady strip theory: rho_a = 1.02 kg/m3, chord 1.8288 m, a_W = 2 pi, e = 0.08, "
+            "Theodorsen strip theory at sea level: rho_a = 1.225 kg/m3, chord 1.8288 m, a = -0.34, a_W = 2 pi, "
+            "C(k) by R. T. Jones' two lags in the time domain (lags = 0). The coefficient law "
+            "(aerodynamics = quasi-steady) is quasi-steady strip theory at the same density, e = 0.08, "
             f"M_thetadot = -1.2; U_ref = {GOLAND_U_REF:g} m/s is a scaling convention only."
         ),
     )

@@ -77,9 +77,13 @@ def static_state(model: Model, tip_force: float, tip_moment: float, *, airspeed:
     """
     n = model.size
     a = model.state_matrix(airspeed, closed_loop=False)
-    stiffness = -a[n:, :n]  # v̇ = −K̃ w + b u at rest
-    w = np.linalg.solve(stiffness, model.input_map @ np.array([tip_force, tip_moment]))
-    return np.concatenate([w, np.zeros(n)])
+    if model.lag_size and airspeed:
+        raise ParameterError("static_state with lag states: only in still air (airspeed = 0)")
+    stiffness = -a[n : 2 * n, :n]  # v̇ = −K̃ w + b u at rest
+    w = np.linalg.solve(stiffness, model.state_input_matrix[n : 2 * n] @ np.array([tip_force, tip_moment]))
+    state = np.zeros(model.state_size)
+    state[:n] = w
+    return state
 
 
 def sup_norms(model: Model, states: np.ndarray, points: int = 201) -> dict[str, np.ndarray]:

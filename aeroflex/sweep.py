@@ -171,7 +171,7 @@ def abscissa_map(
     grids = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in values])
     model.speed_ratio(grids[0])  # admissible airspeeds, checked before the work
     flat = [np.ascontiguousarray(g).ravel() for g in grids]
-    check_memory(chunk_size * (2 * model.size) ** 2 * 8 * 3, "a chunk of the abscissa map")
+    check_memory(chunk_size * model.state_size**2 * 8 * 3, "a chunk of the abscissa map")
     out = map_chunks(
         _AbscissaChunk(model, closed_loop),
         flat,

@@ -31,6 +31,12 @@ def goland():
     return preset("goland")
 
 
+@pytest.fixture(scope="session")
+def goland_qs(goland):
+    """The Goland wing under quasi-steady strip theory (the coefficient law), at the same density."""
+    return goland.replace(aerodynamics="quasi-steady")
+
+
 @pytest.fixture(autouse=True)
 def _close_figures():
     yield

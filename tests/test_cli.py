@@ -42,7 +42,9 @@ def test_spectrum_json_keys_and_values(capsys, paper):
 
 
 def test_spectrum_json_ordering_of_an_undamped_model(capsys):
-    out = run_json(capsys, "--preset", "goland", "--airspeed", "0", "--count", "6")
+    out = run_json(
+        capsys, "--preset", "goland", "--set", "aerodynamics=quasi-steady", "--airspeed", "0", "--count", "6"
+    )
     ev = out["eigenvalues"]
     imag = [e["imag"] for e in ev]
     assert imag[0] > 0 and imag[1] == -imag[0]  # conjugates adjacent, positive first
@@ -148,10 +150,20 @@ def test_locus_writes_figure_and_csv(tmp_path, capsys):
 
 
 def test_flutter_json_contract(capsys, goland):
-    assert main(["flutter", "--preset", "goland", "--open-loop", "--speed-range", "0:400", "--json"]) == 0
+    args = [
+        "flutter",
+        "--preset",
+        "goland",
+        "--set",
+        "aerodynamics=quasi-steady",
+        "--set",
+        "x_c=0",
+        "--open-loop",
+    ]
+    assert main([*args, "--speed-range", "0:400", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"speed", "speed_ratio", "kind", "frequency", "mode", "closed_loop"} <= set(out)
-    assert out["kind"] == "divergence" and out["closed_loop"] is False
+    assert out["kind"] == "divergence" and out["closed_loop"] is False and out["method"] == "state-space"
     assert out["speed_ratio"] == pytest.approx(out["speed"] / goland.aero.U_ref)
     assert main(["flutter", "--speed-range", "0:500", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -248,6 +260,8 @@ def test_certify_json_contract(capsys, paper):
 
 def test_certify_refuses_without_store(capsys):
     assert main(["certify", "--preset", "goland"]) == 2
+    assert "for its coefficient law" in capsys.readouterr().err
+    assert main(["certify", "--preset", "goland", "--set", "aerodynamics=quasi-steady"]) == 2
     assert "the paper's certificate needs m_s > 0" in capsys.readouterr().err
     assert main(["certify", "--eps1", "0.001"]) == 2
     assert "--eps1 and --eps2 go together" in capsys.readouterr().err

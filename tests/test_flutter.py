@@ -11,11 +11,22 @@ from aeroflex.flutter import boundary_table, family_boundary, flutter_boundary
 from aeroflex.model import AffineFamily
 
 
-def test_goland_divergence_speed_matches_the_formula(goland):
+def test_goland_divergence_speed_matches_the_formula(goland_qs):
+    goland = goland_qs
     w = goland.wing
-    # U_D = (pi / 2l) sqrt(GJ / (1/2 rho_a c^2 e a_W)), docs/checks.md
-    exact = np.pi / (2 * w.l) * np.sqrt(w.GJ / (0.5 * 1.02 * 1.8288**2 * 0.08 * 2 * np.pi))
-    bnd = flutter_boundary(Model.build(goland, 12), (0.0, 400.0), closed_loop=False)
+    # U_D = (pi / 2l) sqrt(GJ / (1/2 rho_a c^2 e a_W)), docs/checks.md: 252.28 m/s at 1.225 kg/m3
+    exact = np.pi / (2 * w.l) * np.sqrt(w.GJ / (0.5 * 1.225 * 1.8288**2 * 0.08 * 2 * np.pi))
+    assert exact == pytest.approx(252.28, abs=0.01)
+    # with the centre of mass behind the elastic axis the quasi-steady wing flutters first (105 m/s);
+    # without the offset divergence is the first crossing, and it does not depend on the offset
+    for params in (goland.replace(x_c=0.0, I_w=goland.wing.I_w_star), goland):
+        bnd = flutter_boundary(Model.build(params, 12), (0.0, 400.0), closed_loop=False)
+        divergence = [w for w in bnd.windows if w.kind == "divergence"]
+        assert len(divergence) == 1 and divergence[0].start == pytest.approx(exact, rel=1e-8)
+    assert bnd.kind == "flutter" and bnd.speed < exact
+    bnd = flutter_boundary(
+        Model.build(goland.replace(x_c=0.0, I_w=goland.wing.I_w_star), 12), (0.0, 400.0), closed_loop=False
+    )
     assert bnd.status == "crossing" and bnd.kind == "divergence" and bnd.frequency == 0.0
     assert bnd.speed == pytest.approx(exact, rel=1e-8)
     assert bnd.speed_ratio == pytest.approx(exact / goland.aero.U_ref, rel=1e-8)

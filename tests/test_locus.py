@@ -107,7 +107,8 @@ def test_tracking_keeps_branches_through_a_crossing():
     assert np.all(steps <= 1.01 * np.diff(branches.parameter)[:, None] + 1e-9)
 
 
-def test_airspeed_locus_labels_and_vgf(paper, goland):
+def test_airspeed_locus_labels_and_vgf(paper, goland_qs):
+    goland = goland_qs
     locus = airspeed_locus(Model.build(paper), (0.0, 4000.0), closed_loop=False)
     frame = locus.to_frame()
     assert {"bending 1", "torsion 1"} <= set(frame["mode"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
@@ -32,13 +33,13 @@ def test_paper_preset_values(paper):
 
 def test_goland_preset_values(goland):
     w, a = goland.wing, goland.aero
-    assert (w.l, w.rho, w.EI, w.GJ, w.x_c) == (6.096, 35.71, 9.77e6, 0.987e6, 0.18288)
+    assert (w.l, w.rho, w.EI, w.GJ, w.x_c) == (6.096, 35.71, 9.77e6, 0.987e6, -0.18288)  # centre of mass aft
     assert w.I_w_star == pytest.approx(8.64, rel=1e-15)
     assert (w.m_s, w.J_s, w.eta_w, w.eta_phi) == (0, 0, 0, 0)
     c = goland.controller
     assert (c.k1, c.k2) == (0, 0)
     # hand computation of the strip theory at U_ref
-    q = 0.5 * 1.02 * a.U_ref**2
+    q = 0.5 * 1.225 * a.U_ref**2
     assert a.alpha_w == pytest.approx(q * 1.8288 * 2 * math.pi, rel=1e-15)
     assert a.alpha_phi == pytest.approx(q * 1.8288**2 * 0.08 * 2 * math.pi, rel=1e-15)
     assert a.gamma_w == pytest.approx(-a.alpha_w / a.U_ref, rel=1e-15)
@@ -46,6 +47,14 @@ def test_goland_preset_values(goland):
     assert a.beta_phi == pytest.approx(q * 1.8288**3 * -1.2 / (4 * a.U_ref), rel=1e-15)
     assert a.beta_w == 0
     assert not goland.assumed
+    assert (a.aerodynamics, a.air_density, a.chord, a.elastic_axis, a.lags) == (
+        "theodorsen",
+        1.225,
+        1.8288,
+        -0.34,
+        0,
+    )
+    assert a.lift_slope == 2 * math.pi
 
 
 def test_strip_theory_scales_as_quasi_steady_theory():
@@ -69,11 +78,34 @@ def test_non_negative_parameters(paper, name):
         paper.replace(**{name: -0.5})
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", [n for n in NAMES if n not in ("aerodynamics", "lags")])
 @pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
 def test_every_value_finite(paper, name, value):
     with pytest.raises(ParameterError, match=rf"parameter {name} = .*: must be finite"):
         paper.replace(**{name: value})
+
+
+@pytest.mark.parametrize(
+    "name, value, message",
+    [
+        ("aerodynamics", "potential", "must be one of quasi-steady, theodorsen"),
+        ("lags", math.inf, "must be an integer from 0"),
+        ("lags", 2.5, "must be an integer from 0"),
+        ("lags", 9, "must be an integer from 0"),
+        ("elastic_axis", 1.0, "|a| < 1"),
+        ("air_density", -1.0, "must be >= 0"),
+        ("chord", -1.0, "must be >= 0"),
+    ],
+)
+def test_bad_strip_inputs(goland, name, value, message):
+    with pytest.raises(ParameterError, match=re.escape(message)):
+        goland.replace(**{name: value})
+
+
+def test_theodorsen_needs_density_and_chord(goland):
+    with pytest.raises(ParameterError, match="needs air_density > 0"):
+        goland.replace(air_density=0.0)
+    assert goland.replace(air_density=0.0, aerodynamics="quasi-steady").aero.air_density == 0.0
 
 
 def test_signed_parameters_accept_negative_values(paper):

@@ -1,0 +1,299 @@
+"""Flutter in the frequency domain with the exact Theodorsen function: the p-k and k methods.
+
+Both work on the modal second-order form of the Theodorsen model (docs/aerodynamics.md):
+
+    [p² (I + M̃_a) + p (D̃ + U D̃_nc − U C(k) R̃ S̃_v) + (Ω² − U² C(k) R̃ S̃_d)] z = 0,   k = ω b / U.
+
+**p-k** (as NASTRAN's SOL 145 users know it): at each airspeed and for each mode, guess k, solve the
+quadratic eigenproblem with the aerodynamic matrix at that k, take the root followed, set
+k = Im(p) b / U, repeat to convergence. Modes are followed across airspeeds from the in-vacuo ones.
+Flutter is where a mode's damping g = 2 Re p / Im p crosses zero; it is refined by Brent's method
+to 1e-6 relative. Divergence (a real root through zero, k = 0, C = 1) is the closed-form airspeed
+where Ω² − U² R̃S̃_d becomes singular.
+
+**k method**: harmonic motion p = iω with artificial structural damping g, one linear eigenproblem
+per k: ``λ = (1 + i g)/ω²`` are the eigenvalues of Ω⁻²[(I + M̃_a) − i(b/k)(D̃_nc − C R̃S̃_v) +
+(b/k)² C R̃S̃_d]``, U = ω b / k. Its damping g is physical only where it crosses zero (there it is the
+flutter point); elsewhere it is the damping one would have to add, not the wing's. Structural
+(Kelvin–Voigt) damping is left out of the k method.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import brentq
+
+from .aerodynamics import strip_matrices, theodorsen
+from .errors import ParameterError
+from .model import Model
+
+__all__ = [
+    "ModalAerodynamics",
+    "modal_aerodynamics",
+    "pk_sweep",
+    "pk_flutter",
+    "k_sweep",
+    "k_flutter",
+    "PkResult",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class ModalAerodynamics:
+    """The modal matrices of the frequency-domain Theodorsen model of one `Model`."""
+
+    mass: np.ndarray
+    structural_damping: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    circulation_rate: np.ndarray
+    circulation_displacement: np.ndarray
+    semichord: float
+    labels: tuple[str, ...]
+
+    def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M, D, K)`` of the quadratic eigenproblem at airspeed U (m/s) and reduced frequency k."""
+        c = complex(theodorsen(k))
+        u = airspeed
+        d = self.structural_damping + u * self.damping - u * c * self.circulation_rate
+        stiff = self.stiffness - u**2 * c * self.circulation_displacement
+        return self.mass, d, stiff
+
+    def roots(self, airspeed: float, k: float) -> np.ndarray:
+        """The 2n roots p (1/s) of the quadratic eigenproblem."""
+        m, d, stiff = self.quadratic(airspeed, k)
+        n = m.shape[0]
+        inverse = np.linalg.inv(m)
+        companion = np.block([[np.zeros((n, n)), np.eye(n)], [-inverse @ stiff, -inverse @ d]])
+        return np.linalg.eigvals(companion)
+
+    def divergence_speed(self) -> float:
+        """Lowest airspeed (m/s) where Ω² − U² R̃S̃_d is singular (inf if none)."""
+        values = np.linalg.eigvals(np.linalg.solve(self.stiffness, self.circulation_displacement.real))
+        positive = values.real[(values.real > 0) & (np.abs(values.imag) <= 1e-9 * np.abs(values))]
+        return float(1.0 / math.sqrt(positive.max())) if positive.size else math.inf
+
+
+def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynamics:
+    """The frequency-domain matrices of a Theodorsen `model` on its `modes` lowest in-vacuo modes."""
+    aero = model.parameters.aero
+    if not aero.unsteady:
+        raise ParameterError(
+            f"aerodynamics = {aero.aerodynamics!r}: the p-k and k methods need Theodorsen strip theory "
+            "(--set aerodynamics=theodorsen)"
+        )
+    strip = strip_matrices(
+        model.assembly,
+        air_density=aero.air_density,
+        chord=aero.chord,
+        elastic_axis=aero.elastic_axis,
+        lift_slope=aero.lift_slope,
+    )
+    keep = slice(0, model.size if modes is None else modes)
+    phi = model.modes[:, keep]
+    omega = model.frequencies[keep]
+    n = omega.size
+    return ModalAerodynamics(
+        mass=np.eye(n) + phi.T @ strip.mass @ phi,
+        structural_damping=model.parts["kelvin_voigt"][keep, keep],
+        stiffness=np.diag(omega**2),
+        damping=phi.T @ strip.damping @ phi,
+        circulation_rate=phi.T @ strip.circulation @ strip.rate @ phi,
+        circulation_displacement=phi.T @ strip.circulation @ strip.displacement @ phi,
+        semichord=strip.semichord,
+        labels=model.mode_labels[keep],
+    )
+
+
+def _pk_root(
+    aero: ModalAerodynamics, airspeed: float, guess: complex, tol: float = 1e-10
+) -> tuple[complex, int]:
+    """The p-k iteration from a guessed root: returns the converged root and the eigen solves used."""
+    p = guess
+    for solves in range(1, 101):
+        k = abs(p.imag) * aero.semichord / airspeed if airspeed > 0 else 0.0
+        roots = aero.roots(airspeed, k)
+        roots = roots[roots.imag >= 0] if p.imag >= 0 else roots
+        new = roots[np.argmin(np.abs(roots - p))]
+        if abs(new - p) <= tol * max(abs(new), 1.0):
+            return complex(new), solves
+        p = new
+    return complex(p), 100
+
+
+@dataclass(frozen=True, eq=False)
+class PkResult:
+    """Modes followed by the p-k method against airspeed, and the flutter point.
+
+    Attributes
+    ----------
+    airspeed : ndarray, shape (m,)
+    roots : ndarray of complex, shape (m, modes)
+        The root p of each mode, 1/s.
+    labels : tuple of str
+    speed, frequency : float or None
+        Lowest flutter airspeed (m/s) and frequency (rad/s) in range.
+    mode : str or None
+    divergence : float
+        Divergence speed, m/s (inf if none).
+    solves, iterations : int
+        Eigenvalue problems solved, and p-k iterations (root updates) in all.
+    method : str
+    """
+
+    airspeed: np.ndarray
+    roots: np.ndarray
+    labels: tuple[str, ...]
+    speed: float | None
+    frequency: float | None
+    mode: str | None
+    divergence: float
+    solves: int
+    iterations: int
+    method: str
+
+    @property
+    def damping(self) -> np.ndarray:
+        """g = 2 Re p / Im p of each mode at each airspeed."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return 2 * self.roots.real / self.roots.imag
+
+    def to_frame(self) -> pd.DataFrame:
+        """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (rad/s), ``damping_g``."""
+        m, k = self.roots.shape
+        return pd.DataFrame(
+            {
+                "airspeed": np.repeat(self.airspeed, k),
+                "mode": np.tile(np.array(self.labels, dtype=object), m),
+                "real": self.roots.real.ravel(),
+                "imag": self.roots.imag.ravel(),
+                "frequency": np.abs(self.roots.imag).ravel(),
+                "damping_g": self.damping.ravel(),
+            }
+        )
+
+
+def pk_sweep(model: Model, airspeeds, *, modes: int = 4) -> tuple[np.ndarray, ModalAerodynamics, int, int]:
+    """p-k roots of the `modes` lowest modes at ascending airspeeds (m/s), each mode followed from the
+    previous airspeed. Returns the roots, the modal matrices, the eigenvalue solves, and the p-k
+    iterations (one converged root per mode and airspeed)."""
+    aero = modal_aerodynamics(model)
+    speeds = np.asarray(airspeeds, dtype=float)
+    guesses = 1j * np.sqrt(np.diag(aero.stiffness))[:modes].astype(complex)
+    out = np.empty((speeds.size, modes), dtype=complex)
+    solves = 0
+    for i, u in enumerate(speeds):
+        for j in range(modes):
+            out[i, j], used = _pk_root(aero, max(u, 1e-9), guesses[j])
+            solves += used
+        guesses = out[i]
+    return out, aero, solves, speeds.size * modes
+
+
+def pk_flutter(
+    model: Model, speed_range: tuple[float, float], *, modes: int = 4, points: int = 31, rtol: float = 1e-6
+) -> PkResult:
+    """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol`."""
+    lo, hi = speed_range
+    grid = np.linspace(max(lo, 1e-6 * hi), hi, points)
+    roots, aero, solves, iterations = pk_sweep(model, grid, modes=modes)
+    real = roots.real
+    best: tuple[float, complex, str] | None = None
+    for j in range(modes):
+        crossing = np.flatnonzero((real[:-1, j] <= 0) & (real[1:, j] > 0))
+        if not crossing.size:
+            continue
+        i = crossing[0]
+        count = [0, 0]
+
+        def growth(u: float, j=j, i=i, count=count) -> float:
+            p, used = _pk_root(aero, u, roots[i, j])
+            count[0] += used
+            count[1] += 1
+            return p.real
+
+        speed = brentq(growth, grid[i], grid[i + 1], xtol=rtol * grid[i + 1], rtol=rtol)
+        solves += count[0]
+        iterations += count[1] + 1
+        p, used = _pk_root(aero, speed, roots[i, j])
+        solves += used
+        if best is None or speed < best[0]:
+            best = (speed, p, aero.labels[j])
+    speed, p, mode = best if best else (None, None, None)
+    return PkResult(
+        grid,
+        roots,
+        aero.labels[:modes],
+        speed,
+        None if p is None else abs(p.imag),
+        mode,
+        aero.divergence_speed(),
+        solves,
+        iterations,
+        "pk",
+    )
+
+
+def k_sweep(model: Model, reduced_frequencies, *, modes: int = 4) -> pd.DataFrame:
+    """The k method at reduced frequencies k > 0: per mode, airspeed (m/s), frequency (rad/s) and
+    artificial damping g. Mode j is the j-th eigenvalue by ω at each k (no tracking across k)."""
+    aero = modal_aerodynamics(model)
+    b = aero.semichord
+    inverse_stiffness = np.diag(1.0 / np.diag(aero.stiffness))
+    rows = []
+    for k in np.asarray(reduced_frequencies, dtype=float):
+        c = complex(theodorsen(k))
+        matrix = (
+            aero.mass
+            - 1j * (b / k) * (aero.damping - c * aero.circulation_rate)
+            + (b / k) ** 2 * c * aero.circulation_displacement
+        )
+        values = np.linalg.eigvals(inverse_stiffness @ matrix)
+        values = values[values.real > 0]
+        omega = 1.0 / np.sqrt(values.real)
+        order = np.argsort(omega)[:modes]
+        for j, index in enumerate(order):
+            rows.append(
+                {
+                    "k": k,
+                    "mode": j,
+                    "airspeed": omega[index] * b / k,
+                    "frequency": omega[index],
+                    "damping_g": values[index].imag / values[index].real,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def k_flutter(model: Model, speed_range: tuple[float, float], *, modes: int = 4, points: int = 200) -> dict:
+    """Lowest flutter point of the k method in a speed range: where a mode's g crosses zero as k
+    falls (U grows), interpolated linearly in k between the two bracketing k, then refined by Brent's
+    method on g(k) of that mode's eigenvalue."""
+    aero = modal_aerodynamics(model)
+    lo, hi = speed_range
+    omega = np.sqrt(np.diag(aero.stiffness))
+    b = aero.semichord
+    k_grid = np.geomspace(2 * omega[modes - 1] * b / max(lo, 0.05 * hi), 0.2 * omega[0] * b / hi, points)
+    table = k_sweep(model, k_grid, modes=modes)
+    best = None
+    for j in range(modes):
+        rows = table[table["mode"] == j].reset_index(drop=True)
+        g = rows["damping_g"].to_numpy()
+        for i in np.flatnonzero((g[:-1] < 0) & (g[1:] >= 0)):
+
+            def damping(k: float, j=j) -> float:
+                return float(k_sweep(model, [k], modes=modes).loc[j, "damping_g"])
+
+            k = brentq(damping, rows.loc[i + 1, "k"], rows.loc[i, "k"], xtol=1e-12, rtol=1e-12)
+            point = k_sweep(model, [k], modes=modes).loc[j]
+            if lo <= point["airspeed"] <= hi and (best is None or point["airspeed"] < best["speed"]):
+                best = {
+                    "speed": float(point["airspeed"]),
+                    "frequency": float(point["frequency"]),
+                    "k": float(k),
+                }
+    return best or {"speed": None, "frequency": None, "k": None}
