@@ -157,7 +157,7 @@ def test_flutter_json_contract(capsys, goland):
         "--set",
         "aerodynamics=quasi-steady",
         "--set",
-        "x_c=0",
+        "x_c=0.18288",
         "--open-loop",
     ]
     assert main([*args, "--speed-range", "0:400", "--json"]) == 0

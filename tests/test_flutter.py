@@ -18,15 +18,14 @@ def test_goland_divergence_speed_matches_the_formula(goland_qs):
     exact = np.pi / (2 * w.l) * np.sqrt(w.GJ / (0.5 * 1.225 * 1.8288**2 * 0.08 * 2 * np.pi))
     assert exact == pytest.approx(252.28, abs=0.01)
     # with the centre of mass behind the elastic axis the quasi-steady wing flutters first (105 m/s);
-    # without the offset divergence is the first crossing, and it does not depend on the offset
-    for params in (goland.replace(x_c=0.0, I_w=goland.wing.I_w_star), goland):
+    # with it ahead divergence is the first crossing; the divergence speed does not depend on it
+    ahead = goland.replace(x_c=-goland.wing.x_c)
+    for params in (ahead, goland):
         bnd = flutter_boundary(Model.build(params, 12), (0.0, 400.0), closed_loop=False)
         divergence = [w for w in bnd.windows if w.kind == "divergence"]
         assert len(divergence) == 1 and divergence[0].start == pytest.approx(exact, rel=1e-8)
     assert bnd.kind == "flutter" and bnd.speed < exact
-    bnd = flutter_boundary(
-        Model.build(goland.replace(x_c=0.0, I_w=goland.wing.I_w_star), 12), (0.0, 400.0), closed_loop=False
-    )
+    bnd = flutter_boundary(Model.build(ahead, 12), (0.0, 400.0), closed_loop=False)
     assert bnd.status == "crossing" and bnd.kind == "divergence" and bnd.frequency == 0.0
     assert bnd.speed == pytest.approx(exact, rel=1e-8)
     assert bnd.speed_ratio == pytest.approx(exact / goland.aero.U_ref, rel=1e-8)
