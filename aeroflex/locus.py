@@ -165,7 +165,7 @@ def gain_locus(
     a, b, c, design = loop(model, vary, airspeed=airspeed, controller=controller)
     bc = b @ c
     if gain_range is None:
-        scale = 100.0 * design if design > 0 else 10.0 * model.omega[0] / np.linalg.norm(bc, 2)
+        scale = 100.0 * design if design > 0 else 10.0 * model.frequencies[0] / np.linalg.norm(bc, 2)
         gain_range = (0.0, scale)
     lower, upper = check_range("gain_range", *gain_range)
     check_memory(MAX_LOCUS_POINTS * a.shape[0] ** 2 * 16 * 2, "the root locus")

@@ -13,7 +13,7 @@ import pytest
 from control.pzmap import PoleZeroData
 
 from aeroflex import DEFAULT_ORDER, Model
-from aeroflex.locus import airspeed_locus, gain_locus
+from aeroflex.locus import airspeed_locus, gain_locus, loop
 from aeroflex.model import AffineFamily
 from aeroflex.tracking import track
 
@@ -119,3 +119,12 @@ def test_airspeed_locus_labels_and_vgf(paper, goland_qs):
     g = airspeed_locus(Model.build(goland), (0.0, 100.0), closed_loop=False)
     start = g.values[0][g.relevant]
     np.testing.assert_allclose(np.sort(start.imag)[:2], Model.build(goland).frequencies[:2], rtol=1e-12)
+
+
+def test_default_gain_range_without_a_controller(goland):
+    """No design gain: the range ends where the loop term ‖κBC‖ is ten times the lowest frequency."""
+    model = Model.build(goland, 4)
+    data = gain_locus(model, "k1")
+    a, b, c, design = loop(model, "k1")
+    assert design == 0.0
+    assert data.gains[-1] == pytest.approx(10 * model.frequencies[0] / np.linalg.norm(b @ c, 2), rel=1e-12)
