@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import scipy.optimize
 import scipy.special
 
 from .assembly import Assembly
@@ -102,23 +103,36 @@ FIT_RANGE = (0.0, 2.0)
 """Reduced frequencies of the least-squares fit: flutter of wings lies well inside (Goland: k ≈ 0.47)."""
 
 
-@lru_cache(maxsize=16)
-def fit_lags(count: int) -> RationalLag:
-    """A least-squares fit of C(k) on `FIT_RANGE` with `count` lags, exact at k = 0.
-
-    The poles βᵢ are spread logarithmically over [0.02, 1.5]; C∞ and the Aᵢ solve the linear
-    least-squares problem on 400 reduced frequencies with C∞ + Σ Aᵢ/βᵢ = 1 (so C(0) = 1 exactly).
-    """
-    if not 1 <= count <= MAX_LAGS:
-        raise ParameterError(f"lags = {count}: must be an integer from 1 to {MAX_LAGS} (0 for Jones)")
-    poles = np.geomspace(0.02, 1.5, count)
-    k = np.linspace(*FIT_RANGE, 400)
-    target = theodorsen(k)
-    basis = 1.0 / (1j * k[:, None] + poles)  # columns: the lag terms; C∞ = 1 − Σ Aᵢ/βᵢ
-    design = basis - 1.0 / poles
+def _fit_gains(poles: np.ndarray, k: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The Aᵢ of the least-squares fit for fixed poles, with C∞ = 1 − Σ Aᵢ/βᵢ; and the residual."""
+    design = 1.0 / (1j * k[:, None] + poles) - 1.0 / poles
     rhs = target - 1.0
     stacked = np.vstack([design.real, design.imag])
     gains, *_ = np.linalg.lstsq(stacked, np.concatenate([rhs.real, rhs.imag]), rcond=None)
+    residual = design @ gains - rhs
+    return gains, np.concatenate([residual.real, residual.imag])
+
+
+@lru_cache(maxsize=16)
+def fit_lags(count: int) -> RationalLag:
+    """A least-squares fit of C(k) on `FIT_RANGE` (400 reduced frequencies) with `count` lags,
+    exact at k = 0 (C∞ + Σ Aᵢ/βᵢ = 1).
+
+    For given poles βᵢ the gains solve a linear least-squares problem; the poles themselves are
+    optimised in log βᵢ (variable projection, from a logarithmic spread over [0.04, 1]).
+    """
+    if not 1 <= count <= MAX_LAGS:
+        raise ParameterError(f"lags = {count}: must be an integer from 1 to {MAX_LAGS} (0 for Jones)")
+    k = np.linspace(*FIT_RANGE, 400)
+    target = theodorsen(k)
+    start = np.log(np.geomspace(0.04, 1.0, count))
+    found = scipy.optimize.least_squares(
+        lambda log_poles: _fit_gains(np.exp(log_poles), k, target)[1],
+        start,
+        bounds=(np.log(1e-4), np.log(10.0)),
+    )
+    poles = np.sort(np.exp(found.x))
+    gains, _ = _fit_gains(poles, k, target)
     return RationalLag(float(1.0 - np.sum(gains / poles)), gains, poles, f"least-squares fit, {count} lags")
 
 

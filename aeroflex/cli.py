@@ -513,7 +513,16 @@ def _subcommand(
     return p
 
 
-STUDY_NAMES = ("simulation", "spectrum", "loci", "flutter", "margins", "certificate", "gain_design")
+STUDY_NAMES = (
+    "simulation",
+    "spectrum",
+    "loci",
+    "flutter",
+    "margins",
+    "certificate",
+    "gain_design",
+    "unsteady",
+)
 """The studies of `aeroflex.studies` (a test checks that the two lists agree; the parser names them
 without importing the studies, which import matplotlib)."""
 

@@ -38,6 +38,17 @@ class ReportConfig:
     quick: bool = False
 
 
+def _states(parameters: Parameters, order: int) -> str:
+    """``"32 states"``, or with Theodorsen loads ``"32 structural and 32 lag states"``."""
+    from .aerodynamics import lag_approximation
+
+    aero = parameters.aero
+    if not aero.unsteady:
+        return f"{4 * order} states"
+    lags = lag_approximation(aero.lags).count * 2 * order
+    return f"{4 * order} structural and {lags} lag states"
+
+
 def parameter_table(parameters: Parameters) -> str:
     """Markdown table of every parameter value, assumed values marked."""
     rows = [
@@ -75,6 +86,17 @@ class Page:
         self.files.append(filename)
         self.blocks.append(f"![{caption}]({filename})\n\n*{caption}*")
 
+    def animation(self, anim, stem: str, caption: str, fps: int = 20) -> None:
+        """Save a matplotlib animation as ``<page>_<stem>.gif`` (Pillow writer) and show it on the page."""
+        import matplotlib.pyplot as plt
+        from matplotlib.animation import PillowWriter
+
+        filename = f"{self.name}_{stem}.gif"
+        anim.save(self.folder / filename, writer=PillowWriter(fps=fps), dpi=80)
+        plt.close(anim._fig)
+        self.files.append(filename)
+        self.blocks.append(f"![{caption}]({filename})\n\n*{caption}*")
+
     def table(self, frame: pd.DataFrame, stem: str, caption: str, floatfmt: str = ".6g") -> None:
         """Write a table as ``<page>_<stem>.csv`` and show it on the page as Markdown."""
         filename = f"{self.name}_{stem}.csv"
@@ -90,7 +112,7 @@ class Page:
         header = [
             f"# {self.title}",
             f"aeroflex {__version__} · preset/parameters: **{p.name}** · integrated-Legendre Galerkin basis, "
-            f"N = {cfg.order} per field ({4 * cfg.order} states)"
+            f"N = {cfg.order} per field ({_states(p, cfg.order)})"
             + (" · quick configuration" if cfg.quick else ""),
             f"> {p.note()}",
         ]

@@ -177,11 +177,17 @@ class PkResult:
         )
 
 
-def pk_sweep(model: Model, airspeeds, *, modes: int = 4) -> tuple[np.ndarray, ModalAerodynamics, int, int]:
+def _modal(system: Model | ModalAerodynamics) -> ModalAerodynamics:
+    return system if isinstance(system, ModalAerodynamics) else modal_aerodynamics(system)
+
+
+def pk_sweep(
+    system: Model | ModalAerodynamics, airspeeds, *, modes: int = 4
+) -> tuple[np.ndarray, ModalAerodynamics, int, int]:
     """p-k roots of the `modes` lowest modes at ascending airspeeds (m/s), each mode followed from the
-    previous airspeed. Returns the roots, the modal matrices, the eigenvalue solves, and the p-k
-    iterations (one converged root per mode and airspeed)."""
-    aero = modal_aerodynamics(model)
+    previous airspeed, for a Theodorsen `Model` or given modal matrices. Returns the roots, the modal
+    matrices, the eigenvalue solves, and the p-k iterations (one converged root per mode and airspeed)."""
+    aero = _modal(system)
     speeds = np.asarray(airspeeds, dtype=float)
     guesses = 1j * np.sqrt(np.diag(aero.stiffness))[:modes].astype(complex)
     out = np.empty((speeds.size, modes), dtype=complex)
@@ -195,12 +201,17 @@ def pk_sweep(model: Model, airspeeds, *, modes: int = 4) -> tuple[np.ndarray, Mo
 
 
 def pk_flutter(
-    model: Model, speed_range: tuple[float, float], *, modes: int = 4, points: int = 31, rtol: float = 1e-6
+    system: Model | ModalAerodynamics,
+    speed_range: tuple[float, float],
+    *,
+    modes: int = 4,
+    points: int = 31,
+    rtol: float = 1e-6,
 ) -> PkResult:
     """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol`."""
     lo, hi = speed_range
     grid = np.linspace(max(lo, 1e-6 * hi), hi, points)
-    roots, aero, solves, iterations = pk_sweep(model, grid, modes=modes)
+    roots, aero, solves, iterations = pk_sweep(system, grid, modes=modes)
     real = roots.real
     best: tuple[float, complex, str] | None = None
     for j in range(modes):

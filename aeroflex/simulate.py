@@ -104,7 +104,13 @@ def tip_effort(model: Model, states: np.ndarray, controller: Controller | None =
 
 
 def peak_effort(
-    model: Model, x0: np.ndarray, times: np.ndarray, controller: Controller | None = None
+    model: Model,
+    x0: np.ndarray,
+    times: np.ndarray,
+    controller: Controller | None = None,
+    *,
+    airspeed: float | None = None,
 ) -> np.ndarray:
-    """Peak ``|L_tip|`` (N) and ``|M_tip|`` (N·m) of the closed-loop response from `x0` over `times`."""
-    return np.abs(response(model, x0, times, controller=controller).inputs).max(axis=1)
+    """Peak ``|L_tip|`` (N) and ``|M_tip|`` (N·m) of the closed-loop response from `x0` over `times`
+    at airspeed U (m/s, default U_ref)."""
+    return np.abs(response(model, x0, times, airspeed=airspeed, controller=controller).inputs).max(axis=1)

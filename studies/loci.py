@@ -22,11 +22,15 @@ def run(page: Page) -> None:
         "branches end as κ → ∞, ★ the design point, arrows the direction of growing gain."
     )
     fig, axes = plt.subplots(1, 3, figsize=(19, 6))
+    # without a controller the ray has no direction: it follows the reference gains instead
+    ray = c if (c.k1 or c.k2) else c.scales()
     for ax, vary in zip(axes, ("k1", "k2", "ray")):
-        gain_locus_plot(gain_locus(model, vary), ax)
+        gain_locus_plot(gain_locus(model, vary, controller=ray if vary == "ray" else None), ax)
     fig.tight_layout()
     page.figure(
-        fig, "gains", f"Loci against k1 (0 to {100 * c.k1:g}), k2 (0 to {100 * c.k2:g}) and κ on the ray"
+        fig,
+        "gains",
+        f"Loci against k1, k2 (the other loop closed) and κ on the ray (k1, k2) = κ ({ray.k1:g}, {ray.k2:g})",
     )
     top = 4.0 * cfg.parameters.aero.U_ref if cfg.quick else cfg.parameters.default_speed_range()[1]
     for closed in (False, True):

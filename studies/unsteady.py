@@ -1,0 +1,246 @@
+"""Unsteady aerodynamics on the Goland wing: C(k) and its lag approximations, flutter by the p-k and
+k methods and in the state space, the flutter mode, and flutter suppression by the paper's PD law."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from matplotlib.animation import FuncAnimation
+
+from aeroflex import Model, preset
+from aeroflex.aerodynamics import JONES, fit_lags, theodorsen
+from aeroflex.flutter import boundary_table, flutter_boundary
+from aeroflex.locus import airspeed_locus
+from aeroflex.page import Page
+from aeroflex.pk import k_flutter, modal_aerodynamics, pk_flutter, pk_sweep
+from aeroflex.simulate import peak_effort, static_state
+
+TITLE = "Unsteady aerodynamics: the Goland wing"
+
+PUBLISHED = {"speed": 136.98, "frequency": 70.03}
+"""Exact strip theory on the continuous Goland wing at 1.225 kg/m³ (m/s, rad/s)."""
+
+SPEED_RANGE = (0.0, 300.0)
+TIP_FORCE, TIP_MOMENT = 1.0e3, 5.0e2
+"""Initial condition of the effort study: the wing released from its static deflection under these
+tip loads (N, N·m)."""
+EFFORT_BOUND = (TIP_FORCE, TIP_MOMENT)
+"""Gains are allowed while their peak |L_tip| and |M_tip| stay below the released loads."""
+
+
+def run(page: Page) -> None:
+    cfg = page.config
+    goland = preset("goland")
+    page.config = dataclasses.replace(cfg, parameters=goland)
+    model = Model.build(goland, cfg.order)
+    page.text(
+        "The Goland wing (cantilever, no store, no structural damping) under Theodorsen's strip theory at "
+        "ρ = 1.225 kg/m³, elastic axis at a = −0.34, centre of mass 10 % chord behind it. The published "
+        f"answer of exact strip theory on the continuous wing is flutter at {PUBLISHED['speed']} m/s and "
+        f"{PUBLISHED['frequency']} rad/s. This page uses the Goland preset whatever the report's parameters."
+    )
+    _approximations(page)
+    pk = _flutter_methods(page, model, cfg.quick)
+    _mode_shape(page, model, pk)
+    _suppression(page, model, cfg.quick)
+
+
+def _approximations(page: Page) -> None:
+    k = np.linspace(0.0, 2.0, 401)
+    exact = theodorsen(k)
+    forms = [JONES] + [fit_lags(n) for n in (2, 4, 6, 8)]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    rows = []
+    for form in forms:
+        error = np.abs(form(k) - exact)
+        ax.semilogy(k[1:], error[1:], label=form.name)
+        rows.append({"approximation": form.name, "lags": form.count, "max |error| on 0 ≤ k ≤ 2": error.max()})
+    ax.set(
+        xlabel="reduced frequency k = ωb/U",
+        ylabel="|C_approx(ik) − C(k)|",
+        title="Rational approximations of C(k)",
+    )
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    page.figure(fig, "theodorsen", "Error of each lag approximation against the exact Theodorsen function")
+    page.table(
+        pd.DataFrame(rows), "theodorsen", "Largest error of each approximation of C(k)", floatfmt=".3g"
+    )
+
+
+def _flutter_methods(page: Page, model: Model, quick: bool):
+    pk = pk_flutter(model, SPEED_RANGE)
+    k = k_flutter(model, SPEED_RANGE)
+    jones = flutter_boundary(model, SPEED_RANGE, closed_loop=False)
+    fitted = flutter_boundary(
+        Model.build(model.parameters.replace(lags=6), model.order), SPEED_RANGE, closed_loop=False
+    )
+    rows = [
+        ("p-k, exact C(k)", pk.speed, pk.frequency),
+        ("k method, exact C(k)", k["speed"], k["frequency"]),
+        ("state space, Jones' 2 lags", jones.speed, jones.frequency),
+        ("state space, 6 fitted lags", fitted.speed, fitted.frequency),
+    ]
+    table = pd.DataFrame(
+        [
+            {
+                "method": name,
+                "flutter speed (m/s)": speed,
+                "frequency (rad/s)": frequency,
+                "speed against published": speed / PUBLISHED["speed"] - 1,
+                "frequency against published": frequency / PUBLISHED["frequency"] - 1,
+            }
+            for name, speed, frequency in rows
+        ]
+    )
+    page.table(
+        table,
+        "flutter",
+        f"Flutter speed of the Goland wing by each method (divergence: {pk.divergence:.6g} m/s)",
+    )
+    grid = np.linspace(5.0, SPEED_RANGE[1], 30 if quick else 60)
+    roots, _, _, _ = pk_sweep(model, grid, modes=4)
+    locus = airspeed_locus(model, (grid[0], grid[-1]), closed_loop=False, points=21 if quick else 41)
+    fig, (ax_g, ax_f) = plt.subplots(1, 2, figsize=(13, 4.5))
+    labels = modal_aerodynamics(model).labels
+    for j in range(4):
+        (line,) = ax_g.plot(grid, 2 * roots[:, j].real / roots[:, j].imag, "-", label=f"p-k: {labels[j]}")
+        ax_f.plot(grid, roots[:, j].imag, "-", color=line.get_color(), label=f"p-k: {labels[j]}")
+    start = locus.values[0]
+    candidates = np.flatnonzero(start.imag > 0)
+    # the branch that starts nearest each of the four lowest in-vacuo frequencies (not the lags)
+    for target in model.frequencies[:4]:
+        b = candidates[np.argmin(np.abs(start[candidates].imag - target))]
+        branch = locus.values[:, b]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ax_g.plot(locus.airspeed, 2 * branch.real / branch.imag, "k:", lw=1.2)
+        ax_f.plot(locus.airspeed, branch.imag, "k:", lw=1.2)
+    ax_g.plot([], [], "k:", label="state space (Jones' lags)")
+    ax_g.axhline(0.0, color="grey", lw=0.8)
+    ax_g.set(xlabel="airspeed U (m/s)", ylabel="damping g = 2 Re p / Im p", title="V-g", ylim=(-0.6, 0.3))
+    ax_f.set(xlabel="airspeed U (m/s)", ylabel="frequency (rad/s)", title="V-f", ylim=(0, None))
+    for ax in (ax_g, ax_f):
+        ax.grid(True, alpha=0.3)
+    ax_g.legend(fontsize=8)
+    fig.tight_layout()
+    page.figure(
+        fig,
+        "vgf",
+        "V-g-f of the four lowest modes: p-k (solid) and the state space with Jones' lags (dotted)",
+    )
+    return pk
+
+
+def _flutter_vector(model: Model, pk) -> tuple[np.ndarray, float]:
+    """The state-space flutter mode at the p-k flutter speed: the eigenvector of the branch nearest
+    the p-k root, in the structural entries."""
+    a = model.state_matrix(pk.speed, closed_loop=False)
+    values, vectors = np.linalg.eig(a)
+    j = int(np.argmin(np.abs(values - 1j * pk.frequency)))
+    return vectors[:, j], abs(values[j].imag)
+
+
+def _mode_shape(page: Page, model: Model, pk) -> None:
+    vector, frequency = _flutter_vector(model, pk)
+    y = np.linspace(0.0, model.parameters.wing.l, 61)
+    bending, twist = (np.asarray(f) for f in model.fields(vector.real, y))
+    bending_i, twist_i = (np.asarray(f) for f in model.fields(vector.imag, y))
+    w = bending + 1j * bending_i
+    t = twist + 1j * twist_i
+    scale = 1.0 / np.abs(w).max()
+    w, t = w * scale, t * scale
+    half = 0.5 * model.parameters.aero.chord
+    fig, (ax_a, ax_p) = plt.subplots(1, 2, figsize=(12, 4))
+    ax_a.plot(y, np.abs(w), label="bending |ω| (normalised)")
+    ax_a.plot(y, np.abs(t) * half, label="twist |φ| × semichord")
+    ax_p.plot(y[1:], np.degrees(np.angle(t[1:] / w[1:])), color="tab:green")  # both vanish at the root
+    ax_a.set(
+        xlabel="span y (m)",
+        ylabel="amplitude",
+        title=f"State-space mode at the p-k flutter speed, {pk.speed:.5g} m/s ({frequency:.4g} rad/s)",
+    )
+    ax_p.set(xlabel="span y (m)", ylabel="phase of twist against bending (deg)", title="Phase")
+    for ax in (ax_a, ax_p):
+        ax.grid(True, alpha=0.3)
+    ax_a.legend(fontsize=8)
+    fig.tight_layout()
+    page.figure(fig, "mode", "The flutter mode: bending and twist amplitude along the span, and their phase")
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    a = model.parameters.aero.elastic_axis
+    leading, trailing = half * (1 + a), half * (1 - a)  # chord ahead of and behind the elastic axis
+    (lead,) = ax.plot([], [], "tab:blue", label="leading edge")
+    (trail,) = ax.plot([], [], "tab:red", label="trailing edge")
+    (axis,) = ax.plot([], [], "k--", lw=0.8, label="elastic axis")
+    limit = 1.2 * np.max(np.abs(w) + np.abs(t) * max(leading, trailing))
+    ax.set(
+        xlim=(0, y[-1]),
+        ylim=(-limit, limit),
+        xlabel="span y (m)",
+        ylabel="vertical displacement",
+        title="Flutter mode, one cycle (nose-up twist lifts the leading edge)",
+    )
+    ax.legend(fontsize=8, loc="upper left")
+
+    def frame(i):
+        phase = np.exp(2j * np.pi * i / 40)
+        displacement, pitch = (w * phase).real, (t * phase).real
+        lead.set_data(y, displacement + leading * pitch)
+        trail.set_data(y, displacement - trailing * pitch)
+        axis.set_data(y, displacement)
+        return lead, trail, axis
+
+    page.animation(FuncAnimation(fig, frame, frames=40, blit=True), "mode", "The flutter mode in motion")
+
+
+def _suppression(page: Page, model: Model, quick: bool) -> None:
+    n = 3 if quick else 6
+    k1 = np.linspace(0.0, 3000.0, n)
+    k2 = np.linspace(0.0, 3000.0, n)
+    table = boundary_table(model, k1, k2, SPEED_RANGE)
+    open_loop = flutter_boundary(model, SPEED_RANGE, closed_loop=False).speed
+    ref = 0.8 * open_loop
+    x0 = static_state(model, TIP_FORCE, TIP_MOMENT)
+    times = np.linspace(0.0, 2.0, 401)
+    efforts = []
+    for g1, g2 in zip(table["k1"], table["k2"]):
+        ctrl = dataclasses.replace(model.parameters.controller, k1=g1, k2=g2)
+        efforts.append(peak_effort(model, x0, times, ctrl, airspeed=ref) if (g1 or g2) else np.zeros(2))
+    table = table.assign(
+        peak_L_tip=[e[0] for e in efforts],
+        peak_M_tip=[e[1] for e in efforts],
+        speed_or_top=table["speed"].fillna(SPEED_RANGE[1]),
+    )
+    table = table.assign(
+        within_bound=(table["peak_L_tip"] <= EFFORT_BOUND[0]) & (table["peak_M_tip"] <= EFFORT_BOUND[1])
+    )
+    best = table[table["within_bound"]].sort_values("speed_or_top", ascending=False).iloc[0]
+    page.text(
+        "## Flutter suppression by the paper's PD law\n\n"
+        "The tip laws L_tip = −k1 ω_t(l), M_tip = −k2 φ_t(l) (ε = 0) on the state-space model with Jones' lags. "
+        f"The effort is the peak tip load from the released static deflection under {TIP_FORCE:g} N and "
+        f"{TIP_MOMENT:g} N·m at U = {ref:.4g} m/s (0.8 of the open-loop flutter speed) over 2 s; allowed are the "
+        f"gains whose peaks stay below those loads. Best allowed: k1 = {best['k1']:g} N·s/m, k2 = {best['k2']:g} "
+        f"N·m·s/rad, first crossing at {best['speed_or_top']:.5g} m/s ({best['kind']}), against "
+        f"{open_loop:.5g} m/s without control."
+    )
+    page.table(
+        table.drop(columns=["speed_or_top"]),
+        "suppression",
+        "Closed-loop flutter speed and tip effort over (k1, k2)",
+    )
+    fig, ax = plt.subplots(figsize=(7, 5))
+    speeds = table["speed_or_top"].to_numpy().reshape(n, n)
+    mesh = ax.pcolormesh(k2, k1, speeds, shading="nearest", cmap="viridis")
+    plt.colorbar(mesh, ax=ax, label=f"first crossing (m/s; {SPEED_RANGE[1]:g}: none in range)")
+    allowed = table["within_bound"].to_numpy().reshape(n, n)
+    if allowed.any() and not allowed.all():
+        ax.contour(k2, k1, allowed.astype(float), levels=[0.5], colors="w", linewidths=1.2)
+    ax.plot(best["k2"], best["k1"], "wo", ms=9, mfc="none", mew=2, label="best under the effort bound")
+    ax.set(
+        xlabel="k2 (N·m·s/rad)", ylabel="k1 (N·s/m)", title="Goland: closed-loop flutter speed over the gains"
+    )
+    ax.legend(fontsize=8)
+    page.figure(fig, "suppression", "Closed-loop first crossing over (k1, k2); white line: the effort bound")

@@ -1,0 +1,182 @@
+"""Unsteady aerodynamics: Theodorsen's function, its lag approximations, and Goland flutter three ways."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+from scipy.optimize import brentq
+
+from aeroflex import Model, preset
+from aeroflex.aerodynamics import JONES, fit_lags, theodorsen
+from aeroflex.cli import main
+from aeroflex.flutter import flutter_boundary
+from aeroflex.pk import ModalAerodynamics, k_flutter, modal_aerodynamics, pk_flutter
+
+GOLAND_FLUTTER, GOLAND_FREQUENCY = 136.98, 70.03
+"""Exact strip theory on the continuous Goland wing at 1.225 kg/m³ (m/s, rad/s)."""
+
+
+@pytest.mark.parametrize(
+    "k, value", [(0.1, 0.8319 - 0.1723j), (0.5, 0.5979 - 0.1507j), (1.0, 0.5394 - 0.1003j)]
+)
+def test_theodorsen_function_table(k, value):
+    assert abs(theodorsen(k) - value) < 1e-4
+
+
+def test_theodorsen_limits():
+    assert theodorsen(0.0) == 1.0
+    assert abs(theodorsen(1e-8) - 1.0) < 1e-6
+    assert abs(theodorsen(1e6) - 0.5) < 1e-6
+
+
+def test_jones_form_is_its_closed_form_transfer_function():
+    k = np.linspace(0.0, 3.0, 61)
+    sbar = 1j * k
+    closed = 0.5 + 0.0075075 / (sbar + 0.0455) + 0.1005 / (sbar + 0.3)
+    np.testing.assert_allclose(JONES(k), closed, rtol=1e-12)
+    assert JONES(0.0) == pytest.approx(1.0, abs=1e-12)
+    tau = np.linspace(0.0, 100.0, 11)
+    np.testing.assert_allclose(
+        JONES.wagner(tau), 1 - 0.165 * np.exp(-0.0455 * tau) - 0.335 * np.exp(-0.3 * tau)
+    )
+
+
+@pytest.mark.parametrize("lags", [3, 4, 6])
+def test_fitted_lags_beat_jones(lags):
+    k = np.linspace(0.0, 2.0, 401)
+    exact = theodorsen(k)
+    fit = fit_lags(lags)
+    assert fit(0.0) == pytest.approx(1.0, abs=1e-12)
+    assert np.abs(fit(k) - exact).max() < np.abs(JONES(k) - exact).max()
+
+
+@pytest.fixture(scope="module")
+def goland_model():
+    return Model.build(preset("goland"), 8)
+
+
+def test_goland_pk_flutter(goland_model):
+    result = pk_flutter(goland_model, (0.0, 300.0))
+    assert result.speed == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
+    assert result.frequency == pytest.approx(GOLAND_FREQUENCY, rel=5e-3)
+    assert k_flutter(goland_model, (0.0, 300.0))["speed"] == pytest.approx(result.speed, rel=1e-6)
+
+
+def test_goland_state_space_jones_shift_and_fitted_lags(goland_model):
+    reference = pk_flutter(goland_model, (0.0, 300.0))
+    jones = flutter_boundary(goland_model, (0.0, 300.0), closed_loop=False)
+    # Jones' approximation shifts the flutter point: measured +0.28 % in speed, -0.96 % in frequency
+    assert jones.speed == pytest.approx(137.3, rel=1e-3) and jones.frequency == pytest.approx(69.3, rel=2e-3)
+    assert 0.002 < jones.speed / reference.speed - 1 < 0.004
+    assert -0.011 < jones.frequency / reference.frequency - 1 < -0.008
+    fitted = flutter_boundary(
+        Model.build(preset("goland").replace(lags=6), 8), (0.0, 300.0), closed_loop=False
+    )
+    assert fitted.speed == pytest.approx(reference.speed, rel=1e-3)
+
+
+def test_goland_divergence_is_the_closed_form(goland_model):
+    w = goland_model.parameters.wing
+    exact = np.pi / (2 * w.l) * np.sqrt(w.GJ / (0.5 * 1.225 * 1.8288**2 * 0.08 * 2 * np.pi))
+    assert modal_aerodynamics(goland_model).divergence_speed() == pytest.approx(exact, rel=1e-9)
+    windows = flutter_boundary(goland_model, (0.0, 300.0), closed_loop=False).windows
+    assert [w.start for w in windows if w.kind == "divergence"] == [pytest.approx(exact, rel=1e-8)]
+
+
+def test_flutter_speed_converges_in_the_order():
+    speeds = [pk_flutter(Model.build(preset("goland"), n), (0.0, 300.0)).speed for n in (3, 4, 8)]
+    assert abs(speeds[0] - speeds[2]) > abs(speeds[1] - speeds[2])
+    assert abs(speeds[1] - speeds[2]) < 1e-4 * speeds[2]
+
+
+def test_the_published_flutter_needs_the_centre_of_mass_behind_the_elastic_axis():
+    """DESIGN.md gives x_c = +0.18288 m for a centre of mass 10 % chord behind the elastic axis. In the
+    kinetic energy ½∫ρ(ω_t + x_c φ_t)², with the nose-up φ of the aerodynamic law, that sign puts it
+    ahead; then the wing does not flutter below divergence at all, while x_c = −0.18288 m gives the
+    published flutter point."""
+    behind = preset("goland")
+    ahead = behind.replace(x_c=-behind.wing.x_c)
+    assert behind.wing.x_c < 0
+    assert pk_flutter(Model.build(ahead, 8), (0.0, 250.0)).speed is None
+    assert pk_flutter(Model.build(behind, 8), (0.0, 250.0)).speed == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
+
+
+def typical_section():
+    """A two-degree-of-freedom section (h down, α nose up) under Theodorsen loads, written out here:
+    b = 1 m, a = −0.2, x_α = 0.1, r_α² = 0.25, μ = m/(πρb²) = 20, ω_h = 0.5 ω_α, ω_α = 10 rad/s."""
+    rho, b, a = 1.0, 1.0, -0.2
+    m = 20 * np.pi * rho * b**2
+    s_alpha, i_alpha = m * 0.1 * b, m * 0.25 * b**2
+    structural_mass = np.array([[m, s_alpha], [s_alpha, i_alpha]])
+    structural_stiffness = np.diag([m * 25.0, i_alpha * 100.0])
+    apparent = np.pi * rho * b**2 * np.array([[1, -b * a], [-b * a, b**2 * (0.125 + a**2)]])
+    noncirculatory = np.pi * rho * b**2 * np.array([[0, 1], [0, b * (0.5 - a)]])
+    lift = 2 * np.pi * rho * b
+    rate = -lift * np.array([[1, b * (0.5 - a)], [-b * (0.5 + a), -(b**2) * (0.25 - a**2)]])
+    displacement = -lift * np.array([[0, 1], [0, -b * (0.5 + a)]])
+    return b, structural_mass, structural_stiffness, apparent, noncirculatory, rate, displacement
+
+
+def section_k_method(section) -> float:
+    """Flutter speed by the k method, in the section's own coordinates: at each k the generalized
+    eigenproblem K λ = [M_s + M_a − i(b/k)(D_nc − C R_v) + (b/k)² C R_d], λ = (1 + i g)/ω²."""
+    b, ms, ks, ma, dnc, rv, rd = section
+
+    def damping(k):
+        c = theodorsen(k)[()]
+        values = scipy.linalg.eigvals(ms + ma - 1j * (b / k) * (dnc - c * rv) + (b / k) ** 2 * c * rd, ks)
+        g = values.imag / values.real
+        return g[np.argmax(g)], values[np.argmax(g)]
+
+    grid = np.geomspace(3.0, 0.05, 400)
+    g = np.array([damping(k)[0] for k in grid])
+    i = np.flatnonzero((g[:-1] < 0) & (g[1:] >= 0))[0]
+    k = brentq(lambda x: damping(x)[0], grid[i + 1], grid[i], xtol=1e-14)
+    omega = 1 / np.sqrt(damping(k)[1].real)
+    return omega * b / k
+
+
+def test_typical_section_pk_against_an_independent_k_method():
+    section = typical_section()
+    b, ms, ks, ma, dnc, rv, rd = section
+    values, vectors = scipy.linalg.eigh(ks, ms)  # mass-normalized in-vacuo modes
+    phi = vectors
+    modal = ModalAerodynamics(
+        mass=np.eye(2) + phi.T @ ma @ phi,
+        structural_damping=np.zeros((2, 2)),
+        stiffness=np.diag(values),
+        damping=phi.T @ dnc @ phi,
+        circulation_rate=phi.T @ rv @ phi,
+        circulation_displacement=phi.T @ rd @ phi,
+        semichord=b,
+        labels=("plunge", "pitch"),
+    )
+    reference = section_k_method(section)
+    result = pk_flutter(modal, (0.5 * reference, 1.5 * reference), modes=2)
+    assert result.speed == pytest.approx(reference, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "setting, message",
+    [
+        ("air_density=-1", "air_density = -1.0: must be >= 0"),
+        ("chord=-1", "chord = -1.0: must be >= 0"),
+        ("elastic_axis=1", "|a| < 1"),
+        ("aerodynamics=potential", "must be one of quasi-steady, theodorsen"),
+        ("lags=99", "must be an integer from 0"),
+    ],
+)
+def test_bad_strip_inputs_at_the_command_line(capsys, setting, message):
+    assert main(["flutter", "--preset", "goland", "--set", setting]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.splitlines()) == 1
+
+
+def test_pk_json(capsys):
+    assert main(["flutter", "--preset", "goland", "--speed-range", "0:300", "--method", "pk", "--json"]) == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "pk" and out["speed"] == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
+    assert main(["flutter", "--method", "pk"]) == 2  # the paper's law is closed: the methods are open loop
