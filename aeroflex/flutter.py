@@ -125,6 +125,12 @@ class Boundary:
         )
 
 
+TRACKING_JUMP = 0.1
+"""Largest relative move of a watched branch between scan points. The scan only has to keep branches
+apart and bracket the crossings, which the Newton step then refines to `rtol`, so it can step twice
+as far as a locus drawn for the eye (0.05): the heavily damped bending branch of a Goland wing with
+lag states otherwise costs 20 extra solves (50 against 30 at N = 8), with the same crossing to 2e-11."""
+
 ROUND_OFF = 1e-12
 """Real parts within this fraction of the spectral radius count as zero: an undamped structure's
 eigenvalues come out of a dense solver with real parts of round-off size and either sign."""
@@ -246,6 +252,7 @@ def family_boundary(
         min_step=resolution * 1e-2,
         also_refine=_hump_steps(right_of, resolution),
         watch=watch,
+        max_jump=TRACKING_JUMP,
     )
     s, values, vectors = branches.parameter, branches.values, branches.vectors
     start_modes = family.mode_of(vectors[0])

@@ -2,7 +2,8 @@
 
 ``python -m benchmarks`` prints a table; ``--json`` prints one JSON object with the keys
 ``sweep_overhead_ratio``, ``naive_route_ratio``, ``flutter_solves``, ``scan_solves``,
-``dof_ratio_vs_fem``, ``computed_certificate_s`` and the details behind them.
+``dof_ratio_vs_fem``, ``computed_certificate_s``, ``unsteady_flutter_solves``, ``pk_solves``,
+``pk_iterations``, ``pk_time_ratio``, ``unsteady_sweep_overhead_ratio`` and the details behind them.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from aeroflex import DEFAULT_ORDER, Model, preset
 from aeroflex.certificate import optimise
 from aeroflex.flutter import flutter_boundary
 from aeroflex.lyapunov import computed_certificate, least_K
+from aeroflex.pk import pk_flutter
 from aeroflex.spectrum import relative_mismatch
 from aeroflex.sweep import abscissa_map
 from benchmarks.fem_peer import closed_loop_matrix, refine
@@ -183,11 +185,38 @@ def computed_certificate_cost(model: Model) -> dict:
     return {"computed_certificate_s": elapsed, "computed_order": result.order, "sdp_by_order": by_order}
 
 
+def unsteady_cost() -> dict:
+    """The Goland wing with Theodorsen loads: state-space flutter solves (lag states included), the p-k
+    method's solves and iterations, their time ratio, and the sweep overhead on the larger state."""
+    model = Model.build(preset("goland"), DEFAULT_ORDER)
+    bnd = flutter_boundary(model, (0.0, 300.0), closed_loop=False, rtol=TOLERANCE)
+    state_space_s = best_of(lambda: flutter_boundary(model, (0.0, 300.0), closed_loop=False, rtol=TOLERANCE))
+    pk = pk_flutter(model, (0.0, 300.0))
+    pk_s = best_of(lambda: pk_flutter(model, (0.0, 300.0)))
+    k1 = np.linspace(0.0, 4e3, 100)[:, None]
+    k2 = np.linspace(0.0, 4e3, 100)[None, :]
+    prebuilt = model.state_matrix(k1=k1, k2=k2)
+    bare = best_of(lambda: np.linalg.eigvals(prebuilt).real.max(axis=-1))
+    ours = best_of(lambda: abscissa_map(model, k1=k1, k2=k2))
+    return {
+        "unsteady_states": model.state_size,
+        "unsteady_flutter_speed": bnd.speed,
+        "unsteady_flutter_solves": bnd.solves,
+        "pk_flutter_speed": pk.speed,
+        "pk_solves": pk.solves,
+        "pk_iterations": pk.iterations,
+        "pk_time_ratio": pk_s / state_space_s,
+        "unsteady_sweep_overhead_ratio": ours / bare,
+    }
+
+
 TARGETS = {
     "sweep_overhead_ratio": ("<=", 1.3),
     "flutter_solves": ("<=", 40),
     "dof_ratio_vs_fem": (">=", 10.0),
     "computed_certificate_s": ("<=", 10.0),
+    "unsteady_flutter_solves": ("<=", 40),
+    "unsteady_sweep_overhead_ratio": ("<=", 1.3),
 }
 
 
@@ -202,6 +231,7 @@ def main() -> None:
     result |= accuracy_per_dof()
     result["growth"] = growth()
     result |= computed_certificate_cost(model)
+    result |= unsteady_cost()
     result["targets_met"] = {
         key: (result[key] <= bound if op == "<=" else result[key] >= bound)
         for key, (op, bound) in TARGETS.items()
@@ -233,6 +263,17 @@ def main() -> None:
             f"{result['computed_certificate_s']:.2f}",
             "<= 10",
         ),
+        (
+            f"Goland, Theodorsen ({result['unsteady_states']} states): flutter solves to 1e-8",
+            str(result["unsteady_flutter_solves"]),
+            "<= 40",
+        ),
+        (
+            f"  p-k: {result['pk_solves']} solves, {result['pk_iterations']} iterations; time p-k / state space",
+            f"{result['pk_time_ratio']:.2f}",
+            "",
+        ),
+        ("  sweep overhead on the larger state", f"{result['unsteady_sweep_overhead_ratio']:.3f}", "<= 1.3"),
         (
             "sweep peak memory, 10^4 / 10^3 points",
             f"{result['growth']['sweep_memory_ratio_1e4_vs_1e3']:.2f}",
