@@ -180,3 +180,23 @@ def test_pk_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["method"] == "pk" and out["speed"] == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
     assert main(["flutter", "--method", "pk"]) == 2  # the paper's law is closed: the methods are open loop
+
+
+def test_every_subcommand_runs_on_a_theodorsen_parameter_file(capsys, tmp_path):
+    from aeroflex.parameters import write_toml
+
+    path = tmp_path / "goland.toml"
+    write_toml(preset("goland"), path)
+    common = ["--params", str(path), "--order", "4"]
+    for args in (
+        ["spectrum", "--json"],
+        ["locus", "--vary", "k1", "--out", str(tmp_path / "k1.png"), "--quiet"],
+        ["locus", "--vary", "airspeed", "--range", "0:300", "--out", str(tmp_path / "u.png"), "--quiet"],
+        ["flutter", "--speed-range", "0:300", "--json"],
+        ["flutter", "--k1-grid", "0:2000:2", "--k2-grid", "0:2000:2", "--speed-range", "0:300", "--quiet"],
+        ["margins", "--speeds", "50:150:2", "--quiet"],
+    ):
+        assert main([*args, *common]) == 0, args
+    capsys.readouterr()
+    assert main(["certify", *common]) == 2
+    assert "for its coefficient law" in capsys.readouterr().err
