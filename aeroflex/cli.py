@@ -68,24 +68,20 @@ def _integer(name: str, upper: int | None = None) -> Callable[[str], int]:
     return parse
 
 
+def _at_least(name: str, lower: float) -> Callable[[str], float]:
+    """Parser of a finite number >= `lower`."""
+
+    def parse(text: str) -> float:
+        value = _number(name, text)
+        if value < lower:
+            raise argparse.ArgumentTypeError(f"{name} = {text}: must be a finite number >= {lower:g}")
+        return value
+
+    return parse
+
+
 def _non_negative(name: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        value = _number(name, text)
-        if value < 0:
-            raise argparse.ArgumentTypeError(f"{name} = {text}: must be a finite number >= 0")
-        return value
-
-    return parse
-
-
-def _at_least_one(name: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        value = _number(name, text)
-        if value < 1:
-            raise argparse.ArgumentTypeError(f"{name} = {text}: must be a finite number >= 1")
-        return value
-
-    return parse
+    return _at_least(name, 0.0)
 
 
 def _range(name: str, count: bool) -> Callable[[str], tuple]:
@@ -637,7 +633,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also the best quadratic Lyapunov certificate of the model (SDP, cvxpy + Clarabel)",
     )
-    p.add_argument("--K", type=_at_least_one("--K"), help="its constant K >= 1 (default the paper's K_E)")
+    p.add_argument("--K", type=_at_least("--K", 1.0), help="its constant K >= 1 (default the paper's K_E)")
 
     p = _subcommand(
         sub, "report", "run the studies and write the report folder", _cmd_report, flags=("quiet",)

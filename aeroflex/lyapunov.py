@@ -107,6 +107,13 @@ def verify(a: np.ndarray, p: np.ndarray, method: str) -> QuadraticCertificate:
     return QuadraticCertificate(rate, K, p, method, residuals)
 
 
+def _check_rate(a: np.ndarray, rate: float) -> None:
+    """A certificate rate must lie in ``[0, −2 s(A))``."""
+    limit = -2.0 * float(spectral_abscissa(a))
+    if not 0 <= rate < limit:
+        raise ParameterError(f"rate = {rate:g} 1/s: must be from 0 to below -2 s(A) = {limit:g} 1/s")
+
+
 def _weights(a: np.ndarray) -> list[np.ndarray]:
     """The Q tried by `lyapunov_certificate`: the identity, and the dissipation of A made definite
     (−(A + Aᵀ)/2 shifted so its smallest eigenvalue is 1e-3 of its largest), which weights the
@@ -124,9 +131,7 @@ def lyapunov_certificate(a: np.ndarray, rate: float, q: np.ndarray | None = None
     Then ``AᵀP + PA + ΛP = −Q ≼ 0``, so the rate is at least Λ and K = cond(P). Without `q`, the
     Q of `_weights` are tried and the smallest K is kept. Needs ``0 <= Λ < −2 s(A)``.
     """
-    limit = -2.0 * float(spectral_abscissa(a))
-    if not 0 <= rate < limit:
-        raise ParameterError(f"rate = {rate:g} 1/s: must be from 0 to below -2 s(A) = {limit:g} 1/s")
+    _check_rate(a, rate)
     shifted = a + 0.5 * rate * np.eye(a.shape[0])
     found = []
     for weight in _weights(a) if q is None else [q]:
@@ -188,9 +193,7 @@ class _LeastK:
 
 def least_K(a: np.ndarray, rate: float) -> QuadraticCertificate:
     """The least K of a quadratic certificate at rate Λ = `rate` (1/s), by SDP and verified."""
-    limit = -2.0 * float(spectral_abscissa(a))
-    if not 0 <= rate < limit:
-        raise ParameterError(f"rate = {rate:g} 1/s: must be from 0 to below -2 s(A) = {limit:g} 1/s")
+    _check_rate(a, rate)
     cert = _LeastK(a)(rate)
     if cert is None:
         raise ParameterError(f"rate = {rate:g} 1/s: the SDP found no certificate")

@@ -19,7 +19,7 @@ from functools import cached_property
 import control
 import numpy as np
 
-from .aerodynamics import RationalLag, lag_approximation, strip_matrices
+from .aerodynamics import RationalLag, StripMatrices, lag_approximation, strip_matrices
 from .assembly import Assembly, assemble
 from .basis import DEFAULT_ORDER, check_order
 from .errors import NumericalError
@@ -234,6 +234,20 @@ class Model:
         aero = self.parameters.aero
         return lag_approximation(aero.lags) if aero.unsteady else None
 
+    @cached_property
+    def strip(self) -> StripMatrices | None:
+        """Theodorsen's strip loads in the basis coefficients (None for the coefficient law)."""
+        aero = self.parameters.aero
+        if not aero.unsteady:
+            return None
+        return strip_matrices(
+            self.assembly,
+            air_density=aero.air_density,
+            chord=aero.chord,
+            elastic_axis=aero.elastic_axis,
+            lift_slope=aero.lift_slope,
+        )
+
     @property
     def lag_size(self) -> int:
         """Number of aerodynamic lag states: one coefficient vector of size 2N per lag term."""
@@ -259,14 +273,7 @@ class Model:
             a1[n:, n:] = self.parts["betagamma"]
             a2[n:, :n] = self.parts["alpha"]
             return a0, a1, a2, b
-        aero, lag = self.parameters.aero, self.lag
-        strip = strip_matrices(
-            self.assembly,
-            air_density=aero.air_density,
-            chord=aero.chord,
-            elastic_axis=aero.elastic_axis,
-            lift_slope=aero.lift_slope,
-        )
+        aero, lag, strip = self.parameters.aero, self.lag, self.strip
         u_ref, semichord = aero.U_ref, strip.semichord
         phi, phi_w = self.modes, self.modes / self.frequencies[None, :]  # q̇ = Φ v, q = Φ Ω⁻¹ w
         v, w = slice(n, 2 * n), slice(0, n)

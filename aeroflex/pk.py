@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from .aerodynamics import strip_matrices, theodorsen
+from .aerodynamics import theodorsen
 from .errors import ParameterError
 from .model import Model
 
@@ -86,13 +86,7 @@ def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynam
             f"aerodynamics = {aero.aerodynamics!r}: the p-k and k methods need Theodorsen strip theory "
             "(--set aerodynamics=theodorsen)"
         )
-    strip = strip_matrices(
-        model.assembly,
-        air_density=aero.air_density,
-        chord=aero.chord,
-        elastic_axis=aero.elastic_axis,
-        lift_slope=aero.lift_slope,
-    )
+    strip = model.strip
     keep = slice(0, model.size if modes is None else modes)
     phi = model.modes[:, keep]
     omega = model.frequencies[keep]
