@@ -41,12 +41,12 @@ def check_pages(folder, names, order):
     for name, page in zip(names, pages):
         text = (folder / page).read_text()
         assert text.startswith(f"# {STUDIES[name].TITLE}\n")
-        assert (
-            f"aeroflex {__version__}" in text
-            and f"N = {order} per field" in text
-            and "Assumed values" in text
-        )
-        assert "| EI " in text and "assumed" in text  # every parameter, the assumed ones marked
+        assert f"aeroflex {__version__}" in text and f"N = {order} per field" in text
+        assert "| EI " in text  # every parameter
+        if name == "unsteady":  # the Goland benchmark, whatever the report's set: nothing assumed
+            assert "**goland**" in text and "Assumed values" not in text
+        else:  # the paper's set: the assumed values named in the header and marked in the table
+            assert "Assumed values" in text and "| assumed" in text
         links = re.findall(r"\]\(([\w.]+\.(?:png|csv))\)", text)
         assert links, page
         for link in links:
