@@ -35,13 +35,14 @@ def test_abscissa_map_equals_eigenvalues_of_each_matrix(model, grid):
         assert out[i, j] == np.linalg.eigvals(a).real.max()
 
 
-def run_all(model, grid, executor):
-    k1, k2 = grid
+def run_all(model, grid, executor, *, speeds=(120.0, 240.0), k2=(0.0, 2500.0)):
+    """Every sweep that takes an executor; the thread-pool run uses fewer points of the slow ones."""
+    k1_grid, k2_grid = grid
     return (
-        abscissa_map(model, k1=k1, k2=k2, executor=executor, chunk_size=64).abscissa,
+        abscissa_map(model, k1=k1_grid, k2=k2_grid, executor=executor, chunk_size=64).abscissa,
         margins_table(model, [0.0, 240.0, 480.0], disk=False, executor=executor),
-        boundary_table(model, [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0), executor=executor),
-        against_spectrum(model, [1000.0, 5000.0], [2500.0], [120.0, 240.0], executor=executor),
+        boundary_table(model, [0.0, 5000.0], list(k2), (0.0, 7200.0), executor=executor),
+        against_spectrum(model, [1000.0, 5000.0], [2500.0], list(speeds), executor=executor),
     )
 
 
@@ -52,9 +53,10 @@ def assert_same(serial, other):
 
 
 def test_thread_pool_gives_the_serial_results_in_order(model, grid):
-    serial = run_all(model, grid, None)
+    fewer = dict(speeds=(240.0,), k2=(2500.0,))
+    serial = run_all(model, grid, None, **fewer)
     with ThreadPoolExecutor(max_workers=2) as pool:
-        assert_same(serial, run_all(model, grid, pool))
+        assert_same(serial, run_all(model, grid, pool, **fewer))
 
 
 @pytest.mark.slow
