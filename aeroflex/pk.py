@@ -194,6 +194,49 @@ def pk_sweep(
     return out, aero, solves, speeds.size * modes
 
 
+MAX_PK_POINTS = 2000
+"""Most airspeeds of one p-k sweep (each costs a p-k iteration per mode)."""
+
+
+def speed_scale(aero: ModalAerodynamics) -> float:
+    """A natural airspeed of the wing, m/s: its divergence speed, or where the lowest mode has k = 0.05."""
+    divergence = aero.divergence_speed()
+    return (
+        divergence if math.isfinite(divergence) else aero.semichord * math.sqrt(aero.stiffness[0, 0]) / 0.05
+    )
+
+
+def _pk_grid(aero: ModalAerodynamics, speed_range: tuple[float, float], points: int) -> np.ndarray:
+    """Airspeeds of the p-k sweep: at least `points`, and steps of at most 5 % of `speed_scale`, so
+    that each mode can be followed from one airspeed to the next."""
+    lo, hi = speed_range
+    step = 0.05 * speed_scale(aero)
+    count = max(points, math.ceil((hi - lo) / step) + 1)
+    if count > MAX_PK_POINTS:
+        raise ParameterError(
+            f"speed_range = {lo:g}:{hi:g} m/s: the p-k sweep would need {count} airspeeds (steps of 5 % of "
+            f"{speed_scale(aero):.4g} m/s), more than {MAX_PK_POINTS}; give a narrower range"
+        )
+    return np.linspace(max(lo, 1e-6 * hi), hi, count)
+
+
+def _crossing(
+    aero: ModalAerodynamics, lo: float, p_lo: complex, hi: float, rtol: float
+) -> tuple[float, complex, int]:
+    """Bisection on Re p(U) of one followed mode between a stable and an unstable airspeed, the root
+    carried along from the stable side; returns the airspeed, the root there and the solves used."""
+    solves = 0
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        p, used = _pk_root(aero, mid, p_lo)
+        solves += used
+        if p.real > 0:
+            hi = mid
+        else:
+            lo, p_lo = mid, p
+    return lo, p_lo, solves
+
+
 def pk_flutter(
     system: Model | ModalAerodynamics,
     speed_range: tuple[float, float],
@@ -202,10 +245,11 @@ def pk_flutter(
     points: int = 31,
     rtol: float = 1e-6,
 ) -> PkResult:
-    """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol`."""
-    lo, hi = speed_range
-    grid = np.linspace(max(lo, 1e-6 * hi), hi, points)
-    roots, aero, solves, iterations = pk_sweep(system, grid, modes=modes)
+    """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol` by bisection
+    with the root followed from the stable side."""
+    aero = _modal(system)
+    grid = _pk_grid(aero, speed_range, points)
+    roots, aero, solves, iterations = pk_sweep(aero, grid, modes=modes)
     real = roots.real
     best: tuple[float, complex, str] | None = None
     for j in range(modes):
@@ -213,19 +257,9 @@ def pk_flutter(
         if not crossing.size:
             continue
         i = crossing[0]
-        count = [0, 0]
-
-        def growth(u: float, j=j, i=i, count=count) -> float:
-            p, used = _pk_root(aero, u, roots[i, j])
-            count[0] += used
-            count[1] += 1
-            return p.real
-
-        speed = brentq(growth, grid[i], grid[i + 1], xtol=rtol * grid[i + 1], rtol=rtol)
-        solves += count[0]
-        iterations += count[1] + 1
-        p, used = _pk_root(aero, speed, roots[i, j])
+        speed, p, used = _crossing(aero, grid[i], roots[i, j], grid[i + 1], rtol)
         solves += used
+        iterations += math.ceil(math.log2(max((grid[i + 1] - grid[i]) / (rtol * grid[i + 1]), 1.0)))
         if best is None or speed < best[0]:
             best = (speed, p, aero.labels[j])
     speed, p, mode = best if best else (None, None, None)
@@ -282,7 +316,8 @@ def k_flutter(model: Model, speed_range: tuple[float, float], *, modes: int = 4,
     lo, hi = speed_range
     omega = np.sqrt(np.diag(aero.stiffness))
     b = aero.semichord
-    k_grid = np.geomspace(2 * omega[modes - 1] * b / max(lo, 0.05 * hi), 0.2 * omega[0] * b / hi, points)
+    slowest = max(lo, 0.05 * min(hi, speed_scale(aero)))
+    k_grid = np.geomspace(2 * omega[modes - 1] * b / slowest, 0.2 * omega[0] * b / hi, points)
     table = k_sweep(model, k_grid, modes=modes)
     best = None
     for j in range(modes):
