@@ -200,3 +200,24 @@ def test_every_subcommand_runs_on_a_theodorsen_parameter_file(capsys, tmp_path):
     capsys.readouterr()
     assert main(["certify", *common]) == 2
     assert "for its coefficient law" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--speed-range", "0:1e8", "--method", "pk"], "more than 2000"),
+        (["--set", "air_density=1e12", "--method", "pk"], "give a narrower range"),
+        (["--method", "k", "--csv", "k.csv"], "use --method pk"),
+        (["--method", "pk", "--k1-grid", "0:1:2", "--k2-grid", "0:1:2"], "does not apply to a (k1, k2) grid"),
+    ],
+)
+def test_frequency_domain_methods_refuse_what_they_cannot_do(capsys, tmp_path, monkeypatch, args, message):
+    monkeypatch.chdir(tmp_path)
+    assert main(["flutter", "--preset", "goland", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_k_method_finds_the_flutter_point_in_a_wide_range(goland_model):
+    assert k_flutter(goland_model, (0.0, 1e8))["speed"] == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
