@@ -28,6 +28,7 @@ import scipy.special
 
 from .assembly import Assembly
 from .errors import ParameterError
+from .parameters import LAWS, MAX_LAGS
 
 __all__ = [
     "LAWS",
@@ -40,13 +41,6 @@ __all__ = [
     "strip_matrices",
     "MAX_LAGS",
 ]
-
-LAWS = ("quasi-steady", "theodorsen")
-"""Aerodynamic models: the paper's coefficient law (given, or filled in by quasi-steady strip
-theory), or Theodorsen's unsteady strip theory."""
-
-MAX_LAGS = 8
-"""Most lag terms of a fitted approximation of C(k)."""
 
 
 def theodorsen(k) -> np.ndarray:

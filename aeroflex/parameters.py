@@ -208,8 +208,12 @@ _NON_NEGATIVE = {
 TEXT_NAMES = {"aerodynamics"}
 """Parameters whose values are words, not numbers."""
 
-_LAWS = ("quasi-steady", "theodorsen")
-_MAX_LAGS = 8
+LAWS = ("quasi-steady", "theodorsen")
+"""Aerodynamic models: the paper's coefficient law (given, or filled in by quasi-steady strip
+theory), or Theodorsen's unsteady strip theory (`aeroflex.aerodynamics`)."""
+
+MAX_LAGS = 8
+"""Most lag terms of a fitted approximation of C(k) (``lags = 0`` is R. T. Jones' two)."""
 
 
 def parse_value(name: str, text: str) -> Any:
@@ -224,8 +228,8 @@ def parse_value(name: str, text: str) -> Any:
 
 def _check(name: str, value: Any) -> Any:
     if name == "aerodynamics":
-        if value not in _LAWS:
-            raise ParameterError(f"parameter aerodynamics = {value!r}: must be one of {', '.join(_LAWS)}")
+        if value not in LAWS:
+            raise ParameterError(f"parameter aerodynamics = {value!r}: must be one of {', '.join(LAWS)}")
         return value
     if name == "lags":
         if (
@@ -233,10 +237,10 @@ def _check(name: str, value: Any) -> Any:
             or not isinstance(value, (int, float))
             or not math.isfinite(value)
             or value != int(value)
-            or not 0 <= value <= _MAX_LAGS
+            or not 0 <= value <= MAX_LAGS
         ):
             raise ParameterError(
-                f"parameter lags = {value!r}: must be an integer from 0 (Jones' two lags) to {_MAX_LAGS}"
+                f"parameter lags = {value!r}: must be an integer from 0 (Jones' two lags) to {MAX_LAGS}"
             )
         return int(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
