@@ -91,7 +91,7 @@ def test_flutter_speed_converges_in_the_order():
 
 
 def test_the_published_flutter_needs_the_centre_of_mass_behind_the_elastic_axis():
-    """DESIGN.md gives x_c = +0.18288 m for a centre of mass 10 % chord behind the elastic axis. In the
+    """The shared design notes give x_c = +0.18288 m for a centre of mass 10 % chord behind the elastic axis. In the
     kinetic energy ½∫ρ(ω_t + x_c φ_t)², with the nose-up φ of the aerodynamic law, that sign puts it
     ahead; then the wing does not flutter below divergence at all, while x_c = −0.18288 m gives the
     published flutter point."""
