@@ -444,11 +444,18 @@ def _cmd_certify(args: argparse.Namespace) -> None:
         f"  certified speed {result.certified_speed:.6g} m/s; closed-loop flutter speed in {lo:g}..{hi:g} m/s: {flutter_text}"
     )
     if computed is not None:
-        print(
-            f"  best quadratic certificate at K = {computed.K:.6g}: Lambda = {computed.rate:.6g} 1/s "
-            f"(front converged at N = {computed.order}); numerical abscissa {computed.numerical_abscissa:.3g} 1/s"
-        )
-        print(f"  computed certified speed at K = {computed.K:.6g}: {computed.certified_speed:.6g} m/s")
+        if computed.spectral_energy_rate <= 0:
+            print(
+                "  best quadratic certificate: none, the model is not asymptotically stable at this airspeed"
+            )
+        else:
+            print(
+                f"  best quadratic certificate at K = {computed.K:.6g}: Lambda = {computed.rate:.6g} 1/s "
+                f"(front converged at N = {computed.order}); numerical abscissa {computed.numerical_abscissa:.3g} 1/s"
+            )
+        speed = computed.certified_speed
+        shown = f"beyond {lo:g}..{hi:g} m/s" if math.isinf(speed) else f"{speed:.6g} m/s"
+        print(f"  computed certified speed at K = {computed.K:.6g}: {shown}")
     if cert.absolute_values_used:
         print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
     print(f"note: {params.note()}")

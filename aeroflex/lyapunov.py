@@ -376,9 +376,23 @@ def computed_certificate(
         raise ParameterError(f"K = {K:g}: must be a finite number >= 1")
     p = model.parameters
     a = model.state_matrix(airspeed)
+    speeds = p.default_speed_range() if speed_range is None else speed_range
+    energy_rate = -2.0 * float(spectral_abscissa(a))
+    if energy_rate <= 0:  # not asymptotically stable here: no quadratic certificate has a positive rate
+        empty = pd.DataFrame(columns=["target_rate", "rate", "K", "lyapunov_K"])
+        order = model.order
+        return ComputedCertificate(
+            float(K),
+            None,
+            order,
+            pd.DataFrame(columns=["order", "rate", "K", "relative_change"]),
+            empty,
+            numerical_abscissa(a),
+            energy_rate,
+            computed_certified_speed(p, K, order=order, speed_range=speeds),
+        )
     order, rows = converged_front_order(p, airspeed=airspeed)
     converged = Model.build(p, order).state_matrix(airspeed)
-    speeds = p.default_speed_range() if speed_range is None else speed_range
     return ComputedCertificate(
         float(K),
         best_rate(converged, K),
@@ -386,6 +400,6 @@ def computed_certificate(
         pd.DataFrame(rows),
         front(converged),
         numerical_abscissa(a),
-        -2.0 * float(spectral_abscissa(a)),
+        energy_rate,
         computed_certified_speed(p, K, order=order, speed_range=speeds),
     )

@@ -124,3 +124,10 @@ def test_certify_computed_json(capsys):
     assert keys <= set(data)
     assert data["rate"] <= data["computed_rate"] < data["spectral_energy_rate"]
     assert all({"rate", "K"} == set(point) for point in data["computed_front"])
+
+
+def test_no_certificate_where_the_model_is_unstable(paper):
+    model = Model.build(paper, 4)
+    result = computed_certificate(model, 2.0, airspeed=1e5, speed_range=(0.0, 300.0))
+    assert result.spectral_energy_rate < 0 and result.certificate is None and result.rate == 0.0
+    assert result.to_dict()["computed_front"] == []
