@@ -29,6 +29,11 @@ _EXPORTS = {
     "converged_order": "spectrum",
     "sort_eigenvalues": "spectrum",
     "spectrum_of": "spectrum",
+    "gust_plant": "loads",
+    "gust_loop": "loads",
+    "gust_history": "gusts",
+    "tuned_gust": "gusts",
+    "turbulence": "gusts",
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -26,7 +26,7 @@ import numpy as np
 import scipy.optimize
 import scipy.special
 
-from .assembly import Assembly
+from .assembly import Projection
 from .errors import ParameterError
 from .parameters import LAWS, MAX_LAGS
 
@@ -35,6 +35,8 @@ __all__ = [
     "theodorsen",
     "RationalLag",
     "JONES",
+    "KUSSNER",
+    "sears",
     "fit_lags",
     "lag_approximation",
     "StripMatrices",
@@ -79,8 +81,9 @@ class RationalLag:
         sbar = 1j * np.asarray(k, dtype=float)[..., None]
         return self.c_inf + np.sum(self.gains / (sbar + self.poles), axis=-1)
 
-    def wagner(self, tau) -> np.ndarray:
-        """The indicial response (Wagner function) in the time τ = U t / b: ``C∞ + Σ (Aᵢ/βᵢ)(1 − e^{−βᵢτ})``."""
+    def indicial(self, tau) -> np.ndarray:
+        """The indicial response in the time τ = U t / b, ``C∞ + Σ (Aᵢ/βᵢ)(1 − e^{−βᵢτ})``: Wagner's
+        function for the lags of C(k), Küssner's for `KUSSNER`."""
         tau = np.asarray(tau, dtype=float)[..., None]
         return self.c_inf + np.sum(self.gains / self.poles * (1 - np.exp(-self.poles * tau)), axis=-1)
 
@@ -92,6 +95,20 @@ class RationalLag:
 
 JONES = RationalLag(0.5, np.array([0.165 * 0.0455, 0.335 * 0.3]), np.array([0.0455, 0.3]), "R. T. Jones")
 """R. T. Jones' Wagner function φ(τ) ≈ 1 − 0.165 e^(−0.0455 τ) − 0.335 e^(−0.3 τ)."""
+
+KUSSNER = RationalLag(0.0, np.array([0.5 * 0.13, 0.5]), np.array([0.13, 1.0]), "R. T. Jones (Küssner)")
+"""R. T. Jones' Küssner function ψ(τ) ≈ 1 − 0.5 e^(−0.13 τ) − 0.5 e^(−τ): the circulatory lift of a
+sharp-edged gust whose front reaches the leading edge at τ = 0, as a fraction of its steady value."""
+
+
+def sears(k) -> np.ndarray:
+    """Sears' function ``S(k) = [J₀(k) − i J₁(k)] C(k) + i J₁(k)`` at reduced frequencies k ≥ 0: the lift
+    of a sinusoidal gust referred to the gust velocity at mid-chord (S(0) = 1). Referred to the leading
+    edge, as Küssner's function is, it is ``S(k) e^{−ik}``."""
+    k = np.asarray(k, dtype=float)
+    j0, j1 = scipy.special.j0(k), scipy.special.j1(k)
+    return (j0 - 1j * j1) * theodorsen(k) + 1j * j1
+
 
 FIT_RANGE = (0.0, 2.0)
 """Reduced frequencies of the least-squares fit: flutter of wings lies well inside (Goland: k ≈ 0.47)."""
@@ -151,8 +168,14 @@ class StripMatrices:
         R: the generalized forces of a unit downwash field per unit airspeed.
     rate, displacement : ndarray
         S_v and S_d.
+    gust : ndarray
+        The generalized forces of a unit downwash uniform along the span, per unit airspeed: the
+        circulatory load of a gust (docs/loads.md).
     semichord : float
         b, m.
+
+    The rows are the tests of the `Projection` the matrices were made with: the Galerkin equations,
+    or the root loads.
     """
 
     mass: np.ndarray
@@ -160,25 +183,27 @@ class StripMatrices:
     circulation: np.ndarray
     rate: np.ndarray
     displacement: np.ndarray
+    gust: np.ndarray
     semichord: float
 
 
 def strip_matrices(
-    assembly: Assembly, *, air_density: float, chord: float, elastic_axis: float, lift_slope: float
+    test: Projection, *, air_density: float, chord: float, elastic_axis: float, lift_slope: float
 ) -> StripMatrices:
-    """The matrices of Theodorsen's strip theory on a uniform wing for one basis (see `StripMatrices`)."""
+    """The matrices of Theodorsen's strip theory on a uniform wing, tested with `test` (see
+    `StripMatrices`)."""
     rho, b, a = air_density, 0.5 * chord, elastic_axis
     kappa = lift_slope / (2 * np.pi)
-    ff, fh, hh = assembly.gram_ff, assembly.gram_fh, assembly.gram_hh
-    hf = fh.T
-    n = assembly.order
+    vf, vh, uf, uh = test.vf, test.vh, test.uf, test.uh
+    n = vf.shape[1]
     zero, eye = np.zeros((n, n)), np.eye(n)
     apparent = np.pi * rho * b**2
-    mass = apparent * np.block([[ff, b * a * fh], [b * a * hf, b**2 * (0.125 + a**2) * hh]])
+    mass = apparent * np.block([[vf, b * a * vh], [b * a * uf, b**2 * (0.125 + a**2) * uh]])
     # L_nc has +πρb²Uα̇ = πρb²U φ̇ on the bending row; M_nc has −πρb²Ub(½ − a)α̇ (both to the left side)
-    damping = apparent * np.block([[zero, -fh], [zero, b * (0.5 - a) * hh]])
+    damping = apparent * np.block([[np.zeros_like(vf), -vh], [np.zeros_like(uf), b * (0.5 - a) * uh]])
     lift = 2 * np.pi * rho * b * kappa
-    circulation = lift * np.block([[ff, fh], [b * (0.5 + a) * hf, b * (0.5 + a) * hh]])
+    circulation = lift * np.block([[vf, vh], [b * (0.5 + a) * uf, b * (0.5 + a) * uh]])
+    gust = lift * np.concatenate([test.v_span, b * (0.5 + a) * test.u_span])
     rate = np.block([[-eye, zero], [zero, b * (0.5 - a) * eye]])
     displacement = np.block([[zero, zero], [zero, eye]])
-    return StripMatrices(mass, damping, circulation, rate, displacement, b)
+    return StripMatrices(mass, damping, circulation, rate, displacement, gust, b)

@@ -13,7 +13,37 @@ import numpy as np
 
 from .basis import LegendreBasis, gauss_points
 
-__all__ = ["Assembly", "assemble"]
+__all__ = ["Assembly", "Projection", "assemble"]
+
+
+@dataclass(frozen=True, eq=False)
+class Projection:
+    """Integrals of test functions against the basis: v tests the bending equation, u the twist.
+
+    The weak form tested with the basis itself (v = f_j, u = h_j) gives the Galerkin equations; tested
+    with the rigid motions the clamped basis leaves out (v = 1, v = y, u = 1) it gives the root shear,
+    bending moment and torque by force summation (docs/loads.md).
+
+    Attributes
+    ----------
+    vf, vh : ndarray, shape (n_v, N)
+        ``∫ v_i f_k dy`` and ``∫ v_i h_k dy``.
+    uf, uh : ndarray, shape (n_u, N)
+        ``∫ u_i f_k dy`` and ``∫ u_i h_k dy``.
+    v_tip, u_tip : ndarray, shape (n_v,) and (n_u,)
+        The tests at the tip, ``v_i(l)`` and ``u_i(l)``.
+    v_span, u_span : ndarray, shape (n_v,) and (n_u,)
+        ``∫ v_i dy`` and ``∫ u_i dy``: the tests against a load uniform along the span.
+    """
+
+    vf: np.ndarray
+    vh: np.ndarray
+    uf: np.ndarray
+    uh: np.ndarray
+    v_tip: np.ndarray
+    u_tip: np.ndarray
+    v_span: np.ndarray
+    u_span: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -24,8 +54,10 @@ class Assembly:
     ----------
     basis : LegendreBasis
         The basis these integrals belong to.
-    gram_ff, gram_fh, gram_hh : ndarray, shape (N, N)
-        ``∫ f_j f_k dy``, ``∫ f_j h_k dy``, ``∫ h_j h_k dy`` (m⁵, m⁴, m³).
+    galerkin : Projection
+        The basis tested with itself: ``∫ f_j f_k dy``, ``∫ f_j h_k dy``, ``∫ h_j h_k dy`` (m⁵, m⁴, m³).
+    root : Projection
+        The basis tested with the rigid motions v = 1, v = y and u = 1 (the root loads).
     stiff_f, stiff_h : ndarray, shape (N, N)
         ``∫ f_j'' f_k'' dy`` and ``∫ h_j' h_k' dy`` (m); diagonal for this basis.
     tip_f, tip_h : ndarray, shape (N,)
@@ -33,9 +65,8 @@ class Assembly:
     """
 
     basis: LegendreBasis
-    gram_ff: np.ndarray
-    gram_fh: np.ndarray
-    gram_hh: np.ndarray
+    galerkin: Projection
+    root: Projection
     stiff_f: np.ndarray
     stiff_h: np.ndarray
     tip_f: np.ndarray
@@ -49,6 +80,20 @@ class Assembly:
 
 def _gram(left: np.ndarray, right: np.ndarray, weights: np.ndarray) -> np.ndarray:
     return (left * weights[:, None]).T @ right
+
+
+def _projection(v, u, v_tip, u_tip, f, h, w) -> Projection:
+    """The `Projection` of tests sampled as columns of `v` and `u` at quadrature points with weights `w`."""
+    return Projection(
+        vf=_gram(v, f, w),
+        vh=_gram(v, h, w),
+        uf=_gram(u, f, w),
+        uh=_gram(u, h, w),
+        v_tip=v_tip,
+        u_tip=u_tip,
+        v_span=v.T @ w,
+        u_span=u.T @ w,
+    )
 
 
 def assemble(order: int, length: float) -> Assembly:
@@ -70,13 +115,15 @@ def assemble(order: int, length: float) -> Assembly:
     y, w = gauss_points(order + 2, length)
     f, h = basis.bending(y), basis.twist(y)
     tip = np.array([length])
+    f_tip, h_tip = basis.bending(tip)[0], basis.twist(tip)[0]
+    # the rigid tests have degree <= 1, so their products with the basis are integrated exactly too
+    v_rigid, u_rigid = np.stack([np.ones_like(y), y], axis=1), np.ones((y.size, 1))
     return Assembly(
         basis=basis,
-        gram_ff=_gram(f, f, w),
-        gram_fh=_gram(f, h, w),
-        gram_hh=_gram(h, h, w),
+        galerkin=_projection(f, h, f_tip, h_tip, f, h, w),
+        root=_projection(v_rigid, u_rigid, np.array([1.0, length]), np.ones(1), f, h, w),
         stiff_f=_gram(basis.bending(y, 2), basis.bending(y, 2), w),
         stiff_h=_gram(basis.twist(y, 1), basis.twist(y, 1), w),
-        tip_f=basis.bending(tip)[0],
-        tip_h=basis.twist(tip)[0],
+        tip_f=f_tip,
+        tip_h=h_tip,
     )

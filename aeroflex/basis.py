@@ -70,13 +70,18 @@ class LegendreBasis:
     length: float
 
     def _coefficients(self, integrations: int) -> list[np.ndarray]:
-        """Legendre-series coefficients (in ξ = 2y/l − 1) of the k-fold integrals of P_k."""
+        """Legendre-series coefficients (in ξ = 2y/l − 1) of the k-fold integrals of P_k (derivatives
+        for negative k)."""
         scale = (0.5 * self.length) ** integrations
         out = []
         for k in range(self.order):
             c = np.zeros(k + 1)
             c[-1] = 1.0
-            out.append(scale * legendre.legint(c, m=integrations, lbnd=-1.0) if integrations else c)
+            if integrations > 0:
+                c = legendre.legint(c, m=integrations, lbnd=-1.0)
+            elif integrations < 0:
+                c = legendre.legder(c, m=-integrations)
+            out.append(scale * c)
         return out
 
     def bending(self, y: np.ndarray, derivative: int = 0) -> np.ndarray:
@@ -86,13 +91,15 @@ class LegendreBasis:
         ----------
         y : array_like, shape (m,)
             Span positions, m.
-        derivative : {0, 1, 2}
+        derivative : {0, 1, 2, 3}
             Which derivative in y (units 1/m per derivative).
 
         Returns
         -------
         ndarray, shape (m, order)
         """
+        if not 0 <= derivative <= 3:
+            raise ValueError(f"derivative = {derivative}: the bending basis has derivatives 0 to 3")
         return self._evaluate(y, integrations=2 - derivative)
 
     def twist(self, y: np.ndarray, derivative: int = 0) -> np.ndarray:
@@ -105,7 +112,7 @@ class LegendreBasis:
         return self._evaluate(y, integrations=1 - derivative)
 
     def _evaluate(self, y: np.ndarray, integrations: int) -> np.ndarray:
-        if integrations < 0:
+        if integrations < -1:
             raise ValueError(f"derivative too high for this basis: {integrations} integrations left")
         xi = 2.0 * np.asarray(y, dtype=float) / self.length - 1.0
         return np.stack([legendre.legval(xi, c) for c in self._coefficients(integrations)], axis=-1)

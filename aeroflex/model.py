@@ -20,7 +20,7 @@ import control
 import numpy as np
 
 from .aerodynamics import RationalLag, StripMatrices, lag_approximation, strip_matrices
-from .assembly import Assembly, assemble
+from .assembly import Assembly, Projection, assemble
 from .basis import DEFAULT_ORDER, check_order
 from .errors import NumericalError
 from .parameters import Controller, ParameterError, Parameters
@@ -31,40 +31,45 @@ INPUTS = ("L_tip", "M_tip")
 OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
 
 
-def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
-    """Raw Galerkin matrices in the basis coefficients q = [a; b] (SI units per coefficient)."""
-    w, aero = p.wing, p.aero
-    ff, fh, hh = a.gram_ff, a.gram_fh, a.gram_hh
+def tested_matrices(p: Parameters, a: Assembly, test: Projection) -> dict[str, np.ndarray]:
+    """Inertia, coefficient-law and tip-load matrices of the weak form tested with `test` (rows: the
+    tests; columns: the raw basis coefficients q = [a; b]; SI units per coefficient).
+
+    ``gust`` is the load of a unit gust velocity (m/s) at U_ref under the coefficient law: the
+    angle of attack w_g / U_ref times the alphas (docs/loads.md).
+    """
+    w, aero, t = p.wing, p.aero, test
     tf, th = a.tip_f, a.tip_h
     mass = np.block(
         [
-            [w.rho * ff + w.m_s * np.outer(tf, tf), w.x_c * (w.rho * fh + w.m_s * np.outer(tf, th))],
             [
-                w.x_c * (w.rho * fh.T + w.m_s * np.outer(th, tf)),
-                w.I_w_star * hh + w.J_s_star * np.outer(th, th),
+                w.rho * t.vf + w.m_s * np.outer(t.v_tip, tf),
+                w.x_c * (w.rho * t.vh + w.m_s * np.outer(t.v_tip, th)),
+            ],
+            [
+                w.x_c * (w.rho * t.uf + w.m_s * np.outer(t.u_tip, tf)),
+                w.I_w_star * t.uh + w.J_s_star * np.outer(t.u_tip, th),
             ],
         ]
     )
-    zero = np.zeros_like(ff)
+    zero_v, zero_u = np.zeros_like(t.vf), np.zeros_like(t.uf)
+    aero_stiffness = np.block([[zero_v, aero.alpha_w * t.vh], [zero_u, aero.alpha_phi * t.uh]])
+    aero_damping = np.block(
+        [[aero.gamma_w * t.vf, aero.beta_w * t.vh], [aero.gamma_phi * t.uf, aero.beta_phi * t.uh]]
+    )
+    tip = np.zeros((t.v_tip.size + t.u_tip.size, 2))
+    tip[: t.v_tip.size, 0], tip[t.v_tip.size :, 1] = t.v_tip, t.u_tip
+    gust = np.concatenate([aero.alpha_w * t.v_span, aero.alpha_phi * t.u_span]) / aero.U_ref
+    return dict(mass=mass, aero_stiffness=aero_stiffness, aero_damping=aero_damping, tip=tip, gust=gust)
+
+
+def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
+    """Raw Galerkin matrices in the basis coefficients q = [a; b] (SI units per coefficient)."""
+    w = p.wing
+    zero = np.zeros_like(a.stiff_f)
     stiffness = np.block([[w.EI * a.stiff_f, zero], [zero, w.GJ * a.stiff_h]])
     kelvin_voigt = np.block([[w.eta_w * w.EI * a.stiff_f, zero], [zero, w.eta_phi * w.GJ * a.stiff_h]])
-    aero_stiffness = np.block([[zero, aero.alpha_w * fh], [zero, aero.alpha_phi * hh]])
-    aero_damping = np.block(
-        [
-            [aero.gamma_w * ff, aero.beta_w * fh],
-            [aero.gamma_phi * fh.T, aero.beta_phi * hh],
-        ]
-    )
-    tip = np.zeros((2 * a.order, 2))
-    tip[: a.order, 0], tip[a.order :, 1] = tf, th
-    return dict(
-        mass=mass,
-        stiffness=stiffness,
-        kelvin_voigt=kelvin_voigt,
-        aero_stiffness=aero_stiffness,
-        aero_damping=aero_damping,
-        tip=tip,
-    )
+    return tested_matrices(p, a, a.galerkin) | dict(stiffness=stiffness, kelvin_voigt=kelvin_voigt)
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,11 +242,15 @@ class Model:
     @cached_property
     def strip(self) -> StripMatrices | None:
         """Theodorsen's strip loads in the basis coefficients (None for the coefficient law)."""
+        return self.strip_on(self.assembly.galerkin)
+
+    def strip_on(self, test: Projection) -> StripMatrices | None:
+        """Theodorsen's strip loads tested with `test` (None for the coefficient law)."""
         aero = self.parameters.aero
         if not aero.unsteady:
             return None
         return strip_matrices(
-            self.assembly,
+            test,
             air_density=aero.air_density,
             chord=aero.chord,
             elastic_axis=aero.elastic_axis,
@@ -287,11 +296,17 @@ class Model:
             a1[rows, rows] = -(u_ref / semichord) * pole * np.eye(size)
             a1[rows, v] = (u_ref / semichord) * gain * strip.rate @ phi
             a2[rows, w] = (u_ref**2 / semichord) * gain * strip.displacement @ phi_w
-        # the apparent mass joins the structural one: (I + Φᵀ M_a Φ) v̇ = ...
-        inverse = np.linalg.inv(np.eye(n) + phi.T @ strip.mass @ phi)
         for part in (a0, a1, a2, b):
-            part[v] = inverse @ part[v]
+            part[v] = self.inertia_inverse @ part[v]
         return a0, a1, a2, b
+
+    @cached_property
+    def inertia_inverse(self) -> np.ndarray:
+        """``(I + Φᵀ M_a Φ)⁻¹``, shape (n, n): the apparent mass of Theodorsen's loads joins the
+        structural one and premultiplies the velocity rows (the identity for the coefficient law)."""
+        if self.strip is None:
+            return np.eye(self.size)
+        return np.linalg.inv(np.eye(self.size) + self.modes.T @ self.strip.mass @ self.modes)
 
     def speed_ratio(self, airspeed=None):
         """``s = U / U_ref`` of airspeeds in m/s: `Parameters.speed_ratio`."""

@@ -13,9 +13,17 @@ from .locus import AirspeedLocus, GainLocus
 from .spectrum import damping_ratio
 
 if TYPE_CHECKING:
+    from .gusts import GustHistory, Turbulence
     from .sweep import AbscissaMap
 
-__all__ = ["gain_locus_plot", "airspeed_locus_plot", "abscissa_map_plot", "figure_png"]
+__all__ = [
+    "gain_locus_plot",
+    "airspeed_locus_plot",
+    "abscissa_map_plot",
+    "gust_history_plot",
+    "load_psd_plot",
+    "figure_png",
+]
 
 
 def figure_png(fig: plt.Figure, dpi: int = 120) -> bytes:
@@ -196,3 +204,57 @@ def abscissa_map_plot(data: AbscissaMap, ax: plt.Axes | None = None) -> ControlP
     ax.set_title("Spectral abscissa, " + ("closed loop" if data.closed_loop else "open loop"))
     ax.grid(True, alpha=0.3)
     return _control_plot([lines], [ax])
+
+
+_LOAD_PANELS = (("root_bending_moment", "root bending moment (N·m)"), ("root_torque", "root torque (N·m)"))
+
+
+def gust_history_plot(
+    histories: list[GustHistory], ax: plt.Axes | None = None, *, labels=None
+) -> ControlPlot:
+    """The gust velocity and the root bending moment and torque against time, one line per history.
+
+    Parameters
+    ----------
+    histories : list of GustHistory
+    ax : matplotlib Axes, optional
+        Three axes (gust, bending moment, torque); default a new figure.
+    labels : list of str, optional
+        Legend entry of each history (default: open or closed loop).
+    """
+    axes = list(ax) if ax is not None else list(plt.subplots(3, 1, figsize=(7, 7), sharex=True)[1])
+    labels = labels or [("closed" if h.closed_loop else "open") + " loop" for h in histories]
+    lines: list[list] = [[], [], []]
+    for history, label in zip(histories, labels):
+        frame = history.to_frame()
+        lines[0] += axes[0].plot(frame.time, frame.gust_velocity, label=label)
+        for axis, group, (column, _) in zip(axes[1:], lines[1:], _LOAD_PANELS):
+            group += axis.plot(frame.time, frame[column], label=label)
+    axes[0].set_ylabel("gust w_g (m/s)")
+    for axis, (_, name) in zip(axes[1:], _LOAD_PANELS):
+        axis.set_ylabel(name)
+    axes[-1].set_xlabel("time (s)")
+    for axis in axes:
+        axis.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    return _control_plot(lines, axes)
+
+
+def load_psd_plot(results: list[Turbulence], ax: plt.Axes | None = None, *, labels=None) -> ControlPlot:
+    """PSD of the root bending moment and torque in turbulence (log-log), one line per result."""
+    from .gusts import OUTPUT_COLUMNS
+
+    axes = list(ax) if ax is not None else list(plt.subplots(1, 2, figsize=(10, 4))[1])
+    labels = labels or [("closed" if r.closed_loop else "open") + " loop" for r in results]
+    lines: list[list] = [[], []]
+    for result, label in zip(results, labels):
+        hz = result.frequencies / (2 * np.pi)
+        for axis, group, (column, name) in zip(axes, lines, _LOAD_PANELS):
+            psd = result.psd[:, OUTPUT_COLUMNS.index(column)] * 2 * np.pi  # per Hz
+            group += axis.loglog(hz, psd, label=label)
+            axis.set(xlabel="frequency (Hz)", ylabel=f"PSD of {name.split(' (')[0]} (per Hz)")
+    for axis in axes:
+        axis.grid(True, which="both", alpha=0.3)
+        axis.set_xlim(1e-3, 1e2)
+    axes[0].legend(fontsize=8)
+    return _control_plot(lines, axes)

@@ -38,7 +38,7 @@ def test_jones_form_is_its_closed_form_transfer_function():
     assert JONES(0.0) == pytest.approx(1.0, abs=1e-12)
     tau = np.linspace(0.0, 100.0, 11)
     np.testing.assert_allclose(
-        JONES.wagner(tau), 1 - 0.165 * np.exp(-0.0455 * tau) - 0.335 * np.exp(-0.3 * tau)
+        JONES.indicial(tau), 1 - 0.165 * np.exp(-0.0455 * tau) - 0.335 * np.exp(-0.3 * tau)
     )
 
 

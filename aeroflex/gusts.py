@@ -1,0 +1,726 @@
+"""Certification gusts and continuous turbulence on the wing (CS-25.341; docs/loads.md).
+
+* Discrete gusts, CS-25.341(a): the 1-cosine profile ``w_g = (U_ds/2)(1 − cos(π x / H))`` over
+  ``0 ≤ x ≤ 2H`` of penetration x = U t, gradients H from 9 m to 107 m, design gust velocity
+  ``U_ds = U_ref F_g (H / 107 m)^(1/6)`` with U_ref 17.07 m/s EAS at sea level, 13.41 m/s EAS at 4 572 m
+  and 6.36 m/s EAS at 18 288 m (linear in between); the tuned search over gradients; and the
+  sharp-edged (step) gust.
+* Continuous turbulence, CS-25.341(b): the von Kármán spectrum with L = 762 m and, as a rational
+  shaping filter, Dryden's; U_σref 27.43 m/s TAS at sea level, 24.08 m/s at 7 315 m, constant above.
+  For each load ``Ā = σ_load / σ_w``, Rice's characteristic frequency N₀ and the design value U_σ Ā:
+  by a Lyapunov equation for Dryden, by frequency-domain integration for von Kármán.
+
+Gust velocities in EAS become TAS at the model's air density (``√(ρ₀/ρ)``, ρ₀ = 1.225 kg/m³); the
+paper's coefficient law has no air density and takes EAS as TAS.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import pandas as pd
+import scipy.linalg
+
+from .limits import check_memory
+from .loads import LOADS, gust_loop
+from .model import INPUTS, Model
+from .parameters import MAX_MAGNITUDE, Controller, ParameterError
+from .simulate import convolve, hold_kernel
+
+__all__ = [
+    "PROFILES",
+    "SPECTRA",
+    "OUTPUT_COLUMNS",
+    "GRADIENT_RANGE",
+    "SCALE_LENGTH",
+    "reference_gust_velocity",
+    "design_gust_velocity",
+    "turbulence_intensity",
+    "true_gust_velocity",
+    "one_minus_cosine",
+    "GustHistory",
+    "TunedGust",
+    "Turbulence",
+    "gust_history",
+    "tuned_gust",
+    "von_karman",
+    "dryden",
+    "dryden_filter",
+    "turbulence",
+    "turbulence_record",
+    "alleviation_table",
+]
+
+PROFILES = ("step", "1-cos", "tuned", "turbulence")
+SPECTRA = ("von-karman", "dryden")
+OUTPUT_COLUMNS = (*LOADS, *INPUTS)
+"""The outputs of a gust response: the loads, then the tip effort of the law."""
+
+SEA_LEVEL_DENSITY = 1.225
+"""ρ₀, kg/m³: the density of equivalent airspeed."""
+GRADIENT_RANGE = (9.0, 107.0)
+"""Gust gradients H of CS-25.341(a), m."""
+DESIGN_GUST_REFERENCE = ((0.0, 17.07), (4572.0, 13.41), (18288.0, 6.36))
+"""(altitude m, U_ref m/s EAS) of CS-25.341(a)(5), linear in between."""
+TURBULENCE_REFERENCE = ((0.0, 27.43), (7315.0, 24.08))
+"""(altitude m, U_σref m/s TAS) of CS-25.341(b), linear in between and constant above."""
+MAX_ALTITUDE = 18288.0
+"""Highest altitude of the gust definitions, m."""
+SCALE_LENGTH = 762.0
+"""Turbulence scale length L of CS-25.341(b), m."""
+TUNED_GRADIENTS = 20
+"""Gradients of the tuned search, spread logarithmically over `GRADIENT_RANGE`."""
+MAX_SAMPLES = 1_000_000
+"""Most time samples of one gust response."""
+SAMPLES_PER_PERIOD = 16
+"""Samples per period of the sixth in-vacuo mode (the highest a span-uniform gust excites much)."""
+SAMPLES_PER_GUST = 50
+"""Samples over the 2H of a 1-cosine gust."""
+
+
+def _check_altitude(altitude: float) -> float:
+    altitude = float(altitude)
+    if not 0 <= altitude <= MAX_ALTITUDE:
+        raise ParameterError(
+            f"altitude = {altitude:g} m: the CS-25.341 gust definitions cover 0 to {MAX_ALTITUDE:g} m"
+        )
+    return altitude
+
+
+def _check_factor(factor: float) -> float:
+    factor = float(factor)
+    if not 0 < factor <= 1:
+        raise ParameterError(f"flight_profile_factor = {factor:g}: F_g must lie in (0, 1]")
+    return factor
+
+
+def _check_gradient(gradient: float) -> float:
+    gradient = float(gradient)
+    lo, hi = GRADIENT_RANGE
+    if not lo <= gradient <= hi:
+        raise ParameterError(
+            f"gradient = {gradient:g} m: CS-25.341(a) gradients H lie from {lo:g} to {hi:g} m"
+        )
+    return gradient
+
+
+def reference_gust_velocity(altitude: float = 0.0) -> float:
+    """U_ref of CS-25.341(a) at an altitude (m): m/s EAS."""
+    heights, values = zip(*DESIGN_GUST_REFERENCE)
+    return float(np.interp(_check_altitude(altitude), heights, values))
+
+
+def design_gust_velocity(gradient: float, altitude: float = 0.0, flight_profile_factor: float = 1.0) -> float:
+    """``U_ds = U_ref F_g (H / 107 m)^(1/6)`` of a gust of gradient H (m) at an altitude (m): m/s EAS."""
+    gradient = _check_gradient(gradient)
+    factor = _check_factor(flight_profile_factor)
+    return reference_gust_velocity(altitude) * factor * (gradient / GRADIENT_RANGE[1]) ** (1 / 6)
+
+
+def turbulence_intensity(altitude: float = 0.0, flight_profile_factor: float = 1.0) -> float:
+    """``U_σ = U_σref F_g`` of CS-25.341(b) at an altitude (m): m/s TAS."""
+    heights, values = zip(*TURBULENCE_REFERENCE)
+    return float(np.interp(_check_altitude(altitude), heights, values)) * _check_factor(flight_profile_factor)
+
+
+def true_gust_velocity(equivalent: float, model: Model) -> float:
+    """A gust velocity in m/s EAS as TAS at the model's air density (EAS itself without one)."""
+    density = model.parameters.aero.air_density
+    return equivalent * math.sqrt(SEA_LEVEL_DENSITY / density) if density > 0 else equivalent
+
+
+def one_minus_cosine(times, airspeed: float, gradient: float, amplitude: float) -> np.ndarray:
+    """The 1-cosine gust velocity (m/s) at times (s) for a wing at airspeed U (m/s) entering it at t = 0."""
+    x = airspeed * np.asarray(times, dtype=float)
+    inside = (x >= 0) & (x <= 2 * gradient)
+    return np.where(inside, 0.5 * amplitude * (1 - np.cos(np.pi * x / gradient)), 0.0)
+
+
+# --- time histories ---------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class GustHistory:
+    """The response of the wing to one gust.
+
+    Attributes
+    ----------
+    times : ndarray, shape (T,)
+        s.
+    gust : ndarray, shape (T,)
+        Gust velocity w_g, m/s TAS.
+    outputs : ndarray, shape (7, T)
+        `OUTPUT_COLUMNS`: root bending moment (N·m), shear (N), torque (N·m), tip deflection (m),
+        tip twist (rad), ``L_tip`` (N), ``M_tip`` (N·m).
+    profile : str
+    airspeed : float
+        m/s.
+    gradient : float or None
+        H of a 1-cosine gust, m.
+    amplitude : float
+        Peak gust velocity, m/s TAS.
+    closed_loop : bool
+    """
+
+    times: np.ndarray
+    gust: np.ndarray
+    outputs: np.ndarray
+    profile: str
+    airspeed: float
+    gradient: float | None
+    amplitude: float
+    closed_loop: bool
+
+    def to_frame(self) -> pd.DataFrame:
+        """Columns ``time, gust_velocity`` and `OUTPUT_COLUMNS` (SI)."""
+        data = {"time": self.times, "gust_velocity": self.gust}
+        return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.outputs)))
+
+    def peaks(self) -> dict[str, float]:
+        """Largest magnitude of the gust velocity and of each output."""
+        return {"gust_velocity": float(np.abs(self.gust).max())} | {
+            name: float(np.abs(row).max()) for name, row in zip(OUTPUT_COLUMNS, self.outputs)
+        }
+
+    def extremes(self) -> dict[str, tuple[float, float]]:
+        """Least and greatest value of each output."""
+        return {name: (float(row.min()), float(row.max())) for name, row in zip(OUTPUT_COLUMNS, self.outputs)}
+
+    def to_dict(self) -> dict:
+        """``profile, airspeed, gradient, amplitude, duration, time_step, closed_loop, peaks, extremes``."""
+        return {
+            "profile": self.profile,
+            "airspeed": self.airspeed,
+            "gradient": self.gradient,
+            "amplitude": self.amplitude,
+            "duration": float(self.times[-1]),
+            "time_step": float(self.times[1] - self.times[0]),
+            "closed_loop": self.closed_loop,
+            "peaks": self.peaks(),
+            "extremes": {name: list(pair) for name, pair in self.extremes().items()},
+        }
+
+    def plot(self, ax=None):
+        """The gust and the root loads against time (`aeroflex.plots.gust_history_plot`)."""
+        from .plots import gust_history_plot
+
+        return gust_history_plot([self], ax=ax)
+
+
+def sample_interval(model: Model, airspeed: float, gradient: float | None = None) -> float:
+    """Time step (s): `SAMPLES_PER_PERIOD` per period of the sixth in-vacuo mode, `SAMPLES_PER_GUST`
+    over a 1-cosine gust, and five per semichord time b/U of the Küssner lags."""
+    omega = model.frequencies[min(5, model.size - 1)]
+    step = 2 * math.pi / (SAMPLES_PER_PERIOD * omega)
+    if gradient is not None:
+        step = min(step, 2 * gradient / airspeed / SAMPLES_PER_GUST)
+    if model.strip is not None:
+        step = min(step, model.strip.semichord / airspeed / 5)
+    return step
+
+
+def default_duration(model: Model, airspeed: float, gradient: float | None = None) -> float:
+    """Twenty periods of the first in-vacuo mode after the gust has passed (s)."""
+    passage = 0.0 if gradient is None else 2 * gradient / airspeed
+    return passage + 20 * 2 * math.pi / model.frequencies[0]
+
+
+def _times(duration: float, step: float) -> np.ndarray:
+    if not (math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"duration = {duration!r} s: must be a finite number > 0")
+    if not (math.isfinite(step) and step > 0):
+        raise ParameterError(f"time_step = {step!r} s: must be a finite number > 0")
+    count = math.floor(duration / step + 1e-9) + 1
+    if count > MAX_SAMPLES:
+        raise ParameterError(
+            f"duration = {duration:g} s at a time step of {step:.3g} s is {count:.3g} samples, more than the "
+            f"{MAX_SAMPLES} one response takes; shorten the duration or lengthen the step"
+        )
+    return np.arange(max(count, 2)) * step
+
+
+def _respond(loop: control.StateSpace, gusts: np.ndarray, step: float) -> np.ndarray:
+    """Outputs (k, 7, T) of the gust loop from rest for gust histories (k, T): one response kernel
+    for all of them, then a convolution each (superposition, exact for inputs linear between samples)."""
+    k, count = gusts.shape
+    check_memory(8.0 * 4 * count * (k + 1) * (loop.noutputs + 1), "this gust response")
+    return convolve(hold_kernel(loop.A, loop.B, loop.C, loop.D, step, count), gusts[:, None, :])
+
+
+def _check_amplitude(amplitude: float) -> float:
+    amplitude = float(amplitude)
+    if not (math.isfinite(amplitude) and abs(amplitude) <= MAX_MAGNITUDE):
+        raise ParameterError(
+            f"amplitude = {amplitude:g} m/s: must be finite, magnitude at most {MAX_MAGNITUDE:g}"
+        )
+    return amplitude
+
+
+def gust_history(
+    model: Model,
+    profile: str = "1-cos",
+    *,
+    airspeed: float | None = None,
+    gradient: float = GRADIENT_RANGE[1],
+    amplitude: float | None = None,
+    altitude: float = 0.0,
+    flight_profile_factor: float = 1.0,
+    duration: float | None = None,
+    time_step: float | None = None,
+    controller: Controller | None = None,
+    closed_loop: bool = True,
+) -> GustHistory:
+    """The response to a 1-cosine (``"1-cos"``) or sharp-edged (``"step"``) gust.
+
+    Parameters
+    ----------
+    model : Model
+    profile : {"1-cos", "step"}
+    airspeed : float, optional
+        m/s (default U_ref).
+    gradient : float
+        H of the 1-cosine gust, m, 9 to 107.
+    amplitude : float, optional
+        Peak gust velocity, m/s TAS; default the design gust velocity U_ds of `gradient` at
+        `altitude` (for the step: of H = 107 m) in TAS.
+    altitude, flight_profile_factor : float
+        m, and F_g in (0, 1].
+    duration, time_step : float, optional
+        s; defaults `default_duration` and `sample_interval`.
+    controller : Controller, optional
+    closed_loop : bool
+    """
+    if profile not in ("1-cos", "step"):
+        raise ParameterError(f"profile = {profile!r}: gust_history takes 1-cos or step")
+    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
+    gradient = _check_gradient(gradient if profile == "1-cos" else GRADIENT_RANGE[1])
+    if amplitude is None:
+        amplitude = true_gust_velocity(design_gust_velocity(gradient, altitude, flight_profile_factor), model)
+    amplitude = _check_amplitude(amplitude)
+    shape = gradient if profile == "1-cos" else None
+    step = time_step or sample_interval(model, airspeed, shape)
+    times = _times(duration or default_duration(model, airspeed, shape), step)
+    gust = one_minus_cosine(times, airspeed, gradient, amplitude) if shape else np.full(times.size, amplitude)
+    outputs = _respond(loop, gust[None], step)[0]
+    return GustHistory(times, gust, outputs, profile, airspeed, shape, amplitude, closed_loop)
+
+
+@dataclass(frozen=True, eq=False)
+class TunedGust:
+    """The tuned 1-cosine search: the peak of each output for each gradient, and the worst history.
+
+    Attributes
+    ----------
+    gradients : ndarray, shape (G,)
+        m.
+    velocities : ndarray, shape (G,)
+        Design gust velocity of each gradient, m/s TAS.
+    peaks : ndarray, shape (G, 7)
+        Largest magnitude of each of `OUTPUT_COLUMNS` for each gradient.
+    history : GustHistory
+        At the gradient that maximises the root bending moment.
+    """
+
+    gradients: np.ndarray
+    velocities: np.ndarray
+    peaks: np.ndarray
+    history: GustHistory
+
+    def critical(self) -> pd.DataFrame:
+        """Per output: the critical (tuned) gradient and the peak it gives."""
+        worst = np.argmax(self.peaks, axis=0)
+        return pd.DataFrame(
+            {
+                "output": list(OUTPUT_COLUMNS),
+                "gradient": self.gradients[worst],
+                "peak": self.peaks[worst, np.arange(len(OUTPUT_COLUMNS))],
+            }
+        )
+
+    def to_dict(self) -> dict:
+        """The worst history's `GustHistory.to_dict`, with ``tuned``: per output its critical gradient
+        (m) and peak."""
+        critical = self.critical().set_index("output")
+        tuned = {name: {"gradient": row.gradient, "peak": row.peak} for name, row in critical.iterrows()}
+        return self.history.to_dict() | {"tuned": tuned}
+
+    def to_frame(self) -> pd.DataFrame:
+        """Columns ``gradient, gust_velocity`` and the peak of each of `OUTPUT_COLUMNS`."""
+        data = {"gradient": self.gradients, "gust_velocity": self.velocities}
+        return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.peaks.T)))
+
+
+def tuned_gust(
+    model: Model,
+    *,
+    airspeed: float | None = None,
+    gradients: int = TUNED_GRADIENTS,
+    altitude: float = 0.0,
+    flight_profile_factor: float = 1.0,
+    amplitude: float | None = None,
+    duration: float | None = None,
+    controller: Controller | None = None,
+    closed_loop: bool = True,
+) -> TunedGust:
+    """The tuned search of CS-25.341(a): 1-cosine gusts of `gradients` gradients from 9 m to 107 m,
+    each at its design velocity (or all at `amplitude`, m/s TAS), simulated together on one time grid
+    (one matrix exponential and one pass for all of them)."""
+    if (
+        isinstance(gradients, bool)
+        or not isinstance(gradients, (int, np.integer))
+        or not 2 <= gradients <= 1000
+    ):
+        raise ParameterError(f"gradients = {gradients!r}: must be an integer from 2 to 1000")
+    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
+    grid = np.geomspace(*GRADIENT_RANGE, int(gradients))
+    if amplitude is None:
+        velocities = np.array(
+            [
+                true_gust_velocity(design_gust_velocity(h, altitude, flight_profile_factor), model)
+                for h in grid
+            ]
+        )
+    else:
+        velocities = np.full(grid.size, _check_amplitude(amplitude))
+    step = sample_interval(model, airspeed, grid[0])
+    times = _times(duration or default_duration(model, airspeed, grid[-1]), step)
+    gusts = np.stack([one_minus_cosine(times, airspeed, h, v) for h, v in zip(grid, velocities)])
+    outputs = _respond(loop, gusts, step)
+    peaks = np.abs(outputs).max(axis=2)
+    worst = int(np.argmax(peaks[:, 0]))
+    history = GustHistory(
+        times,
+        gusts[worst],
+        outputs[worst],
+        "tuned",
+        airspeed,
+        float(grid[worst]),
+        velocities[worst],
+        closed_loop,
+    )
+    return TunedGust(grid, velocities, peaks, history)
+
+
+# --- continuous turbulence --------------------------------------------------------------------------
+
+
+def von_karman(omega, airspeed: float, sigma: float = 1.0, scale: float = SCALE_LENGTH) -> np.ndarray:
+    """One-sided von Kármán PSD of the vertical gust in time frequency ω (rad/s) at airspeed U (m/s):
+    ``Φ(ω) = Φ_w(ω/U)/U`` with ``Φ_w(Ω) = σ² (L/π)[1 + (8/3)(1.339 L Ω)²] / [1 + (1.339 L Ω)²]^(11/6)``,
+    (m/s)² per rad/s; its integral over ω ≥ 0 is σ²."""
+    x = (1.339 * scale / airspeed) * np.asarray(omega, dtype=float)
+    return sigma**2 * scale / (math.pi * airspeed) * (1 + (8 / 3) * x**2) / (1 + x**2) ** (11 / 6)
+
+
+def dryden(omega, airspeed: float, sigma: float = 1.0, scale: float = SCALE_LENGTH) -> np.ndarray:
+    """One-sided Dryden PSD of the vertical gust, ``σ² (L/(πU)) (1 + 3 T²ω²) / (1 + T²ω²)²``, T = L/U."""
+    x = (scale / airspeed) * np.asarray(omega, dtype=float)
+    return sigma**2 * scale / (math.pi * airspeed) * (1 + 3 * x**2) / (1 + x**2) ** 2
+
+
+def dryden_filter(airspeed: float, sigma: float = 1.0, scale: float = SCALE_LENGTH) -> control.StateSpace:
+    """The shaping filter ``σ √(L/U) (1 + √3 T s) / (1 + T s)²`` (T = L/U) whose output, driven by
+    white noise of unit intensity, has the one-sided PSD `dryden` (variance σ²)."""
+    t = scale / airspeed
+    gain = sigma * math.sqrt(t)
+    a = np.array([[-2 / t, -1 / t**2], [1.0, 0.0]])
+    b = np.array([[1.0], [0.0]])
+    c = gain * np.array([[math.sqrt(3) / t, 1 / t**2]])
+    return control.ss(a, b, c, 0.0, inputs=["noise"], outputs=["w_gust"], name="dryden")
+
+
+@dataclass(frozen=True, eq=False)
+class Turbulence:
+    """Continuous-turbulence statistics of each output (`OUTPUT_COLUMNS`).
+
+    Attributes
+    ----------
+    a_bar : ndarray, shape (7,)
+        ``Ā = σ_y / σ_w``: per m/s of gust RMS (N·m, N, N·m, m, rad, N, N·m per m/s).
+    n0 : ndarray, shape (7,)
+        Rice's characteristic frequency ``σ_ẏ / (2π σ_y)``, Hz (inf where the load follows the gust
+        without lag, so that σ_ẏ is unbounded).
+    intensity : float
+        U_σ, m/s TAS.
+    spectrum, method : str
+    frequencies : ndarray, shape (F,)
+        rad/s, where `psd` is given.
+    gust_psd : ndarray, shape (F,)
+        One-sided PSD of the gust at U_σ, (m/s)² per rad/s.
+    psd : ndarray, shape (F, 7)
+        One-sided PSD of each output at U_σ, (unit)² per rad/s.
+    airspeed : float
+    closed_loop : bool
+    """
+
+    a_bar: np.ndarray
+    n0: np.ndarray
+    intensity: float
+    spectrum: str
+    method: str
+    frequencies: np.ndarray
+    gust_psd: np.ndarray
+    psd: np.ndarray
+    airspeed: float
+    closed_loop: bool
+
+    def psd_frame(self) -> pd.DataFrame:
+        """Columns ``frequency`` (rad/s), ``gust_velocity`` and `OUTPUT_COLUMNS`: one-sided PSDs at U_σ,
+        (unit)² per rad/s."""
+        data = {"frequency": self.frequencies, "gust_velocity": self.gust_psd}
+        return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.psd.T)))
+
+    @property
+    def design_load(self) -> np.ndarray:
+        """``U_σ Ā`` of each output."""
+        return self.intensity * self.a_bar
+
+    def to_dict(self) -> dict:
+        """``profile, airspeed, closed_loop, spectrum, method, intensity`` and per output ``A_bar``, ``N0``,
+        ``design_load``; ``peaks`` are the design loads (and U_σ for the gust velocity)."""
+        frame = self.to_frame().set_index("output")
+        design = frame["design_load"].to_dict()
+        return {
+            "profile": "turbulence",
+            "airspeed": self.airspeed,
+            "closed_loop": self.closed_loop,
+            "spectrum": self.spectrum,
+            "method": self.method,
+            "intensity": self.intensity,
+            "A_bar": frame["A_bar"].to_dict(),
+            "N0": frame["N0"].to_dict(),
+            "design_load": design,
+            "peaks": {"gust_velocity": self.intensity} | design,
+        }
+
+    def to_frame(self) -> pd.DataFrame:
+        """Columns ``output, A_bar, N0, design_load``."""
+        return pd.DataFrame(
+            {
+                "output": list(OUTPUT_COLUMNS),
+                "A_bar": self.a_bar,
+                "N0": self.n0,
+                "design_load": self.design_load,
+            }
+        )
+
+    def plot(self, ax=None):
+        """The PSD of the root loads (`aeroflex.plots.load_psd_plot`)."""
+        from .plots import load_psd_plot
+
+        return load_psd_plot([self], ax=ax)
+
+
+def _shaped(
+    loop: control.StateSpace, shaping: control.StateSpace
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, C)`` of the loop in series after the shaping filter: white noise in, outputs out, the
+    gust velocity as the last output."""
+    a, b, c, d = loop.A, loop.B, loop.C, loop.D
+    af, bf, cf = shaping.A, shaping.B, shaping.C
+    m, f = a.shape[0], af.shape[0]
+    big_a = np.block([[a, b @ cf], [np.zeros((f, m)), af]])
+    big_b = np.vstack([np.zeros((m, 1)), bf])
+    big_c = np.vstack([np.hstack([c, d @ cf]), np.hstack([np.zeros((1, m)), cf])])
+    return big_a, big_b, big_c
+
+
+def _lyapunov(loop: control.StateSpace, shaping: control.StateSpace) -> tuple[np.ndarray, np.ndarray]:
+    """σ_y and σ_ẏ (inf where unbounded) of the loop driven by the shaping filter's output."""
+    big_a, big_b, big_c = _shaped(loop, shaping)
+    big_c = big_c[:-1]
+    cov = scipy.linalg.solve_continuous_lyapunov(big_a, -big_b @ big_b.T)
+    sigma = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", big_c, cov, big_c), 0.0))
+    rate_c = big_c @ big_a
+    rate = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", rate_c, cov, rate_c), 0.0))
+    direct = np.abs(big_c @ big_b)[:, 0] > 1e-12 * np.maximum(
+        np.abs(big_c).max(axis=1) * np.abs(big_b).max(), 1e-300
+    )
+    return sigma, np.where(direct, np.inf, rate)
+
+
+def _frequency_grid(loop: control.StateSpace, airspeed: float, scale: float) -> np.ndarray:
+    """Log-spaced rad/s from well below the gust's corner to well above the fastest pole, refined
+    around every lightly damped pole (points ``Im λ + |Re λ| tan θ``), so resonances are resolved."""
+    poles = np.linalg.eigvals(loop.A)
+    low = 1e-3 * airspeed / scale
+    high = 1e2 * max(np.abs(poles).max(), airspeed / scale)
+    grid = [np.geomspace(low, high, 2000)]
+    theta = np.linspace(-1.55, 1.55, 61)
+    for pole in poles[poles.imag > 0]:
+        points = pole.imag + abs(pole.real) * np.tan(theta)
+        grid.append(points[(points > low) & (points < high)])
+    return np.unique(np.concatenate(grid))
+
+
+def _integrate(omega: np.ndarray, density: np.ndarray) -> np.ndarray:
+    """∫₀^∞ of densities (F, k) given on ω: trapezoids, flat below the first point, and a power-law tail
+    beyond the last (inf where the tail does not decay faster than 1/ω)."""
+    body = np.trapezoid(density, omega, axis=0) + density[0] * omega[0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.log(density[-1] / density[-2]) / np.log(omega[-1] / omega[-2])
+        tail = np.where(slope < -1.05, density[-1] * omega[-1] / (-slope - 1), np.inf)
+    tail = np.where(density[-1] <= 1e-300, 0.0, tail)
+    return body + tail
+
+
+def turbulence(
+    model: Model,
+    *,
+    airspeed: float | None = None,
+    spectrum: str = "von-karman",
+    altitude: float = 0.0,
+    flight_profile_factor: float = 1.0,
+    intensity: float | None = None,
+    scale: float = SCALE_LENGTH,
+    controller: Controller | None = None,
+    closed_loop: bool = True,
+    psd: bool = True,
+) -> Turbulence:
+    """Ā, N₀ and the design loads U_σ Ā of CS-25.341(b) at airspeed U (m/s).
+
+    ``spectrum="dryden"`` solves a Lyapunov equation of the loop with the rational shaping filter
+    (exact); ``"von-karman"`` integrates ``|H(iω)|² Φ(ω)`` over frequency on a grid that resolves every
+    resonance. `intensity` overrides U_σ (m/s TAS). The wing must be stable at U. ``psd=False`` skips
+    the PSDs of a Dryden run (its statistics do not need them; `Turbulence.psd` is then empty).
+    """
+    if spectrum not in SPECTRA:
+        raise ParameterError(f"spectrum = {spectrum!r}: must be one of {', '.join(SPECTRA)}")
+    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
+    abscissa = np.linalg.eigvals(loop.A).real.max()
+    if abscissa >= 0:
+        raise ParameterError(
+            f"airspeed = {airspeed:g} m/s: the wing is not stable there (spectral abscissa {abscissa:.3g} 1/s); "
+            "turbulence statistics need a stable loop"
+        )
+    u_sigma = (
+        turbulence_intensity(altitude, flight_profile_factor)
+        if intensity is None
+        else _check_amplitude(intensity)
+    )
+    omega = _frequency_grid(loop, airspeed, scale) if psd or spectrum == "von-karman" else np.zeros(0)
+    response = (
+        np.abs(loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T) ** 2
+        if omega.size
+        else np.zeros((0, 7))
+    )
+    shape = (von_karman if spectrum == "von-karman" else dryden)(omega, airspeed, 1.0, scale)
+    if spectrum == "dryden":
+        sigma, rate = _lyapunov(loop, dryden_filter(airspeed, 1.0, scale))
+        method = "Lyapunov equation"
+    else:
+        sigma = np.sqrt(_integrate(omega, response * shape[:, None]))
+        rate = np.sqrt(_integrate(omega, response * (shape * omega**2)[:, None]))
+        method = "frequency-domain integration"
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n0 = np.where(sigma > 0, rate / (2 * math.pi * sigma), np.nan)
+    gust_psd = u_sigma**2 * shape
+    psd = response * gust_psd[:, None]
+    return Turbulence(sigma, n0, u_sigma, spectrum, method, omega, gust_psd, psd, airspeed, closed_loop)
+
+
+def turbulence_record(
+    model: Model,
+    *,
+    airspeed: float | None = None,
+    duration: float = 600.0,
+    time_step: float = 0.01,
+    records: int = 1,
+    seed: int = 0,
+    intensity: float = 1.0,
+    scale: float = SCALE_LENGTH,
+    controller: Controller | None = None,
+    closed_loop: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Simulated records of Dryden turbulence of RMS `intensity` (m/s) and the wing's outputs.
+
+    The loop with the shaping filter is sampled exactly: ``z_{k+1} = e^{AΔt} z_k + n_k`` with ``n_k``
+    Gaussian of the covariance ``∫₀^Δt e^{As} B Bᵀ e^{Aᵀs} ds`` (Van Loan's matrix exponential), so every
+    sample has the statistics of the continuous process whatever the step; the records start at rest.
+
+    Returns
+    -------
+    gust : ndarray, shape (records, T)
+        m/s.
+    outputs : ndarray, shape (records, 7, T)
+        `OUTPUT_COLUMNS`.
+    """
+    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
+    big_a, big_b, big_c = _shaped(loop, dryden_filter(airspeed, intensity, scale))
+    times = _times(duration, time_step)
+    size = big_a.shape[0]
+    check_memory(8.0 * times.size * records * (big_c.shape[0] + size), "this turbulence record")
+    van_loan = scipy.linalg.expm(
+        np.block([[-big_a, big_b @ big_b.T], [np.zeros((size, size)), big_a.T]]) * time_step
+    )
+    transition = van_loan[size:, size:].T
+    covariance = transition @ van_loan[:size, size:]
+    values, vectors = np.linalg.eigh(0.5 * (covariance + covariance.T))
+    root = vectors * np.sqrt(np.clip(values, 0.0, None))
+    rng = np.random.default_rng(seed)
+    state = np.zeros((size, records))
+    out = np.empty((times.size, big_c.shape[0], records))
+    for k in range(times.size):
+        out[k] = big_c @ state
+        state = transition @ state + root @ rng.standard_normal((size, records))
+    out = np.moveaxis(out, 0, -1)  # (outputs, records, T)
+    return out[-1], np.moveaxis(out[:-1], 1, 0)
+
+
+# --- what the controller takes off ------------------------------------------------------------------
+
+
+def alleviation_table(
+    model: Model,
+    airspeeds,
+    *,
+    controller: Controller | None = None,
+    altitude: float = 0.0,
+    gradients: int = TUNED_GRADIENTS,
+) -> pd.DataFrame:
+    """Open loop against the law at each airspeed (m/s): tuned-gust peaks and turbulence Ā of the root
+    loads, the alleviation in %, and the peak tip effort the law spends.
+
+    Columns ``airspeed`` and, for each of ``root_bending_moment, root_shear, root_torque``: ``<load>_open``,
+    ``<load>_closed``, ``<load>_alleviation`` (tuned peak, %), ``<load>_A_bar_open``,
+    ``<load>_A_bar_closed``, ``<load>_A_bar_alleviation`` (%); then ``L_tip_peak``, ``M_tip_peak``.
+    """
+    rows = []
+    for u in np.atleast_1d(np.asarray(airspeeds, dtype=float)):
+        tuned = {
+            loop: tuned_gust(
+                model,
+                airspeed=u,
+                gradients=gradients,
+                altitude=altitude,
+                controller=controller,
+                closed_loop=loop,
+            ).peaks.max(axis=0)
+            for loop in (False, True)
+        }
+        a_bar = {
+            loop: turbulence(
+                model, airspeed=u, altitude=altitude, controller=controller, closed_loop=loop
+            ).a_bar
+            for loop in (False, True)
+        }
+        row = {"airspeed": u}
+        for i, load in enumerate(LOADS[:3]):
+            row |= {
+                f"{load}_open": tuned[False][i],
+                f"{load}_closed": tuned[True][i],
+                f"{load}_alleviation": 100 * (1 - tuned[True][i] / tuned[False][i]),
+                f"{load}_A_bar_open": a_bar[False][i],
+                f"{load}_A_bar_closed": a_bar[True][i],
+                f"{load}_A_bar_alleviation": 100 * (1 - a_bar[True][i] / a_bar[False][i]),
+            }
+        row |= {"L_tip_peak": tuned[True][5], "M_tip_peak": tuned[True][6]}
+        rows.append(row)
+    return pd.DataFrame(rows)

@@ -1,0 +1,198 @@
+"""The gust input and the load outputs of the wing (docs/loads.md).
+
+A vertical gust w_g (m/s, up), uniform along the span, adds to the downwash. Under Theodorsen's strip
+theory its circulatory lift grows by Küssner's function: two scalar lag states
+``ν̇ᵢ = (U/b)(−δᵢ νᵢ + Gᵢ w_g)`` feed the strip load ``U · g Σ νᵢ`` (g: `StripMatrices.gust`); under the
+paper's coefficient law the gust is an angle of attack w_g / U that acts at once.
+
+The loads are named outputs: the root bending moment, shear and torque, the tip deflection and
+twist. The root loads come by one of two routes:
+
+* ``force-summation`` (default): the weak form tested with the rigid motions the clamped basis
+  leaves out (v = 1, v = y, u = 1), i.e. the aerodynamic and tip loads minus the inertial ones,
+  summed over the span;
+* ``mode-displacement``: the internal loads of the deflected shape, ``EI(ω_yy + η_ω ω_tyy)(0)``,
+  ``−EI(ω_yyy + η_ω ω_tyyy)(0)`` and ``GJ(φ_y + η_φ φ_ty)(0)``.
+
+The two agree as the order N grows (tests/test_loads.py measures it).
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from .aerodynamics import KUSSNER
+from .model import INPUTS, OUTPUTS, Model, tested_matrices
+from .parameters import Controller, ParameterError
+
+__all__ = ["LOADS", "ROUTES", "GUST_INPUT", "gust_plant", "gust_loop", "gust_lag_size"]
+
+GUST_INPUT = "w_gust"
+LOADS = ("root_bending_moment", "root_shear", "root_torque", "tip_deflection", "tip_twist")
+"""Load outputs: N·m, N, N·m, m, rad."""
+ROUTES = ("force-summation", "mode-displacement")
+
+
+def gust_lag_size(model: Model) -> int:
+    """Küssner lag states of the gust: two for Theodorsen's loads, none for the coefficient law."""
+    return KUSSNER.count if model.parameters.aero.unsteady else 0
+
+
+def _check_route(route: str) -> str:
+    if route not in ROUTES:
+        raise ParameterError(f"route = {route!r}: must be one of {', '.join(ROUTES)}")
+    return route
+
+
+def _dynamics(model: Model, airspeed: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` of the open loop with the gust: state ``[x; ν]``, inputs ``L_tip, M_tip, w_gust``."""
+    n, m, g = model.size, model.state_size, gust_lag_size(model)
+    a = np.zeros((m + g, m + g))
+    b = np.zeros((m + g, 3))
+    a[:m, :m] = model.state_matrix(airspeed, closed_loop=False)
+    b[:m, :2] = model.state_input_matrix
+    v = slice(n, 2 * n)
+    if g:
+        strip = model.strip
+        rate = airspeed / strip.semichord
+        a[v, m:] = airspeed * (model.inertia_inverse @ model.modes.T @ strip.gust)[:, None]
+        a[m:, m:] = -rate * np.diag(KUSSNER.poles)
+        b[m:, 2] = rate * KUSSNER.gains
+    else:
+        b[v, 2] = model.speed_ratio(airspeed) * (model.modes.T @ model._raw["gust"])
+    return a, b
+
+
+def _force_summation(
+    model: Model, airspeed: float, a: np.ndarray, b: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rows ``(C, D)`` of root shear, bending moment and torque: the weak form tested with the rigid
+    motions, in the order of `LOADS` (bending moment, shear, torque)."""
+    n, m, params = model.size, model.state_size, model.parameters
+    root = tested_matrices(params, model.assembly, model.assembly.root)
+    total = m + gust_lag_size(model)
+    to_q = np.zeros((2 * model.order, total))  # q from the state
+    to_q[:, :n] = model.modes / model.frequencies[None, :]
+    to_qdot = np.zeros((2 * model.order, total))
+    to_qdot[:, n : 2 * n] = model.modes
+    c = np.zeros((3, total))
+    d = np.zeros((3, 3))
+    d[:, :2] = root["tip"]
+    inertia = root["mass"]
+    if model.strip is None:
+        s = model.speed_ratio(airspeed)
+        c += s**2 * root["aero_stiffness"] @ to_q + s * root["aero_damping"] @ to_qdot
+        d[:, 2] = s * root["gust"]
+    else:
+        strip, lag = model.strip_on(model.assembly.root), model.lag
+        inertia = inertia + strip.mass
+        downwash = strip.rate @ to_qdot + airspeed * strip.displacement @ to_q
+        c += -airspeed * strip.damping @ to_qdot + airspeed * lag.c_inf * strip.circulation @ downwash
+        size = 2 * model.order
+        for i in range(lag.count):
+            c[:, 2 * n + i * size : 2 * n + (i + 1) * size] += airspeed * strip.circulation
+        c[:, m:] += airspeed * strip.gust[:, None]
+    # inertial loads: −M q̈ with q̈ = Φ v̇ from the velocity rows of the dynamics
+    acceleration = model.modes @ a[n : 2 * n]
+    c -= inertia @ acceleration
+    d -= inertia @ model.modes @ b[n : 2 * n]
+    order = [1, 0, 2]  # tests v = 1 (shear), v = y (moment), u = 1 (torque) -> LOADS order
+    return c[order], d[order]
+
+
+def _mode_displacement(model: Model) -> np.ndarray:
+    """Rows C of root bending moment, shear and torque from the deflected shape at the root."""
+    n, w, basis = model.size, model.parameters.wing, model.assembly.basis
+    root = np.zeros(1)
+    curvature, shear, slope = basis.bending(root, 2)[0], basis.bending(root, 3)[0], basis.twist(root, 1)[0]
+    zero = np.zeros(model.order)
+    raw = np.array([w.EI * np.r_[curvature, zero], -w.EI * np.r_[shear, zero], w.GJ * np.r_[zero, slope]])
+    rate = raw * np.array([w.eta_w, w.eta_w, w.eta_phi])[:, None]
+    c = np.zeros((3, model.state_size + gust_lag_size(model)))
+    c[:, :n] = raw @ model.modes / model.frequencies[None, :]
+    c[:, n : 2 * n] = rate @ model.modes
+    return c
+
+
+def gust_plant(
+    model: Model, airspeed: float | None = None, *, route: str = "force-summation"
+) -> control.StateSpace:
+    """The open-loop wing at airspeed U (m/s, default U_ref) with the gust input and the loads.
+
+    Inputs ``L_tip, M_tip`` (N, N·m) and ``w_gust`` (m/s, up); outputs the tip measurements
+    (`aeroflex.model.OUTPUTS`) then `LOADS`. The state is the model's, then the Küssner lag states
+    ``gust1, gust2`` (Theodorsen's loads only).
+
+    Parameters
+    ----------
+    model : Model
+    airspeed : float, optional
+        Must be positive: a gust is met by flying into it.
+    route : {"force-summation", "mode-displacement"}
+        How the root loads are computed (module docstring).
+    """
+    _check_route(route)
+    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    if not airspeed > 0:
+        raise ParameterError(f"airspeed = {airspeed!r} m/s: a gust needs an airspeed > 0")
+    model.speed_ratio(airspeed)  # checks the range
+    a, b = _dynamics(model, airspeed)
+    n, m = model.size, model.state_size
+    measured = np.zeros((4, a.shape[0]))
+    measured[:, :m] = model.output_matrix
+    tip = np.zeros((2, a.shape[0]))
+    tip[:, :n] = model.displacement_map
+    if route == "force-summation":
+        root_c, root_d = _force_summation(model, airspeed, a, b)
+    else:
+        root_c, root_d = _mode_displacement(model), np.zeros((3, 3))
+    c = np.vstack([measured, root_c, tip])
+    d = np.vstack([np.zeros((4, 3)), root_d, np.zeros((2, 3))])
+    states = model.state_names() + [f"gust{i + 1}" for i in range(gust_lag_size(model))]
+    return control.ss(
+        a,
+        b,
+        c,
+        d,
+        inputs=[*INPUTS, GUST_INPUT],
+        outputs=[*OUTPUTS, *LOADS],
+        states=states,
+        name=f"gust_{model.parameters.name}",
+    )
+
+
+def gust_loop(
+    model: Model,
+    airspeed: float | None = None,
+    *,
+    controller: Controller | None = None,
+    closed_loop: bool = True,
+    route: str = "force-summation",
+) -> control.StateSpace:
+    """The wing under the paper's PD law (or open loop) from the gust to the loads and the effort.
+
+    Input ``w_gust`` (m/s); outputs `LOADS` then ``L_tip, M_tip``, the tip loads the law applies
+    (zero in open loop). Equal to ``control.feedback`` of `gust_plant` with the static gain
+    `Model.feedback_gain`, formed directly.
+    """
+    plant = gust_plant(model, airspeed, route=route)
+    gain = model.feedback_gain(controller) if closed_loop else np.zeros((2, 4))
+    a, b, c, d = plant.A, plant.B, plant.C, plant.D
+    measured = c[:4]
+    close = gain @ measured  # u = −K y, y = C_m x (no feedthrough)
+    a_cl = a - b[:, :2] @ close
+    c_loads = c[4:] - d[4:, :2] @ close
+    c_cl = np.vstack([c_loads, -close])
+    d_cl = np.vstack([d[4:, 2:], np.zeros((2, 1))])
+    loop = "closed" if closed_loop else "open"
+    return control.ss(
+        a_cl,
+        b[:, 2:],
+        c_cl,
+        d_cl,
+        inputs=[GUST_INPUT],
+        outputs=[*LOADS, *INPUTS],
+        states=plant.state_labels,
+        name=f"gust_{loop}_loop_{model.parameters.name}",
+    )
