@@ -651,6 +651,7 @@ STUDY_NAMES = (
     "certificate",
     "gain_design",
     "unsteady",
+    "gusts",
 )
 """The studies of `aeroflex.studies` (a test checks that the two lists agree; the parser names them
 without importing the studies, which import matplotlib)."""

@@ -685,12 +685,12 @@ def alleviation_table(
     altitude: float = 0.0,
     gradients: int = TUNED_GRADIENTS,
 ) -> pd.DataFrame:
-    """Open loop against the law at each airspeed (m/s): tuned-gust peaks and turbulence Ā of the root
-    loads, the alleviation in %, and the peak tip effort the law spends.
+    """Open loop against the law at each airspeed (m/s): tuned-gust peaks and von Kármán Ā of the
+    root loads, the alleviation in %, and the peak tip effort the law spends in the tuned gusts.
 
-    Columns ``airspeed`` and, for each of ``root_bending_moment, root_shear, root_torque``: ``<load>_open``,
-    ``<load>_closed``, ``<load>_alleviation`` (tuned peak, %), ``<load>_A_bar_open``,
-    ``<load>_A_bar_closed``, ``<load>_A_bar_alleviation`` (%); then ``L_tip_peak``, ``M_tip_peak``.
+    One row per airspeed and load; columns ``airspeed, load, tuned_open, tuned_closed,
+    tuned_alleviation`` (%), ``A_bar_open, A_bar_closed, A_bar_alleviation`` (%), ``L_tip_peak`` (N),
+    ``M_tip_peak`` (N·m).
     """
     rows = []
     for u in np.atleast_1d(np.asarray(airspeeds, dtype=float)):
@@ -711,16 +711,19 @@ def alleviation_table(
             ).a_bar
             for loop in (False, True)
         }
-        row = {"airspeed": u}
         for i, load in enumerate(LOADS[:3]):
-            row |= {
-                f"{load}_open": tuned[False][i],
-                f"{load}_closed": tuned[True][i],
-                f"{load}_alleviation": 100 * (1 - tuned[True][i] / tuned[False][i]),
-                f"{load}_A_bar_open": a_bar[False][i],
-                f"{load}_A_bar_closed": a_bar[True][i],
-                f"{load}_A_bar_alleviation": 100 * (1 - a_bar[True][i] / a_bar[False][i]),
-            }
-        row |= {"L_tip_peak": tuned[True][5], "M_tip_peak": tuned[True][6]}
-        rows.append(row)
+            rows.append(
+                {
+                    "airspeed": u,
+                    "load": load,
+                    "tuned_open": tuned[False][i],
+                    "tuned_closed": tuned[True][i],
+                    "tuned_alleviation": 100 * (1 - tuned[True][i] / tuned[False][i]),
+                    "A_bar_open": a_bar[False][i],
+                    "A_bar_closed": a_bar[True][i],
+                    "A_bar_alleviation": 100 * (1 - a_bar[True][i] / a_bar[False][i]),
+                    "L_tip_peak": tuned[True][5],
+                    "M_tip_peak": tuned[True][6],
+                }
+            )
     return pd.DataFrame(rows)

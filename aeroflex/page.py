@@ -97,7 +97,9 @@ class Page:
         self.files.append(filename)
         self.blocks.append(f"![{caption}]({filename})\n\n*{caption}*")
 
-    def table(self, frame: pd.DataFrame, stem: str, caption: str, floatfmt: str = ".6g") -> None:
+    def table(
+        self, frame: pd.DataFrame, stem: str, caption: str, floatfmt: str | tuple[str, ...] = ".6g"
+    ) -> None:
         """Write a table as ``<page>_<stem>.csv`` and show it on the page as Markdown."""
         filename = f"{self.name}_{stem}.csv"
         write_text(self.folder / filename, frame.to_csv(index=False))

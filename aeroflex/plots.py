@@ -244,7 +244,7 @@ def load_psd_plot(results: list[Turbulence], ax: plt.Axes | None = None, *, labe
     """PSD of the root bending moment and torque in turbulence (log-log), one line per result."""
     from .gusts import OUTPUT_COLUMNS
 
-    axes = list(ax) if ax is not None else list(plt.subplots(1, 2, figsize=(10, 4))[1])
+    axes = list(ax) if ax is not None else list(plt.subplots(1, 2, figsize=(10, 4), layout="constrained")[1])
     labels = labels or [("closed" if r.closed_loop else "open") + " loop" for r in results]
     lines: list[list] = [[], []]
     for result, label in zip(results, labels):
@@ -252,8 +252,10 @@ def load_psd_plot(results: list[Turbulence], ax: plt.Axes | None = None, *, labe
         for axis, group, (column, name) in zip(axes, lines, _LOAD_PANELS):
             psd = result.psd[:, OUTPUT_COLUMNS.index(column)] * 2 * np.pi  # per Hz
             group += axis.loglog(hz, psd, label=label)
-            axis.set(xlabel="frequency (Hz)", ylabel=f"PSD of {name.split(' (')[0]} (per Hz)")
-    for axis in axes:
+            axis.set(xlabel="frequency (Hz)", ylabel=f"PSD of {name} ² per Hz")
+    for axis, group in zip(axes, lines):
+        top = max(line.get_ydata().max() for line in group)
+        axis.set_ylim(top * 1e-9, top * 10)
         axis.grid(True, which="both", alpha=0.3)
         axis.set_xlim(1e-3, 1e2)
     axes[0].legend(fontsize=8)

@@ -22,6 +22,7 @@ import numpy as np
 from aeroflex import DEFAULT_ORDER, Model, preset
 from aeroflex.certificate import optimise
 from aeroflex.flutter import flutter_boundary
+from aeroflex.gusts import gust_history, tuned_gust, turbulence, turbulence_record
 from aeroflex.lyapunov import computed_certificate, least_K
 from aeroflex.pk import pk_flutter
 from aeroflex.spectrum import relative_mismatch
@@ -210,6 +211,37 @@ def unsteady_cost() -> dict:
     }
 
 
+def gust_cost() -> dict:
+    """The Goland wing at 120 m/s: a tuned search over 20 gradients against one 1-cosine history on the
+    same time grid; a turbulence Ā by Lyapunov against simulated records of 10 minutes that reach its RMS
+    to 1 % (exactly sampled Dryden turbulence, records added until they do)."""
+    model = Model.build(preset("goland"), DEFAULT_ORDER)
+    tuned = tuned_gust(model, airspeed=120.0)
+    times = tuned.history.times
+    one_s = best_of(
+        lambda: gust_history(
+            model, "1-cos", airspeed=120.0, gradient=9.0, duration=times[-1], time_step=times[1]
+        )
+    )
+    tuned_s = best_of(lambda: tuned_gust(model, airspeed=120.0))
+    lyapunov_s = best_of(lambda: turbulence(model, airspeed=120.0, spectrum="dryden", psd=False))
+    target = turbulence(model, airspeed=120.0, spectrum="dryden", psd=False).a_bar[0]
+    records, error = 0, np.inf
+    start = time.perf_counter()
+    while error > 0.01 and records < 256:
+        records = max(2 * records, 8)
+        _, outputs = turbulence_record(model, airspeed=120.0, duration=600.0, time_step=0.02, records=records)
+        error = abs(outputs[:, 0, 3000:].std() / target - 1)
+    simulation_s = time.perf_counter() - start
+    return {
+        "tuned_gust_samples": times.size,
+        "tuned_gust_cost_ratio": tuned_s / one_s,
+        "turbulence_records": records,
+        "turbulence_rms_error": error,
+        "turbulence_cost_ratio": lyapunov_s / simulation_s,
+    }
+
+
 TARGETS = {
     "sweep_overhead_ratio": ("<=", 1.3),
     "flutter_solves": ("<=", 40),
@@ -217,6 +249,8 @@ TARGETS = {
     "computed_certificate_s": ("<=", 10.0),
     "unsteady_flutter_solves": ("<=", 40),
     "unsteady_sweep_overhead_ratio": ("<=", 1.3),
+    "tuned_gust_cost_ratio": ("<=", 3.0),
+    "turbulence_cost_ratio": ("<=", 0.01),
 }
 
 
@@ -232,6 +266,7 @@ def main() -> None:
     result["growth"] = growth()
     result |= computed_certificate_cost(model)
     result |= unsteady_cost()
+    result |= gust_cost()
     result["targets_met"] = {
         key: (result[key] <= bound if op == "<=" else result[key] >= bound)
         for key, (op, bound) in TARGETS.items()
@@ -274,6 +309,17 @@ def main() -> None:
             "",
         ),
         ("  sweep overhead on the larger state", f"{result['unsteady_sweep_overhead_ratio']:.3f}", "<= 1.3"),
+        (
+            f"tuned gust, 20 gradients / one history ({result['tuned_gust_samples']} samples)",
+            f"{result['tuned_gust_cost_ratio']:.2f}",
+            "<= 3",
+        ),
+        (
+            f"turbulence A_bar by Lyapunov / {result['turbulence_records']} records of 10 min "
+            f"(RMS to {100 * result['turbulence_rms_error']:.2f} %)",
+            f"{result['turbulence_cost_ratio']:.4f}",
+            "<= 0.01",
+        ),
         (
             "sweep peak memory, 10^4 / 10^3 points",
             f"{result['growth']['sweep_memory_ratio_1e4_vs_1e3']:.2f}",

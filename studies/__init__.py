@@ -5,7 +5,7 @@ them in page order. Run them all with ``aeroflex report``, some with ``aeroflex 
 or one with ``python -m aeroflex.studies NAME [report options]``.
 """
 
-from . import certificate, flutter, gain_design, loci, margins, simulation, spectrum, unsteady
+from . import certificate, flutter, gain_design, gusts, loci, margins, simulation, spectrum, unsteady
 
 __all__ = ["STUDIES"]
 
@@ -18,5 +18,6 @@ STUDIES = {
     "certificate": certificate,
     "gain_design": gain_design,
     "unsteady": unsteady,
+    "gusts": gusts,
 }
 """Study modules of the default report by name, in page order."""

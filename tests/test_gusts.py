@@ -146,10 +146,11 @@ def test_turbulence_refuses_an_unstable_wing(goland):
 
 def test_the_paper_law_takes_load_off():
     table = alleviation_table(Model.build(preset("paper"), 6), [150.0, 240.0], gradients=4)
-    assert list(table.airspeed) == [150.0, 240.0]
-    assert (table.root_bending_moment_closed <= table.root_bending_moment_open).all()
+    assert list(table.airspeed) == [150.0] * 3 + [240.0] * 3
+    assert list(table.load[:3]) == ["root_bending_moment", "root_shear", "root_torque"]
+    assert (table.tuned_closed <= table.tuned_open).all()
     assert (table.L_tip_peak > 0).all()
-    assert table.root_bending_moment_alleviation.between(0, 100).all()
+    assert table.tuned_alleviation.between(0, 100).all() and table.A_bar_alleviation.between(0, 100).all()
 
 
 # --- command line -------------------------------------------------------------------------------

@@ -45,6 +45,8 @@ def check_pages(folder, names, order):
         assert "| EI " in text  # every parameter
         if name == "unsteady":  # the Goland benchmark, whatever the report's set: nothing assumed
             assert "**goland**" in text and "Assumed values" not in text
+        elif name == "gusts":  # Goland's header; its last table names the report set's assumptions
+            assert "**goland**" in text and "The last table uses the report's parameter set" in text
         else:  # the paper's set: the assumed values named in the header and marked in the table
             assert "Assumed values" in text and "| assumed" in text
         links = re.findall(r"\]\(([\w.]+\.(?:png|csv))\)", text)
