@@ -228,7 +228,7 @@ def default_duration(model: Model, airspeed: float, gradient: float | None = Non
     return passage + 20 * 2 * math.pi / model.frequencies[0]
 
 
-def _times(duration: float, step: float) -> np.ndarray:
+def _times(duration: float, step: float, airspeed: float) -> np.ndarray:
     if not (math.isfinite(duration) and duration > 0):
         raise ParameterError(f"duration = {duration!r} s: must be a finite number > 0")
     if not (math.isfinite(step) and step > 0):
@@ -236,8 +236,8 @@ def _times(duration: float, step: float) -> np.ndarray:
     count = math.floor(duration / step + 1e-9) + 1
     if count > MAX_SAMPLES:
         raise ParameterError(
-            f"duration = {duration:g} s at a time step of {step:.3g} s is {count:.3g} samples, more than the "
-            f"{MAX_SAMPLES} one response takes; shorten the duration or lengthen the step"
+            f"duration = {duration:g} s at a time step of {step:.3g} s (airspeed {airspeed:g} m/s) is {count:.3g} "
+            f"samples, more than the {MAX_SAMPLES} one response takes; shorten the duration or lengthen the step"
         )
     return np.arange(max(count, 2)) * step
 
@@ -303,7 +303,7 @@ def gust_history(
     amplitude = _check_amplitude(amplitude)
     shape = gradient if profile == "1-cos" else None
     step = time_step or sample_interval(model, airspeed, shape)
-    times = _times(duration or default_duration(model, airspeed, shape), step)
+    times = _times(duration or default_duration(model, airspeed, shape), step, airspeed)
     gust = one_minus_cosine(times, airspeed, gradient, amplitude) if shape else np.full(times.size, amplitude)
     outputs = _respond(loop, gust[None], step)[0]
     return GustHistory(times, gust, outputs, profile, airspeed, shape, amplitude, closed_loop)
@@ -388,7 +388,7 @@ def tuned_gust(
     else:
         velocities = np.full(grid.size, _check_amplitude(amplitude))
     step = sample_interval(model, airspeed, grid[0])
-    times = _times(duration or default_duration(model, airspeed, grid[-1]), step)
+    times = _times(duration or default_duration(model, airspeed, grid[-1]), step, airspeed)
     gusts = np.stack([one_minus_cosine(times, airspeed, h, v) for h, v in zip(grid, velocities)])
     outputs = _respond(loop, gusts, step)
     peaks = np.abs(outputs).max(axis=2)
@@ -654,7 +654,7 @@ def turbulence_record(
     airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
     big_a, big_b, big_c = _shaped(loop, dryden_filter(airspeed, intensity, scale))
-    times = _times(duration, time_step)
+    times = _times(duration, time_step, airspeed)
     size = big_a.shape[0]
     check_memory(8.0 * times.size * records * (big_c.shape[0] + size), "this turbulence record")
     van_loan = scipy.linalg.expm(

@@ -77,6 +77,10 @@ def extreme(option: str, value: float) -> list[str]:
         "speed-ratio": ["spectrum", "--order", "3", "--json", "--speed-ratio", v],
         "speed-range": ["flutter", "--order", "3", "--json", "--speed-range", f"0:{v}"],
         "speeds": ["margins", "--order", "3", "--no-disk", "--quiet", "--speeds", f"0:{v}:2"],
+        "gust-airspeed": ["gust", "--order", "3", "--json", "--profile", "step", "--airspeed", v],
+        "gust-amplitude": ["gust", "--order", "3", "--json", "--profile", "1-cos", f"--amplitude={v}"],
+        "gust-duration": ["gust", "--order", "3", "--json", "--profile", "step", "--duration", v],
+        "turbulence-airspeed": ["gust", "--order", "3", "--json", "--profile", "turbulence", "--airspeed", v],
     }[option]
 
 
@@ -86,7 +90,21 @@ def extreme(option: str, value: float) -> list[str]:
     derandomize=True,
     suppress_health_check=[HealthCheck.function_scoped_fixture],
 )
-@given(option=st.sampled_from(["airspeed", "speed-ratio", "speed-range", "speeds"]), value=magnitudes)
+@given(
+    option=st.sampled_from(
+        [
+            "airspeed",
+            "speed-ratio",
+            "speed-range",
+            "speeds",
+            "gust-airspeed",
+            "gust-amplitude",
+            "gust-duration",
+            "turbulence-airspeed",
+        ]
+    ),
+    value=magnitudes,
+)
 def test_extreme_airspeeds_and_ranges(capsys, option, value):
     status, out, err = run(capsys, *extreme(option, value))
     assert_contract(status, err)
@@ -112,6 +130,8 @@ def test_json_outputs_are_strict(capsys, tmp_path):
             "0:500",
         ],
         ["flutter", "--json", "--order", "3", "--k1-grid", "0:5000:2", "--k2-grid", "0:2500:2", "--quiet"],
+        ["gust", "--json", "--order", "3", "--profile", "turbulence"],
+        ["gust", "--json", "--order", "3", "--profile", "tuned", "--preset", "goland"],
     ):
         status, out, err = run(capsys, *args)
         assert status == 0 and err == "", err
