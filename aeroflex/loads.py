@@ -166,33 +166,40 @@ def gust_loop(
     model: Model,
     airspeed: float | None = None,
     *,
-    controller: Controller | None = None,
+    controller: Controller | control.StateSpace | None = None,
     closed_loop: bool = True,
     route: str = "force-summation",
 ) -> control.StateSpace:
-    """The wing under the paper's PD law (or open loop) from the gust to the loads and the effort.
+    """The wing under a tip law (or open loop) from the gust to the loads and the effort.
 
-    Input ``w_gust`` (m/s); outputs `LOADS` then ``L_tip, M_tip``, the tip loads the law applies
-    (zero in open loop). Equal to ``control.feedback`` of `gust_plant` with the static gain
-    `Model.feedback_gain`, formed directly.
+    The law is the paper's PD law (a `Controller`, default the parameter set's) or any controller
+    ``u = −C(s) y`` from the tip measurements (a `control.StateSpace`, e.g. an
+    `aeroflex.synthesis.Design`'s). Input ``w_gust`` (m/s); outputs `LOADS` then ``L_tip, M_tip``, the
+    tip loads the law applies (zero in open loop). Equal to ``control.feedback`` of `gust_plant` with
+    the controller, formed directly; the state is the plant's, then the controller's.
     """
     plant = gust_plant(model, airspeed, route=route)
-    gain = model.feedback_gain(controller) if closed_loop else np.zeros((2, 4))
+    if isinstance(controller, control.StateSpace):
+        ac, bc, cc, dc = controller.A, controller.B, controller.C, controller.D
+        names = [f"controller[{i}]" for i in range(controller.nstates)]
+    else:
+        gain = model.feedback_gain(controller) if closed_loop else np.zeros((2, 4))
+        ac, bc, cc, dc = np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((2, 0)), gain
+        names = []
     a, b, c, d = plant.A, plant.B, plant.C, plant.D
-    measured = c[:4]
-    close = gain @ measured  # u = −K y, y = C_m x (no feedthrough)
-    a_cl = a - b[:, :2] @ close
-    c_loads = c[4:] - d[4:, :2] @ close
-    c_cl = np.vstack([c_loads, -close])
-    d_cl = np.vstack([d[4:, 2:], np.zeros((2, 1))])
+    measured = c[:4]  # y = C_m x (no feedthrough); u = −(C_c x_c + D_c y)
+    effort = np.hstack([-dc @ measured, -cc])
+    a_cl = np.block([[a - b[:, :2] @ dc @ measured, -b[:, :2] @ cc], [bc @ measured, ac]])
+    b_cl = np.vstack([b[:, 2:], np.zeros((ac.shape[0], 1))])
+    c_loads = np.hstack([c[4:], np.zeros((c.shape[0] - 4, ac.shape[0]))]) + d[4:, :2] @ effort
     loop = "closed" if closed_loop else "open"
     return control.ss(
         a_cl,
-        b[:, 2:],
-        c_cl,
-        d_cl,
+        b_cl,
+        np.vstack([c_loads, effort]),
+        np.vstack([d[4:, 2:], np.zeros((2, 1))]),
         inputs=[GUST_INPUT],
         outputs=[*LOADS, *INPUTS],
-        states=plant.state_labels,
+        states=list(plant.state_labels) + names,
         name=f"gust_{loop}_loop_{model.parameters.name}",
     )

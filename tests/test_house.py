@@ -27,6 +27,7 @@ LAYERS = [
     {"spectrum", "tracking", "sweep"},
     {"locus", "flutter", "simulate", "loads"},
     {"margins", "certificate", "lyapunov", "pk", "gusts"},
+    {"synthesis"},
     {"plots", "page"},
     {"explore", "report"},
     {"cli", "__main__"},

@@ -1,0 +1,483 @@
+"""Controller synthesis on a modal reduction, and its spillover on full-order models (docs/synthesis.md).
+
+A design sees the r lowest in-vacuo modes (`Model.build(..., modes=r)`) at one airspeed. Every
+design is a `control.StateSpace` from the four tip measurements (`aeroflex.model.OUTPUTS`) to the tip
+loads ``L_tip, M_tip`` in the convention of the paper's law, ``u = −C(s) y``, so it closes on any
+aeroflex plant with ``control.feedback(plant, controller)``:
+
+* ``pd``: the paper's law, the static gain `Model.feedback_gain`;
+* ``lqr``: the LQR state feedback of ``J = ∫ E/E₀ + (L_tip/L₀)² + (M_tip/M₀)² dt`` on the reduced state,
+  read from the measurements by least squares (exact for r ≤ 2, where the four measurements determine
+  the 2r modal states), a static gain;
+* ``lqg``: the same regulator behind a Kalman filter of the tip measurements (process noise at the tip
+  actuators, sensor noise per measurement), a dynamic controller of the reduced order;
+* ``hinf``: H∞ synthesis (python-control ``hinfsyn``, slycot) from the gust and sensor noise to the
+  root bending moment and the effort.
+
+The spillover of a design is its closed loop on full models that it did not see: the default order
+with all modes, twice that order, and Theodorsen's loads where the parameter set has them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import json
+import math
+import warnings
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import pandas as pd
+
+from .errors import NumericalError
+from .flutter import family_boundary
+from .gusts import tuned_gust
+from .loads import gust_plant
+from .model import INPUTS, OUTPUTS, AffineFamily, Model
+from .parameters import ParameterError, Parameters
+from .simulate import propagate, static_state
+from .spectrum import damping_ratio, kelvin_voigt_cutoff
+
+__all__ = [
+    "METHODS",
+    "Weights",
+    "Design",
+    "design",
+    "closed_loop_matrix",
+    "closed_loop_family",
+    "Spillover",
+    "spillover",
+    "full_models",
+    "comparison_table",
+]
+
+METHODS = ("pd", "lqr", "lqg", "hinf")
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Scales of the designs (SI).
+
+    Parameters
+    ----------
+    force, moment : float
+        L₀ (N) and M₀ (N·m): the effort that costs as much as the energy E₀ of the wing's static
+        deflection under them in still air; also the process-noise RMS of the Kalman filter and the
+        effort scale of H∞.
+    sensor_noise : float
+        Sensor noise intensity of each measurement relative to the tip response to (L₀, M₀)
+        (displacements) and that times the first in-vacuo frequency (rates).
+    """
+
+    force: float = 1.0e3
+    moment: float = 5.0e2
+    sensor_noise: float = 1.0e-2
+
+    def __post_init__(self) -> None:
+        for name in ("force", "moment", "sensor_noise"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 1e-9 <= value <= 1e12):
+                raise ParameterError(f"{name} = {value!r}: must be a finite number from 1e-9 to 1e12")
+
+
+@dataclass(frozen=True, eq=False)
+class Design:
+    """A controller designed on a reduced model.
+
+    Attributes
+    ----------
+    method : str
+    modes : int
+        r, the in-vacuo modes the design saw.
+    airspeed : float
+        Design airspeed, m/s.
+    controller : control.StateSpace
+        ``u = −C(s) y``: inputs the tip measurements, outputs ``L_tip, M_tip``.
+    reduced : Model
+        The model the design saw.
+    """
+
+    method: str
+    modes: int
+    airspeed: float
+    controller: control.StateSpace
+    reduced: Model
+
+    @property
+    def order(self) -> int:
+        """States of the controller."""
+        return self.controller.nstates
+
+    def to_dict(self) -> dict:
+        """``method, modes, airspeed, order, inputs, outputs`` and the matrices ``A, B, C, D``."""
+        c = self.controller
+        return {
+            "method": self.method,
+            "modes": self.modes,
+            "airspeed": self.airspeed,
+            "order": self.order,
+            "inputs": list(OUTPUTS),
+            "outputs": list(INPUTS),
+            "A": c.A.tolist(),
+            "B": c.B.tolist(),
+            "C": c.C.tolist(),
+            "D": c.D.tolist(),
+        }
+
+    def npz(self) -> bytes:
+        """The controller as a NumPy ``.npz`` archive (``A, B, C, D``, names and design data)."""
+        buffer = io.BytesIO()
+        data = self.to_dict()
+        np.savez(buffer, **{k: np.asarray(v) for k, v in data.items()})
+        return buffer.getvalue()
+
+    def toml(self) -> str:
+        """The controller as TOML: a ``[controller]`` table with the design data and the matrices."""
+        lines = [
+            "# aeroflex controller: u = -C(s) y (inputs: tip measurements; outputs: L_tip, M_tip)",
+            "[controller]",
+        ]
+        for key, value in self.to_dict().items():
+            lines.append(f"{key} = {_toml_value(value)}")
+        return "\n".join(lines) + "\n"
+
+    def reduced_abscissa(self) -> float:
+        """Spectral abscissa of the closed loop on the reduced model at the design airspeed, 1/s."""
+        return float(
+            np.linalg.eigvals(closed_loop_matrix(self.reduced, self.controller, self.airspeed)).real.max()
+        )
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(float(value)) if isinstance(value, float) else repr(value)
+
+
+def _controller(a, b, c, d, name: str) -> control.StateSpace:
+    return control.ss(a, b, c, d, inputs=list(OUTPUTS), outputs=list(INPUTS), name=name)
+
+
+def _static(gain: np.ndarray, name: str) -> control.StateSpace:
+    return _controller(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((2, 0)), gain, name)
+
+
+def _scales(model: Model, weights: Weights) -> tuple[float, np.ndarray]:
+    """E₀ (J), and the tip response ``y₀`` (m, rad, m/s, rad/s) to (L₀, M₀) in still air."""
+    at_rest = static_state(model, weights.force, weights.moment)
+    energy = float(model.energy(at_rest))
+    displacement = np.abs(model.output_matrix[:2] @ at_rest)
+    y0 = np.concatenate([displacement, model.frequencies[0] * displacement])
+    return max(energy, 1e-300), np.maximum(y0, 1e-300)
+
+
+def _regulator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
+    """The LQR gain K (2 × state) of the open loop at the airspeed."""
+    a = model.state_matrix(airspeed, closed_loop=False)
+    b = model.state_input_matrix
+    energy, _ = _scales(model, weights)
+    q = np.zeros(a.shape)
+    structural = np.arange(2 * model.size)
+    q[structural, structural] = 1.0 / (2.0 * energy)
+    r = np.diag([weights.force**-2, weights.moment**-2])
+    gain, _, _ = control.lqr(a, b, q, r)
+    return np.asarray(gain)
+
+
+def _estimator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
+    """The Kalman gain L (state × 4) from the tip measurements: the regulator of the dual system, with
+    process noise of intensity diag(L₀², M₀²) at the tip actuators."""
+    a = model.state_matrix(airspeed, closed_loop=False)
+    b, c = model.state_input_matrix, model.output_matrix
+    _, y0 = _scales(model, weights)
+    process = b @ np.diag([weights.force**2, weights.moment**2]) @ b.T
+    sensor = np.diag((weights.sensor_noise * y0) ** 2)
+    gain, _, _ = control.lqr(a.T, c.T, 0.5 * (process + process.T), sensor)
+    return np.asarray(gain).T
+
+
+def _hinf(model: Model, airspeed: float, weights: Weights) -> control.StateSpace:
+    """H∞ controller from ``[w_gust, sensor noise]`` to ``[root bending moment, L_tip, M_tip]`` (scaled)."""
+    plant = gust_plant(model, airspeed)
+    _, y0 = _scales(model, weights)
+    a, b, c, d = plant.A, plant.B, plant.C, plant.D
+    m = a.shape[0]
+    moment_scale = weights.force * model.parameters.wing.l  # L₀ at the tip, at the root
+    noise = weights.sensor_noise * y0
+    b_w = np.hstack([b[:, 2:], np.zeros((m, 4))])
+    c_z = np.vstack([c[4:5] / moment_scale, np.zeros((2, m))])
+    d_zw = np.hstack([d[4:5, 2:] / moment_scale, np.zeros((1, 4))])
+    d_zw = np.vstack([d_zw, np.zeros((2, 5))])
+    d_zu = np.vstack([d[4:5, :2] / moment_scale, np.diag([1 / weights.force, 1 / weights.moment])])
+    d_yw = np.hstack([np.zeros((4, 1)), np.diag(noise)])
+    general = control.ss(
+        a,
+        np.hstack([b_w, b[:, :2]]),
+        np.vstack([c_z, c[:4]]),
+        np.block([[d_zw, d_zu], [d_yw, np.zeros((4, 2))]]),
+    )
+    try:
+        k, _, gamma, _ = control.hinfsyn(general, 4, 2)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        raise NumericalError(f"H-infinity synthesis failed on this reduced model ({exc})") from None
+    del gamma
+    return _controller(k.A, k.B, -k.C, -k.D, "hinf")
+
+
+def design(
+    parameters: Parameters,
+    method: str,
+    *,
+    modes: int = 2,
+    order: int | None = None,
+    airspeed: float | None = None,
+    weights: Weights | None = None,
+) -> Design:
+    """Design a controller by `method` on the `modes` lowest in-vacuo modes at airspeed U (m/s,
+    default U_ref); see the module docstring. ``pd`` ignores the reduction and returns the parameter
+    set's law."""
+    from .basis import DEFAULT_ORDER
+
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+    weights = weights or Weights()
+    order = DEFAULT_ORDER if order is None else order
+    full = Model.build(parameters, order)
+    if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or not 1 <= modes <= full.size:
+        raise ParameterError(f"modes = {modes!r}: must be an integer from 1 to {full.size} (2 x order)")
+    reduced = Model.build(parameters, order, modes=int(modes), assembly=full.assembly)
+    airspeed = parameters.aero.U_ref if airspeed is None else float(airspeed)
+    reduced.speed_ratio(airspeed)
+    if method == "pd":
+        controller = _static(reduced.feedback_gain(), "pd")
+    elif method == "lqr":
+        gain = _regulator(reduced, airspeed, weights)
+        controller = _static(gain @ np.linalg.pinv(reduced.output_matrix), "lqr")
+    elif method == "lqg":
+        a = reduced.state_matrix(airspeed, closed_loop=False)
+        b, c = reduced.state_input_matrix, reduced.output_matrix
+        k, ell = _regulator(reduced, airspeed, weights), _estimator(reduced, airspeed, weights)
+        controller = _controller(a - b @ k - ell @ c, ell, k, np.zeros((2, 4)), "lqg")
+    else:
+        controller = _hinf(reduced, airspeed, weights)
+    return Design(method, int(modes), airspeed, controller, reduced)
+
+
+# --- closing a controller on a model ----------------------------------------------------------------
+
+
+def _loop_blocks(model: Model, controller: control.StateSpace, plant_a: np.ndarray) -> np.ndarray:
+    """The closed loop of ``u = −C(s) y`` on a plant matrix: ``[[A − B D_c C, −B C_c], [B_c C, A_c]]``."""
+    b, c = model.state_input_matrix, model.output_matrix
+    ac, bc, cc, dc = controller.A, controller.B, controller.C, controller.D
+    return np.block([[plant_a - b @ dc @ c, -b @ cc], [bc @ c, ac]])
+
+
+def closed_loop_matrix(
+    model: Model, controller: control.StateSpace, airspeed: float | None = None
+) -> np.ndarray:
+    """State matrix of the plant at airspeed U (m/s) under ``u = −C(s) y``: plant states, then the
+    controller's."""
+    return _loop_blocks(model, controller, model.state_matrix(airspeed, closed_loop=False))
+
+
+def closed_loop_family(model: Model, controller: control.StateSpace) -> AffineFamily:
+    """The closed loop as a polynomial in the speed ratio (the controller is fixed), for flutter
+    searches with `aeroflex.flutter.family_boundary`."""
+    open_family = model.airspeed_family(closed_loop=False)
+    a0 = _loop_blocks(model, controller, open_family.a0)
+    pad = controller.nstates
+    a1, a2 = (np.pad(part, ((0, pad), (0, pad))) for part in (open_family.a1, open_family.a2))
+    return AffineFamily(a0, a1, a2, open_family.U_ref, open_family.labels, closed_loop=True)
+
+
+def full_models(parameters: Parameters, order: int) -> dict[str, Model]:
+    """The full-order models a design is checked on: N = `order` and 2N with all modes, and with
+    Theodorsen's loads where the set has a chord and an air density but uses the coefficient law."""
+    from .basis import MAX_ORDER
+
+    models = {
+        f"N = {order}": Model.build(parameters, order),
+        f"N = {min(2 * order, MAX_ORDER)}": Model.build(parameters, min(2 * order, MAX_ORDER)),
+    }
+    aero = parameters.aero
+    if not aero.unsteady and aero.air_density > 0 and aero.chord > 0:
+        models[f"N = {order}, Theodorsen"] = Model.build(parameters.replace(aerodynamics="theodorsen"), order)
+    return models
+
+
+@dataclass(frozen=True)
+class Spillover:
+    """A design closed on one full model at the design airspeed.
+
+    Attributes
+    ----------
+    model : str
+    abscissa : float
+        Spectral abscissa of the closed loop, 1/s.
+    open_abscissa : float
+        ... of the open loop.
+    residual_losing_damping : tuple of str
+        Residual modes (beyond the r designed on) whose damping ratio the design lowers.
+    unstable_modes : tuple of str
+        Modes with a closed-loop eigenvalue in the right half-plane.
+    verdict : str
+        ``"stable"``, ``"stable, residual modes lose damping"`` or ``"unstable"``.
+    """
+
+    model: str
+    abscissa: float
+    open_abscissa: float
+    residual_losing_damping: tuple[str, ...]
+    unstable_modes: tuple[str, ...]
+    verdict: str
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self) | {
+            "residual_losing_damping": list(self.residual_losing_damping),
+            "unstable_modes": list(self.unstable_modes),
+        }
+
+
+def _mode_damping(
+    family_labels, n: int, values: np.ndarray, vectors: np.ndarray, modes: int
+) -> dict[int, complex]:
+    """The eigenvalue (upper half-plane, rightmost) that carries most of each structural mode's energy."""
+    energy = np.abs(vectors[:n]) ** 2 + np.abs(vectors[n : 2 * n]) ** 2
+    owner = np.argmax(energy, axis=0)
+    structural = energy.sum(axis=0) >= 0.5 * np.sum(np.abs(vectors) ** 2, axis=0)
+    out: dict[int, complex] = {}
+    for j in range(modes):
+        mine = values[(owner == j) & structural & (values.imag >= 0)]
+        if mine.size:
+            out[j] = mine[np.argmax(mine.real)]
+    return out
+
+
+def spillover(design: Design, models: dict[str, Model] | None = None) -> list[Spillover]:
+    """The design closed on each full model (default `full_models`) at its design airspeed."""
+    models = models or full_models(design.reduced.parameters, design.reduced.order)
+    out = []
+    for name, model in models.items():
+        n = model.size
+        converged = model.order  # the upper half of a Galerkin basis's modes is not converged
+        a_open = model.state_matrix(design.airspeed, closed_loop=False)
+        a_closed = _loop_blocks(model, design.controller, a_open)
+        open_values, open_vectors = np.linalg.eig(a_open)
+        closed_values, closed_vectors = np.linalg.eig(a_closed)
+        cutoff = kelvin_voigt_cutoff(model.parameters)
+        before = _mode_damping(model.mode_labels, n, open_values, open_vectors, converged)
+        after = _mode_damping(
+            model.mode_labels, n, closed_values, closed_vectors[: model.state_size], converged
+        )
+        losing = tuple(
+            model.mode_labels[j]
+            for j in range(design.modes, converged)
+            if j in before
+            and j in after
+            and before[j].real > cutoff
+            and damping_ratio(after[j]) < damping_ratio(before[j]) - 1e-6
+        )
+        unstable = tuple(model.mode_labels[j] for j, value in after.items() if value.real >= 0)
+        abscissa = float(closed_values.real.max())
+        if abscissa >= 0:
+            verdict = "unstable"
+        elif losing:
+            verdict = "stable, residual modes lose damping"
+        else:
+            verdict = "stable"
+        out.append(Spillover(name, abscissa, float(open_values.real.max()), losing, unstable, verdict))
+    return out
+
+
+def safe_modes(
+    parameters: Parameters, method: str, *, order: int, max_modes: int = 8, **options
+) -> int | None:
+    """Smallest r at which a design by `method` is stable on every full model (None up to `max_modes`)."""
+    models = full_models(parameters, order)
+    for r in range(1, max_modes + 1):
+        if all(
+            s.abscissa < 0
+            for s in spillover(design(parameters, method, modes=r, order=order, **options), models)
+        ):
+            return r
+    return None
+
+
+def disk_margin(model: Model, controller: control.StateSpace, airspeed: float) -> float:
+    """Balanced disk margin of the loop broken at the plant input, ``C(s) P(s)``, at airspeed U (m/s);
+    NaN when the closed loop is unstable (a margin measures the distance of a stable loop)."""
+    if np.linalg.eigvals(closed_loop_matrix(model, controller, airspeed)).real.max() >= 0:
+        return math.nan
+    loop = control.series(model.plant(airspeed), controller)
+    omega = np.geomspace(1e-2, 10 * model.frequencies[min(model.size - 1, 2 * model.order - 1)], 400)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        margins, _, _ = control.disk_margins(loop, omega)
+    return float(np.min(margins))
+
+
+def peak_effort(
+    model: Model, controller: control.StateSpace, airspeed: float, loads=(1.0e4, 5.0e3), duration: float = 3.0
+) -> np.ndarray:
+    """Peak |L_tip| (N) and |M_tip| (N·m) of the closed loop released at airspeed U (m/s) from the
+    static deflection under tip `loads` (N, N·m) in still air, the controller at rest."""
+    a = closed_loop_matrix(model, controller, airspeed)
+    x0 = np.concatenate([static_state(model, *loads), np.zeros(controller.nstates)])
+    step = 2 * math.pi / (16 * model.frequencies[min(5, model.size - 1)])
+    count = int(duration / step) + 1
+    states = propagate(a, None, x0, step, np.zeros((count, 0)))
+    measured = states[:, : model.state_size] @ model.output_matrix.T
+    effort = -(measured @ controller.D.T + states[:, model.state_size :] @ controller.C.T)
+    return np.abs(effort).max(axis=0)
+
+
+def comparison_table(
+    parameters: Parameters,
+    *,
+    modes: int,
+    order: int,
+    airspeed: float | None = None,
+    speed_range=None,
+    loads=(1.0e4, 5.0e3),
+    methods=METHODS,
+    weights: Weights | None = None,
+) -> pd.DataFrame:
+    """Per method, designed on `modes` modes and checked on the full model of `order`: controller
+    order, closed-loop flutter speed (m/s; NaN without one in range), abscissa at the design airspeed
+    (1/s), disk margin at the plant input, peak tip effort from the released static deflection under
+    `loads` (N, N·m), the tuned-gust peak root bending moment (N·m), and the spillover verdicts."""
+    full = Model.build(parameters, order)
+    speed_range = speed_range or parameters.default_speed_range()
+    rows = []
+    for method in methods:
+        d = design(parameters, method, modes=modes, order=order, airspeed=airspeed, weights=weights)
+        family = closed_loop_family(full, d.controller)
+        bnd = family_boundary(family, speed_range, right_of=kelvin_voigt_cutoff(parameters), modes=full.order)
+        abscissa = float(np.linalg.eigvals(closed_loop_matrix(full, d.controller, d.airspeed)).real.max())
+        stable = abscissa < 0
+        effort = peak_effort(full, d.controller, d.airspeed, loads) if stable else np.full(2, np.nan)
+        gust = (
+            tuned_gust(full, airspeed=d.airspeed, controller=d.controller, gradients=8).peaks[:, 0].max()
+            if stable
+            else np.nan
+        )
+        rows.append(
+            {
+                "method": method,
+                "modes": modes,
+                "controller_order": d.order,
+                "flutter_speed": np.nan if bnd.speed is None else bnd.speed,
+                "abscissa": abscissa,
+                "disk_margin": disk_margin(full, d.controller, d.airspeed),
+                "peak_L_tip": effort[0],
+                "peak_M_tip": effort[1],
+                "tuned_gust_root_bending_moment": gust,
+                "spillover": "; ".join(f"{s.model}: {s.verdict}" for s in spillover(d)),
+            }
+        )
+    return pd.DataFrame(rows)
