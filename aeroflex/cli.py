@@ -11,6 +11,8 @@ matplotlib) are imported only after the environment has been checked.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import dataclasses
 import importlib
 import math
 import os
@@ -639,6 +641,129 @@ def _cmd_design(args: argparse.Namespace) -> None:
     print(f"note: {params.note()}")
 
 
+@contextlib.contextmanager
+def _executor(spec: str | None):
+    """Where to run: this process (``None``), a local process pool (``processes``) or a Dask cluster
+    (``dask://host:port``), closed when done."""
+    if spec is None:
+        yield None
+    elif spec == "processes":
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=os.cpu_count()) as pool:
+            yield pool
+    elif spec.startswith("dask://") and len(spec) > len("dask://"):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise CLIError(
+                "--executor dask://...: needs dask.distributed (pip install 'aeroflex[distributed]')"
+            ) from None
+        try:
+            client = Client("tcp://" + spec[len("dask://") :], timeout=10)
+        except OSError as exc:
+            raise CLIError(f"--executor = {spec!r}: cannot reach the Dask scheduler ({exc})") from None
+        try:
+            yield client.get_executor()
+        finally:
+            client.close()
+    else:
+        raise CLIError(f"--executor = {spec!r}: must be processes or dask://host:port")
+
+
+def _cmd_robust(args: argparse.Namespace) -> None:
+    from .parameters import uncertainty_table
+    from .robust import DEFAULT_UNCERTAINTY, robust_flutter, sensitivities, uncertainty_from, worst_case
+
+    params = parameters_from(args)
+    table = (uncertainty_table(args.params) if args.params else None) or DEFAULT_UNCERTAINTY
+    uncertain = uncertainty_from(table, params)
+    speed_range = args.speed_range or params.default_speed_range()
+    if args.samples < 2 * args.replicates:
+        raise CLIError(f"--samples = {args.samples}: need at least 2 per replicate ({2 * args.replicates})")
+    with _executor(args.executor) as executor:
+        result = robust_flutter(
+            params,
+            uncertain,
+            samples=args.samples,
+            replicates=args.replicates,
+            order=args.order,
+            speed_range=speed_range,
+            closed_loop=not args.open_loop,
+            executor=executor,
+            seed=args.seed,
+            progress=not args.quiet,
+        )
+    model = _model(args, params)
+    names = [u.name for u in uncertain]
+    loops = (False,) if args.open_loop else (False, True)
+    data = {
+        "samples": int(result.open_loop.size),
+        "replicates": args.replicates,
+        "speed_range": list(speed_range),
+        "uncertainty": [dataclasses.asdict(u) for u in uncertain],
+        "summary": result.summary().to_dict(orient="records"),
+        "solves_per_sample": float(np.nanmean(result.solves)),
+        "sensitivities": {},
+        "worst_case": {},
+        "parameters": params.values(),
+        "assumed": sorted(params.assumed),
+    }
+    for loop in loops:
+        key = "closed" if loop else "open"
+        try:
+            speed, sens = sensitivities(model, names, closed_loop=loop, speed_range=speed_range)
+            data["sensitivities"][key] = {"speed": speed} | {
+                s.name: {"exact": s.exact, "finite_difference": s.finite_difference, "relative": s.relative}
+                for s in sens
+            }
+            data["worst_case"][key] = worst_case(model, uncertain, closed_loop=loop, speed_range=speed_range)
+        except ParameterError as exc:
+            data["sensitivities"][key] = data["worst_case"][key] = {"error": str(exc)}
+    if args.json:
+        _print_json(data)
+        return
+    _print_robust(data, params)
+
+
+def _print_robust(data: dict, params: Parameters) -> None:
+    import pandas as pd
+
+    spec = ", ".join(
+        f"{u['name']} {u['distribution']} ({u['scale']:.4g} about {u['nominal']:.4g})"
+        for u in data["uncertainty"]
+    )
+    print(
+        f"Robust flutter: {data['samples']} quasi-Monte Carlo samples in {data['replicates']} scrambled Sobol' replicates "
+        f"of {spec}; first crossing in {data['speed_range'][0]:g} to {data['speed_range'][1]:g} m/s"
+    )
+    print(_table(pd.DataFrame(data["summary"]), floatfmt=".5g"))
+    for loop, sens in data["sensitivities"].items():
+        if "error" in sens:
+            print(f"{loop} loop: {sens['error']}")
+            continue
+        worst = data["worst_case"][loop]
+        rows = [
+            {
+                "parameter": k,
+                "dU_F/dp (exact)": v["exact"],
+                "finite difference": v["finite_difference"],
+                "% per %": v["relative"],
+            }
+            for k, v in sens.items()
+            if k != "speed"
+        ]
+        print(
+            f"{loop} loop at nominal: {sens['speed']:.6g} m/s; worst case in the box {worst['speed']:.6g} m/s at "
+            + ", ".join(f"{k} = {v:.4g}" for k, v in worst["parameters"].items())
+        )
+        print(_table(pd.DataFrame(rows), floatfmt=".5g"))
+    print(
+        f"note: mean with its 95 % confidence interval over the replicates; solves per sample {data['solves_per_sample']:.1f}."
+    )
+    print(f"note: {params.note()}")
+
+
 def _cmd_report(args: argparse.Namespace) -> None:
     from .page import ReportConfig
     from .report import check_report_folder, run_report
@@ -704,6 +829,7 @@ STUDY_NAMES = (
     "gain_design",
     "unsteady",
     "gusts",
+    "synthesis",
 )
 """The studies of `aeroflex.studies` (a test checks that the two lists agree; the parser names them
 without importing the studies, which import matplotlib)."""
@@ -912,6 +1038,30 @@ def build_parser() -> argparse.ArgumentParser:
         type=_number_in("--sensor-noise", 1e-9, 1e12, ""),
         default=1e-2,
         help="sensor noise relative to the tip response (default 0.01)",
+    )
+
+    p = _subcommand(
+        sub,
+        "robust",
+        "flutter speed under parameter uncertainty: quasi-Monte Carlo, sensitivities, worst case",
+        _cmd_robust,
+        flags=("open-loop", "json", "quiet"),
+    )
+    p.add_argument(
+        "--samples", type=_integer("--samples", 100_000), default=256, help="QMC samples (default 256)"
+    )
+    p.add_argument(
+        "--replicates", type=_integer("--replicates", 64), default=8, help="scrambled replicates (default 8)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the scrambling (default 0)")
+    p.add_argument(
+        "--executor", metavar="processes|dask://host:port", help="where to run the samples (default here)"
+    )
+    p.add_argument(
+        "--speed-range",
+        type=_range("--speed-range", False),
+        metavar="A:B",
+        help="airspeeds in m/s (default 0 to 30 U_ref)",
     )
 
     p = _subcommand(

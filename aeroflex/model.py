@@ -73,6 +73,68 @@ def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
 
 
 @dataclass(frozen=True, eq=False)
+class Pencil:
+    """The model in the raw coordinates ``z = [q; q̇; μ₁; …]`` (basis coefficients, their rates and the
+    lag vectors): ``E ż = (F0 + s F1 + s² F2) z + G u``, ``y = H z`` at speed ratio s.
+
+    Every entry is a polynomial in the physical parameters (complex-step derivatives are exact), and
+    the state matrix of `Model` is this pencil in the in-vacuo modal energy coordinates.
+    """
+
+    e: np.ndarray
+    f0: np.ndarray
+    f1: np.ndarray
+    f2: np.ndarray
+    g: np.ndarray
+    h: np.ndarray
+
+
+def raw_pencil(p: Parameters, a: Assembly) -> Pencil:
+    """The `Pencil` of a parameter set on an assembly (any real or complex parameter values)."""
+    raw = _structural_matrices(p, a)
+    n = 2 * a.order
+    aero = p.aero
+    lag = lag_approximation(aero.lags) if aero.unsteady else None
+    count = 0 if lag is None else lag.count
+    size = 2 * n + count * n
+    numbers = [v for v in dataclasses.astuple(p.wing) + dataclasses.astuple(aero) if not isinstance(v, str)]
+    dtype = np.result_type(*raw.values(), *numbers)
+    e, f0, f1, f2 = (np.zeros((size, size), dtype=dtype) for _ in range(4))
+    g, h = np.zeros((size, 2), dtype=dtype), np.zeros((4, size), dtype=dtype)
+    q, qdot = slice(0, n), slice(n, 2 * n)
+    e[:, :] = np.eye(size)
+    e[qdot, qdot] = raw["mass"]
+    f0[q, qdot] = np.eye(n)
+    f0[qdot, q] = -raw["stiffness"]
+    f0[qdot, qdot] = -raw["kelvin_voigt"]
+    g[qdot] = raw["tip"]
+    h[:2, q] = raw["tip"].T
+    h[2:, qdot] = raw["tip"].T
+    if lag is None:
+        f1[qdot, qdot] = raw["aero_damping"]
+        f2[qdot, q] = raw["aero_stiffness"]
+        return Pencil(e, f0, f1, f2, g, h)
+    strip = strip_matrices(
+        a.galerkin,
+        air_density=aero.air_density,
+        chord=aero.chord,
+        elastic_axis=aero.elastic_axis,
+        lift_slope=aero.lift_slope,
+    )
+    u, b = aero.U_ref, strip.semichord
+    e[qdot, qdot] += strip.mass
+    f1[qdot, qdot] = u * (-strip.damping + lag.c_inf * strip.circulation @ strip.rate)
+    f2[qdot, q] = u**2 * lag.c_inf * strip.circulation @ strip.displacement
+    for i, (gain, pole) in enumerate(zip(lag.gains, lag.poles)):
+        rows = slice(2 * n + i * n, 2 * n + (i + 1) * n)
+        f1[qdot, rows] = u * strip.circulation
+        f1[rows, rows] = -(u / b) * pole * np.eye(n)
+        f1[rows, qdot] = (u / b) * gain * strip.rate
+        f2[rows, q] = (u**2 / b) * gain * strip.displacement
+    return Pencil(e, f0, f1, f2, g, h)
+
+
+@dataclass(frozen=True, eq=False)
 class AffineFamily:
     """State matrices ``A(s) = a0 + s a1 + s² a2`` over the speed ratio s = U / U_ref.
 
@@ -268,37 +330,54 @@ class Model:
         return 2 * self.size + self.lag_size
 
     @cached_property
+    def pencil(self) -> Pencil:
+        """The model in raw coordinates (`raw_pencil`)."""
+        return raw_pencil(self.parameters, self.assembly)
+
+    @cached_property
+    def to_raw(self) -> np.ndarray:
+        """T, shape (pencil size, state_size): ``z = T x``, i.e. ``q = Φ Ω⁻¹ w``, ``q̇ = Φ v``, the lags as they are."""
+        n, size, lags = self.size, 2 * self.order, self.lag_size
+        t = np.zeros((2 * size + lags, self.state_size))
+        t[:size, :n] = self.modes / self.frequencies[None, :]
+        t[size : 2 * size, n : 2 * n] = self.modes
+        t[2 * size :, 2 * n :] = np.eye(lags)
+        return t
+
+    def left_to_raw(self, left: np.ndarray) -> np.ndarray:
+        """The left eigenvector of the pencil (``yᴴ F = λ yᴴ E``) of a left eigenvector ℓ of the state
+        matrix, ``yᴴ = ℓᴴ T⁻¹ E⁻¹``; valid when all 2N modes are kept (T square)."""
+        n, size = self.size, 2 * self.order
+        mass = self.pencil.e[size : 2 * size, size : 2 * size].real - (
+            0 if self.strip is None else self.strip.mass
+        )
+        y = np.empty(2 * size + self.lag_size, dtype=complex)
+        y[:size] = mass @ self.modes @ (self.frequencies * left[:n])  # (ℓ_wᴴ Ω Φᵀ M)ᴴ, M real symmetric
+        y[size : 2 * size] = self.modes @ (self.inertia_inverse.T @ left[n : 2 * n])
+        y[2 * size :] = left[2 * n :]
+        return y
+
+    @cached_property
     def _open_parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(A0, A1, A2, B)`` of the open loop ``ẋ = (A0 + s A1 + s² A2) x + B u``."""
-        n, m = self.size, self.state_size
-        a0, a1, a2 = (np.zeros((m, m)) for _ in range(3))
-        b = np.zeros((m, 2))
-        omega = np.diag(self.frequencies)
-        a0[:n, n : 2 * n] = omega
-        a0[n : 2 * n, :n] = -omega
-        a0[n : 2 * n, n : 2 * n] = -self.parts["kelvin_voigt"]
-        b[n : 2 * n] = self.input_map
-        if self.lag is None:
-            a1[n:, n:] = self.parts["betagamma"]
-            a2[n:, :n] = self.parts["alpha"]
-            return a0, a1, a2, b
-        aero, lag, strip = self.parameters.aero, self.lag, self.strip
-        u_ref, semichord = aero.U_ref, strip.semichord
-        phi, phi_w = self.modes, self.modes / self.frequencies[None, :]  # q̇ = Φ v, q = Φ Ω⁻¹ w
-        v, w = slice(n, 2 * n), slice(0, n)
-        circulation = phi.T @ strip.circulation
-        a1[v, v] = u_ref * (-(phi.T @ strip.damping @ phi) + lag.c_inf * circulation @ strip.rate @ phi)
-        a2[v, w] = u_ref**2 * lag.c_inf * circulation @ strip.displacement @ phi_w
-        size = 2 * self.order
-        for i, (gain, pole) in enumerate(zip(lag.gains, lag.poles)):
-            rows = slice(2 * n + i * size, 2 * n + (i + 1) * size)
-            a1[v, rows] = u_ref * circulation
-            a1[rows, rows] = -(u_ref / semichord) * pole * np.eye(size)
-            a1[rows, v] = (u_ref / semichord) * gain * strip.rate @ phi
-            a2[rows, w] = (u_ref**2 / semichord) * gain * strip.displacement @ phi_w
-        for part in (a0, a1, a2, b):
-            part[v] = self.inertia_inverse @ part[v]
-        return a0, a1, a2, b
+        """``(A0, A1, A2, B)`` of the open loop ``ẋ = (A0 + s A1 + s² A2) x + B u``: the `pencil` in
+        energy coordinates. The displacement rows are ``ẇ = Ω v`` by construction; the velocity rows
+        are ``(I + Φᵀ M_a Φ)⁻¹ Φᵀ`` times the pencil's, the lag rows the pencil's, each times T."""
+        n, size = self.size, 2 * self.order
+        pencil, t = self.pencil, self.to_raw
+        v, lags = slice(size, 2 * size), slice(2 * size, None)
+        project = self.inertia_inverse @ self.modes.T
+        parts = []
+        for f in (pencil.f0, pencil.f1, pencil.f2):
+            a = np.zeros((self.state_size, self.state_size))
+            a[n : 2 * n] = project @ (f[v] @ t)
+            a[2 * n :] = f[lags] @ t
+            parts.append(a)
+        # Φᵀ K_s Φ Ω⁻¹ = Ω for mass-orthonormal modes: the structure is kept exact
+        parts[0][:n, n : 2 * n] = np.diag(self.frequencies)
+        parts[0][n : 2 * n, :n] = -self.inertia_inverse * self.frequencies[None, :]
+        b = np.zeros((self.state_size, 2))
+        b[n : 2 * n] = project @ pencil.g[v]
+        return parts[0], parts[1], parts[2], b
 
     @cached_property
     def inertia_inverse(self) -> np.ndarray:

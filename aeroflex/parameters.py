@@ -37,6 +37,7 @@ __all__ = [
     "load_toml",
     "strip_theory",
     "write_toml",
+    "uncertainty_table",
     "check_range",
     "check_speed_range",
     "MAX_MAGNITUDE",
@@ -583,6 +584,7 @@ def load_toml(path: str | Path) -> Parameters:
     """
     path = Path(path)
     data = _read_toml(path)
+    data.pop("uncertainty", None)  # read by `uncertainty_table` (aeroflex.robust)
     base_name = data.pop("preset", None)
     values: dict[str, Any] = {}
     for key, value in data.items():
@@ -598,6 +600,14 @@ def load_toml(path: str | Path) -> Parameters:
         return Parameters.from_values(values, name=str(path))
     base = preset(str(base_name))
     return dataclasses.replace(base.replace(**values), name=f"{base.name} + {path}")
+
+
+def uncertainty_table(path: str | Path) -> dict | None:
+    """The ``[uncertainty]`` table of a parameter file (None without one); see `aeroflex.robust`."""
+    table = _read_toml(Path(path)).get("uncertainty")
+    if table is not None and not isinstance(table, dict):
+        raise ParameterError(f"parameter file {str(path)!r}: uncertainty must be a table [uncertainty]")
+    return table
 
 
 def write_toml(parameters: Parameters, path: str | Path) -> None:

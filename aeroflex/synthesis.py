@@ -184,7 +184,19 @@ def _regulator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
     structural = np.arange(2 * model.size)
     q[structural, structural] = 1.0 / (2.0 * energy)
     r = np.diag([weights.force**-2, weights.moment**-2])
-    gain, _, _ = control.lqr(a, b, q, r)
+    return _riccati_gain(a, b, q, r, "LQR", airspeed)
+
+
+def _riccati_gain(a, b, q, r, what: str, airspeed: float) -> np.ndarray:
+    """``control.lqr``'s gain, or a one-line `NumericalError` when there is no stabilizing solution."""
+    try:
+        gain, _, _ = control.lqr(a, b, q, r)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise NumericalError(
+            f"{what} design at {airspeed:g} m/s: no stabilizing Riccati solution ({reason}); modes the "
+            "actuators cannot reach are not damped (e.g. the lag states at zero airspeed)"
+        ) from None
     return np.asarray(gain)
 
 
@@ -196,8 +208,7 @@ def _estimator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
     _, y0 = _scales(model, weights)
     process = b @ np.diag([weights.force**2, weights.moment**2]) @ b.T
     sensor = np.diag((weights.sensor_noise * y0) ** 2)
-    gain, _, _ = control.lqr(a.T, c.T, 0.5 * (process + process.T), sensor)
-    return np.asarray(gain).T
+    return _riccati_gain(a.T, c.T, 0.5 * (process + process.T), sensor, "Kalman filter", airspeed).T
 
 
 def _hinf(model: Model, airspeed: float, weights: Weights) -> control.StateSpace:

@@ -5,7 +5,18 @@ them in page order. Run them all with ``aeroflex report``, some with ``aeroflex 
 or one with ``python -m aeroflex.studies NAME [report options]``.
 """
 
-from . import certificate, flutter, gain_design, gusts, loci, margins, simulation, spectrum, unsteady
+from . import (
+    certificate,
+    flutter,
+    gain_design,
+    gusts,
+    loci,
+    margins,
+    simulation,
+    spectrum,
+    synthesis,
+    unsteady,
+)
 
 __all__ = ["STUDIES"]
 
@@ -19,5 +30,6 @@ STUDIES = {
     "gain_design": gain_design,
     "unsteady": unsteady,
     "gusts": gusts,
+    "synthesis": synthesis,
 }
 """Study modules of the default report by name, in page order."""

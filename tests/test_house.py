@@ -28,6 +28,7 @@ LAYERS = [
     {"locus", "flutter", "simulate", "loads"},
     {"margins", "certificate", "lyapunov", "pk", "gusts"},
     {"synthesis"},
+    {"scheduling", "robust"},
     {"plots", "page"},
     {"explore", "report"},
     {"cli", "__main__"},

@@ -1,0 +1,435 @@
+"""Robust flutter: the flutter speed under parameter uncertainty (docs/synthesis.md).
+
+* **Uncertainty** per parameter: ``normal`` (``std``) or ``uniform`` (``half_width``, or ``low`` and
+  ``high``), each an absolute value or a percentage of the nominal (``"10%"``), from the
+  ``[uncertainty]`` table of a parameter file.
+* **Distribution** of the open- and closed-loop flutter speed by randomized quasi-Monte Carlo: R
+  independently scrambled Sobol' sequences (`scipy.stats.qmc`), mapped to the distributions; the mean
+  with a Student-t confidence interval over the R replicate means, quantiles, and the fraction of
+  samples without a crossing in range. The samples run in chunks on any
+  `concurrent.futures.Executor` (a Dask cluster's included).
+* **Sensitivities** dU_F/dp by the exact eigenvalue derivative: at the crossing Re λ = 0, so
+  ``dU_F/dp = −U_ref Re(∂λ/∂p) / Re(∂λ/∂s)`` with ``∂λ/∂p = yᴴ (∂F/∂p − λ ∂E/∂p) z / yᴴ E z`` on the
+  raw pencil of the model (`aeroflex.model.Pencil`), whose parameter derivatives are taken by the
+  complex step (exact to round-off: the pencil is analytic in every parameter).
+* **Worst case** in a box: the least flutter speed over the box, by bounded quasi-Newton steps with
+  those exact gradients, from the nominal point and the corner the gradient points to.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+import pandas as pd
+import scipy.linalg
+import scipy.optimize
+import scipy.stats
+
+from .flutter import flutter_boundary
+from .model import Model, raw_pencil
+from .parameters import NAMES, ParameterError, Parameters
+from .sweep import map_chunks
+
+__all__ = [
+    "Uncertain",
+    "uncertainty_from",
+    "DEFAULT_UNCERTAINTY",
+    "RobustFlutter",
+    "robust_flutter",
+    "sensitivities",
+    "Sensitivity",
+    "worst_case",
+    "qmc_samples",
+]
+
+DISTRIBUTIONS = ("normal", "uniform")
+DEFAULT_UNCERTAINTY = {
+    "EI": {"distribution": "uniform", "half_width": "10%"},
+    "GJ": {"distribution": "uniform", "half_width": "10%"},
+    "x_c": {"distribution": "uniform", "half_width": "10%"},
+}
+"""EI, GJ and the mass offset each off by up to ten percent."""
+TEXT = {"aerodynamics", "lags"}
+
+
+@dataclass(frozen=True)
+class Uncertain:
+    """One uncertain parameter: ``nominal + scale · ξ`` with ξ standard normal, or uniform on [−1, 1].
+
+    Attributes
+    ----------
+    name : str
+    distribution : {"normal", "uniform"}
+    nominal, scale : float
+        SI; scale is the standard deviation or the half-width.
+    """
+
+    name: str
+    distribution: str
+    nominal: float
+    scale: float
+
+    @property
+    def box(self) -> tuple[float, float]:
+        """The box of the worst-case search: the uniform's support, or ±2σ."""
+        width = self.scale if self.distribution == "uniform" else 2 * self.scale
+        return self.nominal - width, self.nominal + width
+
+    def values(self, u: np.ndarray) -> np.ndarray:
+        """Values at uniform variates u in (0, 1)."""
+        if self.distribution == "uniform":
+            return self.nominal + self.scale * (2 * u - 1)
+        return self.nominal + self.scale * scipy.stats.norm.ppf(u)
+
+
+def _amount(name: str, key: str, text, nominal: float) -> float:
+    """An absolute value or ``"N%"`` of the nominal."""
+    if isinstance(text, str) and text.strip().endswith("%"):
+        try:
+            share = float(text.strip()[:-1]) / 100
+        except ValueError:
+            raise ParameterError(f"uncertainty {name}.{key} = {text!r}: expected a number or 'N%'") from None
+        value = share * abs(nominal)
+    elif isinstance(text, (int, float)) and not isinstance(text, bool):
+        value = float(text)
+    else:
+        raise ParameterError(f"uncertainty {name}.{key} = {text!r}: expected a number or 'N%'")
+    if not math.isfinite(value):
+        raise ParameterError(f"uncertainty {name}.{key} = {text!r}: must be finite")
+    return value
+
+
+def uncertainty_from(table: Mapping, parameters: Parameters) -> tuple[Uncertain, ...]:
+    """The uncertain parameters of an ``[uncertainty]`` table (name → ``{distribution, std |
+    half_width | low, high}``) about the nominal `parameters`."""
+    values = parameters.values()
+    out = []
+    for name, spec in table.items():
+        if name not in NAMES or name in TEXT:
+            raise ParameterError(f"uncertainty {name!r}: not a numeric parameter; known: {', '.join(NAMES)}")
+        if not isinstance(spec, Mapping):
+            raise ParameterError(
+                f"uncertainty {name} = {spec!r}: expected a table {{distribution = ..., ...}}"
+            )
+        kind = spec.get("distribution")
+        nominal = float(values[name])
+        if kind == "normal":
+            scale = _amount(name, "std", spec.get("std"), nominal)
+        elif kind == "uniform" and "half_width" in spec:
+            scale = _amount(name, "half_width", spec["half_width"], nominal)
+        elif kind == "uniform" and {"low", "high"} <= set(spec):
+            low, high = (_amount(name, k, spec[k], nominal) for k in ("low", "high"))
+            if not low < high:
+                raise ParameterError(f"uncertainty {name}: need low < high, got {low:g} and {high:g}")
+            nominal, scale = 0.5 * (low + high), 0.5 * (high - low)
+        else:
+            raise ParameterError(
+                f"uncertainty {name} = {dict(spec)!r}: give distribution = 'normal' with std, or 'uniform' with "
+                "half_width or low and high"
+            )
+        unknown = set(spec) - {"distribution", "std", "half_width", "low", "high"}
+        if unknown:
+            raise ParameterError(f"uncertainty {name}: unknown keys {sorted(unknown)}")
+        if not scale > 0:
+            raise ParameterError(f"uncertainty {name}: the spread must be > 0, got {scale:g}")
+        out.append(Uncertain(name, kind, nominal, scale))
+    if not out:
+        raise ParameterError("uncertainty: the table names no parameter")
+    return tuple(out)
+
+
+def _speeds(values: dict, names: tuple[str, ...], order: int, speed_range, closed: bool, samples: np.ndarray):
+    """Flutter speeds (open, closed; inf without a crossing in range, NaN for a set that is not valid)
+    and the eigenvalue solves of each sample (rows of `samples`)."""
+    out = np.full((samples.shape[0], 3), np.nan)
+    base = Parameters.from_values(values)
+    for i, row in enumerate(samples):
+        try:
+            model = Model.build(base.replace(**dict(zip(names, row.tolist()))), order)
+        except (ParameterError, ArithmeticError, np.linalg.LinAlgError):
+            continue
+        solves = 0
+        for j, loop in enumerate((False, True) if closed else (False,)):
+            bnd = flutter_boundary(model, speed_range, closed_loop=loop)
+            out[i, j] = math.inf if bnd.speed is None else bnd.speed
+            solves += bnd.solves
+        out[i, 2] = solves
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class RobustFlutter:
+    """Flutter speeds of the quasi-Monte Carlo samples.
+
+    Attributes
+    ----------
+    uncertain : tuple of Uncertain
+    samples : ndarray, shape (R, M, d)
+        Parameter values of the R replicates of M samples.
+    open_loop, closed_loop : ndarray, shape (R, M)
+        First crossing speed (m/s; inf: none in range, NaN: an invalid set); closed loop NaN when not
+        computed.
+    solves : ndarray, shape (R, M)
+        Eigenvalue problems of each sample's flutter searches.
+    speed_range : (float, float)
+    """
+
+    uncertain: tuple[Uncertain, ...]
+    samples: np.ndarray
+    open_loop: np.ndarray
+    closed_loop: np.ndarray
+    solves: np.ndarray
+    speed_range: tuple[float, float]
+
+    def summary(self, confidence: float = 0.95) -> pd.DataFrame:
+        """Per loop: mean with its confidence interval over the replicates, standard deviation, the
+        5 %, 50 % and 95 % quantiles (m/s), and the share without a crossing in range (counted at the
+        top of the range in the statistics)."""
+        rows = []
+        top = self.speed_range[1]
+        for loop, speeds in (("open", self.open_loop), ("closed", self.closed_loop)):
+            if np.isnan(speeds).all():
+                continue
+            capped = np.where(np.isinf(speeds), top, speeds)
+            means = np.nanmean(capped, axis=1)
+            r = means.size
+            half = (
+                scipy.stats.t.ppf(0.5 + confidence / 2, r - 1) * means.std(ddof=1) / math.sqrt(r)
+                if r > 1
+                else math.nan
+            )
+            flat = capped[np.isfinite(capped)]
+            rows.append(
+                {
+                    "loop": loop,
+                    "mean": float(means.mean()),
+                    "ci_low": float(means.mean() - half),
+                    "ci_high": float(means.mean() + half),
+                    "std": float(flat.std(ddof=1)),
+                    "q05": float(np.quantile(flat, 0.05)),
+                    "median": float(np.quantile(flat, 0.5)),
+                    "q95": float(np.quantile(flat, 0.95)),
+                    "no_crossing": float(np.isinf(speeds).mean()),
+                    "invalid": float(np.isnan(speeds).mean()),
+                }
+            )
+        return pd.DataFrame(rows)
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per sample: ``replicate``, the parameter values, ``open_loop``, ``closed_loop``, ``solves``."""
+        r, m, _ = self.samples.shape
+        data = {"replicate": np.repeat(np.arange(r), m)}
+        data |= {u.name: self.samples[:, :, j].ravel() for j, u in enumerate(self.uncertain)}
+        data |= {
+            "open_loop": self.open_loop.ravel(),
+            "closed_loop": self.closed_loop.ravel(),
+            "solves": self.solves.ravel(),
+        }
+        return pd.DataFrame(data)
+
+
+def qmc_samples(uncertain: tuple[Uncertain, ...], samples: int, replicates: int, seed: int = 0) -> np.ndarray:
+    """Parameter values (R, M, d): R scrambled Sobol' replicates of M = samples / R points each."""
+    if replicates < 2 or samples < 2 * replicates:
+        raise ParameterError(f"samples = {samples}: need at least 2 replicates of 2 samples each")
+    per = samples // replicates
+    rng = np.random.default_rng(seed)
+    out = np.empty((replicates, per, len(uncertain)))
+    for k in range(replicates):
+        sobol = scipy.stats.qmc.Sobol(len(uncertain), scramble=True, seed=rng)
+        u = np.clip(sobol.random(per), 1e-12, 1 - 1e-12)
+        out[k] = np.stack([p.values(u[:, j]) for j, p in enumerate(uncertain)], axis=1)
+    return out
+
+
+def robust_flutter(
+    parameters: Parameters,
+    uncertain: tuple[Uncertain, ...],
+    *,
+    samples: int = 256,
+    replicates: int = 8,
+    order: int = 8,
+    speed_range: tuple[float, float] | None = None,
+    closed_loop: bool = True,
+    executor: Executor | None = None,
+    seed: int = 0,
+    progress: bool = False,
+    chunk_size: int = 16,
+) -> RobustFlutter:
+    """The open- (and closed-) loop flutter speed of `samples` QMC samples of the uncertainty."""
+    speed_range = speed_range or parameters.default_speed_range()
+    values = qmc_samples(uncertain, samples, replicates, seed)
+    r, m, d = values.shape
+    names = tuple(u.name for u in uncertain)
+    work = partial(_speeds, parameters.values(), names, order, speed_range, closed_loop)
+    flat = values.reshape(r * m, d)
+    result = map_chunks(
+        work, [flat], executor=executor, chunk_size=chunk_size, progress=progress, desc="robust flutter"
+    )
+    speeds = result.reshape(r, m, 3)
+    return RobustFlutter(
+        uncertain, values, speeds[..., 0], speeds[..., 1], speeds[..., 2], tuple(speed_range)
+    )
+
+
+# --- sensitivities by the exact eigenvalue derivative ----------------------------------------------
+
+
+def _complex_parameters(parameters: Parameters, name: str, step: complex) -> Parameters:
+    """The set with `name` moved by a (complex) step, without validation: only for the pencil."""
+    for group in ("wing", "aero", "controller"):
+        part = getattr(parameters, group)
+        if name in {f.name for f in dataclasses.fields(part)}:
+            moved = dataclasses.replace(part, **{name: getattr(part, name) + step})
+            return dataclasses.replace(parameters, **{group: moved})
+    raise ParameterError(f"sensitivity of {name!r}: not a parameter; known: {', '.join(NAMES)}")
+
+
+def _pencil_derivative(
+    model: Model, name: str, speed_ratio: float, closed: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(∂F/∂p, ∂E/∂p)`` of the (closed-loop) pencil at a speed ratio, by the complex step."""
+    value = getattr(model.parameters.controller, name, None)
+    nominal = model.parameters.values()[name]
+    step = 1e-30 * max(abs(float(nominal)), 1e-3)
+    moved = _complex_parameters(model.parameters, name, 1j * step)
+    pencil = raw_pencil(moved, model.assembly)
+    f = pencil.f0 + speed_ratio * pencil.f1 + speed_ratio**2 * pencil.f2
+    if closed:
+        c = moved.controller
+        gain = np.array([[c.k1 * c.eps1, 0.0, c.k1, 0.0], [0.0, c.k2 * c.eps2, 0.0, c.k2]])
+        f = f - pencil.g @ gain @ pencil.h
+    del value
+    return f.imag / step, pencil.e.imag / step
+
+
+@dataclass(frozen=True)
+class Sensitivity:
+    """dU_F/dp of one parameter: by the eigenvalue derivative and (if asked) by central differences.
+
+    Attributes
+    ----------
+    name : str
+    value : float
+        The nominal value, SI.
+    exact : float
+        dU_F/dp, m/s per SI unit of p.
+    finite_difference : float or None
+    relative : float
+        ``p / U_F · dU_F/dp``: the percent change of U_F per percent of p.
+    """
+
+    name: str
+    value: float
+    exact: float
+    finite_difference: float | None
+    relative: float
+
+
+def _crossing_pair(model: Model, airspeed: float, closed: bool, frequency: float):
+    """The eigenvalue at the crossing (real part nearest zero, frequency nearest), with both eigenvectors."""
+    a = model.state_matrix(airspeed, closed_loop=closed)
+    values, left, right = scipy.linalg.eig(a, left=True, right=True)
+    index = int(
+        np.argmin(
+            np.abs(values.real) / (1 + abs(frequency))
+            + np.abs(np.abs(values.imag) - frequency) / (1 + abs(frequency))
+        )
+    )
+    if values[index].imag < 0:
+        index = int(np.argmin(np.abs(values - np.conj(values[index]))))
+    return values[index], left[:, index], right[:, index]
+
+
+def sensitivities(
+    model: Model,
+    names: tuple[str, ...] | list[str],
+    *,
+    closed_loop: bool = False,
+    speed_range: tuple[float, float] | None = None,
+    check: bool = True,
+    relative_step: float = 1e-4,
+) -> tuple[float, list[Sensitivity]]:
+    """The first crossing speed U_F (m/s) and dU_F/dp of each parameter by the exact eigenvalue
+    derivative (module docstring); with `check`, also by central differences of the flutter search at
+    ``p (1 ± relative_step)``. Needs all 2N modes (the pencil's left vector)."""
+    if model.size != 2 * model.order:
+        raise ParameterError("sensitivities: build the model with all 2N modes (modes=None)")
+    bnd = flutter_boundary(model, speed_range, closed_loop=closed_loop, rtol=1e-12)
+    if bnd.speed is None:
+        raise ParameterError(
+            f"sensitivities: no crossing in {bnd.speed_range[0]:g} to {bnd.speed_range[1]:g} m/s ({bnd.status})"
+        )
+    s = bnd.speed_ratio
+    lam, left, right = _crossing_pair(model, bnd.speed, closed_loop, bnd.frequency)
+    family = model.airspeed_family(closed_loop=closed_loop)
+    norm = np.vdot(left, right)
+    d_speed = np.vdot(left, family.derivative(s) @ right) / norm
+    z, y = model.to_raw @ right, model.left_to_raw(left)
+    out = []
+    for name in names:
+        df, de = _pencil_derivative(model, name, s, closed_loop)
+        d_param = np.vdot(y, (df - lam * de) @ z) / norm
+        exact = float(-model.parameters.aero.U_ref * d_param.real / d_speed.real)
+        value = float(model.parameters.values()[name])
+        fd = None
+        if check:
+            h = relative_step * (abs(value) if value else 1.0)
+            speeds = [
+                flutter_boundary(
+                    Model.build(model.parameters.replace(**{name: value + sign * h}), model.order),
+                    bnd.speed_range,
+                    closed_loop=closed_loop,
+                    rtol=1e-12,
+                ).speed
+                for sign in (1, -1)
+            ]
+            fd = None if None in speeds else (speeds[0] - speeds[1]) / (2 * h)
+        out.append(Sensitivity(name, value, exact, fd, exact * value / bnd.speed))
+    return bnd.speed, out
+
+
+def worst_case(
+    model: Model, uncertain: tuple[Uncertain, ...], *, closed_loop: bool = False, speed_range=None
+) -> dict:
+    """The least first-crossing speed with every uncertain parameter inside its box (`Uncertain.box`):
+    bounded quasi-Newton (L-BFGS-B) on the scaled box with the exact gradients, from the nominal point
+    and from the corner the nominal gradient points to. Returns ``speed``, ``parameters`` (the worst
+    values) and ``nominal_speed``."""
+    names = [u.name for u in uncertain]
+    lo, hi = np.array([u.box for u in uncertain]).T
+    base = model.parameters
+    speed_range = speed_range or base.default_speed_range()
+
+    def speed_and_gradient(x: np.ndarray) -> tuple[float, np.ndarray]:
+        values = lo + x * (hi - lo)
+        trial = Model.build(base.replace(**dict(zip(names, values.tolist()))), model.order)
+        try:
+            speed, sens = sensitivities(
+                trial, names, closed_loop=closed_loop, speed_range=speed_range, check=False
+            )
+        except ParameterError:
+            return speed_range[1], np.zeros_like(x)
+        return speed, np.array([s.exact for s in sens]) * (hi - lo)
+
+    start = np.array([(u.nominal - a) / (b - a) for u, a, b in zip(uncertain, lo, hi)])
+    nominal, gradient = speed_and_gradient(start)
+    best = None
+    for x0 in (start, (gradient < 0).astype(float)):
+        found = scipy.optimize.minimize(
+            speed_and_gradient, x0, jac=True, method="L-BFGS-B", bounds=[(0, 1)] * len(names)
+        )
+        if best is None or found.fun < best.fun:
+            best = found
+    worst = lo + best.x * (hi - lo)
+    return {
+        "speed": float(best.fun),
+        "parameters": dict(zip(names, worst.tolist())),
+        "nominal_speed": float(nominal),
+    }
