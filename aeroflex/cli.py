@@ -70,6 +70,21 @@ def _integer(name: str, upper: int | None = None) -> Callable[[str], int]:
     return parse
 
 
+def _at_least_integer(name: str, lower: int) -> Callable[[str], int]:
+    """Parser of an integer >= `lower`."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be an integer >= {lower}") from None
+        if value < lower:
+            raise argparse.ArgumentTypeError(f"{name} = {value}: must be an integer >= {lower}")
+        return value
+
+    return parse
+
+
 def _at_least(name: str, lower: float) -> Callable[[str], float]:
     """Parser of a finite number >= `lower`."""
 
@@ -680,7 +695,9 @@ def _cmd_robust(args: argparse.Namespace) -> None:
     uncertain = uncertainty_from(table, params)
     speed_range = args.speed_range or params.default_speed_range()
     if args.samples < 2 * args.replicates:
-        raise CLIError(f"--samples = {args.samples}: need at least 2 per replicate ({2 * args.replicates})")
+        raise CLIError(
+            f"--samples = {args.samples}: need at least 2 per replicate (--replicates {args.replicates}: {2 * args.replicates})"
+        )
     with _executor(args.executor) as executor:
         result = robust_flutter(
             params,
@@ -730,7 +747,7 @@ def _print_robust(data: dict, params: Parameters) -> None:
     import pandas as pd
 
     spec = ", ".join(
-        f"{u['name']} {u['distribution']} ({u['scale']:.4g} about {u['nominal']:.4g})"
+        f"{u['name']} {'uniform ±' if u['distribution'] == 'uniform' else 'normal σ = '}{u['scale']:.4g} about {u['nominal']:.4g}"
         for u in data["uncertainty"]
     )
     print(
@@ -1048,12 +1065,20 @@ def build_parser() -> argparse.ArgumentParser:
         flags=("open-loop", "json", "quiet"),
     )
     p.add_argument(
-        "--samples", type=_integer("--samples", 100_000), default=256, help="QMC samples (default 256)"
+        "--samples",
+        type=_integer("--samples", 20_000),
+        default=256,
+        help="QMC samples, up to 20000 (default 256)",
     )
     p.add_argument(
         "--replicates", type=_integer("--replicates", 64), default=8, help="scrambled replicates (default 8)"
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the scrambling (default 0)")
+    p.add_argument(
+        "--seed",
+        type=_at_least_integer("--seed", 0),
+        default=0,
+        help="seed of the scrambling, >= 0 (default 0)",
+    )
     p.add_argument(
         "--executor", metavar="processes|dask://host:port", help="where to run the samples (default here)"
     )

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from collections.abc import Mapping
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -149,9 +150,10 @@ def _speeds(values: dict, names: tuple[str, ...], order: int, speed_range, close
     and the eigenvalue solves of each sample (rows of `samples`)."""
     out = np.full((samples.shape[0], 3), np.nan)
     base = Parameters.from_values(values)
+    assembly = Model.build(base, order).assembly  # reused while the span stays put
     for i, row in enumerate(samples):
         try:
-            model = Model.build(base.replace(**dict(zip(names, row.tolist()))), order)
+            model = Model.build(base.replace(**dict(zip(names, row.tolist()))), order, assembly=assembly)
         except (ParameterError, ArithmeticError, np.linalg.LinAlgError):
             continue
         solves = 0
@@ -236,14 +238,22 @@ class RobustFlutter:
 
 def qmc_samples(uncertain: tuple[Uncertain, ...], samples: int, replicates: int, seed: int = 0) -> np.ndarray:
     """Parameter values (R, M, d): R scrambled Sobol' replicates of M = samples / R points each."""
-    if replicates < 2 or samples < 2 * replicates:
-        raise ParameterError(f"samples = {samples}: need at least 2 replicates of 2 samples each")
+    if isinstance(replicates, bool) or not isinstance(replicates, (int, np.integer)) or replicates < 2:
+        raise ParameterError(
+            f"replicates = {replicates!r}: need an integer >= 2 (the confidence interval is over them)"
+        )
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2 * replicates:
+        raise ParameterError(f"samples = {samples!r}: need an integer >= 2 per replicate ({2 * replicates})")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ParameterError(f"seed = {seed!r}: must be an integer >= 0")
     per = samples // replicates
     rng = np.random.default_rng(seed)
     out = np.empty((replicates, per, len(uncertain)))
     for k in range(replicates):
         sobol = scipy.stats.qmc.Sobol(len(uncertain), scramble=True, seed=rng)
-        u = np.clip(sobol.random(per), 1e-12, 1 - 1e-12)
+        with warnings.catch_warnings():  # counts other than powers of two: still unbiased, less balanced
+            warnings.simplefilter("ignore", UserWarning)
+            u = np.clip(sobol.random(per), 1e-12, 1 - 1e-12)
         out[k] = np.stack([p.values(u[:, j]) for j, p in enumerate(uncertain)], axis=1)
     return out
 

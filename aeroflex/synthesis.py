@@ -192,7 +192,7 @@ def _riccati_gain(a, b, q, r, what: str, airspeed: float) -> np.ndarray:
     try:
         gain, _, _ = control.lqr(a, b, q, r)
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        reason = " ".join(str(exc).split()) or type(exc).__name__
         raise NumericalError(
             f"{what} design at {airspeed:g} m/s: no stabilizing Riccati solution ({reason}); modes the "
             "actuators cannot reach are not damped (e.g. the lag states at zero airspeed)"

@@ -25,6 +25,7 @@ from aeroflex.flutter import flutter_boundary
 from aeroflex.gusts import gust_history, tuned_gust, turbulence, turbulence_record
 from aeroflex.lyapunov import computed_certificate, least_K
 from aeroflex.pk import pk_flutter
+from aeroflex.robust import DEFAULT_UNCERTAINTY, robust_flutter, uncertainty_from
 from aeroflex.spectrum import relative_mismatch
 from aeroflex.sweep import abscissa_map
 from benchmarks.fem_peer import closed_loop_matrix, refine
@@ -242,6 +243,42 @@ def gust_cost() -> dict:
     }
 
 
+def robust_cost() -> dict:
+    """2 000 flutter-speed samples of the Goland wing (EI, GJ, x_c within ±10 %, N = 4) in one process
+    against a local Dask cluster of two single-threaded worker processes (started and warmed up before
+    the clock runs): the parallel efficiency, and the eigenvalue solves per sample against the flutter
+    finder's own count on the nominal wing."""
+    import distributed
+
+    params = preset("goland")
+    uncertain = uncertainty_from(DEFAULT_UNCERTAINTY, params)
+    options = dict(samples=2000, replicates=8, order=4, speed_range=(0.0, 300.0), closed_loop=False)
+    start = time.perf_counter()
+    serial = robust_flutter(params, uncertain, **options)
+    serial_s = time.perf_counter() - start
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        executor = client.get_executor()
+        robust_flutter(params, uncertain, executor=executor, chunk_size=4, **(options | {"samples": 16}))
+        start = time.perf_counter()
+        parallel = robust_flutter(params, uncertain, executor=executor, chunk_size=50, **options)
+        parallel_s = time.perf_counter() - start
+    nominal = flutter_boundary(Model.build(params, 4), (0.0, 300.0), closed_loop=False).solves
+    return {
+        "robust_samples": int(serial.open_loop.size),
+        "robust_serial_s": serial_s,
+        "robust_dask_s": parallel_s,
+        "robust_efficiency": serial_s / (2 * parallel_s),
+        "robust_same_results": bool(np.array_equal(serial.open_loop, parallel.open_loop)),
+        "robust_solves_per_sample": float(serial.solves.mean()),
+        "robust_nominal_solves": nominal,
+    }
+
+
 TARGETS = {
     "sweep_overhead_ratio": ("<=", 1.3),
     "flutter_solves": ("<=", 40),
@@ -251,6 +288,7 @@ TARGETS = {
     "unsteady_sweep_overhead_ratio": ("<=", 1.3),
     "tuned_gust_cost_ratio": ("<=", 3.0),
     "turbulence_cost_ratio": ("<=", 0.01),
+    "robust_efficiency": (">=", 0.8),
 }
 
 
@@ -267,6 +305,7 @@ def main() -> None:
     result |= computed_certificate_cost(model)
     result |= unsteady_cost()
     result |= gust_cost()
+    result |= robust_cost()
     result["targets_met"] = {
         key: (result[key] <= bound if op == "<=" else result[key] >= bound)
         for key, (op, bound) in TARGETS.items()
@@ -319,6 +358,17 @@ def main() -> None:
             f"(RMS to {100 * result['turbulence_rms_error']:.2f} %)",
             f"{result['turbulence_cost_ratio']:.4f}",
             "<= 0.01",
+        ),
+        (
+            f"robust flutter, {result['robust_samples']} samples: Dask 2 workers, parallel efficiency "
+            f"({result['robust_serial_s']:.0f} s / 2 x {result['robust_dask_s']:.0f} s)",
+            f"{result['robust_efficiency']:.2f}",
+            ">= 0.8",
+        ),
+        (
+            f"  solves per sample / the flutter finder's on the nominal wing ({result['robust_nominal_solves']})",
+            f"{result['robust_solves_per_sample']:.1f}",
+            "",
         ),
         (
             "sweep peak memory, 10^4 / 10^3 points",

@@ -81,6 +81,18 @@ def extreme(option: str, value: float) -> list[str]:
         "gust-amplitude": ["gust", "--order", "3", "--json", "--profile", "1-cos", f"--amplitude={v}"],
         "gust-duration": ["gust", "--order", "3", "--json", "--profile", "step", "--duration", v],
         "turbulence-airspeed": ["gust", "--order", "3", "--json", "--profile", "turbulence", "--airspeed", v],
+        "design-airspeed": [
+            "design",
+            "--order",
+            "3",
+            "--json",
+            "--method",
+            "lqg",
+            "--modes",
+            "1",
+            "--airspeed",
+            v,
+        ],
     }[option]
 
 
@@ -101,6 +113,7 @@ def extreme(option: str, value: float) -> list[str]:
             "gust-amplitude",
             "gust-duration",
             "turbulence-airspeed",
+            "design-airspeed",
         ]
     ),
     value=magnitudes,
@@ -132,6 +145,8 @@ def test_json_outputs_are_strict(capsys, tmp_path):
         ["flutter", "--json", "--order", "3", "--k1-grid", "0:5000:2", "--k2-grid", "0:2500:2", "--quiet"],
         ["gust", "--json", "--order", "3", "--profile", "turbulence"],
         ["gust", "--json", "--order", "3", "--profile", "tuned", "--preset", "goland"],
+        ["design", "--json", "--order", "3", "--method", "hinf", "--modes", "2"],
+        ["robust", "--json", "--order", "3", "--samples", "4", "--replicates", "2", "--quiet"],
     ):
         status, out, err = run(capsys, *args)
         assert status == 0 and err == "", err
