@@ -305,7 +305,6 @@ def _pencil_derivative(
     model: Model, name: str, speed_ratio: float, closed: bool
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(∂F/∂p, ∂E/∂p)`` of the (closed-loop) pencil at a speed ratio, by the complex step."""
-    value = getattr(model.parameters.controller, name, None)
     nominal = model.parameters.values()[name]
     step = 1e-30 * max(abs(float(nominal)), 1e-3)
     moved = _complex_parameters(model.parameters, name, 1j * step)
@@ -315,7 +314,6 @@ def _pencil_derivative(
         c = moved.controller
         gain = np.array([[c.k1 * c.eps1, 0.0, c.k1, 0.0], [0.0, c.k2 * c.eps2, 0.0, c.k2]])
         f = f - pencil.g @ gain @ pencil.h
-    del value
     return f.imag / step, pencil.e.imag / step
 
 

@@ -51,6 +51,9 @@ __all__ = [
     "spillover",
     "full_models",
     "comparison_table",
+    "disk_margin",
+    "peak_effort",
+    "safe_modes",
 ]
 
 METHODS = ("pd", "lqr", "lqg", "hinf")
@@ -232,10 +235,9 @@ def _hinf(model: Model, airspeed: float, weights: Weights) -> control.StateSpace
         np.block([[d_zw, d_zu], [d_yw, np.zeros((4, 2))]]),
     )
     try:
-        k, _, gamma, _ = control.hinfsyn(general, 4, 2)
+        k, _, _, _ = control.hinfsyn(general, 4, 2)
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         raise NumericalError(f"H-infinity synthesis failed on this reduced model ({exc})") from None
-    del gamma
     return _controller(k.A, k.B, -k.C, -k.D, "hinf")
 
 
@@ -354,9 +356,7 @@ class Spillover:
         }
 
 
-def _mode_damping(
-    family_labels, n: int, values: np.ndarray, vectors: np.ndarray, modes: int
-) -> dict[int, complex]:
+def _mode_damping(n: int, values: np.ndarray, vectors: np.ndarray, modes: int) -> dict[int, complex]:
     """The eigenvalue (upper half-plane, rightmost) that carries most of each structural mode's energy."""
     energy = np.abs(vectors[:n]) ** 2 + np.abs(vectors[n : 2 * n]) ** 2
     owner = np.argmax(energy, axis=0)
@@ -381,10 +381,8 @@ def spillover(design: Design, models: dict[str, Model] | None = None) -> list[Sp
         open_values, open_vectors = np.linalg.eig(a_open)
         closed_values, closed_vectors = np.linalg.eig(a_closed)
         cutoff = kelvin_voigt_cutoff(model.parameters)
-        before = _mode_damping(model.mode_labels, n, open_values, open_vectors, converged)
-        after = _mode_damping(
-            model.mode_labels, n, closed_values, closed_vectors[: model.state_size], converged
-        )
+        before = _mode_damping(n, open_values, open_vectors, converged)
+        after = _mode_damping(n, closed_values, closed_vectors[: model.state_size], converged)
         losing = tuple(
             model.mode_labels[j]
             for j in range(design.modes, converged)
