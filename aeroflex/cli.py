@@ -497,6 +497,10 @@ def _gust_checks(args: argparse.Namespace) -> None:
         raise CLIError(
             f"--gradient applies to --profile 1-cos only (the tuned search sweeps it); got --profile {args.profile}"
         )
+    if args.exact_aerodynamics and args.profile != "turbulence":
+        raise CLIError(
+            f"--exact-aerodynamics applies to --profile turbulence only; got --profile {args.profile}"
+        )
     if args.spectrum is not None and args.profile != "turbulence":
         raise CLIError(f"--spectrum applies to --profile turbulence only; got --profile {args.profile}")
     if args.profile == "turbulence" and (args.duration is not None or args.time_step is not None):
@@ -524,7 +528,11 @@ def _cmd_gust(args: argparse.Namespace) -> None:
         model = _model(args, params)
         if args.profile == "turbulence":
             result = turbulence(
-                model, spectrum=args.spectrum or "von-karman", intensity=args.amplitude, **common
+                model,
+                spectrum=args.spectrum or "von-karman",
+                intensity=args.amplitude,
+                exact=args.exact_aerodynamics,
+                **common,
             )
             table = result.psd_frame()
         elif args.profile == "tuned":
@@ -1018,6 +1026,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--spectrum", choices=["von-karman", "dryden"], help="turbulence spectrum (default von-karman)"
+    )
+    p.add_argument(
+        "--exact-aerodynamics",
+        action="store_true",
+        help="turbulence: integrate with Theodorsen's C(k) and Sears' function instead of the lag states",
     )
 
     p = _subcommand(

@@ -25,7 +25,7 @@ import pandas as pd
 import scipy.linalg
 
 from .limits import check_memory
-from .loads import LOADS, gust_loop
+from .loads import LOADS, exact_gust_response, gust_loop
 from .model import INPUTS, Model
 from .parameters import MAX_MAGNITUDE, Controller, ParameterError
 from .simulate import convolve, hold_kernel
@@ -578,16 +578,19 @@ def turbulence(
     flight_profile_factor: float = 1.0,
     intensity: float | None = None,
     scale: float = SCALE_LENGTH,
-    controller: Controller | None = None,
+    controller: Controller | control.StateSpace | None = None,
     closed_loop: bool = True,
     psd: bool = True,
+    exact: bool = False,
 ) -> Turbulence:
     """Ā, N₀ and the design loads U_σ Ā of CS-25.341(b) at airspeed U (m/s).
 
     ``spectrum="dryden"`` solves a Lyapunov equation of the loop with the rational shaping filter
     (exact); ``"von-karman"`` integrates ``|H(iω)|² Φ(ω)`` over frequency on a grid that resolves every
-    resonance. `intensity` overrides U_σ (m/s TAS). The wing must be stable at U. ``psd=False`` skips
-    the PSDs of a Dryden run (its statistics do not need them; `Turbulence.psd` is then empty).
+    resonance. With ``exact=True`` H is the exact-aerodynamics response (Theodorsen's C(k) and Sears'
+    function, `aeroflex.loads.exact_gust_response`) and both spectra are integrated. `intensity`
+    overrides U_σ (m/s TAS). The wing must be stable at U. ``psd=False`` skips the PSDs of a Dryden
+    run (its statistics do not need them; `Turbulence.psd` is then empty).
     """
     if spectrum not in SPECTRA:
         raise ParameterError(f"spectrum = {spectrum!r}: must be one of {', '.join(SPECTRA)}")
@@ -604,20 +607,27 @@ def turbulence(
         if intensity is None
         else _check_amplitude(intensity)
     )
-    omega = _frequency_grid(loop, airspeed, scale) if psd or spectrum == "von-karman" else np.zeros(0)
-    response = (
-        np.abs(loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T) ** 2
-        if omega.size
-        else np.zeros((0, 7))
-    )
-    shape = (von_karman if spectrum == "von-karman" else dryden)(omega, airspeed, 1.0, scale)
-    if spectrum == "dryden":
-        sigma, rate = _lyapunov(loop, dryden_filter(airspeed, 1.0, scale))
-        method = "Lyapunov equation"
+    integrate = exact or spectrum == "von-karman"
+    omega = _frequency_grid(loop, airspeed, scale) if psd or integrate else np.zeros(0)
+    if not omega.size:
+        response = np.zeros((0, 7))
+    elif exact:
+        response = (
+            np.abs(
+                exact_gust_response(model, airspeed, omega, controller=controller, closed_loop=closed_loop)
+            )
+            ** 2
+        )
     else:
+        response = np.abs(loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T) ** 2
+    shape = (von_karman if spectrum == "von-karman" else dryden)(omega, airspeed, 1.0, scale)
+    if integrate:
         sigma = np.sqrt(_integrate(omega, response * shape[:, None]))
         rate = np.sqrt(_integrate(omega, response * (shape * omega**2)[:, None]))
-        method = "frequency-domain integration"
+        method = "frequency-domain integration" + (", exact C(k) and Sears" if exact else "")
+    else:
+        sigma, rate = _lyapunov(loop, dryden_filter(airspeed, 1.0, scale))
+        method = "Lyapunov equation"
     with np.errstate(divide="ignore", invalid="ignore"):
         n0 = np.where(sigma > 0, rate / (2 * math.pi * sigma), np.nan)
     gust_psd = u_sigma**2 * shape

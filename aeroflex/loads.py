@@ -26,7 +26,7 @@ from .aerodynamics import KUSSNER
 from .model import INPUTS, OUTPUTS, Model, tested_matrices
 from .parameters import Controller, ParameterError
 
-__all__ = ["LOADS", "ROUTES", "GUST_INPUT", "gust_plant", "gust_loop", "gust_lag_size"]
+__all__ = ["LOADS", "ROUTES", "GUST_INPUT", "gust_plant", "gust_loop", "gust_lag_size", "exact_gust_response"]
 
 GUST_INPUT = "w_gust"
 LOADS = ("root_bending_moment", "root_shear", "root_torque", "tip_deflection", "tip_twist")
@@ -203,3 +203,81 @@ def gust_loop(
         states=list(plant.state_labels) + names,
         name=f"gust_{loop}_loop_{model.parameters.name}",
     )
+
+
+def exact_gust_response(
+    model: Model,
+    airspeed: float,
+    omega,
+    *,
+    controller: Controller | control.StateSpace | None = None,
+    closed_loop: bool = True,
+) -> np.ndarray:
+    """Frequency response from the gust to `LOADS` and the effort with the exact unsteady
+    aerodynamics: Theodorsen's C(k) on the motion and Sears' function on the gust (referred to the
+    leading edge, ``S(k) e^{−ik}``), k = ωb/U; root loads by force summation.
+
+    Per frequency, in the in-vacuo modal coordinates z (q = Φ z, all the model's modes),
+    ``[−ω²(I + Φᵀ M_a Φ) + iω Φᵀ(D_kv + U D_nc − U C R S_v)Φ + Ω² − U² C ΦᵀR S_d Φ + Φᵀ B Γ(ω)] z
+    = U S e^{−ik} Φᵀ g w_g``, with Γ the law ``u = −C(iω)[y; iω y]`` at the tip. For the coefficient
+    law (no wake memory) this is the state-space response itself.
+
+    Parameters
+    ----------
+    model : Model
+    airspeed : float
+        m/s, > 0.
+    omega : array_like, shape (F,)
+        rad/s, ≥ 0.
+
+    Returns
+    -------
+    ndarray of complex, shape (F, 7)
+        Per m/s of gust: `LOADS`, then ``L_tip, M_tip``.
+    """
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
+    if model.strip is None:
+        return loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T
+    from .aerodynamics import sears, theodorsen
+
+    airspeed = float(airspeed)
+    strip, root = model.strip, model.strip_on(model.assembly.root)
+    phi, tip = model.modes, model._raw["tip"]
+    k = omega * strip.semichord / airspeed
+    c, gust = theodorsen(k), sears(k) * np.exp(-1j * k)
+    s = 1j * omega[:, None, None]
+    downwash = s * strip.rate + airspeed * strip.displacement  # w_q = (iω S_v + U S_d) q
+    forces = (
+        -s * (model._raw["kelvin_voigt"] + airspeed * strip.damping)
+        + airspeed * c[:, None, None] * strip.circulation @ downwash
+    )
+    dynamic = s**2 * (model._raw["mass"] + strip.mass) + model._raw["stiffness"] - forces  # Z(ω) on q
+    law = _tip_law(model, controller, closed_loop, omega)  # (F, 2, 4)
+    measure = np.concatenate([np.broadcast_to(tip.T, (omega.size, 2, tip.shape[0])), s * tip.T], axis=1)
+    feedback = law @ measure  # u = −Γ q
+    dynamic = dynamic + tip @ feedback
+    rhs = airspeed * gust[:, None] * strip.gust[None, :]
+    modal = np.linalg.solve(phi.T @ dynamic @ phi, (phi.T @ rhs[..., None]))  # (F, n, 1)
+    q = (phi @ modal)[..., 0]
+    u = -(feedback @ q[..., None])[..., 0]
+    root_tests = tested_matrices(model.parameters, model.assembly, model.assembly.root)
+    inertia = root_tests["mass"] + root.mass
+    root_downwash = (downwash @ q[..., None])[..., 0]
+    loads = (
+        -(s[..., 0] ** 2) * (q @ inertia.T)
+        - airspeed * (s[..., 0] * q) @ root.damping.T
+        + airspeed * c[:, None] * (root_downwash @ root.circulation.T)
+        + airspeed * gust[:, None] * root.gust[None, :]
+        + u @ root_tests["tip"].T
+    )
+    tips = q @ tip
+    return np.hstack([loads[:, [1, 0, 2]], tips, u])
+
+
+def _tip_law(model: Model, controller, closed_loop: bool, omega: np.ndarray) -> np.ndarray:
+    """C(iω), shape (F, 2, 4), of the tip law u = −C(iω) y (zero in open loop)."""
+    if isinstance(controller, control.StateSpace):
+        return np.moveaxis(controller.frequency_response(omega, squeeze=False).complex, -1, 0)
+    gain = model.feedback_gain(controller) if closed_loop else np.zeros((2, 4))
+    return np.broadcast_to(gain.astype(complex), (omega.size, 2, 4))

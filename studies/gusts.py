@@ -78,13 +78,21 @@ def _histories(page: Page, model: Model, gradients: int) -> None:
 
 def _turbulence(page: Page, model: Model) -> None:
     runs = [turbulence(model, airspeed=GOLAND_SPEED, closed_loop=c) for c in (False, True)]
+    exact = [turbulence(model, airspeed=GOLAND_SPEED, closed_loop=c, exact=True) for c in (False, True)]
     plot = load_psd_plot(runs)
     plot.figure.suptitle(f"Von Kármán turbulence, U_σ = 27.43 m/s, U = {GOLAND_SPEED:g} m/s")
     page.figure(plot.figure, "psd", "PSD of the root bending moment and torque in von Kármán turbulence")
-    frames = [r.to_frame().assign(loop=loop) for loop, r in zip(("open", "closed"), runs)]
-    table = pd.concat(frames)[["loop", "output", "A_bar", "N0", "design_load"]]
+    frames = [
+        r.to_frame().assign(loop=loop, A_bar_exact=e.a_bar)
+        for loop, r, e in zip(("open", "closed"), runs, exact)
+    ]
+    table = pd.concat(frames)[["loop", "output", "A_bar", "N0", "design_load", "A_bar_exact"]]
     page.table(
-        table, "turbulence", "Ā (per m/s), N₀ (Hz) and design load U_σ Ā of each output", floatfmt=".5g"
+        table,
+        "turbulence",
+        "Ā (per m/s), N₀ (Hz) and design load U_σ Ā of each output (lag states), and Ā with the exact "
+        "C(k) and Sears' function in the frequency domain",
+        floatfmt=".5g",
     )
 
 

@@ -193,6 +193,7 @@ def test_cli_turbulence_json(capsys):
         (["--profile", "tuned", "--gradient", "30"], "--gradient applies"),
         (["--profile", "1-cos", "--gradient", "5"], "--gradient = 5"),
         (["--profile", "step", "--spectrum", "dryden"], "--spectrum applies"),
+        (["--profile", "tuned", "--exact-aerodynamics"], "--exact-aerodynamics applies"),
         (["--altitude", "20000"], "--altitude"),
         (["--airspeed", "0"], "airspeed > 0"),
         (["--airspeed", "1e-300", "--profile", "1-cos"], "samples"),

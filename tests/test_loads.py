@@ -159,3 +159,43 @@ def test_first_order_hold_is_exact_for_a_ramp():
     times = np.linspace(0.0, 2.0, 5)
     states = propagate(np.array([[-1.0]]), np.array([[1.0]]), np.zeros(1), 0.5, times[:, None])
     np.testing.assert_allclose(states[:, 0], times - 1 + np.exp(-times), atol=1e-15)
+
+
+def test_exact_response_is_sears_on_a_stiff_wing():
+    """With the exact aerodynamics the near-rigid wing's root bending moment is Sears' function times
+    the steady strip value (referred to the leading edge), to the wing's flexibility."""
+    from aeroflex.loads import exact_gust_response
+
+    model, airspeed = stiff_goland(1e4), 100.0
+    b = model.strip.semichord
+    k = np.array([0.05, 0.2, 0.5, 1.0, 2.0])
+    moment = exact_gust_response(model, airspeed, k * airspeed / b, closed_loop=False)[:, 0]
+    expected = sears(k) * np.exp(-1j * k) * steady_strip_moment(model.parameters, airspeed, 1.0)
+    np.testing.assert_allclose(moment, expected, rtol=0.01)
+
+
+@pytest.mark.parametrize("law", ["theodorsen", "quasi-steady"])
+def test_exact_response_meets_the_state_space_at_zero_frequency(law):
+    from aeroflex.loads import exact_gust_response
+
+    model = Model.build(preset("goland").replace(aerodynamics=law, k1=3000.0, k2=3000.0), 8)
+    omega = np.array([0.0])  # C(0) = 1 and S(0) = 1 exactly, as the lag forms have it
+    ours = exact_gust_response(model, 120.0, omega)
+    state_space = gust_loop(model, 120.0).frequency_response(omega, squeeze=False).complex[:, 0, :].T
+    np.testing.assert_allclose(ours[:, :5], state_space[:, :5], rtol=1e-9)
+    if law == "quasi-steady":  # no wake memory: the two are the same model at every frequency
+        omega = np.array([3.0, 30.0, 300.0])
+        np.testing.assert_allclose(
+            exact_gust_response(model, 120.0, omega),
+            gust_loop(model, 120.0).frequency_response(omega, squeeze=False).complex[:, 0, :].T,
+            rtol=1e-9,
+        )
+
+
+def test_exact_turbulence_is_near_the_lag_model():
+    from aeroflex.gusts import turbulence
+
+    model = Model.build(preset("goland"), 8)
+    lags = turbulence(model, airspeed=120.0)
+    exact = turbulence(model, airspeed=120.0, exact=True)
+    np.testing.assert_allclose(exact.a_bar[:5], lags.a_bar[:5], rtol=0.02)  # Jones' Wagner and Küssner forms
