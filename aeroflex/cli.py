@@ -55,31 +55,17 @@ def _number(name: str, text: str) -> float:
     return value
 
 
-def _integer(name: str, upper: int | None = None) -> Callable[[str], int]:
-    allowed = f"an integer from 1 to {upper}" if upper else "an integer >= 1"
+def _integer(name: str, upper: int | None = None, lower: int = 1) -> Callable[[str], int]:
+    """Parser of an integer from `lower` (default 1) to `upper` (default unbounded)."""
+    allowed = f"an integer from {lower} to {upper}" if upper else f"an integer >= {lower}"
 
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be {allowed}") from None
-        if value < 1 or (upper is not None and value > upper):
+        if value < lower or (upper is not None and value > upper):
             raise argparse.ArgumentTypeError(f"{name} = {value}: must be {allowed}")
-        return value
-
-    return parse
-
-
-def _at_least_integer(name: str, lower: int) -> Callable[[str], int]:
-    """Parser of an integer >= `lower`."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} = {text!r}: must be an integer >= {lower}") from None
-        if value < lower:
-            raise argparse.ArgumentTypeError(f"{name} = {value}: must be an integer >= {lower}")
         return value
 
     return parse
@@ -1088,7 +1074,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--seed",
-        type=_at_least_integer("--seed", 0),
+        type=_integer("--seed", lower=0),
         default=0,
         help="seed of the scrambling, >= 0 (default 0)",
     )
