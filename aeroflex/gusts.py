@@ -544,10 +544,10 @@ def _lyapunov(loop: control.StateSpace, shaping: control.StateSpace) -> tuple[np
     return sigma, np.where(direct, np.inf, rate)
 
 
-def _frequency_grid(loop: control.StateSpace, airspeed: float, scale: float) -> np.ndarray:
-    """Log-spaced rad/s from well below the gust's corner to well above the fastest pole, refined
-    around every lightly damped pole (points ``Im λ + |Re λ| tan θ``), so resonances are resolved."""
-    poles = np.linalg.eigvals(loop.A)
+def _frequency_grid(poles: np.ndarray, airspeed: float, scale: float) -> np.ndarray:
+    """Log-spaced rad/s from well below the gust's corner to well above the fastest of the loop's
+    `poles`, refined around every lightly damped one (points ``Im λ + |Re λ| tan θ``), so resonances
+    are resolved."""
     low = 1e-3 * airspeed / scale
     high = 1e2 * max(np.abs(poles).max(), airspeed / scale)
     grid = [np.geomspace(low, high, 2000)]
@@ -596,7 +596,8 @@ def turbulence(
         raise ParameterError(f"spectrum = {spectrum!r}: must be one of {', '.join(SPECTRA)}")
     airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
-    abscissa = np.linalg.eigvals(loop.A).real.max()
+    poles = np.linalg.eigvals(loop.A)
+    abscissa = poles.real.max()
     if abscissa >= 0:
         raise ParameterError(
             f"airspeed = {airspeed:g} m/s: the wing is not stable there (spectral abscissa {abscissa:.3g} 1/s); "
@@ -608,7 +609,7 @@ def turbulence(
         else _check_amplitude(intensity)
     )
     integrate = exact or spectrum == "von-karman"
-    omega = _frequency_grid(loop, airspeed, scale) if psd or integrate else np.zeros(0)
+    omega = _frequency_grid(poles, airspeed, scale) if psd or integrate else np.zeros(0)
     if not omega.size:
         response = np.zeros((0, 7))
     elif exact:

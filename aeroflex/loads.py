@@ -26,7 +26,17 @@ from .aerodynamics import KUSSNER
 from .model import INPUTS, OUTPUTS, Model, tested_matrices
 from .parameters import Controller, ParameterError
 
-__all__ = ["LOADS", "ROUTES", "GUST_INPUT", "gust_plant", "gust_loop", "gust_lag_size", "exact_gust_response"]
+__all__ = [
+    "LOADS",
+    "ROUTES",
+    "GUST_INPUT",
+    "gust_plant",
+    "gust_loop",
+    "gust_lag_size",
+    "exact_gust_response",
+    "tip_law",
+    "closed_loop_blocks",
+]
 
 GUST_INPUT = "w_gust"
 LOADS = ("root_bending_moment", "root_shear", "root_torque", "tip_deflection", "tip_twist")
@@ -43,6 +53,15 @@ def _check_route(route: str) -> str:
     if route not in ROUTES:
         raise ParameterError(f"route = {route!r}: must be one of {', '.join(ROUTES)}")
     return route
+
+
+def _gust_airspeed(model: Model, airspeed: float | None) -> float:
+    """The airspeed (m/s, default U_ref) checked for a gust: positive and in the accepted range."""
+    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    if not airspeed > 0:
+        raise ParameterError(f"airspeed = {airspeed!r} m/s: a gust needs an airspeed > 0")
+    model.speed_ratio(airspeed)  # checks the range
+    return airspeed
 
 
 def _dynamics(model: Model, airspeed: float) -> tuple[np.ndarray, np.ndarray]:
@@ -133,10 +152,7 @@ def gust_plant(
         How the root loads are computed (module docstring).
     """
     _check_route(route)
-    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
-    if not airspeed > 0:
-        raise ParameterError(f"airspeed = {airspeed!r} m/s: a gust needs an airspeed > 0")
-    model.speed_ratio(airspeed)  # checks the range
+    airspeed = _gust_airspeed(model, airspeed)
     a, b = _dynamics(model, airspeed)
     n, m = model.size, model.state_size
     measured = np.zeros((4, a.shape[0]))
@@ -162,6 +178,24 @@ def gust_plant(
     )
 
 
+def tip_law(
+    model: Model, controller: Controller | control.StateSpace | None = None, closed_loop: bool = True
+) -> control.StateSpace:
+    """The tip law ``u = −C(s) y`` as a state space: a given controller, or the static PD gain of a
+    `Controller` (default the parameter set's; zero in open loop)."""
+    if isinstance(controller, control.StateSpace):
+        return controller
+    gain = model.feedback_gain(controller) if closed_loop else np.zeros((2, 4))
+    return control.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((2, 0)), gain)
+
+
+def closed_loop_blocks(a: np.ndarray, b: np.ndarray, c: np.ndarray, law: control.StateSpace) -> np.ndarray:
+    """``[[A − B D_c C, −B C_c], [B_c C, A_c]]``: the plant ``ẋ = A x + B u``, ``y = C x`` under the law
+    ``u = −C(s) y``; plant states, then the law's."""
+    ac, bc, cc, dc = law.A, law.B, law.C, law.D
+    return np.block([[a - b @ dc @ c, -b @ cc], [bc @ c, ac]])
+
+
 def gust_loop(
     model: Model,
     airspeed: float | None = None,
@@ -179,17 +213,13 @@ def gust_loop(
     the controller, formed directly; the state is the plant's, then the controller's.
     """
     plant = gust_plant(model, airspeed, route=route)
-    if isinstance(controller, control.StateSpace):
-        ac, bc, cc, dc = controller.A, controller.B, controller.C, controller.D
-        names = [f"controller[{i}]" for i in range(controller.nstates)]
-    else:
-        gain = model.feedback_gain(controller) if closed_loop else np.zeros((2, 4))
-        ac, bc, cc, dc = np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((2, 0)), gain
-        names = []
+    law = tip_law(model, controller, closed_loop)
+    ac, cc, dc = law.A, law.C, law.D
+    names = [f"controller[{i}]" for i in range(law.nstates)]
     a, b, c, d = plant.A, plant.B, plant.C, plant.D
     measured = c[:4]  # y = C_m x (no feedthrough); u = −(C_c x_c + D_c y)
     effort = np.hstack([-dc @ measured, -cc])
-    a_cl = np.block([[a - b[:, :2] @ dc @ measured, -b[:, :2] @ cc], [bc @ measured, ac]])
+    a_cl = closed_loop_blocks(a, b[:, :2], measured, law)
     b_cl = np.vstack([b[:, 2:], np.zeros((ac.shape[0], 1))])
     c_loads = np.hstack([c[4:], np.zeros((c.shape[0] - 4, ac.shape[0]))]) + d[4:, :2] @ effort
     loop = "closed" if closed_loop else "open"
@@ -236,12 +266,12 @@ def exact_gust_response(
         Per m/s of gust: `LOADS`, then ``L_tip, M_tip``.
     """
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
-    loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
     if model.strip is None:
+        loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
         return loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T
     from .aerodynamics import sears, theodorsen
 
-    airspeed = float(airspeed)
+    airspeed = _gust_airspeed(model, airspeed)
     strip, root = model.strip, model.strip_on(model.assembly.root)
     phi, tip = model.modes, model._raw["tip"]
     k = omega * strip.semichord / airspeed
@@ -253,7 +283,8 @@ def exact_gust_response(
         + airspeed * c[:, None, None] * strip.circulation @ downwash
     )
     dynamic = s**2 * (model._raw["mass"] + strip.mass) + model._raw["stiffness"] - forces  # Z(ω) on q
-    law = _tip_law(model, controller, closed_loop, omega)  # (F, 2, 4)
+    response = tip_law(model, controller, closed_loop).frequency_response(omega, squeeze=False)
+    law = np.moveaxis(response.complex, -1, 0)  # C(iω), (F, 2, 4)
     measure = np.concatenate([np.broadcast_to(tip.T, (omega.size, 2, tip.shape[0])), s * tip.T], axis=1)
     feedback = law @ measure  # u = −Γ q
     dynamic = dynamic + tip @ feedback
@@ -273,11 +304,3 @@ def exact_gust_response(
     )
     tips = q @ tip
     return np.hstack([loads[:, [1, 0, 2]], tips, u])
-
-
-def _tip_law(model: Model, controller, closed_loop: bool, omega: np.ndarray) -> np.ndarray:
-    """C(iω), shape (F, 2, 4), of the tip law u = −C(iω) y (zero in open loop)."""
-    if isinstance(controller, control.StateSpace):
-        return np.moveaxis(controller.frequency_response(omega, squeeze=False).complex, -1, 0)
-    gain = model.feedback_gain(controller) if closed_loop else np.zeros((2, 4))
-    return np.broadcast_to(gain.astype(complex), (omega.size, 2, 4))

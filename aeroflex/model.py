@@ -89,9 +89,26 @@ class Pencil:
     h: np.ndarray
 
 
-def raw_pencil(p: Parameters, a: Assembly) -> Pencil:
-    """The `Pencil` of a parameter set on an assembly (any real or complex parameter values)."""
-    raw = _structural_matrices(p, a)
+def _strip(aero, test: Projection) -> StripMatrices | None:
+    """Theodorsen's strip loads of an aerodynamic model tested with `test` (None for the coefficient law)."""
+    if not aero.unsteady:
+        return None
+    return strip_matrices(
+        test,
+        air_density=aero.air_density,
+        chord=aero.chord,
+        elastic_axis=aero.elastic_axis,
+        lift_slope=aero.lift_slope,
+    )
+
+
+def raw_pencil(
+    p: Parameters, a: Assembly, raw: dict | None = None, strip: StripMatrices | None = None
+) -> Pencil:
+    """The `Pencil` of a parameter set on an assembly (any real or complex parameter values); `raw`
+    and `strip` are its Galerkin and strip matrices when already at hand."""
+    raw = _structural_matrices(p, a) if raw is None else raw
+    strip = _strip(p.aero, a.galerkin) if strip is None else strip
     n = 2 * a.order
     aero = p.aero
     lag = lag_approximation(aero.lags) if aero.unsteady else None
@@ -114,13 +131,6 @@ def raw_pencil(p: Parameters, a: Assembly) -> Pencil:
         f1[qdot, qdot] = raw["aero_damping"]
         f2[qdot, q] = raw["aero_stiffness"]
         return Pencil(e, f0, f1, f2, g, h)
-    strip = strip_matrices(
-        a.galerkin,
-        air_density=aero.air_density,
-        chord=aero.chord,
-        elastic_axis=aero.elastic_axis,
-        lift_slope=aero.lift_slope,
-    )
     u, b = aero.U_ref, strip.semichord
     e[qdot, qdot] += strip.mass
     f1[qdot, qdot] = u * (-strip.damping + lag.c_inf * strip.circulation @ strip.rate)
@@ -245,7 +255,8 @@ class Model:
                 "positive definite in double precision"
             )
         n_all = inv_omega2.size
-        if modes is not None and not (isinstance(modes, (int, np.integer)) and 1 <= modes <= n_all):
+        valid = isinstance(modes, (int, np.integer)) and not isinstance(modes, bool) and 1 <= modes <= n_all
+        if modes is not None and not valid:
             raise ParameterError(f"modes = {modes!r}: must be an integer from 1 to {n_all} (2 x order)")
         keep = n_all if modes is None else int(modes)
         inv_omega2, vectors = inv_omega2[:keep], vectors[:, :keep]
@@ -308,16 +319,7 @@ class Model:
 
     def strip_on(self, test: Projection) -> StripMatrices | None:
         """Theodorsen's strip loads tested with `test` (None for the coefficient law)."""
-        aero = self.parameters.aero
-        if not aero.unsteady:
-            return None
-        return strip_matrices(
-            test,
-            air_density=aero.air_density,
-            chord=aero.chord,
-            elastic_axis=aero.elastic_axis,
-            lift_slope=aero.lift_slope,
-        )
+        return _strip(self.parameters.aero, test)
 
     @property
     def lag_size(self) -> int:
@@ -332,7 +334,7 @@ class Model:
     @cached_property
     def pencil(self) -> Pencil:
         """The model in raw coordinates (`raw_pencil`)."""
-        return raw_pencil(self.parameters, self.assembly)
+        return raw_pencil(self.parameters, self.assembly, self._raw, self.strip)
 
     @cached_property
     def to_raw(self) -> np.ndarray:
@@ -348,9 +350,7 @@ class Model:
         """The left eigenvector of the pencil (``yᴴ F = λ yᴴ E``) of a left eigenvector ℓ of the state
         matrix, ``yᴴ = ℓᴴ T⁻¹ E⁻¹``; valid when all 2N modes are kept (T square)."""
         n, size = self.size, 2 * self.order
-        mass = self.pencil.e[size : 2 * size, size : 2 * size].real - (
-            0 if self.strip is None else self.strip.mass
-        )
+        mass = self._raw["mass"]
         y = np.empty(2 * size + self.lag_size, dtype=complex)
         y[:size] = mass @ self.modes @ (self.frequencies * left[:n])  # (ℓ_wᴴ Ω Φᵀ M)ᴴ, M real symmetric
         y[size : 2 * size] = self.modes @ (self.inertia_inverse.T @ left[n : 2 * n])

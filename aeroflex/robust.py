@@ -32,6 +32,8 @@ import scipy.linalg
 import scipy.optimize
 import scipy.stats
 
+from .assembly import assemble
+from .basis import check_order
 from .flutter import flutter_boundary
 from .model import Model, raw_pencil
 from .parameters import NAMES, ParameterError, Parameters
@@ -150,7 +152,7 @@ def _speeds(values: dict, names: tuple[str, ...], order: int, speed_range, close
     and the eigenvalue solves of each sample (rows of `samples`)."""
     out = np.full((samples.shape[0], 3), np.nan)
     base = Parameters.from_values(values)
-    assembly = Model.build(base, order).assembly  # reused while the span stays put
+    assembly = assemble(check_order(order), base.wing.l)  # Model.build reuses it while the span stays put
     for i, row in enumerate(samples):
         try:
             model = Model.build(base.replace(**dict(zip(names, row.tolist()))), order, assembly=assembly)
@@ -311,9 +313,7 @@ def _pencil_derivative(
     pencil = raw_pencil(moved, model.assembly)
     f = pencil.f0 + speed_ratio * pencil.f1 + speed_ratio**2 * pencil.f2
     if closed:
-        c = moved.controller
-        gain = np.array([[c.k1 * c.eps1, 0.0, c.k1, 0.0], [0.0, c.k2 * c.eps2, 0.0, c.k2]])
-        f = f - pencil.g @ gain @ pencil.h
+        f = f - pencil.g @ model.feedback_gain(moved.controller) @ pencil.h
     return f.imag / step, pencil.e.imag / step
 
 
@@ -391,7 +391,11 @@ def sensitivities(
             h = relative_step * (abs(value) if value else 1.0)
             speeds = [
                 flutter_boundary(
-                    Model.build(model.parameters.replace(**{name: value + sign * h}), model.order),
+                    Model.build(
+                        model.parameters.replace(**{name: value + sign * h}),
+                        model.order,
+                        assembly=model.assembly,
+                    ),
                     bnd.speed_range,
                     closed_loop=closed_loop,
                     rtol=1e-12,
@@ -417,7 +421,9 @@ def worst_case(
 
     def speed_and_gradient(x: np.ndarray) -> tuple[float, np.ndarray]:
         values = lo + x * (hi - lo)
-        trial = Model.build(base.replace(**dict(zip(names, values.tolist()))), model.order)
+        trial = Model.build(
+            base.replace(**dict(zip(names, values.tolist()))), model.order, assembly=model.assembly
+        )
         try:
             speed, sens = sensitivities(
                 trial, names, closed_loop=closed_loop, speed_range=speed_range, check=False

@@ -11,6 +11,7 @@ on a scan of the spectral abscissa, refined by Brent's method.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -90,8 +91,8 @@ def pd_schedule(model: Model, airspeeds, *, points: int = 21, span: float = 4.0)
     for u in grid:
         values = abscissa_map(model, airspeed=u, k1=g1, k2=g2).abscissa
         i, j = np.unravel_index(np.argmin(values), values.shape)
-        c = model.parameters.controller
-        gains.append(np.array([[k1[i] * c.eps1, 0.0, k1[i], 0.0], [0.0, k2[j] * c.eps2, 0.0, k2[j]]]))
+        best = dataclasses.replace(model.parameters.controller, k1=k1[i], k2=k2[j])
+        gains.append(model.feedback_gain(best))
     return Schedule(grid, np.array(gains), "scheduled PD law")
 
 

@@ -34,7 +34,7 @@ import pandas as pd
 from .errors import NumericalError
 from .flutter import family_boundary
 from .gusts import tuned_gust
-from .loads import gust_plant
+from .loads import closed_loop_blocks, gust_plant
 from .model import INPUTS, OUTPUTS, AffineFamily, Model
 from .parameters import ParameterError, Parameters
 from .simulate import propagate, static_state
@@ -259,10 +259,7 @@ def design(
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     weights = weights or Weights()
     order = DEFAULT_ORDER if order is None else order
-    full = Model.build(parameters, order)
-    if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or not 1 <= modes <= full.size:
-        raise ParameterError(f"modes = {modes!r}: must be an integer from 1 to {full.size} (2 x order)")
-    reduced = Model.build(parameters, order, modes=int(modes), assembly=full.assembly)
+    reduced = Model.build(parameters, order, modes=modes)  # checks modes against 2N
     airspeed = parameters.aero.U_ref if airspeed is None else float(airspeed)
     reduced.speed_ratio(airspeed)
     if method == "pd":
@@ -284,10 +281,8 @@ def design(
 
 
 def _loop_blocks(model: Model, controller: control.StateSpace, plant_a: np.ndarray) -> np.ndarray:
-    """The closed loop of ``u = −C(s) y`` on a plant matrix: ``[[A − B D_c C, −B C_c], [B_c C, A_c]]``."""
-    b, c = model.state_input_matrix, model.output_matrix
-    ac, bc, cc, dc = controller.A, controller.B, controller.C, controller.D
-    return np.block([[plant_a - b @ dc @ c, -b @ cc], [bc @ c, ac]])
+    """The closed loop of ``u = −C(s) y`` on a plant matrix of the model (`closed_loop_blocks`)."""
+    return closed_loop_blocks(plant_a, model.state_input_matrix, model.output_matrix, controller)
 
 
 def closed_loop_matrix(
@@ -356,11 +351,11 @@ class Spillover:
         }
 
 
-def _mode_damping(n: int, values: np.ndarray, vectors: np.ndarray, modes: int) -> dict[int, complex]:
+def _mode_damping(
+    family: AffineFamily, values: np.ndarray, vectors: np.ndarray, modes: int
+) -> dict[int, complex]:
     """The eigenvalue (upper half-plane, rightmost) that carries most of each structural mode's energy."""
-    energy = np.abs(vectors[:n]) ** 2 + np.abs(vectors[n : 2 * n]) ** 2
-    owner = np.argmax(energy, axis=0)
-    structural = energy.sum(axis=0) >= 0.5 * np.sum(np.abs(vectors) ** 2, axis=0)
+    owner, structural = family.mode_of(vectors), family.structural(vectors)
     out: dict[int, complex] = {}
     for j in range(modes):
         mine = values[(owner == j) & structural & (values.imag >= 0)]
@@ -374,15 +369,15 @@ def spillover(design: Design, models: dict[str, Model] | None = None) -> list[Sp
     models = models or full_models(design.reduced.parameters, design.reduced.order)
     out = []
     for name, model in models.items():
-        n = model.size
+        family = model.airspeed_family(closed_loop=False)
         converged = model.order  # the upper half of a Galerkin basis's modes is not converged
         a_open = model.state_matrix(design.airspeed, closed_loop=False)
         a_closed = _loop_blocks(model, design.controller, a_open)
         open_values, open_vectors = np.linalg.eig(a_open)
         closed_values, closed_vectors = np.linalg.eig(a_closed)
         cutoff = kelvin_voigt_cutoff(model.parameters)
-        before = _mode_damping(n, open_values, open_vectors, converged)
-        after = _mode_damping(n, closed_values, closed_vectors[: model.state_size], converged)
+        before = _mode_damping(family, open_values, open_vectors, converged)
+        after = _mode_damping(family, closed_values, closed_vectors[: model.state_size], converged)
         losing = tuple(
             model.mode_labels[j]
             for j in range(design.modes, converged)
@@ -460,14 +455,16 @@ def comparison_table(
     order, closed-loop flutter speed (m/s; NaN without one in range), abscissa at the design airspeed
     (1/s), disk margin at the plant input, peak tip effort from the released static deflection under
     `loads` (N, N·m), the tuned-gust peak root bending moment (N·m), and the spillover verdicts."""
-    full = Model.build(parameters, order)
+    models = full_models(parameters, order)
+    full = models[f"N = {order}"]
     speed_range = speed_range or parameters.default_speed_range()
     rows = []
     for method in methods:
         d = design(parameters, method, modes=modes, order=order, airspeed=airspeed, weights=weights)
         family = closed_loop_family(full, d.controller)
         bnd = family_boundary(family, speed_range, right_of=kelvin_voigt_cutoff(parameters), modes=full.order)
-        abscissa = float(np.linalg.eigvals(closed_loop_matrix(full, d.controller, d.airspeed)).real.max())
+        spill = spillover(d, models)
+        abscissa = spill[0].abscissa  # on `full`, at the design airspeed
         stable = abscissa < 0
         effort = peak_effort(full, d.controller, d.airspeed, loads) if stable else np.full(2, np.nan)
         gust = (
@@ -486,7 +483,7 @@ def comparison_table(
                 "peak_L_tip": effort[0],
                 "peak_M_tip": effort[1],
                 "tuned_gust_root_bending_moment": gust,
-                "spillover": "; ".join(f"{s.model}: {s.verdict}" for s in spillover(d)),
+                "spillover": "; ".join(f"{s.model}: {s.verdict}" for s in spill),
             }
         )
     return pd.DataFrame(rows)

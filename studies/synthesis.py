@@ -13,7 +13,7 @@ from aeroflex import Model, preset
 from aeroflex.page import Page
 from aeroflex.robust import DEFAULT_UNCERTAINTY, robust_flutter, sensitivities, uncertainty_from, worst_case
 from aeroflex.scheduling import crossing_table, envelope_table, fixed_schedule, lqr_schedule, pd_schedule
-from aeroflex.synthesis import METHODS, comparison_table, design, spillover
+from aeroflex.synthesis import METHODS, comparison_table, design, full_models, spillover
 
 TITLE = "Synthesis, spillover, gain scheduling and robust flutter"
 
@@ -55,13 +55,14 @@ def _comparison(page: Page, params, order: int) -> None:
 
 def _spillover_by_modes(page: Page, params, order: int, max_modes: int) -> None:
     rows = []
+    models = full_models(params, order)
     for method in METHODS[1:]:
         for r in range(1, max_modes + 1):
             d = design(params, method, modes=r, order=order)
+            verdicts = spillover(d, models)
             row = {"method": method, "modes": r, "reduced_abscissa": d.reduced_abscissa()}
-            for s in spillover(d):
-                row[f"abscissa, {s.model}"] = s.abscissa
-            row["verdict"] = "; ".join(sorted({s.verdict for s in spillover(d)}))
+            row |= {f"abscissa, {s.model}": s.abscissa for s in verdicts}
+            row["verdict"] = "; ".join(sorted({s.verdict for s in verdicts}))
             rows.append(row)
     table = pd.DataFrame(rows)
     safe = {
