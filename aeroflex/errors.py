@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["ParameterError", "NumericalError"]
+__all__ = ["ParameterError", "NumericalError", "one_line"]
 
 
 class ParameterError(ValueError):
@@ -11,3 +11,9 @@ class ParameterError(ValueError):
 
 class NumericalError(ParameterError):
     """A parameter set that is admissible value by value but numerically degenerate as a whole."""
+
+
+def one_line(exc: BaseException) -> str:
+    """An exception's message folded onto one line (a library's multi-line text, as a one-line error
+    carries it), or its type's name."""
+    return " ".join(str(exc).split()) or type(exc).__name__

@@ -31,7 +31,7 @@ import control
 import numpy as np
 import pandas as pd
 
-from .errors import NumericalError
+from .errors import NumericalError, one_line
 from .flutter import family_boundary
 from .gusts import tuned_gust
 from .loads import closed_loop_blocks, gust_plant
@@ -84,6 +84,10 @@ class Weights:
             if not (math.isfinite(value) and 1e-9 <= value <= 1e12):
                 raise ParameterError(f"{name} = {value!r}: must be a finite number from 1e-9 to 1e12")
 
+    def describe(self) -> str:
+        """The weights as the command line names them."""
+        return f"--effort-force {self.force:g} N, --effort-moment {self.moment:g} N·m, --sensor-noise {self.sensor_noise:g}"
+
 
 @dataclass(frozen=True, eq=False)
 class Design:
@@ -100,6 +104,9 @@ class Design:
         ``u = −C(s) y``: inputs the tip measurements, outputs ``L_tip, M_tip``.
     reduced : Model
         The model the design saw.
+    gamma, gamma_optimal : float or None
+        H∞ only: the closed-loop H∞ norm of the scaled design problem, computed from the loop (at
+        most the design level `HINF_MARGIN` γ_opt), and the optimum γ_opt; None for other methods.
     """
 
     method: str
@@ -107,6 +114,8 @@ class Design:
     airspeed: float
     controller: control.StateSpace
     reduced: Model
+    gamma: float | None = None
+    gamma_optimal: float | None = None
 
     @property
     def order(self) -> int:
@@ -114,13 +123,16 @@ class Design:
         return self.controller.nstates
 
     def to_dict(self) -> dict:
-        """``method, modes, airspeed, order, inputs, outputs`` and the matrices ``A, B, C, D``."""
+        """``method, modes, airspeed, order, gamma, gamma_optimal, inputs, outputs`` and the matrices
+        ``A, B, C, D``."""
         c = self.controller
         return {
             "method": self.method,
             "modes": self.modes,
             "airspeed": self.airspeed,
             "order": self.order,
+            "gamma": self.gamma,
+            "gamma_optimal": self.gamma_optimal,
             "inputs": list(OUTPUTS),
             "outputs": list(INPUTS),
             "A": c.A.tolist(),
@@ -133,7 +145,7 @@ class Design:
         """The controller as a NumPy ``.npz`` archive (``A, B, C, D``, names and design data)."""
         buffer = io.BytesIO()
         data = self.to_dict()
-        np.savez(buffer, **{k: np.asarray(v) for k, v in data.items()})
+        np.savez(buffer, **{k: np.asarray(np.nan if v is None else v) for k, v in data.items()})
         return buffer.getvalue()
 
     def toml(self) -> str:
@@ -143,7 +155,8 @@ class Design:
             "[controller]",
         ]
         for key, value in self.to_dict().items():
-            lines.append(f"{key} = {_toml_value(value)}")
+            if value is not None:  # TOML has no null: an absent key is one
+                lines.append(f"{key} = {_toml_value(value)}")
         return "\n".join(lines) + "\n"
 
     def reduced_abscissa(self) -> float:
@@ -190,17 +203,35 @@ def _regulator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
     return _riccati_gain(a, b, q, r, "LQR", airspeed)
 
 
+RICCATI_RESIDUAL = 1e-8
+"""Largest relative residual of a Riccati solution a design accepts (docs/synthesis.md)."""
+
+
 def _riccati_gain(a, b, q, r, what: str, airspeed: float) -> np.ndarray:
-    """``control.lqr``'s gain, or a one-line `NumericalError` when there is no stabilizing solution."""
-    try:
-        gain, _, _ = control.lqr(a, b, q, r)
-    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        reason = " ".join(str(exc).split()) or type(exc).__name__
-        raise NumericalError(
+    """``control.lqr``'s gain, its Riccati solution checked by its residual and the closed loop by
+    its eigenvalues; a one-line `NumericalError` where there is no stabilizing solution."""
+
+    def refuse(reason: str):
+        return NumericalError(
             f"{what} design at {airspeed:g} m/s: no stabilizing Riccati solution ({reason}); modes the "
             "actuators cannot reach are not damped (e.g. the lag states at zero airspeed)"
-        ) from None
-    return np.asarray(gain)
+        )
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            gain, x, _ = control.lqr(a, b, q, r)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        raise refuse(one_line(exc)) from None
+    gain, x = np.asarray(gain), np.asarray(x)
+    terms = (a.T @ x, x @ a, x @ b @ np.linalg.solve(r, b.T @ x), q)
+    residual = terms[0] + terms[1] - terms[2] + terms[3]
+    scale = sum(np.linalg.norm(t) for t in terms)
+    if not np.isfinite(residual).all() or np.linalg.norm(residual) > RICCATI_RESIDUAL * max(scale, 1e-300):
+        raise refuse(f"relative residual {np.linalg.norm(residual) / max(scale, 1e-300):.1e}")
+    if np.linalg.eigvals(a - b @ gain).real.max() >= 0:
+        raise refuse("the closed loop of its gain is not stable")
+    return gain
 
 
 def _estimator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
@@ -214,31 +245,102 @@ def _estimator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
     return _riccati_gain(a.T, c.T, 0.5 * (process + process.T), sensor, "Kalman filter", airspeed).T
 
 
-def _hinf(model: Model, airspeed: float, weights: Weights) -> control.StateSpace:
-    """H∞ controller from ``[w_gust, sensor noise]`` to ``[root bending moment, L_tip, M_tip]`` (scaled)."""
+HINF_MARGIN = 1.1
+"""The H∞ design level γ as a multiple of the optimum γ_opt: the central controller at γ_opt is
+singular (its Riccati solutions blow up), and its neighbourhood is where designs change with the
+ninth digit of the plant; 10 % above it they are smooth (docs/synthesis.md)."""
+
+HINF_ENERGY_WEIGHT = 0.3
+"""Weight of the wing's energy among the H∞ performance outputs (``0.3² E/E₀``): without it the
+problem sees the wing only through the root bending moment, its X Riccati equation is singular
+(reciprocal condition 1e-17) and the optimum γ that slycot estimates is not attained; with it the
+designs are regular (docs/synthesis.md)."""
+
+MAX_HINF_STATES = 40
+"""Largest plant (states) an H∞ or LQG design takes: slycot's synthesis runs uninterruptibly and
+grows with the cube of the states; designs are meant for modal reductions."""
+
+
+@dataclass(frozen=True, eq=False)
+class _GeneralizedPlant:
+    """The scaled H∞ problem: inputs ``[w_gust (m/s), sensor noise (4)], [ũ (2)]``, outputs
+    ``[root bending moment / (L₀ l), x / √(2E₀), ũ (2)], [y / y₀ (4)]``, with ``u = diag(L₀, M₀) ũ``."""
+
+    system: control.StateSpace
+    input_scale: np.ndarray
+    output_scale: np.ndarray
+
+    def close(self, k: control.StateSpace) -> control.StateSpace:
+        """The loop from the exogenous inputs to the performance outputs under ``ũ = K ỹ``."""
+        p = self.system
+        b1, b2 = p.B[:, :5], p.B[:, 5:]
+        c1, c2 = p.C[:-4], p.C[-4:]
+        d11, d12, d21 = p.D[:-4, :5], p.D[:-4, 5:], p.D[-4:, :5]
+        a = np.block([[p.A + b2 @ k.D @ c2, b2 @ k.C], [k.B @ c2, k.A]])
+        b = np.vstack([b1 + b2 @ k.D @ d21, k.B @ d21])
+        c = np.hstack([c1 + d12 @ k.D @ c2, d12 @ k.C])
+        return control.ss(a, b, c, d11 + d12 @ k.D @ d21)
+
+
+def _generalized_plant(model: Model, airspeed: float, weights: Weights) -> _GeneralizedPlant:
+    """The scaled H∞ problem of `model` at airspeed U (m/s); performance outputs the root bending
+    moment over L₀ l, the structural state over √(2E₀) (so its square is E/E₀, the LQR's energy term)
+    and the scaled effort ũ."""
     plant = gust_plant(model, airspeed)
-    _, y0 = _scales(model, weights)
+    energy, y0 = _scales(model, weights)
     a, b, c, d = plant.A, plant.B, plant.C, plant.D
-    m = a.shape[0]
+    m, structural = a.shape[0], 2 * model.size
     moment_scale = weights.force * model.parameters.wing.l  # L₀ at the tip, at the root
-    noise = weights.sensor_noise * y0
+    su = np.array([weights.force, weights.moment])
+    c_energy = HINF_ENERGY_WEIGHT * np.eye(structural, m) / math.sqrt(2 * energy)
     b_w = np.hstack([b[:, 2:], np.zeros((m, 4))])
-    c_z = np.vstack([c[4:5] / moment_scale, np.zeros((2, m))])
-    d_zw = np.hstack([d[4:5, 2:] / moment_scale, np.zeros((1, 4))])
-    d_zw = np.vstack([d_zw, np.zeros((2, 5))])
-    d_zu = np.vstack([d[4:5, :2] / moment_scale, np.diag([1 / weights.force, 1 / weights.moment])])
-    d_yw = np.hstack([np.zeros((4, 1)), np.diag(noise)])
-    general = control.ss(
+    c_z = np.vstack([c[4:5] / moment_scale, c_energy, np.zeros((2, m))])
+    d_zw = np.zeros((c_z.shape[0], 5))
+    d_zw[0, 0] = d[4, 2] / moment_scale
+    d_zu = np.vstack([d[4:5, :2] * su / moment_scale, np.zeros((structural, 2)), np.eye(2)])
+    d_yw = np.hstack([d[:4, 2:] / y0[:, None], weights.sensor_noise * np.eye(4)])
+    system = control.ss(
         a,
-        np.hstack([b_w, b[:, :2]]),
-        np.vstack([c_z, c[:4]]),
+        np.hstack([b_w, b[:, :2] * su]),
+        np.vstack([c_z, c[:4] / y0[:, None]]),
         np.block([[d_zw, d_zu], [d_yw, np.zeros((4, 2))]]),
     )
+    return _GeneralizedPlant(system, su, y0)
+
+
+def _hinf(model: Model, airspeed: float, weights: Weights) -> tuple[control.StateSpace, float, float]:
+    """H∞ controller from ``[w_gust, sensor noise]`` to ``[root bending moment, L_tip, M_tip]`` (scaled):
+    the central controller at `HINF_MARGIN` times the optimum, verified by the closed loop's H∞ norm.
+    Returns the controller, the verified norm γ and the optimum γ_opt."""
+    from slycot import sb10ad, sb10fd
+    from slycot.exceptions import SlycotError
+
+    general = _generalized_plant(model, airspeed, weights)
+    p = general.system
+    n, inputs, outputs = p.nstates, p.ninputs, p.noutputs
+
+    def failed(why: str) -> NumericalError:
+        return NumericalError(f"H-infinity synthesis at {airspeed:g} m/s: {why}")
+
     try:
-        k, _, _, _ = control.hinfsyn(general, 4, 2)
-    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        raise NumericalError(f"H-infinity synthesis failed on this reduced model ({exc})") from None
-    return _controller(k.A, k.B, -k.C, -k.D, "hinf")
+        optimum = float(sb10ad(n, inputs, outputs, 2, 4, 1e100, p.A, p.B, p.C, p.D, job=1)[0])
+        level = HINF_MARGIN * optimum
+        ak, bk, ck, dk, _ = sb10fd(n, inputs, outputs, 2, 4, level, p.A, p.B, p.C, p.D)
+    except (SlycotError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        raise failed(f"{one_line(exc)} ({weights.describe()})") from None
+    scaled = control.ss(ak, bk, ck, dk)
+    loop = general.close(scaled)
+    if np.linalg.eigvals(loop.A).real.max() >= 0:
+        raise failed("the controller does not stabilize the design model")
+    achieved = float(control.norm(loop, p="inf"))
+    if not achieved <= level * (1 + 1e-6):
+        raise failed(
+            f"the closed loop's norm {achieved:.4g} exceeds the design level {level:.4g} ({weights.describe()})"
+        )
+    # back to physical signals: ũ = K (y / y₀), u = diag(L₀, M₀) ũ, and aeroflex's u = −C(s) y
+    su, y0 = general.input_scale, general.output_scale
+    controller = _controller(ak, bk / y0, -su[:, None] * ck, -su[:, None] * dk / y0, "hinf")
+    return controller, achieved, optimum
 
 
 def design(
@@ -252,7 +354,12 @@ def design(
 ) -> Design:
     """Design a controller by `method` on the `modes` lowest in-vacuo modes at airspeed U (m/s,
     default U_ref); see the module docstring. ``pd`` ignores the reduction and returns the parameter
-    set's law."""
+    set's law.
+
+    Every design is verified: Riccati solutions by their residuals, H∞ by the closed-loop norm, and
+    each design against the same design on the plant perturbed by `PERTURBATION` (EI and GJ): a
+    design whose reduced closed loop moves by more than `WELL_POSED` relative is refused in one line
+    (`NumericalError`), since another machine's round-off would change it."""
     from .basis import DEFAULT_ORDER
 
     if method not in METHODS:
@@ -262,6 +369,30 @@ def design(
     reduced = Model.build(parameters, order, modes=modes)  # checks modes against 2N
     airspeed = parameters.aero.U_ref if airspeed is None else float(airspeed)
     reduced.speed_ratio(airspeed)
+    if method in ("lqg", "hinf") and reduced.state_size > MAX_HINF_STATES:
+        raise ParameterError(
+            f"modes = {modes}: a {method} design model has {reduced.state_size} states, more than "
+            f"{MAX_HINF_STATES}; design on fewer modes (spillover checks the full models)"
+        )
+    result = _design_on(reduced, method, airspeed, weights)
+    if method != "pd":
+        wing = parameters.wing
+        nudged = parameters.replace(EI=wing.EI * (1 + PERTURBATION), GJ=wing.GJ * (1 - PERTURBATION))
+        _check_well_posed(
+            result, _design_on(Model.build(nudged, order, modes=modes), method, airspeed, weights)
+        )
+    return result
+
+
+PERTURBATION = 1e-9
+"""Relative change of EI and GJ with which `design` checks that a design is well posed."""
+
+WELL_POSED = 1e-4
+"""Largest relative change of the reduced closed loop (abscissa, H∞ norm) under `PERTURBATION`."""
+
+
+def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights) -> Design:
+    gamma = optimum = None
     if method == "pd":
         controller = _static(reduced.feedback_gain(), "pd")
     elif method == "lqr":
@@ -273,8 +404,22 @@ def design(
         k, ell = _regulator(reduced, airspeed, weights), _estimator(reduced, airspeed, weights)
         controller = _controller(a - b @ k - ell @ c, ell, k, np.zeros((2, 4)), "lqg")
     else:
-        controller = _hinf(reduced, airspeed, weights)
-    return Design(method, int(modes), airspeed, controller, reduced)
+        controller, gamma, optimum = _hinf(reduced, airspeed, weights)
+    return Design(method, reduced.size, airspeed, controller, reduced, gamma, optimum)
+
+
+def _check_well_posed(design: Design, nudged: Design) -> None:
+    """Refuse a design that the perturbed plant changes materially."""
+    scale = max(abs(design.reduced_abscissa()), 1e-2 * float(design.reduced.frequencies[0]))
+    shift = abs(design.reduced_abscissa() - nudged.reduced_abscissa()) / scale
+    if design.gamma is not None:
+        shift = max(shift, abs(design.gamma - nudged.gamma) / design.gamma)
+    if not shift <= WELL_POSED:
+        raise NumericalError(
+            f"{design.method} design at {design.airspeed:g} m/s on {design.modes} mode(s) is ill-posed: a "
+            f"relative change of {PERTURBATION:g} in EI and GJ moves its closed loop by {shift:.1e} relative "
+            f"(allowed {WELL_POSED:g}); change the weights or the number of modes"
+        )
 
 
 # --- closing a controller on a model ----------------------------------------------------------------

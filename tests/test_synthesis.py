@@ -121,3 +121,95 @@ def test_cli_design_json_and_files(capsys, tmp_path):
         err = capsys.readouterr().err
         assert needle in err and len(err.strip().splitlines()) == 1
     assert kept.read_text() == "keep"
+
+
+def _hinf_loop_by_interconnection(d, weights: Weights) -> control.StateSpace:
+    """The H∞ problem's closed loop built from the gust plant and the physical controller with
+    python-control's interconnect: exogenous ``[w_gust, noise]``, performance ``[root bending moment /
+    (L₀ l), 0.3 x / √(2E₀), L_tip / L₀, M_tip / M₀]``, sensors ``y + noise · y₀ · sensor_noise``."""
+    from aeroflex.loads import gust_plant
+    from aeroflex.synthesis import HINF_ENERGY_WEIGHT
+
+    model = d.reduced
+    plant = gust_plant(model, d.airspeed)
+    energy, y0 = _scales(model, weights)
+    n, structural = plant.nstates, 2 * model.size
+    noise = weights.sensor_noise * y0
+    c = np.vstack([plant.C[:4], plant.C[4:5] / (weights.force * model.parameters.wing.l)])
+    c = np.vstack([c, HINF_ENERGY_WEIGHT * np.eye(structural, n) / np.sqrt(2 * energy), np.zeros((2, n))])
+    dd = np.zeros((c.shape[0], 7))
+    dd[:5, :3] = np.vstack([plant.D[:4], plant.D[4:5] / (weights.force * model.parameters.wing.l)])
+    dd[:4, 3:] = np.diag(noise)
+    dd[-2:, :2] = np.diag([1 / weights.force, 1 / weights.moment])
+    z = [f"z{i}" for i in range(c.shape[0] - 4)]
+    g = control.ss(
+        plant.A,
+        np.hstack([plant.B, np.zeros((n, 4))]),
+        c,
+        dd,
+        inputs=["L", "M", "w", "n0", "n1", "n2", "n3"],
+        outputs=["y0", "y1", "y2", "y3", *z],
+    )
+    k = d.controller
+    k = control.ss(k.A, k.B, -k.C, -k.D, inputs=["y0", "y1", "y2", "y3"], outputs=["L", "M"])
+    return control.interconnect([g, k], inplist=["w", "n0", "n1", "n2", "n3"], outlist=z)
+
+
+@pytest.mark.parametrize("modes", [2, 3])
+def test_hinf_gamma_is_the_verified_closed_loop_norm(modes):
+    d = design(preset("paper"), "hinf", modes=modes)
+    loop = _hinf_loop_by_interconnection(d, Weights())
+    assert np.linalg.eigvals(loop.A).real.max() < 0
+    norm = control.norm(loop, p="inf")
+    assert norm == pytest.approx(d.gamma, rel=1e-6)
+    assert d.gamma_optimal < d.gamma <= 1.1 * d.gamma_optimal * (1 + 1e-9)
+
+
+@pytest.mark.parametrize(("method", "modes"), [("hinf", 3), ("lqg", 2), ("lqr", 2)])
+def test_a_design_does_not_change_with_the_ninth_digit_of_the_plant(method, modes):
+    from aeroflex.flutter import family_boundary
+    from aeroflex.model import Model
+    from aeroflex.synthesis import closed_loop_family, disk_margin
+
+    figures = []
+    for ei in (2.0e8, 2.0e8 * (1 + 1e-9), 2.0e8 * (1 - 1e-9)):
+        params = preset("paper").replace(EI=ei)
+        d = design(params, method, modes=modes)
+        full = Model.build(params, 8)
+        abscissa = np.linalg.eigvals(closed_loop_matrix(full, d.controller, 240.0)).real.max()
+        bnd = family_boundary(closed_loop_family(full, d.controller), (0.0, 3000.0), modes=8)
+        speed = np.inf if bnd.speed is None else bnd.speed
+        figures.append([abscissa, disk_margin(full, d.controller, 240.0), speed])
+    figures = np.array(figures)
+    assert np.isfinite(figures[:, :2]).all() and figures[0, 0] < 0
+    np.testing.assert_allclose(figures[1:], figures[[0, 0]], rtol=1e-4)
+
+
+def test_a_riccati_solution_is_checked_by_its_residual(monkeypatch):
+    import aeroflex.synthesis as synthesis
+
+    real = control.lqr
+
+    def off(*args):
+        gain, x, poles = real(*args)
+        return gain, x * (1 + 1e-6), poles
+
+    monkeypatch.setattr(synthesis.control, "lqr", off)
+    with pytest.raises(ParameterError, match="residual"):
+        design(preset("paper"), "lqg", modes=2)
+
+
+def test_an_ill_posed_design_is_refused(monkeypatch):
+    import aeroflex.synthesis as synthesis
+
+    monkeypatch.setattr(synthesis, "WELL_POSED", -1.0)
+    with pytest.raises(ParameterError, match="ill-posed"):
+        design(preset("paper"), "hinf", modes=2)
+
+
+def test_hinf_json_reports_gamma(capsys):
+    assert main(["design", "--method", "hinf", "--modes", "3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["gamma_optimal"] < data["gamma"] and {s["verdict"] for s in data["spillover"]} == {"stable"}
+    assert main(["design", "--method", "lqr", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["gamma"] is None
