@@ -25,7 +25,14 @@ from .parameters import Controller
 from .spectrum import damping_ratio
 from .sweep import map_points
 
-__all__ = ["state_space_response", "loop_margins", "margins_table", "frequency_grid", "MARGIN_COLUMNS"]
+__all__ = [
+    "state_space_response",
+    "loop_margins",
+    "disk_margin",
+    "margins_table",
+    "frequency_grid",
+    "MARGIN_COLUMNS",
+]
 
 MARGIN_COLUMNS = [
     "airspeed",
@@ -137,15 +144,52 @@ def loop_margins(
     return gm, pm, sm, wpc, wgc, wms
 
 
+DISK_MARGIN_TOL = 1e-6
+"""Relative accuracy in frequency to which `disk_margin` refines its worst frequency."""
+
+
+def disk_margin(loop_ss: control.StateSpace, omega: np.ndarray, *, minima: int = 3) -> tuple[float, float]:
+    """Balanced disk margin of a MIMO loop (broken where `loop_ss` is cut, negative feedback) and its
+    frequency: the smallest of slycot's μ-bound disk margins over the grid `omega` (rad/s), refined
+    around the `minima` lowest local minima of the grid by a bounded scalar search to `DISK_MARGIN_TOL`
+    relative in frequency.
+
+    Returns
+    -------
+    margin : float
+        The balanced disk margin α (dimensionless).
+    frequency : float
+        Where it is reached, rad/s.
+    """
+
+    def margins(w) -> np.ndarray:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return np.asarray(control.disk_margins(loop_ss, np.atleast_1d(w), returnall=True)[0], dtype=float)
+
+    omega = np.asarray(omega, dtype=float)
+    grid = margins(omega)
+    padded = np.concatenate([[np.inf], grid, [np.inf]])
+    local = np.flatnonzero((padded[1:-1] <= padded[:-2]) & (padded[1:-1] <= padded[2:]))
+    best = (float(grid.min()), float(omega[np.argmin(grid)]))
+    for i in local[np.argsort(grid[local])][:minima]:
+        lo, hi = omega[max(i - 1, 0)], omega[min(i + 1, omega.size - 1)]
+        found = minimize_scalar(
+            lambda w: float(margins(w)[0]),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": DISK_MARGIN_TOL * lo},
+        )
+        best = min(best, (float(found.fun), float(found.x)))
+    return best
+
+
 def _disk_margin(model: Model, airspeed: float, controller: Controller, omega: np.ndarray) -> float:
     """Balanced disk margin of the two-loop system broken at the plant input (needs slycot)."""
     a = model.state_matrix(airspeed, closed_loop=False)
     gain = model.feedback_gain(controller)
     loop_ss = control.ss(a, model.state_input_matrix, gain @ model.output_matrix, np.zeros((2, 2)))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        dm, _, _ = control.disk_margins(loop_ss, omega)
-    return float(np.min(dm))
+    return disk_margin(loop_ss, omega)[0]
 
 
 def _margin_row(model: Model, ctrl: Controller, disk: bool, airspeed: float) -> dict:

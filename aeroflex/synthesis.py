@@ -35,6 +35,8 @@ from .errors import NumericalError, one_line
 from .flutter import family_boundary
 from .gusts import tuned_gust
 from .loads import closed_loop_blocks, gust_plant
+from .margins import disk_margin as refined_disk_margin
+from .margins import frequency_grid
 from .model import INPUTS, OUTPUTS, AffineFamily, Model
 from .parameters import ParameterError, Parameters
 from .simulate import propagate, static_state
@@ -558,16 +560,13 @@ def safe_modes(
 
 
 def disk_margin(model: Model, controller: control.StateSpace, airspeed: float) -> float:
-    """Balanced disk margin of the loop broken at the plant input, ``C(s) P(s)``, at airspeed U (m/s);
-    NaN when the closed loop is unstable (a margin measures the distance of a stable loop)."""
+    """Balanced disk margin of the loop broken at the plant input, ``C(s) P(s)``, at airspeed U (m/s),
+    refined in frequency (`aeroflex.margins.disk_margin`); NaN when the closed loop is unstable (a
+    margin measures the distance of a stable loop)."""
     if np.linalg.eigvals(closed_loop_matrix(model, controller, airspeed)).real.max() >= 0:
         return math.nan
     loop = control.series(model.plant(airspeed), controller)
-    omega = np.geomspace(1e-2, 10 * model.frequencies[min(model.size - 1, 2 * model.order - 1)], 400)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        margins, _, _ = control.disk_margins(loop, omega)
-    return float(np.min(margins))
+    return refined_disk_margin(loop, frequency_grid(loop.A, 500))[0]
 
 
 def peak_effort(

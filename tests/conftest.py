@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
+import os
 import tempfile
 
-import matplotlib
+# One BLAS thread per test process: the suite runs on pytest-xdist workers, one per core, and
+# OpenBLAS threads of several workers on the same cores spin against each other (10x slower).
+for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 

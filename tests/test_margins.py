@@ -8,7 +8,7 @@ import control
 import numpy as np
 import pytest
 
-from aeroflex import DEFAULT_ORDER, Model
+from aeroflex import DEFAULT_ORDER, Model, preset
 from aeroflex.locus import loop
 from aeroflex.margins import MARGIN_COLUMNS, loop_margins, margins_table
 
@@ -85,3 +85,24 @@ def test_disk_margin_is_undefined_for_an_unstable_loop(goland):
     table = margins_table(Model.build(goland, 6), [100.0, 300.0])
     assert table["stable"].tolist() == [True, False]
     assert np.isfinite(table.loc[0, "disk_margin"]) and np.isnan(table.loc[1, "disk_margin"])
+
+
+@pytest.mark.parametrize(("method", "modes"), [("hinf", 3), ("pd", 2), ("lqg", 2)])
+def test_disk_margin_is_refined_to_a_dense_search(method, modes):
+    """The refined disk margin against the minimum over 4001 points spread across the bracket of the
+    worst grid frequency: equal to 1e-6 relative, and never above the coarse grid's minimum."""
+    import control
+
+    from aeroflex.margins import disk_margin, frequency_grid
+    from aeroflex.synthesis import design
+
+    d = design(preset("paper"), method, modes=modes)
+    loop = control.series(Model.build(preset("paper"), 8).plant(240.0), d.controller)
+    grid = frequency_grid(loop.A, 500)
+    margin, where = disk_margin(loop, grid)
+    coarse = control.disk_margins(loop, grid, returnall=True)[0]
+    i = int(np.argmin(np.abs(grid - where)))
+    dense = np.linspace(grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)], 4001)
+    reference = control.disk_margins(loop, dense, returnall=True)[0].min()
+    assert margin <= coarse.min()
+    assert margin == pytest.approx(reference, rel=1e-6)
