@@ -28,6 +28,7 @@ from .limits import check_memory
 from .loads import LOADS, exact_gust_response, gust_loop
 from .model import INPUTS, Model
 from .parameters import MAX_MAGNITUDE, Controller, ParameterError
+from .quadrature import integrate_half_line
 from .simulate import convolve, hold_kernel
 
 __all__ = [
@@ -558,15 +559,34 @@ def _frequency_grid(poles: np.ndarray, airspeed: float, scale: float) -> np.ndar
     return np.unique(np.concatenate(grid))
 
 
-def _integrate(omega: np.ndarray, density: np.ndarray) -> np.ndarray:
-    """∫₀^∞ of densities (F, k) given on ω: trapezoids, flat below the first point, and a power-law tail
-    beyond the last (inf where the tail does not decay faster than 1/ω)."""
-    body = np.trapezoid(density, omega, axis=0) + density[0] * omega[0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        slope = np.log(density[-1] / density[-2]) / np.log(omega[-1] / omega[-2])
-        tail = np.where(slope < -1.05, density[-1] * omega[-1] / (-slope - 1), np.inf)
-    tail = np.where(density[-1] <= 1e-300, 0.0, tail)
-    return body + tail
+TURBULENCE_RTOL = 1e-6
+"""Relative accuracy of the frequency integrals of σ and σ_ẏ (adaptive Gauss–Kronrod)."""
+
+
+def _breakpoints(poles: np.ndarray, airspeed: float, scale: float) -> np.ndarray:
+    """Where the turbulence integrands change fast, rad/s: around every oscillatory pole of the loop
+    (``Im λ + j |Re λ|``, j = 0, ±1, ±3, ±10), at the gust's corner U/L, and the start of the tail."""
+    corner = airspeed / scale
+    oscillatory = poles[poles.imag > 0]
+    around = (
+        oscillatory.imag[:, None] + np.abs(oscillatory.real)[:, None] * np.array([-10, -3, -1, 0, 1, 3, 10])
+    ).ravel()
+    high = 1e2 * max(np.abs(poles).max(), corner)
+    points = np.concatenate([around, corner * np.array([0.1, 1.0, 10.0]), [high]])
+    return points[(points > 0) & (points <= high)]
+
+
+def _statistics(response, gust_shape, breakpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """σ and σ_ẏ per unit gust RMS of each output: ``∫₀^∞ |H|² Φ dω`` and ``∫₀^∞ ω² |H|² Φ dω``,
+    square-rooted, to `TURBULENCE_RTOL` (inf where the integral diverges)."""
+
+    def density(omega: np.ndarray) -> np.ndarray:
+        weighted = response(omega) * gust_shape(omega)[:, None]
+        return np.hstack([weighted, weighted * (omega**2)[:, None]])
+
+    integrals = integrate_half_line(density, breakpoints, rtol=TURBULENCE_RTOL)
+    k = integrals.size // 2
+    return np.sqrt(integrals[:k]), np.sqrt(integrals[k:])
 
 
 def turbulence(
@@ -590,7 +610,7 @@ def turbulence(
     resonance. With ``exact=True`` H is the exact-aerodynamics response (Theodorsen's C(k) and Sears'
     function, `aeroflex.loads.exact_gust_response`) and both spectra are integrated. `intensity`
     overrides U_σ (m/s TAS). The wing must be stable at U. ``psd=False`` skips the PSDs of a Dryden
-    run (its statistics do not need them; `Turbulence.psd` is then empty).
+    (the statistics do not need them; `Turbulence.frequencies` and `Turbulence.psd` are then empty).
     """
     if spectrum not in SPECTRA:
         raise ParameterError(f"spectrum = {spectrum!r}: must be one of {', '.join(SPECTRA)}")
@@ -609,30 +629,34 @@ def turbulence(
         else _check_amplitude(intensity)
     )
     integrate = exact or spectrum == "von-karman"
-    omega = _frequency_grid(poles, airspeed, scale) if psd or integrate else np.zeros(0)
-    if not omega.size:
-        response = np.zeros((0, 7))
-    elif exact:
-        response = (
-            np.abs(
-                exact_gust_response(model, airspeed, omega, controller=controller, closed_loop=closed_loop)
+
+    def response(omega: np.ndarray) -> np.ndarray:
+        if exact:
+            return (
+                np.abs(
+                    exact_gust_response(
+                        model, airspeed, omega, controller=controller, closed_loop=closed_loop
+                    )
+                )
+                ** 2
             )
-            ** 2
-        )
-    else:
-        response = np.abs(loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T) ** 2
-    shape = (von_karman if spectrum == "von-karman" else dryden)(omega, airspeed, 1.0, scale)
+        return np.abs(loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T) ** 2
+
+    def gust_shape(omega: np.ndarray) -> np.ndarray:
+        return (von_karman if spectrum == "von-karman" else dryden)(omega, airspeed, 1.0, scale)
+
     if integrate:
-        sigma = np.sqrt(_integrate(omega, response * shape[:, None]))
-        rate = np.sqrt(_integrate(omega, response * (shape * omega**2)[:, None]))
+        sigma, rate = _statistics(response, gust_shape, _breakpoints(poles, airspeed, scale))
         method = "frequency-domain integration" + (", exact C(k) and Sears" if exact else "")
     else:
         sigma, rate = _lyapunov(loop, dryden_filter(airspeed, 1.0, scale))
         method = "Lyapunov equation"
+    omega = _frequency_grid(poles, airspeed, scale) if psd else np.zeros(0)
+    shape = gust_shape(omega)
+    psd = (response(omega) if omega.size else np.zeros((0, 7))) * (u_sigma**2 * shape)[:, None]
+    gust_psd = u_sigma**2 * shape
     with np.errstate(divide="ignore", invalid="ignore"):
         n0 = np.where(sigma > 0, rate / (2 * math.pi * sigma), np.nan)
-    gust_psd = u_sigma**2 * shape
-    psd = response * gust_psd[:, None]
     return Turbulence(sigma, n0, u_sigma, spectrum, method, omega, gust_psd, psd, airspeed, closed_loop)
 
 

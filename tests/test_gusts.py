@@ -14,7 +14,9 @@ from aeroflex.cli import main
 from aeroflex.errors import ParameterError
 from aeroflex.gusts import (
     OUTPUT_COLUMNS,
-    _integrate,
+    SCALE_LENGTH,
+    _breakpoints,
+    _statistics,
     alleviation_table,
     design_gust_velocity,
     dryden,
@@ -29,6 +31,7 @@ from aeroflex.gusts import (
     turbulence_record,
     von_karman,
 )
+from aeroflex.loads import gust_loop
 
 
 @pytest.fixture(scope="module")
@@ -105,14 +108,35 @@ def test_spectra_are_normalised():
     np.testing.assert_allclose(response / np.pi, dryden(omega, airspeed, 2.0), rtol=1e-10)
 
 
-@pytest.mark.parametrize("preset_name, airspeed", [("goland", 120.0), ("paper", 240.0)])
-def test_dryden_lyapunov_equals_frequency_integration(preset_name, airspeed):
-    """The same Ā two ways: the Lyapunov equation and the frequency integrator that von Kármán uses."""
-    model = Model.build(preset(preset_name), 8)
+@pytest.mark.parametrize(
+    "preset_name, airspeed, stiff",
+    [("goland", 120.0, False), ("paper", 240.0, False), ("goland", 120.0, True), ("paper", 240.0, True)],
+)
+def test_dryden_lyapunov_equals_frequency_integration(preset_name, airspeed, stiff):
+    """The same Ā and N₀ two ways: the Lyapunov equation (exact) and the adaptive frequency integrator
+    that von Kármán uses, also on a very stiff wing (EI = GJ = 1e12), whose resonances are sharp."""
+    params = preset(preset_name)
+    if stiff:
+        params = params.replace(EI=1e12, GJ=1e12)
+    model = Model.build(params, 8)
     result = turbulence(model, airspeed=airspeed, spectrum="dryden")
-    integrated = np.sqrt(_integrate(result.frequencies, result.psd)) / result.intensity
+    loop = gust_loop(model, airspeed)
+    poles = np.linalg.eigvals(loop.A)
+
+    def response(omega):
+        return np.abs(loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T) ** 2
+
+    sigma, rate = _statistics(
+        response, lambda w: dryden(w, airspeed, 1.0), _breakpoints(poles, airspeed, SCALE_LENGTH)
+    )
     nonzero = result.a_bar > 0
-    np.testing.assert_allclose(integrated[nonzero], result.a_bar[nonzero], rtol=1e-4)
+    np.testing.assert_allclose(sigma[nonzero], result.a_bar[nonzero], rtol=1e-5)
+    with np.errstate(invalid="ignore"):
+        n0 = rate / (2 * np.pi * sigma)
+    bounded = nonzero & np.isfinite(result.n0)
+    assert bounded.sum() >= 2
+    np.testing.assert_allclose(n0[bounded], result.n0[bounded], rtol=1e-5)
+    np.testing.assert_array_equal(np.isinf(n0[nonzero]), np.isinf(result.n0[nonzero]))
 
 
 def test_von_karman_exceeds_dryden_at_high_frequency(goland):

@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 LAYERS = [
     {"errors"},
-    {"io", "limits", "progress"},
+    {"io", "limits", "progress", "quadrature"},
     {"parameters"},
     {"basis"},
     {"assembly"},
