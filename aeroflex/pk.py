@@ -6,9 +6,11 @@ Both work on the modal second-order form of the Theodorsen model (docs/aerodynam
 
 **p-k** (as NASTRAN's SOL 145 users know it): at each airspeed and for each mode, guess k, solve the
 quadratic eigenproblem with the aerodynamic matrix at that k, take the root followed, set
-k = Im(p) b / U, repeat to convergence. Modes are followed across airspeeds from the in-vacuo ones.
-Flutter is where a mode's damping g = 2 Re p / Im p crosses zero; it is refined by Brent's method
-to 1e-6 relative. Divergence (a real root through zero, k = 0, C = 1) is the closed-form airspeed
+k = Im(p) b / U, repeat to convergence. Modes are followed across airspeeds from the in-vacuo ones,
+each iteration started from the root extrapolated from the previous airspeeds, and converged to a
+tolerance matched to the requested accuracy. Flutter is where a mode's damping g = 2 Re p / Im p
+crosses zero; it is refined by Brent's method on Re p(U) to `rtol` relative, each p-k iteration
+started from the root of the nearest airspeed already solved. Divergence (a real root through zero, k = 0, C = 1) is the closed-form airspeed
 where Ω² − U² R̃S̃_d becomes singular.
 
 **k method**: harmonic motion p = iω with artificial structural damping g, one linear eigenproblem
@@ -22,13 +24,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
 from .aerodynamics import theodorsen
-from .errors import ParameterError
+from .errors import NumericalError, ParameterError
 from .model import Model
 
 __all__ = [
@@ -71,6 +74,12 @@ class ModalAerodynamics:
         companion = np.block([[np.zeros((n, n)), np.eye(n)], [-inverse @ stiff, -inverse @ d]])
         return np.linalg.eigvals(companion)
 
+    @cached_property
+    def divergence(self) -> float:
+        """Lowest airspeed (m/s) where Ω² − U² R̃S̃_d is singular (inf if none): one eigenvalue solve,
+        kept."""
+        return self.divergence_speed()
+
     def divergence_speed(self) -> float:
         """Lowest airspeed (m/s) where Ω² − U² R̃S̃_d is singular (inf if none)."""
         values = np.linalg.eigvals(np.linalg.solve(self.stiffness, self.circulation_displacement.real))
@@ -103,20 +112,49 @@ def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynam
     )
 
 
-def _pk_root(
-    aero: ModalAerodynamics, airspeed: float, guess: complex, tol: float = 1e-10
-) -> tuple[complex, int]:
-    """The p-k iteration from a guessed root: returns the converged root and the eigen solves used."""
+MAX_PK_ITERATIONS = 100
+"""Most p-k iterations for one root; a root that does not converge in them is an error."""
+
+
+def _pk_root(aero: ModalAerodynamics, airspeed: float, guess: complex, tol: float) -> tuple[complex, int]:
+    """The p-k iteration from a guessed root: the converged root (successive roots within `tol`
+    relative) and the eigenvalue solves used, one per root update. The reduced frequency follows
+    the fixed point ``k = |Im p(k)| b / U``, accelerated by the secant step on its residual (the plain
+    iteration crawls where the fixed point's rate is near one, for modes near divergence)."""
     p = guess
-    for solves in range(1, 101):
-        k = abs(p.imag) * aero.semichord / airspeed if airspeed > 0 else 0.0
+    scale = aero.semichord / airspeed if airspeed > 0 else 0.0
+    k = abs(p.imag) * scale
+    previous: tuple[float, float] | None = None
+    for solves in range(1, MAX_PK_ITERATIONS + 1):
         roots = aero.roots(airspeed, k)
         roots = roots[roots.imag >= 0] if p.imag >= 0 else roots
-        new = roots[np.argmin(np.abs(roots - p))]
+        new = complex(roots[np.argmin(np.abs(roots - p))])
         if abs(new - p) <= tol * max(abs(new), 1.0):
-            return complex(new), solves
-        p = new
-    return complex(p), 100
+            return new, solves
+        residual = abs(new.imag) * scale - k
+        step = residual
+        if previous is not None and residual != previous[1]:
+            step = -residual * (k - previous[0]) / (residual - previous[1])
+        previous = (k, residual)
+        k, p = max(k + step, 0.0), new
+    raise NumericalError(
+        f"p-k iteration at {airspeed:.6g} m/s: the root near {guess:.4g} 1/s did not converge in "
+        f"{MAX_PK_ITERATIONS} iterations"
+    )
+
+
+def _extrapolate(speeds: np.ndarray, roots: np.ndarray, airspeed: float) -> np.ndarray:
+    """Start roots at `airspeed`: the polynomial through the last (up to three) airspeeds' roots."""
+    count = min(len(speeds), 3)
+    if count == 1:
+        return roots[-1]
+    x = np.asarray(speeds[-count:])
+    weights = np.ones((count, 1))
+    for i in range(count):
+        for j in range(count):
+            if i != j:
+                weights[i] *= (airspeed - x[j]) / (x[i] - x[j])
+    return (weights * np.asarray(roots[-count:])).sum(axis=0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,8 +172,10 @@ class PkResult:
     mode : str or None
     divergence : float
         Divergence speed, m/s (inf if none).
-    solves, iterations : int
-        Eigenvalue problems solved, and p-k iterations (root updates) in all.
+    solves : int
+        Eigenvalue problems solved in all: the p-k iterations and the divergence solve.
+    iterations : int
+        p-k iterations (root updates) in all, each one quadratic eigenvalue solve.
     method : str
     """
 
@@ -176,22 +216,33 @@ def _modal(system: Model | ModalAerodynamics) -> ModalAerodynamics:
 
 
 def pk_sweep(
-    system: Model | ModalAerodynamics, airspeeds, *, modes: int = 4
-) -> tuple[np.ndarray, ModalAerodynamics, int, int]:
+    system: Model | ModalAerodynamics, airspeeds, *, modes: int = 4, tol: float = 1e-7
+) -> tuple[np.ndarray, ModalAerodynamics, int]:
     """p-k roots of the `modes` lowest modes at ascending airspeeds (m/s), each mode followed from the
-    previous airspeed, for a Theodorsen `Model` or given modal matrices. Returns the roots, the modal
-    matrices, the eigenvalue solves, and the p-k iterations (one converged root per mode and airspeed)."""
+    previous airspeeds by extrapolation, for a Theodorsen `Model` or given modal matrices. Returns the
+    roots, the modal matrices and the p-k iterations (root updates, one eigenvalue solve each); roots
+    are converged to `tol` relative."""
     aero = _modal(system)
+    modes = _check_modes(aero, modes)
     speeds = np.asarray(airspeeds, dtype=float)
-    guesses = 1j * np.sqrt(np.diag(aero.stiffness))[:modes].astype(complex)
     out = np.empty((speeds.size, modes), dtype=complex)
-    solves = 0
+    iterations = 0
     for i, u in enumerate(speeds):
+        if i == 0:
+            guesses = 1j * np.sqrt(np.diag(aero.stiffness))[:modes].astype(complex)
+        else:
+            guesses = _extrapolate(speeds[:i], out[:i], u)
         for j in range(modes):
-            out[i, j], used = _pk_root(aero, max(u, 1e-9), guesses[j])
-            solves += used
-        guesses = out[i]
-    return out, aero, solves, speeds.size * modes
+            out[i, j], used = _pk_root(aero, max(u, 1e-9), guesses[j], tol)
+            iterations += used
+    return out, aero, iterations
+
+
+def _check_modes(aero: ModalAerodynamics, modes: int) -> int:
+    """`modes` to follow, an integer >= 1, capped at the model's modes."""
+    if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 1:
+        raise ParameterError(f"modes = {modes!r}: must be an integer >= 1")
+    return min(int(modes), aero.stiffness.shape[0])
 
 
 MAX_PK_POINTS = 2000
@@ -200,7 +251,7 @@ MAX_PK_POINTS = 2000
 
 def speed_scale(aero: ModalAerodynamics) -> float:
     """A natural airspeed of the wing, m/s: its divergence speed, or where the lowest mode has k = 0.05."""
-    divergence = aero.divergence_speed()
+    divergence = aero.divergence
     return (
         divergence if math.isfinite(divergence) else aero.semichord * math.sqrt(aero.stiffness[0, 0]) / 0.05
     )
@@ -221,20 +272,28 @@ def _pk_grid(aero: ModalAerodynamics, speed_range: tuple[float, float], points: 
 
 
 def _crossing(
-    aero: ModalAerodynamics, lo: float, p_lo: complex, hi: float, rtol: float
+    aero: ModalAerodynamics, lo: float, p_lo: complex, hi: float, p_hi: complex, rtol: float
 ) -> tuple[float, complex, int]:
-    """Bisection on Re p(U) of one followed mode between a stable and an unstable airspeed, the root
-    carried along from the stable side; returns the airspeed, the root there and the solves used."""
-    solves = 0
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        p, used = _pk_root(aero, mid, p_lo)
-        solves += used
-        if p.real > 0:
-            hi = mid
-        else:
-            lo, p_lo = mid, p
-    return lo, p_lo, solves
+    """Brent's method on Re p(U) of one followed mode between a stable and an unstable airspeed, each
+    p-k iteration started from the root of the nearest airspeed solved; returns the airspeed, the root
+    there and the iterations used."""
+    known = {lo: p_lo, hi: p_hi}
+    used = 0
+
+    def real_part(u: float) -> float:
+        nonlocal used
+        start = known[min(known, key=lambda v: abs(v - u))]
+        p, count = _pk_root(aero, u, start, 0.1 * rtol)
+        known[u] = p
+        used += count
+        return p.real
+
+    speed = brentq(real_part, lo, hi, xtol=rtol * hi, rtol=max(rtol, 4 * np.finfo(float).eps))
+    p = known.get(speed)
+    if p is None:
+        real_part(speed)
+        p = known[speed]
+    return speed, p, used
 
 
 def pk_flutter(
@@ -245,11 +304,13 @@ def pk_flutter(
     points: int = 31,
     rtol: float = 1e-6,
 ) -> PkResult:
-    """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol` by bisection
-    with the root followed from the stable side."""
+    """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol` by Brent's
+    method with the root followed from the nearest airspeed solved; the sweep's roots are converged
+    to 0.1 `rtol`. `modes` (the lowest modes followed) is capped at the model's modes."""
     aero = _modal(system)
+    modes = _check_modes(aero, modes)
     grid = _pk_grid(aero, speed_range, points)
-    roots, aero, solves, iterations = pk_sweep(aero, grid, modes=modes)
+    roots, aero, iterations = pk_sweep(aero, grid, modes=modes, tol=0.1 * rtol)
     real = roots.real
     best: tuple[float, complex, str] | None = None
     for j in range(modes):
@@ -257,9 +318,8 @@ def pk_flutter(
         if not crossing.size:
             continue
         i = crossing[0]
-        speed, p, used = _crossing(aero, grid[i], roots[i, j], grid[i + 1], rtol)
-        solves += used
-        iterations += math.ceil(math.log2(max((grid[i + 1] - grid[i]) / (rtol * grid[i + 1]), 1.0)))
+        speed, p, used = _crossing(aero, grid[i], roots[i, j], grid[i + 1], roots[i + 1, j], rtol)
+        iterations += used
         if best is None or speed < best[0]:
             best = (speed, p, aero.labels[j])
     speed, p, mode = best if best else (None, None, None)
@@ -270,8 +330,8 @@ def pk_flutter(
         speed,
         None if p is None else abs(p.imag),
         mode,
-        aero.divergence_speed(),
-        solves,
+        aero.divergence,
+        iterations + 1,
         iterations,
         "pk",
     )
@@ -281,6 +341,7 @@ def k_sweep(model: Model, reduced_frequencies, *, modes: int = 4) -> pd.DataFram
     """The k method at reduced frequencies k > 0: per mode, airspeed (m/s), frequency (rad/s) and
     artificial damping g. Mode j is the j-th eigenvalue by ω at each k (no tracking across k)."""
     aero = modal_aerodynamics(model)
+    modes = _check_modes(aero, modes)
     b = aero.semichord
     inverse_stiffness = np.diag(1.0 / np.diag(aero.stiffness))
     rows = []
@@ -313,6 +374,7 @@ def k_flutter(model: Model, speed_range: tuple[float, float], *, modes: int = 4,
     falls (U grows), interpolated linearly in k between the two bracketing k, then refined by Brent's
     method on g(k) of that mode's eigenvalue."""
     aero = modal_aerodynamics(model)
+    modes = _check_modes(aero, modes)
     lo, hi = speed_range
     omega = np.sqrt(np.diag(aero.stiffness))
     b = aero.semichord

@@ -285,6 +285,7 @@ TARGETS = {
     "dof_ratio_vs_fem": (">=", 10.0),
     "computed_certificate_s": ("<=", 10.0),
     "unsteady_flutter_solves": ("<=", 40),
+    "pk_solves": ("<=", 400),
     "unsteady_sweep_overhead_ratio": ("<=", 1.3),
     "tuned_gust_cost_ratio": ("<=", 3.0),
     "turbulence_cost_ratio": ("<=", 0.01),
@@ -342,8 +343,9 @@ def main() -> None:
             str(result["unsteady_flutter_solves"]),
             "<= 40",
         ),
+        ("  p-k eigenvalue solves to 1e-6 (0 to 300 m/s)", str(result["pk_solves"]), "<= 400"),
         (
-            f"  p-k: {result['pk_solves']} solves, {result['pk_iterations']} iterations; time p-k / state space",
+            f"  p-k: {result['pk_iterations']} iterations (root updates); time p-k / state space",
             f"{result['pk_time_ratio']:.2f}",
             "",
         ),

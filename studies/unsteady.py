@@ -102,7 +102,7 @@ def _flutter_methods(page: Page, model: Model, quick: bool):
         f"Flutter speed of the Goland wing by each method (divergence: {pk.divergence:.6g} m/s)",
     )
     grid = np.linspace(5.0, SPEED_RANGE[1], 30 if quick else 60)
-    roots, _, _, _ = pk_sweep(model, grid, modes=4)
+    roots, _, _ = pk_sweep(model, grid, modes=4)
     locus = airspeed_locus(model, (grid[0], grid[-1]), closed_loop=False, points=21 if quick else 41)
     fig, (ax_g, ax_f) = plt.subplots(1, 2, figsize=(13, 4.5))
     labels = modal_aerodynamics(model).labels

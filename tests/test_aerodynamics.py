@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -61,6 +63,31 @@ def test_goland_pk_flutter(goland_model):
     assert result.speed == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
     assert result.frequency == pytest.approx(GOLAND_FREQUENCY, rel=5e-3)
     assert k_flutter(goland_model, (0.0, 300.0))["speed"] == pytest.approx(result.speed, rel=1e-6)
+
+
+def test_pk_counts_its_solves_and_converges_to_what_it_claims(goland_model, monkeypatch):
+    """`iterations` counts root updates (one quadratic eigenvalue solve each, counted here at the
+    solver), `solves` adds the divergence solve; the speed at rtol 1e-6 is the tightly converged one to
+    1e-6, and the Goland run costs the problem's price (at most 400 solves)."""
+    tight = pk_flutter(goland_model, (0.0, 300.0), rtol=1e-11)
+    calls = []
+    real = ModalAerodynamics.roots
+    monkeypatch.setattr(ModalAerodynamics, "roots", lambda self, u, k: calls.append(u) or real(self, u, k))
+    result = pk_flutter(goland_model, (0.0, 300.0))
+    assert result.iterations == len(calls) and result.solves == len(calls) + 1
+    assert result.solves <= 400
+    assert result.speed == pytest.approx(tight.speed, rel=1e-6)
+    assert result.frequency == pytest.approx(tight.frequency, rel=1e-6)
+
+
+@pytest.mark.parametrize("method", ["pk", "k"])
+def test_frequency_domain_methods_on_a_one_function_basis(method, capsys):
+    assert (
+        main(["flutter", "--preset", "goland", "--method", method, "--open-loop", "--order", "1", "--json"])
+        == 0
+    )
+    data = json.loads(capsys.readouterr().out)
+    assert 100 < data["speed"] < 200
 
 
 def test_goland_state_space_jones_shift_and_fitted_lags(goland_model):
