@@ -26,7 +26,7 @@ from scipy.optimize import minimize
 
 from .flutter import Boundary, flutter_boundary
 from .model import Model
-from .parameters import ParameterError, Parameters
+from .parameters import COEFFICIENT_NAMES, ParameterError, Parameters
 from .progress import progress_counter
 from .simulate import response, sup_norms
 from .spectrum import spectral_abscissa
@@ -96,7 +96,7 @@ class Constants:
         return min(self.eps2_star, self.K_m2)
 
 
-COEFFICIENTS = ("alpha_w", "beta_w", "gamma_w", "alpha_phi", "beta_phi", "gamma_phi")
+COEFFICIENTS = COEFFICIENT_NAMES
 """The coefficients of the paper's aerodynamic law that its certificate bounds."""
 
 

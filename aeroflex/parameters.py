@@ -289,6 +289,41 @@ def check_speed_range(parameters: Parameters, speed_range: tuple[float, float], 
     return check_range(name, *speed_range, upper=MAX_SPEED_RATIO * u_ref, min_width=1e-6 * u_ref, unit="m/s")
 
 
+COEFFICIENT_NAMES = ("alpha_w", "beta_w", "gamma_w", "alpha_phi", "beta_phi", "gamma_phi")
+"""The paper's coefficient law."""
+CONTROLLER_NAMES = ("k1", "k2", "eps1", "eps2")
+THEODORSEN_U_REF = 100.0
+"""U_ref of a Theodorsen set that gives none, m/s: the unit of the speed ratio only."""
+
+
+def _coefficient_law_of_strips(values: dict[str, Any]) -> tuple[dict[str, Any], set[str]]:
+    """A Theodorsen set needs no coefficient law: where it gives none (and no U_ref), U_ref is
+    `THEODORSEN_U_REF` and the law, used only if the set is switched to ``quasi-steady``, is
+    quasi-steady strip theory of its own strips (e = (½ + a)/2, M_θ̇ = 0), marked as assumed.
+    Returns the completed values and the names filled in."""
+    given = [n for n in COEFFICIENT_NAMES if n in values]
+    if given:
+        return values, set()  # a partial law is reported as missing by the caller
+    values = dict(values)
+    filled = set(COEFFICIENT_NAMES)
+    if "U_ref" not in values:
+        values["U_ref"] = THEODORSEN_U_REF
+        filled.add("U_ref")
+    strips = {n: _check(n, values[n]) for n in ("U_ref", "air_density", "chord", "lift_slope", "elastic_axis")}
+    if strips["air_density"] <= 0 or strips["chord"] <= 0:  # refused by from_values, naming them
+        return values | dict.fromkeys(COEFFICIENT_NAMES, 0.0), filled
+    law = strip_theory(
+        strips["U_ref"],
+        air_density=strips["air_density"],
+        chord=strips["chord"],
+        lift_slope=strips["lift_slope"],
+        eccentricity=(0.5 + strips["elastic_axis"]) / 2,
+        pitch_damping=0.0,
+    )
+    values.update({n: getattr(law, n) for n in COEFFICIENT_NAMES})
+    return values, filled
+
+
 def _unknown(name: str) -> ParameterError:
     return ParameterError(f"unknown parameter {name!r}; known parameters: {', '.join(NAMES)}")
 
@@ -324,6 +359,11 @@ class Parameters:
             if name not in NAMES:
                 raise _unknown(name)
         values = dict(_DEFAULTS) | dict(values)
+        derived: set[str] = set()
+        if values.get("aerodynamics") == "theodorsen":
+            values, derived = _coefficient_law_of_strips(values)
+        for name in CONTROLLER_NAMES:  # no controller given: the wing without one
+            values.setdefault(name, 0.0)
         missing = [n for n in NAMES if n not in values]
         if missing:
             raise ParameterError(f"missing parameters: {', '.join(missing)}")
@@ -338,6 +378,8 @@ class Parameters:
             key: cls_(**{f.name: checked[f.name] for f in fields(cls_)})
             for key, cls_ in (("wing", Wing), ("aero", Aerodynamics), ("controller", Controller))
         }
+        if derived:
+            meta = meta | {"assumed": frozenset(meta.get("assumed", frozenset()) | derived)}
         return cls(**groups, **meta)
 
     def speed_ratio(self, airspeed=None):
@@ -579,7 +621,10 @@ def load_toml(path: str | Path) -> Parameters:
 
     The file holds ``name = value`` pairs with the names of `NAMES`, at top level or under tables
     ``[wing]``, ``[aerodynamics]``, ``[controller]``. A top-level ``preset = "paper"`` starts from
-    that preset and the file's values override it; without it, every value must be given.
+    that preset and the file's values override it; without it, the file gives what its model needs:
+    the wing, and either the coefficient law with U_ref or (``aerodynamics = "theodorsen"``) the
+    strip inputs ``air_density, chord, elastic_axis, lift_slope``. A missing controller is none
+    (k1 = k2 = eps1 = eps2 = 0); for a Theodorsen set see `_coefficient_law_of_strips`.
     Values the file sets are no longer marked as assumed.
     """
     path = Path(path)

@@ -5,9 +5,10 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
 import pytest
 
-from aeroflex import ParameterError, load_toml, preset
+from aeroflex import Model, ParameterError, load_toml, preset
 from aeroflex.parameters import NAMES, strip_theory, write_toml
 
 
@@ -174,3 +175,66 @@ def test_toml_errors(tmp_path, text, message):
 def test_missing_toml_file(tmp_path):
     with pytest.raises(ParameterError, match="No such file"):
         load_toml(tmp_path / "none.toml")
+
+
+def _standalone(params, names) -> str:
+    values = params.values()
+    return (
+        "\n".join(
+            f"{n} = {values[n]!r}" if not isinstance(values[n], str) else f'{n} = "{values[n]}"'
+            for n in names
+        )
+        + "\n"
+    )
+
+
+WING_NAMES = ("l", "rho", "I_w", "EI", "GJ", "x_c", "eta_w", "eta_phi", "m_s", "J_s")
+
+
+@pytest.mark.parametrize(
+    ("name", "needed"),
+    [
+        (
+            "paper",
+            (
+                *WING_NAMES,
+                "alpha_w",
+                "beta_w",
+                "gamma_w",
+                "alpha_phi",
+                "beta_phi",
+                "gamma_phi",
+                "U_ref",
+                "k1",
+                "k2",
+                "eps1",
+                "eps2",
+            ),
+        ),
+        ("goland", (*WING_NAMES, "aerodynamics", "air_density", "chord", "elastic_axis", "lift_slope")),
+    ],
+)
+def test_every_preset_as_a_standalone_file_of_what_its_model_needs(tmp_path, name, needed):
+    """A coefficient-law set needs no strip inputs, a Theodorsen set no coefficient law, U_ref or
+    controller: each preset written with only those values gives the same model."""
+    from aeroflex.pk import pk_flutter
+
+    params = preset(name)
+    path = tmp_path / f"{name}.standalone.v1.toml"
+    path.write_text(_standalone(params, needed))
+    loaded = load_toml(path)
+    a = Model.build(params, 6).state_matrix(params.aero.U_ref)
+    b = Model.build(loaded, 6).state_matrix(params.aero.U_ref)
+    np.testing.assert_array_equal(a, b)
+    if name == "goland":
+        assert pk_flutter(Model.build(loaded, 6), (0, 300)).speed == pytest.approx(
+            pk_flutter(Model.build(params, 6), (0, 300)).speed, rel=1e-12
+        )
+        assert {"alpha_w", "U_ref"} <= loaded.assumed  # the unused coefficient law is marked
+
+
+def test_a_theodorsen_set_without_chord_names_the_chord(tmp_path):
+    path = tmp_path / "t.toml"
+    path.write_text(_standalone(preset("goland"), (*WING_NAMES, "aerodynamics", "air_density")))
+    with pytest.raises(ParameterError, match="chord"):
+        load_toml(path)
