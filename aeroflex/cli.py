@@ -501,8 +501,6 @@ def _cmd_gust(args: argparse.Namespace) -> None:
     _gust_checks(args)
     params = parameters_from(args)
     airspeed = airspeed_from(args, params)
-    if not airspeed > 0:
-        raise CLIError(f"--airspeed = {airspeed:g} m/s: a gust needs an airspeed > 0")
     common = dict(
         airspeed=airspeed,
         altitude=args.altitude,
@@ -522,7 +520,9 @@ def _cmd_gust(args: argparse.Namespace) -> None:
             )
             table = result.psd_frame()
         elif args.profile == "tuned":
-            result = tuned_gust(model, amplitude=args.amplitude, duration=args.duration, **common)
+            result = tuned_gust(
+                model, amplitude=args.amplitude, duration=args.duration, time_step=args.time_step, **common
+            )
             table = result.history.to_frame()
         else:
             gradient = 107.0 if args.gradient is None else args.gradient
@@ -593,6 +593,11 @@ def _print_gust(args: argparse.Namespace, params: Parameters, data: dict) -> Non
 
     print(_table(pd.DataFrame(rows), floatfmt=".5g"))
     print("note: loads are increments from level flight (SI: N·m, N, m, rad); root loads by force summation.")
+    if "time_step" in data:
+        print(
+            f"note: time step {data['time_step']:.4g} s, 16 samples per period up to {data['resolved_frequency']:.4g} "
+            "rad/s; faster modes follow the gust quasi-statically (exact for inputs linear between samples)."
+        )
     if params.aero.air_density <= 0 and args.profile != "turbulence":
         print("note: the coefficient law has no air density; the gust velocity in EAS is taken as TAS.")
     print(f"note: {params.note()}")

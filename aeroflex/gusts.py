@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
+from .errors import NumericalError
 from .limits import check_memory
 from .loads import LOADS, exact_gust_response, gust_loop
 from .model import INPUTS, Model
@@ -42,6 +43,8 @@ __all__ = [
     "turbulence_intensity",
     "true_gust_velocity",
     "one_minus_cosine",
+    "sample_interval",
+    "resolved_frequency",
     "GustHistory",
     "TunedGust",
     "Turbulence",
@@ -191,7 +194,8 @@ class GustHistory:
         return {name: (float(row.min()), float(row.max())) for name, row in zip(OUTPUT_COLUMNS, self.outputs)}
 
     def to_dict(self) -> dict:
-        """``profile, airspeed, gradient, amplitude, duration, time_step, closed_loop, peaks, extremes``."""
+        """``profile, airspeed, gradient, amplitude, duration, time_step, resolved_frequency`` (rad/s,
+        `resolved_frequency`), ``closed_loop, peaks, extremes``."""
         return {
             "profile": self.profile,
             "airspeed": self.airspeed,
@@ -199,6 +203,7 @@ class GustHistory:
             "amplitude": self.amplitude,
             "duration": float(self.times[-1]),
             "time_step": float(self.times[1] - self.times[0]),
+            "resolved_frequency": resolved_frequency(float(self.times[1] - self.times[0])),
             "closed_loop": self.closed_loop,
             "peaks": self.peaks(),
             "extremes": {name: list(pair) for name, pair in self.extremes().items()},
@@ -211,16 +216,36 @@ class GustHistory:
         return gust_history_plot([self], ax=ax)
 
 
+GUST_BANDWIDTH = 30.0
+"""A 1-cosine gust of length 2H excites modes dynamically up to this many times its own frequency
+2πU/(2H) (its spectrum falls as ω⁻³ beyond it); modes above follow it quasi-statically, and the
+first-order hold resolves that part with the gust's own samples."""
+
+
 def sample_interval(model: Model, airspeed: float, gradient: float | None = None) -> float:
-    """Time step (s): `SAMPLES_PER_PERIOD` per period of the sixth in-vacuo mode, `SAMPLES_PER_GUST`
-    over a 1-cosine gust, and five per semichord time b/U of the Küssner lags."""
-    omega = model.frequencies[min(5, model.size - 1)]
-    step = 2 * math.pi / (SAMPLES_PER_PERIOD * omega)
-    if gradient is not None:
-        step = min(step, 2 * gradient / airspeed / SAMPLES_PER_GUST)
-    if model.strip is not None:
-        step = min(step, model.strip.semichord / airspeed / 5)
+    """Default time step (s), from what the output must resolve: `SAMPLES_PER_PERIOD` per period of
+    the highest mode that responds dynamically (for a 1-cosine gust those below `GUST_BANDWIDTH`
+    times its frequency, at most the sixth; for the step, the sixth) and `SAMPLES_PER_GUST` over a
+    1-cosine gust; for the step, five per semichord time b/U, the rise of Küssner's lift. The
+    discretization is exact for inputs linear between samples, so nothing faster needs sampling."""
+    modes = model.frequencies[: min(6, model.size)]
+    step = math.inf
+    if gradient is None:
+        step = 2 * math.pi / (SAMPLES_PER_PERIOD * modes[-1])
+        if model.strip is not None:
+            step = min(step, model.strip.semichord / airspeed / 5)
+    else:
+        passage = 2 * gradient / airspeed
+        responding = modes[modes <= GUST_BANDWIDTH * 2 * math.pi / passage]
+        if responding.size:
+            step = 2 * math.pi / (SAMPLES_PER_PERIOD * responding[-1])
+        step = min(step, passage / SAMPLES_PER_GUST)
     return step
+
+
+def resolved_frequency(step: float) -> float:
+    """The highest frequency (rad/s) a time step samples `SAMPLES_PER_PERIOD` times per period."""
+    return 2 * math.pi / (SAMPLES_PER_PERIOD * step)
 
 
 def default_duration(model: Model, airspeed: float, gradient: float | None = None) -> float:
@@ -243,12 +268,41 @@ def _times(duration: float, step: float, airspeed: float) -> np.ndarray:
     return np.arange(max(count, 2)) * step
 
 
-def _respond(loop: control.StateSpace, gusts: np.ndarray, step: float) -> np.ndarray:
+MIN_GUST_SPEED_RATIO = 1e-6
+"""Slowest airspeed of a gust analysis, in U_ref: below it the gust's time scales (2H/U, L/U) leave
+floating point against the wing's."""
+
+
+def gust_airspeed(model: Model, airspeed: float | None) -> float:
+    """The airspeed (m/s; None: U_ref) of a gust analysis, checked: from `MIN_GUST_SPEED_RATIO`
+    U_ref to the model's largest airspeed."""
+    u_ref = model.parameters.aero.U_ref
+    airspeed = u_ref if airspeed is None else float(airspeed)
+    model.speed_ratio(airspeed)
+    if not airspeed >= MIN_GUST_SPEED_RATIO * u_ref:
+        raise ParameterError(
+            f"airspeed = {airspeed:g} m/s: a gust needs an airspeed of at least {MIN_GUST_SPEED_RATIO:g} U_ref "
+            f"= {MIN_GUST_SPEED_RATIO * u_ref:g} m/s"
+        )
+    return airspeed
+
+
+def _respond(loop: control.StateSpace, gusts: np.ndarray, step: float, airspeed: float) -> np.ndarray:
     """Outputs (k, 7, T) of the gust loop from rest for gust histories (k, T): one response kernel
-    for all of them, then a convolution each (superposition, exact for inputs linear between samples)."""
+    for all of them, then a convolution each (superposition, exact for inputs linear between samples).
+    A response that leaves floating point (a wing unstable at the airspeed, over the duration) is a
+    `NumericalError` naming the airspeed."""
     k, count = gusts.shape
     check_memory(8.0 * 4 * count * (k + 1) * (loop.noutputs + 1), "this gust response")
-    return convolve(hold_kernel(loop.A, loop.B, loop.C, loop.D, step, count), gusts[:, None, :])
+    with np.errstate(all="ignore"):
+        outputs = convolve(hold_kernel(loop.A, loop.B, loop.C, loop.D, step, count), gusts[:, None, :])
+    if not np.isfinite(outputs).all():
+        abscissa = np.linalg.eigvals(loop.A).real.max()
+        raise NumericalError(
+            f"airspeed = {airspeed:g} m/s: the gust response leaves floating point within {count * step:.3g} s "
+            f"(spectral abscissa of the loop {abscissa:.3g} 1/s); a shorter duration or a lower airspeed"
+        )
+    return outputs
 
 
 def _check_amplitude(amplitude: float) -> float:
@@ -296,7 +350,7 @@ def gust_history(
     """
     if profile not in ("1-cos", "step"):
         raise ParameterError(f"profile = {profile!r}: gust_history takes 1-cos or step")
-    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
     gradient = _check_gradient(gradient if profile == "1-cos" else GRADIENT_RANGE[1])
     if amplitude is None:
@@ -306,7 +360,7 @@ def gust_history(
     step = time_step or sample_interval(model, airspeed, shape)
     times = _times(duration or default_duration(model, airspeed, shape), step, airspeed)
     gust = one_minus_cosine(times, airspeed, gradient, amplitude) if shape else np.full(times.size, amplitude)
-    outputs = _respond(loop, gust[None], step)[0]
+    outputs = _respond(loop, gust[None], step, airspeed)[0]
     return GustHistory(times, gust, outputs, profile, airspeed, shape, amplitude, closed_loop)
 
 
@@ -364,19 +418,21 @@ def tuned_gust(
     flight_profile_factor: float = 1.0,
     amplitude: float | None = None,
     duration: float | None = None,
+    time_step: float | None = None,
     controller: Controller | None = None,
     closed_loop: bool = True,
 ) -> TunedGust:
     """The tuned search of CS-25.341(a): 1-cosine gusts of `gradients` gradients from 9 m to 107 m,
     each at its design velocity (or all at `amplitude`, m/s TAS), simulated together on one time grid
-    (one matrix exponential and one pass for all of them)."""
+    (one matrix exponential and one pass for all of them); `time_step` (s) defaults to
+    `sample_interval` of the shortest gust."""
     if (
         isinstance(gradients, bool)
         or not isinstance(gradients, (int, np.integer))
         or not 2 <= gradients <= 1000
     ):
         raise ParameterError(f"gradients = {gradients!r}: must be an integer from 2 to 1000")
-    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
     grid = np.geomspace(*GRADIENT_RANGE, int(gradients))
     if amplitude is None:
@@ -388,10 +444,10 @@ def tuned_gust(
         )
     else:
         velocities = np.full(grid.size, _check_amplitude(amplitude))
-    step = sample_interval(model, airspeed, grid[0])
+    step = time_step or sample_interval(model, airspeed, grid[0])
     times = _times(duration or default_duration(model, airspeed, grid[-1]), step, airspeed)
     gusts = np.stack([one_minus_cosine(times, airspeed, h, v) for h, v in zip(grid, velocities)])
-    outputs = _respond(loop, gusts, step)
+    outputs = _respond(loop, gusts, step, airspeed)
     peaks = np.abs(outputs).max(axis=2)
     worst = int(np.argmax(peaks[:, 0]))
     history = GustHistory(
@@ -614,7 +670,7 @@ def turbulence(
     """
     if spectrum not in SPECTRA:
         raise ParameterError(f"spectrum = {spectrum!r}: must be one of {', '.join(SPECTRA)}")
-    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
     poles = np.linalg.eigvals(loop.A)
     abscissa = poles.real.max()
@@ -686,7 +742,7 @@ def turbulence_record(
     outputs : ndarray, shape (records, 7, T)
         `OUTPUT_COLUMNS`.
     """
-    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
+    airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
     big_a, big_b, big_c = _shaped(loop, dryden_filter(airspeed, intensity, scale))
     times = _times(duration, time_step, airspeed)

@@ -174,7 +174,7 @@ def gust_plant(
         inputs=[*INPUTS, GUST_INPUT],
         outputs=[*OUTPUTS, *LOADS],
         states=states,
-        name=f"gust_{model.parameters.name}",
+        name=model.system_name("gust"),
     )
 
 
@@ -231,7 +231,7 @@ def gust_loop(
         inputs=[GUST_INPUT],
         outputs=[*LOADS, *INPUTS],
         states=list(plant.state_labels) + names,
-        name=f"gust_{loop}_loop_{model.parameters.name}",
+        name=model.system_name(f"gust_{loop}_loop"),
     )
 
 

@@ -13,6 +13,7 @@ mass matrix is ever formed. At speed ratio ``s = U / U_ref`` and gains ``k1, k2,
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -518,7 +519,7 @@ class Model:
     def plant(self, airspeed: float | None = None) -> control.StateSpace:
         """Open-loop plant from the tip inputs to the tip measurements at airspeed U (m/s, default
         U_ref), as a `control.StateSpace`."""
-        return self._system(self.state_matrix(airspeed, closed_loop=False), f"wing_{self.parameters.name}")
+        return self._system(self.state_matrix(airspeed, closed_loop=False), self.system_name("wing"))
 
     def closed_loop_system(
         self, airspeed: float | None = None, controller: Controller | None = None
@@ -526,7 +527,13 @@ class Model:
         """Closed loop of the paper's law at airspeed U (m/s), formed directly from A_N; inputs and
         outputs as in `plant`."""
         a = self.state_matrix(airspeed, controller=controller)
-        return self._system(a, f"closed_loop_{self.parameters.name}")
+        return self._system(a, self.system_name("closed_loop"))
+
+    def system_name(self, prefix: str) -> str:
+        """A python-control system name for this model: `prefix`, then the parameter set's label with
+        every character other than letters, digits and ``_`` made ``_`` (labels are for people and hold
+        file names; python-control refuses ``.`` in a name)."""
+        return re.sub(r"\W", "_", f"{prefix}_{self.parameters.name}", flags=re.ASCII)
 
     def _system(self, a: np.ndarray, name: str) -> control.StateSpace:
         return control.ss(

@@ -309,7 +309,9 @@ def _coefficient_law_of_strips(values: dict[str, Any]) -> tuple[dict[str, Any], 
     if "U_ref" not in values:
         values["U_ref"] = THEODORSEN_U_REF
         filled.add("U_ref")
-    strips = {n: _check(n, values[n]) for n in ("U_ref", "air_density", "chord", "lift_slope", "elastic_axis")}
+    strips = {
+        n: _check(n, values[n]) for n in ("U_ref", "air_density", "chord", "lift_slope", "elastic_axis")
+    }
     if strips["air_density"] <= 0 or strips["chord"] <= 0:  # refused by from_values, naming them
         return values | dict.fromkeys(COEFFICIENT_NAMES, 0.0), filled
     law = strip_theory(

@@ -323,3 +323,38 @@ def test_conjugates_stay_adjacent_positive_first():
     assert values[0] == 0.0
     assert values[1] == -1 + 1e-20j and values[2] == -1 + 2j and values[3] == -1 - 2j
     assert values[4] == -60 + 49j and values[5] == -60 - 49j
+
+
+@pytest.mark.parametrize("base", ["paper", "goland"])
+def test_every_subcommand_runs_on_a_parameter_file_whose_name_has_dots(capsys, tmp_path, base):
+    """Labels hold the file name; python-control system names are made safe from them. certify
+    names no system and takes a parameter file the same way (its run is long: see the slow test)."""
+    path = tmp_path / f"wing.{base}.v1.2.toml"
+    path.write_text(f'preset = "{base}"\n')
+    common = ["--params", str(path), "--order", "3"]
+    runs = [
+        ["spectrum", "--json"],
+        ["locus", "--vary", "k1", "--out", str(tmp_path / "k1.png"), "--quiet"],
+        ["flutter", "--json", "--open-loop"],
+        ["margins", "--speed-ratios", "0.5:1:2", "--quiet", "--no-disk"],
+        ["gust", "--profile", "1-cos", "--json"],
+        ["gust", "--profile", "turbulence", "--json", "--spectrum", "dryden"],
+        ["design", "--method", "lqr", "--modes", "1", "--json"],
+        ["robust", "--samples", "8", "--replicates", "2", "--json", "--quiet", "--open-loop"],
+        ["report", "--only", "spectrum", "--quick", "--quiet", "--out", str(tmp_path / "report")],
+    ]
+    for args in runs:
+        status, out, err = run(capsys, *args, *common)
+        assert status == 0, (args, err)
+        assert "Traceback" not in err
+        if "--json" in args:
+            strict(out)
+
+
+@pytest.mark.slow
+def test_certify_runs_on_a_parameter_file_whose_name_has_dots(capsys, tmp_path):
+    path = tmp_path / "wing.paper.v1.toml"
+    path.write_text('preset = "paper"\n')
+    status, out, err = run(capsys, "certify", "--json", "--quiet", "--order", "3", "--params", str(path))
+    assert status == 0, err
+    strict(out)

@@ -219,8 +219,8 @@ def test_cli_turbulence_json(capsys):
         (["--profile", "step", "--spectrum", "dryden"], "--spectrum applies"),
         (["--profile", "tuned", "--exact-aerodynamics"], "--exact-aerodynamics applies"),
         (["--altitude", "20000"], "--altitude"),
-        (["--airspeed", "0"], "airspeed > 0"),
-        (["--airspeed", "1e-300", "--profile", "1-cos"], "samples"),
+        (["--airspeed", "0"], "at least 1e-06 U_ref"),
+        (["--airspeed", "1e-300", "--profile", "1-cos"], "at least 1e-06 U_ref"),
         (["--profile", "step", "--duration", "1e6"], "samples"),
         (["--profile", "step", "--time-step", "1e-9"], "samples"),
         (["--amplitude", "1e308"], "--amplitude"),
@@ -236,3 +236,28 @@ def test_cli_gust_errors_are_one_line(capsys, tmp_path, argv, needle):
     assert status == 2
     assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert csv.read_text() == "keep me"
+
+
+@pytest.mark.parametrize("stiff", [False, True])
+@pytest.mark.parametrize("gradient", [9.0, 107.0])
+def test_default_time_step_resolves_what_the_gust_excites(stiff, gradient):
+    """The default step comes from the modes the gust excites, not the highest mode: a very stiff
+    wing (EI = GJ = 1e12) in the longest gust takes a few dozen samples instead of millions, and on
+    both wings the peaks agree to 1e-3 with a step eight times finer."""
+    params = preset("goland")
+    if stiff:
+        params = params.replace(EI=1e12, GJ=1e12)
+    model = Model.build(params, 8)
+    coarse = gust_history(model, gradient=gradient)
+    step = coarse.times[1] - coarse.times[0]
+    fine = gust_history(model, gradient=gradient, time_step=step / 8, duration=coarse.times[-1])
+    for name, peak in fine.peaks().items():
+        assert coarse.peaks()[name] == pytest.approx(peak, rel=1e-3, abs=1e-12 * max(fine.peaks().values()))
+    if stiff:
+        assert coarse.times.size < 100
+    assert coarse.to_dict()["resolved_frequency"] == pytest.approx(2 * np.pi / (16 * step))
+
+
+def test_tuned_search_takes_a_time_step(capsys):
+    assert main(["gust", "--preset", "goland", "--profile", "tuned", "--time-step", "0.002", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["time_step"] == pytest.approx(0.002)
