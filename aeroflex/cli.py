@@ -16,14 +16,16 @@ import dataclasses
 import importlib
 import math
 import os
+import signal
 import sys
-from collections.abc import Callable, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 
 from . import __version__
 from .basis import DEFAULT_ORDER, MAX_ORDER
-from .errors import NumericalError, ParameterError
+from .errors import ParameterError, one_line
 from .io import OutputFiles, strict_json
 from .parameters import MAX_SPEED_RATIO, Parameters, check_range, load_toml, parse_value, preset
 
@@ -158,7 +160,7 @@ def add_airspeed_options(parser: argparse.ArgumentParser) -> None:
 
 def parameters_from(args: argparse.Namespace) -> Parameters:
     """The parameter set the options name, with the ``--set`` overrides applied."""
-    params = load_toml(args.params) if args.params else preset(args.preset)
+    params = load_toml(args.params) if args.params is not None else preset(args.preset)
     overrides: dict[str, float] = {}
     for item in args.overrides:
         name, sep, text = item.partition("=")
@@ -655,49 +657,21 @@ def _cmd_design(args: argparse.Namespace) -> None:
     print(f"note: {params.note()}")
 
 
-@contextlib.contextmanager
-def _executor(spec: str | None):
-    """Where to run: this process (``None``), a local process pool (``processes``) or a Dask cluster
-    (``dask://host:port``), closed when done."""
-    if spec is None:
-        yield None
-    elif spec == "processes":
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=os.cpu_count()) as pool:
-            yield pool
-    elif spec.startswith("dask://") and len(spec) > len("dask://"):
-        try:
-            from distributed import Client
-        except ImportError:
-            raise CLIError(
-                "--executor dask://...: needs dask.distributed (pip install 'aeroflex[distributed]')"
-            ) from None
-        try:
-            client = Client("tcp://" + spec[len("dask://") :], timeout=10)
-        except OSError as exc:
-            raise CLIError(f"--executor = {spec!r}: cannot reach the Dask scheduler ({exc})") from None
-        try:
-            yield client.get_executor()
-        finally:
-            client.close()
-    else:
-        raise CLIError(f"--executor = {spec!r}: must be processes or dask://host:port")
-
-
 def _cmd_robust(args: argparse.Namespace) -> None:
     from .parameters import uncertainty_table
     from .robust import DEFAULT_UNCERTAINTY, robust_flutter, sensitivities, uncertainty_from, worst_case
+    from .sweep import executor_from
 
     params = parameters_from(args)
-    table = (uncertainty_table(args.params) if args.params else None) or DEFAULT_UNCERTAINTY
+    table = uncertainty_table(args.params) if args.params is not None else None
+    table = DEFAULT_UNCERTAINTY if table is None else table
     uncertain = uncertainty_from(table, params)
     speed_range = args.speed_range or params.default_speed_range()
     if args.samples < 2 * args.replicates:
         raise CLIError(
             f"--samples = {args.samples}: need at least 2 per replicate (--replicates {args.replicates}: {2 * args.replicates})"
         )
-    with _executor(args.executor) as executor:
+    with executor_from(args.executor) as executor:
         result = robust_flutter(
             params,
             uncertain,
@@ -1135,6 +1109,27 @@ def _check_backend(command: str) -> None:
         matplotlib.use("Agg")
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is, so that staged outputs are discarded as on Ctrl-C."""
+
+
+def _terminate(signum, frame) -> None:
+    raise _Terminated
+
+
+@contextlib.contextmanager
+def _sigterm_discards() -> Iterator[None]:
+    """While the command runs (in the main thread), SIGTERM unwinds it like Ctrl-C."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (2 for bad input)."""
     try:
@@ -1142,24 +1137,42 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # argparse has printed its one-line error, or --help / --version
         return int(exc.code or 0)
     try:
-        _check_backend(args.command)
-        args.run(args)
+        with _sigterm_discards():
+            _check_backend(args.command)
+            args.run(args)
+            sys.stdout.flush()
     except ParameterError as exc:
-        print(f"aeroflex {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(args.command, str(exc))
     except (ArithmeticError, np.linalg.LinAlgError) as exc:
-        what = NumericalError(
-            f"the parameter set is numerically degenerate here ({type(exc).__name__}: {exc})"
+        what = f"the parameter set is numerically degenerate here ({type(exc).__name__}: {one_line(exc)})"
+        return _fail(args.command, what)
+    except MemoryError:
+        return _fail(
+            args.command,
+            "this run needs more memory than the machine has; use a lower order or a smaller grid",
         )
-        print(f"aeroflex {args.command}: error: {what}", file=sys.stderr)
-        return 2
+    except RecursionError:
+        return _fail(args.command, "the input is nested too deeply to read")
     except BrokenPipeError:  # output piped into a reader that stopped early (e.g. head)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+    except _Terminated:
+        _fail(args.command, "terminated; no output file was changed")
+        return 143
     except KeyboardInterrupt:
-        print(f"aeroflex {args.command}: interrupted; no output file was changed", file=sys.stderr)
+        _fail(args.command, "interrupted; no output file was changed")
         return 130
+    except OSError as exc:  # the output device: a full disk, a closed stream
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return _fail(args.command, f"cannot write the output ({exc.strerror or one_line(exc)})")
     return 0
+
+
+def _fail(command: str, message: str) -> int:
+    """Print one error line on stderr (if stderr can take it); status 2."""
+    with contextlib.suppress(OSError):
+        print(f"aeroflex {command}: error: {message}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

@@ -684,6 +684,8 @@ def turbulence(
         if intensity is None
         else _check_amplitude(intensity)
     )
+    if not u_sigma > 0:
+        raise ParameterError(f"intensity = {u_sigma:g} m/s: a turbulence RMS U_sigma must be > 0")
     integrate = exact or spectrum == "von-karman"
 
     def response(omega: np.ndarray) -> np.ndarray:

@@ -58,16 +58,24 @@ def check_output(path: str | Path, name: str = "path") -> Path:
     text = str(path)
     if not text.strip():
         raise ParameterError(f"{name} = {text!r}: an empty path; give a file name")
-    target = Path(os.path.realpath(os.path.expanduser(text)))
-    if target.is_dir():
-        raise ParameterError(f"{name} = {text!r}: is a directory; give a file name")
-    if target.exists() and not target.is_file():
-        raise ParameterError(f"{name} = {text!r}: exists and is not a regular file")
-    folder = target.parent
-    if not folder.is_dir():
-        what = "is not a directory" if folder.exists() else "does not exist"
-        raise ParameterError(f"{name} = {text!r}: its folder {str(folder)!r} {what}")
+    try:
+        target = Path(os.path.realpath(os.path.expanduser(text)))
+        if target.is_dir():
+            raise ParameterError(f"{name} = {text!r}: is a directory; give a file name")
+        if target.exists() and not target.is_file():
+            raise ParameterError(f"{name} = {text!r}: exists and is not a regular file")
+        folder = target.parent
+        if not folder.is_dir():
+            what = "is not a directory" if folder.exists() else "does not exist"
+            raise ParameterError(f"{name} = {text!r}: its folder {str(folder)!r} {what}")
+    except OSError as exc:  # a name too long for the file system, a loop of links
+        raise ParameterError(f"{name} = {_shown(text)}: {exc.strerror}") from None
     return target
+
+
+def _shown(text: str, limit: int = 80) -> str:
+    """A path as a message shows it: quoted, and cut in the middle past `limit` characters."""
+    return repr(text) if len(text) <= limit else repr(f"{text[: limit // 2]}...{text[-limit // 2 :]}")
 
 
 class OutputFiles:
@@ -93,9 +101,9 @@ class OutputFiles:
         if target in self._staged:
             raise ParameterError(f"{name} = {str(path)!r}: the same file is given for two outputs")
         try:
-            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".aeroflex-", suffix=".tmp")
         except OSError as exc:
-            raise ParameterError(f"{name} = {str(path)!r}: cannot write there ({exc.strerror})") from None
+            raise ParameterError(f"{name} = {_shown(str(path))}: cannot write there ({exc.strerror})") from None
         os.close(fd)
         self._staged[target] = Path(tmp)
         return target

@@ -590,6 +590,13 @@ MAX_FILE_SIZE = 1 << 20
 """Largest parameter file read, bytes: a parameter set is a few hundred bytes."""
 
 
+def _file_path(path: str | Path) -> Path:
+    """`path` as a `Path`; an empty name (which `Path` would read as the working folder) is refused."""
+    if not str(path):
+        raise ParameterError("parameter file '': an empty name; give the path of a TOML file")
+    return Path(path)
+
+
 def _read_toml(path: Path) -> dict[str, Any]:
     """The TOML data of a regular, readable, UTF-8 file of at most `MAX_FILE_SIZE` bytes."""
     name = f"parameter file {str(path)!r}"
@@ -629,7 +636,7 @@ def load_toml(path: str | Path) -> Parameters:
     (k1 = k2 = eps1 = eps2 = 0); for a Theodorsen set see `_coefficient_law_of_strips`.
     Values the file sets are no longer marked as assumed.
     """
-    path = Path(path)
+    path = _file_path(path)
     data = _read_toml(path)
     data.pop("uncertainty", None)  # read by `uncertainty_table` (aeroflex.robust)
     base_name = data.pop("preset", None)
@@ -651,7 +658,7 @@ def load_toml(path: str | Path) -> Parameters:
 
 def uncertainty_table(path: str | Path) -> dict | None:
     """The ``[uncertainty]`` table of a parameter file (None without one); see `aeroflex.robust`."""
-    table = _read_toml(Path(path)).get("uncertainty")
+    table = _read_toml(_file_path(path)).get("uncertainty")
     if table is not None and not isinstance(table, dict):
         raise ParameterError(f"parameter file {str(path)!r}: uncertainty must be a table [uncertainty]")
     return table

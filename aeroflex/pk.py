@@ -33,6 +33,7 @@ from scipy.optimize import brentq
 from .aerodynamics import theodorsen
 from .errors import NumericalError, ParameterError
 from .model import Model
+from .parameters import check_range, check_speed_range
 
 __all__ = [
     "ModalAerodynamics",
@@ -238,6 +239,13 @@ def pk_sweep(
     return out, aero, iterations
 
 
+def _check_speeds(system: Model | ModalAerodynamics, speed_range) -> tuple[float, float]:
+    """An airspeed range (m/s) as the state-space methods take it (`check_speed_range`)."""
+    if isinstance(system, Model):
+        return check_speed_range(system.parameters, speed_range)
+    return check_range("speed_range", *speed_range, unit="m/s")
+
+
 def _check_modes(aero: ModalAerodynamics, modes: int) -> int:
     """`modes` to follow, an integer >= 1, capped at the model's modes."""
     if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 1:
@@ -307,6 +315,7 @@ def pk_flutter(
     """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol` by Brent's
     method with the root followed from the nearest airspeed solved; the sweep's roots are converged
     to 0.1 `rtol`. `modes` (the lowest modes followed) is capped at the model's modes."""
+    speed_range = _check_speeds(system, speed_range)
     aero = _modal(system)
     modes = _check_modes(aero, modes)
     grid = _pk_grid(aero, speed_range, points)
@@ -373,9 +382,9 @@ def k_flutter(model: Model, speed_range: tuple[float, float], *, modes: int = 4,
     """Lowest flutter point of the k method in a speed range: where a mode's g crosses zero as k
     falls (U grows), interpolated linearly in k between the two bracketing k, then refined by Brent's
     method on g(k) of that mode's eigenvalue."""
+    lo, hi = _check_speeds(model, speed_range)
     aero = modal_aerodynamics(model)
     modes = _check_modes(aero, modes)
-    lo, hi = speed_range
     omega = np.sqrt(np.diag(aero.stiffness))
     b = aero.semichord
     slowest = max(lo, 0.05 * min(hi, speed_scale(aero)))

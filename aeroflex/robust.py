@@ -141,6 +141,14 @@ def uncertainty_from(table: Mapping, parameters: Parameters) -> tuple[Uncertain,
             raise ParameterError(f"uncertainty {name}: unknown keys {sorted(unknown)}")
         if not scale > 0:
             raise ParameterError(f"uncertainty {name}: the spread must be > 0, got {scale:g}")
+        ends = (nominal - scale, nominal + scale) if kind == "uniform" else (nominal,)
+        for end in ends:  # the box (the normal's centre) must hold admissible values of the parameter
+            try:
+                parameters.replace(**{name: end})
+            except ParameterError as exc:
+                raise ParameterError(
+                    f"uncertainty {name}: {'its box' if kind == 'uniform' else 'its mean'} leaves the admissible values ({exc})"
+                ) from None
         out.append(Uncertain(name, kind, nominal, scale))
     if not out:
         raise ParameterError("uncertainty: the table names no parameter")
@@ -285,6 +293,11 @@ def robust_flutter(
         work, [flat], executor=executor, chunk_size=chunk_size, progress=progress, desc="robust flutter"
     )
     speeds = result.reshape(r, m, 3)
+    if np.isnan(speeds[..., 0]).all():
+        raise ParameterError(
+            f"uncertainty {', '.join(names)}: every one of the {r * m} samples is an invalid parameter set; "
+            "narrow the distributions"
+        )
     return RobustFlutter(
         uncertain, values, speeds[..., 0], speeds[..., 1], speeds[..., 2], tuple(speed_range)
     )

@@ -8,21 +8,71 @@ Chunks can run on any `concurrent.futures.Executor` (a process pool, or a Dask c
 
 from __future__ import annotations
 
+import contextlib
+import os
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Executor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import TypeVar
 
 import numpy as np
 import pandas as pd
 
+from .errors import ParameterError, one_line
 from .limits import check_memory
 from .model import Model
 from .parameters import Controller
 from .progress import progress_bar
 from .spectrum import spectral_abscissa
 
-__all__ = ["map_chunks", "map_points", "abscissa_map", "AbscissaMap", "CHUNK_SIZE"]
+__all__ = ["executor_from", "map_chunks", "map_points", "abscissa_map", "AbscissaMap", "CHUNK_SIZE"]
+
+ExecutorSpec = Executor | str | None
+"""Where to run: this process (None), an `Executor`, ``"processes"`` (a local process pool, one worker
+per core) or ``"dask://host:port"`` (a Dask cluster)."""
+
+
+@contextlib.contextmanager
+def executor_from(spec: ExecutorSpec) -> Iterator[Executor | None]:
+    """The executor a spec names (`ExecutorSpec`), opened for the block and closed after it; a given
+    `Executor` is passed through and left open. On an interrupt or error, queued work is cancelled, so
+    the block ends after the chunks already running."""
+    if spec is None or isinstance(spec, Executor):
+        yield spec
+    elif spec == "processes":
+        pool = ProcessPoolExecutor(max_workers=os.cpu_count())
+        try:
+            yield pool
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
+    elif isinstance(spec, str) and spec.startswith("dask://") and len(spec) > len("dask://"):
+        with _dask_executor(spec) as executor:
+            yield executor
+    else:
+        raise ParameterError(f"executor = {spec!r}: must be processes or dask://host:port")
+
+
+@contextlib.contextmanager
+def _dask_executor(spec: str) -> Iterator[Executor]:
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ParameterError(
+            f"executor = {spec!r}: needs dask.distributed (pip install 'aeroflex[distributed]')"
+        ) from None
+    try:
+        client = Client("tcp://" + spec[len("dask://") :], timeout=10)
+    except (OSError, ValueError, TypeError) as exc:
+        raise ParameterError(
+            f"executor = {spec!r}: cannot reach the Dask scheduler ({one_line(exc)})"
+        ) from None
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
+
 
 CHUNK_SIZE = 256
 """Grid points per chunk: large enough to amortise the Python overhead, small enough that a
@@ -66,8 +116,20 @@ def map_chunks(
     else:
         futures = [executor.submit(func, *(a[s] for a in arrays)) for s in slices]
         parts = (f.result() for f in futures)
-    done = list(progress_bar(parts, desc, progress, total=len(slices)))
+    with _cancelled_on_exit(futures if executor is not None else []):
+        done = list(progress_bar(parts, desc, progress, total=len(slices)))
     return np.concatenate(done) if done else np.empty(0)
+
+
+@contextlib.contextmanager
+def _cancelled_on_exit(futures: list) -> Iterator[None]:
+    """Cancel the futures not yet started when the block is left by an interrupt or an error."""
+    try:
+        yield
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
 
 
 def map_points(
@@ -82,7 +144,8 @@ def map_points(
     if executor is None:
         return [func(item) for item in progress_bar(items, desc, progress)]
     futures = [executor.submit(func, item) for item in items]
-    return [f.result() for f in progress_bar(futures, desc, progress)]
+    with _cancelled_on_exit(futures):
+        return [f.result() for f in progress_bar(futures, desc, progress)]
 
 
 class _AbscissaChunk:

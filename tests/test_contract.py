@@ -358,3 +358,80 @@ def test_certify_runs_on_a_parameter_file_whose_name_has_dots(capsys, tmp_path):
     status, out, err = run(capsys, "certify", "--json", "--quiet", "--order", "3", "--params", str(path))
     assert status == 0, err
     strict(out)
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["gust", "--profile", "turbulence", "--amplitude", "-5"], "must be > 0"),
+        (["spectrum", "--params", ""], "empty name"),
+        (
+            ["flutter", "--preset", "goland", "--method", "pk", "--open-loop", "--speed-range=0:1e-300"],
+            "wide",
+        ),
+        (["flutter", "--preset", "goland", "--method", "k", "--open-loop", "--speed-range=0:1e-300"], "wide"),
+        (
+            ["robust", "--executor", "dask://localhost:notaport", "--samples", "16", "--replicates", "2"],
+            "notaport",
+        ),
+        (["robust", "--executor", "threads"], "processes or dask"),
+        (["design", "--method", "hinf", "--effort-moment", "1e-9"], "--effort-moment 1e-09"),
+        (["gust", "--profile", "step", "--airspeed", "2.4e8"], "airspeed = 2.4e+08"),
+        (["gust", "--profile", "1-cos", "--airspeed", "1e-300"], "airspeed = 1e-300"),
+    ],
+)
+def test_inputs_the_hostile_probe_found_are_one_line(capsys, argv, needle):
+    status, _, err = run(capsys, *argv)
+    assert status == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.parametrize("table", ["", 'EI = {distribution = "uniform", low = -2e8, high = -1e8}'])
+def test_uncertainty_tables_that_name_nothing_valid_are_refused(capsys, tmp_path, table):
+    path = tmp_path / "u.toml"
+    path.write_text(f'preset = "paper"\n[uncertainty]\n{table}\n')
+    status, _, err = run(capsys, "robust", "--params", str(path), "--samples", "16", "--replicates", "2")
+    assert status == 2 and "uncertainty" in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_outputs_the_system_cannot_take_are_one_line(capsys, tmp_path):
+    long_name = str(tmp_path / ("a" * 300 + ".csv"))
+    status, _, err = run(capsys, "flutter", "--csv", long_name)
+    assert status == 2 and "--csv" in err and "too long" in err
+    at_the_limit = tmp_path / ("b" * 250 + ".csv")
+    assert run(capsys, "flutter", "--open-loop", "--csv", str(at_the_limit))[0] == 0 and at_the_limit.exists()
+    deep = tmp_path / "deep.toml"
+    deep.write_text('preset = "paper"\nEI = ' + "[" * 5000 + "]" * 5000 + "\n")
+    status, _, err = run(capsys, "spectrum", "--params", str(deep))
+    assert status == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_a_full_device_and_signals_are_one_line_and_leave_no_trace(tmp_path):
+    import signal
+    import time
+
+    if os.path.exists("/dev/full"):
+        with open("/dev/full", "w") as device:
+            full = subprocess.run(
+                [sys.executable, "-m", "aeroflex", "spectrum", "--order", "3"],
+                stdout=device,
+                stderr=subprocess.PIPE,
+                text=True,
+                timeout=120,
+            )
+        assert full.returncode == 2 and "No space left" in full.stderr and "Traceback" not in full.stderr
+    csv = tmp_path / "grid.csv"
+    for sig, status in ((signal.SIGTERM, 143), (signal.SIGINT, 130)):
+        process = subprocess.Popen(
+            [sys.executable, "-m", "aeroflex", "flutter", "--k1-grid", "0:5000:40", "--k2-grid", "0:5000:40"]
+            + ["--csv", str(csv), "--quiet"],
+            stderr=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            text=True,
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        )
+        while not list(tmp_path.glob(".*.tmp")) and process.poll() is None:
+            time.sleep(0.05)  # the output is staged: the work has started
+        process.send_signal(sig)
+        _, err = process.communicate(timeout=60)
+        assert process.returncode == status and len(err.strip().splitlines()) == 1, err
+        assert not list(tmp_path.iterdir())
