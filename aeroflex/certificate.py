@@ -503,12 +503,9 @@ def _optimise(
     dim = 10 if free_eps else 8
     starts = [np.zeros(dim)] + [rng.uniform(-3, 3, dim) for _ in range(restarts - 1)]
 
-    def stop(intermediate_result) -> None:
-        if stop_when_feasible and intermediate_result.fun < 0:
-            raise StopIteration
-
     best = None
     for z0 in starts:
+        stop = _Stop(stop_when_feasible, STALL_ITERATIONS * dim)
         res = minimize(
             objective,
             z0,
@@ -522,6 +519,34 @@ def _optimise(
             break
     r, a1, a2 = unpack(best.x)
     return evaluate(p, eps1=a1, eps2=a2, multipliers=r, airspeed=speed_ratio * p.aero.U_ref)
+
+
+STALL_ITERATIONS = 300
+"""A feasibility search gives up a start after this many iterations per dimension without a relative
+improvement of `STALL_IMPROVEMENT`: an infeasible airspeed would otherwise cost the whole budget."""
+STALL_IMPROVEMENT = 1e-6
+
+
+class _Stop:
+    """Nelder–Mead callback of a feasibility search: stop at the first feasible point, or when the
+    search has stalled (the full search, ``feasible_only=False``, only stops at its own tolerances)."""
+
+    def __init__(self, feasible_only: bool, patience: int):
+        self.feasible_only, self.patience = feasible_only, patience
+        self.best, self.since = math.inf, 0
+
+    def __call__(self, intermediate_result) -> None:
+        if not self.feasible_only:
+            return
+        fun = intermediate_result.fun
+        if fun < 0:
+            raise StopIteration
+        if fun < self.best - STALL_IMPROVEMENT * abs(self.best):
+            self.best, self.since = fun, 0
+        else:
+            self.since += 1
+            if self.since >= self.patience:
+                raise StopIteration
 
 
 def certified_speed(

@@ -304,7 +304,9 @@ def _cmd_flutter(args: argparse.Namespace) -> None:
         if args.method != "state-space":
             _frequency_domain_flutter(args, params, model, out, csv)
             return
-        bnd = flutter_boundary(model, args.speed_range, closed_loop=not args.open_loop)
+        bnd = flutter_boundary(
+            model, args.speed_range, closed_loop=not args.open_loop, progress=not args.quiet
+        )
         if csv is not None:
             out.write(csv, bnd.to_frame().to_csv(index=False))
     if args.json:
@@ -338,7 +340,7 @@ def _frequency_domain_flutter(args, params: Parameters, model, out: OutputFiles,
     speed_range = args.speed_range or params.default_speed_range()
     lo, hi = speed_range
     if args.method == "pk":
-        result = pk_flutter(model, speed_range)
+        result = pk_flutter(model, speed_range, progress=not args.quiet)
         data = {
             "speed": result.speed,
             "frequency": result.frequency,
@@ -671,7 +673,7 @@ def _cmd_robust(args: argparse.Namespace) -> None:
         raise CLIError(
             f"--samples = {args.samples}: need at least 2 per replicate (--replicates {args.replicates}: {2 * args.replicates})"
         )
-    with executor_from(args.executor) as executor:
+    with executor_from(args.executor, "--executor") as executor:
         result = robust_flutter(
             params,
             uncertain,

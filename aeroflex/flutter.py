@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
+from .errors import NumericalError
 from .limits import MAX_BOUNDARY_POINTS, check_points
 from .model import AffineFamily, Model
 from .parameters import MAX_SPEED_RATIO, Controller, check_range
@@ -125,6 +126,9 @@ class Boundary:
         )
 
 
+MAX_FLUTTER_POINTS = 1000
+"""Most airspeeds the flutter scan follows its branches at (a resolved scan takes a few dozen)."""
+
 TRACKING_JUMP = 0.1
 """Largest relative move of a watched branch between scan points. The scan only has to keep branches
 apart and bracket the crossings, which the Newton step then refines to `rtol`, so it can step twice
@@ -205,7 +209,26 @@ def _refine(
         if abs(new - s) <= rtol * max(abs(s), 1e-300) or (s_hi - s_lo) <= rtol * s_hi:
             return s, lam, v, solves
         s = new
-    raise RuntimeError("flutter refinement did not converge")
+    raise NumericalError(
+        f"the crossing between speed ratios {s_lo:.6g} and {s_hi:.6g} did not converge in 60 eigenvalue "
+        "solves: the parameter set is numerically degenerate there"
+    )
+
+
+def _scan(family: AffineFamily, grid: np.ndarray, right_of: float, resolution: float, watch, progress: bool):
+    """The branches of the family over the speed-ratio grid, refined until every step is clear."""
+    return track(
+        family.at,
+        grid,
+        right_of=right_of,
+        min_step=resolution * 1e-2,
+        also_refine=_hump_steps(right_of, resolution),
+        watch=watch,
+        max_jump=TRACKING_JUMP,
+        max_points=MAX_FLUTTER_POINTS,
+        strict=True,
+        progress=progress,
+    )
 
 
 def family_boundary(
@@ -216,6 +239,7 @@ def family_boundary(
     points: int = 17,
     right_of: float = -np.inf,
     modes: int | None = None,
+    progress: bool = False,
 ) -> Boundary:
     """Lowest crossing and unstable windows of an `AffineFamily` in a speed range (m/s).
 
@@ -233,6 +257,14 @@ def family_boundary(
     modes : int, optional
         Only branches that start from the `modes` lowest modes are resolved and reported
         (default all): the highest modes of a Galerkin basis are not converged.
+    progress : bool
+        A progress bar of the eigenvalue solves (on a terminal).
+
+    Raises
+    ------
+    NumericalError
+        Where the branches cannot be followed within `MAX_FLUTTER_POINTS` airspeeds, or a crossing
+        does not converge.
     """
     u_ref = family.U_ref
     lo, hi = check_range(
@@ -245,15 +277,10 @@ def family_boundary(
     def watch(values0: np.ndarray, vectors0: np.ndarray) -> np.ndarray:
         return (family.mode_of(vectors0) < n_modes) & family.structural(vectors0)
 
-    branches = track(
-        family.at,
-        grid,
-        right_of=right_of,
-        min_step=resolution * 1e-2,
-        also_refine=_hump_steps(right_of, resolution),
-        watch=watch,
-        max_jump=TRACKING_JUMP,
-    )
+    try:
+        branches = _scan(family, grid, right_of, resolution, watch, progress)
+    except NumericalError as exc:
+        raise NumericalError(f"speed_range = {lo:g}:{hi:g} m/s: {exc}") from None
     s, values, vectors = branches.parameter, branches.values, branches.vectors
     start_modes = family.mode_of(vectors[0])
     labels = [family.labels[j] for j in start_modes]
@@ -307,18 +334,25 @@ def flutter_boundary(
     closed_loop: bool = True,
     controller: Controller | None = None,
     rtol: float = 1e-8,
+    progress: bool = False,
 ) -> Boundary:
     """Lowest flutter or divergence speed of the model in a speed range (m/s; default
     `Parameters.default_speed_range`, 0 to 30 U_ref).
 
     See `family_boundary`. Branches left of the Kelvin–Voigt cutoff −1/(2η), and branches starting
     from the upper half of the in-vacuo modes (not converged in the basis), are not resolved.
+    `progress` shows a bar of the eigenvalue solves (on a terminal).
     """
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
     if speed_range is None:
         speed_range = model.parameters.default_speed_range()
     return family_boundary(
-        family, speed_range, rtol=rtol, right_of=kelvin_voigt_cutoff(model.parameters), modes=model.order
+        family,
+        speed_range,
+        rtol=rtol,
+        right_of=kelvin_voigt_cutoff(model.parameters),
+        modes=model.order,
+        progress=progress,
     )
 
 

@@ -293,7 +293,10 @@ def _respond(loop: control.StateSpace, gusts: np.ndarray, step: float, airspeed:
     A response that leaves floating point (a wing unstable at the airspeed, over the duration) is a
     `NumericalError` naming the airspeed."""
     k, count = gusts.shape
-    check_memory(8.0 * 4 * count * (k + 1) * (loop.noutputs + 1), "this gust response")
+    m, o, p = loop.nstates, loop.noutputs, loop.ninputs
+    # the kernel's state columns and outputs (count × (m + o) × 2p), their FFTs, and the k responses
+    needed = 8.0 * count * (2 * p * (m + o) + 8 * o * p + 4 * k * o)
+    check_memory(needed, f"this gust response ({count} samples of {m} states)")
     with np.errstate(all="ignore"):
         outputs = convolve(hold_kernel(loop.A, loop.B, loop.C, loop.D, step, count), gusts[:, None, :])
     if not np.isfinite(outputs).all():

@@ -103,7 +103,9 @@ class OutputFiles:
         try:
             fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".aeroflex-", suffix=".tmp")
         except OSError as exc:
-            raise ParameterError(f"{name} = {_shown(str(path))}: cannot write there ({exc.strerror})") from None
+            raise ParameterError(
+                f"{name} = {_shown(str(path))}: cannot write there ({exc.strerror})"
+            ) from None
         os.close(fd)
         self._staged[target] = Path(tmp)
         return target

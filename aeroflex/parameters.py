@@ -326,6 +326,21 @@ def _coefficient_law_of_strips(values: dict[str, Any]) -> tuple[dict[str, Any], 
     return values, filled
 
 
+MAX_APPARENT_MASS_RATIO = 1e12
+"""Largest ratio of the air's apparent mass per span, π ρ_a b², to the wing's mass per length ρ: past
+it the structure is lost in the air's inertia in double precision (real wings: 0.01 to 10)."""
+
+
+def _check_apparent_mass(values: Mapping[str, Any]) -> None:
+    ratio = math.pi * values["air_density"] * (0.5 * values["chord"]) ** 2 / values["rho"]
+    if ratio > MAX_APPARENT_MASS_RATIO:
+        raise ParameterError(
+            f"parameter chord = {values['chord']:g} m with air_density = {values['air_density']:g} kg/m3: the air's "
+            f"apparent mass pi rho_a b^2 is {ratio:.3g} times the wing's mass per length rho = {values['rho']:g} kg/m "
+            f"(at most {MAX_APPARENT_MASS_RATIO:g})"
+        )
+
+
 def _unknown(name: str) -> ParameterError:
     return ParameterError(f"unknown parameter {name!r}; known parameters: {', '.join(NAMES)}")
 
@@ -376,6 +391,7 @@ class Parameters:
                     raise ParameterError(
                         f"parameter {name} = {checked[name]:g}: Theodorsen strip theory needs {name} > 0"
                     )
+            _check_apparent_mass(checked)
         groups = {
             key: cls_(**{f.name: checked[f.name] for f in fields(cls_)})
             for key, cls_ in (("wing", Wing), ("aero", Aerodynamics), ("controller", Controller))

@@ -34,6 +34,7 @@ from .aerodynamics import theodorsen
 from .errors import NumericalError, ParameterError
 from .model import Model
 from .parameters import check_range, check_speed_range
+from .progress import progress_bar
 
 __all__ = [
     "ModalAerodynamics",
@@ -217,18 +218,23 @@ def _modal(system: Model | ModalAerodynamics) -> ModalAerodynamics:
 
 
 def pk_sweep(
-    system: Model | ModalAerodynamics, airspeeds, *, modes: int = 4, tol: float = 1e-7
+    system: Model | ModalAerodynamics,
+    airspeeds,
+    *,
+    modes: int = 4,
+    tol: float = 1e-7,
+    progress: bool = False,
 ) -> tuple[np.ndarray, ModalAerodynamics, int]:
     """p-k roots of the `modes` lowest modes at ascending airspeeds (m/s), each mode followed from the
     previous airspeeds by extrapolation, for a Theodorsen `Model` or given modal matrices. Returns the
     roots, the modal matrices and the p-k iterations (root updates, one eigenvalue solve each); roots
-    are converged to `tol` relative."""
+    are converged to `tol` relative. `progress` shows a bar over the airspeeds (on a terminal)."""
     aero = _modal(system)
     modes = _check_modes(aero, modes)
     speeds = np.asarray(airspeeds, dtype=float)
     out = np.empty((speeds.size, modes), dtype=complex)
     iterations = 0
-    for i, u in enumerate(speeds):
+    for i, u in enumerate(progress_bar(speeds, "p-k airspeeds", progress)):
         if i == 0:
             guesses = 1j * np.sqrt(np.diag(aero.stiffness))[:modes].astype(complex)
         else:
@@ -311,6 +317,7 @@ def pk_flutter(
     modes: int = 4,
     points: int = 31,
     rtol: float = 1e-6,
+    progress: bool = False,
 ) -> PkResult:
     """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol` by Brent's
     method with the root followed from the nearest airspeed solved; the sweep's roots are converged
@@ -319,7 +326,7 @@ def pk_flutter(
     aero = _modal(system)
     modes = _check_modes(aero, modes)
     grid = _pk_grid(aero, speed_range, points)
-    roots, aero, iterations = pk_sweep(aero, grid, modes=modes, tol=0.1 * rtol)
+    roots, aero, iterations = pk_sweep(aero, grid, modes=modes, tol=0.1 * rtol, progress=progress)
     real = roots.real
     best: tuple[float, complex, str] | None = None
     for j in range(modes):

@@ -33,10 +33,10 @@ per core) or ``"dask://host:port"`` (a Dask cluster)."""
 
 
 @contextlib.contextmanager
-def executor_from(spec: ExecutorSpec) -> Iterator[Executor | None]:
+def executor_from(spec: ExecutorSpec, name: str = "executor") -> Iterator[Executor | None]:
     """The executor a spec names (`ExecutorSpec`), opened for the block and closed after it; a given
     `Executor` is passed through and left open. On an interrupt or error, queued work is cancelled, so
-    the block ends after the chunks already running."""
+    the block ends after the chunks already running. Errors name the spec as `name`."""
     if spec is None or isinstance(spec, Executor):
         yield spec
     elif spec == "processes":
@@ -48,19 +48,19 @@ def executor_from(spec: ExecutorSpec) -> Iterator[Executor | None]:
             raise
         pool.shutdown()
     elif isinstance(spec, str) and spec.startswith("dask://") and len(spec) > len("dask://"):
-        with _dask_executor(spec) as executor:
+        with _dask_executor(spec, name) as executor:
             yield executor
     else:
-        raise ParameterError(f"executor = {spec!r}: must be processes or dask://host:port")
+        raise ParameterError(f"{name} = {spec!r}: must be processes or dask://host:port")
 
 
 @contextlib.contextmanager
-def _dask_executor(spec: str) -> Iterator[Executor]:
+def _dask_executor(spec: str, name: str) -> Iterator[Executor]:
     try:
         from distributed import Client
     except ImportError:
         raise ParameterError(
-            f"executor = {spec!r}: needs dask.distributed (pip install 'aeroflex[distributed]')"
+            f"{name} = {spec!r}: needs dask.distributed (pip install 'aeroflex[distributed]')"
         ) from None
     try:
         client = Client("tcp://" + spec[len("dask://") :], timeout=10)

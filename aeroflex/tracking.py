@@ -15,6 +15,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .errors import NumericalError
+from .limits import check_memory
 from .progress import progress_counter
 
 __all__ = ["Branches", "track"]
@@ -42,11 +43,28 @@ class Branches:
     solves: int
 
 
-def _eig(matrices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+BATCH_SIZE = 256
+"""Matrices larger than this are solved one at a time, so that a progress bar moves with each solve."""
+
+
+def _eig(matrices: np.ndarray, bar=None) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and unit eigenvectors of a stack; `bar` (a progress counter) counts the solves."""
     if not np.isfinite(matrices).all():
         raise NumericalError("the state matrices overflow: the parameter set is numerically degenerate here")
-    values, vectors = np.linalg.eig(matrices)
+    step = 1 if matrices.shape[-1] > BATCH_SIZE else len(matrices)
+    parts = []
+    for start in range(0, len(matrices), max(step, 1)):
+        parts.append(np.linalg.eig(matrices[start : start + step]))
+        if bar is not None:
+            bar.update(len(parts[-1][0]))
+    values = np.concatenate([p[0] for p in parts])
+    vectors = np.concatenate([p[1] for p in parts])
     return values, vectors / np.linalg.norm(vectors, axis=-2, keepdims=True)
+
+
+def _check_memory(points: int, size: int) -> None:
+    """The eigenvectors of `points` matrices of `size` (complex), twice over while they are merged."""
+    check_memory(2 * 16.0 * points * size**2, f"following {size} eigenvalues at {points} points")
 
 
 def _match(prev_values, prev_vectors, values, vectors) -> np.ndarray:
@@ -70,6 +88,7 @@ def track(
     also_refine: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
     watch: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
     progress: bool = False,
+    strict: bool = False,
 ) -> Branches:
     """Follow every eigenvalue of ``matrices(p)`` along the parameter values `parameter`.
 
@@ -100,6 +119,9 @@ def track(
         that decide refinement (default all); with `right_of` both must hold.
     progress : bool
         A progress bar of the eigenvalue solves, up to `max_points` (on a terminal).
+    strict : bool
+        Raise `NumericalError` when `max_points` is reached with steps still unclear (an answer
+        read off the branches would not be resolved); otherwise return what was tracked.
 
     Returns
     -------
@@ -107,16 +129,23 @@ def track(
     """
     grid = np.asarray(parameter, dtype=float)
     with progress_counter("eigenvalue solves", max_points, progress) as bar:
-        return _track(
+        branches, resolved = _track(
             matrices, grid, bar, min_overlap, max_jump, min_step, max_points, right_of, also_refine, watch
         )
+    if strict and not resolved:
+        raise NumericalError(
+            f"the eigenvalue branches could not be followed within {max_points} parameter values: they "
+            "jump at every step, so the parameter set is numerically degenerate there"
+        )
+    return branches
 
 
 def _track(matrices, grid, bar, min_overlap, max_jump, min_step, max_points, right_of, also_refine, watch):
-    """`track` with a progress counter `bar` (``bar.update(n)`` after n solves)."""
-    values, vectors = _eig(matrices(grid))
+    """`track` with a progress counter `bar` (``bar.update(n)`` after n solves); returns the branches
+    and whether every step was resolved."""
+    _check_memory(grid.size, matrices(grid[:1]).shape[-1])
+    values, vectors = _eig(matrices(grid), bar)
     solves = grid.size
-    bar.update(solves)
     watched_branches = np.ones(values.shape[-1], bool) if watch is None else watch(values[0], vectors[0])
     # Jumps are measured against |λ|, but never against less than the smallest nonzero |λ| at the start.
     start = np.abs(values[0][watched_branches])
@@ -143,14 +172,15 @@ def _track(matrices, grid, bar, min_overlap, max_jump, min_step, max_points, rig
         if also_refine is not None:
             extra = [i for i in also_refine(grid, values) if grid[i + 1] - grid[i] > min_step]
             refine = sorted(set(refine) | set(extra))
-        if not refine or grid.size + len(refine) > max_points:
-            break
+        if not refine:
+            return Branches(grid, values, vectors, solves), True
+        if grid.size + len(refine) > max_points:
+            return Branches(grid, values, vectors, solves), False
         new = 0.5 * (grid[refine] + grid[np.array(refine) + 1])
-        new_values, new_vectors = _eig(matrices(new))
+        _check_memory(grid.size + new.size, values.shape[-1])
+        new_values, new_vectors = _eig(matrices(new), bar)
         solves += new.size
-        bar.update(new.size)
         order = np.argsort(np.concatenate([grid, new]), kind="stable")
         grid = np.concatenate([grid, new])[order]
         values = np.concatenate([values, new_values])[order]
         vectors = np.concatenate([vectors, new_vectors])[order]
-    return Branches(grid, values, vectors, solves)

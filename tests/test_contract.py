@@ -435,3 +435,70 @@ def test_a_full_device_and_signals_are_one_line_and_leave_no_trace(tmp_path):
         _, err = process.communicate(timeout=60)
         assert process.returncode == status and len(err.strip().splitlines()) == 1, err
         assert not list(tmp_path.iterdir())
+
+
+class deadline:
+    """Fail a block that runs longer than `seconds` (the inputs that used to hang)."""
+
+    def __init__(self, seconds: float):
+        self.seconds = seconds
+
+    def __enter__(self):
+        import signal
+
+        def expire(signum, frame):
+            raise TimeoutError(f"no answer within {self.seconds} s")
+
+        self.previous = signal.signal(signal.SIGALRM, expire)
+        signal.setitimer(signal.ITIMER_REAL, self.seconds)
+
+    def __exit__(self, *exc):
+        import signal
+
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, self.previous)
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (
+            ["flutter", "--preset", "goland", "--set", "chord=1e12", "--speed-range", "0:300", "--open-loop"],
+            "chord",
+        ),
+        (
+            [
+                "flutter",
+                "--preset",
+                "goland",
+                "--set",
+                "lift_slope=1e12",
+                "--speed-range",
+                "0:300",
+                "--open-loop",
+            ],
+            "degenerate",
+        ),
+        (["design", "--method", "hinf", "--effort-force", "1e-9"], "--effort-force 1e-09"),
+        (["design", "--method", "hinf", "--sensor-noise", "1e-9"], "--sensor-noise 1e-09"),
+        (["design", "--method", "hinf", "--order", "64", "--modes", "64"], "modes = 64"),
+    ],
+)
+def test_inputs_that_hung_are_answered_in_bounded_time(capsys, argv, needle):
+    with deadline(60):
+        status, _, err = run(capsys, *argv)
+    assert status == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["certify", "--set", "alpha_phi=1e9", "--quiet"],
+        ["flutter", "--preset", "goland", "--method", "pk", "--order", "64", "--quiet"],
+    ],
+)
+def test_long_inputs_that_hung_answer_in_bounded_time(capsys, argv):
+    with deadline(300):
+        status, _, err = run(capsys, *argv)
+    assert status == 0, err
