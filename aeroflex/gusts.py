@@ -254,16 +254,30 @@ def default_duration(model: Model, airspeed: float, gradient: float | None = Non
     return passage + 20 * 2 * math.pi / model.frequencies[0]
 
 
-def _times(duration: float, step: float, airspeed: float) -> np.ndarray:
+def _times(
+    duration: float | None, step: float | None, airspeed: float, default: tuple[float, float]
+) -> np.ndarray:
+    """Sample times of a history: `duration` and `step` (s), each defaulting to `default`'s. A grid
+    over `MAX_SAMPLES` names what set it: the options given, or else the airspeed whose time scales
+    set the defaults."""
+    given = duration is not None or step is not None
+    duration = default[0] if duration is None else duration
+    step = default[1] if step is None else step
     if not (math.isfinite(duration) and duration > 0):
         raise ParameterError(f"duration = {duration!r} s: must be a finite number > 0")
     if not (math.isfinite(step) and step > 0):
         raise ParameterError(f"time_step = {step!r} s: must be a finite number > 0")
     count = math.floor(duration / step + 1e-9) + 1
-    if count > MAX_SAMPLES:
+    if count > MAX_SAMPLES and given:
         raise ParameterError(
             f"duration = {duration:g} s at a time step of {step:.3g} s (airspeed {airspeed:g} m/s) is {count:.3g} "
             f"samples, more than the {MAX_SAMPLES} one response takes; shorten the duration or lengthen the step"
+        )
+    if count > MAX_SAMPLES:
+        raise ParameterError(
+            f"airspeed = {airspeed:g} m/s: its gust history ({duration:.3g} s of the slowest mode at steps of "
+            f"{step:.3g} s for the fastest the gust excites) is {count:.3g} samples, more than the {MAX_SAMPLES} "
+            "one response takes; give --duration and --time-step, or a lower airspeed (or U_ref)"
         )
     return np.arange(max(count, 2)) * step
 
@@ -360,8 +374,9 @@ def gust_history(
         amplitude = true_gust_velocity(design_gust_velocity(gradient, altitude, flight_profile_factor), model)
     amplitude = _check_amplitude(amplitude)
     shape = gradient if profile == "1-cos" else None
-    step = time_step or sample_interval(model, airspeed, shape)
-    times = _times(duration or default_duration(model, airspeed, shape), step, airspeed)
+    default = (default_duration(model, airspeed, shape), sample_interval(model, airspeed, shape))
+    times = _times(duration, time_step, airspeed, default)
+    step = times[1] - times[0]
     gust = one_minus_cosine(times, airspeed, gradient, amplitude) if shape else np.full(times.size, amplitude)
     outputs = _respond(loop, gust[None], step, airspeed)[0]
     return GustHistory(times, gust, outputs, profile, airspeed, shape, amplitude, closed_loop)
@@ -447,8 +462,9 @@ def tuned_gust(
         )
     else:
         velocities = np.full(grid.size, _check_amplitude(amplitude))
-    step = time_step or sample_interval(model, airspeed, grid[0])
-    times = _times(duration or default_duration(model, airspeed, grid[-1]), step, airspeed)
+    default = (default_duration(model, airspeed, grid[-1]), sample_interval(model, airspeed, grid[0]))
+    times = _times(duration, time_step, airspeed, default)
+    step = times[1] - times[0]
     gusts = np.stack([one_minus_cosine(times, airspeed, h, v) for h, v in zip(grid, velocities)])
     outputs = _respond(loop, gusts, step, airspeed)
     peaks = np.abs(outputs).max(axis=2)
@@ -750,7 +766,7 @@ def turbulence_record(
     airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
     big_a, big_b, big_c = _shaped(loop, dryden_filter(airspeed, intensity, scale))
-    times = _times(duration, time_step, airspeed)
+    times = _times(duration, time_step, airspeed, (duration, time_step))
     size = big_a.shape[0]
     check_memory(8.0 * times.size * records * (big_c.shape[0] + size), "this turbulence record")
     van_loan = scipy.linalg.expm(

@@ -13,6 +13,7 @@ mass matrix is ever formed. At speed ratio ``s = U / U_ref`` and gains ``k1, k2,
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from dataclasses import dataclass
 from functools import cached_property
@@ -192,6 +193,23 @@ class AffineFamily:
         return np.abs(vectors[..., :n, :]) ** 2 + np.abs(vectors[..., n : 2 * n, :]) ** 2
 
 
+def _mass_culprit(parameters: Parameters) -> str:
+    """What makes the mass matrix singular in floating point: the centre-of-mass offset against the
+    radius of gyration of the section (√(I_w/ρ)) or of the store (√(J_s/m_s)), whichever is worse;
+    their ratio squared is the condition of the 2 × 2 inertia."""
+    w = parameters.wing
+    ratios = {"section": (abs(w.x_c) / math.sqrt(w.I_w / w.rho), "I_w/rho", math.sqrt(w.I_w / w.rho))}
+    if w.m_s > 0 and w.J_s > 0:
+        ratios["store"] = (abs(w.x_c) / math.sqrt(w.J_s / w.m_s), "J_s/m_s", math.sqrt(w.J_s / w.m_s))
+    where, (ratio, name, radius) = max(ratios.items(), key=lambda item: item[1][0])
+    if ratio < 1e3:
+        return f"parameter set {parameters.name!r} is numerically degenerate"
+    return (
+        f"parameter x_c = {w.x_c:g} m is {ratio:.3g} times the {where}'s radius of gyration sqrt({name}) = "
+        f"{radius:.3g} m"
+    )
+
+
 @dataclass(frozen=True, eq=False)
 class Model:
     """A reduced model of one parameter set: the affine parts of its state matrix.
@@ -252,8 +270,7 @@ class Model:
         inv_omega2, vectors = inv_omega2[::-1], vectors[:, ::-1]
         if not inv_omega2[-1] > 0:
             raise NumericalError(
-                f"parameter set {parameters.name!r} is numerically degenerate: its mass matrix is not "
-                "positive definite in double precision"
+                f"{_mass_culprit(parameters)}: the mass matrix is not positive definite in double precision"
             )
         n_all = inv_omega2.size
         valid = isinstance(modes, (int, np.integer)) and not isinstance(modes, bool) and 1 <= modes <= n_all

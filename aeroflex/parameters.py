@@ -227,21 +227,24 @@ def parse_value(name: str, text: str) -> Any:
         raise ParameterError(f"--set {name}={text}: value {text!r} is not a number") from None
 
 
+def _shown(value: Any) -> str:
+    """A value as a message shows it: a long integer by its first digits and its length."""
+    text = repr(value)
+    return f"{text[:12]}... ({len(text)} digits)" if isinstance(value, int) and len(text) > 20 else text
+
+
 def _check(name: str, value: Any) -> Any:
     if name == "aerodynamics":
         if value not in LAWS:
             raise ParameterError(f"parameter aerodynamics = {value!r}: must be one of {', '.join(LAWS)}")
         return value
     if name == "lags":
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, (int, float))
-            or not math.isfinite(value)
-            or value != int(value)
-            or not 0 <= value <= MAX_LAGS
-        ):
+        whole = isinstance(value, int) or (
+            isinstance(value, float) and math.isfinite(value) and value.is_integer()
+        )
+        if isinstance(value, bool) or not whole or not 0 <= value <= MAX_LAGS:
             raise ParameterError(
-                f"parameter lags = {value!r}: must be an integer from 0 (Jones' two lags) to {MAX_LAGS}"
+                f"parameter lags = {_shown(value)}: must be an integer from 0 (Jones' two lags) to {MAX_LAGS}"
             )
         return int(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -250,7 +253,7 @@ def _check(name: str, value: Any) -> Any:
         value = float(value)
     except OverflowError:
         raise ParameterError(
-            f"parameter {name} = {value!r}: magnitude must be at most {MAX_MAGNITUDE:g}"
+            f"parameter {name} = {_shown(value)}: magnitude must be at most {MAX_MAGNITUDE:g}"
         ) from None
     if not math.isfinite(value):
         raise ParameterError(f"parameter {name} = {value}: must be finite")

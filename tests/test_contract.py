@@ -502,3 +502,26 @@ def test_long_inputs_that_hung_answer_in_bounded_time(capsys, argv):
     with deadline(300):
         status, _, err = run(capsys, *argv)
     assert status == 0, err
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["gust", "--set", "U_ref=1e12", "--profile", "1-cos"], "airspeed = 1e+12"),
+        (["spectrum", "--set", "x_c=1e6"], "x_c = 1e+06"),
+        (["spectrum", "--preset", "goland", "--set", "x_c=1e4"], "section's radius of gyration"),
+    ],
+)
+def test_errors_name_the_parameter_that_caused_them(capsys, argv, needle):
+    status, _, err = run(capsys, *argv)
+    assert status == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_huge_integer_in_a_file_is_named_and_shortened(capsys, tmp_path):
+    for name, base in (("lags", "goland"), ("EI", "paper")):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(f'preset = "{base}"\n{name} = {"9" * 400}\n')
+        status, _, err = run(capsys, "spectrum", "--params", str(path))
+        assert status == 2 and f"parameter {name} = 999" in err and "400 digits" in err and len(err) < 300, (
+            err
+        )
