@@ -193,6 +193,28 @@ class AffineFamily:
         return np.abs(vectors[..., :n, :]) ** 2 + np.abs(vectors[..., n : 2 * n, :]) ** 2
 
 
+DAMPING_RESOLUTION = 0.1
+"""Largest round-off of the eigenvalues (double precision times the fastest Kelvin–Voigt rate
+η ω_max²) as a fraction of the slowest rate that decides stability (1/η, or the first frequency)."""
+
+
+def _check_damping_range(parameters: Parameters, frequencies: np.ndarray, order: int) -> None:
+    """Refuse Kelvin–Voigt damping whose rates span more than double precision resolves: the
+    eigenvalues near the spectral abscissa would be round-off, and stability a coin toss."""
+    w = parameters.wing
+    name, eta = max((("eta_w", w.eta_w), ("eta_phi", w.eta_phi)), key=lambda item: item[1])
+    if eta <= 0:
+        return
+    fastest = eta * float(frequencies.max()) ** 2
+    slowest = min(1.0 / eta, float(frequencies.min()))
+    if np.finfo(float).eps * fastest > DAMPING_RESOLUTION * slowest:
+        raise NumericalError(
+            f"parameter {name} = {eta:g} s: its Kelvin-Voigt rates reach {fastest:.3g} 1/s at order {order}, "
+            f"beyond what double precision resolves next to the slowest rate {slowest:.3g} 1/s; use a smaller "
+            f"{name} or a lower order"
+        )
+
+
 def _mass_culprit(parameters: Parameters) -> str:
     """What makes the mass matrix singular in floating point: the centre-of-mass offset against the
     radius of gyration of the section (√(I_w/ρ)) or of the store (√(J_s/m_s)), whichever is worse;
@@ -277,6 +299,7 @@ class Model:
         if modes is not None and not valid:
             raise ParameterError(f"modes = {modes!r}: must be an integer from 1 to {n_all} (2 x order)")
         keep = n_all if modes is None else int(modes)
+        _check_damping_range(parameters, 1.0 / np.sqrt(inv_omega2), order)
         inv_omega2, vectors = inv_omega2[:keep], vectors[:, :keep]
         frequencies = 1.0 / np.sqrt(inv_omega2)
         return cls(parameters, assembly, frequencies, (scale[:, None] * vectors) * frequencies[None, :], raw)

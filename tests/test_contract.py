@@ -525,3 +525,17 @@ def test_a_huge_integer_in_a_file_is_named_and_shortened(capsys, tmp_path):
         assert status == 2 and f"parameter {name} = 999" in err and "400 digits" in err and len(err) < 300, (
             err
         )
+
+
+@pytest.mark.parametrize("eta", ["1e4", "1e12"])
+def test_damping_beyond_double_precision_is_refused_not_called_unstable(capsys, eta):
+    """With η = 1e12 s the eigenvalues near the abscissa are round-off (a spectral abscissa of +200 1/s
+    was printed for a wing whose true slowest rate is −1/η); it is refused naming eta_w."""
+    for command in (["spectrum"], ["gust", "--profile", "step"]):
+        status, _, err = run(capsys, *command, "--set", f"eta_w={eta}")
+        assert status == 2 and "eta_w" in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_large_kelvin_voigt_damping_still_converges_to_its_slow_rate():
+    spec = spectrum_of(Model.build(preset("paper").replace(eta_w=100.0), 8), closed_loop=False)
+    assert spec.spectral_abscissa == pytest.approx(-1 / 100.0, rel=1e-3)
