@@ -29,7 +29,7 @@ from .errors import ParameterError, one_line
 from .io import OutputFiles, strict_json
 from .parameters import MAX_SPEED_RATIO, Parameters, check_range, load_toml, parse_value, preset
 
-__all__ = ["main", "CLIError", "build_parser"]
+__all__ = ["main", "CLIError", "OneLineParser", "build_parser"]
 
 DRAWING_COMMANDS = ("explore",)
 """Subcommands that open a window and so need the matplotlib backend the environment names; the
@@ -40,8 +40,9 @@ class CLIError(ParameterError):
     """Bad command-line input: printed as one line, exit status 2."""
 
 
-class _Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line on stderr and exit status 2."""
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr and exit status 2 (every command line
+    of aeroflex uses it)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -747,7 +748,10 @@ def _print_robust(data: dict, params: Parameters) -> None:
         ]
         print(
             f"{loop} loop at nominal: {sens['speed']:.6g} m/s; worst case in the box {worst['speed']:.6g} m/s at "
-            + ", ".join(f"{k} = {v:.4g}" for k, v in worst["parameters"].items())
+            + ", ".join(
+                f"{k} = {v:.4g}" for k, v in worst["parameters"].items() if k not in worst["no_influence"]
+            )
+            + (f" ({', '.join(worst['no_influence'])}: no influence)" if worst["no_influence"] else "")
         )
         print(_table(pd.DataFrame(rows), floatfmt=".5g"))
     print(
@@ -829,9 +833,11 @@ without importing the studies, which import matplotlib)."""
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``aeroflex`` command."""
-    parser = _Parser(prog="aeroflex", description="Control engineering of a flexible wing with a tip store.")
+    parser = OneLineParser(
+        prog="aeroflex", description="Control engineering of a flexible wing with a tip store."
+    )
     parser.add_argument("--version", action="version", version=f"aeroflex {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
 
     p = _subcommand(
         sub,

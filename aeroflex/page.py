@@ -98,13 +98,20 @@ class Page:
         self.blocks.append(f"![{caption}]({filename})\n\n*{caption}*")
 
     def table(
-        self, frame: pd.DataFrame, stem: str, caption: str, floatfmt: str | tuple[str, ...] = ".6g"
+        self,
+        frame: pd.DataFrame,
+        stem: str,
+        caption: str,
+        floatfmt: str | tuple[str, ...] = ".6g",
+        *,
+        every: int = 1,
     ) -> None:
-        """Write a table as ``<page>_<stem>.csv`` and show it on the page as Markdown."""
+        """Write a table whole as ``<page>_<stem>.csv`` and show it on the page as Markdown (every
+        `every`-th row of it)."""
         filename = f"{self.name}_{stem}.csv"
         write_text(self.folder / filename, frame.to_csv(index=False))
         self.files.append(filename)
-        shown = frame.to_markdown(index=False, floatfmt=floatfmt)
+        shown = frame.iloc[::every].to_markdown(index=False, floatfmt=floatfmt)
         self.blocks.append(f"*{caption}* ([CSV]({filename}))\n\n{shown}")
 
     def write(self) -> str:

@@ -420,13 +420,19 @@ def sensitivities(
     return bnd.speed, out
 
 
+NO_INFLUENCE = 1e-6
+"""A parameter whose speed gradient across its box is below this fraction of the largest has no
+influence on the worst case."""
+
+
 def worst_case(
     model: Model, uncertain: tuple[Uncertain, ...], *, closed_loop: bool = False, speed_range=None
 ) -> dict:
     """The least first-crossing speed with every uncertain parameter inside its box (`Uncertain.box`):
     bounded quasi-Newton (L-BFGS-B) on the scaled box with the exact gradients, from the nominal point
     and from the corner the nominal gradient points to. Returns ``speed``, ``parameters`` (the worst
-    values) and ``nominal_speed``."""
+    values), ``no_influence`` (the parameters whose effect across their box is below `NO_INFLUENCE`
+    of the largest: held at nominal, since any value is as bad) and ``nominal_speed``."""
     names = [u.name for u in uncertain]
     lo, hi = np.array([u.box for u in uncertain]).T
     base = model.parameters
@@ -447,16 +453,28 @@ def worst_case(
 
     start = np.array([(u.nominal - a) / (b - a) for u, a, b in zip(uncertain, lo, hi)])
     nominal, gradient = speed_and_gradient(start)
-    best = None
-    for x0 in (start, (gradient < 0).astype(float)):
-        found = scipy.optimize.minimize(
-            speed_and_gradient, x0, jac=True, method="L-BFGS-B", bounds=[(0, 1)] * len(names)
-        )
-        if best is None or found.fun < best.fun:
-            best = found
-    worst = lo + best.x * (hi - lo)
+    # parameters whose effect across their box is round-off stay at nominal: their worst value is not defined
+    active = np.abs(gradient) > NO_INFLUENCE * max(np.abs(gradient).max(), 1e-300)
+
+    def on_active(y: np.ndarray) -> tuple[float, np.ndarray]:
+        x = start.copy()
+        x[active] = y
+        speed, grad = speed_and_gradient(x)
+        return speed, grad[active]
+
+    best_x, best_speed = start, nominal
+    if active.any():
+        for x0 in (start[active], (gradient[active] < 0).astype(float)):
+            found = scipy.optimize.minimize(
+                on_active, x0, jac=True, method="L-BFGS-B", bounds=[(0, 1)] * int(active.sum())
+            )
+            if found.fun < best_speed:
+                best_x, best_speed = start.copy(), float(found.fun)
+                best_x[active] = found.x
+    worst = lo + best_x * (hi - lo)
     return {
-        "speed": float(best.fun),
+        "speed": float(best_speed),
         "parameters": dict(zip(names, worst.tolist())),
+        "no_influence": [n for n, a in zip(names, active) if not a],
         "nominal_speed": float(nominal),
     }

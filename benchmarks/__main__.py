@@ -1,9 +1,8 @@
-"""Benchmarks of aeroflex, every figure a ratio measured in this run on this machine.
+"""Benchmarks of aeroflex, every figure a ratio or a count measured in this run on this machine.
 
-``python -m benchmarks`` prints a table; ``--json`` prints one JSON object with the keys
-``sweep_overhead_ratio``, ``naive_route_ratio``, ``flutter_solves``, ``scan_solves``,
-``dof_ratio_vs_fem``, ``computed_certificate_s``, ``unsteady_flutter_solves``, ``pk_solves``,
-``pk_iterations``, ``pk_time_ratio``, ``unsteady_sweep_overhead_ratio`` and the details behind them.
+``python -m benchmarks`` prints a table; ``--json`` prints one JSON object: the keys of `TARGETS`
+(each with its target), ``targets_met``, ``machine`` and the details behind them (``--help`` lists
+them all).
 """
 
 from __future__ import annotations
@@ -293,8 +292,36 @@ TARGETS = {
 }
 
 
+DETAIL_KEYS = (
+    "order",
+    "naive_route_ratio",
+    "scan_solves",
+    "sweep_memory_ratio_1e4_vs_1e3",
+    "pk_flutter_speed",
+    "pk_iterations",
+    "pk_time_ratio",
+    "unsteady_flutter_speed",
+    "unsteady_states",
+    "tuned_gust_samples",
+    "turbulence_records",
+    "turbulence_rms_error",
+    "robust_samples",
+    "robust_serial_s",
+    "robust_dask_s",
+    "robust_same_results",
+    "robust_solves_per_sample",
+    "robust_nominal_solves",
+)
+"""Keys of the JSON beside `TARGETS` that ``--help`` names (the figures behind the targets)."""
+
+
 def main() -> None:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
+    targets = ", ".join(f"{key} {op} {bound:g}" for key, (op, bound) in TARGETS.items())
+    parser = argparse.ArgumentParser(
+        prog="python -m benchmarks",
+        description=f"Benchmarks of aeroflex, measured in this run on this machine. Keys with targets: {targets}. "
+        f"Other keys: {', '.join(DETAIL_KEYS)}, targets_met, machine.",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
     model = Model.build(preset("paper"), DEFAULT_ORDER)

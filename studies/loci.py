@@ -43,7 +43,8 @@ def run(page: Page) -> None:
         )
         frame = locus.to_frame()
         page.table(
-            frame.iloc[:: max(1, len(frame) // 40)],
+            frame,
             f"airspeed_{loop}",
             f"{loop.capitalize()}-loop branches against airspeed (every row in the CSV; a sample shown)",
+            every=max(1, len(frame) // 40),
         )

@@ -275,3 +275,10 @@ def test_report_command_writes_one_study(tmp_path, capsys):
     assert (out / "index.md").exists() and (out / "spectrum.md").exists()
     assert main(["report", "--only", "nothing", "--out", str(out)]) == 2
     assert "invalid choice: 'nothing'" in capsys.readouterr().err
+
+
+def test_studies_module_help_and_errors():
+    ok = subprocess.run([sys.executable, "-m", "aeroflex.studies", "--help"], capture_output=True, text=True)
+    assert ok.returncode == 0 and "spectrum" in ok.stdout
+    bad = subprocess.run([sys.executable, "-m", "aeroflex.studies", "bogus"], capture_output=True, text=True)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1

@@ -38,11 +38,36 @@ def test_benchmarks_run_and_meet_their_targets():
         [sys.executable, "-m", "benchmarks", "--json"], capture_output=True, text=True, check=True
     )
     out = json.loads(result.stdout)
-    assert {
-        "sweep_overhead_ratio",
-        "naive_route_ratio",
-        "flutter_solves",
-        "scan_solves",
-        "dof_ratio_vs_fem",
-    } <= set(out)
+    from benchmarks.__main__ import DETAIL_KEYS, TARGETS
+
+    assert set(TARGETS) | set(DETAIL_KEYS) | {"targets_met", "machine"} <= set(out)
     assert all(out["targets_met"].values()), out["targets_met"]
+
+
+def test_benchmark_help_names_every_key():
+    from benchmarks.__main__ import DETAIL_KEYS, TARGETS
+
+    text = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "--help"], capture_output=True, text=True, check=True
+    ).stdout
+    assert all(key in " ".join(text.split()) for key in (*TARGETS, *DETAIL_KEYS))
+
+
+def test_the_bench_extra_installs_what_the_benchmarks_import():
+    import ast
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    bench = tomllib.loads((root / "pyproject.toml").read_text())["project"]["optional-dependencies"]["bench"]
+    extra = {req.split(">")[0].split("=")[0].replace("-", "_") for req in bench}
+    imported = set()
+    for path in (root / "benchmarks").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                imported |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                imported.add(node.module.split(".")[0])
+    core = {"aeroflex", "benchmarks", "numpy", "scipy", "control", "pandas", "matplotlib", "tqdm", "slycot"}
+    third_party = {m for m in imported - core if m not in sys.stdlib_module_names}
+    assert third_party <= extra | {"skfem"} and ("scikit_fem" in extra) == ("skfem" in imported), third_party

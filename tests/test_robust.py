@@ -192,3 +192,23 @@ def test_cli_robust_on_a_dask_cluster(capsys):
     assert json.loads(capsys.readouterr().out)["summary"] == serial["summary"]
     assert main([*argv, "--executor", "dask://127.0.0.1:1"]) == 2
     assert "cannot reach" in capsys.readouterr().err
+
+
+def test_worst_case_holds_parameters_without_influence_at_nominal():
+    """Divergence of the uniform wing depends on GJ alone (U_D ∝ √GJ): the worst case is at 0.9 GJ,
+    and EI and x_c, whose gradients are round-off, stay at nominal and are named, not placed at
+    whatever corner round-off points to."""
+    ahead = preset("goland").replace(x_c=0.18288, I_w=8.64 - 35.71 * 0.18288**2)
+    model = Model.build(ahead, 8)
+    uncertain = uncertainty_from(
+        {
+            n: {"distribution": "uniform", "half_width": 0.1 * abs(v)}
+            for n, v in (("EI", 9.77e6), ("GJ", 0.987e6), ("x_c", 0.18288))
+        },
+        ahead,
+    )
+    worst = worst_case(model, uncertain, speed_range=(0.0, 300.0))
+    assert worst["no_influence"] == ["EI", "x_c"]
+    assert worst["parameters"]["EI"] == 9.77e6 and worst["parameters"]["x_c"] == 0.18288
+    assert worst["parameters"]["GJ"] == pytest.approx(0.9 * 0.987e6, rel=1e-9)
+    assert worst["speed"] == pytest.approx(worst["nominal_speed"] * math.sqrt(0.9), rel=1e-6)

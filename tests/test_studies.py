@@ -124,3 +124,15 @@ def test_explorer_shows_the_spectrum_of_aeroflex_spectrum(tmp_path, capsys, pape
     # the saved file round-trips exactly
     ex.save(tmp_path / "again.toml")
     assert load_toml(tmp_path / "again.toml").values() == loaded.values()
+
+
+def test_a_table_shown_in_part_is_written_whole(tmp_path, paper):
+    import pandas as pd
+
+    from aeroflex.page import Page
+
+    page = Page("demo", "Demo", tmp_path, ReportConfig(paper, 4, quick=True))
+    frame = pd.DataFrame({"x": range(100)})
+    page.table(frame, "rows", "all rows in the CSV, a sample shown", every=10)
+    assert len(pd.read_csv(tmp_path / "demo_rows.csv")) == 100
+    assert page.blocks[-1].count("\n|") == 2 + 10  # header, rule and ten rows
