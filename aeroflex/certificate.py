@@ -521,7 +521,7 @@ def _optimise(
     return evaluate(p, eps1=a1, eps2=a2, multipliers=r, airspeed=speed_ratio * p.aero.U_ref)
 
 
-STALL_ITERATIONS = 300
+STALL_ITERATIONS = 1000
 """A feasibility search gives up a start after this many iterations per dimension without a relative
 improvement of `STALL_IMPROVEMENT`: an infeasible airspeed would otherwise cost the whole budget."""
 STALL_IMPROVEMENT = 1e-6

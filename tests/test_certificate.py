@@ -165,6 +165,11 @@ def test_paper_case_is_feasible_at_the_papers_eps(paper):
     assert again.holds and again.rate == pytest.approx(cert.rate, rel=1e-12)
     decay = -2 * spectrum_of(Model.build(paper)).spectral_abscissa
     assert 0 < cert.rate < decay
+
+
+@pytest.mark.slow
+def test_free_eps_certifies_at_least_the_papers_rate(paper):
+    cert = optimise(paper)
     free = optimise(paper, free_eps=True, restarts=3)
     assert free.holds and free.rate >= cert.rate
 
@@ -216,9 +221,9 @@ def random_parameters(draw):
     )
 
 
-@settings(max_examples=10, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-@given(data=st.data())
-def test_certificate_never_beats_the_model(data):
+def never_beats_the_model(data):
+    """Theorem 3 and Corollary 3 on a random wing: the certified rate never beats the model, and its
+    trajectories obey the bounds."""
     p = random_parameters(data.draw)
     cert = optimise(p, restarts=2)
     assume(cert.holds)
@@ -234,6 +239,18 @@ def test_certificate_never_beats_the_model(data):
     assert np.all(ratios <= 1 + 1e-9)
     # and the energy really decays: the bound is not met trivially by a growing denominator
     assert check["energy"].iloc[-1] < check["energy"].iloc[0]
+
+
+def _examples(count: int):
+    return settings(
+        max_examples=count, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+    )
+
+
+test_certificate_never_beats_the_model = _examples(4)(given(data=st.data())(never_beats_the_model))
+test_certificate_never_beats_the_model_on_more_wings = pytest.mark.slow(
+    _examples(12)(given(data=st.data())(never_beats_the_model))
+)
 
 
 def test_trajectory_check_by_hand(paper):

@@ -277,8 +277,8 @@ def test_report_command_writes_one_study(tmp_path, capsys):
     assert "invalid choice: 'nothing'" in capsys.readouterr().err
 
 
-def test_studies_module_help_and_errors():
-    ok = subprocess.run([sys.executable, "-m", "aeroflex.studies", "--help"], capture_output=True, text=True)
-    assert ok.returncode == 0 and "spectrum" in ok.stdout
-    bad = subprocess.run([sys.executable, "-m", "aeroflex.studies", "bogus"], capture_output=True, text=True)
-    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+def test_studies_module_help_and_errors(capsys):
+    from aeroflex.studies.__main__ import run
+
+    assert run(["--help"]) == 0 and "spectrum" in capsys.readouterr().out
+    assert run(["bogus"]) == 2 and len(capsys.readouterr().err.strip().splitlines()) == 1

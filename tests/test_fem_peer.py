@@ -44,12 +44,13 @@ def test_benchmarks_run_and_meet_their_targets():
     assert all(out["targets_met"].values()), out["targets_met"]
 
 
-def test_benchmark_help_names_every_key():
-    from benchmarks.__main__ import DETAIL_KEYS, TARGETS
+def test_benchmark_help_names_every_key(capsys, monkeypatch):
+    from benchmarks.__main__ import DETAIL_KEYS, TARGETS, main
 
-    text = subprocess.run(
-        [sys.executable, "-m", "benchmarks", "--help"], capture_output=True, text=True, check=True
-    ).stdout
+    monkeypatch.setattr(sys, "argv", ["benchmarks", "--help"])
+    with pytest.raises(SystemExit):
+        main()
+    text = capsys.readouterr().out
     assert all(key in " ".join(text.split()) for key in (*TARGETS, *DETAIL_KEYS))
 
 

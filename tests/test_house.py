@@ -92,10 +92,68 @@ def python_blocks(text: str) -> list[str]:
     return re.findall(r"```python\n(.*?)```", text, re.S)
 
 
-def test_readme_python_examples_run_as_written():
-    blocks = python_blocks((ROOT / "README.md").read_text())
-    assert blocks
-    for block in blocks:
+def run_python_examples(path: Path) -> None:
+    for block in python_blocks(path.read_text()):
         if "Client(" in block:  # needs a Dask scheduler; the scale-out test covers the same calls
             continue
-        exec(compile(block, "README.md", "exec"), {})
+        exec(compile(block, str(path.name), "exec"), {})
+
+
+def test_readme_python_examples_run_as_written():
+    run_python_examples(ROOT / "README.md")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name", sorted(p.name for p in (ROOT / "docs").glob("*.md") if python_blocks(p.read_text()))
+)
+def test_docs_python_examples_run_as_written(name):
+    run_python_examples(ROOT / "docs" / name)
+
+
+def console_examples(text: str) -> list[tuple[str, list[str]]]:
+    """``(command, shown lines)`` of each ``$ aeroflex ...`` line in the console blocks of `text`."""
+    examples = []
+    for block in re.findall(r"```console\n(.*?)```", text, re.S):
+        for line in block.splitlines():
+            if line.startswith("$ aeroflex "):
+                examples.append((line[2:].split("#")[0].strip(), []))
+            elif examples:
+                examples[-1][1].append(line)
+    return examples
+
+
+README_EXAMPLES = console_examples((ROOT / "README.md").read_text())
+
+
+def test_the_readme_has_its_tour():
+    assert len(README_EXAMPLES) >= 6
+
+
+SLOW_EXAMPLES = ("aeroflex certify",)
+"""Tour commands whose run is long (the certified-speed search): checked by the slow tests."""
+
+
+@pytest.mark.parametrize(
+    ("command", "shown"),
+    [
+        pytest.param(c, s, marks=[pytest.mark.slow] if c.startswith(SLOW_EXAMPLES) else [])
+        for c, s in README_EXAMPLES
+    ],
+    ids=[c for c, _ in README_EXAMPLES],
+)
+def test_readme_console_examples_print_what_the_text_shows(capsys, command, shown):
+    """Each shown line is a line of the real output; a line ending in ``...`` is a prefix of one."""
+    import shlex
+
+    from aeroflex.cli import main
+
+    assert main(shlex.split(command)[1:]) == 0, command
+    printed = [line.rstrip() for line in capsys.readouterr().out.splitlines()]
+    for line in shown:
+        if line.strip() == "...":
+            continue
+        if line.endswith("..."):
+            assert any(p.startswith(line[:-3].split(" ... ")[0]) for p in printed), line
+        else:
+            assert line.rstrip() in printed, line

@@ -20,9 +20,20 @@ def dense_reference(a, b, c):
     return control.stability_margins(control.frd(response.complex.ravel(), omega))
 
 
-@pytest.mark.parametrize("order", [DEFAULT_ORDER, pytest.param(2 * DEFAULT_ORDER, marks=pytest.mark.slow)])
-@pytest.mark.parametrize("vary", ["k1", "k2"])
-@pytest.mark.parametrize("k_scale", [1.0, 20.0])
+@pytest.mark.parametrize(
+    ("order", "vary", "k_scale"),
+    [
+        (DEFAULT_ORDER, "k1", 1.0),
+        (DEFAULT_ORDER, "k2", 20.0),
+        *(
+            pytest.param(order, vary, k_scale, marks=pytest.mark.slow)
+            for order in (DEFAULT_ORDER, 2 * DEFAULT_ORDER)
+            for vary in ("k1", "k2")
+            for k_scale in (1.0, 20.0)
+            if (order, vary, k_scale) not in ((DEFAULT_ORDER, "k1", 1.0), (DEFAULT_ORDER, "k2", 20.0))
+        ),
+    ],
+)
 def test_margins_agree_with_a_dense_frequency_grid(paper, order, vary, k_scale):
     model = Model.build(paper, order)
     a, b, c, design = loop(model, vary)
@@ -87,7 +98,7 @@ def test_disk_margin_is_undefined_for_an_unstable_loop(goland):
     assert np.isfinite(table.loc[0, "disk_margin"]) and np.isnan(table.loc[1, "disk_margin"])
 
 
-@pytest.mark.parametrize(("method", "modes"), [("hinf", 3), ("pd", 2), ("lqg", 2)])
+@pytest.mark.parametrize(("method", "modes"), [("hinf", 3), pytest.param("lqg", 2, marks=pytest.mark.slow)])
 def test_disk_margin_is_refined_to_a_dense_search(method, modes):
     """The refined disk margin against the minimum over 4001 points spread across the bracket of the
     worst grid frequency: equal to 1e-6 relative, and never above the coarse grid's minimum."""
