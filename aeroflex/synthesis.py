@@ -11,8 +11,11 @@ aeroflex plant with ``control.feedback(plant, controller)``:
   the 2r modal states), a static gain;
 * ``lqg``: the same regulator behind a Kalman filter of the tip measurements (process noise at the tip
   actuators, sensor noise per measurement), a dynamic controller of the reduced order;
-* ``hinf``: H∞ synthesis (python-control ``hinfsyn``, slycot) from the gust and sensor noise to the
-  root bending moment and the effort.
+* ``hinf``: the central H∞ controller (slycot) at `HINF_MARGIN` times the optimum γ of a scaled
+  problem from the gust and sensor noise to the root bending moment, the wing's energy and the effort.
+
+Every design is verified before it is returned (Riccati residuals, the closed-loop H∞ norm, and the
+same design on a plant perturbed by `PERTURBATION`), or refused in one line.
 
 The spillover of a design is its closed loop on full models that it did not see: the default order
 with all modes, twice that order, and Theodorsen's loads where the parameter set has them.

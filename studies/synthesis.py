@@ -29,8 +29,9 @@ def run(page: Page) -> None:
     page.text(
         "Controllers designed on the r lowest in-vacuo modes at U_ref and closed on full models they did not "
         "see: LQR (static, the modal state read from the four tip measurements by least squares), LQG (a "
-        "Kalman filter of the tip measurements), H∞ (python-control's hinfsyn, from the gust and sensor noise "
-        "to the root bending moment and the effort) and the paper's PD law. Weights: the energy of the static "
+        "Kalman filter of the tip measurements), H∞ (the central controller at 1.1 times the optimum γ, from "
+        "the gust and sensor noise to the root bending moment, the wing's energy and the effort; its closed-loop "
+        "norm verified, and every design checked against a 1e-9 change of EI and GJ) and the paper's PD law. Weights: the energy of the static "
         "deflection under L₀ = 1 kN and M₀ = 0.5 kN·m against that effort. Every controller is a "
         "`control.StateSpace` from the tip measurements to L_tip, M_tip."
     )
