@@ -8,6 +8,7 @@ import os
 import stat
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +20,8 @@ from aeroflex import Model, preset, sort_eigenvalues, spectrum_of
 from aeroflex.cli import STUDY_NAMES, main
 from aeroflex.parameters import NAMES
 from aeroflex.studies import STUDIES
+
+REFERENCE = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
 
 
 def run(capsys, *args):
@@ -150,7 +153,10 @@ def test_json_outputs_are_strict(capsys, tmp_path):
     ):
         status, out, err = run(capsys, *args)
         assert status == 0 and err == "", err
-        strict(out)
+        data = strict(out)
+        keys = set(data) if isinstance(data, dict) else set(data[0])
+        undocumented = {k for k in keys if f"`{k}`" not in REFERENCE and f'"{k}"' not in REFERENCE}
+        assert not undocumented, (args[0], undocumented)  # docs/cli.md names every JSON key
     status, out, _ = run(capsys, "certify", "--json", "--order", "4", "--eps1", "0", "--eps2", "0", "--quiet")
     data = strict(out)
     assert data["assumption_holds"] is False and data["rate"] is None and data["conservatism"] is None

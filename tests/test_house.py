@@ -157,3 +157,18 @@ def test_readme_console_examples_print_what_the_text_shows(capsys, command, show
             assert any(p.startswith(line[:-3].split(" ... ")[0]) for p in printed), line
         else:
             assert line.rstrip() in printed, line
+
+
+def test_the_command_line_reference_names_every_subcommand_and_option():
+    """docs/cli.md is tested against the parser: every subcommand and every option is in it."""
+    import argparse
+
+    from aeroflex.cli import build_parser
+
+    text = (ROOT / "docs" / "cli.md").read_text()
+    (sub,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    for name, parser in sub.choices.items():
+        assert f"aeroflex {name}" in text, name
+        for action in parser._actions:
+            for option in action.option_strings:
+                assert option in ("-h", "--help") or option in text, (name, option)
