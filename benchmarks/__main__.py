@@ -296,7 +296,7 @@ DETAIL_KEYS = (
     "order",
     "naive_route_ratio",
     "scan_solves",
-    "sweep_memory_ratio_1e4_vs_1e3",
+    "growth",
     "pk_flutter_speed",
     "pk_iterations",
     "pk_time_ratio",
