@@ -296,6 +296,8 @@ def _crossing(
 
     def real_part(u: float) -> float:
         nonlocal used
+        if u in known:  # the bracket's ends as the sweep found them: their signs differ
+            return known[u].real
         start = known[min(known, key=lambda v: abs(v - u))]
         p, count = _pk_root(aero, u, start, 0.1 * rtol)
         known[u] = p
@@ -321,7 +323,8 @@ def pk_flutter(
 ) -> PkResult:
     """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol` by Brent's
     method with the root followed from the nearest airspeed solved; the sweep's roots are converged
-    to 0.1 `rtol`. `modes` (the lowest modes followed) is capped at the model's modes."""
+    to 0.1 `rtol`. `modes` (the lowest modes followed) is capped at the model's modes. A mode whose
+    root turns unstable real (k = 0) diverges: that is `PkResult.divergence`, not a flutter point."""
     speed_range = _check_speeds(system, speed_range)
     aero = _modal(system)
     modes = _check_modes(aero, modes)
@@ -329,8 +332,10 @@ def pk_flutter(
     roots, aero, iterations = pk_sweep(aero, grid, modes=modes, tol=0.1 * rtol, progress=progress)
     real = roots.real
     best: tuple[float, complex, str] | None = None
+    # a root that arrives real (k = 0) is divergence, which the closed form reports: not a flutter crossing
+    oscillatory = np.abs(roots.imag) > 1e-6 * np.abs(roots)
     for j in range(modes):
-        crossing = np.flatnonzero((real[:-1, j] <= 0) & (real[1:, j] > 0))
+        crossing = np.flatnonzero((real[:-1, j] <= 0) & (real[1:, j] > 0) & oscillatory[1:, j])
         if not crossing.size:
             continue
         i = crossing[0]
