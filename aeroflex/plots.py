@@ -156,7 +156,13 @@ def airspeed_locus_plot(locus: AirspeedLocus, *, modes: int = 6) -> ControlPlot:
     )
     for ax in (ax_z, ax_g, ax_f):
         ax.grid(True, alpha=0.3)
-    legend = ax_g.legend(fontsize=8)
+    if columns.size:
+        legend = ax_g.legend(fontsize=8)
+    else:  # every branch lies left of the Kelvin-Voigt cutoff: nothing resolved to draw
+        legend = None
+        ax_z.text(
+            0.5, 0.5, "no branch right of the Kelvin–Voigt cutoff", transform=ax_z.transAxes, ha="center"
+        )
     fig.tight_layout()
     return _control_plot(lines, [ax_z, ax_g, ax_f], legend)
 

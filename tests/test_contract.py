@@ -295,6 +295,26 @@ def test_successful_runs_print_no_warnings(capsys, tmp_path):
         capsys, "locus", "--vary", "ray", "--set", "k1=0", "--set", "k2=0", "--out", str(tmp_path / "r.png")
     )
     assert status == 2 and "no ray" in err and not (tmp_path / "r.png").exists()
+    import warnings
+
+    with warnings.catch_warnings():  # a locus with no branch right of the cutoff draws an empty legend
+        warnings.simplefilter("error")
+        status, _, err = run(
+            capsys,
+            "locus",
+            "--vary",
+            "airspeed",
+            "--range",
+            "0:300",
+            "--order",
+            "3",
+            "--quiet",
+            "--set",
+            "l=3",
+            "--out",
+            str(tmp_path / "u.png"),
+        )
+    assert status == 0 and err == ""
 
 
 def test_messages_name_what_the_user_gave(capsys):
