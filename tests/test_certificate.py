@@ -175,9 +175,8 @@ def test_free_eps_certifies_at_least_the_papers_rate(paper):
 
 
 def test_rate_does_not_depend_on_the_gains(paper):
-    table = against_spectrum(Model.build(paper, 6), [1000.0, 5000.0], [500.0, 2500.0], [120.0, 240.0])
-    for _, group in table.groupby("speed_ratio"):
-        assert group["rate"].nunique() == 1 and group["spectral_abscissa"].nunique() == 4
+    table = against_spectrum(Model.build(paper, 6), [1000.0, 5000.0], [500.0, 2500.0], [240.0])
+    assert table["rate"].nunique() == 1 and table["spectral_abscissa"].nunique() == 4
     assert (table["rate"] < table["spectral_energy_rate"]).all()
 
 

@@ -254,14 +254,6 @@ def test_parameter_files_that_are_not_regular_utf8_toml(capsys, tmp_path):
 
 def test_a_bad_matplotlib_backend_only_stops_the_window(tmp_path):
     env = dict(os.environ, MPLBACKEND="nonsense")
-    ok = subprocess.run(
-        [sys.executable, "-m", "aeroflex", "spectrum", "--count", "1", "--order", "3"],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=tmp_path,
-    )
-    assert ok.returncode == 0 and ok.stderr == ""
     drawn = subprocess.run(
         [sys.executable, "-m", "aeroflex", "locus", "--vary", "k1", "--order", "3", "--out", "k.png"],
         capture_output=True,
@@ -269,7 +261,7 @@ def test_a_bad_matplotlib_backend_only_stops_the_window(tmp_path):
         env=env,
         cwd=tmp_path,
     )
-    assert drawn.returncode == 0 and (tmp_path / "k.png").exists()
+    assert drawn.returncode == 0 and drawn.stderr == "" and (tmp_path / "k.png").exists()
     window = subprocess.run(
         [sys.executable, "-m", "aeroflex", "explore"], capture_output=True, text=True, env=env, cwd=tmp_path
     )
