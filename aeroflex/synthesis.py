@@ -261,7 +261,7 @@ problem sees the wing only through the root bending moment, its X Riccati equati
 (reciprocal condition 1e-17) and the optimum γ that slycot estimates is not attained; with it the
 designs are regular (docs/synthesis.md)."""
 
-MAX_HINF_STATES = 40
+MAX_HINF_STATES = 64
 """Largest plant (states) an H∞ or LQG design takes: slycot's synthesis runs uninterruptibly and
 grows with the cube of the states; designs are meant for modal reductions."""
 
