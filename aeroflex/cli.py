@@ -342,24 +342,10 @@ def _frequency_domain_flutter(args, params: Parameters, model, out: OutputFiles,
     lo, hi = speed_range
     if args.method == "pk":
         result = pk_flutter(model, speed_range, progress=not args.quiet)
-        data = {
-            "speed": result.speed,
-            "frequency": result.frequency,
-            "kind": None if result.speed is None else "flutter",
-            "mode": result.mode,
-            "divergence_speed": result.divergence,
-            "solves": result.solves,
-            "iterations": result.iterations,
-        }
-        table = result.to_frame()
+        data = result.to_dict()
+        table = result.to_pandas()
     else:
-        point = k_flutter(model, speed_range)
-        data = {
-            "speed": point["speed"],
-            "frequency": point["frequency"],
-            "kind": None if point["speed"] is None else "flutter",
-            "reduced_frequency": point["k"],
-        }
+        data = k_flutter(model, speed_range).to_dict()
         table = None
     data |= {"speed_range": [lo, hi], "closed_loop": False, "method": args.method}
     if csv is not None:
@@ -710,7 +696,9 @@ def _cmd_robust(args: argparse.Namespace) -> None:
                 s.name: {"exact": s.exact, "finite_difference": s.finite_difference, "relative": s.relative}
                 for s in sens
             }
-            data["worst_case"][key] = worst_case(model, uncertain, closed_loop=loop, speed_range=speed_range)
+            data["worst_case"][key] = worst_case(
+                model, uncertain, closed_loop=loop, speed_range=speed_range
+            ).to_dict()
         except ParameterError as exc:
             data["sensitivities"][key] = data["worst_case"][key] = {"error": str(exc)}
     if args.json:

@@ -44,6 +44,7 @@ __all__ = [
     "k_sweep",
     "k_flutter",
     "PkResult",
+    "KFlutter",
 ]
 
 
@@ -197,6 +198,24 @@ class PkResult:
         """g = 2 Re p / Im p of each mode at each airspeed."""
         with np.errstate(divide="ignore", invalid="ignore"):
             return 2 * self.roots.real / self.roots.imag
+
+    def to_dict(self) -> dict:
+        """``speed, frequency, kind`` (flutter, or None without a point), ``mode, divergence_speed,
+        solves, iterations, speed_range``."""
+        return {
+            "speed": self.speed,
+            "frequency": self.frequency,
+            "kind": None if self.speed is None else "flutter",
+            "mode": self.mode,
+            "divergence_speed": self.divergence,
+            "solves": self.solves,
+            "iterations": self.iterations,
+            "speed_range": [float(self.airspeed[0]), float(self.airspeed[-1])],
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The followed roots (`to_frame`)."""
+        return self.to_frame()
 
     def to_frame(self) -> pd.DataFrame:
         """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (rad/s), ``damping_g``."""
@@ -390,7 +409,43 @@ def k_sweep(model: Model, reduced_frequencies, *, modes: int = 4) -> pd.DataFram
     return pd.DataFrame(rows)
 
 
-def k_flutter(model: Model, speed_range: tuple[float, float], *, modes: int = 4, points: int = 200) -> dict:
+@dataclass(frozen=True)
+class KFlutter:
+    """The lowest flutter point of the k method (`k_flutter`), or none in range.
+
+    Attributes
+    ----------
+    speed, frequency : float or None
+        m/s and rad/s.
+    reduced_frequency : float or None
+        k = ω b / U.
+    speed_range : (float, float)
+        Where it was searched, m/s.
+    """
+
+    speed: float | None
+    frequency: float | None
+    reduced_frequency: float | None
+    speed_range: tuple[float, float]
+
+    def to_dict(self) -> dict:
+        """``speed, frequency, kind`` (flutter, or None without a point), ``reduced_frequency``, ``speed_range``."""
+        return {
+            "speed": self.speed,
+            "frequency": self.frequency,
+            "kind": None if self.speed is None else "flutter",
+            "reduced_frequency": self.reduced_frequency,
+            "speed_range": list(self.speed_range),
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row of `to_dict`'s point."""
+        return pd.DataFrame([{k: v for k, v in self.to_dict().items() if k != "speed_range"}])
+
+
+def k_flutter(
+    model: Model, speed_range: tuple[float, float], *, modes: int = 4, points: int = 200
+) -> KFlutter:
     """Lowest flutter point of the k method in a speed range: where a mode's g crosses zero as k
     falls (U grows), interpolated linearly in k between the two bracketing k, then refined by Brent's
     method on g(k) of that mode's eigenvalue."""
@@ -419,4 +474,6 @@ def k_flutter(model: Model, speed_range: tuple[float, float], *, modes: int = 4,
                     "frequency": float(point["frequency"]),
                     "k": float(k),
                 }
-    return best or {"speed": None, "frequency": None, "k": None}
+    if best is None:
+        return KFlutter(None, None, None, (lo, hi))
+    return KFlutter(best["speed"], best["frequency"], best["k"], (lo, hi))

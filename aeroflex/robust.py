@@ -48,6 +48,7 @@ __all__ = [
     "sensitivities",
     "Sensitivity",
     "worst_case",
+    "WorstCase",
     "qmc_samples",
 ]
 
@@ -420,6 +421,47 @@ def sensitivities(
     return bnd.speed, out
 
 
+@dataclass(frozen=True)
+class WorstCase:
+    """The least first-crossing speed in the uncertainty box (`worst_case`).
+
+    Attributes
+    ----------
+    speed : float
+        The worst first-crossing speed, m/s.
+    parameters : dict of str to float
+        The worst values of the uncertain parameters (SI); those of `no_influence` at nominal.
+    no_influence : tuple of str
+        Parameters whose gradient across their box is below `NO_INFLUENCE` of the largest.
+    nominal_speed : float
+        The first crossing at the nominal values, m/s.
+    """
+
+    speed: float
+    parameters: dict
+    no_influence: tuple[str, ...]
+    nominal_speed: float
+
+    def to_dict(self) -> dict:
+        """``speed, parameters, no_influence, nominal_speed``."""
+        return {
+            "speed": self.speed,
+            "parameters": dict(self.parameters),
+            "no_influence": list(self.no_influence),
+            "nominal_speed": self.nominal_speed,
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per uncertain parameter: ``parameter, worst_value, influence``."""
+        return pd.DataFrame(
+            {
+                "parameter": list(self.parameters),
+                "worst_value": list(self.parameters.values()),
+                "influence": [name not in self.no_influence for name in self.parameters],
+            }
+        )
+
+
 NO_INFLUENCE = 1e-6
 """A parameter whose speed gradient across its box is below this fraction of the largest has no
 influence on the worst case."""
@@ -427,12 +469,11 @@ influence on the worst case."""
 
 def worst_case(
     model: Model, uncertain: tuple[Uncertain, ...], *, closed_loop: bool = False, speed_range=None
-) -> dict:
+) -> WorstCase:
     """The least first-crossing speed with every uncertain parameter inside its box (`Uncertain.box`):
     bounded quasi-Newton (L-BFGS-B) on the scaled box with the exact gradients, from the nominal point
-    and from the corner the nominal gradient points to. Returns ``speed``, ``parameters`` (the worst
-    values), ``no_influence`` (the parameters whose effect across their box is below `NO_INFLUENCE`
-    of the largest: held at nominal, since any value is as bad) and ``nominal_speed``."""
+    and from the corner the nominal gradient points to. Parameters whose effect across their box is
+    below `NO_INFLUENCE` of the largest are held at nominal (any value is as bad) and named."""
     names = [u.name for u in uncertain]
     lo, hi = np.array([u.box for u in uncertain]).T
     base = model.parameters
@@ -472,9 +513,9 @@ def worst_case(
                 best_x, best_speed = start.copy(), float(found.fun)
                 best_x[active] = found.x
     worst = lo + best_x * (hi - lo)
-    return {
-        "speed": float(best_speed),
-        "parameters": dict(zip(names, worst.tolist())),
-        "no_influence": [n for n, a in zip(names, active) if not a],
-        "nominal_speed": float(nominal),
-    }
+    return WorstCase(
+        float(best_speed),
+        dict(zip(names, worst.tolist())),
+        tuple(n for n, a in zip(names, active) if not a),
+        float(nominal),
+    )

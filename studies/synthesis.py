@@ -149,7 +149,7 @@ def _robust(page: Page, order: int, samples: int) -> None:
             | {
                 "loop": "closed" if loop else "open",
                 "nominal_speed": speed,
-                "worst_case_speed": worst["speed"],
+                "worst_case_speed": worst.speed,
             }
             for s in sens
         ]

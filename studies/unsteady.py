@@ -80,7 +80,7 @@ def _flutter_methods(page: Page, model: Model, quick: bool):
     )
     rows = [
         ("p-k, exact C(k)", pk.speed, pk.frequency),
-        ("k method, exact C(k)", k["speed"], k["frequency"]),
+        ("k method, exact C(k)", k.speed, k.frequency),
         ("state space, Jones' 2 lags", jones.speed, jones.frequency),
         ("state space, 6 fitted lags", fitted.speed, fitted.frequency),
     ]

@@ -62,7 +62,7 @@ def test_goland_pk_flutter(goland_model):
     result = pk_flutter(goland_model, (0.0, 300.0))
     assert result.speed == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
     assert result.frequency == pytest.approx(GOLAND_FREQUENCY, rel=5e-3)
-    assert k_flutter(goland_model, (0.0, 300.0))["speed"] == pytest.approx(result.speed, rel=1e-6)
+    assert k_flutter(goland_model, (0.0, 300.0)).speed == pytest.approx(result.speed, rel=1e-6)
 
 
 def test_pk_counts_its_solves_and_converges_to_what_it_claims(goland_model, monkeypatch):
@@ -247,7 +247,7 @@ def test_frequency_domain_methods_refuse_what_they_cannot_do(capsys, tmp_path, m
 
 
 def test_k_method_finds_the_flutter_point_in_a_wide_range(goland_model):
-    assert k_flutter(goland_model, (0.0, 1e8))["speed"] == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
+    assert k_flutter(goland_model, (0.0, 1e8)).speed == pytest.approx(GOLAND_FLUTTER, rel=2e-3)
 
 
 def test_pk_reads_a_root_that_turns_real_as_divergence_not_flutter():
@@ -256,7 +256,7 @@ def test_pk_reads_a_root_that_turns_real_as_divergence_not_flutter():
     either), and its divergence is the closed form's."""
     model = Model.build(preset("goland").replace(EI=1e12), 3)
     result = pk_flutter(model, (0.0, 300.0))
-    assert result.speed is None and k_flutter(model, (0.0, 300.0))["speed"] is None
+    assert result.speed is None and k_flutter(model, (0.0, 300.0)).speed is None
     w, aero = model.parameters.wing, model.parameters.aero
     q_per_u2 = 0.5 * aero.air_density * aero.chord**2 * (0.5 + aero.elastic_axis) / 2 * aero.lift_slope
     assert result.divergence == pytest.approx(np.pi / (2 * w.l) * np.sqrt(w.GJ / q_per_u2), rel=1e-3)

@@ -88,13 +88,13 @@ def test_divergence_sensitivity_is_the_closed_form(goland):
 def test_worst_case_lies_at_the_corner_the_gradients_name(goland):
     uncertain = uncertainty_from(DEFAULT_UNCERTAINTY, goland.parameters)
     worst = worst_case(goland, uncertain, speed_range=(0.0, 300.0))
-    assert worst["speed"] < worst["nominal_speed"]
+    assert worst.speed < worst.nominal_speed
     _, found = sensitivities(goland, [u.name for u in uncertain], speed_range=(0.0, 300.0), check=False)
     for u, s in zip(uncertain, found):
-        assert worst["parameters"][u.name] == pytest.approx(u.box[0] if s.exact > 0 else u.box[1])
-    corner = Model.build(goland.parameters.replace(**worst["parameters"]), goland.order)
+        assert worst.parameters[u.name] == pytest.approx(u.box[0] if s.exact > 0 else u.box[1])
+    corner = Model.build(goland.parameters.replace(**worst.parameters), goland.order)
     assert sensitivities(corner, ["EI"], speed_range=(0.0, 300.0), check=False)[0] == pytest.approx(
-        worst["speed"]
+        worst.speed
     )
 
 
@@ -208,7 +208,24 @@ def test_worst_case_holds_parameters_without_influence_at_nominal():
         ahead,
     )
     worst = worst_case(model, uncertain, speed_range=(0.0, 300.0))
-    assert worst["no_influence"] == ["EI", "x_c"]
-    assert worst["parameters"]["EI"] == 9.77e6 and worst["parameters"]["x_c"] == 0.18288
-    assert worst["parameters"]["GJ"] == pytest.approx(0.9 * 0.987e6, rel=1e-9)
-    assert worst["speed"] == pytest.approx(worst["nominal_speed"] * math.sqrt(0.9), rel=1e-6)
+    assert worst.no_influence == ("EI", "x_c")
+    assert worst.parameters["EI"] == 9.77e6 and worst.parameters["x_c"] == 0.18288
+    assert worst.parameters["GJ"] == pytest.approx(0.9 * 0.987e6, rel=1e-9)
+    assert worst.speed == pytest.approx(worst.nominal_speed * math.sqrt(0.9), rel=1e-6)
+
+
+def test_worst_case_and_k_method_results_follow_the_protocol(goland):
+    """`to_dict` is strict-JSON-ready, `to_pandas` a table: the results the CLI prints."""
+    from aeroflex.io import strict_json
+    from aeroflex.pk import k_flutter
+
+    uncertain = uncertainty_from({"GJ": {"distribution": "uniform", "half_width": "5%"}}, goland.parameters)
+    worst = worst_case(goland, uncertain, speed_range=(0.0, 300.0))
+    assert json.loads(strict_json(worst.to_dict()))["parameters"]["GJ"] == pytest.approx(
+        worst.parameters["GJ"]
+    )
+    assert list(worst.to_pandas().columns) == ["parameter", "worst_value", "influence"]
+    point = k_flutter(goland, (0.0, 300.0))
+    data = json.loads(strict_json(point.to_dict()))
+    assert data["kind"] == "flutter" and data["reduced_frequency"] == pytest.approx(point.reduced_frequency)
+    assert point.to_pandas().loc[0, "speed"] == point.speed
