@@ -28,6 +28,7 @@ from .flutter import Boundary, flutter_boundary
 from .model import Model
 from .parameters import COEFFICIENT_NAMES, ParameterError, Parameters
 from .progress import progress_counter
+from .results import Result
 from .simulate import response, sup_norms
 from .spectrum import spectral_abscissa
 from .sweep import map_points
@@ -649,7 +650,7 @@ def trajectory_check(
 
 
 @dataclass(frozen=True, eq=False)
-class Comparison:
+class Comparison(Result):
     """The paper's certificate at one airspeed beside what the model does: the result of `compare`.
 
     Attributes

@@ -22,6 +22,7 @@ from .errors import NumericalError
 from .limits import MAX_BOUNDARY_POINTS, check_points
 from .model import AffineFamily, Model
 from .parameters import MAX_SPEED_RATIO, Controller, check_range
+from .results import Result
 from .spectrum import kelvin_voigt_cutoff
 from .sweep import map_points
 from .tracking import track
@@ -58,7 +59,7 @@ class UnstableWindow:
 
 
 @dataclass(frozen=True)
-class Boundary:
+class Boundary(Result):
     """The lowest stability crossing in a speed range, and every unstable window.
 
     Attributes

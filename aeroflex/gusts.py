@@ -30,6 +30,7 @@ from .loads import LOADS, exact_gust_response, gust_loop
 from .model import INPUTS, Model
 from .parameters import MAX_MAGNITUDE, Controller, ParameterError
 from .quadrature import integrate_half_line
+from .results import Result
 from .simulate import convolve, hold_kernel
 
 __all__ = [
@@ -147,7 +148,7 @@ def one_minus_cosine(times, airspeed: float, gradient: float, amplitude: float) 
 
 
 @dataclass(frozen=True, eq=False)
-class GustHistory:
+class GustHistory(Result):
     """The response of the wing to one gust.
 
     Attributes
@@ -383,7 +384,7 @@ def gust_history(
 
 
 @dataclass(frozen=True, eq=False)
-class TunedGust:
+class TunedGust(Result):
     """The tuned 1-cosine search: the peak of each output for each gradient, and the worst history.
 
     Attributes
@@ -511,7 +512,7 @@ def dryden_filter(airspeed: float, sigma: float = 1.0, scale: float = SCALE_LENG
 
 
 @dataclass(frozen=True, eq=False)
-class Turbulence:
+class Turbulence(Result):
     """Continuous-turbulence statistics of each output (`OUTPUT_COLUMNS`).
 
     Attributes

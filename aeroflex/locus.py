@@ -20,6 +20,7 @@ from control.pzmap import PoleZeroData
 from .limits import check_memory
 from .model import AffineFamily, Model
 from .parameters import Controller, ParameterError, check_range, check_speed_range
+from .results import Result
 from .spectrum import damping_ratio, kelvin_voigt_cutoff
 from .tracking import Branches, track
 
@@ -74,7 +75,7 @@ def loop(
     return a, plant_b[:, [index]], row[None, :], (ctrl.k1, ctrl.k2)[index]
 
 
-class GainLocus(PoleZeroData):
+class GainLocus(PoleZeroData, Result):
     """`PoleZeroData` of a gain locus, with the design point and what the branches tend to.
 
     Extra attributes
@@ -181,7 +182,7 @@ def gain_locus(
 
 
 @dataclass(frozen=True, eq=False)
-class AirspeedLocus:
+class AirspeedLocus(Result):
     """Eigenvalue branches against airspeed, each labelled with the mode it starts from.
 
     Attributes

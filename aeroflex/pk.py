@@ -35,6 +35,7 @@ from .errors import NumericalError, ParameterError
 from .model import Model
 from .parameters import check_range, check_speed_range
 from .progress import progress_bar
+from .results import Result
 
 __all__ = [
     "ModalAerodynamics",
@@ -161,7 +162,7 @@ def _extrapolate(speeds: np.ndarray, roots: np.ndarray, airspeed: float) -> np.n
 
 
 @dataclass(frozen=True, eq=False)
-class PkResult:
+class PkResult(Result):
     """Modes followed by the p-k method against airspeed, and the flutter point.
 
     Attributes
@@ -212,10 +213,6 @@ class PkResult:
             "iterations": self.iterations,
             "speed_range": [float(self.airspeed[0]), float(self.airspeed[-1])],
         }
-
-    def to_pandas(self) -> pd.DataFrame:
-        """The followed roots (`to_frame`)."""
-        return self.to_frame()
 
     def to_frame(self) -> pd.DataFrame:
         """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (rad/s), ``damping_g``."""

@@ -37,6 +37,7 @@ from .basis import check_order
 from .flutter import flutter_boundary
 from .model import Model, raw_pencil
 from .parameters import NAMES, ParameterError, Parameters
+from .results import Result
 from .sweep import map_chunks
 
 __all__ = [
@@ -177,7 +178,7 @@ def _speeds(values: dict, names: tuple[str, ...], order: int, speed_range, close
 
 
 @dataclass(frozen=True, eq=False)
-class RobustFlutter:
+class RobustFlutter(Result):
     """Flutter speeds of the quasi-Monte Carlo samples.
 
     Attributes

@@ -9,6 +9,7 @@ import pandas as pd
 
 from .model import Model
 from .parameters import Controller, Parameters
+from .results import Result
 
 __all__ = [
     "Spectrum",
@@ -74,7 +75,7 @@ def spectral_abscissa(matrices: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class Spectrum:
+class Spectrum(Result):
     """Eigenvalues of one state matrix, sorted as `sort_eigenvalues` says.
 
     Attributes

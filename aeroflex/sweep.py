@@ -23,6 +23,7 @@ from .limits import check_memory
 from .model import Model
 from .parameters import Controller
 from .progress import progress_bar
+from .results import Result
 from .spectrum import spectral_abscissa
 
 __all__ = ["executor_from", "map_chunks", "map_points", "abscissa_map", "AbscissaMap", "CHUNK_SIZE"]
@@ -162,7 +163,7 @@ class _AbscissaChunk:
 
 
 @dataclass(frozen=True, eq=False)
-class AbscissaMap:
+class AbscissaMap(Result):
     """Spectral abscissa over a grid of airspeeds and controller values, from `abscissa_map`.
 
     Attributes

@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 LAYERS = [
     {"errors"},
-    {"io", "limits", "progress", "quadrature"},
+    {"io", "limits", "progress", "quadrature", "results"},
     {"parameters"},
     {"basis"},
     {"assembly"},
@@ -172,3 +172,22 @@ def test_the_command_line_reference_names_every_subcommand_and_option():
         for action in parser._actions:
             for option in action.option_strings:
                 assert option in ("-h", "--help") or option in text, (name, option)
+
+
+def test_every_table_result_follows_the_result_protocol():
+    """Each result class with a table is an `aeroflex.results.Result`: ``to_pandas`` is its table and a
+    notebook shows it; results with only a point define ``to_pandas`` and ``to_dict`` themselves."""
+    import inspect
+
+    from aeroflex.results import Result
+
+    tables = []
+    for path in sorted((ROOT / "aeroflex").glob("*.py")):
+        module = importlib.import_module(f"aeroflex.{path.stem}") if not path.stem.startswith("__") else None
+        for _, cls in inspect.getmembers(module, inspect.isclass) if module else ():
+            if cls.__module__ == module.__name__ and ("to_frame" in vars(cls) or "to_pandas" in vars(cls)):
+                tables.append(cls)
+                assert issubclass(cls, Result) or {"to_pandas", "to_dict"} <= set(vars(cls)), cls
+    assert len(tables) >= 12
+    spec = spectrum_of(Model.build(preset("paper"), 3))
+    assert spec.to_pandas().equals(spec.to_frame()) and "<table" in spec._repr_html_()
