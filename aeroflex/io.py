@@ -9,11 +9,14 @@ plain ``open(path, "w")`` would give (``0o666`` less the umask); a replaced file
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import signal
 import stat
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +31,23 @@ __all__ = [
     "write_bytes",
     "write_text",
 ]
+
+
+_DEFERRED = {signal.SIGINT, signal.SIGTERM}
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM back while files are created, renamed or removed, so that an interrupt
+    lands before or after, never between a file and its bookkeeping."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _umask() -> int:
@@ -100,14 +120,15 @@ class OutputFiles:
         target = check_output(path, name)
         if target in self._staged:
             raise ParameterError(f"{name} = {str(path)!r}: the same file is given for two outputs")
-        try:
-            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".aeroflex-", suffix=".tmp")
-        except OSError as exc:
-            raise ParameterError(
-                f"{name} = {_shown(str(path))}: cannot write there ({exc.strerror})"
-            ) from None
-        os.close(fd)
-        self._staged[target] = Path(tmp)
+        with _signals_deferred():  # a temporary file is never left untracked by Ctrl-C or SIGTERM
+            try:
+                fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".aeroflex-", suffix=".tmp")
+            except OSError as exc:
+                raise ParameterError(
+                    f"{name} = {_shown(str(path))}: cannot write there ({exc.strerror})"
+                ) from None
+            os.close(fd)
+            self._staged[target] = Path(tmp)
         return target
 
     def write(self, target: Path, data: bytes | str) -> None:
@@ -117,16 +138,18 @@ class OutputFiles:
 
     def commit(self) -> None:
         """Rename every staged file over its target, with the mode a plain write would give."""
-        for target, tmp in self._staged.items():
-            os.chmod(tmp, file_mode(target))
-            os.replace(tmp, target)
-        self._staged.clear()
+        with _signals_deferred():
+            for target, tmp in self._staged.items():
+                os.chmod(tmp, file_mode(target))
+                os.replace(tmp, target)
+            self._staged.clear()
 
     def discard(self) -> None:
         """Remove every staged file; the targets stay as they were."""
-        for tmp in self._staged.values():
-            tmp.unlink(missing_ok=True)
-        self._staged.clear()
+        with _signals_deferred():
+            for tmp in self._staged.values():
+                tmp.unlink(missing_ok=True)
+            self._staged.clear()
 
     def __enter__(self) -> OutputFiles:
         return self
