@@ -97,7 +97,6 @@ class Constants:
         return min(self.eps2_star, self.K_m2)
 
 
-COEFFICIENTS = COEFFICIENT_NAMES
 """The coefficients of the paper's aerodynamic law that its certificate bounds."""
 
 
@@ -221,7 +220,7 @@ class Certificate:
 def _aero(p: Parameters, speed_ratio: float) -> tuple[dict[str, float], bool]:
     """Absolute values of the coefficients at a speed ratio, and whether any was negative."""
     scaled = p.aero.scaled(speed_ratio)
-    raw = {name: getattr(scaled, name) for name in COEFFICIENTS}
+    raw = {name: getattr(scaled, name) for name in COEFFICIENT_NAMES}
     return {k: abs(v) for k, v in raw.items()}, any(v < 0 for v in raw.values())
 
 

@@ -544,6 +544,8 @@ def _cmd_gust(args: argparse.Namespace) -> None:
 
 
 def _print_gust(args: argparse.Namespace, params: Parameters, data: dict) -> None:
+    from .gusts import SAMPLES_PER_PERIOD
+
     c = params.controller
     if not data["closed_loop"]:
         loop = "open loop"
@@ -586,7 +588,8 @@ def _print_gust(args: argparse.Namespace, params: Parameters, data: dict) -> Non
     print("note: loads are increments from level flight (SI: N·m, N, m, rad); root loads by force summation.")
     if "time_step" in data:
         print(
-            f"note: time step {data['time_step']:.4g} s, 16 samples per period up to {data['resolved_frequency']:.4g} "
+            f"note: time step {data['time_step']:.4g} s, {SAMPLES_PER_PERIOD} samples per period up to "
+            f"{data['resolved_frequency']:.4g} "
             "rad/s; faster modes follow the gust quasi-statically (exact for inputs linear between samples)."
         )
     if params.aero.air_density <= 0 and args.profile != "turbulence":

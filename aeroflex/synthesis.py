@@ -415,8 +415,9 @@ def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights) -
 
 def _check_well_posed(design: Design, nudged: Design) -> None:
     """Refuse a design that the perturbed plant changes materially."""
-    scale = max(abs(design.reduced_abscissa()), 1e-2 * float(design.reduced.frequencies[0]))
-    shift = abs(design.reduced_abscissa() - nudged.reduced_abscissa()) / scale
+    abscissa = design.reduced_abscissa()
+    scale = max(abs(abscissa), 1e-2 * float(design.reduced.frequencies[0]))
+    shift = abs(abscissa - nudged.reduced_abscissa()) / scale
     if design.gamma is not None:
         shift = max(shift, abs(design.gamma - nudged.gamma) / design.gamma)
     if not shift <= WELL_POSED:

@@ -143,8 +143,9 @@ def track(
 def _track(matrices, grid, bar, min_overlap, max_jump, min_step, max_points, right_of, also_refine, watch):
     """`track` with a progress counter `bar` (``bar.update(n)`` after n solves); returns the branches
     and whether every step was resolved."""
-    _check_memory(grid.size, matrices(grid[:1]).shape[-1])
-    values, vectors = _eig(matrices(grid), bar)
+    stack = matrices(grid)
+    _check_memory(grid.size, stack.shape[-1])
+    values, vectors = _eig(stack, bar)
     solves = grid.size
     watched_branches = np.ones(values.shape[-1], bool) if watch is None else watch(values[0], vectors[0])
     # Jumps are measured against |λ|, but never against less than the smallest nonzero |λ| at the start.
