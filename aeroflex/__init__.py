@@ -13,8 +13,8 @@ import importlib
 __version__ = "0.2.0"
 
 _EXPORTS = {
-    "DEFAULT_ORDER": "basis",
-    "MAX_ORDER": "basis",
+    "DEFAULT_ORDER": "structure.basis",
+    "MAX_ORDER": "structure.basis",
     "Model": "model",
     "Aerodynamics": "parameters",
     "Controller": "parameters",
@@ -22,18 +22,18 @@ _EXPORTS = {
     "Wing": "parameters",
     "load_toml": "parameters",
     "preset": "parameters",
-    "ParameterError": "errors",
-    "NumericalError": "errors",
-    "Spectrum": "spectrum",
-    "convergence_table": "spectrum",
-    "converged_order": "spectrum",
-    "sort_eigenvalues": "spectrum",
-    "spectrum_of": "spectrum",
-    "gust_plant": "loads",
-    "gust_loop": "loads",
-    "gust_history": "gusts",
-    "tuned_gust": "gusts",
-    "turbulence": "gusts",
+    "ParameterError": "core.errors",
+    "NumericalError": "core.errors",
+    "Spectrum": "analysis.spectrum",
+    "convergence_table": "analysis.spectrum",
+    "converged_order": "analysis.spectrum",
+    "sort_eigenvalues": "analysis.spectrum",
+    "spectrum_of": "analysis.spectrum",
+    "gust_plant": "loads.plant",
+    "gust_loop": "loads.plant",
+    "gust_history": "loads.gusts",
+    "tuned_gust": "loads.gusts",
+    "turbulence": "loads.gusts",
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -24,10 +24,10 @@ from collections.abc import Callable, Iterator, Sequence
 import numpy as np
 
 from . import __version__
-from .basis import DEFAULT_ORDER, MAX_ORDER
-from .errors import ParameterError, one_line
-from .io import OutputFiles, strict_json
+from .core.errors import ParameterError, one_line
+from .core.io import OutputFiles, strict_json
 from .parameters import MAX_SPEED_RATIO, Parameters, check_range, load_toml, parse_value, preset
+from .structure.basis import DEFAULT_ORDER, MAX_ORDER
 
 __all__ = ["main", "CLIError", "OneLineParser", "build_parser"]
 
@@ -203,7 +203,7 @@ def _table(frame, index: bool = False, floatfmt: str = ".6g", **rename) -> str:
 
 
 def _cmd_spectrum(args: argparse.Namespace) -> None:
-    from .spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum_of
+    from .analysis.spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum_of
 
     params = parameters_from(args)
     airspeed = airspeed_from(args, params)
@@ -238,8 +238,8 @@ def _cmd_spectrum(args: argparse.Namespace) -> None:
 
 
 def _cmd_locus(args: argparse.Namespace) -> None:
-    from .locus import airspeed_locus, gain_locus
-    from .plots import figure_png, gain_locus_plot
+    from .analysis.locus import airspeed_locus, gain_locus
+    from .plotting.figures import figure_png
 
     params = parameters_from(args)
     if args.vary == "airspeed" and (args.airspeed is not None or args.speed_ratio is not None):
@@ -264,7 +264,7 @@ def _cmd_locus(args: argparse.Namespace) -> None:
                 airspeed=airspeed_from(args, params),
                 progress=not args.quiet,
             )
-            figure = gain_locus_plot(data).figure
+            figure = data.plot().figure
             summary = f"{data.loci.shape[1]} branches over {data.gains.size} gains"
         out.write(png, figure_png(figure))
         if csv is not None:
@@ -274,7 +274,7 @@ def _cmd_locus(args: argparse.Namespace) -> None:
 
 
 def _cmd_flutter(args: argparse.Namespace) -> None:
-    from .flutter import boundary_table, flutter_boundary
+    from .analysis.flutter import boundary_table, flutter_boundary
 
     params = parameters_from(args)
     if (args.k1_grid is None) != (args.k2_grid is None):
@@ -331,7 +331,7 @@ def _cmd_flutter(args: argparse.Namespace) -> None:
 
 def _frequency_domain_flutter(args, params: Parameters, model, out: OutputFiles, csv) -> None:
     """``flutter --method pk|k``: the wing without the controller, exact Theodorsen function."""
-    from .pk import k_flutter, pk_flutter
+    from .analysis.pk import k_flutter, pk_flutter
 
     c = params.controller
     if not args.open_loop and (c.k1 or c.k2):
@@ -370,7 +370,7 @@ def _frequency_domain_flutter(args, params: Parameters, model, out: OutputFiles,
 
 
 def _cmd_margins(args: argparse.Namespace) -> None:
-    from .margins import margins_table
+    from .analysis.margins import margins_table
 
     params = parameters_from(args)
     if args.speeds is not None:
@@ -395,7 +395,7 @@ def _cmd_margins(args: argparse.Namespace) -> None:
 
 
 def _cmd_certify(args: argparse.Namespace) -> None:
-    from .certificate import compare
+    from .certify.certificate import compare
 
     params = parameters_from(args)
     if (args.eps1 is None) != (args.eps2 is None):
@@ -413,7 +413,7 @@ def _cmd_certify(args: argparse.Namespace) -> None:
     )
     computed = None
     if args.computed:
-        from .lyapunov import computed_certificate
+        from .certify.lyapunov import computed_certificate
 
         K = result.certificate.K_E if args.K is None else args.K
         if not math.isfinite(K):
@@ -487,7 +487,7 @@ def _gust_checks(args: argparse.Namespace) -> None:
 
 
 def _cmd_gust(args: argparse.Namespace) -> None:
-    from .gusts import gust_history, tuned_gust, turbulence
+    from .loads.gusts import gust_history, tuned_gust, turbulence
 
     _gust_checks(args)
     params = parameters_from(args)
@@ -544,7 +544,7 @@ def _cmd_gust(args: argparse.Namespace) -> None:
 
 
 def _print_gust(args: argparse.Namespace, params: Parameters, data: dict) -> None:
-    from .gusts import SAMPLES_PER_PERIOD
+    from .loads.gusts import SAMPLES_PER_PERIOD
 
     c = params.controller
     if not data["closed_loop"]:
@@ -598,7 +598,7 @@ def _print_gust(args: argparse.Namespace, params: Parameters, data: dict) -> Non
 
 
 def _cmd_design(args: argparse.Namespace) -> None:
-    from .synthesis import Weights, design, disk_margin, spillover
+    from .design.synthesis import Weights, design, disk_margin, spillover
 
     params = parameters_from(args)
     airspeed = airspeed_from(args, params)
@@ -650,9 +650,15 @@ def _cmd_design(args: argparse.Namespace) -> None:
 
 
 def _cmd_robust(args: argparse.Namespace) -> None:
+    from .analysis.sweep import executor_from
+    from .design.robust import (
+        DEFAULT_UNCERTAINTY,
+        robust_flutter,
+        sensitivities,
+        uncertainty_from,
+        worst_case,
+    )
     from .parameters import uncertainty_table
-    from .robust import DEFAULT_UNCERTAINTY, robust_flutter, sensitivities, uncertainty_from, worst_case
-    from .sweep import executor_from
 
     params = parameters_from(args)
     table = uncertainty_table(args.params) if args.params is not None else None
@@ -752,8 +758,8 @@ def _print_robust(data: dict, params: Parameters) -> None:
 
 
 def _cmd_report(args: argparse.Namespace) -> None:
-    from .page import ReportConfig
     from .report import check_report_folder, run_report
+    from .reporting.page import ReportConfig
 
     params = parameters_from(args)
     folder = check_report_folder(args.out, "--out")
@@ -764,8 +770,8 @@ def _cmd_report(args: argparse.Namespace) -> None:
 def _cmd_explore(args: argparse.Namespace) -> None:
     import matplotlib.pyplot as plt
 
-    from .explore import Explorer
-    from .io import check_output
+    from .core.io import check_output
+    from .reporting.explore import Explorer
 
     params = parameters_from(args)
     check_output(args.save_to, "--save-to")

@@ -21,11 +21,11 @@ from functools import cached_property
 import control
 import numpy as np
 
-from .aerodynamics import RationalLag, StripMatrices, lag_approximation, strip_matrices
-from .assembly import Assembly, Projection, assemble
-from .basis import DEFAULT_ORDER, check_order
-from .errors import NumericalError
+from .aero.aerodynamics import RationalLag, StripMatrices, lag_approximation, strip_matrices
+from .core.errors import NumericalError
 from .parameters import Controller, ParameterError, Parameters
+from .structure.assembly import Assembly, Projection, assemble
+from .structure.basis import DEFAULT_ORDER, check_order
 
 __all__ = ["Model", "AffineFamily", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
 

@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError
-from .io import write_text
+from .core.errors import ParameterError
+from .core.io import write_text
 
 __all__ = [
     "Wing",
@@ -112,7 +112,7 @@ class Aerodynamics:
     gamma_w ω_t`` (N/m) and ``M_a = alpha_phi φ + beta_phi φ_t + gamma_phi ω_t`` (N·m/m) at the
     reference airspeed ``U_ref``; at airspeed U the alphas scale with (U/U_ref)² and the betas and
     gammas with U/U_ref. With ``aerodynamics = "theodorsen"`` the loads are Theodorsen's strip theory
-    (`aeroflex.aerodynamics`) from ``air_density`` (kg/m³), ``chord`` (m), ``elastic_axis``
+    (`aeroflex.aero.aerodynamics`) from ``air_density`` (kg/m³), ``chord`` (m), ``elastic_axis``
     (Theodorsen's a: elastic axis aft of mid-chord, semichords, |a| < 1) and ``lift_slope`` (1/rad),
     with C(k) in the time domain by R. T. Jones' two lags (``lags = 0``) or a fit with ``lags``
     terms; U_ref is then only the unit of the speed ratio.
@@ -211,7 +211,7 @@ TEXT_NAMES = {"aerodynamics"}
 
 LAWS = ("quasi-steady", "theodorsen")
 """Aerodynamic models: the paper's coefficient law (given, or filled in by quasi-steady strip
-theory), or Theodorsen's unsteady strip theory (`aeroflex.aerodynamics`)."""
+theory), or Theodorsen's unsteady strip theory (`aeroflex.aero.aerodynamics`)."""
 
 MAX_LAGS = 8
 """Most lag terms of a fitted approximation of C(k) (``lags = 0`` is R. T. Jones' two)."""
@@ -657,7 +657,7 @@ def load_toml(path: str | Path) -> Parameters:
     """
     path = _file_path(path)
     data = _read_toml(path)
-    data.pop("uncertainty", None)  # read by `uncertainty_table` (aeroflex.robust)
+    data.pop("uncertainty", None)  # read by `uncertainty_table` (aeroflex.design.robust)
     base_name = data.pop("preset", None)
     values: dict[str, Any] = {}
     for key, value in data.items():
@@ -676,7 +676,7 @@ def load_toml(path: str | Path) -> Parameters:
 
 
 def uncertainty_table(path: str | Path) -> dict | None:
-    """The ``[uncertainty]`` table of a parameter file (None without one); see `aeroflex.robust`."""
+    """The ``[uncertainty]`` table of a parameter file (None without one); see `aeroflex.design.robust`."""
     table = _read_toml(_file_path(path)).get("uncertainty")
     if table is not None and not isinstance(table, dict):
         raise ParameterError(f"parameter file {str(path)!r}: uncertainty must be a table [uncertainty]")

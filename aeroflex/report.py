@@ -13,10 +13,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
-from .errors import ParameterError
-from .io import folder_mode, write_text
-from .page import Page, ReportConfig
-from .progress import progress_bar
+from .core.errors import ParameterError
+from .core.io import folder_mode, write_text
+from .core.progress import progress_bar
+from .reporting.page import Page, ReportConfig
 
 __all__ = ["run_report", "check_report_folder"]
 

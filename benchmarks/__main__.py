@@ -19,14 +19,14 @@ import control
 import numpy as np
 
 from aeroflex import DEFAULT_ORDER, Model, preset
-from aeroflex.certificate import optimise
-from aeroflex.flutter import flutter_boundary
-from aeroflex.gusts import gust_history, tuned_gust, turbulence, turbulence_record
-from aeroflex.lyapunov import computed_certificate, least_K
-from aeroflex.pk import pk_flutter
-from aeroflex.robust import DEFAULT_UNCERTAINTY, robust_flutter, uncertainty_from
-from aeroflex.spectrum import relative_mismatch
-from aeroflex.sweep import abscissa_map
+from aeroflex.analysis.flutter import flutter_boundary
+from aeroflex.analysis.pk import pk_flutter
+from aeroflex.analysis.spectrum import relative_mismatch
+from aeroflex.analysis.sweep import abscissa_map
+from aeroflex.certify.certificate import optimise
+from aeroflex.certify.lyapunov import computed_certificate, least_K
+from aeroflex.design.robust import DEFAULT_UNCERTAINTY, robust_flutter, uncertainty_from
+from aeroflex.loads.gusts import gust_history, tuned_gust, turbulence, turbulence_record
 from benchmarks.fem_peer import closed_loop_matrix, refine
 
 TOLERANCE = 1e-8

@@ -1,6 +1,6 @@
 """The studies of the aeroflex report, installed as `aeroflex.studies`: one module per page.
 
-Each module has a ``TITLE`` and a ``run(page)`` that fills an `aeroflex.page.Page`. `STUDIES` lists
+Each module has a ``TITLE`` and a ``run(page)`` that fills an `aeroflex.reporting.page.Page`. `STUDIES` lists
 them in page order. Run them all with ``aeroflex report``, some with ``aeroflex report --only NAME``,
 or one with ``python -m aeroflex.studies NAME [report options]``.
 """

@@ -10,11 +10,17 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.certificate import CertificateError, against_spectrum, compare, optimise, trajectory_check
-from aeroflex.lyapunov import computed_certificate, front
-from aeroflex.page import Page
-from aeroflex.simulate import static_state
-from aeroflex.spectrum import spectral_abscissa
+from aeroflex.analysis.simulate import static_state
+from aeroflex.analysis.spectrum import spectral_abscissa
+from aeroflex.certify.certificate import (
+    CertificateError,
+    against_spectrum,
+    compare,
+    optimise,
+    trajectory_check,
+)
+from aeroflex.certify.lyapunov import computed_certificate, front
+from aeroflex.reporting.page import Page
 from aeroflex.studies.simulation import TIP_FORCE, TIP_MOMENT
 
 TITLE = "The paper's Lyapunov certificate against the spectrum"

@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.flutter import boundary_table, flutter_boundary
-from aeroflex.page import Page
+from aeroflex.analysis.flutter import boundary_table, flutter_boundary
 from aeroflex.parameters import SPEED_RANGE_FACTOR
+from aeroflex.reporting.page import Page
 
 TITLE = "Flutter and divergence boundaries"
 

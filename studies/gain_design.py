@@ -10,10 +10,10 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.page import Page
-from aeroflex.simulate import peak_effort, static_state
+from aeroflex.analysis.simulate import peak_effort, static_state
+from aeroflex.analysis.sweep import abscissa_map
+from aeroflex.reporting.page import Page
 from aeroflex.studies.simulation import TIP_FORCE, TIP_MOMENT
-from aeroflex.sweep import abscissa_map
 
 TITLE = "Gain design under a tip-effort bound"
 

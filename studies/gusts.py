@@ -10,11 +10,11 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model, preset
-from aeroflex.gusts import OUTPUT_COLUMNS, alleviation_table, tuned_gust, turbulence
-from aeroflex.loads import gust_loop
-from aeroflex.page import Page
+from aeroflex.loads.gusts import OUTPUT_COLUMNS, alleviation_table, tuned_gust, turbulence
+from aeroflex.loads.plant import gust_loop
 from aeroflex.parameters import Controller
-from aeroflex.plots import gust_history_plot, load_psd_plot
+from aeroflex.plotting.loads import gust_history_plot, load_psd_plot
+from aeroflex.reporting.page import Page
 
 TITLE = "Gusts and turbulence: loads, and what the tip law takes off"
 

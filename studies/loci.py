@@ -5,9 +5,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 
 from aeroflex import Model
-from aeroflex.locus import airspeed_locus, gain_locus
-from aeroflex.page import Page
-from aeroflex.plots import gain_locus_plot
+from aeroflex.analysis.locus import airspeed_locus, gain_locus
+from aeroflex.reporting.page import Page
 
 TITLE = "Root loci against the gains and airspeed"
 
@@ -25,7 +24,7 @@ def run(page: Page) -> None:
     # without a controller the ray has no direction: it follows the reference gains instead
     ray = c if (c.k1 or c.k2) else c.scales()
     for ax, vary in zip(axes, ("k1", "k2", "ray")):
-        gain_locus_plot(gain_locus(model, vary, controller=ray if vary == "ray" else None), ax)
+        gain_locus(model, vary, controller=ray if vary == "ray" else None).plot(ax)
     fig.tight_layout()
     page.figure(
         fig,

@@ -6,8 +6,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from aeroflex import Model
-from aeroflex.margins import margins_table
-from aeroflex.page import Page
+from aeroflex.analysis.margins import margins_table
+from aeroflex.reporting.page import Page
 
 TITLE = "Margins against airspeed"
 

@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.page import Page
-from aeroflex.simulate import response, static_state
+from aeroflex.analysis.simulate import response, static_state
+from aeroflex.reporting.page import Page
 
 TITLE = "Paper simulations: open and closed loop"
 

@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model, convergence_table, spectrum_of
-from aeroflex.page import Page
-from aeroflex.spectrum import kelvin_voigt_cutoff, relative_mismatch
+from aeroflex.analysis.spectrum import kelvin_voigt_cutoff, relative_mismatch
+from aeroflex.reporting.page import Page
 
 TITLE = "Spectrum, convergence and modal reduction"
 

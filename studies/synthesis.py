@@ -10,10 +10,22 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model, preset
-from aeroflex.page import Page
-from aeroflex.robust import DEFAULT_UNCERTAINTY, robust_flutter, sensitivities, uncertainty_from, worst_case
-from aeroflex.scheduling import crossing_table, envelope_table, fixed_schedule, lqr_schedule, pd_schedule
-from aeroflex.synthesis import METHODS, comparison_table, design, full_models, spillover
+from aeroflex.design.robust import (
+    DEFAULT_UNCERTAINTY,
+    robust_flutter,
+    sensitivities,
+    uncertainty_from,
+    worst_case,
+)
+from aeroflex.design.scheduling import (
+    crossing_table,
+    envelope_table,
+    fixed_schedule,
+    lqr_schedule,
+    pd_schedule,
+)
+from aeroflex.design.synthesis import METHODS, comparison_table, design, full_models, spillover
+from aeroflex.reporting.page import Page
 
 TITLE = "Synthesis, spillover, gain scheduling and robust flutter"
 

@@ -11,12 +11,12 @@ import pandas as pd
 from matplotlib.animation import FuncAnimation
 
 from aeroflex import Model, preset
-from aeroflex.aerodynamics import JONES, fit_lags, theodorsen
-from aeroflex.flutter import boundary_table, flutter_boundary
-from aeroflex.locus import airspeed_locus
-from aeroflex.page import Page
-from aeroflex.pk import k_flutter, modal_aerodynamics, pk_flutter, pk_sweep
-from aeroflex.simulate import peak_effort, static_state
+from aeroflex.aero.aerodynamics import JONES, fit_lags, theodorsen
+from aeroflex.analysis.flutter import boundary_table, flutter_boundary
+from aeroflex.analysis.locus import airspeed_locus
+from aeroflex.analysis.pk import k_flutter, modal_aerodynamics, pk_flutter, pk_sweep
+from aeroflex.analysis.simulate import peak_effort, static_state
+from aeroflex.reporting.page import Page
 
 TITLE = "Unsteady aerodynamics: the Goland wing"
 

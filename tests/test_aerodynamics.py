@@ -10,10 +10,10 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from aeroflex import Model, preset
-from aeroflex.aerodynamics import JONES, fit_lags, theodorsen
+from aeroflex.aero.aerodynamics import JONES, fit_lags, theodorsen
+from aeroflex.analysis.flutter import flutter_boundary
+from aeroflex.analysis.pk import ModalAerodynamics, k_flutter, modal_aerodynamics, pk_flutter
 from aeroflex.cli import main
-from aeroflex.flutter import flutter_boundary
-from aeroflex.pk import ModalAerodynamics, k_flutter, modal_aerodynamics, pk_flutter
 
 GOLAND_FLUTTER, GOLAND_FREQUENCY = 136.98, 70.03
 """Exact strip theory on the continuous Goland wing at 1.225 kg/m³ (m/s, rad/s)."""

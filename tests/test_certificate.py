@@ -10,7 +10,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from aeroflex import Model, spectrum_of
-from aeroflex.certificate import (
+from aeroflex.analysis.simulate import response
+from aeroflex.certify.certificate import (
     CertificateError,
     against_spectrum,
     certified_speed,
@@ -20,7 +21,6 @@ from aeroflex.certificate import (
     trajectory_check,
 )
 from aeroflex.parameters import Parameters
-from aeroflex.simulate import response
 
 PI = math.pi
 

@@ -7,7 +7,7 @@ from helpers import structural
 from scipy.linalg import expm, solve_continuous_lyapunov
 
 from aeroflex import Model
-from aeroflex.basis import gauss_points
+from aeroflex.structure.basis import gauss_points
 
 
 def field_energy(model, state):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from aeroflex import Model
-from aeroflex.spectrum import relative_mismatch
+from aeroflex.analysis.spectrum import relative_mismatch
 from benchmarks.fem_peer import closed_loop_matrix, refine
 
 

@@ -7,7 +7,7 @@ import pytest
 from numpy.polynomial import Polynomial as P
 
 from aeroflex import Model, ParameterError
-from aeroflex.flutter import boundary_table, family_boundary, flutter_boundary
+from aeroflex.analysis.flutter import boundary_table, family_boundary, flutter_boundary
 from aeroflex.model import AffineFamily
 
 

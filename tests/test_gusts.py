@@ -11,8 +11,8 @@ from scipy.integrate import quad
 
 from aeroflex import Model, preset
 from aeroflex.cli import main
-from aeroflex.errors import ParameterError
-from aeroflex.gusts import (
+from aeroflex.core.errors import ParameterError
+from aeroflex.loads.gusts import (
     OUTPUT_COLUMNS,
     SCALE_LENGTH,
     _breakpoints,
@@ -31,7 +31,7 @@ from aeroflex.gusts import (
     turbulence_record,
     von_karman,
 )
-from aeroflex.loads import gust_loop
+from aeroflex.loads.plant import gust_loop
 
 
 @pytest.fixture(scope="module")

@@ -17,54 +17,107 @@ from aeroflex import Model, preset, spectrum_of
 ROOT = Path(__file__).resolve().parents[1]
 
 LAYERS = [
-    {"errors"},
-    {"io", "limits", "progress", "quadrature", "results"},
-    {"parameters"},
-    {"basis"},
-    {"assembly"},
-    {"aerodynamics"},
-    {"model"},
-    {"spectrum", "tracking", "sweep"},
-    {"locus", "flutter", "simulate", "loads"},
-    {"margins", "certificate", "lyapunov", "pk", "gusts"},
-    {"synthesis"},
-    {"scheduling", "robust"},
-    {"plots", "page"},
-    {"explore", "report"},
-    {"cli", "__main__"},
+    "core",
+    "plotting",
+    "parameters",
+    "structure",
+    "aero",
+    "model",
+    "analysis",
+    "loads",
+    "certify",
+    "design",
+    "reporting",
+    "studies",
+    "report",
+    "cli",
+    "__main__",
 ]
-"""Modules of `aeroflex` from the bottom up: a module imports only from its own layer or below
-(imports inside functions, which load late, included)."""
+"""The rooms of `aeroflex` from the bottom up (subpackages and top-level modules): a module imports only
+from its own room or below, imports inside functions (which load late) included."""
+
+PACKAGE = ROOT / "aeroflex"
+
+
+def module_name(path: Path) -> str:
+    """``aeroflex.analysis.spectrum`` for ``aeroflex/analysis/spectrum.py``; studies live in ``studies/``."""
+    if path.is_relative_to(ROOT / "studies"):
+        parts = ("aeroflex", "studies", *path.relative_to(ROOT / "studies").with_suffix("").parts)
+    else:
+        parts = ("aeroflex", *path.relative_to(PACKAGE).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
 def imported_modules(path: Path) -> set[str]:
-    """Sibling modules `path` imports, at the top or in functions, except the `plots` module that a
-    data object's ``.plot()`` imports when called (python-control's pattern: data, then picture)."""
-    tree = ast.parse(path.read_text())
+    """The aeroflex modules `path` imports, anywhere in it, as full dotted names."""
+    name = module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     names = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.FunctionDef) and node.name == "plot":
-            continue
-        for child in ast.iter_child_nodes(node):
-            if isinstance(child, ast.ImportFrom) and child.level == 1 and child.module:
-                names.add(child.module.split(".")[0])
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                target = ".".join([*base, node.module] if node.module else base)
+            else:
+                target = node.module or ""
+            if target.startswith("aeroflex"):
+                names.add(target)
+                names.update(f"{target}.{alias.name}" for alias in node.names)
+        elif isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names if alias.name.startswith("aeroflex"))
     return names
 
 
+def all_modules() -> dict[str, Path]:
+    paths = [*PACKAGE.rglob("*.py"), *(ROOT / "studies").glob("*.py")]
+    return {module_name(path): path for path in paths}
+
+
+def room(name: str) -> str:
+    """The room of a module; every ``__main__`` is a command line, the last room."""
+    if name.endswith("__main__"):
+        return "__main__"
+    return name.split(".")[1] if name.count(".") else "__init__"
+
+
 def test_imports_are_layered_and_acyclic():
-    layer_of = {name: i for i, layer in enumerate(LAYERS) for name in layer}
-    for path in sorted((ROOT / "aeroflex").glob("*.py")):
-        name = path.stem
-        if name == "__init__":
-            continue
-        for used in imported_modules(path) - {"studies"}:
-            assert layer_of[used] <= layer_of[name], f"{name} imports {used} from a later layer"
-            if layer_of[used] == layer_of[name]:
-                assert name not in imported_modules(ROOT / "aeroflex" / f"{used}.py"), f"{name} <-> {used}"
+    modules = all_modules()
+    graph = {
+        name: {used for used in imported_modules(path) if used in modules and used != name}
+        for name, path in modules.items()
+        if not name.endswith("__init__") and path.name != "__init__.py"
+    }
+    layer_of = {name: i for i, name in enumerate(LAYERS)}
+    for name, used in graph.items():
+        for target in used:
+            if room(target) == "__init__":
+                continue  # the top package's lazy names (only __version__ is imported from it)
+            assert layer_of[room(target)] <= layer_of[room(name)], (
+                f"{name} imports {target} from a later room"
+            )
+    state: dict[str, int] = {}
+
+    def visit(name: str, trail: list[str]) -> None:
+        state[name] = 1
+        for target in graph.get(name, ()):
+            assert state.get(target) != 1, "import cycle: " + " -> ".join([*trail, name, target])
+            if target not in state:
+                visit(target, [*trail, name])
+        state[name] = 2
+
+    for name in graph:
+        if name not in state:
+            visit(name, [])
+
+
+def test_every_room_is_known():
+    rooms = {room(name) for name in all_modules()} - {"__init__"}
+    assert rooms == set(LAYERS)
 
 
 def test_submodules_are_not_shadowed():
-    spectrum_module = importlib.import_module("aeroflex.spectrum")
+    spectrum_module = importlib.import_module("aeroflex.analysis.spectrum")
     assert spectrum_module.kelvin_voigt_cutoff(preset("paper")) == -25.0
     assert aeroflex.spectrum_of is spectrum_module.spectrum_of
     for name in aeroflex.__all__:
@@ -175,15 +228,15 @@ def test_the_command_line_reference_names_every_subcommand_and_option():
 
 
 def test_every_table_result_follows_the_result_protocol():
-    """Each result class with a table is an `aeroflex.results.Result`: ``to_pandas`` is its table and a
+    """Each result class with a table is an `aeroflex.core.results.Result`: ``to_pandas`` is its table and a
     notebook shows it; results with only a point define ``to_pandas`` and ``to_dict`` themselves."""
     import inspect
 
-    from aeroflex.results import Result
+    from aeroflex.core.results import Result
 
     tables = []
-    for path in sorted((ROOT / "aeroflex").glob("*.py")):
-        module = importlib.import_module(f"aeroflex.{path.stem}") if not path.stem.startswith("__") else None
+    for name in sorted(all_modules()):
+        module = importlib.import_module(name) if "__" not in name else None
         for _, cls in inspect.getmembers(module, inspect.isclass) if module else ():
             if cls.__module__ == module.__name__ and ("to_frame" in vars(cls) or "to_pandas" in vars(cls)):
                 tables.append(cls)

@@ -10,10 +10,10 @@ import pytest
 from scipy.integrate import quad
 
 from aeroflex import Model, preset
-from aeroflex.aerodynamics import KUSSNER, sears
-from aeroflex.errors import ParameterError
-from aeroflex.loads import LOADS, gust_loop, gust_plant
-from aeroflex.simulate import convolve, hold_kernel, propagate
+from aeroflex.aero.aerodynamics import KUSSNER, sears
+from aeroflex.analysis.simulate import convolve, hold_kernel, propagate
+from aeroflex.core.errors import ParameterError
+from aeroflex.loads.plant import LOADS, gust_loop, gust_plant
 
 
 def dc_gain(system: control.StateSpace) -> np.ndarray:
@@ -88,7 +88,7 @@ def steady_strip_moment(params, airspeed: float, gust: float) -> float:
 
 
 def test_stiff_wing_step_gust_follows_kussner():
-    from aeroflex.gusts import gust_history
+    from aeroflex.loads.gusts import gust_history
 
     airspeed = 100.0
     errors = []
@@ -164,7 +164,7 @@ def test_first_order_hold_is_exact_for_a_ramp():
 def test_exact_response_is_sears_on_a_stiff_wing():
     """With the exact aerodynamics the near-rigid wing's root bending moment is Sears' function times
     the steady strip value (referred to the leading edge), to the wing's flexibility."""
-    from aeroflex.loads import exact_gust_response
+    from aeroflex.loads.plant import exact_gust_response
 
     model, airspeed = stiff_goland(1e4), 100.0
     b = model.strip.semichord
@@ -176,7 +176,7 @@ def test_exact_response_is_sears_on_a_stiff_wing():
 
 @pytest.mark.parametrize("law", ["theodorsen", "quasi-steady"])
 def test_exact_response_meets_the_state_space_at_zero_frequency(law):
-    from aeroflex.loads import exact_gust_response
+    from aeroflex.loads.plant import exact_gust_response
 
     model = Model.build(preset("goland").replace(aerodynamics=law, k1=3000.0, k2=3000.0), 8)
     omega = np.array([0.0])  # C(0) = 1 and S(0) = 1 exactly, as the lag forms have it
@@ -193,7 +193,7 @@ def test_exact_response_meets_the_state_space_at_zero_frequency(law):
 
 
 def test_exact_turbulence_is_near_the_lag_model():
-    from aeroflex.gusts import turbulence
+    from aeroflex.loads.gusts import turbulence
 
     model = Model.build(preset("goland"), 8)
     lags = turbulence(model, airspeed=120.0)

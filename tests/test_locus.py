@@ -13,9 +13,9 @@ import pytest
 from control.pzmap import PoleZeroData
 
 from aeroflex import DEFAULT_ORDER, Model
-from aeroflex.locus import airspeed_locus, gain_locus, loop
+from aeroflex.analysis.locus import airspeed_locus, gain_locus, loop
+from aeroflex.analysis.tracking import track
 from aeroflex.model import AffineFamily
-from aeroflex.tracking import track
 
 
 def same_set(a, b, rtol):

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from aeroflex import Model
-from aeroflex.certificate import optimise
-from aeroflex.cli import main
-from aeroflex.lyapunov import (
+from aeroflex.analysis.simulate import response, static_state
+from aeroflex.analysis.spectrum import spectral_abscissa
+from aeroflex.certify.certificate import optimise
+from aeroflex.certify.lyapunov import (
     best_rate,
     computed_certificate,
     converged_front_order,
@@ -19,8 +20,7 @@ from aeroflex.lyapunov import (
     lyapunov_certificate,
     numerical_abscissa,
 )
-from aeroflex.simulate import response, static_state
-from aeroflex.spectrum import spectral_abscissa
+from aeroflex.cli import main
 
 
 def normal_matrix() -> np.ndarray:

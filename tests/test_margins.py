@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from aeroflex import DEFAULT_ORDER, Model, preset
-from aeroflex.locus import loop
-from aeroflex.margins import MARGIN_COLUMNS, loop_margins, margins_table
+from aeroflex.analysis.locus import loop
+from aeroflex.analysis.margins import MARGIN_COLUMNS, loop_margins, margins_table
 
 
 def dense_reference(a, b, c):
@@ -104,8 +104,8 @@ def test_disk_margin_is_refined_to_a_dense_search(method, modes):
     worst grid frequency: equal to 1e-6 relative, and never above the coarse grid's minimum."""
     import control
 
-    from aeroflex.margins import disk_margin, frequency_grid
-    from aeroflex.synthesis import design
+    from aeroflex.analysis.margins import disk_margin, frequency_grid
+    from aeroflex.design.synthesis import design
 
     d = design(preset("paper"), method, modes=modes)
     loop = control.series(Model.build(preset("paper"), 8).plant(240.0), d.controller)

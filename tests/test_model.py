@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from aeroflex import DEFAULT_ORDER, Model, converged_order, convergence_table, sort_eigenvalues, spectrum_of
-from aeroflex.assembly import assemble
-from aeroflex.spectrum import kelvin_voigt_cutoff, relative_mismatch
+from aeroflex.analysis.spectrum import kelvin_voigt_cutoff, relative_mismatch
+from aeroflex.structure.assembly import assemble
 
 
 def converged(params, order, **kw):

@@ -217,7 +217,7 @@ WING_NAMES = ("l", "rho", "I_w", "EI", "GJ", "x_c", "eta_w", "eta_phi", "m_s", "
 def test_every_preset_as_a_standalone_file_of_what_its_model_needs(tmp_path, name, needed):
     """A coefficient-law set needs no strip inputs, a Theodorsen set no coefficient law, U_ref or
     controller: each preset written with only those values gives the same model."""
-    from aeroflex.pk import pk_flutter
+    from aeroflex.analysis.pk import pk_flutter
 
     params = preset(name)
     path = tmp_path / f"{name}.standalone.v1.toml"

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroflex.errors import NumericalError
-from aeroflex.quadrature import gauss_kronrod, integrate_half_line
+from aeroflex.core.errors import NumericalError
+from aeroflex.core.quadrature import gauss_kronrod, integrate_half_line
 
 
 def test_the_rules_are_exact_to_their_degrees():

@@ -13,8 +13,8 @@ import pytest
 
 from aeroflex import Model, preset
 from aeroflex.cli import main
-from aeroflex.errors import ParameterError
-from aeroflex.robust import (
+from aeroflex.core.errors import ParameterError
+from aeroflex.design.robust import (
     DEFAULT_UNCERTAINTY,
     Uncertain,
     qmc_samples,
@@ -23,7 +23,7 @@ from aeroflex.robust import (
     uncertainty_from,
     worst_case,
 )
-from aeroflex.scheduling import Schedule, first_crossing, fixed_schedule, lqr_schedule, pd_schedule
+from aeroflex.design.scheduling import Schedule, first_crossing, fixed_schedule, lqr_schedule, pd_schedule
 
 
 def test_qmc_mean_of_a_linear_function_is_exact_to_the_qmc_error():
@@ -216,8 +216,8 @@ def test_worst_case_holds_parameters_without_influence_at_nominal():
 
 def test_worst_case_and_k_method_results_follow_the_protocol(goland):
     """`to_dict` is strict-JSON-ready, `to_pandas` a table: the results the CLI prints."""
-    from aeroflex.io import strict_json
-    from aeroflex.pk import k_flutter
+    from aeroflex.analysis.pk import k_flutter
+    from aeroflex.core.io import strict_json
 
     uncertain = uncertainty_from({"GJ": {"distribution": "uniform", "half_width": "5%"}}, goland.parameters)
     worst = worst_case(goland, uncertain, speed_range=(0.0, 300.0))

@@ -13,8 +13,8 @@ import pytest
 
 from aeroflex import Model, __version__, load_toml, spectrum_of
 from aeroflex.cli import main
-from aeroflex.page import ReportConfig
 from aeroflex.report import run_report
+from aeroflex.reporting.page import ReportConfig
 from aeroflex.studies import STUDIES, simulation
 
 SMALL = ["spectrum", "margins"]
@@ -104,7 +104,7 @@ def test_simulation_energy_and_initial_condition(paper):
 
 
 def test_explorer_shows_the_spectrum_of_aeroflex_spectrum(tmp_path, capsys, paper):
-    from aeroflex.explore import Explorer
+    from aeroflex.reporting.explore import Explorer
 
     ex = Explorer(paper, order=6, save_to=tmp_path / "state.toml")
     for name, value in (("k1", 12000.0), ("k2", 800.0), ("eps1", 2e-3), ("eps2", 3e-3), ("airspeed", 300.0)):
@@ -129,7 +129,7 @@ def test_explorer_shows_the_spectrum_of_aeroflex_spectrum(tmp_path, capsys, pape
 def test_a_table_shown_in_part_is_written_whole(tmp_path, paper):
     import pandas as pd
 
-    from aeroflex.page import Page
+    from aeroflex.reporting.page import Page
 
     page = Page("demo", "Demo", tmp_path, ReportConfig(paper, 4, quick=True))
     frame = pd.DataFrame({"x": range(100)})

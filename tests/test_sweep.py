@@ -10,10 +10,10 @@ import pandas as pd
 import pytest
 
 from aeroflex import Model
-from aeroflex.certificate import against_spectrum
-from aeroflex.flutter import boundary_table
-from aeroflex.margins import margins_table
-from aeroflex.sweep import abscissa_map
+from aeroflex.analysis.flutter import boundary_table
+from aeroflex.analysis.margins import margins_table
+from aeroflex.analysis.sweep import abscissa_map
+from aeroflex.certify.certificate import against_spectrum
 
 
 @pytest.fixture(scope="module")

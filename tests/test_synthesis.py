@@ -11,9 +11,8 @@ import pytest
 
 from aeroflex import preset
 from aeroflex.cli import main
-from aeroflex.errors import ParameterError
-from aeroflex.model import INPUTS, OUTPUTS
-from aeroflex.synthesis import (
+from aeroflex.core.errors import ParameterError
+from aeroflex.design.synthesis import (
     Weights,
     _regulator,
     _scales,
@@ -21,6 +20,7 @@ from aeroflex.synthesis import (
     design,
     spillover,
 )
+from aeroflex.model import INPUTS, OUTPUTS
 
 
 def single_mode_riccati(a: np.ndarray, b: np.ndarray, q: float, r: np.ndarray) -> np.ndarray:
@@ -127,8 +127,8 @@ def _hinf_loop_by_interconnection(d, weights: Weights) -> control.StateSpace:
     """The H∞ problem's closed loop built from the gust plant and the physical controller with
     python-control's interconnect: exogenous ``[w_gust, noise]``, performance ``[root bending moment /
     (L₀ l), 0.3 x / √(2E₀), L_tip / L₀, M_tip / M₀]``, sensors ``y + noise · y₀ · sensor_noise``."""
-    from aeroflex.loads import gust_plant
-    from aeroflex.synthesis import HINF_ENERGY_WEIGHT
+    from aeroflex.design.synthesis import HINF_ENERGY_WEIGHT
+    from aeroflex.loads.plant import gust_plant
 
     model = d.reduced
     plant = gust_plant(model, d.airspeed)
@@ -167,9 +167,9 @@ def test_hinf_gamma_is_the_verified_closed_loop_norm(modes):
 
 @pytest.mark.parametrize(("method", "modes"), [("hinf", 3), ("lqg", 2), ("lqr", 2)])
 def test_a_design_does_not_change_with_the_ninth_digit_of_the_plant(method, modes):
-    from aeroflex.flutter import family_boundary
+    from aeroflex.analysis.flutter import family_boundary
+    from aeroflex.design.synthesis import closed_loop_family, disk_margin
     from aeroflex.model import Model
-    from aeroflex.synthesis import closed_loop_family, disk_margin
 
     figures = []
     for ei in (2.0e8, 2.0e8 * (1 + 1e-9), 2.0e8 * (1 - 1e-9)):
@@ -186,7 +186,7 @@ def test_a_design_does_not_change_with_the_ninth_digit_of_the_plant(method, mode
 
 
 def test_a_riccati_solution_is_checked_by_its_residual(monkeypatch):
-    import aeroflex.synthesis as synthesis
+    import aeroflex.design.synthesis as synthesis
 
     real = control.lqr
 
@@ -200,7 +200,7 @@ def test_a_riccati_solution_is_checked_by_its_residual(monkeypatch):
 
 
 def test_an_ill_posed_design_is_refused(monkeypatch):
-    import aeroflex.synthesis as synthesis
+    import aeroflex.design.synthesis as synthesis
 
     monkeypatch.setattr(synthesis, "WELL_POSED", -1.0)
     with pytest.raises(ParameterError, match="ill-posed"):

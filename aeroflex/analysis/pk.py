@@ -30,12 +30,12 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from .aerodynamics import theodorsen
-from .errors import NumericalError, ParameterError
-from .model import Model
-from .parameters import check_range, check_speed_range
-from .progress import progress_bar
-from .results import Result
+from ..aero.aerodynamics import theodorsen
+from ..core.errors import NumericalError, ParameterError
+from ..core.progress import progress_bar
+from ..core.results import Result
+from ..model import Model
+from ..parameters import check_range, check_speed_range
 
 __all__ = [
     "ModalAerodynamics",

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import legendre
 
-from .errors import ParameterError
+from ..core.errors import ParameterError
 
 __all__ = ["LegendreBasis", "gauss_points", "DEFAULT_ORDER", "MAX_ORDER", "check_order"]
 

@@ -24,14 +24,15 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from .errors import NumericalError
-from .limits import check_memory
-from .loads import LOADS, exact_gust_response, gust_loop
-from .model import INPUTS, Model
-from .parameters import MAX_MAGNITUDE, Controller, ParameterError
-from .quadrature import integrate_half_line
-from .results import Result
-from .simulate import convolve, hold_kernel
+from ..analysis.simulate import convolve, hold_kernel
+from ..core.errors import NumericalError
+from ..core.limits import check_memory
+from ..core.quadrature import integrate_half_line
+from ..core.results import Result
+from ..model import INPUTS, Model
+from ..parameters import MAX_MAGNITUDE, Controller, ParameterError
+from ..plotting.loads import gust_history_plot, load_psd_plot
+from .plant import LOADS, exact_gust_response, gust_loop
 
 __all__ = [
     "PROFILES",
@@ -211,9 +212,7 @@ class GustHistory(Result):
         }
 
     def plot(self, ax=None):
-        """The gust and the root loads against time (`aeroflex.plots.gust_history_plot`)."""
-        from .plots import gust_history_plot
-
+        """The gust and the root loads against time (`aeroflex.plotting.loads.gust_history_plot`)."""
         return gust_history_plot([self], ax=ax)
 
 
@@ -587,9 +586,7 @@ class Turbulence(Result):
         )
 
     def plot(self, ax=None):
-        """The PSD of the root loads (`aeroflex.plots.load_psd_plot`)."""
-        from .plots import load_psd_plot
-
+        """The PSD of the root loads (`aeroflex.plotting.loads.load_psd_plot`)."""
         return load_psd_plot([self], ax=ax)
 
 
@@ -684,7 +681,7 @@ def turbulence(
     ``spectrum="dryden"`` solves a Lyapunov equation of the loop with the rational shaping filter
     (exact); ``"von-karman"`` integrates ``|H(iω)|² Φ(ω)`` over frequency on a grid that resolves every
     resonance. With ``exact=True`` H is the exact-aerodynamics response (Theodorsen's C(k) and Sears'
-    function, `aeroflex.loads.exact_gust_response`) and both spectra are integrated. `intensity`
+    function, `aeroflex.loads.plant.exact_gust_response`) and both spectra are integrated. `intensity`
     overrides U_σ (m/s TAS). The wing must be stable at U. ``psd=False`` skips the PSDs of a Dryden
     (the statistics do not need them; `Turbulence.frequencies` and `Turbulence.psd` are then empty).
     """

@@ -18,12 +18,13 @@ from typing import TypeVar
 import numpy as np
 import pandas as pd
 
-from .errors import ParameterError, one_line
-from .limits import check_memory
-from .model import Model
-from .parameters import Controller
-from .progress import progress_bar
-from .results import Result
+from ..core.errors import ParameterError, one_line
+from ..core.limits import check_memory
+from ..core.progress import progress_bar
+from ..core.results import Result
+from ..model import Model
+from ..parameters import Controller
+from ..plotting.maps import abscissa_map_plot
 from .spectrum import spectral_abscissa
 
 __all__ = ["executor_from", "map_chunks", "map_points", "abscissa_map", "AbscissaMap", "CHUNK_SIZE"]
@@ -194,9 +195,7 @@ class AbscissaMap(Result):
 
     def plot(self, ax=None):
         """Draw the map (a curve over one varying variable, a colour map over two); see
-        `aeroflex.plots.abscissa_map_plot`."""
-        from .plots import abscissa_map_plot
-
+        `aeroflex.plotting.maps.abscissa_map_plot`."""
         return abscissa_map_plot(self, ax=ax)
 
 

@@ -24,14 +24,14 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
 
-from .flutter import Boundary, flutter_boundary
-from .model import Model
-from .parameters import COEFFICIENT_NAMES, ParameterError, Parameters
-from .progress import progress_counter
-from .results import Result
-from .simulate import response, sup_norms
-from .spectrum import spectral_abscissa
-from .sweep import map_points
+from ..analysis.flutter import Boundary, flutter_boundary
+from ..analysis.simulate import response, sup_norms
+from ..analysis.spectrum import spectral_abscissa
+from ..analysis.sweep import map_points
+from ..core.progress import progress_counter
+from ..core.results import Result
+from ..model import Model
+from ..parameters import COEFFICIENT_NAMES, ParameterError, Parameters
 
 __all__ = [
     "CertificateError",

@@ -26,10 +26,10 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from .errors import ParameterError
-from .model import Model
-from .parameters import Parameters
-from .spectrum import spectral_abscissa
+from ..analysis.spectrum import spectral_abscissa
+from ..core.errors import ParameterError
+from ..model import Model
+from ..parameters import Parameters
 
 __all__ = [
     "QuadraticCertificate",

@@ -3,7 +3,7 @@ interpolated linearly between them (docs/synthesis.md).
 
 * `pd_schedule`: at each grid airspeed the paper's PD gains (k1, k2; ε as the set's) that give the
   fastest decay (least spectral abscissa) on a gain grid;
-* `lqr_schedule`: at each grid airspeed the static LQR law of `aeroflex.synthesis` on r modes.
+* `lqr_schedule`: at each grid airspeed the static LQR law of `aeroflex.design.synthesis` on r modes.
 
 The scheduled closed loop is not polynomial in the airspeed any more, so its first crossing is found
 on a scan of the spectral abscissa, refined by Brent's method.
@@ -19,9 +19,9 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from .model import Model
-from .parameters import ParameterError
-from .sweep import abscissa_map
+from ..analysis.sweep import abscissa_map
+from ..model import Model
+from ..parameters import ParameterError
 from .synthesis import Weights, design
 
 __all__ = [

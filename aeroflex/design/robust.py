@@ -32,13 +32,13 @@ import scipy.linalg
 import scipy.optimize
 import scipy.stats
 
-from .assembly import assemble
-from .basis import check_order
-from .flutter import flutter_boundary
-from .model import Model, raw_pencil
-from .parameters import NAMES, ParameterError, Parameters
-from .results import Result
-from .sweep import map_chunks
+from ..analysis.flutter import flutter_boundary
+from ..analysis.sweep import map_chunks
+from ..core.results import Result
+from ..model import Model, raw_pencil
+from ..parameters import NAMES, ParameterError, Parameters
+from ..structure.assembly import assemble
+from ..structure.basis import check_order
 
 __all__ = [
     "Uncertain",

@@ -26,9 +26,9 @@ import numpy as np
 import scipy.optimize
 import scipy.special
 
-from .assembly import Projection
-from .errors import ParameterError
-from .parameters import LAWS, MAX_LAGS
+from ..core.errors import ParameterError
+from ..parameters import LAWS, MAX_LAGS
+from ..structure.assembly import Projection
 
 __all__ = [
     "LAWS",

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .errors import NumericalError
-from .limits import check_memory
-from .progress import progress_counter
+from ..core.errors import NumericalError
+from ..core.limits import check_memory
+from ..core.progress import progress_counter
 
 __all__ = ["Branches", "track"]
 

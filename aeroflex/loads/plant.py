@@ -22,9 +22,9 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from .aerodynamics import KUSSNER
-from .model import INPUTS, OUTPUTS, Model, tested_matrices
-from .parameters import Controller, ParameterError
+from ..aero.aerodynamics import KUSSNER
+from ..model import INPUTS, OUTPUTS, Model, tested_matrices
+from ..parameters import Controller, ParameterError
 
 __all__ = [
     "LOADS",
@@ -208,7 +208,7 @@ def gust_loop(
 
     The law is the paper's PD law (a `Controller`, default the parameter set's) or any controller
     ``u = −C(s) y`` from the tip measurements (a `control.StateSpace`, e.g. an
-    `aeroflex.synthesis.Design`'s). Input ``w_gust`` (m/s); outputs `LOADS` then ``L_tip, M_tip``, the
+    `aeroflex.design.synthesis.Design`'s). Input ``w_gust`` (m/s); outputs `LOADS` then ``L_tip, M_tip``, the
     tip loads the law applies (zero in open loop). Equal to ``control.feedback`` of `gust_plant` with
     the controller, formed directly; the state is the plant's, then the controller's.
     """
@@ -269,7 +269,7 @@ def exact_gust_response(
     if model.strip is None:
         loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
         return loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T
-    from .aerodynamics import sears, theodorsen
+    from ..aero.aerodynamics import sears, theodorsen
 
     airspeed = _gust_airspeed(model, airspeed)
     strip, root = model.strip, model.strip_on(model.assembly.root)

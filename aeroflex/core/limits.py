@@ -1,7 +1,7 @@
 """Sizes aeroflex accepts: memory estimated before it is allocated, and grids of bounded size.
 
 A request that cannot fit is refused before any work starts, with one line that names it and says
-what fits; long valid work shows a progress bar (`aeroflex.progress`).
+what fits; long valid work shows a progress bar (`aeroflex.core.progress`).
 """
 
 from __future__ import annotations

@@ -12,15 +12,18 @@ import dataclasses
 from dataclasses import dataclass
 
 import control
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import scipy.linalg
+from control import ControlPlot
 from control.pzmap import PoleZeroData
 
-from .limits import check_memory
-from .model import AffineFamily, Model
-from .parameters import Controller, ParameterError, check_range, check_speed_range
-from .results import Result
+from ..core.limits import check_memory
+from ..core.results import Result
+from ..model import AffineFamily, Model
+from ..parameters import Controller, ParameterError, check_range, check_speed_range
+from ..plotting.loci import airspeed_locus_plot, gain_locus_plot
 from .spectrum import damping_ratio, kelvin_voigt_cutoff
 from .tracking import Branches, track
 
@@ -125,6 +128,11 @@ class GainLocus(PoleZeroData, Result):
             }
         )
 
+    def plot(self, ax: plt.Axes | None = None, *, left: float | None = None) -> ControlPlot:
+        """Branches with poles, zeros and the design point; see `aeroflex.plotting.loci.gain_locus_plot`
+        (python-control's own pole-zero plot of the data stays available as ``control.pole_zero_plot``)."""
+        return gain_locus_plot(self, ax, left=left)
+
 
 def _gain_grid(lower: float, upper: float, points: int) -> np.ndarray:
     start = lower if lower > 0 else upper * 1e-4
@@ -225,10 +233,13 @@ class AirspeedLocus(Result):
             }
         )
 
-    def plot(self, *, modes: int = 6):
-        """Branches and the V-g-f view; see `aeroflex.plots.airspeed_locus_plot`."""
-        from .plots import airspeed_locus_plot
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """Damping ratio ``−Re λ / |λ|`` of `values` (NaN for λ = 0), shape (m, k)."""
+        return damping_ratio(self.values)
 
+    def plot(self, *, modes: int = 6) -> ControlPlot:
+        """Branches and the V-g-f view; see `aeroflex.plotting.loci.airspeed_locus_plot`."""
         return airspeed_locus_plot(self, modes=modes)
 
 

@@ -18,11 +18,11 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from .errors import NumericalError
-from .limits import MAX_BOUNDARY_POINTS, check_points
-from .model import AffineFamily, Model
-from .parameters import MAX_SPEED_RATIO, Controller, check_range
-from .results import Result
+from ..core.errors import NumericalError
+from ..core.limits import MAX_BOUNDARY_POINTS, check_points
+from ..core.results import Result
+from ..model import AffineFamily, Model
+from ..parameters import MAX_SPEED_RATIO, Controller, check_range
 from .spectrum import kelvin_voigt_cutoff
 from .sweep import map_points
 from .tracking import track

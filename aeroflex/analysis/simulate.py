@@ -7,8 +7,8 @@ import numpy as np
 import scipy.fft
 import scipy.linalg
 
-from .model import INPUTS, OUTPUTS, Model
-from .parameters import Controller, ParameterError
+from ..model import INPUTS, OUTPUTS, Model
+from ..parameters import Controller, ParameterError
 
 __all__ = [
     "response",

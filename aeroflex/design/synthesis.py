@@ -34,16 +34,16 @@ import control
 import numpy as np
 import pandas as pd
 
-from .errors import NumericalError, one_line
-from .flutter import family_boundary
-from .gusts import tuned_gust
-from .loads import closed_loop_blocks, gust_plant
-from .margins import disk_margin as refined_disk_margin
-from .margins import frequency_grid
-from .model import INPUTS, OUTPUTS, AffineFamily, Model
-from .parameters import ParameterError, Parameters
-from .simulate import propagate, static_state
-from .spectrum import damping_ratio, kelvin_voigt_cutoff
+from ..analysis.flutter import family_boundary
+from ..analysis.margins import disk_margin as refined_disk_margin
+from ..analysis.margins import frequency_grid
+from ..analysis.simulate import propagate, static_state
+from ..analysis.spectrum import damping_ratio, kelvin_voigt_cutoff
+from ..core.errors import NumericalError, one_line
+from ..loads.gusts import tuned_gust
+from ..loads.plant import closed_loop_blocks, gust_plant
+from ..model import INPUTS, OUTPUTS, AffineFamily, Model
+from ..parameters import ParameterError, Parameters
 
 __all__ = [
     "METHODS",
@@ -365,7 +365,7 @@ def design(
     each design against the same design on the plant perturbed by `PERTURBATION` (EI and GJ): a
     design whose reduced closed loop moves by more than `WELL_POSED` relative is refused in one line
     (`NumericalError`), since another machine's round-off would change it."""
-    from .basis import DEFAULT_ORDER
+    from ..structure.basis import DEFAULT_ORDER
 
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
@@ -446,7 +446,7 @@ def closed_loop_matrix(
 
 def closed_loop_family(model: Model, controller: control.StateSpace) -> AffineFamily:
     """The closed loop as a polynomial in the speed ratio (the controller is fixed), for flutter
-    searches with `aeroflex.flutter.family_boundary`."""
+    searches with `aeroflex.analysis.flutter.family_boundary`."""
     open_family = model.airspeed_family(closed_loop=False)
     a0 = _loop_blocks(model, controller, open_family.a0)
     pad = controller.nstates
@@ -457,7 +457,7 @@ def closed_loop_family(model: Model, controller: control.StateSpace) -> AffineFa
 def full_models(parameters: Parameters, order: int) -> dict[str, Model]:
     """The full-order models a design is checked on: N = `order` and 2N with all modes, and with
     Theodorsen's loads where the set has a chord and an air density but uses the coefficient law."""
-    from .basis import MAX_ORDER
+    from ..structure.basis import MAX_ORDER
 
     models = {
         f"N = {order}": Model.build(parameters, order),
@@ -565,7 +565,7 @@ def safe_modes(
 
 def disk_margin(model: Model, controller: control.StateSpace, airspeed: float) -> float:
     """Balanced disk margin of the loop broken at the plant input, ``C(s) P(s)``, at airspeed U (m/s),
-    refined in frequency (`aeroflex.margins.disk_margin`); NaN when the closed loop is unstable (a
+    refined in frequency (`aeroflex.analysis.margins.disk_margin`); NaN when the closed loop is unstable (a
     margin measures the distance of a stable loop)."""
     if np.linalg.eigvals(closed_loop_matrix(model, controller, airspeed)).real.max() >= 0:
         return math.nan

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .model import Model
-from .parameters import Controller, Parameters
-from .results import Result
+from ..core.results import Result
+from ..model import Model
+from ..parameters import Controller, Parameters
 
 __all__ = [
     "Spectrum",

@@ -11,11 +11,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import __version__
-from .basis import DEFAULT_ORDER
-from .io import write_bytes, write_text
-from .parameters import Parameters
-from .spectrum import kelvin_voigt_cutoff
+from .. import __version__
+from ..analysis.spectrum import kelvin_voigt_cutoff
+from ..core.io import write_bytes, write_text
+from ..parameters import Parameters
+from ..plotting.figures import figure_png
+from ..structure.basis import DEFAULT_ORDER
 
 __all__ = ["Page", "ReportConfig", "parameter_table"]
 
@@ -40,7 +41,7 @@ class ReportConfig:
 
 def _states(parameters: Parameters, order: int) -> str:
     """``"32 states"``, or with Theodorsen loads ``"32 structural and 32 lag states"``."""
-    from .aerodynamics import lag_approximation
+    from ..aero.aerodynamics import lag_approximation
 
     aero = parameters.aero
     if not aero.unsteady:
@@ -79,8 +80,6 @@ class Page:
 
     def figure(self, fig, stem: str, caption: str) -> None:
         """Save a matplotlib figure as ``<page>_<stem>.png`` and show it on the page."""
-        from .plots import figure_png
-
         filename = f"{self.name}_{stem}.png"
         write_bytes(self.folder / filename, figure_png(fig))
         self.files.append(filename)

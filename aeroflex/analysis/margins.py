@@ -18,10 +18,10 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq, minimize_scalar
 
-from .limits import MAX_SWEEP_POINTS, check_points
+from ..core.limits import MAX_SWEEP_POINTS, check_points
+from ..model import Model
+from ..parameters import Controller
 from .locus import loop
-from .model import Model
-from .parameters import Controller
 from .spectrum import damping_ratio
 from .sweep import map_points
 

@@ -14,12 +14,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.widgets import Button, Slider
 
-from .certificate import CertificateError, optimise
-from .flutter import flutter_boundary
-from .locus import gain_locus
-from .model import DEFAULT_ORDER, Model
-from .parameters import SPEED_RANGE_FACTOR, Parameters, write_toml
-from .spectrum import kelvin_voigt_cutoff, spectrum_of
+from ..analysis.flutter import flutter_boundary
+from ..analysis.locus import gain_locus
+from ..analysis.spectrum import kelvin_voigt_cutoff, spectrum_of
+from ..certify.certificate import CertificateError, optimise
+from ..model import DEFAULT_ORDER, Model
+from ..parameters import SPEED_RANGE_FACTOR, Parameters, write_toml
 
 __all__ = ["Explorer"]
 

@@ -1,0 +1,1 @@
+"""Aerodynamic models: strip theory with its quasi-steady and Theodorsen (rational-lag) forms."""

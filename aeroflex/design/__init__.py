@@ -1,0 +1,1 @@
+"""Control design: LQR, LQG and H-infinity synthesis, gain scheduling and robust flutter."""

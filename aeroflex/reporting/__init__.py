@@ -1,0 +1,1 @@
+"""Reporting: report pages, the report runner and the interactive explorer."""

@@ -1,0 +1,1 @@
+"""The structure: the integrated-Legendre basis and the assembled mass, damping and stiffness."""
