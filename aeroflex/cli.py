@@ -650,7 +650,7 @@ def _cmd_design(args: argparse.Namespace) -> None:
 
 
 def _cmd_robust(args: argparse.Namespace) -> None:
-    from .analysis.sweep import executor_from
+    from .core.parallel import executor_from
     from .design.robust import (
         DEFAULT_UNCERTAINTY,
         robust_flutter,

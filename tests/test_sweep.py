@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from aeroflex import Model
+from aeroflex import Model, ParameterError
 from aeroflex.analysis.flutter import boundary_table
 from aeroflex.analysis.margins import margins_table
 from aeroflex.analysis.sweep import abscissa_map
@@ -76,3 +76,12 @@ def test_dask_cluster_gives_the_serial_results_in_order(model, grid):
         distributed.Client(cluster) as client,
     ):
         assert_same(serial, run_all(model, grid, client.get_executor()))
+
+
+def test_a_spec_names_where_the_work_runs(model):
+    """The API takes the CLI's spec too: ``"processes"`` opens a pool for the call; a bad spec is one line."""
+    from aeroflex.core.parallel import map_points
+
+    assert map_points(abs, [-1, 2, -3], executor="processes") == [1, 2, 3]
+    with pytest.raises(ParameterError, match=r"executor = 'threads': must be processes or dask://host:port"):
+        abscissa_map(model, k1=[0.0, 1.0], executor="threads")

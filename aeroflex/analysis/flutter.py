@@ -10,7 +10,6 @@ crossing branch, with the derivative dλ/ds = uᴴ A'(s) v / uᴴ v from the lef
 from __future__ import annotations
 
 import dataclasses
-from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field
 from functools import partial
 
@@ -20,11 +19,11 @@ import scipy.linalg
 
 from ..core.errors import NumericalError
 from ..core.limits import MAX_BOUNDARY_POINTS, check_points
+from ..core.parallel import ExecutorSpec, map_points
 from ..core.results import Result
 from ..model import AffineFamily, Model
 from ..parameters import MAX_SPEED_RATIO, Controller, check_range
 from .spectrum import kelvin_voigt_cutoff
-from .sweep import map_points
 from .tracking import track
 
 __all__ = ["Boundary", "UnstableWindow", "flutter_boundary", "family_boundary", "boundary_table"]
@@ -379,7 +378,7 @@ def boundary_table(
     speed_range: tuple[float, float] | None = None,
     *,
     progress: bool = False,
-    executor: Executor | None = None,
+    executor: ExecutorSpec = None,
 ) -> pd.DataFrame:
     """Closed-loop boundary over a (k1, k2) grid, eps as in the model's controller.
 

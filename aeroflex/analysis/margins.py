@@ -10,7 +10,6 @@ and the result is python-control's margins tuple ``(gm, pm, sm, wpc, wgc, wms)``
 from __future__ import annotations
 
 import warnings
-from concurrent.futures import Executor
 from functools import partial
 
 import control
@@ -19,11 +18,11 @@ import pandas as pd
 from scipy.optimize import brentq, minimize_scalar
 
 from ..core.limits import MAX_SWEEP_POINTS, check_points
+from ..core.parallel import ExecutorSpec, map_points
 from ..model import Model
 from ..parameters import Controller
 from .locus import loop
 from .spectrum import damping_ratio
-from .sweep import map_points
 
 __all__ = [
     "state_space_response",
@@ -225,7 +224,7 @@ def margins_table(
     controller: Controller | None = None,
     disk: bool = True,
     progress: bool = False,
-    executor: Executor | None = None,
+    executor: ExecutorSpec = None,
 ) -> pd.DataFrame:
     """Margins of each tip loop (the other closed) and the disk margin, against airspeed.
 
@@ -240,7 +239,7 @@ def margins_table(
         Compute the MIMO disk margin (slycot's mu bound; the slowest column).
     progress : bool
         Show a progress bar.
-    executor : concurrent.futures.Executor, optional
+    executor : Executor or str, optional
         Run the airspeeds there (one task each); the table is the same as the serial one.
 
     Returns

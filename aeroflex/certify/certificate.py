@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 
@@ -27,7 +26,7 @@ from scipy.optimize import minimize
 from ..analysis.flutter import Boundary, flutter_boundary
 from ..analysis.simulate import response, sup_norms
 from ..analysis.spectrum import spectral_abscissa
-from ..analysis.sweep import map_points
+from ..core.parallel import ExecutorSpec, map_points
 from ..core.progress import progress_counter
 from ..core.results import Result
 from ..model import Model
@@ -608,7 +607,7 @@ def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, airspeed: float
     ]
 
 
-def against_spectrum(model: Model, k1, k2, airspeeds, *, executor: Executor | None = None) -> pd.DataFrame:
+def against_spectrum(model: Model, k1, k2, airspeeds, *, executor: ExecutorSpec = None) -> pd.DataFrame:
     """Certified rate Λ beside the true energy decay rate −2·s(A_N) over gains and airspeeds (m/s).
 
     Λ is optimised once per airspeed (it does not involve k1, k2); the spectrum is computed for

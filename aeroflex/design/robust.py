@@ -22,7 +22,6 @@ import dataclasses
 import math
 import warnings
 from collections.abc import Mapping
-from concurrent.futures import Executor
 from dataclasses import dataclass
 from functools import partial
 
@@ -33,7 +32,7 @@ import scipy.optimize
 import scipy.stats
 
 from ..analysis.flutter import flutter_boundary
-from ..analysis.sweep import map_chunks
+from ..core.parallel import ExecutorSpec, map_chunks
 from ..core.results import Result
 from ..model import Model, raw_pencil
 from ..parameters import NAMES, ParameterError, Parameters
@@ -279,7 +278,7 @@ def robust_flutter(
     order: int = 8,
     speed_range: tuple[float, float] | None = None,
     closed_loop: bool = True,
-    executor: Executor | None = None,
+    executor: ExecutorSpec = None,
     seed: int = 0,
     progress: bool = False,
     chunk_size: int = 16,
