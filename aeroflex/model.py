@@ -21,7 +21,8 @@ from functools import cached_property
 import control
 import numpy as np
 
-from .aero.aerodynamics import RationalLag, StripMatrices, lag_approximation, strip_matrices
+from .aero.strip import StripMatrices, strip_matrices
+from .aero.theodorsen import RationalLag, lag_approximation
 from .core.errors import NumericalError
 from .parameters import Controller, ParameterError, Parameters
 from .structure.assembly import Assembly, Projection, assemble

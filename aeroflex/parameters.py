@@ -112,7 +112,7 @@ class Aerodynamics:
     gamma_w ω_t`` (N/m) and ``M_a = alpha_phi φ + beta_phi φ_t + gamma_phi ω_t`` (N·m/m) at the
     reference airspeed ``U_ref``; at airspeed U the alphas scale with (U/U_ref)² and the betas and
     gammas with U/U_ref. With ``aerodynamics = "theodorsen"`` the loads are Theodorsen's strip theory
-    (`aeroflex.aero.aerodynamics`) from ``air_density`` (kg/m³), ``chord`` (m), ``elastic_axis``
+    (`aeroflex.aero.strip`) from ``air_density`` (kg/m³), ``chord`` (m), ``elastic_axis``
     (Theodorsen's a: elastic axis aft of mid-chord, semichords, |a| < 1) and ``lift_slope`` (1/rad),
     with C(k) in the time domain by R. T. Jones' two lags (``lags = 0``) or a fit with ``lags``
     terms; U_ref is then only the unit of the speed ratio.
@@ -211,7 +211,7 @@ TEXT_NAMES = {"aerodynamics"}
 
 LAWS = ("quasi-steady", "theodorsen")
 """Aerodynamic models: the paper's coefficient law (given, or filled in by quasi-steady strip
-theory), or Theodorsen's unsteady strip theory (`aeroflex.aero.aerodynamics`)."""
+theory), or Theodorsen's unsteady strip theory (`aeroflex.aero.strip`)."""
 
 MAX_LAGS = 8
 """Most lag terms of a fitted approximation of C(k) (``lags = 0`` is R. T. Jones' two)."""

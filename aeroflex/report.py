@@ -17,6 +17,7 @@ from .core.errors import ParameterError
 from .core.io import folder_mode, write_text
 from .core.progress import progress_bar
 from .reporting.page import Page, ReportConfig
+from .studies import STUDIES
 
 __all__ = ["run_report", "check_report_folder"]
 
@@ -60,7 +61,6 @@ def check_report_folder(out: str | Path, name: str = "out") -> Path:
 
 
 def _index(folder: Path, config: ReportConfig) -> None:
-    from .studies import STUDIES
 
     p = config.parameters
     lines = [
@@ -100,7 +100,6 @@ def run_report(
     -------
     Path of the report folder.
     """
-    from .studies import STUDIES
 
     out = check_report_folder(out)
     names = list(only or STUDIES)

@@ -11,7 +11,7 @@ import pandas as pd
 from matplotlib.animation import FuncAnimation
 
 from aeroflex import Model, preset
-from aeroflex.aero.aerodynamics import JONES, fit_lags, theodorsen
+from aeroflex.aero.theodorsen import JONES, fit_lags, theodorsen
 from aeroflex.analysis.flutter import boundary_table, flutter_boundary
 from aeroflex.analysis.locus import airspeed_locus
 from aeroflex.analysis.pk import k_flutter, modal_aerodynamics, pk_flutter, pk_sweep

@@ -10,7 +10,7 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from aeroflex import Model, preset
-from aeroflex.aero.aerodynamics import JONES, fit_lags, theodorsen
+from aeroflex.aero.theodorsen import JONES, fit_lags, theodorsen
 from aeroflex.analysis.flutter import flutter_boundary
 from aeroflex.analysis.pk import ModalAerodynamics, k_flutter, modal_aerodynamics, pk_flutter
 from aeroflex.cli import main

@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import quad
 
 from aeroflex import Model, preset
-from aeroflex.aero.aerodynamics import KUSSNER, sears
+from aeroflex.aero.theodorsen import KUSSNER, sears
 from aeroflex.analysis.simulate import convolve, hold_kernel, propagate
 from aeroflex.core.errors import ParameterError
 from aeroflex.loads.plant import LOADS, gust_loop, gust_plant

@@ -1,1 +1,2 @@
-"""Aerodynamic models: strip theory with its quasi-steady and Theodorsen (rational-lag) forms."""
+"""Aerodynamic models: Theodorsen's function and its rational lags (`theodorsen`), and the strip loads
+in the Galerkin coefficients (`strip`)."""

@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from ..aero.aerodynamics import theodorsen
+from ..aero.theodorsen import theodorsen
 from ..core.errors import NumericalError, ParameterError
 from ..core.progress import progress_bar
 from ..core.results import Result

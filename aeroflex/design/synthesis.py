@@ -44,6 +44,7 @@ from ..loads.gusts import tuned_gust
 from ..loads.plant import closed_loop_blocks, gust_plant
 from ..model import INPUTS, OUTPUTS, AffineFamily, Model
 from ..parameters import ParameterError, Parameters
+from ..structure.basis import DEFAULT_ORDER, MAX_ORDER
 
 __all__ = [
     "METHODS",
@@ -365,7 +366,6 @@ def design(
     each design against the same design on the plant perturbed by `PERTURBATION` (EI and GJ): a
     design whose reduced closed loop moves by more than `WELL_POSED` relative is refused in one line
     (`NumericalError`), since another machine's round-off would change it."""
-    from ..structure.basis import DEFAULT_ORDER
 
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
@@ -457,7 +457,6 @@ def closed_loop_family(model: Model, controller: control.StateSpace) -> AffineFa
 def full_models(parameters: Parameters, order: int) -> dict[str, Model]:
     """The full-order models a design is checked on: N = `order` and 2N with all modes, and with
     Theodorsen's loads where the set has a chord and an air density but uses the coefficient law."""
-    from ..structure.basis import MAX_ORDER
 
     models = {
         f"N = {order}": Model.build(parameters, order),

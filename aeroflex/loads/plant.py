@@ -22,7 +22,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from ..aero.aerodynamics import KUSSNER
+from ..aero.theodorsen import KUSSNER, sears, theodorsen
 from ..model import INPUTS, OUTPUTS, Model, tested_matrices
 from ..parameters import Controller, ParameterError
 
@@ -269,7 +269,6 @@ def exact_gust_response(
     if model.strip is None:
         loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
         return loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T
-    from ..aero.aerodynamics import sears, theodorsen
 
     airspeed = _gust_airspeed(model, airspeed)
     strip, root = model.strip, model.strip_on(model.assembly.root)

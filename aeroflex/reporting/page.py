@@ -12,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from .. import __version__
+from ..aero.theodorsen import lag_approximation
 from ..analysis.spectrum import kelvin_voigt_cutoff
 from ..core.io import write_bytes, write_text
 from ..parameters import Parameters
@@ -41,7 +42,6 @@ class ReportConfig:
 
 def _states(parameters: Parameters, order: int) -> str:
     """``"32 states"``, or with Theodorsen loads ``"32 structural and 32 lag states"``."""
-    from ..aero.aerodynamics import lag_approximation
 
     aero = parameters.aero
     if not aero.unsteady:
