@@ -31,9 +31,9 @@ _EXPORTS = {
     "spectrum_of": "analysis.spectrum",
     "gust_plant": "loads.plant",
     "gust_loop": "loads.plant",
-    "gust_history": "loads.gusts",
-    "tuned_gust": "loads.gusts",
-    "turbulence": "loads.gusts",
+    "gust_history": "loads.discrete",
+    "tuned_gust": "loads.discrete",
+    "turbulence": "loads.turbulence",
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -487,7 +487,8 @@ def _gust_checks(args: argparse.Namespace) -> None:
 
 
 def _cmd_gust(args: argparse.Namespace) -> None:
-    from .loads.gusts import gust_history, tuned_gust, turbulence
+    from .loads.discrete import gust_history, tuned_gust
+    from .loads.turbulence import turbulence
 
     _gust_checks(args)
     params = parameters_from(args)
@@ -544,7 +545,7 @@ def _cmd_gust(args: argparse.Namespace) -> None:
 
 
 def _print_gust(args: argparse.Namespace, params: Parameters, data: dict) -> None:
-    from .loads.gusts import SAMPLES_PER_PERIOD
+    from .loads.sampling import SAMPLES_PER_PERIOD
 
     c = params.controller
     if not data["closed_loop"]:

@@ -10,8 +10,10 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model, preset
-from aeroflex.loads.gusts import OUTPUT_COLUMNS, alleviation_table, tuned_gust, turbulence
-from aeroflex.loads.plant import gust_loop
+from aeroflex.loads.alleviation import alleviation_table
+from aeroflex.loads.discrete import tuned_gust
+from aeroflex.loads.plant import OUTPUT_COLUMNS, gust_loop
+from aeroflex.loads.turbulence import turbulence
 from aeroflex.parameters import Controller
 from aeroflex.plotting.loads import gust_history_plot, load_psd_plot
 from aeroflex.reporting.page import Page

@@ -12,26 +12,25 @@ from scipy.integrate import quad
 from aeroflex import Model, preset
 from aeroflex.cli import main
 from aeroflex.core.errors import ParameterError
-from aeroflex.loads.gusts import (
-    OUTPUT_COLUMNS,
+from aeroflex.loads.alleviation import alleviation_table
+from aeroflex.loads.cs25 import (
     SCALE_LENGTH,
-    _breakpoints,
-    _statistics,
-    alleviation_table,
     design_gust_velocity,
-    dryden,
-    dryden_filter,
-    gust_history,
-    one_minus_cosine,
     reference_gust_velocity,
     true_gust_velocity,
-    tuned_gust,
-    turbulence,
     turbulence_intensity,
+)
+from aeroflex.loads.discrete import gust_history, one_minus_cosine, tuned_gust
+from aeroflex.loads.plant import OUTPUT_COLUMNS, gust_loop
+from aeroflex.loads.turbulence import (
+    _breakpoints,
+    _statistics,
+    dryden,
+    dryden_filter,
+    turbulence,
     turbulence_record,
     von_karman,
 )
-from aeroflex.loads.plant import gust_loop
 
 
 @pytest.fixture(scope="module")

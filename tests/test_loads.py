@@ -88,7 +88,7 @@ def steady_strip_moment(params, airspeed: float, gust: float) -> float:
 
 
 def test_stiff_wing_step_gust_follows_kussner():
-    from aeroflex.loads.gusts import gust_history
+    from aeroflex.loads.discrete import gust_history
 
     airspeed = 100.0
     errors = []
@@ -193,7 +193,7 @@ def test_exact_response_meets_the_state_space_at_zero_frequency(law):
 
 
 def test_exact_turbulence_is_near_the_lag_model():
-    from aeroflex.loads.gusts import turbulence
+    from aeroflex.loads.turbulence import turbulence
 
     model = Model.build(preset("goland"), 8)
     lags = turbulence(model, airspeed=120.0)

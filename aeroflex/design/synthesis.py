@@ -40,7 +40,7 @@ from ..analysis.margins import frequency_grid
 from ..analysis.simulate import propagate, static_state
 from ..analysis.spectrum import damping_ratio, kelvin_voigt_cutoff
 from ..core.errors import NumericalError, one_line
-from ..loads.gusts import tuned_gust
+from ..loads.discrete import tuned_gust
 from ..loads.plant import closed_loop_blocks, gust_plant
 from ..model import INPUTS, OUTPUTS, AffineFamily, Model
 from ..parameters import ParameterError, Parameters

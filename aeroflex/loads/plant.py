@@ -28,6 +28,7 @@ from ..parameters import Controller, ParameterError
 
 __all__ = [
     "LOADS",
+    "OUTPUT_COLUMNS",
     "ROUTES",
     "GUST_INPUT",
     "gust_plant",
@@ -42,6 +43,8 @@ GUST_INPUT = "w_gust"
 LOADS = ("root_bending_moment", "root_shear", "root_torque", "tip_deflection", "tip_twist")
 """Load outputs: N·m, N, N·m, m, rad."""
 ROUTES = ("force-summation", "mode-displacement")
+OUTPUT_COLUMNS = (*LOADS, *INPUTS)
+"""The outputs of a gust response: the loads, then the tip effort of the law."""
 
 
 def gust_lag_size(model: Model) -> int:

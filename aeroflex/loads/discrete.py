@@ -1,0 +1,285 @@
+"""Discrete gusts (CS-25.341(a)): the 1-cosine and the sharp-edged gust, their load histories, and the
+tuned search over gradients.
+
+The 1-cosine profile is ``w_g = (U_ds/2)(1 − cos(π x / H))`` over ``0 ≤ x ≤ 2H`` of penetration x = U t
+(`aeroflex.loads.cs25` gives U_ds). Responses are exact for gusts linear between samples (docs/loads.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import pandas as pd
+
+from ..analysis.simulate import convolve, hold_kernel
+from ..core.errors import NumericalError
+from ..core.limits import check_memory
+from ..core.results import Result
+from ..model import Model
+from ..parameters import Controller, ParameterError
+from ..plotting.loads import gust_history_plot
+from .cs25 import GRADIENT_RANGE, check_gradient, design_gust_velocity, true_gust_velocity
+from .plant import OUTPUT_COLUMNS, gust_loop
+from .sampling import (
+    check_amplitude,
+    default_duration,
+    gust_airspeed,
+    resolved_frequency,
+    sample_interval,
+    time_grid,
+)
+
+__all__ = ["TUNED_GRADIENTS", "one_minus_cosine", "GustHistory", "gust_history", "TunedGust", "tuned_gust"]
+
+
+TUNED_GRADIENTS = 20
+"""Gradients of the tuned search, spread logarithmically over `GRADIENT_RANGE`."""
+
+
+def one_minus_cosine(times, airspeed: float, gradient: float, amplitude: float) -> np.ndarray:
+    """The 1-cosine gust velocity (m/s) at times (s) for a wing at airspeed U (m/s) entering it at t = 0."""
+    x = airspeed * np.asarray(times, dtype=float)
+    inside = (x >= 0) & (x <= 2 * gradient)
+    return np.where(inside, 0.5 * amplitude * (1 - np.cos(np.pi * x / gradient)), 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class GustHistory(Result):
+    """The response of the wing to one gust.
+
+    Attributes
+    ----------
+    times : ndarray, shape (T,)
+        s.
+    gust : ndarray, shape (T,)
+        Gust velocity w_g, m/s TAS.
+    outputs : ndarray, shape (7, T)
+        `OUTPUT_COLUMNS`: root bending moment (N·m), shear (N), torque (N·m), tip deflection (m),
+        tip twist (rad), ``L_tip`` (N), ``M_tip`` (N·m).
+    profile : str
+    airspeed : float
+        m/s.
+    gradient : float or None
+        H of a 1-cosine gust, m.
+    amplitude : float
+        Peak gust velocity, m/s TAS.
+    closed_loop : bool
+    """
+
+    times: np.ndarray
+    gust: np.ndarray
+    outputs: np.ndarray
+    profile: str
+    airspeed: float
+    gradient: float | None
+    amplitude: float
+    closed_loop: bool
+
+    def to_frame(self) -> pd.DataFrame:
+        """Columns ``time, gust_velocity`` and `OUTPUT_COLUMNS` (SI)."""
+        data = {"time": self.times, "gust_velocity": self.gust}
+        return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.outputs)))
+
+    def peaks(self) -> dict[str, float]:
+        """Largest magnitude of the gust velocity and of each output."""
+        return {"gust_velocity": float(np.abs(self.gust).max())} | {
+            name: float(np.abs(row).max()) for name, row in zip(OUTPUT_COLUMNS, self.outputs)
+        }
+
+    def extremes(self) -> dict[str, tuple[float, float]]:
+        """Least and greatest value of each output."""
+        return {name: (float(row.min()), float(row.max())) for name, row in zip(OUTPUT_COLUMNS, self.outputs)}
+
+    def to_dict(self) -> dict:
+        """``profile, airspeed, gradient, amplitude, duration, time_step, resolved_frequency`` (rad/s,
+        `resolved_frequency`), ``closed_loop, peaks, extremes``."""
+        return {
+            "profile": self.profile,
+            "airspeed": self.airspeed,
+            "gradient": self.gradient,
+            "amplitude": self.amplitude,
+            "duration": float(self.times[-1]),
+            "time_step": float(self.times[1] - self.times[0]),
+            "resolved_frequency": resolved_frequency(float(self.times[1] - self.times[0])),
+            "closed_loop": self.closed_loop,
+            "peaks": self.peaks(),
+            "extremes": {name: list(pair) for name, pair in self.extremes().items()},
+        }
+
+    def plot(self, ax=None):
+        """The gust and the root loads against time (`aeroflex.plotting.loads.gust_history_plot`)."""
+        return gust_history_plot([self], ax=ax)
+
+
+def _respond(loop: control.StateSpace, gusts: np.ndarray, step: float, airspeed: float) -> np.ndarray:
+    """Outputs (k, 7, T) of the gust loop from rest for gust histories (k, T): one response kernel
+    for all of them, then a convolution each (superposition, exact for inputs linear between samples).
+    A response that leaves floating point (a wing unstable at the airspeed, over the duration) is a
+    `NumericalError` naming the airspeed."""
+    k, count = gusts.shape
+    m, o, p = loop.nstates, loop.noutputs, loop.ninputs
+    # the kernel's state columns and outputs (count × (m + o) × 2p), their FFTs, and the k responses
+    needed = 8.0 * count * (2 * p * (m + o) + 8 * o * p + 4 * k * o)
+    check_memory(needed, f"this gust response ({count} samples of {m} states)")
+    with np.errstate(all="ignore"):
+        outputs = convolve(hold_kernel(loop.A, loop.B, loop.C, loop.D, step, count), gusts[:, None, :])
+    if not np.isfinite(outputs).all():
+        abscissa = np.linalg.eigvals(loop.A).real.max()
+        raise NumericalError(
+            f"airspeed = {airspeed:g} m/s: the gust response leaves floating point within {count * step:.3g} s "
+            f"(spectral abscissa of the loop {abscissa:.3g} 1/s); a shorter duration or a lower airspeed"
+        )
+    return outputs
+
+
+def gust_history(
+    model: Model,
+    profile: str = "1-cos",
+    *,
+    airspeed: float | None = None,
+    gradient: float = GRADIENT_RANGE[1],
+    amplitude: float | None = None,
+    altitude: float = 0.0,
+    flight_profile_factor: float = 1.0,
+    duration: float | None = None,
+    time_step: float | None = None,
+    controller: Controller | None = None,
+    closed_loop: bool = True,
+) -> GustHistory:
+    """The response to a 1-cosine (``"1-cos"``) or sharp-edged (``"step"``) gust.
+
+    Parameters
+    ----------
+    model : Model
+    profile : {"1-cos", "step"}
+    airspeed : float, optional
+        m/s (default U_ref).
+    gradient : float
+        H of the 1-cosine gust, m, 9 to 107.
+    amplitude : float, optional
+        Peak gust velocity, m/s TAS; default the design gust velocity U_ds of `gradient` at
+        `altitude` (for the step: of H = 107 m) in TAS.
+    altitude, flight_profile_factor : float
+        m, and F_g in (0, 1].
+    duration, time_step : float, optional
+        s; defaults `default_duration` and `sample_interval`.
+    controller : Controller, optional
+    closed_loop : bool
+    """
+    if profile not in ("1-cos", "step"):
+        raise ParameterError(f"profile = {profile!r}: gust_history takes 1-cos or step")
+    airspeed = gust_airspeed(model, airspeed)
+    loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
+    gradient = check_gradient(gradient if profile == "1-cos" else GRADIENT_RANGE[1])
+    if amplitude is None:
+        amplitude = true_gust_velocity(design_gust_velocity(gradient, altitude, flight_profile_factor), model)
+    amplitude = check_amplitude(amplitude)
+    shape = gradient if profile == "1-cos" else None
+    default = (default_duration(model, airspeed, shape), sample_interval(model, airspeed, shape))
+    times = time_grid(duration, time_step, airspeed, default)
+    step = times[1] - times[0]
+    gust = one_minus_cosine(times, airspeed, gradient, amplitude) if shape else np.full(times.size, amplitude)
+    outputs = _respond(loop, gust[None], step, airspeed)[0]
+    return GustHistory(times, gust, outputs, profile, airspeed, shape, amplitude, closed_loop)
+
+
+@dataclass(frozen=True, eq=False)
+class TunedGust(Result):
+    """The tuned 1-cosine search: the peak of each output for each gradient, and the worst history.
+
+    Attributes
+    ----------
+    gradients : ndarray, shape (G,)
+        m.
+    velocities : ndarray, shape (G,)
+        Design gust velocity of each gradient, m/s TAS.
+    peaks : ndarray, shape (G, 7)
+        Largest magnitude of each of `OUTPUT_COLUMNS` for each gradient.
+    history : GustHistory
+        At the gradient that maximises the root bending moment.
+    """
+
+    gradients: np.ndarray
+    velocities: np.ndarray
+    peaks: np.ndarray
+    history: GustHistory
+
+    def critical(self) -> pd.DataFrame:
+        """Per output: the critical (tuned) gradient and the peak it gives."""
+        worst = np.argmax(self.peaks, axis=0)
+        return pd.DataFrame(
+            {
+                "output": list(OUTPUT_COLUMNS),
+                "gradient": self.gradients[worst],
+                "peak": self.peaks[worst, np.arange(len(OUTPUT_COLUMNS))],
+            }
+        )
+
+    def to_dict(self) -> dict:
+        """The worst history's `GustHistory.to_dict`, with ``tuned``: per output its critical gradient
+        (m) and peak."""
+        critical = self.critical().set_index("output")
+        tuned = {name: {"gradient": row.gradient, "peak": row.peak} for name, row in critical.iterrows()}
+        return self.history.to_dict() | {"tuned": tuned}
+
+    def to_frame(self) -> pd.DataFrame:
+        """Columns ``gradient, gust_velocity`` and the peak of each of `OUTPUT_COLUMNS`."""
+        data = {"gradient": self.gradients, "gust_velocity": self.velocities}
+        return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.peaks.T)))
+
+
+def tuned_gust(
+    model: Model,
+    *,
+    airspeed: float | None = None,
+    gradients: int = TUNED_GRADIENTS,
+    altitude: float = 0.0,
+    flight_profile_factor: float = 1.0,
+    amplitude: float | None = None,
+    duration: float | None = None,
+    time_step: float | None = None,
+    controller: Controller | None = None,
+    closed_loop: bool = True,
+) -> TunedGust:
+    """The tuned search of CS-25.341(a): 1-cosine gusts of `gradients` gradients from 9 m to 107 m,
+    each at its design velocity (or all at `amplitude`, m/s TAS), simulated together on one time grid
+    (one matrix exponential and one pass for all of them); `time_step` (s) defaults to
+    `sample_interval` of the shortest gust."""
+    if (
+        isinstance(gradients, bool)
+        or not isinstance(gradients, (int, np.integer))
+        or not 2 <= gradients <= 1000
+    ):
+        raise ParameterError(f"gradients = {gradients!r}: must be an integer from 2 to 1000")
+    airspeed = gust_airspeed(model, airspeed)
+    loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
+    grid = np.geomspace(*GRADIENT_RANGE, int(gradients))
+    if amplitude is None:
+        velocities = np.array(
+            [
+                true_gust_velocity(design_gust_velocity(h, altitude, flight_profile_factor), model)
+                for h in grid
+            ]
+        )
+    else:
+        velocities = np.full(grid.size, check_amplitude(amplitude))
+    default = (default_duration(model, airspeed, grid[-1]), sample_interval(model, airspeed, grid[0]))
+    times = time_grid(duration, time_step, airspeed, default)
+    step = times[1] - times[0]
+    gusts = np.stack([one_minus_cosine(times, airspeed, h, v) for h, v in zip(grid, velocities)])
+    outputs = _respond(loop, gusts, step, airspeed)
+    peaks = np.abs(outputs).max(axis=2)
+    worst = int(np.argmax(peaks[:, 0]))
+    history = GustHistory(
+        times,
+        gusts[worst],
+        outputs[worst],
+        "tuned",
+        airspeed,
+        float(grid[worst]),
+        velocities[worst],
+        closed_loop,
+    )
+    return TunedGust(grid, velocities, peaks, history)

@@ -1,0 +1,129 @@
+"""Time grids of gust responses: the step from what the gust excites, the duration from the slowest mode,
+and the airspeeds a gust analysis accepts."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model import Model
+from ..parameters import MAX_MAGNITUDE, ParameterError
+
+__all__ = [
+    "MAX_SAMPLES",
+    "SAMPLES_PER_PERIOD",
+    "SAMPLES_PER_GUST",
+    "GUST_BANDWIDTH",
+    "sample_interval",
+    "resolved_frequency",
+    "default_duration",
+    "MIN_GUST_SPEED_RATIO",
+    "gust_airspeed",
+]
+
+
+MAX_SAMPLES = 1_000_000
+"""Most time samples of one gust response."""
+
+
+SAMPLES_PER_PERIOD = 16
+"""Samples per period of the sixth in-vacuo mode (the highest a span-uniform gust excites much)."""
+
+
+SAMPLES_PER_GUST = 50
+"""Samples over the 2H of a 1-cosine gust."""
+
+
+GUST_BANDWIDTH = 30.0
+"""A 1-cosine gust of length 2H excites modes dynamically up to this many times its own frequency
+2πU/(2H) (its spectrum falls as ω⁻³ beyond it); modes above follow it quasi-statically, and the
+first-order hold resolves that part with the gust's own samples."""
+
+
+def sample_interval(model: Model, airspeed: float, gradient: float | None = None) -> float:
+    """Default time step (s), from what the output must resolve: `SAMPLES_PER_PERIOD` per period of
+    the highest mode that responds dynamically (for a 1-cosine gust those below `GUST_BANDWIDTH`
+    times its frequency, at most the sixth; for the step, the sixth) and `SAMPLES_PER_GUST` over a
+    1-cosine gust; for the step, five per semichord time b/U, the rise of Küssner's lift. The
+    discretization is exact for inputs linear between samples, so nothing faster needs sampling."""
+    modes = model.frequencies[: min(6, model.size)]
+    step = math.inf
+    if gradient is None:
+        step = 2 * math.pi / (SAMPLES_PER_PERIOD * modes[-1])
+        if model.strip is not None:
+            step = min(step, model.strip.semichord / airspeed / 5)
+    else:
+        passage = 2 * gradient / airspeed
+        responding = modes[modes <= GUST_BANDWIDTH * 2 * math.pi / passage]
+        if responding.size:
+            step = 2 * math.pi / (SAMPLES_PER_PERIOD * responding[-1])
+        step = min(step, passage / SAMPLES_PER_GUST)
+    return step
+
+
+def resolved_frequency(step: float) -> float:
+    """The highest frequency (rad/s) a time step samples `SAMPLES_PER_PERIOD` times per period."""
+    return 2 * math.pi / (SAMPLES_PER_PERIOD * step)
+
+
+def default_duration(model: Model, airspeed: float, gradient: float | None = None) -> float:
+    """Twenty periods of the first in-vacuo mode after the gust has passed (s)."""
+    passage = 0.0 if gradient is None else 2 * gradient / airspeed
+    return passage + 20 * 2 * math.pi / model.frequencies[0]
+
+
+def time_grid(
+    duration: float | None, step: float | None, airspeed: float, default: tuple[float, float]
+) -> np.ndarray:
+    """Sample times of a history: `duration` and `step` (s), each defaulting to `default`'s. A grid
+    over `MAX_SAMPLES` names what set it: the options given, or else the airspeed whose time scales
+    set the defaults."""
+    given = duration is not None or step is not None
+    duration = default[0] if duration is None else duration
+    step = default[1] if step is None else step
+    if not (math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"duration = {duration!r} s: must be a finite number > 0")
+    if not (math.isfinite(step) and step > 0):
+        raise ParameterError(f"time_step = {step!r} s: must be a finite number > 0")
+    count = math.floor(duration / step + 1e-9) + 1
+    if count > MAX_SAMPLES and given:
+        raise ParameterError(
+            f"duration = {duration:g} s at a time step of {step:.3g} s (airspeed {airspeed:g} m/s) is {count:.3g} "
+            f"samples, more than the {MAX_SAMPLES} one response takes; shorten the duration or lengthen the step"
+        )
+    if count > MAX_SAMPLES:
+        raise ParameterError(
+            f"airspeed = {airspeed:g} m/s: its gust history ({duration:.3g} s of the slowest mode at steps of "
+            f"{step:.3g} s for the fastest the gust excites) is {count:.3g} samples, more than the {MAX_SAMPLES} "
+            "one response takes; give --duration and --time-step, or a lower airspeed (or U_ref)"
+        )
+    return np.arange(max(count, 2)) * step
+
+
+MIN_GUST_SPEED_RATIO = 1e-6
+"""Slowest airspeed of a gust analysis, in U_ref: below it the gust's time scales (2H/U, L/U) leave
+floating point against the wing's."""
+
+
+def gust_airspeed(model: Model, airspeed: float | None) -> float:
+    """The airspeed (m/s; None: U_ref) of a gust analysis, checked: from `MIN_GUST_SPEED_RATIO`
+    U_ref to the model's largest airspeed."""
+    u_ref = model.parameters.aero.U_ref
+    airspeed = u_ref if airspeed is None else float(airspeed)
+    model.speed_ratio(airspeed)
+    if not airspeed >= MIN_GUST_SPEED_RATIO * u_ref:
+        raise ParameterError(
+            f"airspeed = {airspeed:g} m/s: a gust needs an airspeed of at least {MIN_GUST_SPEED_RATIO:g} U_ref "
+            f"= {MIN_GUST_SPEED_RATIO * u_ref:g} m/s"
+        )
+    return airspeed
+
+
+def check_amplitude(amplitude: float) -> float:
+    amplitude = float(amplitude)
+    if not (math.isfinite(amplitude) and abs(amplitude) <= MAX_MAGNITUDE):
+        raise ParameterError(
+            f"amplitude = {amplitude:g} m/s: must be finite, magnitude at most {MAX_MAGNITUDE:g}"
+        )
+    return amplitude
