@@ -1,0 +1,122 @@
+"""``aeroflex certify``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .options import (
+    CLIError,
+    airspeed_from,
+    at_least,
+    interval,
+    model_from,
+    non_negative,
+    parameters_from,
+    print_json,
+    subcommand,
+)
+
+
+def run(args: argparse.Namespace) -> None:
+    from ..certify.certificate import compare
+
+    params = parameters_from(args)
+    if (args.eps1 is None) != (args.eps2 is None):
+        raise CLIError("--eps1 and --eps2 go together")
+    if args.K is not None and not args.computed:
+        raise CLIError("--K applies to --computed only")
+    result = compare(
+        model_from(args, params),
+        airspeed=airspeed_from(args, params),
+        eps1=args.eps1,
+        eps2=args.eps2,
+        free_eps=args.free_eps,
+        speed_range=args.speed_range,
+        progress=not args.quiet,
+    )
+    computed = None
+    if args.computed:
+        from ..certify.lyapunov import computed_certificate
+
+        K = result.certificate.K_E if args.K is None else args.K
+        if not math.isfinite(K):
+            raise CLIError("--computed: the paper's K_E is infinite here; give --K K")
+        computed = computed_certificate(
+            model_from(args, params),
+            K,
+            airspeed=airspeed_from(args, params),
+            speed_range=result.flutter.speed_range,
+        )
+    if args.json:
+        print_json(result.to_dict() | (computed.to_dict() if computed else {}))
+        return
+    cert, const = result.certificate, result.certificate.constants
+    verdict = "holds" if cert.holds else f"fails ({', '.join(cert.failed)})"
+    print(
+        f"Assumption 1 {verdict} at eps1 = {cert.eps1:.6g}, eps2 = {cert.eps2:.6g} 1/s, "
+        f"airspeed {cert.airspeed:g} m/s"
+    )
+    print(
+        f"  K_m1 = {const.K_m1:.6g}, K_m2 = {const.K_m2:.6g}, "
+        f"eps1* = {const.eps1_star:.6g}, eps2* = {const.eps2_star:.6g}"
+    )
+    if cert.holds:
+        print(
+            f"  certified rate Lambda = {cert.rate:.6g} 1/s, K_E = {cert.K_E:.6g}: E(t) <= K_E E(0) exp(-Lambda t)"
+        )
+        print(
+            f"  true energy decay rate -2 s(A_N) = {result.spectral_energy_rate:.6g} 1/s: the certificate is "
+            f"{result.conservatism:.4g} times slower"
+        )
+    lo, hi = result.flutter.speed_range
+    flutter_text = "none" if result.flutter.speed is None else f"{result.flutter.speed:.6g} m/s"
+    print(
+        f"  certified speed {result.certified_speed:.6g} m/s; closed-loop flutter speed in {lo:g}..{hi:g} m/s: {flutter_text}"
+    )
+    if computed is not None:
+        if computed.spectral_energy_rate <= 0:
+            print(
+                "  best quadratic certificate: none, the model is not asymptotically stable at this airspeed"
+            )
+        else:
+            print(
+                f"  best quadratic certificate at K = {computed.K:.6g}: Lambda = {computed.rate:.6g} 1/s "
+                f"(front converged at N = {computed.order}); numerical abscissa {computed.numerical_abscissa:.3g} 1/s"
+            )
+        speed = computed.certified_speed
+        shown = f"beyond {lo:g}..{hi:g} m/s" if math.isinf(speed) else f"{speed:.6g} m/s"
+        print(f"  computed certified speed at K = {computed.K:.6g}: {shown}")
+    if cert.absolute_values_used:
+        print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
+    print(f"note: {params.note()}")
+
+
+def add_parser(sub) -> None:
+    """The subcommand's parser."""
+    p = subcommand(
+        sub,
+        "certify",
+        "the paper's Lyapunov certificate beside the spectrum",
+        run,
+        airspeed=True,
+        flags=("json", "quiet"),
+    )
+    eps = p.add_mutually_exclusive_group()
+    eps.add_argument("--free-eps", action="store_true", help="optimise eps1, eps2 within their bounds too")
+    eps.add_argument(
+        "--eps1", type=non_negative("--eps1"), help="eps1, 1/s (with --eps2; default the preset's)"
+    )
+    p.add_argument("--eps2", type=non_negative("--eps2"), help="eps2, 1/s")
+    p.add_argument(
+        "--speed-range",
+        type=interval("--speed-range", False),
+        metavar="A:B",
+        help="where to look for the closed-loop flutter speed, m/s (default 0 to 30 U_ref)",
+    )
+    p.add_argument(
+        "--computed",
+        action="store_true",
+        help="also the best quadratic Lyapunov certificate of the model (SDP, cvxpy + Clarabel)",
+    )
+    p.add_argument("--K", type=at_least("--K", 1.0), help="its constant K >= 1 (default the paper's K_E)")

@@ -1,0 +1,145 @@
+"""``aeroflex flutter``."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..core.io import OutputFiles
+from ..parameters import Parameters
+from .options import (
+    CLIError,
+    format_table,
+    interval,
+    model_from,
+    parameters_from,
+    print_json,
+    subcommand,
+)
+
+
+def run(args: argparse.Namespace) -> None:
+    from ..analysis.flutter import boundary_table, flutter_boundary
+
+    params = parameters_from(args)
+    if (args.k1_grid is None) != (args.k2_grid is None):
+        raise CLIError("--k1-grid and --k2-grid go together")
+    if args.k1_grid is not None and args.open_loop:
+        raise CLIError("--open-loop does not apply to a (k1, k2) grid")
+    if args.k1_grid is not None and args.method != "state-space":
+        raise CLIError(f"--method {args.method} does not apply to a (k1, k2) grid (closed loop: state-space)")
+    with OutputFiles() as out:
+        csv = out.add(args.csv, "--csv") if args.csv is not None else None
+        model = model_from(args, params)
+        if args.k1_grid is not None:
+            table = boundary_table(
+                model,
+                np.linspace(*args.k1_grid),
+                np.linspace(*args.k2_grid),
+                args.speed_range,
+                progress=not args.quiet,
+            )
+            if csv is not None:
+                out.write(csv, table.to_csv(index=False))
+            if args.json:
+                print_json(table.to_dict(orient="records"))
+            else:
+                print(format_table(table))
+                print(f"note: {params.note()}")
+            return
+        if args.method != "state-space":
+            _frequency_domain_flutter(args, params, model, out, csv)
+            return
+        bnd = flutter_boundary(
+            model, args.speed_range, closed_loop=not args.open_loop, progress=not args.quiet
+        )
+        if csv is not None:
+            out.write(csv, bnd.to_frame().to_csv(index=False))
+    if args.json:
+        print_json(bnd.to_dict() | {"method": "state-space"})
+        return
+    loop = "closed loop" if bnd.closed_loop else "open loop"
+    lo, hi = bnd.speed_range
+    if bnd.speed is None:
+        print(f"{loop}, {lo:g} to {hi:g} m/s: {bnd.status}")
+    else:
+        print(
+            f"{loop}, {lo:g} to {hi:g} m/s: {bnd.kind} at {bnd.speed:.10g} m/s "
+            f"(s = {bnd.speed_ratio:.10g}), frequency {bnd.frequency:.6g} rad/s, mode {bnd.mode}"
+        )
+    for w in bnd.windows:
+        start = "below range" if w.start is None else f"{w.start:.10g} m/s"
+        end = "beyond range" if w.end is None else f"{w.end:.10g} m/s"
+        print(f"  unstable window: {w.mode} ({w.kind}) from {start} to {end}")
+    print(f"note: {params.note()}")
+
+
+def _frequency_domain_flutter(args, params: Parameters, model, out: OutputFiles, csv) -> None:
+    """``flutter --method pk|k``: the wing without the controller, exact Theodorsen function."""
+    from ..analysis.pk import k_flutter, pk_flutter
+
+    c = params.controller
+    if not args.open_loop and (c.k1 or c.k2):
+        raise CLIError(
+            f"--method {args.method}: the frequency-domain methods model the wing without the controller; add --open-loop"
+        )
+    speed_range = args.speed_range or params.default_speed_range()
+    lo, hi = speed_range
+    if args.method == "pk":
+        result = pk_flutter(model, speed_range, progress=not args.quiet)
+        data = result.to_dict()
+        table = result.to_pandas()
+    else:
+        data = k_flutter(model, speed_range).to_dict()
+        table = None
+    data |= {"speed_range": [lo, hi], "closed_loop": False, "method": args.method}
+    if csv is not None:
+        if table is None:
+            raise CLIError(
+                "--csv with --method k: the k method's table is not tracked by mode; use --method pk"
+            )
+        out.write(csv, table.to_csv(index=False))
+    if args.json:
+        print_json(data)
+        return
+    name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[args.method]
+    if data["speed"] is None:
+        print(f"open loop, {lo:g} to {hi:g} m/s, {name}: no flutter in range")
+    else:
+        print(
+            f"open loop, {lo:g} to {hi:g} m/s, {name}: flutter at {data['speed']:.10g} m/s, frequency {data['frequency']:.6g} rad/s"
+        )
+    if args.method == "pk":
+        print(f"  divergence (static, C = 1) at {data['divergence_speed']:.10g} m/s")
+    print(f"note: {params.note()}")
+
+
+def add_parser(sub) -> None:
+    """The subcommand's parser."""
+    p = subcommand(
+        sub,
+        "flutter",
+        "lowest flutter or divergence speed in a speed range",
+        run,
+        flags=("open-loop", "json", "csv", "quiet"),
+    )
+    p.add_argument(
+        "--speed-range",
+        type=interval("--speed-range", False),
+        metavar="A:B",
+        help="airspeeds in m/s (default 0 to 30 U_ref)",
+    )
+    p.add_argument(
+        "--k1-grid",
+        type=interval("--k1-grid", True),
+        metavar="A:B:N",
+        help="closed-loop boundary over k1 values",
+    )
+    p.add_argument("--k2-grid", type=interval("--k2-grid", True), metavar="A:B:N", help="... and k2 values")
+    p.add_argument(
+        "--method",
+        choices=["state-space", "pk", "k"],
+        default="state-space",
+        help="state-space (lag states, default), pk (p-k with exact C(k)) or k (k method); pk and k need Theodorsen loads",
+    )

@@ -1,0 +1,76 @@
+"""``aeroflex locus``."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..core.io import OutputFiles
+from .options import (
+    CLIError,
+    airspeed_from,
+    interval,
+    model_from,
+    parameters_from,
+    subcommand,
+)
+
+
+def run(args: argparse.Namespace) -> None:
+    from ..analysis.locus import airspeed_locus, gain_locus
+    from ..plotting.figures import figure_png
+
+    params = parameters_from(args)
+    if args.vary == "airspeed" and (args.airspeed is not None or args.speed_ratio is not None):
+        raise CLIError(
+            "--airspeed and --speed-ratio apply to gain loci (--vary k1, k2 or ray); give --range A:B"
+        )
+    if args.vary != "airspeed" and args.open_loop:
+        raise CLIError("--open-loop applies to --vary airspeed only")
+    with OutputFiles() as out:
+        png = out.add(args.out, "--out")
+        csv = out.add(args.csv, "--csv") if args.csv is not None else None
+        model = model_from(args, params)
+        if args.vary == "airspeed":
+            data = airspeed_locus(model, args.range, closed_loop=not args.open_loop, progress=not args.quiet)
+            figure = data.plot().figure
+            summary = f"{data.to_frame()['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
+        else:
+            data = gain_locus(
+                model,
+                args.vary,
+                gain_range=args.range,
+                airspeed=airspeed_from(args, params),
+                progress=not args.quiet,
+            )
+            figure = data.plot().figure
+            summary = f"{data.loci.shape[1]} branches over {data.gains.size} gains"
+        out.write(png, figure_png(figure))
+        if csv is not None:
+            out.write(csv, data.to_frame().to_csv(index=False))
+    print(f"wrote {args.out}" + (f" and {args.csv}" if args.csv else "") + f" ({summary})")
+    print(f"note: {params.note()}")
+
+
+def add_parser(sub) -> None:
+    """The subcommand's parser."""
+    p = subcommand(
+        sub,
+        "locus",
+        "root locus against a gain or airspeed, as a PNG (and CSV)",
+        run,
+        airspeed=True,
+        flags=("open-loop", "csv", "quiet"),
+    )
+    p.add_argument(
+        "--vary",
+        choices=["k1", "k2", "ray", "airspeed"],
+        required=True,
+        help="k1 or k2 (the other loop closed), ray: (k1, k2) = kappa (k1, k2)_design, or airspeed",
+    )
+    p.add_argument(
+        "--range",
+        type=interval("--range", False),
+        metavar="A:B",
+        help="gain range (kappa on the ray), or airspeed range in m/s",
+    )
+    p.add_argument("--out", required=True, metavar="FILE.png", help="figure to write")

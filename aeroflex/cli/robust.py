@@ -1,0 +1,164 @@
+"""``aeroflex robust``."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+import numpy as np
+
+from ..core.errors import ParameterError
+from ..parameters import Parameters
+from .options import (
+    CLIError,
+    format_table,
+    integer,
+    interval,
+    model_from,
+    parameters_from,
+    print_json,
+    subcommand,
+)
+
+
+def run(args: argparse.Namespace) -> None:
+    from ..core.parallel import executor_from
+    from ..design.robust import (
+        DEFAULT_UNCERTAINTY,
+        robust_flutter,
+        sensitivities,
+        uncertainty_from,
+        worst_case,
+    )
+    from ..parameters import uncertainty_table
+
+    params = parameters_from(args)
+    table = uncertainty_table(args.params) if args.params is not None else None
+    table = DEFAULT_UNCERTAINTY if table is None else table
+    uncertain = uncertainty_from(table, params)
+    speed_range = args.speed_range or params.default_speed_range()
+    if args.samples < 2 * args.replicates:
+        raise CLIError(
+            f"--samples = {args.samples}: need at least 2 per replicate (--replicates {args.replicates}: {2 * args.replicates})"
+        )
+    with executor_from(args.executor, "--executor") as executor:
+        result = robust_flutter(
+            params,
+            uncertain,
+            samples=args.samples,
+            replicates=args.replicates,
+            order=args.order,
+            speed_range=speed_range,
+            closed_loop=not args.open_loop,
+            executor=executor,
+            seed=args.seed,
+            progress=not args.quiet,
+        )
+    model = model_from(args, params)
+    names = [u.name for u in uncertain]
+    loops = (False,) if args.open_loop else (False, True)
+    data = {
+        "samples": int(result.open_loop.size),
+        "replicates": args.replicates,
+        "speed_range": list(speed_range),
+        "uncertainty": [dataclasses.asdict(u) for u in uncertain],
+        "summary": result.summary().to_dict(orient="records"),
+        "solves_per_sample": float(np.nanmean(result.solves)),
+        "sensitivities": {},
+        "worst_case": {},
+        "parameters": params.values(),
+        "assumed": sorted(params.assumed),
+    }
+    for loop in loops:
+        key = "closed" if loop else "open"
+        try:
+            speed, sens = sensitivities(model, names, closed_loop=loop, speed_range=speed_range)
+            data["sensitivities"][key] = {"speed": speed} | {
+                s.name: {"exact": s.exact, "finite_difference": s.finite_difference, "relative": s.relative}
+                for s in sens
+            }
+            data["worst_case"][key] = worst_case(
+                model, uncertain, closed_loop=loop, speed_range=speed_range
+            ).to_dict()
+        except ParameterError as exc:
+            data["sensitivities"][key] = data["worst_case"][key] = {"error": str(exc)}
+    if args.json:
+        print_json(data)
+        return
+    _print_robust(data, params)
+
+
+def _print_robust(data: dict, params: Parameters) -> None:
+    import pandas as pd
+
+    spec = ", ".join(
+        f"{u['name']} {'uniform ±' if u['distribution'] == 'uniform' else 'normal σ = '}{u['scale']:.4g} about {u['nominal']:.4g}"
+        for u in data["uncertainty"]
+    )
+    print(
+        f"Robust flutter: {data['samples']} quasi-Monte Carlo samples in {data['replicates']} scrambled Sobol' replicates "
+        f"of {spec}; first crossing in {data['speed_range'][0]:g} to {data['speed_range'][1]:g} m/s"
+    )
+    print(format_table(pd.DataFrame(data["summary"]), floatfmt=".5g"))
+    for loop, sens in data["sensitivities"].items():
+        if "error" in sens:
+            print(f"{loop} loop: {sens['error']}")
+            continue
+        worst = data["worst_case"][loop]
+        rows = [
+            {
+                "parameter": k,
+                "dU_F/dp (exact)": v["exact"],
+                "finite difference": v["finite_difference"],
+                "% per %": v["relative"],
+            }
+            for k, v in sens.items()
+            if k != "speed"
+        ]
+        print(
+            f"{loop} loop at nominal: {sens['speed']:.6g} m/s; worst case in the box {worst['speed']:.6g} m/s at "
+            + ", ".join(
+                f"{k} = {v:.4g}" for k, v in worst["parameters"].items() if k not in worst["no_influence"]
+            )
+            + (f" ({', '.join(worst['no_influence'])}: no influence)" if worst["no_influence"] else "")
+        )
+        print(format_table(pd.DataFrame(rows), floatfmt=".5g"))
+    print(
+        f"note: mean with its 95 % confidence interval over the replicates; solves per sample {data['solves_per_sample']:.1f}."
+    )
+    print(f"note: {params.note()}")
+
+
+def add_parser(sub) -> None:
+    """The subcommand's parser."""
+    p = subcommand(
+        sub,
+        "robust",
+        "flutter speed under parameter uncertainty: quasi-Monte Carlo, sensitivities, worst case",
+        run,
+        flags=("open-loop", "json", "quiet"),
+    )
+    p.add_argument(
+        "--samples",
+        type=integer("--samples", 20_000),
+        default=256,
+        help="QMC samples, up to 20000 (default 256)",
+    )
+    p.add_argument(
+        "--replicates", type=integer("--replicates", 64), default=8, help="scrambled replicates (default 8)"
+    )
+    p.add_argument(
+        "--seed",
+        type=integer("--seed", lower=0),
+        default=0,
+        help="seed of the scrambling, >= 0 (default 0)",
+    )
+    p.add_argument(
+        "--executor", metavar="processes|dask://host:port", help="where to run the samples (default here)"
+    )
+    p.add_argument(
+        "--speed-range",
+        type=interval("--speed-range", False),
+        metavar="A:B",
+        help="airspeeds in m/s (default 0 to 30 U_ref)",
+    )

@@ -1,0 +1,64 @@
+"""``aeroflex spectrum``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .options import (
+    airspeed_from,
+    format_table,
+    integer,
+    model_from,
+    parameters_from,
+    print_json,
+    subcommand,
+)
+
+
+def run(args: argparse.Namespace) -> None:
+    from ..analysis.spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum_of
+
+    params = parameters_from(args)
+    airspeed = airspeed_from(args, params)
+    spec = spectrum_of(model_from(args, params), airspeed, closed_loop=not args.open_loop)
+    shown = spec.to_frame().head(args.count)
+    if args.json:
+        print_json(
+            {
+                "eigenvalues": [
+                    {"real": float(r) + 0.0, "imag": float(i) + 0.0} for r, i in zip(shown.real, shown.imag)
+                ],
+                "spectral_abscissa": spec.spectral_abscissa,
+                "order": spec.order,
+                "airspeed": airspeed,
+                "closed_loop": spec.closed_loop,
+                "parameters": params.values(),
+                "assumed": sorted(params.assumed),
+            }
+        )
+        return
+    loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
+    print(
+        f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {params.speed_ratio(airspeed):g}), "
+        f"integrated-Legendre basis, N = {spec.order} per field ({spec.eigenvalues.size} states)"
+    )
+    headers = {"real": "Re (1/s)", "imag": "Im (1/s)", "frequency": "frequency (rad/s)"}
+    print(format_table(shown, index=True, **headers, damping_ratio="damping ratio"))
+    print(f"spectral abscissa: {spec.spectral_abscissa:.9g} 1/s")
+    if math.isfinite(kelvin_voigt_cutoff(params)):
+        print(f"note: {ACCUMULATION_NOTE} Here -1/(2 eta) = {kelvin_voigt_cutoff(params):g} 1/s.")
+    print(f"note: {params.note()}")
+
+
+def add_parser(sub) -> None:
+    """The subcommand's parser."""
+    p = subcommand(
+        sub,
+        "spectrum",
+        "eigenvalues of the reduced model",
+        run,
+        airspeed=True,
+        flags=("open-loop", "json"),
+    )
+    p.add_argument("--count", type=integer("--count"), default=10, help="eigenvalues shown (default 10)")
