@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 
 from aeroflex import Model, convergence_table, spectrum_of
@@ -19,18 +18,11 @@ def run(page: Page) -> None:
     model = Model.build(p, cfg.order)
     cutoff = kelvin_voigt_cutoff(p)
     opened, closed = spectrum_of(model, closed_loop=False), spectrum_of(model)
-    fig, ax = plt.subplots(figsize=(8, 6))
-    fine = spectrum_of(Model.build(p, 3 * cfg.order)).eigenvalues
-    ax.plot(fine.real, fine.imag, ".", color="0.7", ms=4, label=f"closed loop, N = {3 * cfg.order}")
-    ax.plot(opened.eigenvalues.real, opened.eigenvalues.imag, "x", label="open loop")
-    ax.plot(closed.eigenvalues.real, closed.eigenvalues.imag, "o", mfc="none", label="closed loop")
-    if np.isfinite(cutoff):
-        ax.axvline(2 * cutoff, color="tab:red", lw=0.8, ls="--", label="−1/η (accumulation)")
-        ax.axvline(cutoff, color="tab:green", lw=0.8, ls=":", label="−1/(2η)")
-        ax.set_xlim(5 * cutoff, 0.2 * abs(cutoff))
-    ax.set(xlabel="Re λ (1/s)", ylabel="Im λ (1/s)", title="Eigenvalues at U_ref")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    fine = spectrum_of(Model.build(p, 3 * cfg.order))
+    plot = fine.plot(color="0.7", marker=".", mfc=None, ms=4, title="Eigenvalues at U_ref")
+    opened.plot(plot.axes[0, 0])
+    closed.plot(plot.axes[0, 0])
+    fig = plot.figure
     page.figure(
         fig, "eigenvalues", "Open- and closed-loop eigenvalues; grey: a finer basis shows the accumulation"
     )

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from control import ControlPlot
 
 from ..core.results import Result
 from ..model import Model
 from ..parameters import Controller, Parameters
+from ..plotting.spectra import spectrum_plot
 
 __all__ = [
     "Spectrum",
@@ -86,12 +89,19 @@ class Spectrum(Result):
     airspeed : float
         U, m/s.
     closed_loop : bool
+    cutoff : float
+        Kelvin–Voigt cutoff −1/(2η), 1/s (−inf without Kelvin–Voigt damping): left of it the
+        eigenvalues accumulate and are not resolved.
+    parameters : Parameters or None
+        The parameter set, named in `to_dict`.
     """
 
     eigenvalues: np.ndarray
     order: int
     airspeed: float
     closed_loop: bool
+    cutoff: float = -np.inf
+    parameters: Parameters | None = field(default=None, repr=False)
 
     @property
     def spectral_abscissa(self) -> float:
@@ -120,6 +130,25 @@ class Spectrum(Result):
             }
         )
 
+    def to_dict(self, count: int | None = None) -> dict:
+        """``eigenvalues`` (the first `count`, default all, as ``real``, ``imag``), ``spectral_abscissa``,
+        ``order``, ``airspeed``, ``closed_loop`` and, with a parameter set, ``parameters`` and ``assumed``."""
+        shown = self.eigenvalues[:count]
+        data = {
+            "eigenvalues": [{"real": float(z.real) + 0.0, "imag": float(z.imag) + 0.0} for z in shown],
+            "spectral_abscissa": self.spectral_abscissa,
+            "order": self.order,
+            "airspeed": self.airspeed,
+            "closed_loop": self.closed_loop,
+        }
+        if self.parameters is not None:
+            data |= {"parameters": self.parameters.values(), "assumed": sorted(self.parameters.assumed)}
+        return data
+
+    def plot(self, ax: plt.Axes | None = None, *, label: str | None = None, **kwargs) -> ControlPlot:
+        """The eigenvalues in the complex plane (`aeroflex.plotting.spectra.spectrum_plot`)."""
+        return spectrum_plot(self, ax, label=label, **kwargs)
+
 
 def spectrum_of(
     model: Model,
@@ -131,8 +160,9 @@ def spectrum_of(
     """Sorted spectrum of the model at airspeed U (m/s, default U_ref), closed loop (the paper's
     law, with the model's controller or `controller`) or open loop."""
     values = np.linalg.eigvals(model.state_matrix(airspeed, controller=controller, closed_loop=closed_loop))
-    u = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
-    return Spectrum(sort_eigenvalues(values), model.order, u, closed_loop)
+    p = model.parameters
+    u = p.aero.U_ref if airspeed is None else float(airspeed)
+    return Spectrum(sort_eigenvalues(values), model.order, u, closed_loop, kelvin_voigt_cutoff(p), p)
 
 
 def kelvin_voigt_cutoff(parameters: Parameters) -> float:

@@ -22,22 +22,10 @@ def run(args: argparse.Namespace) -> None:
     params = parameters_from(args)
     airspeed = airspeed_from(args, params)
     spec = spectrum_of(model_from(args, params), airspeed, closed_loop=not args.open_loop)
-    shown = spec.to_frame().head(args.count)
     if args.json:
-        print_json(
-            {
-                "eigenvalues": [
-                    {"real": float(r) + 0.0, "imag": float(i) + 0.0} for r, i in zip(shown.real, shown.imag)
-                ],
-                "spectral_abscissa": spec.spectral_abscissa,
-                "order": spec.order,
-                "airspeed": airspeed,
-                "closed_loop": spec.closed_loop,
-                "parameters": params.values(),
-                "assumed": sorted(params.assumed),
-            }
-        )
+        print_json(spec.to_dict(count=args.count))
         return
+    shown = spec.to_frame().head(args.count)
     loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
     print(
         f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {params.speed_ratio(airspeed):g}), "
