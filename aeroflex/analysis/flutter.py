@@ -17,16 +17,25 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from ..core.errors import NumericalError
+from ..core.errors import NumericalError, ParameterError
 from ..core.limits import MAX_BOUNDARY_POINTS, check_points
 from ..core.parallel import ExecutorSpec, map_points
 from ..core.results import Result
 from ..model import AffineFamily, Model
 from ..parameters import MAX_SPEED_RATIO, Controller, check_range
+from .pk import KFlutter, PkResult, k_flutter, pk_flutter
 from .spectrum import kelvin_voigt_cutoff
 from .tracking import track
 
-__all__ = ["Boundary", "UnstableWindow", "flutter_boundary", "family_boundary", "boundary_table"]
+__all__ = [
+    "Boundary",
+    "UnstableWindow",
+    "METHODS",
+    "flutter_analysis",
+    "flutter_boundary",
+    "family_boundary",
+    "boundary_table",
+]
 
 STATUS_CROSSING = "crossing"
 STATUS_NONE = "no crossing in range"
@@ -95,11 +104,14 @@ class Boundary(Result):
     windows: tuple[UnstableWindow, ...] = field(default_factory=tuple)
     solves: int = 0
 
+    method = "state-space"
+    """How the boundary was found: eigenvalues of the state-space model with its lag states."""
+
     def to_dict(self) -> dict:
-        """Plain data for JSON."""
+        """The fields as plain data for JSON, and ``method``."""
         out = asdict(self)
         out["speed_range"] = list(self.speed_range)
-        return out
+        return out | {"method": self.method}
 
     def to_frame(self) -> pd.DataFrame:
         """One row per unstable window (one row with empty window columns where there is none):
@@ -354,6 +366,41 @@ def flutter_boundary(
         modes=model.order,
         progress=progress,
     )
+
+
+METHODS = ("state-space", "pk", "k")
+"""Flutter methods: eigenvalues of the state-space model with its lag states (`flutter_boundary`), and
+the frequency-domain p-k and k methods with the exact Theodorsen function (`aeroflex.analysis.pk`)."""
+
+
+def flutter_analysis(
+    model: Model,
+    speed_range: tuple[float, float] | None = None,
+    *,
+    method: str = "state-space",
+    closed_loop: bool = True,
+    progress: bool = False,
+) -> Boundary | PkResult | KFlutter:
+    """The lowest flutter point in a speed range (m/s; default 0 to 30 U_ref) by one of `METHODS`.
+
+    The frequency-domain methods model the wing without its controller: with a controller in the
+    parameter set they need ``closed_loop=False``. Every result has ``to_dict()`` with ``speed``,
+    ``frequency``, ``kind``, ``speed_range``, ``closed_loop`` and ``method``.
+    """
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+    if method == "state-space":
+        return flutter_boundary(model, speed_range, closed_loop=closed_loop, progress=progress)
+    c = model.parameters.controller
+    if closed_loop and (c.k1 or c.k2):
+        raise ParameterError(
+            f"method = {method!r} with the controller closed (k1 = {c.k1:g}, k2 = {c.k2:g}): the p-k and k methods "
+            "model the wing without its controller; analyse the open loop (closed_loop=False, --open-loop)"
+        )
+    speed_range = speed_range or model.parameters.default_speed_range()
+    if method == "pk":
+        return pk_flutter(model, speed_range, progress=progress)
+    return k_flutter(model, speed_range)
 
 
 def _boundary_row(model: Model, speed_range, gains: tuple[float, float]) -> dict:

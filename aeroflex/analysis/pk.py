@@ -181,6 +181,9 @@ class PkResult(Result):
     iterations : int
         p-k iterations (root updates) in all, each one quadratic eigenvalue solve.
     method : str
+    speed_range : (float, float)
+        The range searched, m/s (the sweep starts just above a zero lower end, where p-k has no
+        aerodynamics).
     """
 
     airspeed: np.ndarray
@@ -193,6 +196,7 @@ class PkResult(Result):
     solves: int
     iterations: int
     method: str
+    speed_range: tuple[float, float]
 
     @property
     def damping(self) -> np.ndarray:
@@ -202,7 +206,8 @@ class PkResult(Result):
 
     def to_dict(self) -> dict:
         """``speed, frequency, kind`` (flutter, or None without a point), ``mode, divergence_speed,
-        solves, iterations, speed_range``."""
+        solves, iterations, speed_range, closed_loop`` (False: the wing without its controller) and
+        ``method``."""
         return {
             "speed": self.speed,
             "frequency": self.frequency,
@@ -211,7 +216,9 @@ class PkResult(Result):
             "divergence_speed": self.divergence,
             "solves": self.solves,
             "iterations": self.iterations,
-            "speed_range": [float(self.airspeed[0]), float(self.airspeed[-1])],
+            "speed_range": list(self.speed_range),
+            "closed_loop": False,
+            "method": self.method,
         }
 
     def to_frame(self) -> pd.DataFrame:
@@ -371,6 +378,7 @@ def pk_flutter(
         iterations + 1,
         iterations,
         "pk",
+        speed_range,
     )
 
 
@@ -418,26 +426,33 @@ class KFlutter:
         k = ω b / U.
     speed_range : (float, float)
         Where it was searched, m/s.
+    method : str
+        ``"k"``.
     """
 
     speed: float | None
     frequency: float | None
     reduced_frequency: float | None
     speed_range: tuple[float, float]
+    method: str = "k"
 
     def to_dict(self) -> dict:
-        """``speed, frequency, kind`` (flutter, or None without a point), ``reduced_frequency``, ``speed_range``."""
+        """``speed, frequency, kind`` (flutter, or None without a point), ``reduced_frequency``,
+        ``speed_range``, ``closed_loop`` (False: the wing without its controller) and ``method``."""
         return {
             "speed": self.speed,
             "frequency": self.frequency,
             "kind": None if self.speed is None else "flutter",
             "reduced_frequency": self.reduced_frequency,
             "speed_range": list(self.speed_range),
+            "closed_loop": False,
+            "method": self.method,
         }
 
     def to_pandas(self) -> pd.DataFrame:
         """One row of `to_dict`'s point."""
-        return pd.DataFrame([{k: v for k, v in self.to_dict().items() if k != "speed_range"}])
+        point = ("speed", "frequency", "kind", "reduced_frequency")
+        return pd.DataFrame([{k: v for k, v in self.to_dict().items() if k in point}])
 
 
 def k_flutter(

@@ -7,7 +7,6 @@ import argparse
 import numpy as np
 
 from ..core.io import OutputFiles
-from ..parameters import Parameters
 from .options import (
     CLIError,
     format_table,
@@ -20,7 +19,8 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    from ..analysis.flutter import boundary_table, flutter_boundary
+    from ..analysis.flutter import Boundary, flutter_analysis
+    from ..analysis.pk import KFlutter
 
     params = parameters_from(args)
     if (args.k1_grid is None) != (args.k2_grid is None):
@@ -33,32 +33,47 @@ def run(args: argparse.Namespace) -> None:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
         model = model_from(args, params)
         if args.k1_grid is not None:
-            table = boundary_table(
-                model,
-                np.linspace(*args.k1_grid),
-                np.linspace(*args.k2_grid),
-                args.speed_range,
-                progress=not args.quiet,
-            )
-            if csv is not None:
-                out.write(csv, table.to_csv(index=False))
-            if args.json:
-                print_json(table.to_dict(orient="records"))
-            else:
-                print(format_table(table))
-                print(f"note: {params.note()}")
+            _grid(args, model, out, csv)
             return
-        if args.method != "state-space":
-            _frequency_domain_flutter(args, params, model, out, csv)
-            return
-        bnd = flutter_boundary(
-            model, args.speed_range, closed_loop=not args.open_loop, progress=not args.quiet
+        result = flutter_analysis(
+            model,
+            args.speed_range,
+            method=args.method,
+            closed_loop=not args.open_loop,
+            progress=not args.quiet,
         )
         if csv is not None:
-            out.write(csv, bnd.to_frame().to_csv(index=False))
+            if isinstance(result, KFlutter):
+                raise CLIError(
+                    "--csv with --method k: the k method's table is not tracked by mode; use --method pk"
+                )
+            out.write(csv, result.to_pandas().to_csv(index=False))
     if args.json:
-        print_json(bnd.to_dict() | {"method": "state-space"})
-        return
+        print_json(result.to_dict())
+    elif isinstance(result, Boundary):
+        _print_boundary(result)
+    else:
+        _print_frequency_domain(result)
+    if not args.json:
+        print(f"note: {params.note()}")
+
+
+def _grid(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:
+    """``flutter --k1-grid --k2-grid``: the closed-loop boundary over a grid of gains."""
+    from ..analysis.flutter import boundary_table
+
+    k1, k2 = np.linspace(*args.k1_grid), np.linspace(*args.k2_grid)
+    table = boundary_table(model, k1, k2, args.speed_range, progress=not args.quiet)
+    if csv is not None:
+        out.write(csv, table.to_csv(index=False))
+    if args.json:
+        print_json(table.to_dict(orient="records"))
+    else:
+        print(format_table(table))
+        print(f"note: {model.parameters.note()}")
+
+
+def _print_boundary(bnd) -> None:
     loop = "closed loop" if bnd.closed_loop else "open loop"
     lo, hi = bnd.speed_range
     if bnd.speed is None:
@@ -72,47 +87,22 @@ def run(args: argparse.Namespace) -> None:
         start = "below range" if w.start is None else f"{w.start:.10g} m/s"
         end = "beyond range" if w.end is None else f"{w.end:.10g} m/s"
         print(f"  unstable window: {w.mode} ({w.kind}) from {start} to {end}")
-    print(f"note: {params.note()}")
 
 
-def _frequency_domain_flutter(args, params: Parameters, model, out: OutputFiles, csv) -> None:
+def _print_frequency_domain(result) -> None:
     """``flutter --method pk|k``: the wing without the controller, exact Theodorsen function."""
-    from ..analysis.pk import k_flutter, pk_flutter
-
-    c = params.controller
-    if not args.open_loop and (c.k1 or c.k2):
-        raise CLIError(
-            f"--method {args.method}: the frequency-domain methods model the wing without the controller; add --open-loop"
-        )
-    speed_range = args.speed_range or params.default_speed_range()
-    lo, hi = speed_range
-    if args.method == "pk":
-        result = pk_flutter(model, speed_range, progress=not args.quiet)
-        data = result.to_dict()
-        table = result.to_pandas()
-    else:
-        data = k_flutter(model, speed_range).to_dict()
-        table = None
-    data |= {"speed_range": [lo, hi], "closed_loop": False, "method": args.method}
-    if csv is not None:
-        if table is None:
-            raise CLIError(
-                "--csv with --method k: the k method's table is not tracked by mode; use --method pk"
-            )
-        out.write(csv, table.to_csv(index=False))
-    if args.json:
-        print_json(data)
-        return
-    name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[args.method]
+    data = result.to_dict()
+    lo, hi = data["speed_range"]
+    name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[data["method"]]
     if data["speed"] is None:
         print(f"open loop, {lo:g} to {hi:g} m/s, {name}: no flutter in range")
     else:
         print(
-            f"open loop, {lo:g} to {hi:g} m/s, {name}: flutter at {data['speed']:.10g} m/s, frequency {data['frequency']:.6g} rad/s"
+            f"open loop, {lo:g} to {hi:g} m/s, {name}: flutter at {data['speed']:.10g} m/s, "
+            f"frequency {data['frequency']:.6g} rad/s"
         )
-    if args.method == "pk":
+    if data["method"] == "pk":
         print(f"  divergence (static, C = 1) at {data['divergence_speed']:.10g} m/s")
-    print(f"note: {params.note()}")
 
 
 def add_parser(sub) -> None:
