@@ -24,7 +24,8 @@ import numpy as np
 from .aero.strip import StripMatrices, strip_matrices
 from .aero.theodorsen import RationalLag, lag_approximation
 from .core.errors import NumericalError
-from .parameters import Controller, ParameterError, Parameters
+from .core.limits import check_integer
+from .parameters import Controller, Parameters
 from .structure.assembly import Assembly, Projection, assemble
 from .structure.basis import DEFAULT_ORDER, check_order
 
@@ -296,10 +297,7 @@ class Model:
                 f"{_mass_culprit(parameters)}: the mass matrix is not positive definite in double precision"
             )
         n_all = inv_omega2.size
-        valid = isinstance(modes, (int, np.integer)) and not isinstance(modes, bool) and 1 <= modes <= n_all
-        if modes is not None and not valid:
-            raise ParameterError(f"modes = {modes!r}: must be an integer from 1 to {n_all} (2 x order)")
-        keep = n_all if modes is None else int(modes)
+        keep = n_all if modes is None else check_integer("modes", modes, 1, n_all, " (2 x order)")
         _check_damping_range(parameters, 1.0 / np.sqrt(inv_omega2), order)
         inv_omega2, vectors = inv_omega2[:keep], vectors[:, :keep]
         frequencies = 1.0 / np.sqrt(inv_omega2)

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
+from ..core.choices import FLUTTER_METHODS as METHODS
 from ..core.errors import NumericalError, ParameterError
 from ..core.limits import MAX_BOUNDARY_POINTS, check_points
 from ..core.parallel import ExecutorSpec, map_points
@@ -366,11 +367,6 @@ def flutter_boundary(
         modes=model.order,
         progress=progress,
     )
-
-
-METHODS = ("state-space", "pk", "k")
-"""Flutter methods: eigenvalues of the state-space model with its lag states (`flutter_boundary`), and
-the frequency-domain p-k and k methods with the exact Theodorsen function (`aeroflex.analysis.pk`)."""
 
 
 def flutter_analysis(

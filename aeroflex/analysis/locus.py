@@ -19,6 +19,7 @@ import scipy.linalg
 from control import ControlPlot
 from control.pzmap import PoleZeroData
 
+from ..core.choices import GAIN_VARIABLES as VARY
 from ..core.limits import check_memory
 from ..core.results import Result
 from ..model import AffineFamily, Model
@@ -29,7 +30,6 @@ from .tracking import Branches, track
 
 __all__ = ["GainLocus", "AirspeedLocus", "gain_locus", "airspeed_locus", "loop", "transmission_zeros"]
 
-VARY = ("k1", "k2", "ray")
 
 MAX_LOCUS_POINTS = 1500
 """Most gains or airspeeds of one locus (the adaptive steps stop there)."""

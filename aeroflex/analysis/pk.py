@@ -32,6 +32,7 @@ from scipy.optimize import brentq
 
 from ..aero.theodorsen import theodorsen
 from ..core.errors import NumericalError, ParameterError
+from ..core.limits import check_integer
 from ..core.progress import progress_bar
 from ..core.results import Result
 from ..model import Model
@@ -277,9 +278,7 @@ def _check_speeds(system: Model | ModalAerodynamics, speed_range) -> tuple[float
 
 def _check_modes(aero: ModalAerodynamics, modes: int) -> int:
     """`modes` to follow, an integer >= 1, capped at the model's modes."""
-    if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 1:
-        raise ParameterError(f"modes = {modes!r}: must be an integer >= 1")
-    return min(int(modes), aero.stiffness.shape[0])
+    return min(check_integer("modes", modes), aero.stiffness.shape[0])
 
 
 MAX_PK_POINTS = 2000

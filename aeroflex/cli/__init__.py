@@ -104,7 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.run(args)
             sys.stdout.flush()
     except ParameterError as exc:
-        return _fail(args.command, str(exc))
+        return _fail(args.command, _as_option(str(exc), args))
     except (ArithmeticError, np.linalg.LinAlgError) as exc:
         what = f"the parameter set is numerically degenerate here ({type(exc).__name__}: {one_line(exc)})"
         return _fail(args.command, what)
@@ -128,6 +128,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return _fail(args.command, f"cannot write the output ({exc.strerror or one_line(exc)})")
     return 0
+
+
+def _as_option(message: str, args: argparse.Namespace) -> str:
+    """A library message that names a keyword the command line spells as an option (``samples = 10: …``)
+    names the option (``--samples = 10: …``)."""
+    name, sep, _ = message.partition(" = ")
+    if sep and name.isidentifier() and name in vars(args) and name not in ("command", "run"):
+        return f"--{name.replace('_', '-')} = {message[len(name) + 3 :]}"
+    return message
 
 
 def _fail(command: str, message: str) -> int:

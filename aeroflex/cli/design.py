@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..core.choices import SYNTHESIS_METHODS
 from ..core.io import OutputFiles
 from ..structure.basis import MAX_ORDER
 from .options import (
@@ -81,7 +82,7 @@ def add_parser(sub) -> None:
         airspeed=True,
         flags=("json",),
     )
-    p.add_argument("--method", choices=["lqr", "lqg", "hinf", "pd"], required=True, help="synthesis method")
+    p.add_argument("--method", choices=SYNTHESIS_METHODS, required=True, help="synthesis method")
     p.add_argument(
         "--modes",
         type=integer("--modes", 2 * MAX_ORDER),

@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 
+from ..core.choices import FLUTTER_METHODS
 from ..core.io import OutputFiles
 from .options import (
     CLIError,
@@ -129,7 +130,7 @@ def add_parser(sub) -> None:
     p.add_argument("--k2-grid", type=interval("--k2-grid", True), metavar="A:B:N", help="... and k2 values")
     p.add_argument(
         "--method",
-        choices=["state-space", "pk", "k"],
+        choices=FLUTTER_METHODS,
         default="state-space",
         help="state-space (lag states, default), pk (p-k with exact C(k)) or k (k method); pk and k need Theodorsen loads",
     )

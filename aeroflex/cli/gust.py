@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from ..core.choices import GUST_PROFILES, TURBULENCE_SPECTRA
 from ..core.io import OutputFiles
+from ..loads.cs25 import GRADIENT_RANGE, MAX_ALTITUDE
 from ..parameters import Parameters
 from .options import (
     CLIError,
@@ -160,15 +162,15 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--profile",
-        choices=["step", "1-cos", "tuned", "turbulence"],
+        choices=GUST_PROFILES,
         default="tuned",
         help="sharp-edged, 1-cosine, tuned 1-cosine search (default) or continuous turbulence",
     )
     p.add_argument(
         "--gradient",
-        type=number_in("--gradient", 9.0, 107.0, "m"),
+        type=number_in("--gradient", *GRADIENT_RANGE, "m"),
         metavar="H",
-        help="1-cos gust gradient, 9 to 107 m (default 107)",
+        help=f"1-cos gust gradient, {GRADIENT_RANGE[0]:g} to {GRADIENT_RANGE[1]:g} m (default {GRADIENT_RANGE[1]:g})",
     )
     p.add_argument(
         "--amplitude",
@@ -178,10 +180,10 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--altitude",
-        type=number_in("--altitude", 0.0, 18288.0, "m"),
+        type=number_in("--altitude", 0.0, MAX_ALTITUDE, "m"),
         default=0.0,
         metavar="h",
-        help="altitude of the gust definitions, 0 to 18288 m (default 0)",
+        help=f"altitude of the gust definitions, 0 to {MAX_ALTITUDE:g} m (default 0)",
     )
     p.add_argument(
         "--flight-profile-factor",
@@ -202,9 +204,7 @@ def add_parser(sub) -> None:
         metavar="DT",
         help="sample interval, s (default from the modes and the gust)",
     )
-    p.add_argument(
-        "--spectrum", choices=["von-karman", "dryden"], help="turbulence spectrum (default von-karman)"
-    )
+    p.add_argument("--spectrum", choices=TURBULENCE_SPECTRA, help="turbulence spectrum (default von-karman)")
     p.add_argument(
         "--exact-aerodynamics",
         action="store_true",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..core.choices import GAIN_VARIABLES
 from ..core.io import OutputFiles
 from .options import (
     CLIError,
@@ -63,7 +64,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--vary",
-        choices=["k1", "k2", "ray", "airspeed"],
+        choices=[*GAIN_VARIABLES, "airspeed"],
         required=True,
         help="k1 or k2 (the other loop closed), ray: (k1, k2) = kappa (k1, k2)_design, or airspeed",
     )

@@ -8,9 +8,9 @@ import dataclasses
 import numpy as np
 
 from ..core.errors import ParameterError
+from ..core.limits import MAX_QMC_SAMPLES, MAX_REPLICATES
 from ..parameters import Parameters
 from .options import (
-    CLIError,
     format_table,
     integer,
     interval,
@@ -37,10 +37,6 @@ def run(args: argparse.Namespace) -> None:
     table = DEFAULT_UNCERTAINTY if table is None else table
     uncertain = uncertainty_from(table, params)
     speed_range = args.speed_range or params.default_speed_range()
-    if args.samples < 2 * args.replicates:
-        raise CLIError(
-            f"--samples = {args.samples}: need at least 2 per replicate (--replicates {args.replicates}: {2 * args.replicates})"
-        )
     with executor_from(args.executor, "--executor") as executor:
         result = robust_flutter(
             params,
@@ -140,12 +136,15 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--samples",
-        type=integer("--samples", 20_000),
+        type=integer("--samples", MAX_QMC_SAMPLES),
         default=256,
-        help="QMC samples, up to 20000 (default 256)",
+        help=f"QMC samples, up to {MAX_QMC_SAMPLES} (default 256)",
     )
     p.add_argument(
-        "--replicates", type=integer("--replicates", 64), default=8, help="scrambled replicates (default 8)"
+        "--replicates",
+        type=integer("--replicates", MAX_REPLICATES),
+        default=8,
+        help="scrambled replicates (default 8)",
     )
     p.add_argument(
         "--seed",

@@ -8,15 +8,32 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+
 from .errors import ParameterError
 
-__all__ = ["MAX_SWEEP_POINTS", "MAX_BOUNDARY_POINTS", "available_memory", "check_memory", "check_points"]
+__all__ = [
+    "MAX_SWEEP_POINTS",
+    "MAX_BOUNDARY_POINTS",
+    "MAX_QMC_SAMPLES",
+    "MAX_REPLICATES",
+    "available_memory",
+    "check_memory",
+    "check_points",
+    "check_integer",
+]
 
 MAX_SWEEP_POINTS = 10_000
 """Most airspeeds or gains of one margins table or locus grid (each point costs a few solves)."""
 
 MAX_BOUNDARY_POINTS = 10_000
 """Most (k1, k2) points of one flutter-boundary grid (each point is a whole flutter search)."""
+
+MAX_QMC_SAMPLES = 20_000
+"""Most quasi-Monte Carlo samples of one robust-flutter run (each sample is a whole flutter search)."""
+
+MAX_REPLICATES = 64
+"""Most scrambled replicates of one robust-flutter run."""
 
 
 def available_memory() -> int:
@@ -39,6 +56,16 @@ def check_memory(needed: float, what: str) -> None:
             f"{what} needs about {needed / 2**30:.3g} GiB, more than the {budget / 2**30:.3g} GiB this machine "
             "can spare (half its available memory); use a lower order or a smaller grid"
         )
+
+
+def check_integer(name: str, value, lower: int = 1, upper: int | None = None, why: str = "") -> int:
+    """`value` as an int, or a `ParameterError` naming `name` unless it is an integer (not a bool) from
+    `lower` to `upper` (default unbounded); `why` ends the message, e.g. ``" (2 x order)"``."""
+    allowed = f"an integer from {lower} to {upper}" if upper is not None else f"an integer >= {lower}"
+    whole = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+    if not whole or value < lower or (upper is not None and value > upper):
+        raise ParameterError(f"{name} = {value!r}: must be {allowed}{why}")
+    return int(value)
 
 
 def check_points(name: str, count: int, limit: int) -> int:

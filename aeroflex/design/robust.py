@@ -32,6 +32,7 @@ import scipy.optimize
 import scipy.stats
 
 from ..analysis.flutter import flutter_boundary
+from ..core.limits import MAX_QMC_SAMPLES, MAX_REPLICATES, check_integer
 from ..core.parallel import ExecutorSpec, map_chunks
 from ..core.results import Result
 from ..model import Model, raw_pencil
@@ -249,14 +250,11 @@ class RobustFlutter(Result):
 
 def qmc_samples(uncertain: tuple[Uncertain, ...], samples: int, replicates: int, seed: int = 0) -> np.ndarray:
     """Parameter values (R, M, d): R scrambled Sobol' replicates of M = samples / R points each."""
-    if isinstance(replicates, bool) or not isinstance(replicates, (int, np.integer)) or replicates < 2:
-        raise ParameterError(
-            f"replicates = {replicates!r}: need an integer >= 2 (the confidence interval is over them)"
-        )
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2 * replicates:
-        raise ParameterError(f"samples = {samples!r}: need an integer >= 2 per replicate ({2 * replicates})")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ParameterError(f"seed = {seed!r}: must be an integer >= 0")
+    replicates = check_integer("replicates", replicates, 2, MAX_REPLICATES, " (the interval is over them)")
+    samples = check_integer(
+        "samples", samples, 2 * replicates, MAX_QMC_SAMPLES, " (at least 2 per replicate)"
+    )
+    seed = check_integer("seed", seed, 0)
     per = samples // replicates
     rng = np.random.default_rng(seed)
     out = np.empty((replicates, per, len(uncertain)))

@@ -39,6 +39,7 @@ from ..analysis.margins import disk_margin as refined_disk_margin
 from ..analysis.margins import frequency_grid
 from ..analysis.simulate import propagate, static_state
 from ..analysis.spectrum import damping_ratio, kelvin_voigt_cutoff
+from ..core.choices import SYNTHESIS_METHODS as METHODS
 from ..core.errors import NumericalError, one_line
 from ..loads.discrete import tuned_gust
 from ..loads.plant import closed_loop_blocks, gust_plant
@@ -61,8 +62,6 @@ __all__ = [
     "peak_effort",
     "safe_modes",
 ]
-
-METHODS = ("pd", "lqr", "lqg", "hinf")
 
 
 @dataclass(frozen=True)

@@ -13,11 +13,14 @@ paper's coefficient law has no air density and takes EAS as TAS (docs/loads.md).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..model import Model
-from ..parameters import ParameterError
+from ..core.errors import ParameterError
+
+if TYPE_CHECKING:  # the command line reads the ranges here without loading the model
+    from ..model import Model
 
 __all__ = [
     "SEA_LEVEL_DENSITY",

@@ -15,7 +15,7 @@ import pandas as pd
 
 from ..analysis.simulate import convolve, hold_kernel
 from ..core.errors import NumericalError
-from ..core.limits import check_memory
+from ..core.limits import check_integer, check_memory
 from ..core.results import Result
 from ..model import Model
 from ..parameters import Controller, ParameterError
@@ -36,6 +36,10 @@ __all__ = ["TUNED_GRADIENTS", "one_minus_cosine", "GustHistory", "gust_history",
 
 TUNED_GRADIENTS = 20
 """Gradients of the tuned search, spread logarithmically over `GRADIENT_RANGE`."""
+
+
+MAX_TUNED_GRADIENTS = 1000
+"""Most gradients of one tuned search."""
 
 
 def one_minus_cosine(times, airspeed: float, gradient: float, amplitude: float) -> np.ndarray:
@@ -247,12 +251,7 @@ def tuned_gust(
     each at its design velocity (or all at `amplitude`, m/s TAS), simulated together on one time grid
     (one matrix exponential and one pass for all of them); `time_step` (s) defaults to
     `sample_interval` of the shortest gust."""
-    if (
-        isinstance(gradients, bool)
-        or not isinstance(gradients, (int, np.integer))
-        or not 2 <= gradients <= 1000
-    ):
-        raise ParameterError(f"gradients = {gradients!r}: must be an integer from 2 to 1000")
+    gradients = check_integer("gradients", gradients, 2, MAX_TUNED_GRADIENTS)
     airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
     grid = np.geomspace(*GRADIENT_RANGE, int(gradients))

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
+from ..core.choices import TURBULENCE_SPECTRA as SPECTRA
 from ..core.limits import check_memory
 from ..core.quadrature import integrate_half_line
 from ..core.results import Result
@@ -36,9 +37,6 @@ __all__ = [
     "turbulence",
     "turbulence_record",
 ]
-
-
-SPECTRA = ("von-karman", "dryden")
 
 
 def von_karman(omega, airspeed: float, sigma: float = 1.0, scale: float = SCALE_LENGTH) -> np.ndarray:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import legendre
 
-from ..core.errors import ParameterError
+from ..core.limits import check_integer
 
 __all__ = ["LegendreBasis", "gauss_points", "DEFAULT_ORDER", "MAX_ORDER", "check_order"]
 
@@ -30,9 +30,7 @@ it round-off in the modal transformation, not the basis, sets the accuracy."""
 
 def check_order(order) -> int:
     """`order` as an int, or a `ParameterError` unless it is an integer from 1 to `MAX_ORDER`."""
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 1 <= order <= MAX_ORDER:
-        raise ParameterError(f"order = {order!r}: must be an integer from 1 to {MAX_ORDER}")
-    return int(order)
+    return check_integer("order", order, 1, MAX_ORDER)
 
 
 def gauss_points(count: int, length: float) -> tuple[np.ndarray, np.ndarray]:
