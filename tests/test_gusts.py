@@ -213,10 +213,10 @@ def test_cli_turbulence_json(capsys):
 @pytest.mark.parametrize(
     "argv, needle",
     [
-        (["--profile", "tuned", "--gradient", "30"], "--gradient applies"),
+        (["--profile", "tuned", "--gradient", "30"], "--gradient = 30 m: applies"),
         (["--profile", "1-cos", "--gradient", "5"], "--gradient = 5"),
-        (["--profile", "step", "--spectrum", "dryden"], "--spectrum applies"),
-        (["--profile", "tuned", "--exact-aerodynamics"], "--exact-aerodynamics applies"),
+        (["--profile", "step", "--spectrum", "dryden"], "--spectrum = 'dryden': applies"),
+        (["--profile", "tuned", "--exact-aerodynamics"], "--exact-aerodynamics = True: applies"),
         (["--altitude", "20000"], "--altitude"),
         (["--airspeed", "0"], "at least 1e-06 U_ref"),
         (["--airspeed", "1e-300", "--profile", "1-cos"], "at least 1e-06 U_ref"),

@@ -7,9 +7,7 @@ import argparse
 from ..core.choices import GUST_PROFILES, TURBULENCE_SPECTRA
 from ..core.io import OutputFiles
 from ..loads.cs25 import GRADIENT_RANGE, MAX_ALTITUDE
-from ..parameters import Parameters
 from .options import (
-    CLIError,
     airspeed_from,
     format_table,
     model_from,
@@ -21,133 +19,34 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    from ..loads.discrete import gust_history, tuned_gust
-    from ..loads.turbulence import turbulence
+    from ..loads.profiles import gust_response
 
-    _gust_checks(args)
     params = parameters_from(args)
-    airspeed = airspeed_from(args, params)
-    common = dict(
-        airspeed=airspeed,
-        altitude=args.altitude,
-        flight_profile_factor=args.flight_profile_factor,
-        closed_loop=not args.open_loop,
-    )
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
-        model = model_from(args, params)
-        if args.profile == "turbulence":
-            result = turbulence(
-                model,
-                spectrum=args.spectrum or "von-karman",
-                intensity=args.amplitude,
-                exact=args.exact_aerodynamics,
-                **common,
-            )
-            table = result.psd_frame()
-        elif args.profile == "tuned":
-            result = tuned_gust(
-                model, amplitude=args.amplitude, duration=args.duration, time_step=args.time_step, **common
-            )
-            table = result.history.to_frame()
-        else:
-            gradient = 107.0 if args.gradient is None else args.gradient
-            result = gust_history(
-                model,
-                args.profile,
-                gradient=gradient,
-                amplitude=args.amplitude,
-                duration=args.duration,
-                time_step=args.time_step,
-                **common,
-            )
-            table = result.to_frame()
-        data = result.to_dict() | {
-            "profile": args.profile,
-            "altitude": args.altitude,
-            "flight_profile_factor": args.flight_profile_factor,
-            "route": "force-summation",
-            "parameters": params.values(),
-            "assumed": sorted(params.assumed),
-        }
+        result = gust_response(
+            model_from(args, params),
+            args.profile,
+            airspeed=airspeed_from(args, params),
+            altitude=args.altitude,
+            flight_profile_factor=args.flight_profile_factor,
+            amplitude=args.amplitude,
+            gradient=args.gradient,
+            duration=args.duration,
+            time_step=args.time_step,
+            spectrum=args.spectrum,
+            exact_aerodynamics=args.exact_aerodynamics,
+            closed_loop=not args.open_loop,
+        )
         if csv is not None:
-            out.write(csv, table.to_csv(index=False))
+            out.write(csv, result.series().to_csv(index=False))
     if args.json:
-        print_json(data)
+        print_json(result.to_dict())
         return
-    _print_gust(args, params, data)
-
-
-def _gust_checks(args: argparse.Namespace) -> None:
-    """Options that belong to some profiles only are refused with the others."""
-    if args.gradient is not None and args.profile != "1-cos":
-        raise CLIError(
-            f"--gradient applies to --profile 1-cos only (the tuned search sweeps it); got --profile {args.profile}"
-        )
-    if args.exact_aerodynamics and args.profile != "turbulence":
-        raise CLIError(
-            f"--exact-aerodynamics applies to --profile turbulence only; got --profile {args.profile}"
-        )
-    if args.spectrum is not None and args.profile != "turbulence":
-        raise CLIError(f"--spectrum applies to --profile turbulence only; got --profile {args.profile}")
-    if args.profile == "turbulence" and (args.duration is not None or args.time_step is not None):
-        raise CLIError(
-            "--duration and --time-step apply to time histories; --profile turbulence is statistical"
-        )
-
-
-def _print_gust(args: argparse.Namespace, params: Parameters, data: dict) -> None:
-    from ..loads.sampling import SAMPLES_PER_PERIOD
-
-    c = params.controller
-    if not data["closed_loop"]:
-        loop = "open loop"
-    elif c.k1 or c.k2:
-        loop = f"closed loop (PD law k1 = {c.k1:g}, k2 = {c.k2:g})"
-    else:
-        loop = "no controller in this parameter set (k1 = k2 = 0): open loop"
-    where = f"airspeed {data['airspeed']:g} m/s, altitude {data['altitude']:g} m, {loop}"
-    if args.profile == "turbulence":
-        print(
-            f"Continuous turbulence (CS-25.341(b)), {data['spectrum']} spectrum, L = 762 m, "
-            f"U_sigma = {data['intensity']:.4g} m/s TAS, {where}; {data['method']}"
-        )
-        rows = [
-            {
-                "output": k,
-                "A_bar (per m/s)": data["A_bar"][k],
-                "N0 (Hz)": data["N0"][k],
-                "design load U_sigma A_bar": data["design_load"][k],
-            }
-            for k in data["A_bar"]
-        ]
-    else:
-        shape = {
-            "step": "sharp-edged gust",
-            "1-cos": f"1-cosine gust, H = {data['gradient']} m",
-            "tuned": "tuned 1-cosine gusts, H = 9 to 107 m (20 gradients)",
-        }[args.profile]
-        print(f"{shape} (CS-25.341(a)), peak gust velocity {data['amplitude']:.4g} m/s TAS, {where}")
-        if args.profile == "tuned":
-            rows = [
-                {"output": k, "tuned gradient (m)": v["gradient"], "peak": v["peak"]}
-                for k, v in data["tuned"].items()
-            ]
-        else:
-            rows = [{"output": k, "peak |value|": v} for k, v in data["peaks"].items()]
-    import pandas as pd
-
-    print(format_table(pd.DataFrame(rows), floatfmt=".5g"))
-    print("note: loads are increments from level flight (SI: N·m, N, m, rad); root loads by force summation.")
-    if "time_step" in data:
-        print(
-            f"note: time step {data['time_step']:.4g} s, {SAMPLES_PER_PERIOD} samples per period up to "
-            f"{data['resolved_frequency']:.4g} "
-            "rad/s; faster modes follow the gust quasi-statically (exact for inputs linear between samples)."
-        )
-    if params.aero.air_density <= 0 and args.profile != "turbulence":
-        print("note: the coefficient law has no air density; the gust velocity in EAS is taken as TAS.")
-    print(f"note: {params.note()}")
+    print(result.describe())
+    print(format_table(result.to_pandas(), floatfmt=".5g"))
+    for note in [*result.notes(), params.note()]:
+        print(f"note: {note}")
 
 
 def add_parser(sub) -> None:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 import pandas as pd
+from control import ControlPlot
 
 from ..analysis.simulate import convolve, hold_kernel
 from ..core.errors import NumericalError
@@ -232,6 +233,10 @@ class TunedGust(Result):
         """Columns ``gradient, gust_velocity`` and the peak of each of `OUTPUT_COLUMNS`."""
         data = {"gradient": self.gradients, "gust_velocity": self.velocities}
         return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.peaks.T)))
+
+    def plot(self, ax=None) -> ControlPlot:
+        """The critical gust's history (`GustHistory.plot`)."""
+        return self.history.plot(ax=ax)
 
 
 def tuned_gust(

@@ -86,6 +86,8 @@ class Turbulence(Result):
         One-sided PSD of each output at U_σ, (unit)² per rad/s.
     airspeed : float
     closed_loop : bool
+    scale : float
+        Turbulence scale length L, m.
     """
 
     a_bar: np.ndarray
@@ -98,6 +100,7 @@ class Turbulence(Result):
     psd: np.ndarray
     airspeed: float
     closed_loop: bool
+    scale: float = SCALE_LENGTH
 
     def psd_frame(self) -> pd.DataFrame:
         """Columns ``frequency`` (rad/s), ``gust_velocity`` and `OUTPUT_COLUMNS`: one-sided PSDs at U_σ,
@@ -286,7 +289,9 @@ def turbulence(
     gust_psd = u_sigma**2 * shape
     with np.errstate(divide="ignore", invalid="ignore"):
         n0 = np.where(sigma > 0, rate / (2 * math.pi * sigma), np.nan)
-    return Turbulence(sigma, n0, u_sigma, spectrum, method, omega, gust_psd, psd, airspeed, closed_loop)
+    return Turbulence(
+        sigma, n0, u_sigma, spectrum, method, omega, gust_psd, psd, airspeed, closed_loop, scale
+    )
 
 
 def turbulence_record(
