@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model, preset
+from aeroflex.design.checks import comparison_table, full_models, spillover
 from aeroflex.design.robust import (
     DEFAULT_UNCERTAINTY,
     robust_flutter,
@@ -24,7 +25,7 @@ from aeroflex.design.scheduling import (
     lqr_schedule,
     pd_schedule,
 )
-from aeroflex.design.synthesis import METHODS, comparison_table, design, full_models, spillover
+from aeroflex.design.synthesis import METHODS, design
 from aeroflex.reporting.page import Page
 
 TITLE = "Synthesis, spillover, gain scheduling and robust flutter"

@@ -12,14 +12,8 @@ import pytest
 from aeroflex import preset
 from aeroflex.cli import main
 from aeroflex.core.errors import ParameterError
-from aeroflex.design.synthesis import (
-    Weights,
-    _regulator,
-    _scales,
-    closed_loop_matrix,
-    design,
-    spillover,
-)
+from aeroflex.design.checks import spillover
+from aeroflex.design.synthesis import Weights, _regulator, _scales, closed_loop_matrix, design
 from aeroflex.model import INPUTS, OUTPUTS
 
 
@@ -168,7 +162,8 @@ def test_hinf_gamma_is_the_verified_closed_loop_norm(modes):
 @pytest.mark.parametrize(("method", "modes"), [("hinf", 3), ("lqg", 2), ("lqr", 2)])
 def test_a_design_does_not_change_with_the_ninth_digit_of_the_plant(method, modes):
     from aeroflex.analysis.flutter import family_boundary
-    from aeroflex.design.synthesis import closed_loop_family, disk_margin
+    from aeroflex.design.checks import disk_margin
+    from aeroflex.design.synthesis import closed_loop_family
     from aeroflex.model import Model
 
     figures = []

@@ -8,7 +8,6 @@ from ..core.choices import SYNTHESIS_METHODS
 from ..core.io import OutputFiles
 from ..structure.basis import MAX_ORDER
 from .options import (
-    CLIError,
     airspeed_from,
     format_table,
     integer,
@@ -21,52 +20,39 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    from ..design.synthesis import Weights, design, disk_margin, spillover
+    from ..design.checks import verify_design
+    from ..design.synthesis import Weights, check_controller_file, design
 
     params = parameters_from(args)
-    airspeed = airspeed_from(args, params)
     weights = Weights(args.effort_force, args.effort_moment, args.sensor_noise)
     with OutputFiles() as out:
         target = None
         if args.out is not None:
-            if not str(args.out).endswith((".toml", ".npz")):
-                raise CLIError(f"--out = {args.out!r}: must name a .toml or .npz file")
+            check_controller_file(args.out)
             target = out.add(args.out, "--out")
         result = design(
-            params, args.method, modes=args.modes, order=args.order, airspeed=airspeed, weights=weights
+            params,
+            args.method,
+            modes=args.modes,
+            order=args.order,
+            airspeed=airspeed_from(args, params),
+            weights=weights,
         )
-        spill = spillover(result)
-        full = model_from(args, params)
-        data = result.to_dict() | {
-            "reduced_abscissa": result.reduced_abscissa(),
-            "disk_margin": disk_margin(full, result.controller, airspeed),
-            "spillover": [s.to_dict() for s in spill],
-            "parameters": params.values(),
-            "assumed": sorted(params.assumed),
-        }
+        check = verify_design(result, model_from(args, params))
         if target is not None:
-            out.write(target, result.npz() if str(target).endswith(".npz") else result.toml())
+            out.write(target, result.file_content(args.out))
     if args.json:
-        print_json(data)
+        print_json(check.to_dict())
         return
-    import pandas as pd
-
-    print(
-        f"{args.method} design on {result.modes} in-vacuo mode(s) at {airspeed:g} m/s: controller of order "
-        f"{result.order}; reduced closed-loop abscissa {data['reduced_abscissa']:.6g} 1/s; disk margin at the plant "
-        f"input {data['disk_margin']:.4g}"
-    )
-    rows = [
-        {
-            "full model": s.model,
-            "open abscissa (1/s)": s.open_abscissa,
-            "closed abscissa (1/s)": s.abscissa,
-            "verdict": s.verdict,
-            "residual modes losing damping": ", ".join(s.residual_losing_damping) or "-",
-        }
-        for s in spill
-    ]
-    print(format_table(pd.DataFrame(rows), floatfmt=".5g"))
+    print(check.describe())
+    table = check.to_pandas().replace({"residual_losing_damping": {"": "-"}})
+    headers = {
+        "model": "full model",
+        "open_abscissa": "open abscissa (1/s)",
+        "abscissa": "closed abscissa (1/s)",
+        "residual_losing_damping": "residual modes losing damping",
+    }
+    print(format_table(table.drop(columns="unstable_modes"), floatfmt=".5g", **headers))
     if target is not None:
         print(f"wrote {args.out}")
     print(f"note: {params.note()}")

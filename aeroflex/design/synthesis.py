@@ -23,7 +23,6 @@ with all modes, twice that order, and Theodorsen's loads where the parameter set
 
 from __future__ import annotations
 
-import dataclasses
 import io
 import json
 import math
@@ -32,20 +31,14 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-import pandas as pd
 
-from ..analysis.flutter import family_boundary
-from ..analysis.margins import disk_margin as refined_disk_margin
-from ..analysis.margins import frequency_grid
-from ..analysis.simulate import propagate, static_state
-from ..analysis.spectrum import damping_ratio, kelvin_voigt_cutoff
+from ..analysis.simulate import static_state
 from ..core.choices import SYNTHESIS_METHODS as METHODS
 from ..core.errors import NumericalError, one_line
-from ..loads.discrete import tuned_gust
 from ..loads.plant import closed_loop_blocks, gust_plant
 from ..model import INPUTS, OUTPUTS, AffineFamily, Model
 from ..parameters import ParameterError, Parameters
-from ..structure.basis import DEFAULT_ORDER, MAX_ORDER
+from ..structure.basis import DEFAULT_ORDER
 
 __all__ = [
     "METHODS",
@@ -54,13 +47,8 @@ __all__ = [
     "design",
     "closed_loop_matrix",
     "closed_loop_family",
-    "Spillover",
-    "spillover",
-    "full_models",
-    "comparison_table",
-    "disk_margin",
-    "peak_effort",
-    "safe_modes",
+    "CONTROLLER_SUFFIXES",
+    "check_controller_file",
 ]
 
 
@@ -164,11 +152,28 @@ class Design:
                 lines.append(f"{key} = {_toml_value(value)}")
         return "\n".join(lines) + "\n"
 
+    def file_content(self, out: str) -> bytes | str:
+        """The controller as the file `out` names by its suffix: ``.npz`` (`npz`) or ``.toml`` (`toml`)."""
+        return self.npz() if check_controller_file(out) == ".npz" else self.toml()
+
     def reduced_abscissa(self) -> float:
         """Spectral abscissa of the closed loop on the reduced model at the design airspeed, 1/s."""
         return float(
             np.linalg.eigvals(closed_loop_matrix(self.reduced, self.controller, self.airspeed)).real.max()
         )
+
+
+CONTROLLER_SUFFIXES = (".toml", ".npz")
+"""The files a controller is written to (`Design.file_content`)."""
+
+
+def check_controller_file(out: str) -> str:
+    """The suffix of a controller file, or a `ParameterError` naming `out` unless it is one of
+    `CONTROLLER_SUFFIXES`."""
+    suffix = next((s for s in CONTROLLER_SUFFIXES if str(out).endswith(s)), None)
+    if suffix is None:
+        raise ParameterError(f"out = {str(out)!r}: must name a {' or '.join(CONTROLLER_SUFFIXES)} file")
+    return suffix
 
 
 def _toml_value(value) -> str:
@@ -451,185 +456,3 @@ def closed_loop_family(model: Model, controller: control.StateSpace) -> AffineFa
     pad = controller.nstates
     a1, a2 = (np.pad(part, ((0, pad), (0, pad))) for part in (open_family.a1, open_family.a2))
     return AffineFamily(a0, a1, a2, open_family.U_ref, open_family.labels, closed_loop=True)
-
-
-def full_models(parameters: Parameters, order: int) -> dict[str, Model]:
-    """The full-order models a design is checked on: N = `order` and 2N with all modes, and with
-    Theodorsen's loads where the set has a chord and an air density but uses the coefficient law."""
-
-    models = {
-        f"N = {order}": Model.build(parameters, order),
-        f"N = {min(2 * order, MAX_ORDER)}": Model.build(parameters, min(2 * order, MAX_ORDER)),
-    }
-    aero = parameters.aero
-    if not aero.unsteady and aero.air_density > 0 and aero.chord > 0:
-        models[f"N = {order}, Theodorsen"] = Model.build(parameters.replace(aerodynamics="theodorsen"), order)
-    return models
-
-
-@dataclass(frozen=True)
-class Spillover:
-    """A design closed on one full model at the design airspeed.
-
-    Attributes
-    ----------
-    model : str
-    abscissa : float
-        Spectral abscissa of the closed loop, 1/s.
-    open_abscissa : float
-        ... of the open loop.
-    residual_losing_damping : tuple of str
-        Residual modes (beyond the r designed on) whose damping ratio the design lowers.
-    unstable_modes : tuple of str
-        Modes with a closed-loop eigenvalue in the right half-plane.
-    verdict : str
-        ``"stable"``, ``"stable, residual modes lose damping"`` or ``"unstable"``.
-    """
-
-    model: str
-    abscissa: float
-    open_abscissa: float
-    residual_losing_damping: tuple[str, ...]
-    unstable_modes: tuple[str, ...]
-    verdict: str
-
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self) | {
-            "residual_losing_damping": list(self.residual_losing_damping),
-            "unstable_modes": list(self.unstable_modes),
-        }
-
-
-def _mode_damping(
-    family: AffineFamily, values: np.ndarray, vectors: np.ndarray, modes: int
-) -> dict[int, complex]:
-    """The eigenvalue (upper half-plane, rightmost) that carries most of each structural mode's energy."""
-    owner, structural = family.mode_of(vectors), family.structural(vectors)
-    out: dict[int, complex] = {}
-    for j in range(modes):
-        mine = values[(owner == j) & structural & (values.imag >= 0)]
-        if mine.size:
-            out[j] = mine[np.argmax(mine.real)]
-    return out
-
-
-def spillover(design: Design, models: dict[str, Model] | None = None) -> list[Spillover]:
-    """The design closed on each full model (default `full_models`) at its design airspeed."""
-    models = models or full_models(design.reduced.parameters, design.reduced.order)
-    out = []
-    for name, model in models.items():
-        family = model.airspeed_family(closed_loop=False)
-        converged = model.order  # the upper half of a Galerkin basis's modes is not converged
-        a_open = model.state_matrix(design.airspeed, closed_loop=False)
-        a_closed = _loop_blocks(model, design.controller, a_open)
-        open_values, open_vectors = np.linalg.eig(a_open)
-        closed_values, closed_vectors = np.linalg.eig(a_closed)
-        cutoff = kelvin_voigt_cutoff(model.parameters)
-        before = _mode_damping(family, open_values, open_vectors, converged)
-        after = _mode_damping(family, closed_values, closed_vectors[: model.state_size], converged)
-        losing = tuple(
-            model.mode_labels[j]
-            for j in range(design.modes, converged)
-            if j in before
-            and j in after
-            and before[j].real > cutoff
-            and damping_ratio(after[j]) < damping_ratio(before[j]) - 1e-6
-        )
-        unstable = tuple(model.mode_labels[j] for j, value in after.items() if value.real >= 0)
-        abscissa = float(closed_values.real.max())
-        if abscissa >= 0:
-            verdict = "unstable"
-        elif losing:
-            verdict = "stable, residual modes lose damping"
-        else:
-            verdict = "stable"
-        out.append(Spillover(name, abscissa, float(open_values.real.max()), losing, unstable, verdict))
-    return out
-
-
-def safe_modes(
-    parameters: Parameters, method: str, *, order: int, max_modes: int = 8, **options
-) -> int | None:
-    """Smallest r at which a design by `method` is stable on every full model (None up to `max_modes`)."""
-    models = full_models(parameters, order)
-    for r in range(1, max_modes + 1):
-        if all(
-            s.abscissa < 0
-            for s in spillover(design(parameters, method, modes=r, order=order, **options), models)
-        ):
-            return r
-    return None
-
-
-def disk_margin(model: Model, controller: control.StateSpace, airspeed: float) -> float:
-    """Balanced disk margin of the loop broken at the plant input, ``C(s) P(s)``, at airspeed U (m/s),
-    refined in frequency (`aeroflex.analysis.margins.disk_margin`); NaN when the closed loop is unstable (a
-    margin measures the distance of a stable loop)."""
-    if np.linalg.eigvals(closed_loop_matrix(model, controller, airspeed)).real.max() >= 0:
-        return math.nan
-    loop = control.series(model.plant(airspeed), controller)
-    return refined_disk_margin(loop, frequency_grid(loop.A, 500))[0]
-
-
-def peak_effort(
-    model: Model, controller: control.StateSpace, airspeed: float, loads=(1.0e4, 5.0e3), duration: float = 3.0
-) -> np.ndarray:
-    """Peak |L_tip| (N) and |M_tip| (N·m) of the closed loop released at airspeed U (m/s) from the
-    static deflection under tip `loads` (N, N·m) in still air, the controller at rest."""
-    a = closed_loop_matrix(model, controller, airspeed)
-    x0 = np.concatenate([static_state(model, *loads), np.zeros(controller.nstates)])
-    step = 2 * math.pi / (16 * model.frequencies[min(5, model.size - 1)])
-    count = int(duration / step) + 1
-    states = propagate(a, None, x0, step, np.zeros((count, 0)))
-    measured = states[:, : model.state_size] @ model.output_matrix.T
-    effort = -(measured @ controller.D.T + states[:, model.state_size :] @ controller.C.T)
-    return np.abs(effort).max(axis=0)
-
-
-def comparison_table(
-    parameters: Parameters,
-    *,
-    modes: int,
-    order: int,
-    airspeed: float | None = None,
-    speed_range=None,
-    loads=(1.0e4, 5.0e3),
-    methods=METHODS,
-    weights: Weights | None = None,
-) -> pd.DataFrame:
-    """Per method, designed on `modes` modes and checked on the full model of `order`: controller
-    order, closed-loop flutter speed (m/s; NaN without one in range), abscissa at the design airspeed
-    (1/s), disk margin at the plant input, peak tip effort from the released static deflection under
-    `loads` (N, N·m), the tuned-gust peak root bending moment (N·m), and the spillover verdicts."""
-    models = full_models(parameters, order)
-    full = models[f"N = {order}"]
-    speed_range = speed_range or parameters.default_speed_range()
-    rows = []
-    for method in methods:
-        d = design(parameters, method, modes=modes, order=order, airspeed=airspeed, weights=weights)
-        family = closed_loop_family(full, d.controller)
-        bnd = family_boundary(family, speed_range, right_of=kelvin_voigt_cutoff(parameters), modes=full.order)
-        spill = spillover(d, models)
-        abscissa = spill[0].abscissa  # on `full`, at the design airspeed
-        stable = abscissa < 0
-        effort = peak_effort(full, d.controller, d.airspeed, loads) if stable else np.full(2, np.nan)
-        gust = (
-            tuned_gust(full, airspeed=d.airspeed, controller=d.controller, gradients=8).peaks[:, 0].max()
-            if stable
-            else np.nan
-        )
-        rows.append(
-            {
-                "method": method,
-                "modes": modes,
-                "controller_order": d.order,
-                "flutter_speed": np.nan if bnd.speed is None else bnd.speed,
-                "abscissa": abscissa,
-                "disk_margin": disk_margin(full, d.controller, d.airspeed),
-                "peak_L_tip": effort[0],
-                "peak_M_tip": effort[1],
-                "tuned_gust_root_bending_moment": gust,
-                "spillover": "; ".join(f"{s.model}: {s.verdict}" for s in spill),
-            }
-        )
-    return pd.DataFrame(rows)

@@ -1,0 +1,319 @@
+"""The checks of a design on models it did not see (docs/synthesis.md).
+
+The spillover of a design is its closed loop on full models: the default order with all its modes, twice
+the order, and the Theodorsen model where the parameter set has the data. `verify_design` adds the disk
+margin at the plant input on the full model; `comparison_table` sets the methods side by side with
+their flutter speed, effort and gust loads.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import control
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from control import ControlPlot
+
+from ..analysis.flutter import family_boundary
+from ..analysis.margins import disk_margin as refined_disk_margin
+from ..analysis.margins import frequency_grid
+from ..analysis.simulate import propagate, static_state
+from ..analysis.spectrum import damping_ratio, kelvin_voigt_cutoff
+from ..core.choices import SYNTHESIS_METHODS as METHODS
+from ..loads.discrete import tuned_gust
+from ..model import AffineFamily, Model
+from ..parameters import Parameters
+from ..plotting.designs import spillover_plot
+from ..structure.basis import MAX_ORDER
+from .synthesis import Design, Weights, _loop_blocks, closed_loop_family, closed_loop_matrix, design
+
+__all__ = [
+    "full_models",
+    "Spillover",
+    "SpilloverList",
+    "spillover",
+    "disk_margin",
+    "release_effort",
+    "comparison_table",
+    "DesignCheck",
+    "verify_design",
+]
+
+
+def full_models(parameters: Parameters, order: int) -> dict[str, Model]:
+    """The full-order models a design is checked on: N = `order` and 2N with all modes, and with
+    Theodorsen's loads where the set has a chord and an air density but uses the coefficient law."""
+
+    models = {
+        f"N = {order}": Model.build(parameters, order),
+        f"N = {min(2 * order, MAX_ORDER)}": Model.build(parameters, min(2 * order, MAX_ORDER)),
+    }
+    aero = parameters.aero
+    if not aero.unsteady and aero.air_density > 0 and aero.chord > 0:
+        models[f"N = {order}, Theodorsen"] = Model.build(parameters.replace(aerodynamics="theodorsen"), order)
+    return models
+
+
+@dataclass(frozen=True)
+class Spillover:
+    """A design closed on one full model at the design airspeed.
+
+    Attributes
+    ----------
+    model : str
+    abscissa : float
+        Spectral abscissa of the closed loop, 1/s.
+    open_abscissa : float
+        ... of the open loop.
+    residual_losing_damping : tuple of str
+        Residual modes (beyond the r designed on) whose damping ratio the design lowers.
+    unstable_modes : tuple of str
+        Modes with a closed-loop eigenvalue in the right half-plane.
+    verdict : str
+        ``"stable"``, ``"stable, residual modes lose damping"`` or ``"unstable"``.
+    """
+
+    model: str
+    abscissa: float
+    open_abscissa: float
+    residual_losing_damping: tuple[str, ...]
+    unstable_modes: tuple[str, ...]
+    verdict: str
+
+    def to_dict(self) -> dict:
+        """The fields as plain data for JSON."""
+        return dataclasses.asdict(self) | {
+            "residual_losing_damping": list(self.residual_losing_damping),
+            "unstable_modes": list(self.unstable_modes),
+        }
+
+
+class SpilloverList(list):
+    """The `Spillover` of a design on each full model: a list with the result protocol."""
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per full model: ``model, open_abscissa, abscissa`` (1/s), ``verdict``,
+        ``residual_losing_damping`` and ``unstable_modes`` (comma-separated)."""
+        rows = [
+            s.to_dict()
+            | {
+                "residual_losing_damping": ", ".join(s.residual_losing_damping),
+                "unstable_modes": ", ".join(s.unstable_modes),
+            }
+            for s in self
+        ]
+        columns = [
+            "model",
+            "open_abscissa",
+            "abscissa",
+            "verdict",
+            "residual_losing_damping",
+            "unstable_modes",
+        ]
+        return pd.DataFrame(rows, columns=columns)
+
+    def to_dict(self) -> list[dict]:
+        """Each verdict's `Spillover.to_dict`."""
+        return [s.to_dict() for s in self]
+
+    def plot(self, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+        """Open- and closed-loop abscissa per model (`aeroflex.plotting.designs.spillover_plot`)."""
+        return spillover_plot(self, ax, title=title)
+
+    def _repr_html_(self) -> str:
+        return self.to_pandas()._repr_html_()
+
+
+def _mode_damping(
+    family: AffineFamily, values: np.ndarray, vectors: np.ndarray, modes: int
+) -> dict[int, complex]:
+    """The eigenvalue (upper half-plane, rightmost) that carries most of each structural mode's energy."""
+    owner, structural = family.mode_of(vectors), family.structural(vectors)
+    out: dict[int, complex] = {}
+    for j in range(modes):
+        mine = values[(owner == j) & structural & (values.imag >= 0)]
+        if mine.size:
+            out[j] = mine[np.argmax(mine.real)]
+    return out
+
+
+def spillover(design: Design, models: dict[str, Model] | None = None) -> SpilloverList:
+    """The design closed on each full model (default `full_models`) at its design airspeed."""
+    models = models or full_models(design.reduced.parameters, design.reduced.order)
+    out = []
+    for name, model in models.items():
+        family = model.airspeed_family(closed_loop=False)
+        converged = model.order  # the upper half of a Galerkin basis's modes is not converged
+        a_open = model.state_matrix(design.airspeed, closed_loop=False)
+        a_closed = _loop_blocks(model, design.controller, a_open)
+        open_values, open_vectors = np.linalg.eig(a_open)
+        closed_values, closed_vectors = np.linalg.eig(a_closed)
+        cutoff = kelvin_voigt_cutoff(model.parameters)
+        before = _mode_damping(family, open_values, open_vectors, converged)
+        after = _mode_damping(family, closed_values, closed_vectors[: model.state_size], converged)
+        losing = tuple(
+            model.mode_labels[j]
+            for j in range(design.modes, converged)
+            if j in before
+            and j in after
+            and before[j].real > cutoff
+            and damping_ratio(after[j]) < damping_ratio(before[j]) - 1e-6
+        )
+        unstable = tuple(model.mode_labels[j] for j, value in after.items() if value.real >= 0)
+        abscissa = float(closed_values.real.max())
+        if abscissa >= 0:
+            verdict = "unstable"
+        elif losing:
+            verdict = "stable, residual modes lose damping"
+        else:
+            verdict = "stable"
+        out.append(Spillover(name, abscissa, float(open_values.real.max()), losing, unstable, verdict))
+    return SpilloverList(out)
+
+
+def disk_margin(model: Model, controller: control.StateSpace, airspeed: float) -> float:
+    """Balanced disk margin of the loop broken at the plant input, ``C(s) P(s)``, at airspeed U (m/s),
+    refined in frequency (`aeroflex.analysis.margins.disk_margin`); NaN when the closed loop is unstable (a
+    margin measures the distance of a stable loop)."""
+    if np.linalg.eigvals(closed_loop_matrix(model, controller, airspeed)).real.max() >= 0:
+        return math.nan
+    loop = control.series(model.plant(airspeed), controller)
+    return refined_disk_margin(loop, frequency_grid(loop.A, 500))[0]
+
+
+def release_effort(
+    model: Model, controller: control.StateSpace, airspeed: float, loads=(1.0e4, 5.0e3), duration: float = 3.0
+) -> np.ndarray:
+    """Peak |L_tip| (N) and |M_tip| (N·m) of the closed loop released at airspeed U (m/s) from the
+    static deflection under tip `loads` (N, N·m) in still air, the controller at rest."""
+    a = closed_loop_matrix(model, controller, airspeed)
+    x0 = np.concatenate([static_state(model, *loads), np.zeros(controller.nstates)])
+    step = 2 * math.pi / (16 * model.frequencies[min(5, model.size - 1)])
+    count = int(duration / step) + 1
+    states = propagate(a, None, x0, step, np.zeros((count, 0)))
+    measured = states[:, : model.state_size] @ model.output_matrix.T
+    effort = -(measured @ controller.D.T + states[:, model.state_size :] @ controller.C.T)
+    return np.abs(effort).max(axis=0)
+
+
+def comparison_table(
+    parameters: Parameters,
+    *,
+    modes: int,
+    order: int,
+    airspeed: float | None = None,
+    speed_range=None,
+    loads=(1.0e4, 5.0e3),
+    methods=METHODS,
+    weights: Weights | None = None,
+) -> pd.DataFrame:
+    """Per method, designed on `modes` modes and checked on the full model of `order`: controller
+    order, closed-loop flutter speed (m/s; NaN without one in range), abscissa at the design airspeed
+    (1/s), disk margin at the plant input, peak tip effort from the released static deflection under
+    `loads` (N, N·m), the tuned-gust peak root bending moment (N·m), and the spillover verdicts."""
+    models = full_models(parameters, order)
+    full = models[f"N = {order}"]
+    speed_range = speed_range or parameters.default_speed_range()
+    rows = []
+    for method in methods:
+        d = design(parameters, method, modes=modes, order=order, airspeed=airspeed, weights=weights)
+        family = closed_loop_family(full, d.controller)
+        bnd = family_boundary(family, speed_range, right_of=kelvin_voigt_cutoff(parameters), modes=full.order)
+        spill = spillover(d, models)
+        abscissa = spill[0].abscissa  # on `full`, at the design airspeed
+        stable = abscissa < 0
+        effort = release_effort(full, d.controller, d.airspeed, loads) if stable else np.full(2, np.nan)
+        gust = (
+            tuned_gust(full, airspeed=d.airspeed, controller=d.controller, gradients=8).peaks[:, 0].max()
+            if stable
+            else np.nan
+        )
+        rows.append(
+            {
+                "method": method,
+                "modes": modes,
+                "controller_order": d.order,
+                "flutter_speed": np.nan if bnd.speed is None else bnd.speed,
+                "abscissa": abscissa,
+                "disk_margin": disk_margin(full, d.controller, d.airspeed),
+                "peak_L_tip": effort[0],
+                "peak_M_tip": effort[1],
+                "tuned_gust_root_bending_moment": gust,
+                "spillover": "; ".join(f"{s.model}: {s.verdict}" for s in spill),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True, eq=False)
+class DesignCheck:
+    """A design with its checks on the full model: the result of `verify_design`.
+
+    Attributes
+    ----------
+    design : Design
+    reduced_abscissa : float
+        Closed-loop spectral abscissa on the design model, 1/s.
+    disk_margin : float
+        Balanced disk margin at the plant input of the full model (NaN where its closed loop is
+        unstable).
+    spillover : SpilloverList
+    parameters : Parameters
+    """
+
+    design: Design
+    reduced_abscissa: float
+    disk_margin: float
+    spillover: SpilloverList
+    parameters: Parameters
+
+    def to_dict(self) -> dict:
+        """`Design.to_dict` with ``reduced_abscissa, disk_margin, spillover, parameters, assumed``."""
+        p = self.parameters
+        return self.design.to_dict() | {
+            "reduced_abscissa": self.reduced_abscissa,
+            "disk_margin": self.disk_margin,
+            "spillover": self.spillover.to_dict(),
+            "parameters": p.values(),
+            "assumed": sorted(p.assumed),
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The spillover table (`SpilloverList.to_pandas`)."""
+        return self.spillover.to_pandas()
+
+    def describe(self) -> str:
+        """One line: the method, the design model, the controller and the margins."""
+        d = self.design
+        return (
+            f"{d.method} design on {d.modes} in-vacuo mode(s) at {d.airspeed:g} m/s: controller of order "
+            f"{d.order}; reduced closed-loop abscissa {self.reduced_abscissa:.6g} 1/s; disk margin at the plant "
+            f"input {self.disk_margin:.4g}"
+        )
+
+    def plot(self, ax: plt.Axes | None = None) -> ControlPlot:
+        """The spillover chart (`SpilloverList.plot`)."""
+        return self.spillover.plot(
+            ax, title=f"{self.design.method} on {self.design.modes} mode(s), full models"
+        )
+
+    def _repr_html_(self) -> str:
+        return self.to_pandas()._repr_html_()
+
+
+def verify_design(design: Design, model: Model | None = None) -> DesignCheck:
+    """The design's spillover on the full models (`spillover`) and its disk margin on `model` (default
+    the full model of the design's order), at the design airspeed."""
+    reduced = design.reduced
+    model = model or Model.build(reduced.parameters, reduced.order)
+    return DesignCheck(
+        design,
+        design.reduced_abscissa(),
+        disk_margin(model, design.controller, design.airspeed),
+        spillover(design),
+        model.parameters,
+    )
