@@ -25,7 +25,8 @@ from aeroflex.analysis.spectrum import relative_mismatch
 from aeroflex.analysis.sweep import abscissa_map
 from aeroflex.certify.certificate import optimise
 from aeroflex.certify.lyapunov import computed_certificate, least_K
-from aeroflex.design.robust import DEFAULT_UNCERTAINTY, robust_flutter, uncertainty_from
+from aeroflex.design.robust import robust_flutter
+from aeroflex.design.uncertainty import DEFAULT_UNCERTAINTY, uncertainty_from
 from aeroflex.loads.discrete import gust_history, tuned_gust
 from aeroflex.loads.turbulence import turbulence, turbulence_record
 from benchmarks.fem_peer import closed_loop_matrix, refine

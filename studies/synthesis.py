@@ -3,21 +3,13 @@ flutter speed under parameter uncertainty."""
 
 from __future__ import annotations
 
-import dataclasses
-
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from aeroflex import Model, preset
 from aeroflex.design.checks import comparison_table, full_models, spillover
-from aeroflex.design.robust import (
-    DEFAULT_UNCERTAINTY,
-    robust_flutter,
-    sensitivities,
-    uncertainty_from,
-    worst_case,
-)
+from aeroflex.design.robust import robustness
 from aeroflex.design.scheduling import (
     crossing_table,
     envelope_table,
@@ -26,6 +18,7 @@ from aeroflex.design.scheduling import (
     pd_schedule,
 )
 from aeroflex.design.synthesis import METHODS, design
+from aeroflex.design.uncertainty import DEFAULT_UNCERTAINTY, uncertainty_from
 from aeroflex.reporting.page import Page
 
 TITLE = "Synthesis, spillover, gain scheduling and robust flutter"
@@ -135,39 +128,25 @@ def _scheduling(page: Page, order: int, quick: bool) -> None:
 def _robust(page: Page, order: int, samples: int) -> None:
     params = _goland()
     uncertain = uncertainty_from(DEFAULT_UNCERTAINTY, params)
-    result = robust_flutter(
+    result = robustness(
         params, uncertain, samples=samples, replicates=8, order=order, speed_range=(0.0, 300.0)
     )
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for loop, speeds in (("open loop", result.open_loop), ("closed loop", result.closed_loop)):
-        ax.hist(speeds[np.isfinite(speeds)].ravel(), bins=20, alpha=0.6, label=loop)
-    ax.set(xlabel="first crossing speed (m/s)", ylabel="samples", title="EI, GJ, x_c uniform within ±10 %")
-    ax.legend(fontsize=8)
     page.text(
         "## Robust flutter\n\nThe Goland wing with EI, GJ and the mass offset x_c each uniform within ±10 % of "
-        f"nominal: {result.open_loop.size} randomized quasi-Monte Carlo samples (8 scrambled Sobol' replicates), "
-        "open loop and under the tip-rate law (whose first crossing is divergence). The mean's 95 % interval is "
-        "over the replicates."
+        f"nominal: {result.flutter.open_loop.size} randomized quasi-Monte Carlo samples (8 scrambled Sobol' "
+        "replicates), open loop and under the tip-rate law (whose first crossing is divergence). The mean's 95 % "
+        "interval is over the replicates."
     )
-    page.figure(fig, "robust", "Distribution of the first crossing speed")
-    page.table(result.summary(), "robust", "First crossing speed (m/s) under the uncertainty", floatfmt=".5g")
-    model = Model.build(params, order)
-    rows = []
-    names = [u.name for u in uncertain]
-    for loop in (False, True):
-        speed, sens = sensitivities(model, names, closed_loop=loop, speed_range=(0.0, 300.0))
-        worst = worst_case(model, uncertain, closed_loop=loop, speed_range=(0.0, 300.0))
-        rows += [
-            dataclasses.asdict(s)
-            | {
-                "loop": "closed" if loop else "open",
-                "nominal_speed": speed,
-                "worst_case_speed": worst.speed,
-            }
-            for s in sens
-        ]
+    page.figure(
+        result.plot(title="EI, GJ, x_c uniform within ±10 %").figure,
+        "robust",
+        "Distribution of the first crossing speed",
+    )
     page.table(
-        pd.DataFrame(rows),
+        result.to_pandas(), "robust", "First crossing speed (m/s) under the uncertainty", floatfmt=".5g"
+    )
+    page.table(
+        result.sensitivity_frame(),
         "sensitivities",
         "dU_F/dp by the exact eigenvalue derivative against central differences; relative: % of U_F per % of p; "
         "the worst case in the ±10 % box",

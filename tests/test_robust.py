@@ -14,16 +14,9 @@ import pytest
 from aeroflex import Model, preset
 from aeroflex.cli import main
 from aeroflex.core.errors import ParameterError
-from aeroflex.design.robust import (
-    DEFAULT_UNCERTAINTY,
-    Uncertain,
-    qmc_samples,
-    robust_flutter,
-    sensitivities,
-    uncertainty_from,
-    worst_case,
-)
+from aeroflex.design.robust import robust_flutter, sensitivities, worst_case
 from aeroflex.design.scheduling import Schedule, first_crossing, fixed_schedule, lqr_schedule, pd_schedule
+from aeroflex.design.uncertainty import DEFAULT_UNCERTAINTY, Uncertain, qmc_samples, uncertainty_from
 
 
 def test_qmc_mean_of_a_linear_function_is_exact_to_the_qmc_error():
@@ -67,20 +60,20 @@ def goland():
 
 
 def test_sensitivities_match_finite_differences(goland):
-    speed, found = sensitivities(
-        goland, ["EI", "GJ", "x_c", "air_density", "chord"], speed_range=(0.0, 300.0)
-    )
-    assert speed == pytest.approx(137.3, rel=0.01)
+    found = sensitivities(goland, ["EI", "GJ", "x_c", "air_density", "chord"], speed_range=(0.0, 300.0))
+    assert found.speed == pytest.approx(137.3, rel=0.01)
+    table = found.to_pandas()
+    assert list(table.name) == ["EI", "GJ", "x_c", "air_density", "chord"]
+    assert found.to_dict()["GJ"]["exact"] == table.exact[1] and found.to_dict()["speed"] == found.speed
     for s in found:
         assert s.exact == pytest.approx(s.finite_difference, rel=1e-6), s.name
 
 
 def test_divergence_sensitivity_is_the_closed_form(goland):
     """Under rate feedback the first crossing is divergence, U_D ∝ √GJ and independent of EI."""
-    speed, (gj, ei) = sensitivities(
-        goland, ["GJ", "EI"], closed_loop=True, speed_range=(0.0, 300.0), check=False
-    )
-    assert speed == pytest.approx(252.278, rel=1e-4)
+    found = sensitivities(goland, ["GJ", "EI"], closed_loop=True, speed_range=(0.0, 300.0), check=False)
+    gj, ei = found
+    assert found.speed == pytest.approx(252.278, rel=1e-4)
     assert gj.relative == pytest.approx(0.5, rel=1e-8)
     assert abs(ei.relative) < 1e-10
 
@@ -89,11 +82,11 @@ def test_worst_case_lies_at_the_corner_the_gradients_name(goland):
     uncertain = uncertainty_from(DEFAULT_UNCERTAINTY, goland.parameters)
     worst = worst_case(goland, uncertain, speed_range=(0.0, 300.0))
     assert worst.speed < worst.nominal_speed
-    _, found = sensitivities(goland, [u.name for u in uncertain], speed_range=(0.0, 300.0), check=False)
+    found = sensitivities(goland, [u.name for u in uncertain], speed_range=(0.0, 300.0), check=False)
     for u, s in zip(uncertain, found):
         assert worst.parameters[u.name] == pytest.approx(u.box[0] if s.exact > 0 else u.box[1])
     corner = Model.build(goland.parameters.replace(**worst.parameters), goland.order)
-    assert sensitivities(corner, ["EI"], speed_range=(0.0, 300.0), check=False)[0] == pytest.approx(
+    assert sensitivities(corner, ["EI"], speed_range=(0.0, 300.0), check=False).speed == pytest.approx(
         worst.speed
     )
 

@@ -3,18 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 
-import numpy as np
-
-from ..core.errors import ParameterError
 from ..core.limits import MAX_QMC_SAMPLES, MAX_REPLICATES
 from ..parameters import Parameters
 from .options import (
     format_table,
     integer,
     interval,
-    model_from,
     parameters_from,
     print_json,
     subcommand,
@@ -23,61 +18,25 @@ from .options import (
 
 def run(args: argparse.Namespace) -> None:
     from ..core.parallel import executor_from
-    from ..design.robust import (
-        DEFAULT_UNCERTAINTY,
-        robust_flutter,
-        sensitivities,
-        uncertainty_from,
-        worst_case,
-    )
-    from ..parameters import uncertainty_table
+    from ..design.robust import robustness
+    from ..design.uncertainty import load_uncertainty
 
     params = parameters_from(args)
-    table = uncertainty_table(args.params) if args.params is not None else None
-    table = DEFAULT_UNCERTAINTY if table is None else table
-    uncertain = uncertainty_from(table, params)
-    speed_range = args.speed_range or params.default_speed_range()
+    uncertain = load_uncertainty(params, args.params)
     with executor_from(args.executor, "--executor") as executor:
-        result = robust_flutter(
+        result = robustness(
             params,
             uncertain,
             samples=args.samples,
             replicates=args.replicates,
             order=args.order,
-            speed_range=speed_range,
+            speed_range=args.speed_range,
             closed_loop=not args.open_loop,
             executor=executor,
             seed=args.seed,
             progress=not args.quiet,
         )
-    model = model_from(args, params)
-    names = [u.name for u in uncertain]
-    loops = (False,) if args.open_loop else (False, True)
-    data = {
-        "samples": int(result.open_loop.size),
-        "replicates": args.replicates,
-        "speed_range": list(speed_range),
-        "uncertainty": [dataclasses.asdict(u) for u in uncertain],
-        "summary": result.summary().to_dict(orient="records"),
-        "solves_per_sample": float(np.nanmean(result.solves)),
-        "sensitivities": {},
-        "worst_case": {},
-        "parameters": params.values(),
-        "assumed": sorted(params.assumed),
-    }
-    for loop in loops:
-        key = "closed" if loop else "open"
-        try:
-            speed, sens = sensitivities(model, names, closed_loop=loop, speed_range=speed_range)
-            data["sensitivities"][key] = {"speed": speed} | {
-                s.name: {"exact": s.exact, "finite_difference": s.finite_difference, "relative": s.relative}
-                for s in sens
-            }
-            data["worst_case"][key] = worst_case(
-                model, uncertain, closed_loop=loop, speed_range=speed_range
-            ).to_dict()
-        except ParameterError as exc:
-            data["sensitivities"][key] = data["worst_case"][key] = {"error": str(exc)}
+    data = result.to_dict()
     if args.json:
         print_json(data)
         return

@@ -1,10 +1,7 @@
 """Robust flutter: the flutter speed under parameter uncertainty (docs/synthesis.md).
 
-* **Uncertainty** per parameter: ``normal`` (``std``) or ``uniform`` (``half_width``, or ``low`` and
-  ``high``), each an absolute value or a percentage of the nominal (``"10%"``), from the
-  ``[uncertainty]`` table of a parameter file.
-* **Distribution** of the open- and closed-loop flutter speed by randomized quasi-Monte Carlo: R
-  independently scrambled Sobol' sequences (`scipy.stats.qmc`), mapped to the distributions; the mean
+* **Distribution** of the open- and closed-loop flutter speed by randomized quasi-Monte Carlo over the
+  uncertainty of `aeroflex.design.uncertainty`; the mean
   with a Student-t confidence interval over the R replicate means, quantiles, and the fraction of
   samples without a crossing in range. The samples run in chunks on any
   `concurrent.futures.Executor` (a Dask cluster's included).
@@ -20,141 +17,42 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import warnings
-from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import partial
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import scipy.linalg
 import scipy.optimize
 import scipy.stats
+from control import ControlPlot
 
 from ..analysis.flutter import flutter_boundary
-from ..core.limits import MAX_QMC_SAMPLES, MAX_REPLICATES, check_integer
 from ..core.parallel import ExecutorSpec, map_chunks
 from ..core.results import Result
 from ..model import Model, raw_pencil
 from ..parameters import NAMES, ParameterError, Parameters
+from ..plotting.designs import robust_flutter_plot, sensitivity_plot
 from ..structure.assembly import assemble
 from ..structure.basis import check_order
+from .uncertainty import (
+    Uncertain,
+    qmc_samples,
+)
 
 __all__ = [
-    "Uncertain",
-    "uncertainty_from",
-    "DEFAULT_UNCERTAINTY",
     "RobustFlutter",
     "robust_flutter",
-    "sensitivities",
     "Sensitivity",
-    "worst_case",
+    "Sensitivities",
+    "sensitivities",
     "WorstCase",
-    "qmc_samples",
+    "NO_INFLUENCE",
+    "worst_case",
+    "Robustness",
+    "robustness",
 ]
-
-DISTRIBUTIONS = ("normal", "uniform")
-DEFAULT_UNCERTAINTY = {
-    "EI": {"distribution": "uniform", "half_width": "10%"},
-    "GJ": {"distribution": "uniform", "half_width": "10%"},
-    "x_c": {"distribution": "uniform", "half_width": "10%"},
-}
-"""EI, GJ and the mass offset each off by up to ten percent."""
-TEXT = {"aerodynamics", "lags"}
-
-
-@dataclass(frozen=True)
-class Uncertain:
-    """One uncertain parameter: ``nominal + scale · ξ`` with ξ standard normal, or uniform on [−1, 1].
-
-    Attributes
-    ----------
-    name : str
-    distribution : {"normal", "uniform"}
-    nominal, scale : float
-        SI; scale is the standard deviation or the half-width.
-    """
-
-    name: str
-    distribution: str
-    nominal: float
-    scale: float
-
-    @property
-    def box(self) -> tuple[float, float]:
-        """The box of the worst-case search: the uniform's support, or ±2σ."""
-        width = self.scale if self.distribution == "uniform" else 2 * self.scale
-        return self.nominal - width, self.nominal + width
-
-    def values(self, u: np.ndarray) -> np.ndarray:
-        """Values at uniform variates u in (0, 1)."""
-        if self.distribution == "uniform":
-            return self.nominal + self.scale * (2 * u - 1)
-        return self.nominal + self.scale * scipy.stats.norm.ppf(u)
-
-
-def _amount(name: str, key: str, text, nominal: float) -> float:
-    """An absolute value or ``"N%"`` of the nominal."""
-    if isinstance(text, str) and text.strip().endswith("%"):
-        try:
-            share = float(text.strip()[:-1]) / 100
-        except ValueError:
-            raise ParameterError(f"uncertainty {name}.{key} = {text!r}: expected a number or 'N%'") from None
-        value = share * abs(nominal)
-    elif isinstance(text, (int, float)) and not isinstance(text, bool):
-        value = float(text)
-    else:
-        raise ParameterError(f"uncertainty {name}.{key} = {text!r}: expected a number or 'N%'")
-    if not math.isfinite(value):
-        raise ParameterError(f"uncertainty {name}.{key} = {text!r}: must be finite")
-    return value
-
-
-def uncertainty_from(table: Mapping, parameters: Parameters) -> tuple[Uncertain, ...]:
-    """The uncertain parameters of an ``[uncertainty]`` table (name → ``{distribution, std |
-    half_width | low, high}``) about the nominal `parameters`."""
-    values = parameters.values()
-    out = []
-    for name, spec in table.items():
-        if name not in NAMES or name in TEXT:
-            raise ParameterError(f"uncertainty {name!r}: not a numeric parameter; known: {', '.join(NAMES)}")
-        if not isinstance(spec, Mapping):
-            raise ParameterError(
-                f"uncertainty {name} = {spec!r}: expected a table {{distribution = ..., ...}}"
-            )
-        kind = spec.get("distribution")
-        nominal = float(values[name])
-        if kind == "normal":
-            scale = _amount(name, "std", spec.get("std"), nominal)
-        elif kind == "uniform" and "half_width" in spec:
-            scale = _amount(name, "half_width", spec["half_width"], nominal)
-        elif kind == "uniform" and {"low", "high"} <= set(spec):
-            low, high = (_amount(name, k, spec[k], nominal) for k in ("low", "high"))
-            if not low < high:
-                raise ParameterError(f"uncertainty {name}: need low < high, got {low:g} and {high:g}")
-            nominal, scale = 0.5 * (low + high), 0.5 * (high - low)
-        else:
-            raise ParameterError(
-                f"uncertainty {name} = {dict(spec)!r}: give distribution = 'normal' with std, or 'uniform' with "
-                "half_width or low and high"
-            )
-        unknown = set(spec) - {"distribution", "std", "half_width", "low", "high"}
-        if unknown:
-            raise ParameterError(f"uncertainty {name}: unknown keys {sorted(unknown)}")
-        if not scale > 0:
-            raise ParameterError(f"uncertainty {name}: the spread must be > 0, got {scale:g}")
-        ends = (nominal - scale, nominal + scale) if kind == "uniform" else (nominal,)
-        for end in ends:  # the box (the normal's centre) must hold admissible values of the parameter
-            try:
-                parameters.replace(**{name: end})
-            except ParameterError as exc:
-                raise ParameterError(
-                    f"uncertainty {name}: {'its box' if kind == 'uniform' else 'its mean'} leaves the admissible values ({exc})"
-                ) from None
-        out.append(Uncertain(name, kind, nominal, scale))
-    if not out:
-        raise ParameterError("uncertainty: the table names no parameter")
-    return tuple(out)
 
 
 def _speeds(values: dict, names: tuple[str, ...], order: int, speed_range, closed: bool, samples: np.ndarray):
@@ -235,6 +133,22 @@ class RobustFlutter(Result):
             )
         return pd.DataFrame(rows)
 
+    def to_dict(self) -> dict:
+        """``samples, replicates, speed_range, uncertainty`` (each `Uncertain` as a table), ``summary``
+        (`summary` as records) and ``solves_per_sample``."""
+        return {
+            "samples": int(self.open_loop.size),
+            "replicates": int(self.open_loop.shape[0]),
+            "speed_range": list(self.speed_range),
+            "uncertainty": [dataclasses.asdict(u) for u in self.uncertain],
+            "summary": self.summary().to_dict(orient="records"),
+            "solves_per_sample": float(np.nanmean(self.solves)),
+        }
+
+    def plot(self, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+        """Histograms of the first crossing speed (`aeroflex.plotting.designs.robust_flutter_plot`)."""
+        return robust_flutter_plot(self, ax, title=title)
+
     def to_frame(self) -> pd.DataFrame:
         """One row per sample: ``replicate``, the parameter values, ``open_loop``, ``closed_loop``, ``solves``."""
         r, m, _ = self.samples.shape
@@ -246,25 +160,6 @@ class RobustFlutter(Result):
             "solves": self.solves.ravel(),
         }
         return pd.DataFrame(data)
-
-
-def qmc_samples(uncertain: tuple[Uncertain, ...], samples: int, replicates: int, seed: int = 0) -> np.ndarray:
-    """Parameter values (R, M, d): R scrambled Sobol' replicates of M = samples / R points each."""
-    replicates = check_integer("replicates", replicates, 2, MAX_REPLICATES, " (the interval is over them)")
-    samples = check_integer(
-        "samples", samples, 2 * replicates, MAX_QMC_SAMPLES, " (at least 2 per replicate)"
-    )
-    seed = check_integer("seed", seed, 0)
-    per = samples // replicates
-    rng = np.random.default_rng(seed)
-    out = np.empty((replicates, per, len(uncertain)))
-    for k in range(replicates):
-        sobol = scipy.stats.qmc.Sobol(len(uncertain), scramble=True, seed=rng)
-        with warnings.catch_warnings():  # counts other than powers of two: still unbiased, less balanced
-            warnings.simplefilter("ignore", UserWarning)
-            u = np.clip(sobol.random(per), 1e-12, 1 - 1e-12)
-        out[k] = np.stack([p.values(u[:, j]) for j, p in enumerate(uncertain)], axis=1)
-    return out
 
 
 def robust_flutter(
@@ -300,9 +195,6 @@ def robust_flutter(
     return RobustFlutter(
         uncertain, values, speeds[..., 0], speeds[..., 1], speeds[..., 2], tuple(speed_range)
     )
-
-
-# --- sensitivities by the exact eigenvalue derivative ----------------------------------------------
 
 
 def _complex_parameters(parameters: Parameters, name: str, step: complex) -> Parameters:
@@ -352,6 +244,41 @@ class Sensitivity:
     relative: float
 
 
+class Sensitivities(list):
+    """dU_F/dp of each parameter at the first crossing (`sensitivities`): a list of `Sensitivity` with
+    the result protocol.
+
+    Attributes
+    ----------
+    speed : float
+        The first crossing speed U_F, m/s.
+    closed_loop : bool
+    """
+
+    def __init__(self, items, speed: float, closed_loop: bool):
+        super().__init__(items)
+        self.speed, self.closed_loop = speed, closed_loop
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per parameter: ``name, value, exact, finite_difference, relative``."""
+        columns = ["name", "value", "exact", "finite_difference", "relative"]
+        return pd.DataFrame([dataclasses.asdict(s) for s in self], columns=columns)
+
+    def to_dict(self) -> dict:
+        """``speed`` and per parameter ``exact, finite_difference, relative``."""
+        return {"speed": self.speed} | {
+            s.name: {"exact": s.exact, "finite_difference": s.finite_difference, "relative": s.relative}
+            for s in self
+        }
+
+    def plot(self, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+        """The relative sensitivities as bars (`aeroflex.plotting.designs.sensitivity_plot`)."""
+        return sensitivity_plot(self, ax, title=title)
+
+    def _repr_html_(self) -> str:
+        return self.to_pandas()._repr_html_()
+
+
 def _crossing_pair(model: Model, airspeed: float, closed: bool, frequency: float):
     """The eigenvalue at the crossing (real part nearest zero, frequency nearest), with both eigenvectors."""
     a = model.state_matrix(airspeed, closed_loop=closed)
@@ -375,8 +302,8 @@ def sensitivities(
     speed_range: tuple[float, float] | None = None,
     check: bool = True,
     relative_step: float = 1e-4,
-) -> tuple[float, list[Sensitivity]]:
-    """The first crossing speed U_F (m/s) and dU_F/dp of each parameter by the exact eigenvalue
+) -> Sensitivities:
+    """The first crossing speed U_F (m/s, `Sensitivities.speed`) and dU_F/dp of each parameter by the exact eigenvalue
     derivative (module docstring); with `check`, also by central differences of the flutter search at
     ``p (1 ± relative_step)``. Needs all 2N modes (the pencil's left vector)."""
     if model.size != 2 * model.order:
@@ -416,7 +343,7 @@ def sensitivities(
             ]
             fd = None if None in speeds else (speeds[0] - speeds[1]) / (2 * h)
         out.append(Sensitivity(name, value, exact, fd, exact * value / bnd.speed))
-    return bnd.speed, out
+    return Sensitivities(out, bnd.speed, closed_loop)
 
 
 @dataclass(frozen=True)
@@ -483,12 +410,10 @@ def worst_case(
             base.replace(**dict(zip(names, values.tolist()))), model.order, assembly=model.assembly
         )
         try:
-            speed, sens = sensitivities(
-                trial, names, closed_loop=closed_loop, speed_range=speed_range, check=False
-            )
+            sens = sensitivities(trial, names, closed_loop=closed_loop, speed_range=speed_range, check=False)
         except ParameterError:
             return speed_range[1], np.zeros_like(x)
-        return speed, np.array([s.exact for s in sens]) * (hi - lo)
+        return sens.speed, np.array([s.exact for s in sens]) * (hi - lo)
 
     start = np.array([(u.nominal - a) / (b - a) for u, a, b in zip(uncertain, lo, hi)])
     nominal, gradient = speed_and_gradient(start)
@@ -517,3 +442,103 @@ def worst_case(
         tuple(n for n, a in zip(names, active) if not a),
         float(nominal),
     )
+
+
+@dataclass(frozen=True, eq=False)
+class Robustness:
+    """The flutter speed under uncertainty: its distribution, and per loop its sensitivities and worst
+    case at the nominal point (`robustness`).
+
+    Attributes
+    ----------
+    flutter : RobustFlutter
+    sensitivities : dict of str to Sensitivities or str
+        Per loop (``"open"``, ``"closed"``): the sensitivities, or why there are none (no crossing).
+    worst_cases : dict of str to WorstCase or str
+        Per loop: the worst case in the box, or why there is none.
+    parameters : Parameters
+    """
+
+    flutter: RobustFlutter
+    sensitivities: dict
+    worst_cases: dict
+    parameters: Parameters
+
+    def to_dict(self) -> dict:
+        """`RobustFlutter.to_dict` with ``sensitivities`` and ``worst_case`` per loop (or ``error``),
+        ``parameters`` and ``assumed``."""
+        p = self.parameters
+
+        def data(item) -> dict:
+            return {"error": item} if isinstance(item, str) else item.to_dict()
+
+        return self.flutter.to_dict() | {
+            "sensitivities": {loop: data(s) for loop, s in self.sensitivities.items()},
+            "worst_case": {loop: data(w) for loop, w in self.worst_cases.items()},
+            "parameters": p.values(),
+            "assumed": sorted(p.assumed),
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The statistics of the distribution (`RobustFlutter.summary`)."""
+        return self.flutter.summary()
+
+    def sensitivity_frame(self) -> pd.DataFrame:
+        """One row per loop with a crossing and parameter: `Sensitivities.to_pandas` with ``loop``,
+        ``nominal_speed`` and ``worst_case_speed`` (m/s)."""
+        frames = [
+            sens.to_pandas().assign(
+                loop=loop, nominal_speed=sens.speed, worst_case_speed=self.worst_cases[loop].speed
+            )
+            for loop, sens in self.sensitivities.items()
+            if not isinstance(sens, str)
+        ]
+        return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+    def plot(self, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+        """The distribution (`RobustFlutter.plot`)."""
+        return self.flutter.plot(ax, title=title)
+
+    def _repr_html_(self) -> str:
+        return self.to_pandas()._repr_html_()
+
+
+def robustness(
+    parameters: Parameters,
+    uncertain: tuple[Uncertain, ...],
+    *,
+    samples: int = 256,
+    replicates: int = 8,
+    order: int = 8,
+    speed_range: tuple[float, float] | None = None,
+    closed_loop: bool = True,
+    executor: ExecutorSpec = None,
+    seed: int = 0,
+    progress: bool = False,
+) -> Robustness:
+    """`robust_flutter`, and at the nominal point the `sensitivities` and the `worst_case` of the open
+    loop (and the closed loop with `closed_loop`) in the same speed range (m/s)."""
+    speed_range = speed_range or parameters.default_speed_range()
+    flutter = robust_flutter(
+        parameters,
+        uncertain,
+        samples=samples,
+        replicates=replicates,
+        order=order,
+        speed_range=speed_range,
+        closed_loop=closed_loop,
+        executor=executor,
+        seed=seed,
+        progress=progress,
+    )
+    model = Model.build(parameters, order)
+    names = [u.name for u in uncertain]
+    sens, worst = {}, {}
+    for loop in (False, True) if closed_loop else (False,):
+        key = "closed" if loop else "open"
+        try:
+            sens[key] = sensitivities(model, names, closed_loop=loop, speed_range=speed_range)
+            worst[key] = worst_case(model, uncertain, closed_loop=loop, speed_range=speed_range)
+        except ParameterError as exc:
+            sens[key] = worst[key] = str(exc)
+    return Robustness(flutter, sens, worst, parameters)

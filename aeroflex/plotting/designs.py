@@ -10,7 +10,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["spillover_plot"]
+__all__ = ["spillover_plot", "sensitivity_plot", "robust_flutter_plot"]
 
 
 def spillover_plot(items: Sequence, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
@@ -38,3 +38,48 @@ def spillover_plot(items: Sequence, ax: plt.Axes | None = None, *, title: str | 
     ax.grid(True, axis="x", alpha=0.3)
     legend = ax.legend(fontsize=8)
     return control_plot([[opened, closed]], [ax], legend)
+
+
+def sensitivity_plot(items: Sequence, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+    """The relative sensitivity ``p / U_F · dU_F/dp`` of the flutter speed to each parameter, as bars.
+
+    Parameters
+    ----------
+    items : Sensitivities
+        Or a sequence of objects with ``name`` and ``relative``, with ``speed`` (m/s) and ``closed_loop``.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 0.5 * len(items) + 2))
+    rows = np.arange(len(items))
+    bars = ax.barh(rows, [s.relative for s in items], color="tab:blue")
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set_yticks(rows, [s.name for s in items])
+    loop = "closed loop" if items.closed_loop else "open loop"
+    ax.set(
+        xlabel="% change of the flutter speed per % of the parameter",
+        title=title or f"Sensitivity of U_F = {items.speed:.4g} m/s, {loop}",
+    )
+    ax.grid(True, axis="x", alpha=0.3)
+    return control_plot([[bars]], [ax])
+
+
+def robust_flutter_plot(data, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+    """Histograms of the first crossing speed of the samples, open and closed loop.
+
+    Parameters
+    ----------
+    data : RobustFlutter
+        Or anything with ``open_loop`` and ``closed_loop`` (m/s; inf: no crossing, NaN: not computed or
+        an invalid set) and ``uncertain`` (each with ``name``).
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    lines = []
+    for loop, speeds in (("open loop", data.open_loop), ("closed loop", data.closed_loop)):
+        finite = speeds[np.isfinite(speeds)].ravel()
+        if finite.size:
+            lines.append(ax.hist(finite, bins=20, alpha=0.6, label=loop)[2])
+    names = ", ".join(u.name for u in data.uncertain)
+    ax.set(xlabel="first crossing speed (m/s)", ylabel="samples", title=title or f"Uncertain {names}")
+    legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)
