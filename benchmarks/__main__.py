@@ -23,8 +23,8 @@ from aeroflex.analysis.flutter import flutter_boundary
 from aeroflex.analysis.pk import pk_flutter
 from aeroflex.analysis.spectrum import relative_mismatch
 from aeroflex.analysis.sweep import abscissa_map
-from aeroflex.certify.certificate import optimise
 from aeroflex.certify.lyapunov import computed_certificate, least_K
+from aeroflex.certify.paper import optimise
 from aeroflex.design.robust import robust_flutter
 from aeroflex.design.uncertainty import DEFAULT_UNCERTAINTY, uncertainty_from
 from aeroflex.loads.discrete import gust_history, tuned_gust

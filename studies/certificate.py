@@ -12,14 +12,9 @@ import pandas as pd
 from aeroflex import Model
 from aeroflex.analysis.simulate import static_state
 from aeroflex.analysis.spectrum import spectral_abscissa
-from aeroflex.certify.certificate import (
-    CertificateError,
-    against_spectrum,
-    compare,
-    optimise,
-    trajectory_check,
-)
+from aeroflex.certify.comparison import against_spectrum, compare, trajectory_check
 from aeroflex.certify.lyapunov import computed_certificate, front
+from aeroflex.certify.paper import CertificateError, optimise
 from aeroflex.reporting.page import Page
 from aeroflex.studies.simulation import TIP_FORCE, TIP_MOMENT
 

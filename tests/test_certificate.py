@@ -11,15 +11,8 @@ from hypothesis import strategies as st
 
 from aeroflex import Model, spectrum_of
 from aeroflex.analysis.simulate import response
-from aeroflex.certify.certificate import (
-    CertificateError,
-    against_spectrum,
-    certified_speed,
-    constants,
-    evaluate,
-    optimise,
-    trajectory_check,
-)
+from aeroflex.certify.comparison import against_spectrum, trajectory_check
+from aeroflex.certify.paper import CertificateError, certified_speed, constants, evaluate, optimise
 from aeroflex.parameters import Parameters
 
 PI = math.pi

@@ -264,7 +264,7 @@ def test_certify_refuses_without_store(capsys):
     assert main(["certify", "--preset", "goland", "--set", "aerodynamics=quasi-steady"]) == 2
     assert "the paper's certificate needs m_s > 0" in capsys.readouterr().err
     assert main(["certify", "--eps1", "0.001"]) == 2
-    assert "--eps1 and --eps2 go together" in capsys.readouterr().err
+    assert "--eps1 = 0.001, --eps2 = None: give both or neither" in capsys.readouterr().err
 
 
 def test_report_command_writes_one_study(tmp_path, capsys):

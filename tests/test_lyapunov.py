@@ -10,7 +10,6 @@ import pytest
 from aeroflex import Model
 from aeroflex.analysis.simulate import response, static_state
 from aeroflex.analysis.spectrum import spectral_abscissa
-from aeroflex.certify.certificate import optimise
 from aeroflex.certify.lyapunov import (
     best_rate,
     computed_certificate,
@@ -20,6 +19,7 @@ from aeroflex.certify.lyapunov import (
     lyapunov_certificate,
     numerical_abscissa,
 )
+from aeroflex.certify.paper import optimise
 from aeroflex.cli import main
 
 
@@ -113,7 +113,7 @@ def test_cheap_certificate_is_valid(paper):
 
 def test_constant_without_computed_is_refused(capsys):
     assert main(["certify", "--K", "2"]) == 2
-    assert "--K applies to --computed only" in capsys.readouterr().err
+    assert "--K = 2: applies to the computed certificate only" in capsys.readouterr().err
 
 
 @pytest.mark.slow

@@ -13,7 +13,7 @@ from aeroflex import Model, ParameterError
 from aeroflex.analysis.flutter import boundary_table
 from aeroflex.analysis.margins import margins_table
 from aeroflex.analysis.sweep import abscissa_map
-from aeroflex.certify.certificate import against_spectrum
+from aeroflex.certify.comparison import against_spectrum
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,7 @@ import argparse
 import contextlib
 import importlib
 import os
+import re
 import signal
 import sys
 import threading
@@ -131,12 +132,15 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _as_option(message: str, args: argparse.Namespace) -> str:
-    """A library message that names a keyword the command line spells as an option (``samples = 10: …``)
-    names the option (``--samples = 10: …``)."""
-    name, sep, _ = message.partition(" = ")
-    if sep and name.isidentifier() and name in vars(args) and name not in ("command", "run"):
-        return f"--{name.replace('_', '-')} = {message[len(name) + 3 :]}"
-    return message
+    """A library message names the keywords the command line spells as options by their options
+    (``samples = 10: …`` becomes ``--samples = 10: …``)."""
+    options = set(vars(args)) - {"command", "run"}
+
+    def option(match: re.Match) -> str:
+        name = match.group(1)
+        return f"--{name.replace('_', '-')} = " if name in options else match.group(0)
+
+    return re.sub(r"(?<![\w.\-])([A-Za-z_]\w*) = ", option, message)
 
 
 def _fail(command: str, message: str) -> int:

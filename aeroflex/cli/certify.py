@@ -6,7 +6,6 @@ import argparse
 import math
 
 from .options import (
-    CLIError,
     airspeed_from,
     at_least,
     interval,
@@ -19,37 +18,23 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    from ..certify.certificate import compare
+    from ..certify.comparison import certify
 
     params = parameters_from(args)
-    if (args.eps1 is None) != (args.eps2 is None):
-        raise CLIError("--eps1 and --eps2 go together")
-    if args.K is not None and not args.computed:
-        raise CLIError("--K applies to --computed only")
-    result = compare(
+    found = certify(
         model_from(args, params),
         airspeed=airspeed_from(args, params),
         eps1=args.eps1,
         eps2=args.eps2,
         free_eps=args.free_eps,
         speed_range=args.speed_range,
+        computed=args.computed,
+        K=args.K,
         progress=not args.quiet,
     )
-    computed = None
-    if args.computed:
-        from ..certify.lyapunov import computed_certificate
-
-        K = result.certificate.K_E if args.K is None else args.K
-        if not math.isfinite(K):
-            raise CLIError("--computed: the paper's K_E is infinite here; give --K K")
-        computed = computed_certificate(
-            model_from(args, params),
-            K,
-            airspeed=airspeed_from(args, params),
-            speed_range=result.flutter.speed_range,
-        )
+    result, computed = found.comparison, found.computed
     if args.json:
-        print_json(result.to_dict() | (computed.to_dict() if computed else {}))
+        print_json(found.to_dict())
         return
     cert, const = result.certificate, result.certificate.constants
     verdict = "holds" if cert.holds else f"fails ({', '.join(cert.failed)})"

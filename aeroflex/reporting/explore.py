@@ -17,7 +17,7 @@ from matplotlib.widgets import Button, Slider
 from ..analysis.flutter import flutter_boundary
 from ..analysis.locus import gain_locus
 from ..analysis.spectrum import kelvin_voigt_cutoff, spectrum_of
-from ..certify.certificate import CertificateError, optimise
+from ..certify.paper import CertificateError, optimise
 from ..model import DEFAULT_ORDER, Model
 from ..parameters import SPEED_RANGE_FACTOR, Parameters, write_toml
 
