@@ -244,3 +244,11 @@ def test_every_table_result_follows_the_result_protocol():
     assert len(tables) >= 12
     spec = spectrum_of(Model.build(preset("paper"), 3))
     assert spec.to_pandas().equals(spec.to_frame()) and "<table" in spec._repr_html_()
+
+
+def test_the_command_line_is_small_functions():
+    """Each function of `aeroflex.cli` fits on a screen (at most 50 lines): the CLI parses and prints."""
+    for path in sorted((ROOT / "aeroflex" / "cli").glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef):
+                assert node.end_lineno - node.lineno < 50, f"{path.name}: {node.name}"

@@ -32,10 +32,18 @@ def run(args: argparse.Namespace) -> None:
         K=args.K,
         progress=not args.quiet,
     )
-    result, computed = found.comparison, found.computed
     if args.json:
         print_json(found.to_dict())
         return
+    _print_comparison(found.comparison)
+    if found.computed is not None:
+        _print_computed(found.computed, found.comparison.flutter.speed_range)
+    if found.comparison.certificate.absolute_values_used:
+        print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
+    print(f"note: {params.note()}")
+
+
+def _print_comparison(result) -> None:
     cert, const = result.certificate, result.certificate.constants
     verdict = "holds" if cert.holds else f"fails ({', '.join(cert.failed)})"
     print(
@@ -59,22 +67,20 @@ def run(args: argparse.Namespace) -> None:
     print(
         f"  certified speed {result.certified_speed:.6g} m/s; closed-loop flutter speed in {lo:g}..{hi:g} m/s: {flutter_text}"
     )
-    if computed is not None:
-        if computed.spectral_energy_rate <= 0:
-            print(
-                "  best quadratic certificate: none, the model is not asymptotically stable at this airspeed"
-            )
-        else:
-            print(
-                f"  best quadratic certificate at K = {computed.K:.6g}: Lambda = {computed.rate:.6g} 1/s "
-                f"(front converged at N = {computed.order}); numerical abscissa {computed.numerical_abscissa:.3g} 1/s"
-            )
-        speed = computed.certified_speed
-        shown = f"beyond {lo:g}..{hi:g} m/s" if math.isinf(speed) else f"{speed:.6g} m/s"
-        print(f"  computed certified speed at K = {computed.K:.6g}: {shown}")
-    if cert.absolute_values_used:
-        print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
-    print(f"note: {params.note()}")
+
+
+def _print_computed(computed, speed_range: tuple[float, float]) -> None:
+    lo, hi = speed_range
+    if computed.spectral_energy_rate <= 0:
+        print("  best quadratic certificate: none, the model is not asymptotically stable at this airspeed")
+    else:
+        print(
+            f"  best quadratic certificate at K = {computed.K:.6g}: Lambda = {computed.rate:.6g} 1/s "
+            f"(front converged at N = {computed.order}); numerical abscissa {computed.numerical_abscissa:.3g} 1/s"
+        )
+    speed = computed.certified_speed
+    shown = f"beyond {lo:g}..{hi:g} m/s" if math.isinf(speed) else f"{speed:.6g} m/s"
+    print(f"  computed certified speed at K = {computed.K:.6g}: {shown}")
 
 
 def add_parser(sub) -> None:

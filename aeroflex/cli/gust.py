@@ -65,6 +65,18 @@ def add_parser(sub) -> None:
         default="tuned",
         help="sharp-edged, 1-cosine, tuned 1-cosine search (default) or continuous turbulence",
     )
+    _add_gust_options(p)
+    _add_history_options(p)
+    p.add_argument("--spectrum", choices=TURBULENCE_SPECTRA, help="turbulence spectrum (default von-karman)")
+    p.add_argument(
+        "--exact-aerodynamics",
+        action="store_true",
+        help="turbulence: integrate with Theodorsen's C(k) and Sears' function instead of the lag states",
+    )
+
+
+def _add_gust_options(p: argparse.ArgumentParser) -> None:
+    """The gust definition: gradient, size, altitude and flight profile factor."""
     p.add_argument(
         "--gradient",
         type=number_in("--gradient", *GRADIENT_RANGE, "m"),
@@ -91,6 +103,10 @@ def add_parser(sub) -> None:
         metavar="F_g",
         help="flight profile alleviation factor F_g, (0, 1] (default 1)",
     )
+
+
+def _add_history_options(p: argparse.ArgumentParser) -> None:
+    """The time grid of the histories."""
     p.add_argument(
         "--duration",
         type=number_in("--duration", 1e-6, 1e6, "s"),
@@ -102,10 +118,4 @@ def add_parser(sub) -> None:
         type=number_in("--time-step", 1e-9, 1e3, "s"),
         metavar="DT",
         help="sample interval, s (default from the modes and the gust)",
-    )
-    p.add_argument("--spectrum", choices=TURBULENCE_SPECTRA, help="turbulence spectrum (default von-karman)")
-    p.add_argument(
-        "--exact-aerodynamics",
-        action="store_true",
-        help="turbulence: integrate with Theodorsen's C(k) and Sears' function instead of the lag states",
     )
