@@ -6,6 +6,7 @@ succeeded, so an interrupted or failed run leaves the last complete report in pl
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import shutil
 import tempfile
@@ -15,6 +16,7 @@ from pathlib import Path
 from . import __version__
 from .core.errors import ParameterError
 from .core.io import folder_mode, write_text
+from .core.limits import check_integer
 from .core.progress import progress_bar
 from .reporting.page import Page, ReportConfig
 from .studies import STUDIES
@@ -82,6 +84,7 @@ def run_report(
     *,
     only: Sequence[str] | None = None,
     progress: bool = True,
+    workers: int | None = None,
 ) -> Path:
     """Run the studies and write the report folder `out` atomically.
 
@@ -95,36 +98,77 @@ def run_report(
         are kept.
     progress : bool
         Show a progress bar on a terminal.
+    workers : int, optional
+        Processes that run studies side by side (default one per core, at most one per study); with 1
+        the studies run in this process. Each study writes only its own files, so the pages do not
+        depend on how many run at once.
 
     Returns
     -------
     Path of the report folder.
     """
-
     out = check_report_folder(out)
     names = list(only or STUDIES)
     for name in names:
         if name not in STUDIES:
             raise ParameterError(f"study = {name!r}: known studies: {', '.join(STUDIES)}")
+    count = (os.cpu_count() or 1) if workers is None else check_integer("workers", workers)
+    workers = min(count, len(names))
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     os.chmod(staging, folder_mode())
     try:
         if only and out.exists():
             shutil.copytree(out, staging, dirs_exist_ok=True)
-        for name in progress_bar(names, "report", progress):
+        for name in names:
             for old in staging.glob(f"{name}_*"):
                 old.unlink()
-            study = STUDIES[name]
-            page = Page(name, study.TITLE, staging, config)
-            study.run(page)
-            page.write()
+        jobs = [(name, staging, config) for name in sorted(names, key=_slowest_first)]
+        if workers == 1:
+            for job in progress_bar(jobs, "report", progress):
+                _run_study(job)
+        else:
+            _run_in_processes(jobs, workers, progress)
         _index(staging, config)
         _swap(staging, out)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return out
+
+
+def _slowest_first(name: str) -> int:
+    """Position of a study in `SLOWEST`, the others after them in page order."""
+    return SLOWEST.index(name) if name in SLOWEST else len(SLOWEST)
+
+
+SLOWEST = ("certificate", "synthesis", "unsteady", "margins", "gusts")
+"""The studies that take longest, started first so that the workers finish together."""
+
+
+def _run_study(job: tuple[str, Path, ReportConfig]) -> str:
+    """Run one study into the staging folder and write its page; returns its name."""
+    name, folder, config = job
+    study = STUDIES[name]
+    page = Page(name, study.TITLE, folder, config)
+    study.run(page)
+    page.write()
+    return name
+
+
+def _run_in_processes(jobs: list, workers: int, progress: bool) -> None:
+    """The studies on a pool of fresh processes (spawned: nothing of this process's state is shared);
+    the pool is terminated if a study fails or the run is interrupted."""
+    pool = multiprocessing.get_context("spawn").Pool(workers)
+    try:
+        for _ in progress_bar(pool.imap_unordered(_run_study, jobs), "report", progress, total=len(jobs)):
+            pass
+    except BaseException:
+        pool.terminate()
+        raise
+    finally:
+        pool.close()
+        pool.join()
 
 
 def _swap(staging: Path, out: Path) -> None:

@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from aeroflex import Model, __version__, load_toml, spectrum_of
+from aeroflex import Model, ParameterError, __version__, load_toml, spectrum_of
 from aeroflex.cli import main
 from aeroflex.report import run_report
 from aeroflex.reporting.page import ReportConfig
@@ -30,7 +30,7 @@ def quick_report(tmp_path_factory, paper):
 @pytest.fixture
 def small_report(tmp_path, paper):
     out = tmp_path / "reports"
-    run_report(ReportConfig(paper, 4, quick=True), out, only=SMALL, progress=False)
+    run_report(ReportConfig(paper, 4, quick=True), out, only=SMALL, progress=False, workers=1)
     return out
 
 
@@ -72,10 +72,28 @@ def test_interrupted_report_leaves_the_previous_one(small_report, paper, monkeyp
 
     monkeypatch.setattr("aeroflex.studies.margins.run", boom)
     with pytest.raises(RuntimeError, match="injected failure"):
-        run_report(ReportConfig(paper, 4, quick=True), small_report, only=SMALL, progress=False)
+        run_report(ReportConfig(paper, 4, quick=True), small_report, only=SMALL, progress=False, workers=1)
     after = {p.name: p.read_bytes() for p in small_report.iterdir()}
     assert after == before
     assert [p.name for p in small_report.parent.iterdir()] == ["reports"]  # no staging folder left
+
+
+@pytest.mark.slow
+def test_studies_side_by_side_write_the_pages_of_one_process(small_report, paper, tmp_path):
+    """Two worker processes give the same files, byte for byte, as the studies run one after another."""
+    parallel = tmp_path / "parallel"
+    run_report(ReportConfig(paper, 4, quick=True), parallel, only=SMALL, progress=False, workers=2)
+    files = sorted(p.name for p in small_report.iterdir())
+    assert files == sorted(p.name for p in parallel.iterdir())
+    for name in files:
+        assert (parallel / name).read_bytes() == (small_report / name).read_bytes(), name
+
+
+def test_workers_are_a_positive_integer_checked_before_the_work(small_report, paper):
+    before = {p.name: p.read_bytes() for p in small_report.iterdir()}
+    with pytest.raises(ParameterError, match="workers = 0"):
+        run_report(ReportConfig(paper, 4, quick=True), small_report, only=SMALL, progress=False, workers=0)
+    assert {p.name: p.read_bytes() for p in small_report.iterdir()} == before
 
 
 def test_only_one_study_keeps_the_other_pages(small_report, paper):
