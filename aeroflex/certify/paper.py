@@ -477,7 +477,8 @@ def _optimise(
     e1 = p.controller.eps1 if eps1 is None else eps1
     e2 = p.controller.eps2 if eps2 is None else eps2
 
-    def unpack(z: np.ndarray) -> tuple[np.ndarray, float, float]:
+    def unpack(z: np.ndarray) -> tuple[list[float], float, float]:
+        z = z.tolist()  # Python floats: the same IEEE arithmetic as NumPy scalars, three times faster
         r = [10.0 ** min(max(v, -12.0), 12.0) for v in z[:8]]
         if not free_eps:
             return r, e1, e2
