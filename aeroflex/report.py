@@ -6,11 +6,12 @@ succeeded, so an interrupted or failed run leaves the last complete report in pl
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from . import __version__
@@ -156,10 +157,31 @@ def _run_study(job: tuple[str, Path, ReportConfig]) -> str:
     return name
 
 
+THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+"""The environment that sets the threads of the linear algebra libraries."""
+
+
+@contextlib.contextmanager
+def _single_threaded_children() -> Iterator[None]:
+    """Processes started in the block run their linear algebra on one thread: the studies already keep
+    every core busy, and threads that wait for each other across processes only cost time."""
+    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
+    os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
 def _run_in_processes(jobs: list, workers: int, progress: bool) -> None:
     """The studies on a pool of fresh processes (spawned: nothing of this process's state is shared);
     the pool is terminated if a study fails or the run is interrupted."""
-    pool = multiprocessing.get_context("spawn").Pool(workers)
+    with _single_threaded_children():
+        pool = multiprocessing.get_context("spawn").Pool(workers)
     try:
         for _ in progress_bar(pool.imap_unordered(_run_study, jobs), "report", progress, total=len(jobs)):
             pass

@@ -20,18 +20,25 @@ from aeroflex.studies.simulation import TIP_FORCE, TIP_MOMENT
 
 TITLE = "The paper's Lyapunov certificate against the spectrum"
 
+SEARCH = dict(restarts=3, speed_restarts=3, speed_rtol=1e-4)
+"""Nelder–Mead restarts of the certificates and of each feasibility search, and the bisection of the
+certified speed."""
+QUICK_SEARCH = dict(restarts=1, speed_restarts=1, speed_rtol=1e-2)
+"""The same for the quick configuration, a first look."""
+
 
 def run(page: Page) -> None:
     cfg = page.config
     p = cfg.parameters
     model = Model.build(p, cfg.order)
+    search = QUICK_SEARCH if cfg.quick else SEARCH
     try:
-        paper = compare(model, speed_restarts=3)
+        paper = compare(model, **search | {"restarts": 6 if not cfg.quick else 2})
     except CertificateError as exc:
         page.text(f"The certificate does not apply to this parameter set: {exc}.")
         return
     free = None if cfg.quick else compare(model, free_eps=True, restarts=3, speed_restarts=3)
-    free_cert = free.certificate if free else optimise(p, free_eps=True, restarts=3)
+    free_cert = free.certificate if free else optimise(p, free_eps=True, restarts=search["restarts"])
     rows = []
     for label, cert, comparison in (
         ("paper's ε", paper.certificate, paper),
@@ -77,13 +84,13 @@ def run(page: Page) -> None:
         "Multipliers of the paper's-ε certificate",
     )
     u_ref = p.aero.U_ref
-    airspeeds = u_ref * np.array([0.5, 1.0] if cfg.quick else [0.5, 1.0, 1.5])
+    airspeeds = u_ref * np.array([1.0] if cfg.quick else [0.5, 1.0, 1.5])
     k1 = p.controller.k1 * np.array([0.2, 1.0, 5.0])
     k2 = p.controller.k2 * np.array([0.2, 1.0, 5.0])
-    table = against_spectrum(model, k1, k2, airspeeds)
+    table = against_spectrum(model, k1, k2, airspeeds, restarts=2 if cfg.quick else 6)
     page.table(table, "gains", "Λ does not depend on the gains, the spectrum does")
-    u = u_ref * np.linspace(0.0, 1.6, 5 if cfg.quick else 9)
-    lam = [optimise(p, airspeed=speed, restarts=3).rate for speed in u]
+    u = u_ref * np.linspace(0.0, 1.6, 3 if cfg.quick else 9)
+    lam = [optimise(p, airspeed=speed, restarts=search["restarts"]).rate for speed in u]
     decay = -2 * spectral_abscissa(model.state_matrix(u))
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogy(u, decay, "o-", label="−2 s(A_N): true energy decay rate")
@@ -117,7 +124,12 @@ def run(page: Page) -> None:
         "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed"
         + (" (ε free: not computed in the quick configuration)" if cfg.quick else ""),
     )
-    _computed(page, model, paper)
+    if cfg.quick:
+        page.text(
+            "The best quadratic certificate (a semidefinite program per rate) is not computed in the quick configuration."
+        )
+    else:
+        _computed(page, model, paper)
 
 
 def _computed(page: Page, model: Model, paper) -> None:

@@ -44,7 +44,7 @@ def run(page: Page) -> None:
     _comparison(page, params, cfg.order)
     _spillover_by_modes(page, params, cfg.order, 3 if cfg.quick else 5)
     _scheduling(page, cfg.order, cfg.quick)
-    _robust(page, cfg.order, 32 if cfg.quick else 128)
+    _robust(page, cfg.order, 16 if cfg.quick else 128)
 
 
 def _comparison(page: Page, params, order: int) -> None:
@@ -96,7 +96,7 @@ def _goland() -> object:
 def _scheduling(page: Page, order: int, quick: bool) -> None:
     params = _goland()
     model = Model.build(params, order)
-    grid = np.linspace(25.0, 375.0, 8 if quick else 15)
+    grid = np.linspace(25.0, 375.0, 5 if quick else 15)
     schedules = [fixed_schedule(model), pd_schedule(model, grid), lqr_schedule(model, grid)]
     fine = np.linspace(*GOLAND_RANGE, 60 if quick else 140)
     envelope = envelope_table(model, schedules, fine)

@@ -185,14 +185,20 @@ def _mode_shape(page: Page, model: Model, pk) -> None:
     ax.legend(fontsize=8, loc="upper left")
 
     def frame(i):
-        phase = np.exp(2j * np.pi * i / 40)
+        phase = np.exp(2j * np.pi * i / frames)
         displacement, pitch = (w * phase).real, (t * phase).real
         lead.set_data(y, displacement + leading * pitch)
         trail.set_data(y, displacement - trailing * pitch)
         axis.set_data(y, displacement)
         return lead, trail, axis
 
-    page.animation(FuncAnimation(fig, frame, frames=40, blit=True), "mode", "The flutter mode in motion")
+    frames = 10 if page.config.quick else 40
+    page.animation(
+        FuncAnimation(fig, frame, frames=frames, blit=True),
+        "mode",
+        "The flutter mode in motion",
+        fps=frames // 2,
+    )
 
 
 def _suppression(page: Page, model: Model, quick: bool) -> None:

@@ -29,10 +29,12 @@ from .paper import (
 __all__ = ["against_spectrum", "trajectory_check", "Comparison", "compare", "Certification", "certify"]
 
 
-def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, airspeed: float) -> list[dict]:
+def _rows_at_speed(
+    model: Model, k1: np.ndarray, k2: np.ndarray, restarts: int, airspeed: float
+) -> list[dict]:
     """Rows of `against_spectrum` at one airspeed, m/s."""
     p = model.parameters
-    rate = optimise(p, airspeed=airspeed).rate
+    rate = optimise(p, airspeed=airspeed, restarts=restarts).rate
     g1, g2 = np.meshgrid(k1, k2, indexing="ij")
     abscissa = spectral_abscissa(model.state_matrix(airspeed, k1=g1, k2=g2))
     return [
@@ -50,16 +52,19 @@ def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, airspeed: float
     ]
 
 
-def against_spectrum(model: Model, k1, k2, airspeeds, *, executor: ExecutorSpec = None) -> pd.DataFrame:
+def against_spectrum(
+    model: Model, k1, k2, airspeeds, *, restarts: int = 6, executor: ExecutorSpec = None
+) -> pd.DataFrame:
     """Certified rate Λ beside the true energy decay rate −2·s(A_N) over gains and airspeeds (m/s).
 
     Λ is optimised once per airspeed (it does not involve k1, k2); the spectrum is computed for
-    every (k1, k2, U). The airspeeds run on `executor` if given. Returns a DataFrame with columns
+    every (k1, k2, U), with `restarts` Nelder–Mead starts of each optimisation. The airspeeds run on
+    `executor` if given. Returns a DataFrame with columns
     ``k1``, ``k2``, ``airspeed`` (m/s), ``speed_ratio``, ``rate`` (Λ, 1/s, NaN where not certified),
     ``spectral_abscissa``, ``spectral_energy_rate`` (−2 s, 1/s) and ``conservatism`` (their ratio).
     """
     speeds = [float(u) for u in np.atleast_1d(airspeeds)]
-    work = partial(_rows_at_speed, model, np.atleast_1d(k1), np.atleast_1d(k2))
+    work = partial(_rows_at_speed, model, np.atleast_1d(k1), np.atleast_1d(k2), restarts)
     return pd.DataFrame([row for rows in map_points(work, speeds, executor=executor) for row in rows])
 
 
@@ -185,6 +190,7 @@ def compare(
     speed_range: tuple[float, float] | None = None,
     restarts: int = 6,
     speed_restarts: int = 4,
+    speed_rtol: float = 1e-4,
     progress: bool = False,
 ) -> Comparison:
     """The best certificate at an airspeed (m/s) beside the model's decay rate, the certified speed
@@ -192,7 +198,7 @@ def compare(
 
     ε is the parameter set's, or `eps1`, `eps2` given together, or free within its bounds.
     `restarts` and `speed_restarts` are the Nelder–Mead restarts of the certificate and of each
-    feasibility search of the certified speed.
+    feasibility search of the certified speed, which is bisected to `speed_rtol` relative.
     """
     if (eps1 is None) != (eps2 is None):
         raise ParameterError(f"eps1 = {eps1!r}, eps2 = {eps2!r}: give both or neither")
@@ -201,7 +207,13 @@ def compare(
     controller = dataclasses.replace(p.controller, eps1=cert.eps1, eps2=cert.eps2)
     abscissa = float(spectral_abscissa(model.state_matrix(airspeed, controller=controller)))
     speed = certified_speed(
-        p, free_eps=free_eps, eps1=eps1, eps2=eps2, restarts=speed_restarts, progress=progress
+        p,
+        free_eps=free_eps,
+        eps1=eps1,
+        eps2=eps2,
+        rtol=speed_rtol,
+        restarts=speed_restarts,
+        progress=progress,
     )
     flutter = flutter_boundary(model, speed_range, controller=controller)
     return Comparison(cert, abscissa, speed, flutter, p)
