@@ -232,7 +232,9 @@ def gust_cost() -> dict:
     start = time.perf_counter()
     while error > 0.01 and records < 256:
         records = max(2 * records, 8)
-        _, outputs = turbulence_record(model, airspeed=120.0, duration=600.0, time_step=0.02, records=records)
+        outputs = turbulence_record(
+            model, airspeed=120.0, duration=600.0, time_step=0.02, records=records
+        ).outputs
         error = abs(outputs[:, 0, 3000:].std() / target - 1)
     simulation_s = time.perf_counter() - start
     return {

@@ -152,20 +152,11 @@ def _computed(page: Page, model: Model, paper) -> None:
     page.table(
         table, "front", f"The (Λ, K) front at N = {n} and 2N = {2 * n}, with the Lyapunov-equation bound"
     )
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(table["rate"], table["K"], "o-", label=f"best quadratic certificate, N = {n}")
+    plot = result.plot(point=(cert.rate, cert.K_E))
+    ax = plot.axes[0, 0]
     ax.plot(fine["rate"], fine["K"], "x--", label=f"best quadratic certificate, N = {2 * n}")
-    ax.plot(table["target_rate"], table["lyapunov_K"], "s:", label="Lyapunov-equation bound (no SDP)")
-    ax.plot([cert.rate], [cert.K_E], "r*", ms=12, label="the paper's certificate (Λ, K_E)")
-    ax.axvline(result.spectral_energy_rate, color="grey", ls="--", label="spectral limit −2 s(A)")
-    ax.set(
-        xlabel="rate Λ (1/s)",
-        ylabel="constant K",
-        yscale="log",
-        title="What a quadratic certificate can give",
-    )
-    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
+    fig = plot.figure
     page.figure(fig, "front", "The (Λ, K) front against the paper's point and the spectral limit")
     page.table(
         pd.DataFrame(

@@ -14,8 +14,9 @@ from aeroflex import Model, preset
 from aeroflex.aero.theodorsen import JONES, fit_lags, theodorsen
 from aeroflex.analysis.flutter import boundary_table, flutter_boundary
 from aeroflex.analysis.locus import airspeed_locus
-from aeroflex.analysis.pk import k_flutter, modal_aerodynamics, pk_flutter, pk_sweep
+from aeroflex.analysis.pk import k_flutter, pk_flutter
 from aeroflex.analysis.simulate import peak_effort, static_state
+from aeroflex.plotting.flutter import vgf_lines
 from aeroflex.reporting.page import Page
 
 TITLE = "Unsteady aerodynamics: the Goland wing"
@@ -101,35 +102,27 @@ def _flutter_methods(page: Page, model: Model, quick: bool):
         "flutter",
         f"Flutter speed of the Goland wing by each method (divergence: {pk.divergence:.6g} m/s)",
     )
-    grid = np.linspace(5.0, SPEED_RANGE[1], 30 if quick else 60)
-    roots, _, _ = pk_sweep(model, grid, modes=4)
-    locus = airspeed_locus(model, (grid[0], grid[-1]), closed_loop=False, points=21 if quick else 41)
-    fig, (ax_g, ax_f) = plt.subplots(1, 2, figsize=(13, 4.5))
-    labels = modal_aerodynamics(model).labels
-    for j in range(4):
-        (line,) = ax_g.plot(grid, 2 * roots[:, j].real / roots[:, j].imag, "-", label=f"p-k: {labels[j]}")
-        ax_f.plot(grid, roots[:, j].imag, "-", color=line.get_color(), label=f"p-k: {labels[j]}")
+    sweep = pk_flutter(model, (5.0, SPEED_RANGE[1]), points=30 if quick else 60)
+    plot = sweep.plot()
+    locus = airspeed_locus(model, (5.0, SPEED_RANGE[1]), closed_loop=False, points=21 if quick else 41)
     start = locus.values[0]
     candidates = np.flatnonzero(start.imag > 0)
     # the branch that starts nearest each of the four lowest in-vacuo frequencies (not the lags)
-    for target in model.frequencies[:4]:
-        b = candidates[np.argmin(np.abs(start[candidates].imag - target))]
-        branch = locus.values[:, b]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ax_g.plot(locus.airspeed, 2 * branch.real / branch.imag, "k:", lw=1.2)
-        ax_f.plot(locus.airspeed, branch.imag, "k:", lw=1.2)
-    ax_g.plot([], [], "k:", label="state space (Jones' lags)")
-    ax_g.axhline(0.0, color="grey", lw=0.8)
-    ax_g.set(xlabel="airspeed U (m/s)", ylabel="damping g = 2 Re p / Im p", title="V-g", ylim=(-0.6, 0.3))
-    ax_f.set(xlabel="airspeed U (m/s)", ylabel="frequency (rad/s)", title="V-f", ylim=(0, None))
-    for ax in (ax_g, ax_f):
-        ax.grid(True, alpha=0.3)
-    ax_g.legend(fontsize=8)
-    fig.tight_layout()
+    branches = [candidates[np.argmin(np.abs(start[candidates].imag - f))] for f in model.frequencies[:4]]
+    vgf_lines(
+        plot.axes[0],
+        locus.airspeed,
+        locus.values[:, branches],
+        ["state space (Jones' lags)", *[None] * 3],
+        color="k",
+        ls=":",
+        lw=1.2,
+    )
+    plot.axes[0, 0].legend(fontsize=8)
     page.figure(
-        fig,
+        plot.figure,
         "vgf",
-        "V-g-f of the four lowest modes: p-k (solid) and the state space with Jones' lags (dotted)",
+        "V-g-f of the four lowest modes: p-k (solid, ★ the flutter point) and the state space with Jones' lags (dotted)",
     )
     return pk
 

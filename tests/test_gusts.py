@@ -149,7 +149,9 @@ def test_lyapunov_rms_against_simulated_turbulence(goland):
     """16 records of 10 minutes of exactly sampled Dryden turbulence reach the Lyapunov RMS to the
     statistical error (about 1 %)."""
     result = turbulence(goland, airspeed=100.0, spectrum="dryden", psd=False)
-    gust, outputs = turbulence_record(goland, airspeed=100.0, duration=600.0, time_step=0.02, records=16)
+    record = turbulence_record(goland, airspeed=100.0, duration=600.0, time_step=0.02, records=16)
+    gust, outputs = record.gust, record.outputs
+    assert record.to_dict()["rms"]["gust_velocity"] == pytest.approx(np.sqrt(np.mean(gust**2)))
     settled = slice(3000, None)  # one minute: the filter's memory is L/U = 7.6 s
     assert gust[:, settled].std() == pytest.approx(1.0, rel=0.03)
     np.testing.assert_allclose(outputs[:, :5, settled].std(axis=(0, 2)), result.a_bar[:5], rtol=0.03)

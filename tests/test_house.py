@@ -9,6 +9,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import aeroflex
@@ -227,23 +228,73 @@ def test_the_command_line_reference_names_every_subcommand_and_option():
                 assert option in ("-h", "--help") or option in text, (name, option)
 
 
-def test_every_table_result_follows_the_result_protocol():
-    """Each result class with a table is an `aeroflex.core.results.Result`: ``to_pandas`` is its table and a
-    notebook shows it; results with only a point define ``to_pandas`` and ``to_dict`` themselves."""
+POINT_RESULTS = {
+    "KFlutter",
+    "WorstCase",
+    "Comparison",
+    "Certification",
+    "Spillover",
+    "Design",
+    "QuadraticCertificate",
+}
+"""Results that are a point or an object, not a picture: they have no ``plot``."""
+
+
+def result_classes() -> dict[str, type]:
+    """Every public class of aeroflex that has a table (``to_frame``, ``to_pandas``) or ``to_dict``."""
     import inspect
 
-    from aeroflex.core.results import Result
-
-    tables = []
+    found = {}
     for name in sorted(all_modules()):
-        module = importlib.import_module(name) if "__" not in name else None
-        for _, cls in inspect.getmembers(module, inspect.isclass) if module else ():
-            if cls.__module__ == module.__name__ and ("to_frame" in vars(cls) or "to_pandas" in vars(cls)):
-                tables.append(cls)
-                assert issubclass(cls, Result) or {"to_pandas", "to_dict"} <= set(vars(cls)), cls
-    assert len(tables) >= 12
+        if "__" in name or ".cli" in name or ".studies" in name:
+            continue
+        module = importlib.import_module(name)
+        for cls_name, cls in inspect.getmembers(module, inspect.isclass):
+            mine = cls.__module__ == module.__name__ and not cls_name.startswith("_")
+            if mine and cls_name != "Result" and {"to_frame", "to_pandas", "to_dict"} & set(dir(cls)):
+                found[cls_name] = cls
+    return found
+
+
+def test_every_result_follows_the_result_protocol():
+    """Each result has ``to_pandas`` (a DataFrame with named columns) and ``to_dict`` (strict JSON), and
+    every result with a picture a ``plot``; a notebook shows the table."""
+    classes = result_classes()
+    assert len(classes) >= 24
+    for name, cls in classes.items():
+        assert hasattr(cls, "to_pandas") and hasattr(cls, "to_dict"), name
+        assert hasattr(cls, "plot") or name in POINT_RESULTS, name
+        if name not in POINT_RESULTS:
+            assert hasattr(cls, "_repr_html_"), name
     spec = spectrum_of(Model.build(preset("paper"), 3))
     assert spec.to_pandas().equals(spec.to_frame()) and "<table" in spec._repr_html_()
+
+
+def test_results_give_strict_json_and_control_plots(paper):
+    """A sample of results end to end: ``to_dict`` is strict JSON and ``plot()`` a `control.ControlPlot`."""
+    import json
+
+    import control
+    import matplotlib.pyplot as plt
+
+    from aeroflex.analysis.flutter import flutter_boundary
+    from aeroflex.analysis.locus import airspeed_locus, gain_locus
+    from aeroflex.analysis.sweep import abscissa_map
+    from aeroflex.core.io import strict_json
+
+    model = Model.build(paper, 3)
+    results = [
+        spectrum_of(model),
+        gain_locus(model, "k1"),
+        airspeed_locus(model, (0.0, 400.0), points=5),
+        abscissa_map(model, k1=[0.0, 1e4, 2e4]),
+        flutter_boundary(model, (0.0, 4000.0)),
+    ]
+    for result in results:
+        assert json.loads(strict_json(result.to_dict())) is not None
+        assert isinstance(result.to_pandas(), pd.DataFrame) and len(result.to_pandas().columns)
+        assert isinstance(result.plot(), control.ControlPlot)
+        plt.close("all")
 
 
 def test_the_command_line_is_small_functions():

@@ -16,6 +16,7 @@ from functools import partial
 import numpy as np
 import pandas as pd
 import scipy.linalg
+from control import ControlPlot
 
 from ..core.choices import FLUTTER_METHODS as METHODS
 from ..core.errors import NumericalError, ParameterError
@@ -24,6 +25,7 @@ from ..core.parallel import ExecutorSpec, map_points
 from ..core.results import Result
 from ..model import AffineFamily, Model
 from ..parameters import MAX_SPEED_RATIO, Controller, check_range
+from ..plotting.flutter import boundary_plot
 from .pk import KFlutter, PkResult, k_flutter, pk_flutter
 from .spectrum import kelvin_voigt_cutoff
 from .tracking import track
@@ -113,6 +115,10 @@ class Boundary(Result):
         out = asdict(self)
         out["speed_range"] = list(self.speed_range)
         return out | {"method": self.method}
+
+    def plot(self, ax=None) -> ControlPlot:
+        """The unstable windows over airspeed (`aeroflex.plotting.flutter.boundary_plot`)."""
+        return boundary_plot(self, ax)
 
     def to_frame(self) -> pd.DataFrame:
         """One row per unstable window (one row with empty window columns where there is none):

@@ -128,6 +128,20 @@ class GainLocus(PoleZeroData, Result):
             }
         )
 
+    def to_dict(self) -> dict:
+        """``vary, design_gain, gains``, the ``branches`` (each ``real``, ``imag`` lists over the gains),
+        ``poles``, ``zeros``, ``design_poles`` (each ``real``, ``imag``), ``relative_degree``."""
+        return {
+            "vary": self.vary,
+            "design_gain": float(self.design_gain),
+            "gains": self.gains.tolist(),
+            "branches": [_complex(self.loci[:, b]) for b in range(self.loci.shape[1])],
+            "poles": _complex(self.poles),
+            "zeros": _complex(self.zeros),
+            "design_poles": _complex(self.design_poles),
+            "relative_degree": int(self.relative_degree),
+        }
+
     def plot(self, ax: plt.Axes | None = None, *, left: float | None = None) -> ControlPlot:
         """Branches with poles, zeros and the design point; see `aeroflex.plotting.loci.gain_locus_plot`
         (python-control's own pole-zero plot of the data stays available as ``control.pole_zero_plot``)."""
@@ -233,6 +247,18 @@ class AirspeedLocus(Result):
             }
         )
 
+    def to_dict(self) -> dict:
+        """``airspeed, closed_loop, solves`` and the relevant ``branches`` (each ``mode`` and ``real``,
+        ``imag`` lists over the airspeeds)."""
+        return {
+            "airspeed": self.airspeed.tolist(),
+            "closed_loop": self.closed_loop,
+            "solves": int(self.solves),
+            "branches": [
+                {"mode": self.labels[b]} | _complex(self.values[:, b]) for b in np.flatnonzero(self.relevant)
+            ],
+        }
+
     @property
     def damping_ratio(self) -> np.ndarray:
         """Damping ratio ``−Re λ / |λ|`` of `values` (NaN for λ = 0), shape (m, k)."""
@@ -241,6 +267,12 @@ class AirspeedLocus(Result):
     def plot(self, *, modes: int = 6) -> ControlPlot:
         """Branches and the V-g-f view; see `aeroflex.plotting.loci.airspeed_locus_plot`."""
         return airspeed_locus_plot(self, modes=modes)
+
+
+def _complex(values: np.ndarray) -> dict[str, list[float]]:
+    """Complex values as JSON: ``{"real": [...], "imag": [...]}``."""
+    values = np.asarray(values)
+    return {"real": values.real.tolist(), "imag": values.imag.tolist()}
 
 
 def branch_labels(family: AffineFamily, vectors: np.ndarray) -> tuple[str, ...]:

@@ -28,6 +28,7 @@ from functools import cached_property
 
 import numpy as np
 import pandas as pd
+from control import ControlPlot
 from scipy.optimize import brentq
 
 from ..aero.theodorsen import theodorsen
@@ -37,6 +38,7 @@ from ..core.progress import progress_bar
 from ..core.results import Result
 from ..model import Model
 from ..parameters import check_range, check_speed_range
+from ..plotting.flutter import pk_plot
 
 __all__ = [
     "ModalAerodynamics",
@@ -221,6 +223,10 @@ class PkResult(Result):
             "closed_loop": False,
             "method": self.method,
         }
+
+    def plot(self, ax=None, *, title: str | None = None) -> ControlPlot:
+        """The V-g-f diagram with the flutter point (`aeroflex.plotting.flutter.pk_plot`)."""
+        return pk_plot(self, ax, title=title)
 
     def to_frame(self) -> pd.DataFrame:
         """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (rad/s), ``damping_g``."""

@@ -66,6 +66,11 @@ class AbscissaMap(Result):
         """Long table: one row per grid point, columns ``airspeed, k1, k2, eps1, eps2, abscissa``."""
         return pd.DataFrame({name: getattr(self, name).ravel() for name in (*GRID_NAMES, "abscissa")})
 
+    def to_dict(self) -> dict:
+        """``shape``, ``closed_loop``, and each grid variable and ``abscissa`` as flat lists (C order)."""
+        data = {name: getattr(self, name).ravel().tolist() for name in (*GRID_NAMES, "abscissa")}
+        return {"shape": list(self.abscissa.shape), "closed_loop": self.closed_loop} | data
+
     def plot(self, ax=None):
         """Draw the map (a curve over one varying variable, a colour map over two); see
         `aeroflex.plotting.maps.abscissa_map_plot`."""

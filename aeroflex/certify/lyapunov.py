@@ -25,11 +25,14 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 import scipy.linalg
+from control import ControlPlot
 
 from ..analysis.spectrum import spectral_abscissa
 from ..core.errors import ParameterError
+from ..core.results import Result
 from ..model import Model
 from ..parameters import Parameters
+from ..plotting.spectra import front_plot
 
 __all__ = [
     "QuadraticCertificate",
@@ -74,6 +77,10 @@ class QuadraticCertificate:
     def to_dict(self) -> dict:
         """``rate``, ``K``, ``method`` and ``residuals`` (the matrix P is left out)."""
         return {"rate": self.rate, "K": self.K, "method": self.method, "residuals": dict(self.residuals)}
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row: ``rate, K, method`` and each residual."""
+        return pd.DataFrame([{"rate": self.rate, "K": self.K, "method": self.method} | dict(self.residuals)])
 
 
 def numerical_abscissa(a: np.ndarray) -> float:
@@ -313,7 +320,7 @@ def computed_certified_speed(
 
 
 @dataclass(frozen=True, eq=False)
-class ComputedCertificate:
+class ComputedCertificate(Result):
     """The best quadratic certificate of the model beside the spectrum: the result of `computed_certificate`.
 
     Attributes
@@ -349,6 +356,14 @@ class ComputedCertificate:
     def rate(self) -> float:
         """Best certified rate Λ at K, 1/s (0 where none is positive)."""
         return 0.0 if self.certificate is None else self.certificate.rate
+
+    def to_frame(self) -> pd.DataFrame:
+        """The (Λ, K) front: ``target_rate, rate, K, lyapunov_K``."""
+        return self.front
+
+    def plot(self, ax=None, *, label: str | None = None, point=None) -> ControlPlot:
+        """The front with the Lyapunov bound and the spectral limit (`aeroflex.plotting.spectra.front_plot`)."""
+        return front_plot(self, ax, label=label, point=point)
 
     def to_dict(self) -> dict:
         """The ``certify --computed --json`` keys: ``computed_rate``, ``computed_K``,

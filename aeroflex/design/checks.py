@@ -91,6 +91,10 @@ class Spillover:
             "unstable_modes": list(self.unstable_modes),
         }
 
+    def to_pandas(self) -> pd.DataFrame:
+        """One row (`SpilloverList.to_pandas`)."""
+        return SpilloverList([self]).to_pandas()
+
 
 class SpilloverList(list):
     """The `Spillover` of a design on each full model: a list with the result protocol."""

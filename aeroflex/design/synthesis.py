@@ -134,6 +134,12 @@ class Design:
             "D": c.D.tolist(),
         }
 
+    def to_pandas(self) -> pd.DataFrame:
+        """One row: ``method, modes, airspeed, order, gamma, gamma_optimal`` (the matrices are in `to_dict`)."""
+        keys = ("method", "modes", "airspeed", "order", "gamma", "gamma_optimal")
+        data = self.to_dict()
+        return pd.DataFrame([{k: data[k] for k in keys}])
+
     def npz(self) -> bytes:
         """The controller as a NumPy ``.npz`` archive (``A, B, C, D``, names and design data)."""
         buffer = io.BytesIO()

@@ -15,6 +15,7 @@ import control
 import numpy as np
 import pandas as pd
 import scipy.linalg
+from control import ControlPlot
 
 from ..core.choices import TURBULENCE_SPECTRA as SPECTRA
 from ..core.limits import check_memory
@@ -22,7 +23,7 @@ from ..core.quadrature import integrate_half_line
 from ..core.results import Result
 from ..model import Model
 from ..parameters import Controller, ParameterError
-from ..plotting.loads import load_psd_plot
+from ..plotting.loads import gust_history_plot, load_psd_plot
 from .cs25 import SCALE_LENGTH, turbulence_intensity
 from .plant import OUTPUT_COLUMNS, exact_gust_response, gust_loop
 from .sampling import check_amplitude, gust_airspeed, time_grid
@@ -35,6 +36,7 @@ __all__ = [
     "Turbulence",
     "TURBULENCE_RTOL",
     "turbulence",
+    "TurbulenceRecord",
     "turbulence_record",
 ]
 
@@ -294,6 +296,58 @@ def turbulence(
     )
 
 
+@dataclass(frozen=True, eq=False)
+class TurbulenceRecord(Result):
+    """Simulated records of Dryden turbulence and the wing's outputs (`turbulence_record`).
+
+    Attributes
+    ----------
+    times : ndarray, shape (T,)
+        s.
+    gust : ndarray, shape (records, T)
+        m/s.
+    outputs : ndarray, shape (records, 7, T)
+        `OUTPUT_COLUMNS` (SI).
+    intensity : float
+        RMS of the gust, m/s.
+    airspeed : float
+    closed_loop : bool
+    """
+
+    times: np.ndarray
+    gust: np.ndarray
+    outputs: np.ndarray
+    intensity: float
+    airspeed: float
+    closed_loop: bool
+
+    def rms(self) -> dict[str, float]:
+        """RMS over all records and samples of the gust velocity and each output."""
+        data = {"gust_velocity": self.gust} | dict(zip(OUTPUT_COLUMNS, np.moveaxis(self.outputs, 1, 0)))
+        return {name: float(np.sqrt(np.mean(np.square(values)))) for name, values in data.items()}
+
+    def to_frame(self) -> pd.DataFrame:
+        """The first record: columns ``time, gust_velocity`` and `OUTPUT_COLUMNS` (SI)."""
+        data = {"time": self.times, "gust_velocity": self.gust[0]}
+        return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.outputs[0])))
+
+    def to_dict(self) -> dict:
+        """``records, samples, time_step, intensity, airspeed, closed_loop`` and ``rms`` per signal."""
+        return {
+            "records": int(self.gust.shape[0]),
+            "samples": int(self.times.size),
+            "time_step": float(self.times[1] - self.times[0]),
+            "intensity": self.intensity,
+            "airspeed": self.airspeed,
+            "closed_loop": self.closed_loop,
+            "rms": self.rms(),
+        }
+
+    def plot(self, ax=None) -> ControlPlot:
+        """The first record's gust and root loads against time (`aeroflex.plotting.loads.gust_history_plot`)."""
+        return gust_history_plot([self], ax=ax, labels=["first record"])
+
+
 def turbulence_record(
     model: Model,
     *,
@@ -306,7 +360,7 @@ def turbulence_record(
     scale: float = SCALE_LENGTH,
     controller: Controller | None = None,
     closed_loop: bool = True,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> TurbulenceRecord:
     """Simulated records of Dryden turbulence of RMS `intensity` (m/s) and the wing's outputs.
 
     The loop with the shaping filter is sampled exactly: ``z_{k+1} = e^{AΔt} z_k + n_k`` with ``n_k``
@@ -315,10 +369,7 @@ def turbulence_record(
 
     Returns
     -------
-    gust : ndarray, shape (records, T)
-        m/s.
-    outputs : ndarray, shape (records, 7, T)
-        `OUTPUT_COLUMNS`.
+    TurbulenceRecord
     """
     airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
@@ -340,4 +391,4 @@ def turbulence_record(
         out[k] = big_c @ state
         state = transition @ state + root @ rng.standard_normal((size, records))
     out = np.moveaxis(out, 0, -1)  # (outputs, records, T)
-    return out[-1], np.moveaxis(out[:-1], 1, 0)
+    return TurbulenceRecord(times, out[-1], np.moveaxis(out[:-1], 1, 0), intensity, airspeed, closed_loop)

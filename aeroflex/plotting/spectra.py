@@ -8,7 +8,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["spectrum_plot"]
+__all__ = ["spectrum_plot", "front_plot"]
 
 _CUTOFF_GID = "aeroflex-kelvin-voigt"
 
@@ -48,5 +48,49 @@ def spectrum_plot(
         ax.set_xlim(5 * cutoff, 0.2 * abs(cutoff))
     ax.set(xlabel="Re λ (1/s)", ylabel="Im λ (1/s)", title=title or ax.get_title() or "Eigenvalues")
     ax.grid(True, alpha=0.3)
+    legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)
+
+
+def front_plot(data, ax: plt.Axes | None = None, *, label: str | None = None, point=None) -> ControlPlot:
+    """The (Λ, K) front of the best quadratic certificates, with the Lyapunov-equation bound and the
+    spectral limit.
+
+    Parameters
+    ----------
+    data : ComputedCertificate
+        Or anything with ``front`` (columns ``rate``, ``K``, ``target_rate``, ``lyapunov_K``),
+        ``order`` and ``spectral_energy_rate`` (1/s).
+    ax : matplotlib Axes, optional
+        Several fronts on one axes compare orders: the bound and the limit are drawn once.
+    label : str, optional
+        Legend entry of the front (default with N).
+    point : (float, float), optional
+        A certificate (Λ in 1/s, K) to mark, as the paper's.
+    """
+    first = ax is None
+    if first:
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    front = data.front
+    lines = ax.plot(
+        front["rate"],
+        front["K"],
+        "o-" if first else "x--",
+        label=label or f"best quadratic certificate, N = {data.order}",
+    )
+    if first:
+        lines += ax.plot(
+            front["target_rate"], front["lyapunov_K"], "s:", label="Lyapunov-equation bound (no SDP)"
+        )
+        ax.axvline(data.spectral_energy_rate, color="grey", ls="--", label="spectral limit −2 s(A)")
+    if point is not None:
+        lines += ax.plot([point[0]], [point[1]], "r*", ms=12, label="the paper's certificate (Λ, K_E)")
+    ax.set(
+        xlabel="rate Λ (1/s)",
+        ylabel="constant K",
+        yscale="log",
+        title="What a quadratic certificate can give",
+    )
+    ax.grid(True, which="both", alpha=0.3)
     legend = ax.legend(fontsize=8)
     return control_plot([lines], [ax], legend)

@@ -1,0 +1,95 @@
+"""Flutter pictures: the V-g-f diagram of followed modes, and the unstable windows of a boundary search."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+from control import ControlPlot
+
+from .figures import control_plot
+
+__all__ = ["vgf_lines", "pk_plot", "boundary_plot"]
+
+
+def vgf_lines(axes: Sequence[plt.Axes], airspeed, roots, labels=None, **style) -> list[list]:
+    """Draw the damping ``g = 2 Re p / Im p`` and the frequency ``Im p`` of each column of `roots`
+    (1/s) against `airspeed` (m/s) into the V-g and V-f axes; returns the lines of each axes.
+
+    `labels` name the columns in the legend (default none); `style` goes to every line.
+    """
+    ax_g, ax_f = axes
+    roots = np.asarray(roots)
+    lines: list[list] = [[], []]
+    for j in range(roots.shape[1]):
+        label = None if labels is None else labels[j]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            (line,) = ax_g.plot(airspeed, 2 * roots[:, j].real / roots[:, j].imag, label=label, **style)
+        lines[0].append(line)
+        color = style.get("color", line.get_color())
+        lines[1] += ax_f.plot(airspeed, roots[:, j].imag, **({"color": color} | style))
+    return lines
+
+
+def pk_plot(data, ax: Sequence[plt.Axes] | None = None, *, title: str | None = None) -> ControlPlot:
+    """The V-g-f diagram of the modes a p-k analysis followed, with the flutter point.
+
+    Parameters
+    ----------
+    data : PkResult
+        Or anything with ``airspeed`` (m/s), ``roots`` (1/s, one column per mode), ``labels``, ``speed``
+        (m/s or None) and ``frequency`` (rad/s or None).
+    ax : two matplotlib Axes, optional
+        V-g and V-f; default a new figure.
+    title : str, optional
+        Title of the V-g axes.
+    """
+    axes = (
+        list(ax) if ax is not None else list(plt.subplots(1, 2, figsize=(13, 4.5), layout="constrained")[1])
+    )
+    lines = vgf_lines(axes, data.airspeed, data.roots, [f"p-k: {name}" for name in data.labels])
+    ax_g, ax_f = axes
+    if data.speed is not None:
+        ax_g.plot([data.speed], [0.0], "r*", ms=11, label=f"flutter, {data.speed:.5g} m/s")
+        ax_f.plot([data.speed], [data.frequency], "r*", ms=11)
+    ax_g.axhline(0.0, color="grey", lw=0.8)
+    ax_g.set(
+        xlabel="airspeed U (m/s)", ylabel="damping g = 2 Re p / Im p", title=title or "V-g", ylim=(-0.6, 0.3)
+    )
+    ax_f.set(xlabel="airspeed U (m/s)", ylabel="frequency (rad/s)", title="V-f", ylim=(0, None))
+    for axis in axes:
+        axis.grid(True, alpha=0.3)
+    legend = ax_g.legend(fontsize=8)
+    return control_plot(lines, axes, legend)
+
+
+def boundary_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
+    """The unstable windows of a flutter search as bars over airspeed, one row per mode, and the
+    lowest crossing.
+
+    Parameters
+    ----------
+    data : Boundary
+        Or anything with ``windows`` (each with ``mode``, ``kind``, ``start``, ``end``; None: below or
+        beyond the range), ``speed_range``, ``speed``, ``kind`` and ``closed_loop``.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 0.5 * max(len(data.windows), 1) + 2))
+    lo, hi = data.speed_range
+    bars = []
+    for row, window in enumerate(data.windows):
+        start = lo if window.start is None else window.start
+        end = hi if window.end is None else window.end
+        color = "tab:red" if window.kind == "flutter" else "tab:orange"
+        bars.append(ax.barh(row, end - start, left=start, height=0.5, color=color, label=window.kind))
+    ax.set_yticks(range(len(data.windows)), [f"{w.mode} ({w.kind})" for w in data.windows])
+    if data.speed is not None:
+        ax.axvline(data.speed, color="k", ls="--", lw=1.0, label=f"first crossing, {data.speed:.5g} m/s")
+    loop = "closed loop" if data.closed_loop else "open loop"
+    ax.set(xlim=(lo, hi), xlabel="airspeed U (m/s)", title=f"Unstable windows, {loop}")
+    ax.grid(True, axis="x", alpha=0.3)
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles))
+    legend = ax.legend(unique.values(), unique.keys(), fontsize=8) if unique else None
+    return control_plot([bars], [ax], legend)
