@@ -113,7 +113,7 @@ class Aerodynamics:
     reference airspeed ``U_ref``; at airspeed U the alphas scale with (U/U_ref)² and the betas and
     gammas with U/U_ref. With ``aerodynamics = "theodorsen"`` the loads are Theodorsen's strip theory
     (`aeroflex.aero.strip`) from ``air_density`` (kg/m³), ``chord`` (m), ``elastic_axis``
-    (Theodorsen's a: elastic axis aft of mid-chord, semichords, |a| < 1) and ``lift_slope`` (1/rad),
+    (Theodorsen's a: elastic axis aft of mid-chord, semichords, ``|a| < 1``) and ``lift_slope`` (1/rad),
     with C(k) in the time domain by R. T. Jones' two lags (``lags = 0``) or a fit with ``lags``
     terms; U_ref is then only the unit of the speed ratio.
     """

@@ -59,7 +59,7 @@ class UnstableWindow:
         Airspeeds, m/s: ``start`` None if already unstable at the lower end of the range,
         ``end`` None if still unstable at its upper end.
     frequency : float
-        |Im λ| at the onset (or at the lower end), rad/s.
+        ``|Im λ|`` at the onset (or at the lower end), rad/s.
     """
 
     mode: str
@@ -83,7 +83,7 @@ class Boundary(Result):
     kind : str or None
         ``'flutter'`` or ``'divergence'``.
     frequency : float or None
-        |Im λ| of the crossing branch there, rad/s (0 for divergence).
+        ``|Im λ|`` of the crossing branch there, rad/s (0 for divergence).
     mode : str or None
         Mode the crossing branch starts from.
     closed_loop : bool

@@ -81,8 +81,8 @@ def loop(
 class GainLocus(PoleZeroData, Result):
     """`PoleZeroData` of a gain locus, with the design point and what the branches tend to.
 
-    Extra attributes
-    ----------------
+    Attributes
+    ----------
     vary : str
         ``'k1'``, ``'k2'`` or ``'ray'``.
     design_gain : float

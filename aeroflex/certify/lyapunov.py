@@ -1,6 +1,6 @@
 """The best certificate a quadratic Lyapunov function gives on the Galerkin model (docs/certificate.md).
 
-In the model's energy coordinates E = |x|²/2. If a symmetric P satisfies ``I ≼ P ≼ K I`` and
+In the model's energy coordinates ``E = |x|²/2``. If a symmetric P satisfies ``I ≼ P ≼ K I`` and
 ``AᵀP + PA + ΛP ≼ 0``, then V = xᵀPx decays like e^{−Λt} and ``E(t) ≤ K E(0) e^{−Λt}`` for every
 solution of the model: the paper's form of certificate, with the constants computed instead of
 bounded. For each rate Λ below −2·s(A) the least K is a semidefinite program (cvxpy with the Clarabel

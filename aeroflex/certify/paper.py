@@ -6,7 +6,7 @@ Theorem 3 the rate Λ = μ_m / (1 + α) with E(t) ≤ K_E E(0) e^{−Λt}, K_E =
 (Corollary 2). Corollary 3 bounds the displacements: ‖ψ(·,t)‖∞ ≤ K_ψ √E(0) e^{−Λt/2}.
 
 The paper states α, β, γ ≥ 0, yet its own case has β_φ = γ_φ = −α_φ/2. Each Young or Poincaré bound
-of the proof stays valid with |coefficient| in place of the coefficient, so aeroflex uses absolute
+of the proof stays valid with ``|coefficient|`` in place of the coefficient, so aeroflex uses absolute
 values throughout and says so (``absolute_values_used``). At airspeed U the coefficients follow
 `Aerodynamics.scaled` (docs/model.md). Λ does not involve k1, k2. The formulas are written out with
 their derivations in docs/certificate.md.

@@ -192,7 +192,7 @@ def disk_margin(model: Model, controller: control.StateSpace, airspeed: float) -
 def release_effort(
     model: Model, controller: control.StateSpace, airspeed: float, loads=(1.0e4, 5.0e3), duration: float = 3.0
 ) -> np.ndarray:
-    """Peak |L_tip| (N) and |M_tip| (N·m) of the closed loop released at airspeed U (m/s) from the
+    """Peak ``|L_tip|`` (N) and ``|M_tip|`` (N·m) of the closed loop released at airspeed U (m/s) from the
     static deflection under tip `loads` (N, N·m) in still air, the controller at rest."""
     a = closed_loop_matrix(model, controller, airspeed)
     x0 = np.concatenate([static_state(model, *loads), np.zeros(controller.nstates)])
