@@ -172,7 +172,7 @@ def console_examples(text: str) -> list[tuple[str, list[str]]]:
         for line in block.splitlines():
             if line.startswith("$ aeroflex "):
                 examples.append((line[2:].split("#")[0].strip(), []))
-            elif examples:
+            elif examples and not line.startswith("#"):  # a comment line explains, it is not output
                 examples[-1][1].append(line)
     return examples
 
@@ -197,7 +197,8 @@ SLOW_EXAMPLES = ("aeroflex certify",)
     ids=[c for c, _ in README_EXAMPLES],
 )
 def test_readme_console_examples_print_what_the_text_shows(capsys, command, shown):
-    """Each shown line is a line of the real output; a line ending in ``...`` is a prefix of one."""
+    """Each shown line is a line of the real output; a line ending in ``...`` is a prefix of one, and
+    ``head ... tail`` stands for a line that starts with head and ends with tail."""
     import shlex
 
     from aeroflex.cli import main
@@ -207,10 +208,26 @@ def test_readme_console_examples_print_what_the_text_shows(capsys, command, show
     for line in shown:
         if line.strip() == "...":
             continue
-        if line.endswith("..."):
-            assert any(p.startswith(line[:-3].split(" ... ")[0]) for p in printed), line
+        open_end = line.endswith("...")
+        pieces = (line[:-3] if open_end else line).rstrip().split(" ... ")
+        if open_end or len(pieces) > 1:
+            assert any(_matches(p, pieces, open_end) for p in printed), line
         else:
             assert line.rstrip() in printed, line
+
+
+def _matches(printed: str, pieces: list[str], open_end: bool) -> bool:
+    """`printed` starts with the first piece, holds the others in order, and ends with the last unless
+    the shown line ends open (``...``)."""
+    if not printed.startswith(pieces[0]):
+        return False
+    at = len(pieces[0])
+    for piece in pieces[1:]:
+        at = printed.find(piece, at)
+        if at < 0:
+            return False
+        at += len(piece)
+    return open_end or printed.endswith(pieces[-1])
 
 
 def test_the_command_line_reference_names_every_subcommand_and_option():
@@ -303,3 +320,14 @@ def test_the_command_line_is_small_functions():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.FunctionDef):
                 assert node.end_lineno - node.lineno < 50, f"{path.name}: {node.name}"
+
+
+DOCS_CLI_EXAMPLES = console_examples((ROOT / "docs" / "cli.md").read_text())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("command", "shown"), DOCS_CLI_EXAMPLES, ids=[c for c, _ in DOCS_CLI_EXAMPLES])
+def test_docs_cli_examples_print_what_the_text_shows(capsys, tmp_path, monkeypatch, command, shown):
+    """The command-line reference's examples, run in a fresh folder (they write their files there)."""
+    monkeypatch.chdir(tmp_path)
+    test_readme_console_examples_print_what_the_text_shows(capsys, command, shown)
