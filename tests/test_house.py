@@ -294,10 +294,12 @@ def test_results_give_strict_json_and_control_plots(paper):
     import control
     import matplotlib.pyplot as plt
 
-    from aeroflex.analysis.flutter import flutter_boundary
+    from aeroflex.analysis.flutter import flutter_analysis, flutter_boundary
     from aeroflex.analysis.locus import airspeed_locus, gain_locus
     from aeroflex.analysis.sweep import abscissa_map
     from aeroflex.core.io import strict_json
+    from aeroflex.design.checks import verify_design
+    from aeroflex.design.synthesis import design
 
     model = Model.build(paper, 3)
     results = [
@@ -312,6 +314,18 @@ def test_results_give_strict_json_and_control_plots(paper):
         assert isinstance(result.to_pandas(), pd.DataFrame) and len(result.to_pandas().columns)
         assert isinstance(result.plot(), control.ControlPlot)
         plt.close("all")
+    lqr = design(paper, "lqr", modes=1, order=3)
+    check = verify_design(lqr)
+    for point in (
+        lqr,
+        check,
+        check.spillover[0],
+        flutter_analysis(model, (0.0, 4000.0), method="state-space"),
+    ):
+        assert json.loads(strict_json(point.to_dict())) is not None
+        assert len(point.to_pandas()) >= 1
+    assert isinstance(check.plot(), control.ControlPlot)
+    plt.close("all")
 
 
 def test_the_command_line_is_small_functions():

@@ -246,30 +246,14 @@ class Certification:
 
 
 def certify(
-    model: Model,
-    *,
-    airspeed: float | None = None,
-    eps1: float | None = None,
-    eps2: float | None = None,
-    free_eps: bool = False,
-    speed_range: tuple[float, float] | None = None,
-    computed: bool = False,
-    K: float | None = None,
-    progress: bool = False,
+    model: Model, *, airspeed: float | None = None, computed: bool = False, K: float | None = None, **options
 ) -> Certification:
     """`compare` at an airspeed (m/s), and with `computed` the best quadratic certificate of the model
-    with constant `K` (default the paper's K_E) in the same speed range."""
+    with constant `K` (default the paper's K_E) in the same speed range. `options` are the other
+    keywords of `compare` (``eps1, eps2, free_eps, speed_range, progress``, ...)."""
     if K is not None and not computed:
         raise ParameterError(f"K = {K:g}: applies to the computed certificate only (computed=True)")
-    comparison = compare(
-        model,
-        airspeed=airspeed,
-        eps1=eps1,
-        eps2=eps2,
-        free_eps=free_eps,
-        speed_range=speed_range,
-        progress=progress,
-    )
+    comparison = compare(model, airspeed=airspeed, **options)
     if not computed:
         return Certification(comparison)
     K = comparison.certificate.K_E if K is None else K

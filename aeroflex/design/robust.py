@@ -507,29 +507,17 @@ def robustness(
     parameters: Parameters,
     uncertain: tuple[Uncertain, ...],
     *,
-    samples: int = 256,
-    replicates: int = 8,
     order: int = 8,
     speed_range: tuple[float, float] | None = None,
     closed_loop: bool = True,
-    executor: ExecutorSpec = None,
-    seed: int = 0,
-    progress: bool = False,
+    **sampling,
 ) -> Robustness:
     """`robust_flutter`, and at the nominal point the `sensitivities` and the `worst_case` of the open
-    loop (and the closed loop with `closed_loop`) in the same speed range (m/s)."""
+    loop (and the closed loop with `closed_loop`) in the same speed range (m/s). `sampling` holds the
+    other keywords of `robust_flutter` (``samples, replicates, executor, seed, progress``)."""
     speed_range = speed_range or parameters.default_speed_range()
     flutter = robust_flutter(
-        parameters,
-        uncertain,
-        samples=samples,
-        replicates=replicates,
-        order=order,
-        speed_range=speed_range,
-        closed_loop=closed_loop,
-        executor=executor,
-        seed=seed,
-        progress=progress,
+        parameters, uncertain, order=order, speed_range=speed_range, closed_loop=closed_loop, **sampling
     )
     model = Model.build(parameters, order)
     names = [u.name for u in uncertain]

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+import pandas as pd
 
 from ..analysis.simulate import static_state
 from ..core.choices import SYNTHESIS_METHODS as METHODS
