@@ -403,6 +403,14 @@ class Parameters:
             meta = meta | {"assumed": frozenset(meta.get("assumed", frozenset()) | derived)}
         return cls(**groups, **meta)
 
+    def airspeed(self, airspeed=None):
+        """The airspeed in m/s: `airspeed` (a float, or an ndarray of an array), or U_ref for None;
+        checked as `speed_ratio` checks it."""
+        self.speed_ratio(airspeed)
+        if airspeed is None:
+            return self.aero.U_ref
+        return float(airspeed) if np.ndim(airspeed) == 0 else np.asarray(airspeed, dtype=float)
+
     def speed_ratio(self, airspeed=None):
         """``s = U / U_ref`` of airspeeds (m/s; None: U_ref), the one place where the user's airspeed
         becomes the internal speed ratio. Airspeeds must lie in ``[0, MAX_SPEED_RATIO · U_ref]``.

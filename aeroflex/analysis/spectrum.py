@@ -161,8 +161,9 @@ def spectrum_of(
     law, with the model's controller or `controller`) or open loop."""
     values = np.linalg.eigvals(model.state_matrix(airspeed, controller=controller, closed_loop=closed_loop))
     p = model.parameters
-    u = p.aero.U_ref if airspeed is None else float(airspeed)
-    return Spectrum(sort_eigenvalues(values), model.order, u, closed_loop, kelvin_voigt_cutoff(p), p)
+    return Spectrum(
+        sort_eigenvalues(values), model.order, p.airspeed(airspeed), closed_loop, kelvin_voigt_cutoff(p), p
+    )
 
 
 def kelvin_voigt_cutoff(parameters: Parameters) -> float:

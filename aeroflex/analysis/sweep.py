@@ -101,7 +101,7 @@ def abscissa_map(
     shape. Only eigenvalues are computed (no eigenvectors), chunk by chunk, on `executor` if given.
     """
     ctrl = controller or model.parameters.controller
-    u = model.parameters.aero.U_ref if airspeed is None else airspeed
+    u = model.parameters.airspeed(airspeed)
     values = [
         u,
         ctrl.k1 if k1 is None else k1,

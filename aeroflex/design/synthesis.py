@@ -383,7 +383,7 @@ def design(
     weights = weights or Weights()
     order = DEFAULT_ORDER if order is None else order
     reduced = Model.build(parameters, order, modes=modes)  # checks modes against 2N
-    airspeed = parameters.aero.U_ref if airspeed is None else float(airspeed)
+    airspeed = parameters.airspeed(airspeed)
     reduced.speed_ratio(airspeed)
     if method in ("lqg", "hinf") and reduced.state_size > MAX_HINF_STATES:
         raise ParameterError(

@@ -22,11 +22,10 @@ from ..model import Model
 from ..parameters import Controller, ParameterError
 from ..plotting.loads import gust_history_plot
 from .cs25 import GRADIENT_RANGE, check_gradient, design_gust_velocity, true_gust_velocity
-from .plant import OUTPUT_COLUMNS, gust_loop
+from .plant import OUTPUT_COLUMNS, gust_airspeed, gust_loop
 from .sampling import (
     check_amplitude,
     default_duration,
-    gust_airspeed,
     resolved_frequency,
     sample_interval,
     time_grid,

@@ -29,6 +29,8 @@ from ..parameters import Controller, ParameterError
 __all__ = [
     "LOADS",
     "OUTPUT_COLUMNS",
+    "MIN_GUST_SPEED_RATIO",
+    "gust_airspeed",
     "ROUTES",
     "GUST_INPUT",
     "gust_plant",
@@ -58,12 +60,21 @@ def _check_route(route: str) -> str:
     return route
 
 
-def _gust_airspeed(model: Model, airspeed: float | None) -> float:
-    """The airspeed (m/s, default U_ref) checked for a gust: positive and in the accepted range."""
-    airspeed = model.parameters.aero.U_ref if airspeed is None else float(airspeed)
-    if not airspeed > 0:
-        raise ParameterError(f"airspeed = {airspeed!r} m/s: a gust needs an airspeed > 0")
-    model.speed_ratio(airspeed)  # checks the range
+MIN_GUST_SPEED_RATIO = 1e-6
+"""Slowest airspeed of a gust analysis, in U_ref: below it the gust's time scales (2H/U, L/U) leave
+floating point against the wing's."""
+
+
+def gust_airspeed(model: Model, airspeed: float | None) -> float:
+    """The airspeed (m/s; None: U_ref) of a gust analysis, checked: from `MIN_GUST_SPEED_RATIO`
+    U_ref to the model's largest airspeed."""
+    u_ref = model.parameters.aero.U_ref
+    airspeed = model.parameters.airspeed(airspeed)
+    if not airspeed >= MIN_GUST_SPEED_RATIO * u_ref:
+        raise ParameterError(
+            f"airspeed = {airspeed:g} m/s: a gust needs an airspeed of at least {MIN_GUST_SPEED_RATIO:g} U_ref "
+            f"= {MIN_GUST_SPEED_RATIO * u_ref:g} m/s"
+        )
     return airspeed
 
 
@@ -155,7 +166,7 @@ def gust_plant(
         How the root loads are computed (module docstring).
     """
     _check_route(route)
-    airspeed = _gust_airspeed(model, airspeed)
+    airspeed = gust_airspeed(model, airspeed)
     a, b = _dynamics(model, airspeed)
     n, m = model.size, model.state_size
     measured = np.zeros((4, a.shape[0]))
@@ -273,7 +284,7 @@ def exact_gust_response(
         loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
         return loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T
 
-    airspeed = _gust_airspeed(model, airspeed)
+    airspeed = gust_airspeed(model, airspeed)
     strip, root = model.strip, model.strip_on(model.assembly.root)
     phi, tip = model.modes, model._raw["tip"]
     k = omega * strip.semichord / airspeed

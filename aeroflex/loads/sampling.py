@@ -18,8 +18,6 @@ __all__ = [
     "sample_interval",
     "resolved_frequency",
     "default_duration",
-    "MIN_GUST_SPEED_RATIO",
-    "gust_airspeed",
 ]
 
 
@@ -99,25 +97,6 @@ def time_grid(
             "one response takes; give --duration and --time-step, or a lower airspeed (or U_ref)"
         )
     return np.arange(max(count, 2)) * step
-
-
-MIN_GUST_SPEED_RATIO = 1e-6
-"""Slowest airspeed of a gust analysis, in U_ref: below it the gust's time scales (2H/U, L/U) leave
-floating point against the wing's."""
-
-
-def gust_airspeed(model: Model, airspeed: float | None) -> float:
-    """The airspeed (m/s; None: U_ref) of a gust analysis, checked: from `MIN_GUST_SPEED_RATIO`
-    U_ref to the model's largest airspeed."""
-    u_ref = model.parameters.aero.U_ref
-    airspeed = u_ref if airspeed is None else float(airspeed)
-    model.speed_ratio(airspeed)
-    if not airspeed >= MIN_GUST_SPEED_RATIO * u_ref:
-        raise ParameterError(
-            f"airspeed = {airspeed:g} m/s: a gust needs an airspeed of at least {MIN_GUST_SPEED_RATIO:g} U_ref "
-            f"= {MIN_GUST_SPEED_RATIO * u_ref:g} m/s"
-        )
-    return airspeed
 
 
 def check_amplitude(amplitude: float) -> float:

@@ -25,8 +25,8 @@ from ..model import Model
 from ..parameters import Controller, ParameterError
 from ..plotting.loads import gust_history_plot, load_psd_plot
 from .cs25 import SCALE_LENGTH, turbulence_intensity
-from .plant import OUTPUT_COLUMNS, exact_gust_response, gust_loop
-from .sampling import check_amplitude, gust_airspeed, time_grid
+from .plant import OUTPUT_COLUMNS, exact_gust_response, gust_airspeed, gust_loop
+from .sampling import check_amplitude, time_grid
 
 __all__ = [
     "SPECTRA",
