@@ -255,9 +255,10 @@ def robust_cost() -> dict:
 
     params = preset("goland")
     uncertain = uncertainty_from(DEFAULT_UNCERTAINTY, params)
-    options = dict(samples=2000, replicates=8, order=4, speed_range=(0.0, 300.0), closed_loop=False)
+    options = dict(samples=2000, replicates=8, speed_range=(0.0, 300.0), closed_loop=False)
+    model = Model.build(params, 4)
     start = time.perf_counter()
-    serial = robust_flutter(params, uncertain, **options)
+    serial = robust_flutter(model, uncertain, **options)
     serial_s = time.perf_counter() - start
     with (
         distributed.LocalCluster(
@@ -266,9 +267,9 @@ def robust_cost() -> dict:
         distributed.Client(cluster) as client,
     ):
         executor = client.get_executor()
-        robust_flutter(params, uncertain, executor=executor, chunk_size=4, **(options | {"samples": 16}))
+        robust_flutter(model, uncertain, executor=executor, chunk_size=4, **(options | {"samples": 16}))
         start = time.perf_counter()
-        parallel = robust_flutter(params, uncertain, executor=executor, chunk_size=50, **options)
+        parallel = robust_flutter(model, uncertain, executor=executor, chunk_size=50, **options)
         parallel_s = time.perf_counter() - start
     nominal = flutter_boundary(Model.build(params, 4), (0.0, 300.0), closed_loop=False).solves
     return {

@@ -48,7 +48,7 @@ def run(page: Page) -> None:
 
 
 def _comparison(page: Page, params, order: int) -> None:
-    table = comparison_table(params, modes=DESIGN_MODES, order=order)
+    table = comparison_table(Model.build(params, order), modes=DESIGN_MODES)
     page.table(
         table,
         "comparison",
@@ -62,10 +62,11 @@ def _comparison(page: Page, params, order: int) -> None:
 
 def _spillover_by_modes(page: Page, params, order: int, max_modes: int) -> None:
     rows = []
-    models = full_models(params, order)
+    model = Model.build(params, order)
+    models = full_models(model)
     for method in METHODS[1:]:
         for r in range(1, max_modes + 1):
-            d = design(params, method, modes=r, order=order)
+            d = design(model, method, modes=r)
             verdicts = spillover(d, models)
             row = {"method": method, "modes": r, "reduced_abscissa": d.reduced_abscissa()}
             row |= {f"abscissa, {s.model}": s.abscissa for s in verdicts}
@@ -129,7 +130,7 @@ def _robust(page: Page, order: int, samples: int) -> None:
     params = _goland()
     uncertain = uncertainty_from(DEFAULT_UNCERTAINTY, params)
     result = robustness(
-        params, uncertain, samples=samples, replicates=8, order=order, speed_range=(0.0, 300.0)
+        Model.build(params, order), uncertain, samples=samples, replicates=8, speed_range=(0.0, 300.0)
     )
     page.text(
         "## Robust flutter\n\nThe Goland wing with EI, GJ and the mass offset x_c each uniform within ±10 % of "

@@ -314,7 +314,7 @@ def test_results_give_strict_json_and_control_plots(paper):
         assert isinstance(result.to_pandas(), pd.DataFrame) and len(result.to_pandas().columns)
         assert isinstance(result.plot(), control.ControlPlot)
         plt.close("all")
-    lqr = design(paper, "lqr", modes=1, order=3)
+    lqr = design(Model.build(paper, 3), "lqr", modes=1)
     check = verify_design(lqr)
     for point in (
         lqr,

@@ -107,7 +107,7 @@ def test_disk_margin_is_refined_to_a_dense_search(method, modes):
     from aeroflex.analysis.margins import disk_margin, frequency_grid
     from aeroflex.design.synthesis import design
 
-    d = design(preset("paper"), method, modes=modes)
+    d = design(Model.build(preset("paper")), method, modes=modes)
     loop = control.series(Model.build(preset("paper"), 8).plant(240.0), d.controller)
     grid = frequency_grid(loop.A, 500)
     margin, where = disk_margin(loop, grid)

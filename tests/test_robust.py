@@ -93,10 +93,11 @@ def test_worst_case_lies_at_the_corner_the_gradients_name(goland):
 
 def test_robust_flutter_on_an_executor_is_the_serial_run(goland):
     uncertain = uncertainty_from(DEFAULT_UNCERTAINTY, goland.parameters)
-    kwargs = dict(samples=8, replicates=2, order=4, speed_range=(0.0, 300.0))
-    serial = robust_flutter(goland.parameters, uncertain, **kwargs)
+    kwargs = dict(samples=8, replicates=2, speed_range=(0.0, 300.0))
+    small = Model.build(goland.parameters, 4)
+    serial = robust_flutter(small, uncertain, **kwargs)
     with ThreadPoolExecutor(2) as pool:
-        parallel = robust_flutter(goland.parameters, uncertain, executor=pool, chunk_size=2, **kwargs)
+        parallel = robust_flutter(small, uncertain, executor=pool, chunk_size=2, **kwargs)
     np.testing.assert_array_equal(serial.open_loop, parallel.open_loop)
     np.testing.assert_array_equal(serial.closed_loop, parallel.closed_loop)
     summary = serial.summary().set_index("loop")

@@ -9,7 +9,7 @@ import control
 import numpy as np
 import pytest
 
-from aeroflex import preset
+from aeroflex import Model, preset
 from aeroflex.cli import main
 from aeroflex.core.errors import ParameterError
 from aeroflex.design.checks import spillover
@@ -30,7 +30,7 @@ def single_mode_riccati(a: np.ndarray, b: np.ndarray, q: float, r: np.ndarray) -
 
 @pytest.mark.parametrize("airspeed", [0.0, 240.0])
 def test_lqr_on_one_mode_is_the_closed_form_riccati_solution(airspeed):
-    d = design(preset("paper"), "lqr", modes=1, order=8, airspeed=airspeed)
+    d = design(Model.build(preset("paper"), 8), "lqr", modes=1, airspeed=airspeed)
     model, weights = d.reduced, Weights()
     a = model.state_matrix(airspeed, closed_loop=False)
     energy, _ = _scales(model, weights)
@@ -42,7 +42,7 @@ def test_lqr_on_one_mode_is_the_closed_form_riccati_solution(airspeed):
 
 
 def test_lqg_separation_principle():
-    d = design(preset("paper"), "lqg", modes=3, order=8)
+    d = design(Model.build(preset("paper"), 8), "lqg", modes=3)
     model = d.reduced
     a = model.state_matrix(d.airspeed, closed_loop=False)
     b, c = model.state_input_matrix, model.output_matrix
@@ -57,20 +57,22 @@ def test_spillover_a_design_stable_on_its_modes_destabilises_the_full_wing():
     """LQG on one mode of the paper's wing: stable on that mode, unstable on the full model (the
     observer spills over into torsion); the paper's collocated PD law is stable on both."""
     params = preset("paper")
-    lqg = design(params, "lqg", modes=1, order=8)
+    lqg = design(Model.build(params, 8), "lqg", modes=1)
     assert lqg.reduced_abscissa() < 0
     verdicts = spillover(lqg)
     assert all(s.abscissa > 0 and s.verdict == "unstable" for s in verdicts)
     assert any("torsion 1" in s.unstable_modes for s in verdicts)
-    pd = design(params, "pd", modes=1, order=8)
+    pd = design(Model.build(params, 8), "pd", modes=1)
     assert pd.reduced_abscissa() < 0
     assert all(s.abscissa < 0 and s.verdict == "stable" for s in spillover(pd))
-    assert all(s.abscissa < 0 for s in spillover(design(params, "lqg", modes=2, order=8)))  # safe at r = 2
+    assert all(
+        s.abscissa < 0 for s in spillover(design(Model.build(params, 8), "lqg", modes=2))
+    )  # safe at r = 2
 
 
 @pytest.mark.parametrize("method", ["pd", "lqr", "lqg", "hinf"])
 def test_controllers_close_with_python_control_feedback(method):
-    d = design(preset("paper"), method, modes=2, order=6)
+    d = design(Model.build(preset("paper"), 6), method, modes=2)
     assert d.controller.input_labels == list(OUTPUTS) and d.controller.output_labels == list(INPUTS)
     plant = d.reduced.plant(d.airspeed)
     loop = control.feedback(plant, d.controller)
@@ -79,15 +81,15 @@ def test_controllers_close_with_python_control_feedback(method):
 
 
 def test_hinf_design_is_stable_where_it_was_designed():
-    d = design(preset("paper"), "hinf", modes=4, order=8)
+    d = design(Model.build(preset("paper"), 8), "hinf", modes=4)
     assert d.reduced_abscissa() < 0 and d.order == 8
 
 
 def test_design_errors():
     with pytest.raises(ParameterError, match="method"):
-        design(preset("paper"), "mpc")
+        design(Model.build(preset("paper")), "mpc")
     with pytest.raises(ParameterError, match="modes"):
-        design(preset("paper"), "lqr", modes=17, order=8)
+        design(Model.build(preset("paper"), 8), "lqr", modes=17)
     with pytest.raises(ParameterError, match="force"):
         Weights(force=0.0)
 
@@ -151,7 +153,7 @@ def _hinf_loop_by_interconnection(d, weights: Weights) -> control.StateSpace:
 
 @pytest.mark.parametrize("modes", [2, 3])
 def test_hinf_gamma_is_the_verified_closed_loop_norm(modes):
-    d = design(preset("paper"), "hinf", modes=modes)
+    d = design(Model.build(preset("paper")), "hinf", modes=modes)
     loop = _hinf_loop_by_interconnection(d, Weights())
     assert np.linalg.eigvals(loop.A).real.max() < 0
     norm = control.norm(loop, p="inf")
@@ -169,7 +171,7 @@ def test_a_design_does_not_change_with_the_ninth_digit_of_the_plant(method, mode
     figures = []
     for ei in (2.0e8, 2.0e8 * (1 + 1e-9), 2.0e8 * (1 - 1e-9)):
         params = preset("paper").replace(EI=ei)
-        d = design(params, method, modes=modes)
+        d = design(Model.build(params), method, modes=modes)
         full = Model.build(params, 8)
         abscissa = np.linalg.eigvals(closed_loop_matrix(full, d.controller, 240.0)).real.max()
         bnd = family_boundary(closed_loop_family(full, d.controller), (0.0, 3000.0), modes=8)
@@ -191,7 +193,7 @@ def test_a_riccati_solution_is_checked_by_its_residual(monkeypatch):
 
     monkeypatch.setattr(synthesis.control, "lqr", off)
     with pytest.raises(ParameterError, match="residual"):
-        design(preset("paper"), "lqg", modes=2)
+        design(Model.build(preset("paper")), "lqg", modes=2)
 
 
 def test_an_ill_posed_design_is_refused(monkeypatch):
@@ -199,7 +201,7 @@ def test_an_ill_posed_design_is_refused(monkeypatch):
 
     monkeypatch.setattr(synthesis, "WELL_POSED", -1.0)
     with pytest.raises(ParameterError, match="ill-posed"):
-        design(preset("paper"), "hinf", modes=2)
+        design(Model.build(preset("paper")), "hinf", modes=2)
 
 
 def test_hinf_json_reports_gamma(capsys):

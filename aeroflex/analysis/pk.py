@@ -243,12 +243,12 @@ class PkResult(Result):
         )
 
 
-def _modal(system: Model | ModalAerodynamics) -> ModalAerodynamics:
-    return system if isinstance(system, ModalAerodynamics) else modal_aerodynamics(system)
+def _modal(model: Model | ModalAerodynamics) -> ModalAerodynamics:
+    return model if isinstance(model, ModalAerodynamics) else modal_aerodynamics(model)
 
 
 def pk_sweep(
-    system: Model | ModalAerodynamics,
+    model: Model | ModalAerodynamics,
     airspeeds,
     *,
     modes: int = 4,
@@ -259,7 +259,7 @@ def pk_sweep(
     previous airspeeds by extrapolation, for a Theodorsen `Model` or given modal matrices. Returns the
     roots, the modal matrices and the p-k iterations (root updates, one eigenvalue solve each); roots
     are converged to `tol` relative. `progress` shows a bar over the airspeeds (on a terminal)."""
-    aero = _modal(system)
+    aero = _modal(model)
     modes = _check_modes(aero, modes)
     speeds = np.asarray(airspeeds, dtype=float)
     out = np.empty((speeds.size, modes), dtype=complex)
@@ -275,10 +275,10 @@ def pk_sweep(
     return out, aero, iterations
 
 
-def _check_speeds(system: Model | ModalAerodynamics, speed_range) -> tuple[float, float]:
+def _check_speeds(model: Model | ModalAerodynamics, speed_range) -> tuple[float, float]:
     """An airspeed range (m/s) as the state-space methods take it (`check_speed_range`)."""
-    if isinstance(system, Model):
-        return check_speed_range(system.parameters, speed_range)
+    if isinstance(model, Model):
+        return check_speed_range(model.parameters, speed_range)
     return check_range("speed_range", *speed_range, unit="m/s")
 
 
@@ -341,7 +341,7 @@ def _crossing(
 
 
 def pk_flutter(
-    system: Model | ModalAerodynamics,
+    model: Model | ModalAerodynamics,
     speed_range: tuple[float, float],
     *,
     modes: int = 4,
@@ -353,8 +353,8 @@ def pk_flutter(
     method with the root followed from the nearest airspeed solved; the sweep's roots are converged
     to 0.1 `rtol`. `modes` (the lowest modes followed) is capped at the model's modes. A mode whose
     root turns unstable real (k = 0) diverges: that is `PkResult.divergence`, not a flutter point."""
-    speed_range = _check_speeds(system, speed_range)
-    aero = _modal(system)
+    speed_range = _check_speeds(model, speed_range)
+    aero = _modal(model)
     modes = _check_modes(aero, modes)
     grid = _pk_grid(aero, speed_range, points)
     roots, aero, iterations = pk_sweep(aero, grid, modes=modes, tol=0.1 * rtol, progress=progress)

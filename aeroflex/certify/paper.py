@@ -91,13 +91,13 @@ class Constants:
 """The coefficients of the paper's aerodynamic law that its certificate bounds."""
 
 
-def _require_hypotheses(p: Parameters) -> None:
-    if p.aero.unsteady:
+def _require_hypotheses(parameters: Parameters) -> None:
+    if parameters.aero.unsteady:
         raise CertificateError(
             "parameter aerodynamics = 'theodorsen': the paper's certificate is for its coefficient law; "
             "use --set aerodynamics=quasi-steady for the quasi-steady strip-theory equivalent"
         )
-    w = p.wing
+    w = parameters.wing
     for name, value in (("m_s", w.m_s), ("J_s", w.J_s), ("eta_w", w.eta_w), ("eta_phi", w.eta_phi)):
         if value <= 0:
             raise CertificateError(
@@ -107,10 +107,10 @@ def _require_hypotheses(p: Parameters) -> None:
 
 
 @lru_cache(maxsize=64)
-def constants(p: Parameters) -> Constants:
+def constants(parameters: Parameters) -> Constants:
     """K_m1, K_m2 (Lemma 1), ε1*, ε2* (Lemma 3) and the extreme eigenvalues of M and M_s."""
-    _require_hypotheses(p)
-    w, k = p.wing, _Problem.of(p, 0.0)
+    _require_hypotheses(parameters)
+    w, k = parameters.wing, _Problem.of(parameters, 0.0)
     l, rho, Iw, Iws, ms, Jss, eta_w, eta_p, x = (
         k.l,
         k.rho,
@@ -208,9 +208,9 @@ class Certificate:
         return not self.failed
 
 
-def _aero(p: Parameters, speed_ratio: float) -> tuple[dict[str, float], bool]:
+def _aero(parameters: Parameters, speed_ratio: float) -> tuple[dict[str, float], bool]:
     """Absolute values of the coefficients at a speed ratio, and whether any was negative."""
-    scaled = p.aero.scaled(speed_ratio)
+    scaled = parameters.aero.scaled(speed_ratio)
     raw = {name: getattr(scaled, name) for name in COEFFICIENT_NAMES}
     return {k: abs(v) for k, v in raw.items()}, any(v < 0 for v in raw.values())
 
@@ -367,7 +367,7 @@ def _mu_m(problem: _Problem, const: Constants, lam1, lam2, lam3, lam4, lam5, lam
 
 
 def evaluate(
-    p: Parameters,
+    parameters: Parameters,
     *,
     eps1: float | None = None,
     eps2: float | None = None,
@@ -379,7 +379,7 @@ def evaluate(
 
     Parameters
     ----------
-    p : Parameters
+    parameters : Parameters
     eps1, eps2 : float, optional
         ε of the control law, 1/s (default the parameter set's).
     multipliers : array_like, shape (8,), optional
@@ -389,14 +389,14 @@ def evaluate(
     split : (float, float), optional
         λ3*, λ6*; by default the split that maximises μ_m.
     """
-    const = constants(p)
-    speed_ratio = p.speed_ratio(airspeed)
-    eps1 = p.controller.eps1 if eps1 is None else float(eps1)
-    eps2 = p.controller.eps2 if eps2 is None else float(eps2)
+    const = constants(parameters)
+    speed_ratio = parameters.speed_ratio(airspeed)
+    eps1 = parameters.controller.eps1 if eps1 is None else float(eps1)
+    eps2 = parameters.controller.eps2 if eps2 is None else float(eps2)
     r = np.ones(8) if multipliers is None else np.asarray(multipliers, dtype=float)
     if r.shape != (8,) or not np.all(r > 0):
         raise ParameterError(f"multipliers = {r.tolist()}: need eight values r1..r8 > 0")
-    problem = _Problem.of(p, speed_ratio)
+    problem = _Problem.of(parameters, speed_ratio)
     lam = problem.lambdas(eps1, eps2, r)
     l = problem.l
     mu3 = PI**4 * lam[2] / (16 * l**4) - lam[1]
@@ -429,7 +429,7 @@ def evaluate(
         const,
         eps1,
         eps2,
-        speed_ratio * p.aero.U_ref,
+        speed_ratio * parameters.aero.U_ref,
         lambdas,
         float(mu3),
         float(mu6),
@@ -442,12 +442,12 @@ def evaluate(
         K_phi,
         mult,
         failed,
-        _aero(p, speed_ratio)[1],
+        _aero(parameters, speed_ratio)[1],
     )
 
 
 def optimise(
-    p: Parameters,
+    parameters: Parameters,
     *,
     airspeed: float | None = None,
     free_eps: bool = False,
@@ -466,16 +466,18 @@ def optimise(
     With `stop_when_feasible` the search ends at the first point where Assumption 1 holds.
     Airspeed U in m/s (default U_ref).
     """
-    return _optimise(p, p.speed_ratio(airspeed), free_eps, eps1, eps2, restarts, seed, stop_when_feasible)
+    return _optimise(
+        parameters, parameters.speed_ratio(airspeed), free_eps, eps1, eps2, restarts, seed, stop_when_feasible
+    )
 
 
 def _optimise(
-    p, speed_ratio, free_eps, eps1, eps2, restarts, seed=0, stop_when_feasible=False
+    parameters, speed_ratio, free_eps, eps1, eps2, restarts, seed=0, stop_when_feasible=False
 ) -> Certificate:
     """`optimise` at a speed ratio s = U / U_ref."""
-    const = constants(p)
-    e1 = p.controller.eps1 if eps1 is None else eps1
-    e2 = p.controller.eps2 if eps2 is None else eps2
+    const = constants(parameters)
+    e1 = parameters.controller.eps1 if eps1 is None else eps1
+    e2 = parameters.controller.eps2 if eps2 is None else eps2
 
     def unpack(z: np.ndarray) -> tuple[list[float], float, float]:
         z = z.tolist()  # Python floats: the same IEEE arithmetic as NumPy scalars, three times faster
@@ -485,7 +487,7 @@ def _optimise(
         u = [1 / (1 + math.exp(-min(max(v, -10.0), 10.0))) for v in z[8:]]
         return r, u[0] * const.eps1_max, u[1] * const.eps2_max
 
-    problem = _Problem.of(p, speed_ratio)
+    problem = _Problem.of(parameters, speed_ratio)
 
     def objective(z: np.ndarray) -> float:
         r, a1, a2 = unpack(z)
@@ -510,7 +512,7 @@ def _optimise(
         if stop_when_feasible and best.fun < 0:
             break
     r, a1, a2 = unpack(best.x)
-    return evaluate(p, eps1=a1, eps2=a2, multipliers=r, airspeed=speed_ratio * p.aero.U_ref)
+    return evaluate(parameters, eps1=a1, eps2=a2, multipliers=r, airspeed=speed_ratio * parameters.aero.U_ref)
 
 
 STALL_ITERATIONS = 1000
@@ -544,7 +546,7 @@ class _Stop:
 
 
 def certified_speed(
-    p: Parameters,
+    parameters: Parameters,
     *,
     free_eps: bool = False,
     eps1: float | None = None,
@@ -565,7 +567,7 @@ def certified_speed(
 
     def feasible(s: float) -> bool:
         bar.update()
-        return _optimise(p, s, free_eps, eps1, eps2, restarts, stop_when_feasible=True).holds
+        return _optimise(parameters, s, free_eps, eps1, eps2, restarts, stop_when_feasible=True).holds
 
     with bar:
         if not feasible(0.0):
@@ -578,4 +580,4 @@ def certified_speed(
         while hi - lo > rtol * hi:
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if feasible(mid) else (lo, mid)
-        return lo * p.aero.U_ref
+        return lo * parameters.aero.U_ref

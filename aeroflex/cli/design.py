@@ -30,15 +30,11 @@ def run(args: argparse.Namespace) -> None:
         if args.out is not None:
             check_controller_file(args.out)
             target = out.add(args.out, "--out")
+        model = model_from(args, params)
         result = design(
-            params,
-            args.method,
-            modes=args.modes,
-            order=args.order,
-            airspeed=airspeed_from(args, params),
-            weights=weights,
+            model, args.method, modes=args.modes, airspeed=airspeed_from(args, params), weights=weights
         )
-        check = verify_design(result, model_from(args, params))
+        check = verify_design(result, model)
         if target is not None:
             out.write(target, result.file_content(args.out))
     if args.json:

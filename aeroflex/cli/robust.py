@@ -10,6 +10,7 @@ from .options import (
     format_table,
     integer,
     interval,
+    model_from,
     parameters_from,
     print_json,
     subcommand,
@@ -25,11 +26,10 @@ def run(args: argparse.Namespace) -> None:
     uncertain = load_uncertainty(params, args.params)
     with executor_from(args.executor, "--executor") as executor:
         result = robustness(
-            params,
+            model_from(args, params),
             uncertain,
             samples=args.samples,
             replicates=args.replicates,
-            order=args.order,
             speed_range=args.speed_range,
             closed_loop=not args.open_loop,
             executor=executor,

@@ -44,10 +44,10 @@ __all__ = [
 ]
 
 
-def full_models(parameters: Parameters, order: int) -> dict[str, Model]:
-    """The full-order models a design is checked on: N = `order` and 2N with all modes, and with
+def full_models(model: Model) -> dict[str, Model]:
+    """The full-order models a design is checked on: the model's N and 2N with all modes, and with
     Theodorsen's loads where the set has a chord and an air density but uses the coefficient law."""
-
+    parameters, order = model.parameters, model.order
     models = {
         f"N = {order}": Model.build(parameters, order),
         f"N = {min(2 * order, MAX_ORDER)}": Model.build(parameters, min(2 * order, MAX_ORDER)),
@@ -147,7 +147,7 @@ def _mode_damping(
 
 def spillover(design: Design, models: dict[str, Model] | None = None) -> SpilloverList:
     """The design closed on each full model (default `full_models`) at its design airspeed."""
-    models = models or full_models(design.reduced.parameters, design.reduced.order)
+    models = models or full_models(design.reduced)
     out = []
     for name, model in models.items():
         family = model.airspeed_family(closed_loop=False)
@@ -205,26 +205,26 @@ def release_effort(
 
 
 def comparison_table(
-    parameters: Parameters,
+    model: Model,
     *,
     modes: int,
-    order: int,
     airspeed: float | None = None,
     speed_range=None,
     loads=(1.0e4, 5.0e3),
     methods=METHODS,
     weights: Weights | None = None,
 ) -> pd.DataFrame:
-    """Per method, designed on `modes` modes and checked on the full model of `order`: controller
+    """Per method, designed on `modes` modes of the model and checked on it: controller
     order, closed-loop flutter speed (m/s; NaN without one in range), abscissa at the design airspeed
     (1/s), disk margin at the plant input, peak tip effort from the released static deflection under
     `loads` (N, N·m), the tuned-gust peak root bending moment (N·m), and the spillover verdicts."""
-    models = full_models(parameters, order)
-    full = models[f"N = {order}"]
+    parameters = model.parameters
+    models = full_models(model)
+    full = models[f"N = {model.order}"]
     speed_range = speed_range or parameters.default_speed_range()
     rows = []
     for method in methods:
-        d = design(parameters, method, modes=modes, order=order, airspeed=airspeed, weights=weights)
+        d = design(model, method, modes=modes, airspeed=airspeed, weights=weights)
         family = closed_loop_family(full, d.controller)
         bnd = family_boundary(family, speed_range, right_of=kelvin_voigt_cutoff(parameters), modes=full.order)
         spill = spillover(d, models)

@@ -163,12 +163,11 @@ class RobustFlutter(Result):
 
 
 def robust_flutter(
-    parameters: Parameters,
+    model: Model,
     uncertain: tuple[Uncertain, ...],
     *,
     samples: int = 256,
     replicates: int = 8,
-    order: int = 8,
     speed_range: tuple[float, float] | None = None,
     closed_loop: bool = True,
     executor: ExecutorSpec = None,
@@ -177,6 +176,7 @@ def robust_flutter(
     chunk_size: int = 16,
 ) -> RobustFlutter:
     """The open- (and closed-) loop flutter speed of `samples` QMC samples of the uncertainty."""
+    parameters, order = model.parameters, model.order
     speed_range = speed_range or parameters.default_speed_range()
     values = qmc_samples(uncertain, samples, replicates, seed)
     r, m, d = values.shape
@@ -504,10 +504,9 @@ class Robustness:
 
 
 def robustness(
-    parameters: Parameters,
+    model: Model,
     uncertain: tuple[Uncertain, ...],
     *,
-    order: int = 8,
     speed_range: tuple[float, float] | None = None,
     closed_loop: bool = True,
     **sampling,
@@ -515,11 +514,9 @@ def robustness(
     """`robust_flutter`, and at the nominal point the `sensitivities` and the `worst_case` of the open
     loop (and the closed loop with `closed_loop`) in the same speed range (m/s). `sampling` holds the
     other keywords of `robust_flutter` (``samples, replicates, executor, seed, progress``)."""
+    parameters = model.parameters
     speed_range = speed_range or parameters.default_speed_range()
-    flutter = robust_flutter(
-        parameters, uncertain, order=order, speed_range=speed_range, closed_loop=closed_loop, **sampling
-    )
-    model = Model.build(parameters, order)
+    flutter = robust_flutter(model, uncertain, speed_range=speed_range, closed_loop=closed_loop, **sampling)
     names = [u.name for u in uncertain]
     sens, worst = {}, {}
     for loop in (False, True) if closed_loop else (False,):

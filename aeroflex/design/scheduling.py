@@ -99,12 +99,7 @@ def pd_schedule(model: Model, airspeeds, *, points: int = 21, span: float = 4.0)
 def lqr_schedule(model: Model, airspeeds, *, modes: int = 2, weights: Weights | None = None) -> Schedule:
     """The static LQR law on `modes` modes designed at each grid airspeed (m/s)."""
     grid = _check_grid(airspeeds)
-    gains = [
-        design(
-            model.parameters, "lqr", modes=modes, order=model.order, airspeed=u, weights=weights
-        ).controller.D
-        for u in grid
-    ]
+    gains = [design(model, "lqr", modes=modes, airspeed=u, weights=weights).controller.D for u in grid]
     return Schedule(grid, np.array(gains), f"scheduled LQR ({modes} modes)")
 
 

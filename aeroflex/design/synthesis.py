@@ -38,8 +38,7 @@ from ..core.choices import SYNTHESIS_METHODS as METHODS
 from ..core.errors import NumericalError, one_line
 from ..loads.plant import closed_loop_blocks, gust_plant
 from ..model import INPUTS, OUTPUTS, AffineFamily, Model
-from ..parameters import ParameterError, Parameters
-from ..structure.basis import DEFAULT_ORDER
+from ..parameters import ParameterError
 
 __all__ = [
     "METHODS",
@@ -361,16 +360,15 @@ def _hinf(model: Model, airspeed: float, weights: Weights) -> tuple[control.Stat
 
 
 def design(
-    parameters: Parameters,
+    model: Model,
     method: str,
     *,
     modes: int = 2,
-    order: int | None = None,
     airspeed: float | None = None,
     weights: Weights | None = None,
 ) -> Design:
-    """Design a controller by `method` on the `modes` lowest in-vacuo modes at airspeed U (m/s,
-    default U_ref); see the module docstring. ``pd`` ignores the reduction and returns the parameter
+    """Design a controller by `method` on the `modes` lowest in-vacuo modes of the model (its
+    parameters and basis order) at airspeed U (m/s, default U_ref); see the module docstring. ``pd`` ignores the reduction and returns the parameter
     set's law.
 
     Every design is verified: Riccati solutions by their residuals, H∞ by the closed-loop norm, and
@@ -381,8 +379,8 @@ def design(
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     weights = weights or Weights()
-    order = DEFAULT_ORDER if order is None else order
-    reduced = Model.build(parameters, order, modes=modes)  # checks modes against 2N
+    parameters, order = model.parameters, model.order
+    reduced = Model.build(parameters, order, modes=modes, assembly=model.assembly)  # checks modes against 2N
     airspeed = parameters.airspeed(airspeed)
     reduced.speed_ratio(airspeed)
     if method in ("lqg", "hinf") and reduced.state_size > MAX_HINF_STATES:
