@@ -273,11 +273,11 @@ def robust_cost() -> dict:
         parallel_s = time.perf_counter() - start
     nominal = flutter_boundary(Model.build(params, 4), (0.0, 300.0), closed_loop=False).solves
     return {
-        "robust_samples": int(serial.open_loop.size),
+        "robust_samples": int(serial.open_loop_speed.size),
         "robust_serial_s": serial_s,
         "robust_dask_s": parallel_s,
         "robust_efficiency": serial_s / (2 * parallel_s),
-        "robust_same_results": bool(np.array_equal(serial.open_loop, parallel.open_loop)),
+        "robust_same_results": bool(np.array_equal(serial.open_loop_speed, parallel.open_loop_speed)),
         "robust_solves_per_sample": float(serial.solves.mean()),
         "robust_nominal_solves": nominal,
     }

@@ -134,7 +134,7 @@ def _robust(page: Page, order: int, samples: int) -> None:
     )
     page.text(
         "## Robust flutter\n\nThe Goland wing with EI, GJ and the mass offset x_c each uniform within ±10 % of "
-        f"nominal: {result.flutter.open_loop.size} randomized quasi-Monte Carlo samples (8 scrambled Sobol' "
+        f"nominal: {result.flutter.open_loop_speed.size} randomized quasi-Monte Carlo samples (8 scrambled Sobol' "
         "replicates), open loop and under the tip-rate law (whose first crossing is divergence). The mean's 95 % "
         "interval is over the replicates."
     )

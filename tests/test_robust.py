@@ -60,7 +60,9 @@ def goland():
 
 
 def test_sensitivities_match_finite_differences(goland):
-    found = sensitivities(goland, ["EI", "GJ", "x_c", "air_density", "chord"], speed_range=(0.0, 300.0))
+    found = sensitivities(
+        goland, ["EI", "GJ", "x_c", "air_density", "chord"], closed_loop=False, speed_range=(0.0, 300.0)
+    )
     assert found.speed == pytest.approx(137.3, rel=0.01)
     table = found.to_pandas()
     assert list(table.name) == ["EI", "GJ", "x_c", "air_density", "chord"]
@@ -80,15 +82,17 @@ def test_divergence_sensitivity_is_the_closed_form(goland):
 
 def test_worst_case_lies_at_the_corner_the_gradients_name(goland):
     uncertain = uncertainty_from(DEFAULT_UNCERTAINTY, goland.parameters)
-    worst = worst_case(goland, uncertain, speed_range=(0.0, 300.0))
+    worst = worst_case(goland, uncertain, closed_loop=False, speed_range=(0.0, 300.0))
     assert worst.speed < worst.nominal_speed
-    found = sensitivities(goland, [u.name for u in uncertain], speed_range=(0.0, 300.0), check=False)
+    found = sensitivities(
+        goland, [u.name for u in uncertain], closed_loop=False, speed_range=(0.0, 300.0), check=False
+    )
     for u, s in zip(uncertain, found):
         assert worst.parameters[u.name] == pytest.approx(u.box[0] if s.exact > 0 else u.box[1])
     corner = Model.build(goland.parameters.replace(**worst.parameters), goland.order)
-    assert sensitivities(corner, ["EI"], speed_range=(0.0, 300.0), check=False).speed == pytest.approx(
-        worst.speed
-    )
+    assert sensitivities(
+        corner, ["EI"], closed_loop=False, speed_range=(0.0, 300.0), check=False
+    ).speed == pytest.approx(worst.speed)
 
 
 def test_robust_flutter_on_an_executor_is_the_serial_run(goland):
@@ -98,8 +102,8 @@ def test_robust_flutter_on_an_executor_is_the_serial_run(goland):
     serial = robust_flutter(small, uncertain, **kwargs)
     with ThreadPoolExecutor(2) as pool:
         parallel = robust_flutter(small, uncertain, executor=pool, chunk_size=2, **kwargs)
-    np.testing.assert_array_equal(serial.open_loop, parallel.open_loop)
-    np.testing.assert_array_equal(serial.closed_loop, parallel.closed_loop)
+    np.testing.assert_array_equal(serial.open_loop_speed, parallel.open_loop_speed)
+    np.testing.assert_array_equal(serial.closed_loop_speed, parallel.closed_loop_speed)
     summary = serial.summary().set_index("loop")
     assert summary.loc["open", "ci_low"] <= summary.loc["open", "mean"] <= summary.loc["open", "ci_high"]
     assert (serial.solves > 0).all()
@@ -201,7 +205,7 @@ def test_worst_case_holds_parameters_without_influence_at_nominal():
         },
         ahead,
     )
-    worst = worst_case(model, uncertain, speed_range=(0.0, 300.0))
+    worst = worst_case(model, uncertain, closed_loop=False, speed_range=(0.0, 300.0))
     assert worst.no_influence == ("EI", "x_c")
     assert worst.parameters["EI"] == 9.77e6 and worst.parameters["x_c"] == 0.18288
     assert worst.parameters["GJ"] == pytest.approx(0.9 * 0.987e6, rel=1e-9)
@@ -214,7 +218,7 @@ def test_worst_case_and_k_method_results_follow_the_protocol(goland):
     from aeroflex.core.io import strict_json
 
     uncertain = uncertainty_from({"GJ": {"distribution": "uniform", "half_width": "5%"}}, goland.parameters)
-    worst = worst_case(goland, uncertain, speed_range=(0.0, 300.0))
+    worst = worst_case(goland, uncertain, closed_loop=False, speed_range=(0.0, 300.0))
     assert json.loads(strict_json(worst.to_dict()))["parameters"]["GJ"] == pytest.approx(
         worst.parameters["GJ"]
     )

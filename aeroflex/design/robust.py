@@ -84,7 +84,7 @@ class RobustFlutter(Result):
     uncertain : tuple of Uncertain
     samples : ndarray, shape (R, M, d)
         Parameter values of the R replicates of M samples.
-    open_loop, closed_loop : ndarray, shape (R, M)
+    open_loop_speed, closed_loop_speed : ndarray, shape (R, M)
         First crossing speed (m/s; inf: none in range, NaN: an invalid set); closed loop NaN when not
         computed.
     solves : ndarray, shape (R, M)
@@ -94,8 +94,8 @@ class RobustFlutter(Result):
 
     uncertain: tuple[Uncertain, ...]
     samples: np.ndarray
-    open_loop: np.ndarray
-    closed_loop: np.ndarray
+    open_loop_speed: np.ndarray
+    closed_loop_speed: np.ndarray
     solves: np.ndarray
     speed_range: tuple[float, float]
 
@@ -105,7 +105,7 @@ class RobustFlutter(Result):
         top of the range in the statistics)."""
         rows = []
         top = self.speed_range[1]
-        for loop, speeds in (("open", self.open_loop), ("closed", self.closed_loop)):
+        for loop, speeds in (("open", self.open_loop_speed), ("closed", self.closed_loop_speed)):
             if np.isnan(speeds).all():
                 continue
             capped = np.where(np.isinf(speeds), top, speeds)
@@ -137,8 +137,8 @@ class RobustFlutter(Result):
         """``samples, replicates, speed_range, uncertainty`` (each `Uncertain` as a table), ``summary``
         (`summary` as records) and ``solves_per_sample``."""
         return {
-            "samples": int(self.open_loop.size),
-            "replicates": int(self.open_loop.shape[0]),
+            "samples": int(self.open_loop_speed.size),
+            "replicates": int(self.open_loop_speed.shape[0]),
             "speed_range": list(self.speed_range),
             "uncertainty": [dataclasses.asdict(u) for u in self.uncertain],
             "summary": self.summary().to_dict(orient="records"),
@@ -155,8 +155,8 @@ class RobustFlutter(Result):
         data = {"replicate": np.repeat(np.arange(r), m)}
         data |= {u.name: self.samples[:, :, j].ravel() for j, u in enumerate(self.uncertain)}
         data |= {
-            "open_loop": self.open_loop.ravel(),
-            "closed_loop": self.closed_loop.ravel(),
+            "open_loop": self.open_loop_speed.ravel(),
+            "closed_loop": self.closed_loop_speed.ravel(),
             "solves": self.solves.ravel(),
         }
         return pd.DataFrame(data)
@@ -298,7 +298,7 @@ def sensitivities(
     model: Model,
     names: tuple[str, ...] | list[str],
     *,
-    closed_loop: bool = False,
+    closed_loop: bool = True,
     speed_range: tuple[float, float] | None = None,
     check: bool = True,
     relative_step: float = 1e-4,
@@ -393,7 +393,7 @@ influence on the worst case."""
 
 
 def worst_case(
-    model: Model, uncertain: tuple[Uncertain, ...], *, closed_loop: bool = False, speed_range=None
+    model: Model, uncertain: tuple[Uncertain, ...], *, closed_loop: bool = True, speed_range=None
 ) -> WorstCase:
     """The least first-crossing speed with every uncertain parameter inside its box (`Uncertain.box`):
     bounded quasi-Newton (L-BFGS-B) on the scaled box with the exact gradients, from the nominal point

@@ -69,13 +69,13 @@ def robust_flutter_plot(data, ax: plt.Axes | None = None, *, title: str | None =
     Parameters
     ----------
     data : RobustFlutter
-        Or anything with ``open_loop`` and ``closed_loop`` (m/s; inf: no crossing, NaN: not computed or
+        Or anything with ``open_loop_speed`` and ``closed_loop_speed`` (m/s; inf: no crossing, NaN: not computed or
         an invalid set) and ``uncertain`` (each with ``name``).
     """
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4))
     lines = []
-    for loop, speeds in (("open loop", data.open_loop), ("closed loop", data.closed_loop)):
+    for loop, speeds in (("open loop", data.open_loop_speed), ("closed loop", data.closed_loop_speed)):
         finite = speeds[np.isfinite(speeds)].ravel()
         if finite.size:
             lines.append(ax.hist(finite, bins=20, alpha=0.6, label=loop)[2])
