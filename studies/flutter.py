@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from aeroflex import Model
-from aeroflex.analysis.flutter import boundary_table, flutter_boundary
+from aeroflex.analysis.flutter import boundary_map, flutter_boundary
 from aeroflex.parameters import SPEED_RANGE_FACTOR
 from aeroflex.reporting.page import Page
 
@@ -43,13 +42,9 @@ def run(page: Page) -> None:
     n = 3 if cfg.quick else 7
     k1 = np.linspace(0.0, 2 * p.controller.k1, n)
     k2 = np.linspace(0.0, 2 * p.controller.k2, n)
-    table = boundary_table(model, k1, k2, (0.0, top))
-    page.table(table, "gain_grid", "Closed-loop boundary over a (k1, k2) grid (NaN: none in range)")
-    fig, ax = plt.subplots(figsize=(7, 5))
-    speeds = table["speed"].to_numpy().reshape(n, n)
-    mesh = ax.pcolormesh(k2, k1, np.where(np.isnan(speeds), top, speeds), shading="nearest", cmap="viridis")
-    plt.colorbar(mesh, ax=ax, label=f"flutter speed (m/s; {top:g} = none in range)")
-    ax.plot(p.controller.k2, p.controller.k1, "r*", ms=12, label="paper's gains")
-    ax.set(xlabel="k2 (N·m·s/rad)", ylabel="k1 (N·s/m)", title="Closed-loop flutter speed over the gains")
-    ax.legend()
-    page.figure(fig, "gain_grid", "Closed-loop flutter speed against k1 and k2")
+    grid = boundary_map(model, k1, k2, (0.0, top))
+    page.table(
+        grid.to_pandas(), "gain_grid", "Closed-loop boundary over a (k1, k2) grid (NaN: none in range)"
+    )
+    plot = grid.plot(mark=(p.controller.k1, p.controller.k2))
+    page.figure(plot.figure, "gain_grid", "Closed-loop flutter speed against k1 and k2 (★ the paper's gains)")

@@ -12,7 +12,7 @@ from matplotlib.animation import FuncAnimation
 
 from aeroflex import Model, preset
 from aeroflex.aero.theodorsen import JONES, fit_lags, theodorsen
-from aeroflex.analysis.flutter import boundary_table, flutter_boundary
+from aeroflex.analysis.flutter import boundary_map, flutter_boundary
 from aeroflex.analysis.locus import airspeed_locus
 from aeroflex.analysis.pk import k_flutter, pk_flutter
 from aeroflex.analysis.simulate import peak_effort, static_state
@@ -198,7 +198,8 @@ def _suppression(page: Page, model: Model, quick: bool) -> None:
     n = 3 if quick else 6
     k1 = np.linspace(0.0, 3000.0, n)
     k2 = np.linspace(0.0, 3000.0, n)
-    table = boundary_table(model, k1, k2, SPEED_RANGE)
+    grid = boundary_map(model, k1, k2, SPEED_RANGE)
+    table = grid.to_pandas()
     open_loop = flutter_boundary(model, SPEED_RANGE, closed_loop=False).speed
     ref = 0.8 * open_loop
     x0 = static_state(model, TIP_FORCE, TIP_MOMENT)
@@ -230,16 +231,14 @@ def _suppression(page: Page, model: Model, quick: bool) -> None:
         "suppression",
         "Closed-loop flutter speed and tip effort over (k1, k2)",
     )
-    fig, ax = plt.subplots(figsize=(7, 5))
-    speeds = table["speed_or_top"].to_numpy().reshape(n, n)
-    mesh = ax.pcolormesh(k2, k1, speeds, shading="nearest", cmap="viridis")
-    plt.colorbar(mesh, ax=ax, label=f"first crossing (m/s; {SPEED_RANGE[1]:g}: none in range)")
+    plot = grid.plot(mark=(best["k1"], best["k2"]), title="Goland: closed-loop flutter speed over the gains")
+    ax = plot.axes[0, 0]
     allowed = table["within_bound"].to_numpy().reshape(n, n)
     if allowed.any() and not allowed.all():
         ax.contour(k2, k1, allowed.astype(float), levels=[0.5], colors="w", linewidths=1.2)
-    ax.plot(best["k2"], best["k1"], "wo", ms=9, mfc="none", mew=2, label="best under the effort bound")
-    ax.set(
-        xlabel="k2 (N·m·s/rad)", ylabel="k1 (N·s/m)", title="Goland: closed-loop flutter speed over the gains"
+    fig = plot.figure
+    page.figure(
+        fig,
+        "suppression",
+        "Closed-loop first crossing over (k1, k2); white line: the effort bound; ★ the best gains under it",
     )
-    ax.legend(fontsize=8)
-    page.figure(fig, "suppression", "Closed-loop first crossing over (k1, k2); white line: the effort bound")

@@ -7,7 +7,7 @@ import pytest
 from numpy.polynomial import Polynomial as P
 
 from aeroflex import Model, ParameterError
-from aeroflex.analysis.flutter import boundary_table, family_boundary, flutter_boundary
+from aeroflex.analysis.flutter import boundary_map, family_boundary, flutter_boundary
 from aeroflex.model import AffineFamily
 
 
@@ -122,8 +122,10 @@ def test_bad_speed_range_is_refused():
         family_boundary(hump_family(), (5.0, 1.0))
 
 
-def test_boundary_table_over_gains(paper):
-    table = boundary_table(Model.build(paper, 6), [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0))
+def test_boundary_map_over_gains(paper):
+    grid = boundary_map(Model.build(paper, 6), [0.0, 5000.0], [0.0, 2500.0], (0.0, 7200.0))
+    table = grid.to_pandas()
+    assert grid.speed.shape == (2, 2) and grid.speed[0, 0] == table.loc[0, "speed"]
     assert list(table.columns) == ["k1", "k2", "speed", "kind", "frequency", "mode", "status"]
     assert len(table) == 4 and table.loc[0, "kind"] == "flutter"
     open_loop = flutter_boundary(Model.build(paper, 6), (0.0, 7200.0), closed_loop=False)

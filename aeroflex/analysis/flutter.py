@@ -26,6 +26,7 @@ from ..core.results import Result
 from ..model import AffineFamily, Model
 from ..parameters import MAX_SPEED_RATIO, Controller, check_range
 from ..plotting.flutter import boundary_plot
+from ..plotting.maps import boundary_map_plot
 from .pk import KFlutter, PkResult, k_flutter, pk_flutter
 from .spectrum import kelvin_voigt_cutoff
 from .tracking import track
@@ -37,7 +38,8 @@ __all__ = [
     "flutter_analysis",
     "flutter_boundary",
     "family_boundary",
-    "boundary_table",
+    "BoundaryMap",
+    "boundary_map",
 ]
 
 STATUS_CROSSING = "crossing"
@@ -420,7 +422,47 @@ def _boundary_row(model: Model, speed_range, gains: tuple[float, float]) -> dict
     )
 
 
-def boundary_table(
+@dataclass(frozen=True, eq=False)
+class BoundaryMap(Result):
+    """The closed-loop flutter boundary over a (k1, k2) grid (`boundary_map`).
+
+    Attributes
+    ----------
+    k1, k2 : ndarray
+        The grid axes, N·s/m and N·m·s/rad.
+    table : DataFrame
+        Columns ``k1``, ``k2``, ``speed`` (m/s, NaN if none), ``kind``, ``frequency`` (rad/s),
+        ``mode``, ``status``; one row per grid point, k2 varying fastest.
+    speed_range : (float, float)
+        m/s.
+    """
+
+    k1: np.ndarray
+    k2: np.ndarray
+    table: pd.DataFrame
+    speed_range: tuple[float, float]
+
+    @property
+    def speed(self) -> np.ndarray:
+        """First crossing speed on the grid, shape (k1, k2), m/s (NaN where none in range)."""
+        return self.table["speed"].to_numpy(dtype=float).reshape(self.k1.size, self.k2.size)
+
+    def to_frame(self) -> pd.DataFrame:
+        """`table`."""
+        return self.table
+
+    def to_dict(self) -> list[dict]:
+        """One record per grid point (the columns of `table`)."""
+        return self.table.to_dict(orient="records")
+
+    def plot(
+        self, ax=None, *, mark: tuple[float, float] | None = None, title: str | None = None
+    ) -> ControlPlot:
+        """The first crossing speed over the gains (`aeroflex.plotting.maps.boundary_map_plot`)."""
+        return boundary_map_plot(self, ax, mark=mark, title=title)
+
+
+def boundary_map(
     model: Model,
     k1: np.ndarray,
     k2: np.ndarray,
@@ -428,16 +470,10 @@ def boundary_table(
     *,
     progress: bool = False,
     executor: ExecutorSpec = None,
-) -> pd.DataFrame:
+) -> BoundaryMap:
     """Closed-loop boundary over a (k1, k2) grid, eps as in the model's controller.
 
     Grid points run on `executor` if given (one task each), with the same table as the serial run.
-
-    Returns
-    -------
-    DataFrame
-        Columns ``k1``, ``k2``, ``speed`` (m/s, NaN if none), ``kind``, ``frequency`` (rad/s),
-        ``mode``, ``status``; one row per grid point, k2 varying fastest.
     """
     k1, k2 = np.atleast_1d(k1), np.atleast_1d(k2)
     check_points("(k1, k2) grid", k1.size * k2.size, MAX_BOUNDARY_POINTS)
@@ -449,4 +485,5 @@ def boundary_table(
         progress=progress,
         desc="flutter boundary over (k1, k2)",
     )
-    return pd.DataFrame(rows)
+    speeds = speed_range or model.parameters.default_speed_range()
+    return BoundaryMap(k1.astype(float), k2.astype(float), pd.DataFrame(rows), tuple(map(float, speeds)))

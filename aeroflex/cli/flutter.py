@@ -61,16 +61,16 @@ def run(args: argparse.Namespace) -> None:
 
 def _grid(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:
     """``flutter --k1-grid --k2-grid``: the closed-loop boundary over a grid of gains."""
-    from ..analysis.flutter import boundary_table
+    from ..analysis.flutter import boundary_map
 
     k1, k2 = np.linspace(*args.k1_grid), np.linspace(*args.k2_grid)
-    table = boundary_table(model, k1, k2, args.speed_range, progress=not args.quiet)
+    grid = boundary_map(model, k1, k2, args.speed_range, progress=not args.quiet)
     if csv is not None:
-        out.write(csv, table.to_csv(index=False))
+        out.write(csv, grid.to_pandas().to_csv(index=False))
     if args.json:
-        print_json(table.to_dict(orient="records"))
+        print_json(grid.to_dict())
     else:
-        print(format_table(table))
+        print(format_table(grid.to_pandas()))
         print(f"note: {model.parameters.note()}")
 
 

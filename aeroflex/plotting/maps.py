@@ -8,7 +8,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["abscissa_map_plot"]
+__all__ = ["abscissa_map_plot", "boundary_map_plot"]
 
 _AXIS_LABELS = {
     "airspeed": "airspeed U (m/s)",
@@ -53,3 +53,37 @@ def abscissa_map_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
     ax.set_title("Spectral abscissa, " + ("closed loop" if data.closed_loop else "open loop"))
     ax.grid(True, alpha=0.3)
     return control_plot([lines], [ax])
+
+
+def boundary_map_plot(
+    data, ax: plt.Axes | None = None, *, mark: tuple[float, float] | None = None, title: str | None = None
+) -> ControlPlot:
+    """The first crossing speed over a (k1, k2) grid as a colour map (k2 across, k1 up).
+
+    Parameters
+    ----------
+    data : BoundaryMap
+        Or anything with ``k1``, ``k2`` (axes), ``speed`` (shape (k1, k2), m/s, NaN: none in range) and
+        ``speed_range``.
+    ax : matplotlib Axes, optional
+    mark : (float, float), optional
+        A design point (k1, k2) to mark.
+    title : str, optional
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 5))
+    top = data.speed_range[1]
+    speeds = np.where(np.isnan(data.speed), top, data.speed)
+    mesh = ax.pcolormesh(data.k2, data.k1, speeds, shading="nearest", cmap="viridis")
+    ax.figure.colorbar(mesh, ax=ax, label=f"first crossing (m/s; {top:g}: none in range)")
+    lines = [mesh]
+    legend = None
+    if mark is not None:
+        lines += ax.plot(mark[1], mark[0], "r*", ms=12, label="design gains")
+        legend = ax.legend(fontsize=8)
+    ax.set(
+        xlabel=_AXIS_LABELS["k2"],
+        ylabel=_AXIS_LABELS["k1"],
+        title=title or "Closed-loop flutter speed over the gains",
+    )
+    return control_plot([lines], [ax], legend)
