@@ -11,7 +11,7 @@ import pandas as pd
 from matplotlib.animation import FuncAnimation
 
 from aeroflex import Model, preset
-from aeroflex.aero.theodorsen import JONES, fit_lags, theodorsen
+from aeroflex.aero.theodorsen import JONES, fit_lags, lag_errors
 from aeroflex.analysis.flutter import boundary_map, flutter_boundary
 from aeroflex.analysis.locus import airspeed_locus
 from aeroflex.analysis.pk import k_flutter, pk_flutter
@@ -50,26 +50,14 @@ def run(page: Page) -> None:
 
 
 def _approximations(page: Page) -> None:
-    k = np.linspace(0.0, 2.0, 401)
-    exact = theodorsen(k)
-    forms = [JONES] + [fit_lags(n) for n in (2, 4, 6, 8)]
-    fig, ax = plt.subplots(figsize=(7, 4))
-    rows = []
-    for form in forms:
-        error = np.abs(form(k) - exact)
-        ax.semilogy(k[1:], error[1:], label=form.name)
-        rows.append({"approximation": form.name, "lags": form.count, "max |error| on 0 ≤ k ≤ 2": error.max()})
-    ax.set(
-        xlabel="reduced frequency k = ωb/U",
-        ylabel="|C_approx(ik) − C(k)|",
-        title="Rational approximations of C(k)",
+    errors = lag_errors([JONES] + [fit_lags(n) for n in (2, 4, 6, 8)])
+    page.figure(
+        errors.plot().figure,
+        "theodorsen",
+        "Error of each lag approximation against the exact Theodorsen function",
     )
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    page.figure(fig, "theodorsen", "Error of each lag approximation against the exact Theodorsen function")
-    page.table(
-        pd.DataFrame(rows), "theodorsen", "Largest error of each approximation of C(k)", floatfmt=".3g"
-    )
+    table = errors.to_pandas().rename(columns={"max_error": "max |error| on 0 ≤ k ≤ 2"})
+    page.table(table, "theodorsen", "Largest error of each approximation of C(k)", floatfmt=".3g")
 
 
 def _flutter_methods(page: Page, model: Model, quick: bool):

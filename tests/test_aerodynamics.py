@@ -260,3 +260,15 @@ def test_pk_reads_a_root_that_turns_real_as_divergence_not_flutter():
     w, aero = model.parameters.wing, model.parameters.aero
     q_per_u2 = 0.5 * aero.air_density * aero.chord**2 * (0.5 + aero.elastic_axis) / 2 * aero.lift_slope
     assert result.divergence == pytest.approx(np.pi / (2 * w.l) * np.sqrt(w.GJ / q_per_u2), rel=1e-3)
+
+
+def test_lag_errors_measure_each_fit_against_the_exact_function():
+    from aeroflex.aero.theodorsen import lag_errors
+
+    k = np.linspace(0.0, 2.0, 201)
+    errors = lag_errors([JONES, fit_lags(2), fit_lags(6)], k)
+    np.testing.assert_array_equal(errors.errors[0], np.abs(JONES(k) - theodorsen(k)))
+    table = errors.to_pandas()
+    assert list(table.lags) == [2, 2, 6]
+    assert table.max_error[2] < min(table.max_error[0], table.max_error[1])  # six lags are closer than two
+    assert errors.to_dict()["k_range"] == [0.0, 2.0]

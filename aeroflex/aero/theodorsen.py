@@ -11,14 +11,20 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import pandas as pd
 import scipy.optimize
 import scipy.special
+from control import ControlPlot
 
 from ..core.errors import ParameterError
+from ..core.results import Result
 from ..parameters import MAX_LAGS
+from ..plotting.aero import lag_error_plot
 
 __all__ = [
     "theodorsen",
+    "LagErrors",
+    "lag_errors",
     "RationalLag",
     "JONES",
     "KUSSNER",
@@ -134,3 +140,50 @@ def fit_lags(count: int) -> RationalLag:
 def lag_approximation(lags: int) -> RationalLag:
     """Jones' form for ``lags = 0``, else `fit_lags`."""
     return JONES if lags == 0 else fit_lags(int(lags))
+
+
+@dataclass(frozen=True, eq=False)
+class LagErrors(Result):
+    """How far rational approximations lie from Theodorsen's function (`lag_errors`).
+
+    Attributes
+    ----------
+    k : ndarray, shape (K,)
+        Reduced frequencies k = ωb/U.
+    names : tuple of str
+    lags : tuple of int
+        Lag states of each approximation.
+    errors : ndarray, shape (forms, K)
+        ``|C_approx(ik) − C(k)|``.
+    """
+
+    k: np.ndarray
+    names: tuple[str, ...]
+    lags: tuple[int, ...]
+    errors: np.ndarray
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per approximation: ``approximation, lags, max_error`` (over `k`)."""
+        return pd.DataFrame(
+            {"approximation": self.names, "lags": self.lags, "max_error": self.errors.max(axis=1)}
+        )
+
+    def to_dict(self) -> dict:
+        """``k_range`` and per approximation its ``lags`` and ``max_error``."""
+        rows = self.to_frame().set_index("approximation")
+        return {"k_range": [float(self.k.min()), float(self.k.max())]} | {
+            name: {"lags": int(row.lags), "max_error": float(row.max_error)} for name, row in rows.iterrows()
+        }
+
+    def plot(self, ax=None, *, title: str | None = None) -> ControlPlot:
+        """The error against k (`aeroflex.plotting.aero.lag_error_plot`)."""
+        return lag_error_plot(self, ax, title=title)
+
+
+def lag_errors(forms, k=None) -> LagErrors:
+    """``|C_approx(ik) − C(k)|`` of each `RationalLag` in `forms` at reduced frequencies `k` (default 401
+    points on the fit range `FIT_RANGE`)."""
+    k = np.linspace(*FIT_RANGE, 401) if k is None else np.asarray(k, dtype=float)
+    exact = theodorsen(k)
+    errors = np.array([np.abs(form(k) - exact) for form in forms])
+    return LagErrors(k, tuple(f.name for f in forms), tuple(f.count for f in forms), errors)
