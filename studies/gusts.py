@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
@@ -15,7 +14,7 @@ from aeroflex.loads.discrete import tuned_gust
 from aeroflex.loads.plant import OUTPUT_COLUMNS, gust_loop
 from aeroflex.loads.turbulence import turbulence
 from aeroflex.parameters import Controller
-from aeroflex.plotting.loads import gust_history_plot, load_psd_plot
+from aeroflex.plotting.loads import gust_history_plot, load_psd_plot, tuned_search_plot
 from aeroflex.reporting.page import Page
 
 TITLE = "Gusts and turbulence: loads, and what the tip law takes off"
@@ -69,12 +68,7 @@ def _histories(page: Page, model: Model, gradients: int) -> None:
             for o, h, p in zip(critical.output, critical.gradient, critical.peak)
         ]
     page.table(pd.DataFrame(rows), "tuned", "Tuned gradient and peak of each output (SI)", floatfmt=".5g")
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for loop, result in zip(("open", "closed"), runs):
-        ax.plot(result.gradients, result.peaks[:, 0] / 1e3, "o-", label=f"{loop} loop")
-    ax.set(xlabel="gust gradient H (m)", ylabel="peak root bending moment (kN·m)", title="Tuned search")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    fig = tuned_search_plot(runs).figure
     page.figure(fig, "search", "Peak root bending moment against the gust gradient")
 
 

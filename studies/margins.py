@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from aeroflex import Model
 from aeroflex.analysis.margins import margins_table
+from aeroflex.plotting.margins import margins_plot
 from aeroflex.reporting.page import Page
 
 TITLE = "Margins against airspeed"
@@ -25,25 +25,5 @@ def run(page: Page) -> None:
         + (" (Disk margin skipped in the quick configuration.)" if cfg.quick else "")
     )
     page.table(table, "table", "Margins against airspeed", floatfmt=".5g")
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4))
-    u = table["airspeed"]
-    axes[0].plot(u, table["L_phase_margin_deg"], "o-", label="L loop (k1)")
-    axes[0].plot(
-        u,
-        np.where(np.isfinite(table["M_phase_margin_deg"]), table["M_phase_margin_deg"], np.nan),
-        "s-",
-        label="M loop (k2)",
-    )
-    axes[0].set(ylabel="phase margin (deg)", title="Phase margin")
-    axes[1].plot(u, table["spectral_abscissa"], "o-")
-    axes[1].set(ylabel="spectral abscissa (1/s)", title="Spectral abscissa")
-    axes[2].plot(u, table["min_damping_ratio"], "o-", label="min damping ratio")
-    axes[2].plot(u, table["disk_margin"], "s-", label="disk margin")
-    axes[2].set(title="Minimum damping ratio and disk margin")
-    for ax in axes:
-        ax.set_xlabel("airspeed U (m/s)")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend()
-    axes[2].legend()
-    fig.tight_layout()
+    fig = margins_plot(table).figure
     page.figure(fig, "plot", "Margins, spectral abscissa and damping against airspeed")

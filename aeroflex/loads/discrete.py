@@ -20,7 +20,7 @@ from ..core.limits import check_integer, check_memory
 from ..core.results import Result
 from ..model import Model
 from ..parameters import Controller, ParameterError
-from ..plotting.loads import gust_history_plot
+from ..plotting.loads import gust_history_plot, tuned_search_plot
 from .cs25 import GRADIENT_RANGE, check_gradient, design_gust_velocity, true_gust_velocity
 from .plant import OUTPUT_COLUMNS, gust_airspeed, gust_loop
 from .sampling import (
@@ -234,8 +234,8 @@ class TunedGust(Result):
         return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.peaks.T)))
 
     def plot(self, ax=None) -> ControlPlot:
-        """The critical gust's history (`GustHistory.plot`)."""
-        return self.history.plot(ax=ax)
+        """The peak root bending moment against the gradient (`aeroflex.plotting.loads.tuned_search_plot`)."""
+        return tuned_search_plot([self], ax)
 
 
 def tuned_gust(

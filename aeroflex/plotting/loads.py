@@ -10,7 +10,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["gust_history_plot", "load_psd_plot"]
+__all__ = ["gust_history_plot", "load_psd_plot", "tuned_search_plot"]
 
 
 _LOAD_PANELS = (("root_bending_moment", "root bending moment (N·m)"), ("root_torque", "root torque (N·m)"))
@@ -66,3 +66,27 @@ def load_psd_plot(results: Sequence, ax: plt.Axes | None = None, *, labels=None)
         axis.set_xlim(1e-3, 1e2)
     axes[0].legend(fontsize=8)
     return control_plot(lines, axes)
+
+
+def tuned_search_plot(results: Sequence, ax: plt.Axes | None = None, *, labels=None) -> ControlPlot:
+    """The peak root bending moment of each gust of a tuned search against its gradient, one line per
+    search.
+
+    Parameters
+    ----------
+    results : sequence of TunedGust
+        Or anything with ``gradients`` (m), ``peaks`` (first column the root bending moment, N·m) and
+        ``history.closed_loop``.
+    labels : list of str, optional
+        Legend entry of each search (default: open or closed loop).
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    labels = labels or [("closed" if r.history.closed_loop else "open") + " loop" for r in results]
+    lines = []
+    for result, label in zip(results, labels):
+        lines += ax.plot(result.gradients, np.asarray(result.peaks)[:, 0] / 1e3, "o-", label=label)
+    ax.set(xlabel="gust gradient H (m)", ylabel="peak root bending moment (kN·m)", title="Tuned search")
+    ax.grid(True, alpha=0.3)
+    legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)
