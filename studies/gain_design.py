@@ -40,29 +40,28 @@ def run(page: Page) -> None:
     k2 = np.linspace(0.0, 4 * scale.k2, n)
     g1, g2 = np.meshgrid(k1, k2, indexing="ij")
     speeds = p.aero.U_ref * np.array([1.0, HIGH_SPEED_RATIO])
-    maps = {u: abscissa_map(model, airspeed=u, k1=g1, k2=g2).abscissa for u in speeds}
+    maps = {u: abscissa_map(model, airspeed=u, k1=g1, k2=g2) for u in speeds}
     coarse = slice(None, None, 4 if not cfg.quick else 2)
     c1, c2 = k1[coarse], k2[coarse]
     efforts = np.array([[_peaks(model, a, b) for b in c2] for a in c1])
     limit = EFFORT_FACTOR * _peaks(model, ctrl.k1, ctrl.k2)
     allowed = np.all(efforts <= limit, axis=-1)
-    abscissa = maps[speeds[0]][coarse, coarse]
+    abscissa = maps[speeds[0]].abscissa[coarse, coarse]
     best = np.unravel_index(np.argmin(np.where(allowed, abscissa, np.inf)), abscissa.shape)
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5))
-    for ax, (u, values) in zip(axes, maps.items()):
-        mesh = ax.pcolormesh(k2, k1, values, shading="nearest", cmap="viridis_r")
-        plt.colorbar(mesh, ax=ax, label="spectral abscissa (1/s)")
-        ax.contour(c2, c1, allowed.astype(float), levels=[0.5], colors="w", linewidths=1.2)
-        ax.plot(ctrl.k2, ctrl.k1, "r*", ms=12, label="paper's gains")
-        ax.plot(c2[best[1]], c1[best[0]], "wo", ms=8, mfc="none", mew=2, label="best under the effort bound")
-        ax.set(
-            xlabel="k2 (N·m·s/rad)",
-            ylabel="k1 (N·s/m)",
-            title=f"Spectral abscissa at U = {u:g} m/s",
-        )
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5), layout="constrained")
+    m1, m2 = np.meshgrid(c1, c2, indexing="ij")
+    for ax, (u, found) in zip(axes, maps.items()):
+        found.plot(ax)
+        ax.contour(m1, m2, allowed.astype(float), levels=[0.5], colors="tab:red", linewidths=1.2)
+        ax.plot(ctrl.k1, ctrl.k2, "r*", ms=12, label="paper's gains")
+        ax.plot(c1[best[0]], c2[best[1]], "wo", ms=8, mfc="none", mew=2, label="best under the effort bound")
+        ax.set_title(f"Spectral abscissa at U = {u:g} m/s")
         ax.legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
-    page.figure(fig, "maps", "Spectral abscissa over the gains; white line: the effort bound")
+    page.figure(
+        fig,
+        "maps",
+        "Spectral abscissa over the gains (white line: its zero, where it crosses); red line: the effort bound",
+    )
     rows = []
     for label, a, b in (("paper", ctrl.k1, ctrl.k2), ("best under the bound", c1[best[0]], c2[best[1]])):
         sa = abscissa_map(model, airspeed=speeds, k1=a, k2=b).abscissa
