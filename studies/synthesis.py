@@ -3,7 +3,6 @@ flutter speed under parameter uncertainty."""
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
@@ -19,6 +18,7 @@ from aeroflex.design.scheduling import (
 )
 from aeroflex.design.synthesis import METHODS, design
 from aeroflex.design.uncertainty import DEFAULT_UNCERTAINTY, uncertainty_from
+from aeroflex.plotting.designs import envelope_plot
 from aeroflex.reporting.page import Page
 
 TITLE = "Synthesis, spillover, gain scheduling and robust flutter"
@@ -101,15 +101,7 @@ def _scheduling(page: Page, order: int, quick: bool) -> None:
     schedules = [fixed_schedule(model), pd_schedule(model, grid), lqr_schedule(model, grid)]
     fine = np.linspace(*GOLAND_RANGE, 60 if quick else 140)
     envelope = envelope_table(model, schedules, fine)
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for s in schedules:
-        ax.plot(envelope.airspeed, envelope[s.name], label=s.name)
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.set(
-        xlabel="airspeed U (m/s)", ylabel="spectral abscissa (1/s)", title="Goland wing across the envelope"
-    )
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    fig = envelope_plot(envelope, title="Goland wing across the envelope").figure
     page.text(
         "## Gain scheduling\n\nOn the Goland wing (Theodorsen's loads): the fixed tip-rate law k1 = k2 = 3000 against "
         "the PD gains of fastest decay and a 2-mode static LQR law, each designed at grid airspeeds from 25 to 375 m/s "

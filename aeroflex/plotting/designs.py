@@ -10,7 +10,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["spillover_plot", "sensitivity_plot", "robust_flutter_plot"]
+__all__ = ["spillover_plot", "sensitivity_plot", "robust_flutter_plot", "envelope_plot"]
 
 
 def spillover_plot(items: Sequence, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
@@ -81,5 +81,26 @@ def robust_flutter_plot(data, ax: plt.Axes | None = None, *, title: str | None =
             lines.append(ax.hist(finite, bins=20, alpha=0.6, label=loop)[2])
     names = ", ".join(u.name for u in data.uncertain)
     ax.set(xlabel="first crossing speed (m/s)", ylabel="samples", title=title or f"Uncertain {names}")
+    legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)
+
+
+def envelope_plot(table, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+    """The spectral abscissa of each control law against airspeed; above zero the loop is unstable.
+
+    Parameters
+    ----------
+    table : DataFrame
+        An `aeroflex.design.scheduling.envelope_table`: column ``airspeed`` (m/s) and one column of
+        spectral abscissae (1/s) per law.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    lines = []
+    for name in table.columns.drop("airspeed"):
+        lines += ax.plot(table["airspeed"], table[name], label=name)
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set(xlabel="airspeed U (m/s)", ylabel="spectral abscissa (1/s)", title=title or "Across the envelope")
+    ax.grid(True, alpha=0.3)
     legend = ax.legend(fontsize=8)
     return control_plot([lines], [ax], legend)
