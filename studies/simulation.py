@@ -9,6 +9,7 @@ import pandas as pd
 
 from aeroflex import Model
 from aeroflex.analysis.simulate import response, static_state
+from aeroflex.plotting.responses import effort_plot, energy_plot, field_map_plot
 from aeroflex.reporting.page import Page
 
 TITLE = "Paper simulations: open and closed loop"
@@ -25,18 +26,9 @@ def simulate(model: Model, duration: float, samples: int) -> dict:
     for loop in ("open", "closed"):
         result = response(model, x0, times, closed_loop=loop == "closed")
         out[loop] = result.states.T
+        out[f"{loop}_response"] = result
     out["effort"] = result.inputs  # [L_tip, M_tip](t) of the closed loop
     return out
-
-
-def _field_map(ax, model, states, times, which, title):
-    y = np.linspace(0.0, model.parameters.wing.l, 81)
-    omega, phi = model.fields(states, y)
-    data = omega if which == "omega" else np.degrees(phi)
-    limit = np.abs(data).max()
-    mesh = ax.pcolormesh(times, y, data.T, cmap="RdBu_r", vmin=-limit, vmax=limit, shading="auto")
-    ax.set(xlabel="t (s)", ylabel="span y (m)", title=title)
-    plt.colorbar(mesh, ax=ax, label="ω (m)" if which == "omega" else "φ (deg)")
 
 
 def run(page: Page) -> None:
@@ -53,32 +45,19 @@ def run(page: Page) -> None:
         f"U_ref = {cfg.parameters.aero.U_ref:g} m/s. Closed loop: k1 = {c.k1:g}, k2 = {c.k2:g}, "
         f"ε1 = {c.eps1:g}, ε2 = {c.eps2:g}. Time responses by the exact matrix exponential."
     )
-    fig, axes = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(13, 8), sharex=True, layout="constrained")
     for row, loop in enumerate(("open", "closed")):
-        for col, which in enumerate(("omega", "phi")):
-            name = "bending ω(y, t)" if which == "omega" else "twist φ(y, t)"
-            _field_map(axes[row, col], model, sim[loop], t, which, f"{loop} loop: {name}")
-    fig.tight_layout()
+        field_map_plot(model, sim[f"{loop}_response"], axes[row], title=f"{loop} loop: ")
     page.figure(
         fig, "fields", "Bending and twist over span and time, open loop (top) and closed loop (bottom)"
     )
-    fig, (ax_l, ax_m) = plt.subplots(1, 2, figsize=(12, 4))
-    ax_l.plot(t, sim["effort"][0] / 1e3)
-    ax_l.set(xlabel="t (s)", ylabel="L_tip (kN)", title="Tip lift L_tip(t)")
-    ax_m.plot(t, sim["effort"][1] / 1e3, color="tab:orange")
-    ax_m.set(xlabel="t (s)", ylabel="M_tip (kN·m)", title="Tip moment M_tip(t)")
-    for ax in (ax_l, ax_m):
-        ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    page.figure(fig, "effort", "Tip control effort of the closed loop (the paper's Figure 3)")
+    plot = effort_plot(sim["closed_response"])
+    page.figure(plot.figure, "effort", "Tip control effort of the closed loop (the paper's Figure 3)")
+    responses = [sim["open_response"], sim["closed_response"]]
+    plot = energy_plot(model, responses, labels=["open loop", "closed loop"])
+    plot.axes[0, 0].set_title("Energy of the paper")
+    page.figure(plot.figure, "energy", "Energy E(t)/E(0), open and closed loop")
     energy = {loop: model.energy(sim[loop]) for loop in ("open", "closed")}
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for loop, values in energy.items():
-        ax.semilogy(t, values / values[0], label=f"{loop} loop")
-    ax.set(xlabel="t (s)", ylabel="E(t) / E(0)", title="Energy of the paper")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    page.figure(fig, "energy", "Energy E(t)/E(0), open and closed loop")
     picks = np.searchsorted(t, [0.0, 1.0, 2.0, duration])
     page.table(
         pd.DataFrame(

@@ -325,6 +325,12 @@ def test_results_give_strict_json_and_control_plots(paper):
         assert json.loads(strict_json(point.to_dict())) is not None
         assert len(point.to_pandas()) >= 1
     assert isinstance(check.plot(), control.ControlPlot)
+    from aeroflex.analysis.simulate import response, static_state
+    from aeroflex.plotting.responses import effort_plot, energy_plot, field_map_plot
+
+    released = response(model, static_state(model, 1e4, 5e3), np.linspace(0.0, 1.0, 21))
+    for plot in (field_map_plot(model, released), effort_plot(released), energy_plot(model, [released])):
+        assert isinstance(plot, control.ControlPlot)
     plt.close("all")
 
 
