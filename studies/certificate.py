@@ -5,14 +5,13 @@ from __future__ import annotations
 
 import dataclasses
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from aeroflex import Model
 from aeroflex.analysis.simulate import static_state
 from aeroflex.analysis.spectrum import spectral_abscissa
-from aeroflex.certify.comparison import against_spectrum, compare, trajectory_check
+from aeroflex.certify.comparison import against_spectrum, certified_rates, compare, trajectory_check
 from aeroflex.certify.lyapunov import computed_certificate, front
 from aeroflex.certify.paper import CertificateError, optimise
 from aeroflex.reporting.page import Page
@@ -90,14 +89,7 @@ def run(page: Page) -> None:
     table = against_spectrum(model, k1, k2, airspeeds, restarts=2 if cfg.quick else 6)
     page.table(table, "gains", "Λ does not depend on the gains, the spectrum does")
     u = u_ref * np.linspace(0.0, 1.6, 3 if cfg.quick else 9)
-    lam = [optimise(p, airspeed=speed, restarts=search["restarts"]).rate for speed in u]
-    decay = -2 * spectral_abscissa(model.state_matrix(u))
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.semilogy(u, decay, "o-", label="−2 s(A_N): true energy decay rate")
-    ax.semilogy(u, lam, "s-", label="Λ: certified rate (paper's ε)")
-    ax.set(xlabel="airspeed U (m/s)", ylabel="rate (1/s)", title="Certified against true decay rate")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    fig = certified_rates(model, u, restarts=search["restarts"]).plot().figure
     page.figure(fig, "rates", "Certified rate Λ and true energy decay rate against airspeed")
     times = np.linspace(0.0, 10.0, 201)
     check = trajectory_check(model, paper.certificate, static_state(model, TIP_FORCE, TIP_MOMENT), times)

@@ -274,3 +274,16 @@ def test_certified_speed_limits(paper):
     s = speed / paper.aero.U_ref
     assert optimise(paper, airspeed=s * paper.aero.U_ref, restarts=3).holds
     assert not optimise(paper, airspeed=s * 1.01 * paper.aero.U_ref, restarts=3).holds
+
+
+def test_certified_rates_are_the_optimised_rate_beside_the_spectrum(paper):
+    from aeroflex.certify.comparison import certified_rates
+
+    model = Model.build(paper, 4)
+    u = [0.0, 240.0]
+    rates = certified_rates(model, u, restarts=1)
+    assert rates.certified_rate[1] == optimise(paper, airspeed=240.0, restarts=1).rate
+    np.testing.assert_allclose(
+        rates.decay_rate, -2 * np.linalg.eigvals(model.state_matrix(u)).real.max(axis=-1)
+    )
+    assert list(rates.to_pandas().columns) == ["airspeed", "certified_rate", "decay_rate", "conservatism"]

@@ -11,6 +11,7 @@ from functools import partial
 
 import numpy as np
 import pandas as pd
+from control import ControlPlot
 
 from ..analysis.flutter import Boundary, flutter_boundary
 from ..analysis.simulate import response, sup_norms
@@ -19,6 +20,7 @@ from ..core.parallel import ExecutorSpec, map_points
 from ..core.results import Result
 from ..model import Model
 from ..parameters import ParameterError, Parameters
+from ..plotting.spectra import rates_plot
 from .lyapunov import ComputedCertificate, computed_certificate
 from .paper import (
     Certificate,
@@ -26,7 +28,16 @@ from .paper import (
     optimise,
 )
 
-__all__ = ["against_spectrum", "trajectory_check", "Comparison", "compare", "Certification", "certify"]
+__all__ = [
+    "against_spectrum",
+    "CertifiedRates",
+    "certified_rates",
+    "trajectory_check",
+    "Comparison",
+    "compare",
+    "Certification",
+    "certify",
+]
 
 
 def _rows_at_speed(
@@ -66,6 +77,51 @@ def against_spectrum(
     speeds = [float(u) for u in np.atleast_1d(airspeeds)]
     work = partial(_rows_at_speed, model, np.atleast_1d(k1), np.atleast_1d(k2), restarts)
     return pd.DataFrame([row for rows in map_points(work, speeds, executor=executor) for row in rows])
+
+
+@dataclass(frozen=True, eq=False)
+class CertifiedRates(Result):
+    """The certified rate Λ beside the true energy decay rate −2·s(A_N) against airspeed
+    (`certified_rates`).
+
+    Attributes
+    ----------
+    airspeed : ndarray
+        m/s.
+    certified_rate : ndarray
+        Λ at the parameter set's ε, 1/s (NaN where Assumption 1 fails).
+    decay_rate : ndarray
+        −2·s(A_N) of the closed loop, 1/s.
+    """
+
+    airspeed: np.ndarray
+    certified_rate: np.ndarray
+    decay_rate: np.ndarray
+
+    def to_frame(self) -> pd.DataFrame:
+        """Columns ``airspeed, certified_rate, decay_rate, conservatism`` (their ratio)."""
+        data = {
+            "airspeed": self.airspeed,
+            "certified_rate": self.certified_rate,
+            "decay_rate": self.decay_rate,
+        }
+        return pd.DataFrame(data).assign(conservatism=self.decay_rate / self.certified_rate)
+
+    def to_dict(self) -> dict:
+        """The columns of `to_frame` as lists."""
+        return {name: column.tolist() for name, column in self.to_frame().items()}
+
+    def plot(self, ax=None, *, title: str | None = None) -> ControlPlot:
+        """Both rates against airspeed (`aeroflex.plotting.spectra.rates_plot`)."""
+        return rates_plot(self, ax, title=title)
+
+
+def certified_rates(model: Model, airspeeds, *, restarts: int = 3) -> CertifiedRates:
+    """Λ at the parameter set's ε (`optimise`, `restarts` Nelder–Mead starts) and −2·s(A_N) of the
+    closed loop at each airspeed (m/s)."""
+    u = np.atleast_1d(np.asarray(airspeeds, dtype=float))
+    rates = np.array([optimise(model.parameters, airspeed=speed, restarts=restarts).rate for speed in u])
+    return CertifiedRates(u, rates, -2 * spectral_abscissa(model.state_matrix(u)))
 
 
 def trajectory_check(

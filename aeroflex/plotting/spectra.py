@@ -8,7 +8,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["spectrum_plot", "front_plot"]
+__all__ = ["spectrum_plot", "front_plot", "rates_plot"]
 
 _CUTOFF_GID = "aeroflex-kelvin-voigt"
 
@@ -93,4 +93,22 @@ def front_plot(data, ax: plt.Axes | None = None, *, label: str | None = None, po
     )
     ax.grid(True, which="both", alpha=0.3)
     legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)
+
+
+def rates_plot(data, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+    """The certified rate Λ and the true energy decay rate −2 s(A_N) against airspeed (log scale).
+
+    Parameters
+    ----------
+    data : CertifiedRates
+        Or anything with ``airspeed`` (m/s), ``certified_rate`` and ``decay_rate`` (1/s).
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    lines = ax.semilogy(data.airspeed, data.decay_rate, "o-", label="−2 s(A_N): true energy decay rate")
+    lines += ax.semilogy(data.airspeed, data.certified_rate, "s-", label="Λ: certified rate (paper's ε)")
+    ax.set(xlabel="airspeed U (m/s)", ylabel="rate (1/s)", title=title or "Certified against true decay rate")
+    ax.grid(True, which="both", alpha=0.3)
+    legend = ax.legend()
     return control_plot([lines], [ax], legend)
