@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from aeroflex import Model, convergence_table, spectrum_of
-from aeroflex.analysis.spectrum import kelvin_voigt_cutoff, relative_mismatch
+from aeroflex.analysis.spectrum import kelvin_voigt_cutoff, modal_convergence, order_convergence
 from aeroflex.reporting.page import Page
 
 TITLE = "Spectrum, convergence and modal reduction"
@@ -47,33 +47,14 @@ def run(page: Page) -> None:
         floatfmt=".2e",
     )
     orders = list(range(2, 11 if cfg.quick else 15))
-    reference = spectrum_of(Model.build(p, 32)).eigenvalues
-    reference = reference[reference.real > cutoff]
-    errors = [relative_mismatch(reference, spectrum_of(Model.build(p, n)).eigenvalues) for n in orders]
+    in_order = order_convergence(p, orders, reference=32)
     modes = list(range(2, 4 * cfg.order // 2 + 1, 2))
     full = Model.build(p, max(cfg.order, 12))
-    full_ref = spectrum_of(full).eigenvalues
-    full_ref = full_ref[full_ref.real > cutoff]
-    modal = [
-        relative_mismatch(full_ref, spectrum_of(Model.build(p, full.order, modes=r)).eigenvalues)
-        for r in modes
-    ]
-    fig, (ax_n, ax_r) = plt.subplots(1, 2, figsize=(12, 4))
-    ax_n.semilogy(orders, errors, "o-")
-    ax_n.set(
-        xlabel="N (basis functions per field)",
-        ylabel="max relative error",
-        title="Convergence in N (against N = 32): exponential",
-    )
-    ax_r.semilogy(modes, modal, "s-", color="tab:orange")
-    ax_r.set(
-        xlabel="r (in-vacuo modes kept)",
-        ylabel="max relative error",
-        title=f"Modal reduction of the N = {full.order} model",
-    )
-    for ax in (ax_n, ax_r):
-        ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
+    reduced = modal_convergence(full, modes)
+    modal = reduced.errors.tolist()
+    fig, (ax_n, ax_r) = plt.subplots(1, 2, figsize=(12, 4), layout="constrained")
+    in_order.plot(ax_n, title="Convergence in N (against N = 32): exponential")
+    reduced.plot(ax_r, title=f"Modal reduction of the N = {full.order} model", marker="s", color="tab:orange")
     page.figure(
         fig, "convergence", "Error of the eigenvalues right of −1/(2η): Galerkin order and modal reduction"
     )

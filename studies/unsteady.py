@@ -5,15 +5,14 @@ from __future__ import annotations
 
 import dataclasses
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from matplotlib.animation import FuncAnimation
 
 from aeroflex import Model, preset
 from aeroflex.aero.theodorsen import JONES, fit_lags, lag_errors
 from aeroflex.analysis.flutter import boundary_map, flutter_boundary
 from aeroflex.analysis.locus import airspeed_locus
+from aeroflex.analysis.modes import mode_shape
 from aeroflex.analysis.pk import k_flutter, pk_flutter
 from aeroflex.analysis.simulate import peak_effort, static_state
 from aeroflex.plotting.flutter import vgf_lines
@@ -115,71 +114,19 @@ def _flutter_methods(page: Page, model: Model, quick: bool):
     return pk
 
 
-def _flutter_vector(model: Model, pk) -> tuple[np.ndarray, float]:
-    """The state-space flutter mode at the p-k flutter speed: the eigenvector of the branch nearest
-    the p-k root, in the structural entries."""
-    a = model.state_matrix(pk.speed, closed_loop=False)
-    values, vectors = np.linalg.eig(a)
-    j = int(np.argmin(np.abs(values - 1j * pk.frequency)))
-    return vectors[:, j], abs(values[j].imag)
-
-
 def _mode_shape(page: Page, model: Model, pk) -> None:
-    vector, frequency = _flutter_vector(model, pk)
-    y = np.linspace(0.0, model.parameters.wing.l, 61)
-    bending, twist = (np.asarray(f) for f in model.fields(vector.real, y))
-    bending_i, twist_i = (np.asarray(f) for f in model.fields(vector.imag, y))
-    w = bending + 1j * bending_i
-    t = twist + 1j * twist_i
-    scale = 1.0 / np.abs(w).max()
-    w, t = w * scale, t * scale
-    half = 0.5 * model.parameters.aero.chord
-    fig, (ax_a, ax_p) = plt.subplots(1, 2, figsize=(12, 4))
-    ax_a.plot(y, np.abs(w), label="bending |ω| (normalised)")
-    ax_a.plot(y, np.abs(t) * half, label="twist |φ| × semichord")
-    ax_p.plot(y[1:], np.degrees(np.angle(t[1:] / w[1:])), color="tab:green")  # both vanish at the root
-    ax_a.set(
-        xlabel="span y (m)",
-        ylabel="amplitude",
-        title=f"State-space mode at the p-k flutter speed, {pk.speed:.5g} m/s ({frequency:.4g} rad/s)",
+    """The state-space mode at the p-k flutter speed: the branch nearest the p-k root."""
+    mode = mode_shape(model, pk.speed, near=1j * pk.frequency, closed_loop=False)
+    plot = mode.plot()
+    plot.axes[0, 0].set_title(
+        f"State-space mode at the p-k flutter speed, {pk.speed:.5g} m/s ({mode.frequency:.4g} rad/s)"
     )
-    ax_p.set(xlabel="span y (m)", ylabel="phase of twist against bending (deg)", title="Phase")
-    for ax in (ax_a, ax_p):
-        ax.grid(True, alpha=0.3)
-    ax_a.legend(fontsize=8)
-    fig.tight_layout()
-    page.figure(fig, "mode", "The flutter mode: bending and twist amplitude along the span, and their phase")
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    a = model.parameters.aero.elastic_axis
-    leading, trailing = half * (1 + a), half * (1 - a)  # chord ahead of and behind the elastic axis
-    (lead,) = ax.plot([], [], "tab:blue", label="leading edge")
-    (trail,) = ax.plot([], [], "tab:red", label="trailing edge")
-    (axis,) = ax.plot([], [], "k--", lw=0.8, label="elastic axis")
-    limit = 1.2 * np.max(np.abs(w) + np.abs(t) * max(leading, trailing))
-    ax.set(
-        xlim=(0, y[-1]),
-        ylim=(-limit, limit),
-        xlabel="span y (m)",
-        ylabel="vertical displacement",
-        title="Flutter mode, one cycle (nose-up twist lifts the leading edge)",
+    page.figure(
+        plot.figure, "mode", "The flutter mode: bending and twist amplitude along the span, and their phase"
     )
-    ax.legend(fontsize=8, loc="upper left")
-
-    def frame(i):
-        phase = np.exp(2j * np.pi * i / frames)
-        displacement, pitch = (w * phase).real, (t * phase).real
-        lead.set_data(y, displacement + leading * pitch)
-        trail.set_data(y, displacement - trailing * pitch)
-        axis.set_data(y, displacement)
-        return lead, trail, axis
-
     frames = 10 if page.config.quick else 40
-    page.animation(
-        FuncAnimation(fig, frame, frames=frames, blit=True),
-        "mode",
-        "The flutter mode in motion",
-        fps=frames // 2,
-    )
+    animation = mode.animate(frames, title="Flutter mode, one cycle (nose-up twist lifts the leading edge)")
+    page.animation(animation, "mode", "The flutter mode in motion", fps=frames // 2)
 
 
 def _suppression(page: Page, model: Model, quick: bool) -> None:

@@ -130,3 +130,19 @@ def test_boundary_map_over_gains(paper):
     assert len(table) == 4 and table.loc[0, "kind"] == "flutter"
     open_loop = flutter_boundary(Model.build(paper, 6), (0.0, 7200.0), closed_loop=False)
     assert table.loc[0, "speed"] == pytest.approx(open_loop.speed, rel=1e-8)
+
+
+def test_a_mode_shape_without_coupling_is_pure_bending(paper):
+    """With the centre of mass on the elastic axis (x_c = 0) bending and twist decouple: the first
+    in-vacuo mode is a cantilever bending mode, zero at the root and growing to the tip, without twist."""
+    from aeroflex.analysis.modes import mode_shape
+
+    model = Model.build(paper.replace(x_c=0.0), 6)
+    first = model.frequencies[0]
+    mode = mode_shape(model, 0.0, near=1j * first, closed_loop=False)
+    # stiffness-proportional Kelvin-Voigt damping: λ² + ηω²λ + ω² = 0, so |λ| = ω exactly
+    assert abs(abs(mode.eigenvalue) - first) < 1e-9 * first
+    assert np.abs(mode.twist).max() < 1e-9 and np.abs(mode.bending).max() == pytest.approx(1.0)
+    amplitude = mode.to_pandas().bending_amplitude.to_numpy()
+    assert amplitude[0] < 1e-12 and np.all(np.diff(amplitude) > 0)
+    assert mode.eigenvalue in np.linalg.eigvals(model.state_matrix(0.0, closed_loop=False))

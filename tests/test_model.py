@@ -107,3 +107,15 @@ def test_bad_order_and_modes_are_refused(paper):
         Model.build(paper, 0)
     with pytest.raises(ValueError, match="modes = 17"):
         Model.build(paper, 8, modes=17)
+
+
+def test_convergence_results_measure_what_they_say(paper):
+    """In the order: the error falls as N grows; in the modes: keeping all 2N modes is the full model."""
+    from aeroflex.analysis.spectrum import modal_convergence, order_convergence
+
+    in_order = order_convergence(paper, [3, 6], reference=12)
+    assert in_order.errors[1] < 0.1 * in_order.errors[0]
+    full = Model.build(paper, 4)
+    reduced = modal_convergence(full, [2, 8])
+    assert reduced.errors[1] < 1e-9 < reduced.errors[0]
+    assert list(reduced.to_pandas().columns) == ["size", "max_relative_error"]

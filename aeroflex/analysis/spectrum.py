@@ -12,12 +12,15 @@ from control import ControlPlot
 from ..core.results import Result
 from ..model import Model
 from ..parameters import Controller, Parameters
-from ..plotting.spectra import spectrum_plot
+from ..plotting.spectra import convergence_plot, spectrum_plot
 
 __all__ = [
     "Spectrum",
     "damping_ratio",
     "relative_mismatch",
+    "Convergence",
+    "order_convergence",
+    "modal_convergence",
     "sort_eigenvalues",
     "spectrum_of",
     "spectral_abscissa",
@@ -173,6 +176,63 @@ def kelvin_voigt_cutoff(parameters: Parameters) -> float:
     """
     eta = max(parameters.wing.eta_w, parameters.wing.eta_phi)
     return -np.inf if eta == 0 else -1.0 / (2.0 * eta)
+
+
+@dataclass(frozen=True, eq=False)
+class Convergence(Result):
+    """The largest relative error of the converged eigenvalues against the size of a model
+    (`order_convergence`, `modal_convergence`).
+
+    Attributes
+    ----------
+    variable : str
+        What the sizes count (the axis label).
+    sizes : ndarray of int
+    errors : ndarray
+        Largest relative distance of a reference eigenvalue (right of the Kelvin–Voigt cutoff) to the
+        nearest eigenvalue of the model of each size.
+    """
+
+    variable: str
+    sizes: np.ndarray
+    errors: np.ndarray
+
+    def to_frame(self) -> pd.DataFrame:
+        """Columns ``size, max_relative_error``."""
+        return pd.DataFrame({"size": self.sizes, "max_relative_error": self.errors})
+
+    def to_dict(self) -> dict:
+        """``variable, sizes, errors``."""
+        return {"variable": self.variable, "sizes": self.sizes.tolist(), "errors": self.errors.tolist()}
+
+    def plot(self, ax=None, *, title: str | None = None, **style) -> ControlPlot:
+        """The error against the size (`aeroflex.plotting.spectra.convergence_plot`)."""
+        return convergence_plot(self, ax, title=title, **style)
+
+
+def _converged(parameters: Parameters, order: int) -> np.ndarray:
+    """The closed-loop eigenvalues right of the Kelvin–Voigt cutoff at `order`: the reference values."""
+    values = spectrum_of(Model.build(parameters, order)).eigenvalues
+    return values[values.real > kelvin_voigt_cutoff(parameters)]
+
+
+def order_convergence(parameters: Parameters, orders, *, reference: int = 32) -> Convergence:
+    """Largest relative error of the closed-loop eigenvalues at each basis order against `reference`."""
+    target = _converged(parameters, reference)
+    errors = [relative_mismatch(target, spectrum_of(Model.build(parameters, n)).eigenvalues) for n in orders]
+    return Convergence("N (basis functions per field)", np.asarray(orders), np.asarray(errors))
+
+
+def modal_convergence(model: Model, modes) -> Convergence:
+    """Largest relative error of the closed-loop eigenvalues of the model reduced to each number of
+    in-vacuo modes, against the full model."""
+    p = model.parameters
+    target = _converged(p, model.order)
+    errors = [
+        relative_mismatch(target, spectrum_of(Model.build(p, model.order, modes=r)).eigenvalues)
+        for r in modes
+    ]
+    return Convergence("r (in-vacuo modes kept)", np.asarray(modes), np.asarray(errors))
 
 
 def _matched(coarse: np.ndarray, fine: np.ndarray) -> np.ndarray:

@@ -8,7 +8,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["spectrum_plot", "front_plot", "rates_plot"]
+__all__ = ["spectrum_plot", "front_plot", "rates_plot", "convergence_plot"]
 
 _CUTOFF_GID = "aeroflex-kelvin-voigt"
 
@@ -112,3 +112,19 @@ def rates_plot(data, ax: plt.Axes | None = None, *, title: str | None = None) ->
     ax.grid(True, which="both", alpha=0.3)
     legend = ax.legend()
     return control_plot([lines], [ax], legend)
+
+
+def convergence_plot(data, ax: plt.Axes | None = None, *, title: str | None = None, **style) -> ControlPlot:
+    """The largest relative eigenvalue error against the size of the model (log scale).
+
+    Parameters
+    ----------
+    data : Convergence
+        Or anything with ``sizes``, ``errors`` and ``variable`` (the axis label).
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4))
+    lines = ax.semilogy(data.sizes, data.errors, **({"marker": "o"} | style))
+    ax.set(xlabel=data.variable, ylabel="max relative error", title=title or "Convergence")
+    ax.grid(True, which="both", alpha=0.3)
+    return control_plot([lines], [ax])
