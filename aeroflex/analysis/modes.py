@@ -30,7 +30,7 @@ class ModeShape(Result):
     airspeed : float
         m/s.
     frequency : float
-        |Im λ| of the mode, rad/s.
+        ``|Im λ|`` of the mode, rad/s.
     eigenvalue : complex
         1/s.
     semichord : float
