@@ -92,7 +92,9 @@ def run(page: Page) -> None:
     fig = certified_rates(model, u, restarts=search["restarts"]).plot().figure
     page.figure(fig, "rates", "Certified rate Λ and true energy decay rate against airspeed")
     times = np.linspace(0.0, 10.0, 201)
-    check = trajectory_check(model, paper.certificate, static_state(model, TIP_FORCE, TIP_MOMENT), times)
+    check = trajectory_check(
+        model, paper.certificate, static_state(model, TIP_FORCE, TIP_MOMENT, airspeed=0.0), times
+    )
     worst = check[["energy_ratio", "omega_ratio", "omega_y_ratio", "phi_ratio"]].max()
     page.table(
         pd.DataFrame([worst.to_dict()]),

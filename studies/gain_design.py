@@ -26,7 +26,7 @@ def _peaks(model: Model, k1: float, k2: float) -> np.ndarray:
     """Peak |L_tip| (N) and |M_tip| (N·m) over 3 s from the released static deflection of the
     simulation study."""
     controller = dataclasses.replace(model.parameters.controller, k1=k1, k2=k2)
-    x0 = static_state(model, TIP_FORCE, TIP_MOMENT)
+    x0 = static_state(model, TIP_FORCE, TIP_MOMENT, airspeed=0.0)
     return peak_effort(model, x0, np.linspace(0.0, 3.0, 601), controller)
 
 

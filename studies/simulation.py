@@ -20,7 +20,7 @@ TIP_FORCE, TIP_MOMENT = 1.0e4, 5.0e3
 
 def simulate(model: Model, duration: float, samples: int) -> dict:
     """Open- and closed-loop responses from the released static deflection, and the tip effort."""
-    x0 = static_state(model, TIP_FORCE, TIP_MOMENT)
+    x0 = static_state(model, TIP_FORCE, TIP_MOMENT, airspeed=0.0)
     times = np.linspace(0.0, duration, samples)
     out = {"times": times, "x0": x0}
     for loop in ("open", "closed"):

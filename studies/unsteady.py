@@ -137,7 +137,7 @@ def _suppression(page: Page, model: Model, quick: bool) -> None:
     table = grid.to_pandas()
     open_loop = flutter_boundary(model, SPEED_RANGE, closed_loop=False).speed
     ref = 0.8 * open_loop
-    x0 = static_state(model, TIP_FORCE, TIP_MOMENT)
+    x0 = static_state(model, TIP_FORCE, TIP_MOMENT, airspeed=0.0)
     times = np.linspace(0.0, 2.0, 401)
     efforts = []
     for g1, g2 in zip(table["k1"], table["k2"]):

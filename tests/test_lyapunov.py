@@ -86,7 +86,7 @@ def test_paper_certificate_is_valid_and_between_the_bounds(paper, paper_case):
     assert result.front["lyapunov_K"].ge(result.front["K"] * (1 - 1e-9)).all()
     # along a trajectory of the model the certificate's bound holds
     times = np.linspace(0.0, 3.0, 301)
-    states = response(small, static_state(small, 1e4, 5e3), times).states.T
+    states = response(small, static_state(small, 1e4, 5e3, airspeed=0.0), times).states.T
     energy = small.energy(states)
     assert np.all(energy <= result.K * energy[0] * np.exp(-result.rate * times) * (1 + 1e-9))
 

@@ -119,3 +119,21 @@ def test_convergence_results_measure_what_they_say(paper):
     reduced = modal_convergence(full, [2, 8])
     assert reduced.errors[1] < 1e-9 < reduced.errors[0]
     assert list(reduced.to_pandas().columns) == ["size", "max_relative_error"]
+
+
+def test_static_state_defaults_to_the_reference_airspeed(paper):
+    """Like every airspeed, the static state's defaults to U_ref; in still air it is the in-vacuo
+    deflection, and a model with lag states has only that one."""
+    from aeroflex import ParameterError, preset
+    from aeroflex.analysis.simulate import static_state
+
+    model = Model.build(paper, 4)
+    at_ref = static_state(model, 1e4, 5e3)
+    np.testing.assert_array_equal(at_ref, static_state(model, 1e4, 5e3, airspeed=paper.aero.U_ref))
+    assert not np.allclose(
+        at_ref, static_state(model, 1e4, 5e3, airspeed=0.0)
+    )  # the aerodynamic stiffness acts
+    goland = Model.build(preset("goland"), 4)
+    with pytest.raises(ParameterError, match="only in still air; give airspeed=0.0"):
+        static_state(goland, 1e3, 5e2)
+    assert np.isfinite(static_state(goland, 1e3, 5e2, airspeed=0.0)).all()

@@ -189,16 +189,23 @@ def response(
     )
 
 
-def static_state(model: Model, tip_force: float, tip_moment: float, *, airspeed: float = 0.0) -> np.ndarray:
-    """State at rest under a static tip force (N) and moment (N·m), without controller.
+def static_state(
+    model: Model, tip_force: float, tip_moment: float, *, airspeed: float | None = None
+) -> np.ndarray:
+    """State at rest under a static tip force (N) and moment (N·m), without controller, at airspeed U
+    (m/s, default U_ref; the aerodynamic stiffness of the coefficient law acts on it).
 
     This is the deflection the model takes under those loads, so released at t = 0 it lies in the
-    domain of the operator; with ``airspeed = 0`` it is the in-vacuo static deflection.
+    domain of the operator; ``airspeed=0.0`` gives the in-vacuo static deflection, the only one a model
+    with lag states has (its lags have no rest state under a load in a flow).
     """
     n = model.size
     a = model.state_matrix(airspeed, closed_loop=False)
-    if model.lag_size and airspeed:
-        raise ParameterError("static_state with lag states: only in still air (airspeed = 0)")
+    if model.lag_size and model.parameters.airspeed(airspeed):
+        raise ParameterError(
+            f"airspeed = {model.parameters.airspeed(airspeed):g} m/s: a model with lag states has a static "
+            "state only in still air; give airspeed=0.0"
+        )
     stiffness = -a[n : 2 * n, :n]  # v̇ = −K̃ w + b u at rest
     w = np.linalg.solve(stiffness, model.state_input_matrix[n : 2 * n] @ np.array([tip_force, tip_moment]))
     state = np.zeros(model.state_size)

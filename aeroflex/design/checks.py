@@ -195,7 +195,7 @@ def release_effort(
     """Peak ``|L_tip|`` (N) and ``|M_tip|`` (N·m) of the closed loop released at airspeed U (m/s) from the
     static deflection under tip `loads` (N, N·m) in still air, the controller at rest."""
     a = closed_loop_matrix(model, controller, airspeed)
-    x0 = np.concatenate([static_state(model, *loads), np.zeros(controller.nstates)])
+    x0 = np.concatenate([static_state(model, *loads, airspeed=0.0), np.zeros(controller.nstates)])
     step = 2 * math.pi / (16 * model.frequencies[min(5, model.size - 1)])
     count = int(duration / step) + 1
     states = propagate(a, None, x0, step, np.zeros((count, 0)))

@@ -200,7 +200,7 @@ def _static(gain: np.ndarray, name: str) -> control.StateSpace:
 
 def _scales(model: Model, weights: Weights) -> tuple[float, np.ndarray]:
     """E₀ (J), and the tip response ``y₀`` (m, rad, m/s, rad/s) to (L₀, M₀) in still air."""
-    at_rest = static_state(model, weights.force, weights.moment)
+    at_rest = static_state(model, weights.force, weights.moment, airspeed=0.0)
     energy = float(model.energy(at_rest))
     displacement = np.abs(model.output_matrix[:2] @ at_rest)
     y0 = np.concatenate([displacement, model.frequencies[0] * displacement])

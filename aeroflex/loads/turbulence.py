@@ -41,25 +41,25 @@ __all__ = [
 ]
 
 
-def von_karman(omega, airspeed: float, sigma: float = 1.0, scale: float = SCALE_LENGTH) -> np.ndarray:
+def von_karman(omega, airspeed: float, intensity: float = 1.0, scale: float = SCALE_LENGTH) -> np.ndarray:
     """One-sided von Kármán PSD of the vertical gust in time frequency ω (rad/s) at airspeed U (m/s):
     ``Φ(ω) = Φ_w(ω/U)/U`` with ``Φ_w(Ω) = σ² (L/π)[1 + (8/3)(1.339 L Ω)²] / [1 + (1.339 L Ω)²]^(11/6)``,
-    (m/s)² per rad/s; its integral over ω ≥ 0 is σ²."""
+    (m/s)² per rad/s, σ the RMS `intensity` (m/s); its integral over ω ≥ 0 is σ²."""
     x = (1.339 * scale / airspeed) * np.asarray(omega, dtype=float)
-    return sigma**2 * scale / (math.pi * airspeed) * (1 + (8 / 3) * x**2) / (1 + x**2) ** (11 / 6)
+    return intensity**2 * scale / (math.pi * airspeed) * (1 + (8 / 3) * x**2) / (1 + x**2) ** (11 / 6)
 
 
-def dryden(omega, airspeed: float, sigma: float = 1.0, scale: float = SCALE_LENGTH) -> np.ndarray:
-    """One-sided Dryden PSD of the vertical gust, ``σ² (L/(πU)) (1 + 3 T²ω²) / (1 + T²ω²)²``, T = L/U."""
+def dryden(omega, airspeed: float, intensity: float = 1.0, scale: float = SCALE_LENGTH) -> np.ndarray:
+    """One-sided Dryden PSD of the vertical gust, ``σ² (L/(πU)) (1 + 3 T²ω²) / (1 + T²ω²)²``, T = L/U, σ the RMS `intensity` (m/s)."""
     x = (scale / airspeed) * np.asarray(omega, dtype=float)
-    return sigma**2 * scale / (math.pi * airspeed) * (1 + 3 * x**2) / (1 + x**2) ** 2
+    return intensity**2 * scale / (math.pi * airspeed) * (1 + 3 * x**2) / (1 + x**2) ** 2
 
 
-def dryden_filter(airspeed: float, sigma: float = 1.0, scale: float = SCALE_LENGTH) -> control.StateSpace:
+def dryden_filter(airspeed: float, intensity: float = 1.0, scale: float = SCALE_LENGTH) -> control.StateSpace:
     """The shaping filter ``σ √(L/U) (1 + √3 T s) / (1 + T s)²`` (T = L/U) whose output, driven by
     white noise of unit intensity, has the one-sided PSD `dryden` (variance σ²)."""
     t = scale / airspeed
-    gain = sigma * math.sqrt(t)
+    gain = intensity * math.sqrt(t)
     a = np.array([[-2 / t, -1 / t**2], [1.0, 0.0]])
     b = np.array([[1.0], [0.0]])
     c = gain * np.array([[math.sqrt(3) / t, 1 / t**2]])
