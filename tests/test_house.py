@@ -277,7 +277,7 @@ def test_every_result_follows_the_result_protocol():
     """Each result has ``to_pandas`` (a DataFrame with named columns) and ``to_dict`` (strict JSON), and
     every result with a picture a ``plot``; a notebook shows the table."""
     classes = result_classes()
-    assert len(classes) >= 24
+    assert len(classes) >= 29
     for name, cls in classes.items():
         assert hasattr(cls, "to_pandas") and hasattr(cls, "to_dict"), name
         assert hasattr(cls, "plot") or name in POINT_RESULTS, name
