@@ -1,0 +1,219 @@
+"""The wing's planform as a lattice of panels for panelaero (DLR's VLM/DLM), and its pressures.
+
+panelaero builds the aerodynamic influence matrices; aeroflex supplies the panel grid (docs/aerodynamics.md,
+"Doublet-lattice method"). Axes: x aft, y along the span (the root at y = 0, the right half at y > 0), z
+up. Each panel is a trapezoid between two spanwise stations and two chordwise fractions of the local
+chord; its doublet line is its quarter chord, its downwash point the three-quarter chord at mid-span.
+The pressure jump of a normal wash w (over U, positive like an angle of attack) is ``Δc_p = Q_jj w``.
+
+panelaero's reduced frequency is ω/U in 1/m; aeroflex's is k = ωb/U (b the reference semichord), as in
+strip theory. `panel_frequency` converts, and nothing else does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.errors import ParameterError
+from ..core.limits import check_integer
+
+__all__ = [
+    "MAX_PANELS",
+    "Planform",
+    "PanelGrid",
+    "panel_grid",
+    "panel_frequency",
+    "pressure_matrix",
+    "lift_slope",
+]
+
+MAX_PANELS = 4000
+"""Most panels of one grid: the influence matrix is dense, (panels)² complex entries per frequency."""
+
+
+def _panelaero():
+    """panelaero's VLM and DLM modules, or one line saying how to get them."""
+    try:
+        from panelaero import DLM, VLM
+    except ImportError:
+        raise ParameterError("aerodynamics = 'dlm': needs panelaero (pip install 'aeroflex[dlm]')") from None
+    return VLM, DLM
+
+
+@dataclass(frozen=True)
+class Planform:
+    """A straight-tapered, swept half wing.
+
+    Attributes
+    ----------
+    span : float
+        Half span l, m (root at y = 0).
+    root_chord, tip_chord : float
+        m.
+    sweep : float
+        Leading-edge sweep angle, rad (positive aft).
+    """
+
+    span: float
+    root_chord: float
+    tip_chord: float
+    sweep: float = 0.0
+
+    def __post_init__(self):
+        for name in ("span", "root_chord", "tip_chord"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ParameterError(f"{name} = {value!r} m: must be a finite length > 0")
+        if not (math.isfinite(self.sweep) and abs(self.sweep) < math.radians(80)):
+            raise ParameterError(f"sweep = {self.sweep!r} rad: must lie within ±80 degrees")
+
+    def chord(self, y) -> np.ndarray:
+        """Local chord at |y| (m), linear from root to tip."""
+        eta = np.abs(np.asarray(y, dtype=float)) / self.span
+        return self.root_chord + (self.tip_chord - self.root_chord) * eta
+
+    def leading_edge(self, y) -> np.ndarray:
+        """x of the leading edge at |y|, m."""
+        return np.abs(np.asarray(y, dtype=float)) * math.tan(self.sweep)
+
+    @property
+    def area(self) -> float:
+        """Area of the half wing, m²."""
+        return 0.5 * (self.root_chord + self.tip_chord) * self.span
+
+    @property
+    def aspect_ratio(self) -> float:
+        """Aspect ratio of the whole wing, (2l)² / (2 S_half)."""
+        return 2 * self.span**2 / self.area
+
+
+@dataclass(frozen=True, eq=False)
+class PanelGrid:
+    """A panel lattice in panelaero's `aerogrid` form, with the planform it came from.
+
+    Attributes
+    ----------
+    planform : Planform
+    chordwise, spanwise : int
+        Panels along the chord, and along the span of each half.
+    full_span : bool
+        Both halves (the left one mirrored), or the right half alone.
+    aerogrid : dict
+        ``n``, ``offset_j`` (downwash points), ``offset_l`` (doublet points), ``offset_k`` (centres),
+        ``offset_P1``, ``offset_P3`` (ends of the quarter-chord line, left to right), ``N`` (normals),
+        ``A`` (areas, m²), ``l`` (chords at mid-span, m).
+    """
+
+    planform: Planform
+    chordwise: int
+    spanwise: int
+    full_span: bool
+    aerogrid: dict
+
+    @property
+    def size(self) -> int:
+        """Number of panels."""
+        return self.aerogrid["n"]
+
+
+def _half(planform: Planform, chordwise: int, spanwise: int, sign: float) -> dict[str, np.ndarray]:
+    """The panels of one half (``sign`` +1 right, −1 left), each listed with increasing y."""
+    edges = np.linspace(0.0, planform.span, spanwise + 1)
+    if sign < 0:
+        edges = -edges[::-1]
+    fractions = np.linspace(0.0, 1.0, chordwise + 1)
+    left, right = edges[:-1], edges[1:]
+    middle = 0.5 * (left + right)
+
+    def x(y, fraction):
+        return planform.leading_edge(y)[:, None] + fraction[None, :] * planform.chord(y)[:, None]
+
+    front, rear = fractions[:-1], fractions[1:]
+    quarter = front + 0.25 * (rear - front)
+
+    def points(y, fraction):
+        xs = x(y, fraction)
+        return np.stack([xs, np.broadcast_to(y[:, None], xs.shape), np.zeros_like(xs)], axis=-1).reshape(
+            -1, 3
+        )
+
+    depth_left = (x(left, rear) - x(left, front)).ravel()
+    depth_right = (x(right, rear) - x(right, front)).ravel()
+    width = np.repeat(right - left, chordwise)
+    return {
+        "offset_P1": points(left, quarter),
+        "offset_P3": points(right, quarter),
+        "offset_l": points(middle, quarter),
+        "offset_j": points(middle, front + 0.75 * (rear - front)),
+        "offset_k": points(middle, front + 0.5 * (rear - front)),
+        "A": 0.5 * (depth_left + depth_right) * width,
+        "l": (x(middle, rear) - x(middle, front)).ravel(),
+    }
+
+
+def panel_grid(
+    planform: Planform, chordwise: int = 8, spanwise: int = 16, *, full_span: bool = True
+) -> PanelGrid:
+    """The lattice of `chordwise` × `spanwise` panels per half, equally spaced in chord fraction and
+    span; with `full_span` the left half is its mirror image (panelaero's xz-symmetry option is not
+    used)."""
+    chordwise = check_integer("panels_chordwise", chordwise, 1)
+    spanwise = check_integer("panels_spanwise", spanwise, 1)
+    count = chordwise * spanwise * (2 if full_span else 1)
+    if count > MAX_PANELS:
+        raise ParameterError(
+            f"panels = {chordwise} x {spanwise}{' x 2' if full_span else ''} = {count}: more than the "
+            f"{MAX_PANELS} one grid takes"
+        )
+    halves = [_half(planform, chordwise, spanwise, -1.0)] if full_span else []
+    halves.append(_half(planform, chordwise, spanwise, 1.0))
+    grid = {key: np.concatenate([h[key] for h in halves]) for key in halves[0]}
+    grid["N"] = np.tile([0.0, 0.0, 1.0], (count, 1))
+    grid["n"] = count
+    return PanelGrid(planform, chordwise, spanwise, full_span, grid)
+
+
+def panel_frequency(k: float, semichord: float) -> float:
+    """panelaero's reduced frequency ω/U (1/m) of aeroflex's k = ωb/U at the semichord b (m)."""
+    return k / semichord
+
+
+def _check_mach(mach: float) -> float:
+    mach = float(mach)
+    if not (math.isfinite(mach) and 0 <= mach < 1):
+        raise ParameterError(f"mach = {mach!r}: the doublet-lattice method is subsonic, 0 <= mach < 1")
+    return mach
+
+
+def pressure_matrix(
+    grid: PanelGrid, *, mach: float = 0.0, k: float = 0.0, semichord: float | None = None
+) -> np.ndarray:
+    """Q_jj: the pressure jumps Δc_p of the panels per unit normal wash at the downwash points, at the
+    reduced frequency k = ωb/U (b the `semichord`, default half the root chord). At k = 0 it is the
+    vortex lattice; otherwise the steady lattice plus panelaero's oscillatory doublet-lattice part."""
+    mach = _check_mach(mach)
+    if not (math.isfinite(k) and k >= 0):
+        raise ParameterError(f"k = {k!r}: the reduced frequency must be a finite number >= 0")
+    vlm, dlm = _panelaero()
+    b = 0.5 * grid.planform.root_chord if semichord is None else semichord
+    with np.errstate(all="ignore"):  # panelaero's kernels divide by zero on the panels themselves
+        if k == 0:
+            return vlm.calc_Qjj(_copy(grid.aerogrid), mach)[0]
+        return dlm.calc_Qjj(_copy(grid.aerogrid), mach, panel_frequency(k, b))
+
+
+def _copy(aerogrid: dict) -> dict:
+    """A fresh copy: panelaero scales the grid in x for the Mach number in place."""
+    return {key: value.copy() if isinstance(value, np.ndarray) else value for key, value in aerogrid.items()}
+
+
+def lift_slope(grid: PanelGrid, *, mach: float = 0.0) -> float:
+    """Steady lift-curve slope C_Lα (per rad) of the grid's wing: the lift of a unit wash on every
+    panel over the dynamic pressure and the area the grid covers."""
+    q = pressure_matrix(grid, mach=mach)
+    pressures = q @ np.ones(grid.size)
+    area = grid.aerogrid["A"]
+    return float(pressures @ area / area.sum())
