@@ -81,3 +81,65 @@ def test_a_symmetric_wash_gives_symmetric_pressures():
 def test_bad_grids_are_one_line(call, message):
     with pytest.raises(ParameterError, match=message):
         call()
+
+
+# --- flutter on tabulated forces -------------------------------------------------------------------
+
+
+def strip_forces(model, reduced_frequencies):
+    """Theodorsen's strip forces on the Galerkin coefficients per unit dynamic pressure, at p = iω:
+    ``(2/ρ)[(k/b)² M_a − i (k/b)(D_nc − C R S_v) + C R S_d]``."""
+    from aeroflex.aero.theodorsen import theodorsen
+
+    s, rho = model.strip, model.parameters.aero.air_density
+    b = s.semichord
+    out = []
+    for k in reduced_frequencies:
+        c = complex(theodorsen(k))
+        rate = s.damping - c * s.circulation @ s.rate
+        out.append(
+            (2 / rho) * ((k / b) ** 2 * s.mass - 1j * (k / b) * rate + c * s.circulation @ s.displacement)
+        )
+    return np.array(out)
+
+
+def test_tabulated_forces_reproduce_the_theodorsen_p_k_flutter():
+    """Strip theory's forces tabulated over k and run through the tabulated p-k give the exact p-k's
+    flutter point to the interpolation error, and its divergence exactly: the path the DLM takes."""
+    from aeroflex import Model, preset
+    from aeroflex.analysis.pk import pk_flutter, tabulated_aerodynamics
+
+    model = Model.build(preset("goland"), 6)
+    ks = np.concatenate([[0.0], np.geomspace(0.005, 10.0, 120)])
+    tabulated = pk_flutter(tabulated_aerodynamics(model, ks, strip_forces(model, ks)), (0.0, 300.0))
+    exact = pk_flutter(model, (0.0, 300.0))
+    assert tabulated.speed == pytest.approx(exact.speed, rel=1e-4)
+    assert tabulated.frequency == pytest.approx(exact.frequency, rel=1e-4)
+    assert tabulated.divergence == pytest.approx(exact.divergence, rel=1e-9)
+
+
+def goland_dlm_flutter(chordwise: int, spanwise: int) -> tuple[float, float]:
+    """(DLM, strip) p-k flutter speeds of the Goland wing at ρ = 1.02 kg/m³, m/s."""
+    from aeroflex import Model, preset
+    from aeroflex.analysis.pk import dlm_aerodynamics, pk_flutter
+
+    model = Model.build(preset("goland").replace(air_density=1.02), 8)
+    dlm = pk_flutter(dlm_aerodynamics(model, chordwise=chordwise, spanwise=spanwise), (0.0, 300.0))
+    return dlm.speed, pk_flutter(model, (0.0, 300.0)).speed
+
+
+def test_the_goland_wing_flutters_later_in_three_dimensional_flow():
+    """At ρ = 1.02 kg/m³ strip theory gives about 147 m/s; three-dimensional methods about 166 to 169 m/s
+    (SHARPy's UVLM test case: 169 m/s). The tip loss raises the flutter speed by about 14 %."""
+    dlm, strip = goland_dlm_flutter(6, 12)
+    assert strip == pytest.approx(147.0, rel=0.01)
+    assert dlm == pytest.approx(169.0, rel=0.04)
+    assert 1.08 < dlm / strip < 1.16
+
+
+@pytest.mark.slow
+def test_the_goland_dlm_flutter_speed_converges_in_the_panels():
+    speeds = [goland_dlm_flutter(c, 2 * c)[0] for c in (4, 8, 12)]
+    steps = np.abs(np.diff(speeds))
+    assert steps[1] < 0.5 * steps[0]
+    assert speeds[-1] == pytest.approx(169.0, rel=0.015)

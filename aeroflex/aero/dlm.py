@@ -217,3 +217,41 @@ def lift_slope(grid: PanelGrid, *, mach: float = 0.0) -> float:
     pressures = q @ np.ones(grid.size)
     area = grid.aerogrid["A"]
     return float(pressures @ area / area.sum())
+
+
+def _surface(
+    basis, planform: Planform, elastic_axis: float, points: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The upward displacement z and the slope ∂z/∂x at `points` (x, y) per Galerkin coefficient
+    ``[a; b]`` of the beam: ``z = ω(|y|) − (x − x_ea(|y|)) φ(|y|)``, the left half moving as the right one."""
+    y = np.abs(points[:, 1])
+    f, h = basis.bending(y), basis.twist(y)
+    axis = planform.leading_edge(y) + 0.5 * planform.chord(y) * (1 + elastic_axis)
+    arm = (points[:, 0] - axis)[:, None]
+    z = np.hstack([f, -arm * h])
+    slope = np.hstack([np.zeros_like(f), -h])
+    return z, slope
+
+
+def generalized_forces(
+    grid: PanelGrid, basis, elastic_axis: float, reduced_frequencies, *, mach: float = 0.0, semichord: float
+) -> np.ndarray:
+    """Q(k): the generalized aerodynamic forces on the beam's Galerkin coefficients per unit dynamic
+    pressure, shape (K, 2N, 2N) complex, at reduced frequencies k = ωb/U (b the `semichord`, m).
+
+    The wash at the downwash points is ``w = −(∂z/∂x + i (k/b) z)`` for harmonic motion; the panel
+    forces ``Δc_p A`` act upward at the doublet points and do virtual work with z there. Only the
+    panels of the right half load the (right) beam; the left half is its mirror image in the flow.
+    """
+    _check_mach(mach)
+    planform = grid.planform
+    g = grid.aerogrid
+    z_j, slope_j = _surface(basis, planform, elastic_axis, g["offset_j"])
+    z_l, _ = _surface(basis, planform, elastic_axis, g["offset_l"])
+    right = g["offset_l"][:, 1] > 0
+    work = (z_l[right] * g["A"][right, None]).T
+    out = []
+    for k in np.atleast_1d(np.asarray(reduced_frequencies, dtype=float)):
+        wash = -(slope_j + 1j * (k / semichord) * z_j)
+        out.append(work @ (pressure_matrix(grid, mach=mach, k=k, semichord=semichord)[right] @ wash))
+    return np.array(out)

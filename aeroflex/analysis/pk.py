@@ -31,6 +31,7 @@ import pandas as pd
 from control import ControlPlot
 from scipy.optimize import brentq
 
+from ..aero.dlm import Planform, generalized_forces, panel_grid
 from ..aero.theodorsen import theodorsen
 from ..core.errors import NumericalError, ParameterError
 from ..core.limits import check_integer
@@ -43,6 +44,10 @@ from ..plotting.flutter import pk_plot
 __all__ = [
     "ModalAerodynamics",
     "modal_aerodynamics",
+    "TabulatedAerodynamics",
+    "tabulated_aerodynamics",
+    "dlm_aerodynamics",
+    "DLM_REDUCED_FREQUENCIES",
     "pk_sweep",
     "pk_flutter",
     "k_sweep",
@@ -92,6 +97,104 @@ class ModalAerodynamics:
         values = np.linalg.eigvals(np.linalg.solve(self.stiffness, self.circulation_displacement.real))
         positive = values.real[(values.real > 0) & (np.abs(values.imag) <= 1e-9 * np.abs(values))]
         return float(1.0 / math.sqrt(positive.max())) if positive.size else math.inf
+
+
+@dataclass(frozen=True, eq=False)
+class TabulatedAerodynamics(ModalAerodynamics):
+    """Modal matrices with the aerodynamic forces tabulated over reduced frequency, as NASTRAN's SOL 145
+    takes them: ``[p² I + p D̃ + (Ω² − ½ρU² Q(k))] z = 0``, Q(k) interpolated linearly in k between
+    the tabulated values (the forces of the last k beyond it).
+
+    Extra attributes: ``reduced_frequencies`` (K,), ``forces`` (K, n, n) complex per unit dynamic
+    pressure, ``air_density`` (kg/m³). The inherited strip-theory matrices are zero.
+    """
+
+    reduced_frequencies: np.ndarray = None
+    forces: np.ndarray = None
+    air_density: float = 0.0
+
+    def force_at(self, k: float) -> np.ndarray:
+        """Q at the reduced frequency k, interpolated linearly between the tabulated ones."""
+        ks = self.reduced_frequencies
+        k = min(max(k, ks[0]), ks[-1])
+        i = min(int(np.searchsorted(ks, k, side="right")) - 1, ks.size - 2)
+        t = (k - ks[i]) / (ks[i + 1] - ks[i])
+        return (1 - t) * self.forces[i] + t * self.forces[i + 1]
+
+    def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M, D, K)`` of the quadratic eigenproblem at airspeed U (m/s) and reduced frequency k."""
+        q = 0.5 * self.air_density * airspeed**2
+        return self.mass, self.structural_damping, self.stiffness - q * self.force_at(k)
+
+    def divergence_speed(self) -> float:
+        """Lowest airspeed (m/s) where Ω² − ½ρU² Re Q(0) is singular (inf if none)."""
+        values = np.linalg.eigvals(np.linalg.solve(self.stiffness, self.forces[0].real))
+        positive = values.real[(values.real > 0) & (np.abs(values.imag) <= 1e-9 * np.abs(values))]
+        return float(math.sqrt(2.0 / (self.air_density * positive.max()))) if positive.size else math.inf
+
+
+def tabulated_aerodynamics(
+    model: Model, reduced_frequencies, forces: np.ndarray, *, modes: int | None = None
+) -> TabulatedAerodynamics:
+    """The modal p-k matrices of the model's structure with generalized aerodynamic forces `forces`
+    (K, 2N, 2N) on its Galerkin coefficients per unit dynamic pressure, tabulated at ascending reduced
+    frequencies k = ωb/U (b the model's semichord)."""
+    ks = np.asarray(reduced_frequencies, dtype=float)
+    if ks.ndim != 1 or ks.size < 2 or np.any(np.diff(ks) <= 0) or ks[0] < 0:
+        raise ParameterError(f"reduced_frequencies = {ks.tolist()}: need two or more, ascending from >= 0")
+    keep = slice(0, model.size if modes is None else modes)
+    phi = model.modes[:, keep]
+    omega = model.frequencies[keep]
+    n = omega.size
+    zero = np.zeros((n, n))
+    aero = model.parameters.aero
+    return TabulatedAerodynamics(
+        mass=np.eye(n),
+        structural_damping=model.parts["kelvin_voigt"][keep, keep],
+        stiffness=np.diag(omega**2),
+        damping=zero,
+        circulation_rate=zero,
+        circulation_displacement=zero,
+        semichord=0.5 * aero.chord,
+        labels=model.mode_labels[keep],
+        reduced_frequencies=ks,
+        forces=np.einsum("ai,kab,bj->kij", phi, np.asarray(forces), phi),
+        air_density=aero.air_density,
+    )
+
+
+DLM_REDUCED_FREQUENCIES = np.concatenate([[0.0], np.geomspace(0.02, 3.0, 24)])
+"""Reduced frequencies k = ωb/U at which the doublet-lattice forces are tabulated by default."""
+
+
+def dlm_aerodynamics(
+    model: Model,
+    *,
+    mach: float = 0.0,
+    chordwise: int = 8,
+    spanwise: int = 16,
+    reduced_frequencies=DLM_REDUCED_FREQUENCIES,
+    modes: int | None = None,
+) -> TabulatedAerodynamics:
+    """The modal p-k matrices of the model's structure under doublet-lattice aerodynamics (panelaero):
+    the rectangular planform of its span and chord, `chordwise` × `spanwise` panels per half, the forces
+    tabulated at `reduced_frequencies` (docs/aerodynamics.md)."""
+    aero = model.parameters.aero
+    if not (aero.chord > 0 and aero.air_density > 0):
+        raise ParameterError(
+            f"chord = {aero.chord:g} m, air_density = {aero.air_density:g} kg/m3: the doublet-lattice method "
+            "needs the wing's chord and the air density"
+        )
+    grid = panel_grid(Planform(model.parameters.wing.l, aero.chord, aero.chord), chordwise, spanwise)
+    forces = generalized_forces(
+        grid,
+        model.assembly.basis,
+        aero.elastic_axis,
+        reduced_frequencies,
+        mach=mach,
+        semichord=0.5 * aero.chord,
+    )
+    return tabulated_aerodynamics(model, reduced_frequencies, forces, modes=modes)
 
 
 def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynamics:
