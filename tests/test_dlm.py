@@ -143,3 +143,15 @@ def test_the_goland_dlm_flutter_speed_converges_in_the_panels():
     steps = np.abs(np.diff(speeds))
     assert steps[1] < 0.5 * steps[0]
     assert speeds[-1] == pytest.approx(169.0, rel=0.015)
+
+
+def test_the_k_method_on_the_doublet_lattice_meets_its_p_k_flutter_point():
+    """At the flutter point g = 0 and p = iω, where the k and the p-k methods solve the same equation."""
+    from aeroflex import Model, preset
+    from aeroflex.analysis.pk import dlm_aerodynamics, k_flutter, pk_flutter
+
+    model = Model.build(preset("goland").replace(air_density=1.02), 6)
+    aero = dlm_aerodynamics(model, chordwise=4, spanwise=8)
+    pk, k = pk_flutter(aero, (0.0, 300.0)), k_flutter(aero, (0.0, 300.0))
+    assert k.speed == pytest.approx(pk.speed, rel=1e-6)
+    assert k.frequency == pytest.approx(pk.frequency, rel=1e-5)

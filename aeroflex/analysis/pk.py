@@ -78,6 +78,16 @@ class ModalAerodynamics:
         stiff = self.stiffness - u**2 * c * self.circulation_displacement
         return self.mass, d, stiff
 
+    def k_matrix(self, k: float) -> np.ndarray:
+        """The k method's matrix at k > 0: ``Ω²(1 + i g) z = ω² A(k) z`` with ``A = (I + M̃_a) − i(b/k)(D̃_nc −
+        C R̃S̃_v) + (b/k)² C R̃S̃_d``."""
+        c, b = complex(theodorsen(k)), self.semichord
+        return (
+            self.mass
+            - 1j * (b / k) * (self.damping - c * self.circulation_rate)
+            + (b / k) ** 2 * c * (self.circulation_displacement)
+        )
+
     def roots(self, airspeed: float, k: float) -> np.ndarray:
         """The 2n roots p (1/s) of the quadratic eigenproblem."""
         m, d, stiff = self.quadratic(airspeed, k)
@@ -125,6 +135,10 @@ class TabulatedAerodynamics(ModalAerodynamics):
         """``(M, D, K)`` of the quadratic eigenproblem at airspeed U (m/s) and reduced frequency k."""
         q = 0.5 * self.air_density * airspeed**2
         return self.mass, self.structural_damping, self.stiffness - q * self.force_at(k)
+
+    def k_matrix(self, k: float) -> np.ndarray:
+        """The k method's matrix at k > 0: ``A = I + ½ρ (b/k)² Q(k)`` (the aerodynamic forces at U = ωb/k)."""
+        return self.mass + 0.5 * self.air_density * (self.semichord / k) ** 2 * self.force_at(k)
 
     def divergence_speed(self) -> float:
         """Lowest airspeed (m/s) where Ω² − ½ρU² Re Q(0) is singular (inf if none)."""
@@ -490,22 +504,16 @@ def pk_flutter(
     )
 
 
-def k_sweep(model: Model, reduced_frequencies, *, modes: int = 4) -> pd.DataFrame:
+def k_sweep(model: Model | ModalAerodynamics, reduced_frequencies, *, modes: int = 4) -> pd.DataFrame:
     """The k method at reduced frequencies k > 0: per mode, airspeed (m/s), frequency (rad/s) and
     artificial damping g. Mode j is the j-th eigenvalue by ω at each k (no tracking across k)."""
-    aero = modal_aerodynamics(model)
+    aero = _modal(model)
     modes = _check_modes(aero, modes)
     b = aero.semichord
     inverse_stiffness = np.diag(1.0 / np.diag(aero.stiffness))
     rows = []
     for k in np.asarray(reduced_frequencies, dtype=float):
-        c = complex(theodorsen(k))
-        matrix = (
-            aero.mass
-            - 1j * (b / k) * (aero.damping - c * aero.circulation_rate)
-            + (b / k) ** 2 * c * aero.circulation_displacement
-        )
-        values = np.linalg.eigvals(inverse_stiffness @ matrix)
+        values = np.linalg.eigvals(inverse_stiffness @ aero.k_matrix(k))
         values = values[values.real > 0]
         omega = 1.0 / np.sqrt(values.real)
         order = np.argsort(omega)[:modes]
@@ -564,19 +572,19 @@ class KFlutter:
 
 
 def k_flutter(
-    model: Model, speed_range: tuple[float, float], *, modes: int = 4, points: int = 200
+    model: Model | ModalAerodynamics, speed_range: tuple[float, float], *, modes: int = 4, points: int = 200
 ) -> KFlutter:
     """Lowest flutter point of the k method in a speed range: where a mode's g crosses zero as k
     falls (U grows), interpolated linearly in k between the two bracketing k, then refined by Brent's
     method on g(k) of that mode's eigenvalue."""
     lo, hi = _check_speeds(model, speed_range)
-    aero = modal_aerodynamics(model)
+    aero = _modal(model)
     modes = _check_modes(aero, modes)
     omega = np.sqrt(np.diag(aero.stiffness))
     b = aero.semichord
     slowest = max(lo, 0.05 * min(hi, speed_scale(aero)))
     k_grid = np.geomspace(2 * omega[modes - 1] * b / slowest, 0.2 * omega[0] * b / hi, points)
-    table = k_sweep(model, k_grid, modes=modes)
+    table = k_sweep(aero, k_grid, modes=modes)
     best = None
     for j in range(modes):
         rows = table[table["mode"] == j].reset_index(drop=True)
@@ -584,10 +592,10 @@ def k_flutter(
         for i in np.flatnonzero((g[:-1] < 0) & (g[1:] >= 0)):
 
             def damping(k: float, j=j) -> float:
-                return float(k_sweep(model, [k], modes=modes).loc[j, "damping_g"])
+                return float(k_sweep(aero, [k], modes=modes).loc[j, "damping_g"])
 
             k = brentq(damping, rows.loc[i + 1, "k"], rows.loc[i, "k"], xtol=1e-12, rtol=1e-12)
-            point = k_sweep(model, [k], modes=modes).loc[j]
+            point = k_sweep(aero, [k], modes=modes).loc[j]
             if lo <= point["airspeed"] <= hi and (best is None or point["airspeed"] < best["speed"]):
                 best = {
                     "speed": float(point["airspeed"]),
