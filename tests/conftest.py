@@ -9,6 +9,8 @@ import tempfile
 # OpenBLAS threads of several workers on the same cores spin against each other (10x slower).
 for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
+# The doublet-lattice matrices are cached on disk: in a folder of this run, not the user's cache.
+os.environ["AEROFLEX_CACHE"] = tempfile.mkdtemp(prefix="aeroflex-cache-")
 
 import matplotlib  # noqa: E402
 

@@ -155,3 +155,54 @@ def test_the_k_method_on_the_doublet_lattice_meets_its_p_k_flutter_point():
     pk, k = pk_flutter(aero, (0.0, 300.0)), k_flutter(aero, (0.0, 300.0))
     assert k.speed == pytest.approx(pk.speed, rel=1e-6)
     assert k.frequency == pytest.approx(pk.frequency, rel=1e-5)
+
+
+# --- the cost: built once, kept on disk, on an executor ---------------------------------------------
+
+
+def test_pressure_matrices_are_kept_on_disk_keyed_by_what_they_depend_on(tmp_path, monkeypatch):
+    import aeroflex.aero.dlm as dlm
+
+    monkeypatch.setenv("AEROFLEX_CACHE", str(tmp_path / "cache"))
+    grid = panel_grid(rectangular(4.0), 2, 4)
+    first = dlm.pressure_matrices(grid, [0.0, 0.3])
+    assert len(list((tmp_path / "cache").glob("*.npy"))) == 2
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("computed again")
+
+    monkeypatch.setattr(dlm, "pressure_matrix", refuse)
+    np.testing.assert_array_equal(dlm.pressure_matrices(grid, [0.0, 0.3]), first)  # read, not computed
+    with pytest.raises(AssertionError, match="computed again"):
+        dlm.pressure_matrices(grid, [0.3], mach=0.2)  # another Mach number is another matrix
+    with pytest.raises(AssertionError, match="computed again"):
+        dlm.pressure_matrices(panel_grid(rectangular(4.0), 2, 5), [0.3])  # other panels too
+
+
+def test_a_broken_cache_is_passed_by(tmp_path, monkeypatch):
+    import aeroflex.aero.dlm as dlm
+
+    grid = panel_grid(rectangular(4.0), 2, 4)
+    expected = dlm.pressure_matrices(grid, [0.3], cache=False)
+    monkeypatch.setenv("AEROFLEX_CACHE", str(tmp_path / "cache"))
+    dlm.pressure_matrices(grid, [0.3])
+    for path in (tmp_path / "cache").glob("*.npy"):
+        path.write_bytes(b"not an array")
+    np.testing.assert_array_equal(dlm.pressure_matrices(grid, [0.3]), expected)
+    blocked = tmp_path / "file"
+    blocked.write_text("a file where the cache folder would be")
+    monkeypatch.setenv("AEROFLEX_CACHE", str(blocked))
+    np.testing.assert_array_equal(dlm.pressure_matrices(grid, [0.3]), expected)
+
+
+def test_pressure_matrices_on_an_executor_are_the_serial_ones():
+    from concurrent.futures import ThreadPoolExecutor
+
+    from aeroflex.aero.dlm import pressure_matrices
+
+    grid = panel_grid(rectangular(4.0), 2, 4)
+    serial = pressure_matrices(grid, [0.1, 0.2, 0.4], cache=False)
+    with ThreadPoolExecutor(2) as pool:
+        np.testing.assert_array_equal(
+            pressure_matrices(grid, [0.1, 0.2, 0.4], cache=False, executor=pool), serial
+        )

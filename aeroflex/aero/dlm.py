@@ -12,13 +12,21 @@ strip theory. `panel_frequency` converts, and nothing else does.
 
 from __future__ import annotations
 
+import hashlib
+import io
+import json
 import math
-from dataclasses import dataclass
+import os
+from dataclasses import asdict, dataclass
+from functools import partial
+from pathlib import Path
 
 import numpy as np
 
 from ..core.errors import ParameterError
-from ..core.limits import check_integer
+from ..core.io import write_bytes
+from ..core.limits import check_integer, check_memory
+from ..core.parallel import ExecutorSpec, map_points
 
 __all__ = [
     "MAX_PANELS",
@@ -27,6 +35,8 @@ __all__ = [
     "panel_grid",
     "panel_frequency",
     "pressure_matrix",
+    "pressure_matrices",
+    "cache_folder",
     "lift_slope",
 ]
 
@@ -205,6 +215,77 @@ def pressure_matrix(
         return dlm.calc_Qjj(_copy(grid.aerogrid), mach, panel_frequency(k, b))
 
 
+def cache_folder() -> Path:
+    """Where the pressure matrices are kept between runs: ``$AEROFLEX_CACHE``, else
+    ``$XDG_CACHE_HOME/aeroflex/dlm`` (``~/.cache/aeroflex/dlm``)."""
+    if os.environ.get("AEROFLEX_CACHE"):
+        return Path(os.environ["AEROFLEX_CACHE"])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "aeroflex" / "dlm"
+
+
+def _cache_key(grid: PanelGrid, mach: float, k: float, semichord: float) -> str:
+    """A digest of everything a pressure matrix depends on, panelaero's version included."""
+    from importlib.metadata import version
+
+    data = {
+        "planform": asdict(grid.planform),
+        "panels": [grid.chordwise, grid.spanwise, grid.full_span],
+        "mach": mach,
+        "k": k,
+        "semichord": semichord,
+        "panelaero": version("panelaero"),
+    }
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:32]
+
+
+def _cached_pressure_matrix(
+    grid: PanelGrid, mach: float, semichord: float, use_cache: bool, k: float
+) -> np.ndarray:
+    """`pressure_matrix`, read from the cache when it holds it and written there when it does not; a
+    cache that cannot be read or written is passed by (the matrix is computed)."""
+    path = cache_folder() / f"{_cache_key(grid, mach, k, semichord)}.npy" if use_cache else None
+    if path is not None and path.is_file():
+        try:
+            return np.load(path, allow_pickle=False)
+        except (OSError, ValueError):
+            pass
+    matrix = pressure_matrix(grid, mach=mach, k=k, semichord=semichord)
+    if path is not None:
+        buffer = io.BytesIO()
+        np.save(buffer, matrix, allow_pickle=False)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_bytes(path, buffer.getvalue())
+        except (OSError, ParameterError):
+            pass
+    return matrix
+
+
+def pressure_matrices(
+    grid: PanelGrid,
+    reduced_frequencies,
+    *,
+    mach: float = 0.0,
+    semichord: float | None = None,
+    cache: bool = True,
+    executor: ExecutorSpec = None,
+    progress: bool = False,
+) -> np.ndarray:
+    """`pressure_matrix` at each reduced frequency, shape (K, n, n): built once and kept on disk
+    (`cache_folder`, keyed by the planform, the panels, the Mach number, k and panelaero's version), on
+    `executor` if given (one frequency per task), with a progress bar."""
+    mach = _check_mach(mach)
+    ks = [float(k) for k in np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))]
+    check_memory(
+        16.0 * len(ks) * grid.size**2 * 2, f"the pressure matrices of {grid.size} panels at {len(ks)} k"
+    )
+    b = 0.5 * grid.planform.root_chord if semichord is None else semichord
+    work = partial(_cached_pressure_matrix, grid, mach, b, cache)
+    return np.array(
+        map_points(work, ks, executor=executor, progress=progress, desc="doublet-lattice matrices")
+    )
+
+
 def _copy(aerogrid: dict) -> dict:
     """A fresh copy: panelaero scales the grid in x for the Mach number in place."""
     return {key: value.copy() if isinstance(value, np.ndarray) else value for key, value in aerogrid.items()}
@@ -234,7 +315,16 @@ def _surface(
 
 
 def generalized_forces(
-    grid: PanelGrid, basis, elastic_axis: float, reduced_frequencies, *, mach: float = 0.0, semichord: float
+    grid: PanelGrid,
+    basis,
+    elastic_axis: float,
+    reduced_frequencies,
+    *,
+    mach: float = 0.0,
+    semichord: float,
+    cache: bool = True,
+    executor: ExecutorSpec = None,
+    progress: bool = False,
 ) -> np.ndarray:
     """Q(k): the generalized aerodynamic forces on the beam's Galerkin coefficients per unit dynamic
     pressure, shape (K, 2N, 2N) complex, at reduced frequencies k = ωb/U (b the `semichord`, m).
@@ -242,6 +332,7 @@ def generalized_forces(
     The wash at the downwash points is ``w = −(∂z/∂x + i (k/b) z)`` for harmonic motion; the panel
     forces ``Δc_p A`` act upward at the doublet points and do virtual work with z there. Only the
     panels of the right half load the (right) beam; the left half is its mirror image in the flow.
+    The pressure matrices come from `pressure_matrices` (cached, on `executor`).
     """
     _check_mach(mach)
     planform = grid.planform
@@ -250,8 +341,10 @@ def generalized_forces(
     z_l, _ = _surface(basis, planform, elastic_axis, g["offset_l"])
     right = g["offset_l"][:, 1] > 0
     work = (z_l[right] * g["A"][right, None]).T
-    out = []
-    for k in np.atleast_1d(np.asarray(reduced_frequencies, dtype=float)):
-        wash = -(slope_j + 1j * (k / semichord) * z_j)
-        out.append(work @ (pressure_matrix(grid, mach=mach, k=k, semichord=semichord)[right] @ wash))
-    return np.array(out)
+    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
+    pressures = pressure_matrices(
+        grid, ks, mach=mach, semichord=semichord, cache=cache, executor=executor, progress=progress
+    )
+    return np.array(
+        [work @ (q[right] @ -(slope_j + 1j * (k / semichord) * z_j)) for k, q in zip(ks, pressures)]
+    )

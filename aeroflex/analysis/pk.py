@@ -35,6 +35,7 @@ from ..aero.dlm import Planform, generalized_forces, panel_grid
 from ..aero.theodorsen import theodorsen
 from ..core.errors import NumericalError, ParameterError
 from ..core.limits import check_integer
+from ..core.parallel import ExecutorSpec
 from ..core.progress import progress_bar
 from ..core.results import Result
 from ..model import Model
@@ -189,10 +190,14 @@ def dlm_aerodynamics(
     spanwise: int = 16,
     reduced_frequencies=DLM_REDUCED_FREQUENCIES,
     modes: int | None = None,
+    cache: bool = True,
+    executor: ExecutorSpec = None,
+    progress: bool = False,
 ) -> TabulatedAerodynamics:
     """The modal p-k matrices of the model's structure under doublet-lattice aerodynamics (panelaero):
     the rectangular planform of its span and chord, `chordwise` × `spanwise` panels per half, the forces
-    tabulated at `reduced_frequencies` (docs/aerodynamics.md)."""
+    tabulated at `reduced_frequencies`; the panel matrices are cached on disk and built on `executor`
+    (docs/aerodynamics.md)."""
     aero = model.parameters.aero
     if not (aero.chord > 0 and aero.air_density > 0):
         raise ParameterError(
@@ -207,6 +212,9 @@ def dlm_aerodynamics(
         reduced_frequencies,
         mach=mach,
         semichord=0.5 * aero.chord,
+        cache=cache,
+        executor=executor,
+        progress=progress,
     )
     return tabulated_aerodynamics(model, reduced_frequencies, forces, modes=modes)
 
