@@ -283,6 +283,42 @@ def robust_cost() -> dict:
     }
 
 
+def dlm_cost() -> dict:
+    """The Goland wing at 1.02 kg/m³ under the doublet lattice, 8 × 16 panels per half at the default
+    25 reduced frequencies: the matrices built cold (into an empty cache) and again from the cache, and
+    the p-k flutter solve on them."""
+    import os
+    import tempfile
+
+    from aeroflex.analysis.pk import DLM_REDUCED_FREQUENCIES, dlm_aerodynamics, pk_flutter
+
+    model = Model.build(preset("goland").replace(air_density=1.02), 8)
+    saved = os.environ.get("AEROFLEX_CACHE")
+    with tempfile.TemporaryDirectory() as folder:
+        os.environ["AEROFLEX_CACHE"] = folder
+        try:
+            start = time.perf_counter()
+            aero = dlm_aerodynamics(model, chordwise=8, spanwise=16)
+            cold = time.perf_counter() - start
+            start = time.perf_counter()
+            dlm_aerodynamics(model, chordwise=8, spanwise=16)
+            cached = time.perf_counter() - start
+        finally:
+            if saved is None:
+                os.environ.pop("AEROFLEX_CACHE")
+            else:
+                os.environ["AEROFLEX_CACHE"] = saved
+    flutter = pk_flutter(aero, (0.0, 300.0))
+    return {
+        "dlm_panels": 2 * 8 * 16,
+        "dlm_build_s_per_k": cold / DLM_REDUCED_FREQUENCIES.size,
+        "dlm_cached_s": cached,
+        "dlm_cache_ratio": cached / cold,
+        "dlm_pk_solves": flutter.solves,
+        "dlm_flutter_speed": flutter.speed,
+    }
+
+
 TARGETS = {
     "sweep_overhead_ratio": ("<=", 1.3),
     "flutter_solves": ("<=", 40),
@@ -294,6 +330,7 @@ TARGETS = {
     "tuned_gust_cost_ratio": ("<=", 3.0),
     "turbulence_cost_ratio": ("<=", 0.01),
     "robust_efficiency": (">=", 0.8),
+    "dlm_cache_ratio": ("<=", 0.1),
 }
 
 
@@ -316,6 +353,11 @@ DETAIL_KEYS = (
     "robust_same_results",
     "robust_solves_per_sample",
     "robust_nominal_solves",
+    "dlm_panels",
+    "dlm_build_s_per_k",
+    "dlm_cached_s",
+    "dlm_pk_solves",
+    "dlm_flutter_speed",
 )
 """Keys of the JSON beside `TARGETS` that ``--help`` names (the figures behind the targets)."""
 
@@ -339,6 +381,7 @@ def main() -> None:
     result |= unsteady_cost()
     result |= gust_cost()
     result |= robust_cost()
+    result |= dlm_cost()
     result["targets_met"] = {
         key: (result[key] <= bound if op == "<=" else result[key] >= bound)
         for key, (op, bound) in TARGETS.items()
@@ -403,6 +446,12 @@ def main() -> None:
             f"  solves per sample / the flutter finder's on the nominal wing ({result['robust_nominal_solves']})",
             f"{result['robust_solves_per_sample']:.1f}",
             "",
+        ),
+        (
+            f"Goland DLM, {result['dlm_panels']} panels: matrices {result['dlm_build_s_per_k']:.2f} s per k, "
+            f"p-k {result['dlm_pk_solves']} solves ({result['dlm_flutter_speed']:.2f} m/s); cached rerun / cold",
+            f"{result['dlm_cache_ratio']:.3f}",
+            "<= 0.1",
         ),
         (
             "sweep peak memory, 10^4 / 10^3 points",
