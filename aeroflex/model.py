@@ -23,7 +23,7 @@ import numpy as np
 
 from .aero.strip import StripMatrices, strip_matrices
 from .aero.theodorsen import RationalLag, lag_approximation
-from .core.errors import NumericalError
+from .core.errors import NumericalError, ParameterError
 from .core.limits import check_integer
 from .parameters import Controller, Parameters
 from .structure.assembly import Assembly, Projection, assemble
@@ -335,13 +335,29 @@ class Model:
         return self.modes.T @ self._raw[name] @ self.modes
 
     @cached_property
+    def structural_damping(self) -> np.ndarray:
+        """The modal Kelvin–Voigt damping ``Φᵀ D Φ``, n×n: the structure's, whatever the aerodynamics."""
+        return self._velocity_block("kelvin_voigt")
+
+    def _require_state_space(self) -> None:
+        """The doublet-lattice forces exist in the frequency domain only (their rational-function state
+        space is not in this version): a state-space analysis of such a model is refused in one line."""
+        if self.parameters.aero.doublet_lattice:
+            raise ParameterError(
+                "aerodynamics = 'dlm': the doublet-lattice forces are in the frequency domain only (their "
+                "state space by rational-function approximation is not in this version); use the p-k or k "
+                "method (flutter --method pk), or aerodynamics = theodorsen for the state space"
+            )
+
+    @cached_property
     def parts(self) -> dict[str, np.ndarray]:
         """The n×n blocks of the velocity rows of the coefficient law, by what multiplies them.
 
         ``v̇ = (−Ω + s² alpha) w + (−kelvin_voigt + s betagamma) v + b u``.
         """
+        self._require_state_space()
         return {
-            "kelvin_voigt": self._velocity_block("kelvin_voigt"),
+            "kelvin_voigt": self.structural_damping,
             "alpha": self._velocity_block("aero_stiffness") / self.frequencies[None, :],
             "betagamma": self._velocity_block("aero_damping"),
         }
@@ -374,6 +390,7 @@ class Model:
     @cached_property
     def pencil(self) -> Pencil:
         """The model in raw coordinates (`raw_pencil`)."""
+        self._require_state_space()
         return raw_pencil(self.parameters, self.assembly, self._raw, self.strip)
 
     @cached_property

@@ -131,11 +131,20 @@ class Aerodynamics:
     elastic_axis: float = 0.0
     lift_slope: float = 2.0 * math.pi
     lags: int = 0
+    mach: float = 0.0
+    panels_chordwise: int = 8
+    panels_spanwise: int = 16
 
     @property
     def unsteady(self) -> bool:
         """Theodorsen's strip theory (with lag states), rather than the paper's coefficient law."""
         return self.aerodynamics == "theodorsen"
+
+    @property
+    def doublet_lattice(self) -> bool:
+        """The doublet-lattice method (``aerodynamics = "dlm"``): frequency-domain forces only, for the
+        p-k and k methods (its state space, by rational-function approximation, is not in this version)."""
+        return self.aerodynamics == "dlm"
 
     def scaled(self, speed_ratio: float) -> Aerodynamics:
         """The same law given at airspeed ``s U_ref``: the alphas times s², betas and gammas times s.
@@ -209,12 +218,14 @@ _NON_NEGATIVE = {
 TEXT_NAMES = {"aerodynamics"}
 """Parameters whose values are words, not numbers."""
 
-LAWS = ("quasi-steady", "theodorsen")
+LAWS = ("quasi-steady", "theodorsen", "dlm")
 """Aerodynamic models: the paper's coefficient law (given, or filled in by quasi-steady strip
 theory), or Theodorsen's unsteady strip theory (`aeroflex.aero.strip`)."""
 
 MAX_LAGS = 8
 """Most lag terms of a fitted approximation of C(k) (``lags = 0`` is R. T. Jones' two)."""
+MAX_PANELS_PER_DIRECTION = 100
+"""Most doublet-lattice panels along the chord or along the half span."""
 
 
 def parse_value(name: str, text: str) -> Any:
@@ -238,6 +249,24 @@ def _check(name: str, value: Any) -> Any:
         if value not in LAWS:
             raise ParameterError(f"parameter aerodynamics = {value!r}: must be one of {', '.join(LAWS)}")
         return value
+    if name in ("panels_chordwise", "panels_spanwise"):
+        whole = isinstance(value, int) or (
+            isinstance(value, float) and math.isfinite(value) and value.is_integer()
+        )
+        if isinstance(value, bool) or not whole or not 1 <= value <= MAX_PANELS_PER_DIRECTION:
+            raise ParameterError(
+                f"parameter {name} = {_shown(value)}: must be an integer from 1 to {MAX_PANELS_PER_DIRECTION}"
+            )
+        return int(value)
+    if (
+        name == "mach"
+        and isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+    ) and not 0 <= value < 1:
+        raise ParameterError(
+            f"parameter mach = {value!r}: the doublet-lattice method is subsonic, 0 <= mach < 1"
+        )
     if name == "lags":
         whole = isinstance(value, int) or (
             isinstance(value, float) and math.isfinite(value) and value.is_integer()

@@ -79,7 +79,10 @@ def test_non_negative_parameters(paper, name):
         paper.replace(**{name: -0.5})
 
 
-@pytest.mark.parametrize("name", [n for n in NAMES if n not in ("aerodynamics", "lags")])
+INTEGER_NAMES = ("lags", "panels_chordwise", "panels_spanwise")
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if n not in ("aerodynamics", *INTEGER_NAMES)])
 @pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
 def test_every_value_finite(paper, name, value):
     with pytest.raises(ParameterError, match=rf"parameter {name} = .*: must be finite"):
@@ -89,8 +92,11 @@ def test_every_value_finite(paper, name, value):
 @pytest.mark.parametrize(
     "name, value, message",
     [
-        ("aerodynamics", "potential", "must be one of quasi-steady, theodorsen"),
+        ("aerodynamics", "potential", "must be one of quasi-steady, theodorsen, dlm"),
         ("lags", math.inf, "must be an integer from 0"),
+        ("panels_chordwise", 0, "must be an integer from 1 to 100"),
+        ("panels_spanwise", 2.5, "must be an integer from 1 to 100"),
+        ("mach", 1.0, "the doublet-lattice method is subsonic, 0 <= mach < 1"),
         ("lags", 2.5, "must be an integer from 0"),
         ("lags", 9, "must be an integer from 0"),
         ("elastic_axis", 1.0, "|a| < 1"),

@@ -22,6 +22,7 @@ flutter point); elsewhere it is the damping one would have to add, not the wing'
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -79,6 +80,10 @@ class ModalAerodynamics:
         stiff = self.stiffness - u**2 * c * self.circulation_displacement
         return self.mass, d, stiff
 
+    def describe(self) -> dict:
+        """What the aerodynamic forces are, for a result's JSON: ``{"aerodynamics": "theodorsen"}``."""
+        return {"aerodynamics": "theodorsen"}
+
     def k_matrix(self, k: float) -> np.ndarray:
         """The k method's matrix at k > 0: ``Ω²(1 + i g) z = ω² A(k) z`` with ``A = (I + M̃_a) − i(b/k)(D̃_nc −
         C R̃S̃_v) + (b/k)² C R̃S̃_d``."""
@@ -123,6 +128,13 @@ class TabulatedAerodynamics(ModalAerodynamics):
     reduced_frequencies: np.ndarray = None
     forces: np.ndarray = None
     air_density: float = 0.0
+    description: dict = None
+
+    def describe(self) -> dict:
+        """What the tabulated forces are (`description`), with the ``reduced_frequencies`` list."""
+        return (self.description or {"aerodynamics": "tabulated"}) | {
+            "reduced_frequencies": self.reduced_frequencies.tolist()
+        }
 
     def force_at(self, k: float) -> np.ndarray:
         """Q at the reduced frequency k, interpolated linearly between the tabulated ones."""
@@ -149,7 +161,7 @@ class TabulatedAerodynamics(ModalAerodynamics):
 
 
 def tabulated_aerodynamics(
-    model: Model, reduced_frequencies, forces: np.ndarray, *, modes: int | None = None
+    model: Model, reduced_frequencies, forces: np.ndarray, *, modes: int | None = None, description=None
 ) -> TabulatedAerodynamics:
     """The modal p-k matrices of the model's structure with generalized aerodynamic forces `forces`
     (K, 2N, 2N) on its Galerkin coefficients per unit dynamic pressure, tabulated at ascending reduced
@@ -165,7 +177,7 @@ def tabulated_aerodynamics(
     aero = model.parameters.aero
     return TabulatedAerodynamics(
         mass=np.eye(n),
-        structural_damping=model.parts["kelvin_voigt"][keep, keep],
+        structural_damping=model.structural_damping[keep, keep],
         stiffness=np.diag(omega**2),
         damping=zero,
         circulation_rate=zero,
@@ -175,6 +187,7 @@ def tabulated_aerodynamics(
         reduced_frequencies=ks,
         forces=np.einsum("ai,kab,bj->kij", phi, np.asarray(forces), phi),
         air_density=aero.air_density,
+        description=description,
     )
 
 
@@ -216,7 +229,13 @@ def dlm_aerodynamics(
         executor=executor,
         progress=progress,
     )
-    return tabulated_aerodynamics(model, reduced_frequencies, forces, modes=modes)
+    description = {
+        "aerodynamics": "dlm",
+        "mach": float(mach),
+        "panels_chordwise": grid.chordwise,
+        "panels_spanwise": grid.spanwise,
+    }
+    return tabulated_aerodynamics(model, reduced_frequencies, forces, modes=modes, description=description)
 
 
 def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynamics:
@@ -234,7 +253,7 @@ def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynam
     n = omega.size
     return ModalAerodynamics(
         mass=np.eye(n) + phi.T @ strip.mass @ phi,
-        structural_damping=model.parts["kelvin_voigt"][keep, keep],
+        structural_damping=model.structural_damping[keep, keep],
         stiffness=np.diag(omega**2),
         damping=phi.T @ strip.damping @ phi,
         circulation_rate=phi.T @ strip.circulation @ strip.rate @ phi,
@@ -325,6 +344,7 @@ class PkResult(Result):
     iterations: int
     method: str
     speed_range: tuple[float, float]
+    aerodynamics: dict = dataclasses.field(default_factory=lambda: {"aerodynamics": "theodorsen"})
 
     @property
     def damping(self) -> np.ndarray:
@@ -347,7 +367,7 @@ class PkResult(Result):
             "speed_range": list(self.speed_range),
             "closed_loop": False,
             "method": self.method,
-        }
+        } | self.aerodynamics
 
     def plot(self, ax=None, *, title: str | None = None) -> ControlPlot:
         """The V-g-f diagram with the flutter point (`aeroflex.plotting.flutter.pk_plot`)."""
@@ -368,8 +388,21 @@ class PkResult(Result):
         )
 
 
-def _modal(model: Model | ModalAerodynamics) -> ModalAerodynamics:
-    return model if isinstance(model, ModalAerodynamics) else modal_aerodynamics(model)
+def _modal(model: Model | ModalAerodynamics, progress: bool = False) -> ModalAerodynamics:
+    """The frequency-domain matrices of a model: Theodorsen's strip theory, or the doublet lattice its
+    parameters name (``aerodynamics = "dlm"``, with their Mach number and panels)."""
+    if isinstance(model, ModalAerodynamics):
+        return model
+    aero = model.parameters.aero
+    if aero.doublet_lattice:
+        return dlm_aerodynamics(
+            model,
+            mach=aero.mach,
+            chordwise=aero.panels_chordwise,
+            spanwise=aero.panels_spanwise,
+            progress=progress,
+        )
+    return modal_aerodynamics(model)
 
 
 def pk_sweep(
@@ -479,7 +512,7 @@ def pk_flutter(
     to 0.1 `rtol`. `modes` (the lowest modes followed) is capped at the model's modes. A mode whose
     root turns unstable real (k = 0) diverges: that is `PkResult.divergence`, not a flutter point."""
     speed_range = _check_speeds(model, speed_range)
-    aero = _modal(model)
+    aero = _modal(model, progress)
     modes = _check_modes(aero, modes)
     grid = _pk_grid(aero, speed_range, points)
     roots, aero, iterations = pk_sweep(aero, grid, modes=modes, tol=0.1 * rtol, progress=progress)
@@ -509,6 +542,7 @@ def pk_flutter(
         iterations,
         "pk",
         speed_range,
+        aero.describe(),
     )
 
 
@@ -559,6 +593,7 @@ class KFlutter:
     reduced_frequency: float | None
     speed_range: tuple[float, float]
     method: str = "k"
+    aerodynamics: dict = dataclasses.field(default_factory=lambda: {"aerodynamics": "theodorsen"})
 
     def to_dict(self) -> dict:
         """``speed, frequency, kind`` (flutter, or None without a point), ``reduced_frequency``,
@@ -571,7 +606,7 @@ class KFlutter:
             "speed_range": list(self.speed_range),
             "closed_loop": False,
             "method": self.method,
-        }
+        } | self.aerodynamics
 
     def to_pandas(self) -> pd.DataFrame:
         """One row of `to_dict`'s point."""
@@ -611,5 +646,5 @@ def k_flutter(
                     "k": float(k),
                 }
     if best is None:
-        return KFlutter(None, None, None, (lo, hi))
-    return KFlutter(best["speed"], best["frequency"], best["k"], (lo, hi))
+        return KFlutter(None, None, None, (lo, hi), aerodynamics=aero.describe())
+    return KFlutter(best["speed"], best["frequency"], best["k"], (lo, hi), aerodynamics=aero.describe())
