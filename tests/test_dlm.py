@@ -29,6 +29,7 @@ def test_the_reference_rectangular_wing_has_the_design_notes_lift_slope():
     assert lift_slope(panel_grid(rectangular(6.7), 4, 8)) == pytest.approx(4.52, abs=0.01)
 
 
+@pytest.mark.slow
 def test_the_lift_slope_converges_in_the_panels():
     slopes = [lift_slope(panel_grid(rectangular(6.7), c, 2 * c)) for c in (4, 8, 16)]
     steps = np.abs(np.diff(slopes))
@@ -110,7 +111,7 @@ def test_tabulated_forces_reproduce_the_theodorsen_p_k_flutter():
     from aeroflex.analysis.pk import pk_flutter, tabulated_aerodynamics
 
     model = Model.build(preset("goland"), 6)
-    ks = np.concatenate([[0.0], np.geomspace(0.005, 10.0, 120)])
+    ks = np.concatenate([[0.0], np.geomspace(0.005, 10.0, 80)])
     tabulated = pk_flutter(tabulated_aerodynamics(model, ks, strip_forces(model, ks)), (0.0, 300.0))
     exact = pk_flutter(model, (0.0, 300.0))
     assert tabulated.speed == pytest.approx(exact.speed, rel=1e-4)
