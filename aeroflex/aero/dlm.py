@@ -81,12 +81,12 @@ class Planform:
             raise ParameterError(f"sweep = {self.sweep!r} rad: must lie within ±80 degrees")
 
     def chord(self, y) -> np.ndarray:
-        """Local chord at |y| (m), linear from root to tip."""
+        """Local chord at ``|y|`` (m), linear from root to tip."""
         eta = np.abs(np.asarray(y, dtype=float)) / self.span
         return self.root_chord + (self.tip_chord - self.root_chord) * eta
 
     def leading_edge(self, y) -> np.ndarray:
-        """x of the leading edge at |y|, m."""
+        """x of the leading edge at ``|y|``, m."""
         return np.abs(np.asarray(y, dtype=float)) * math.tan(self.sweep)
 
     @property
