@@ -253,3 +253,16 @@ def goland_dlm_flutter_at(chordwise: int, spanwise: int, order: int) -> float:
 
     model = Model.build(preset("goland").replace(air_density=1.02), order)
     return pk_flutter(dlm_aerodynamics(model, chordwise=chordwise, spanwise=spanwise), (0.0, 300.0)).speed
+
+
+def test_without_panelaero_the_dlm_asks_for_it_in_one_line(monkeypatch):
+    import sys
+
+    from aeroflex.aero.dlm import pressure_matrices
+
+    for name in ("panelaero", "panelaero.VLM", "panelaero.DLM"):
+        monkeypatch.setitem(sys.modules, name, None)  # an import of it fails
+    with pytest.raises(
+        ParameterError, match=r"aerodynamics = 'dlm': needs panelaero \(pip install 'aeroflex\[dlm\]'\)"
+    ):
+        pressure_matrices(panel_grid(rectangular(4.0), 2, 2), [0.0, 0.3], cache=True)

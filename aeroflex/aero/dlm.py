@@ -225,15 +225,19 @@ def cache_folder() -> Path:
 
 def _cache_key(grid: PanelGrid, mach: float, k: float, semichord: float) -> str:
     """A digest of everything a pressure matrix depends on, panelaero's version included."""
-    from importlib.metadata import version
+    from importlib.metadata import PackageNotFoundError, version
 
+    try:
+        release = version("panelaero")
+    except PackageNotFoundError:  # importable but not installed as a distribution: key by its files
+        release = str(Path(_panelaero()[0].__file__).stat().st_mtime_ns)
     data = {
         "planform": asdict(grid.planform),
         "panels": [grid.chordwise, grid.spanwise, grid.full_span],
         "mach": mach,
         "k": k,
         "semichord": semichord,
-        "panelaero": version("panelaero"),
+        "panelaero": release,
     }
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:32]
 
@@ -275,6 +279,7 @@ def pressure_matrices(
     (`cache_folder`, keyed by the planform, the panels, the Mach number, k and panelaero's version), on
     `executor` if given (one frequency per task), with a progress bar."""
     mach = _check_mach(mach)
+    _panelaero()  # one line now if it is missing, not a traceback from the cache
     ks = [float(k) for k in np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))]
     check_memory(
         16.0 * len(ks) * grid.size**2 * 2, f"the pressure matrices of {grid.size} panels at {len(ks)} k"
