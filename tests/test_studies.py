@@ -89,11 +89,18 @@ def test_studies_side_by_side_write_the_pages_of_one_process(small_report, paper
         assert (parallel / name).read_bytes() == (small_report / name).read_bytes(), name
 
 
-def test_workers_are_a_positive_integer_checked_before_the_work(small_report, paper):
-    before = {p.name: p.read_bytes() for p in small_report.iterdir()}
+def test_workers_are_a_positive_integer_checked_before_the_work(tmp_path, paper):
+    from aeroflex.report import REPORT_HEADING
+
+    folder = tmp_path / "reports"
+    folder.mkdir()
+    (folder / "index.md").write_text(REPORT_HEADING + "\n")
+    (folder / "spectrum.md").write_text("an earlier page\n")
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
     with pytest.raises(ParameterError, match="workers = 0"):
-        run_report(ReportConfig(paper, 4, quick=True), small_report, only=SMALL, progress=False, workers=0)
-    assert {p.name: p.read_bytes() for p in small_report.iterdir()} == before
+        run_report(ReportConfig(paper, 4, quick=True), folder, only=SMALL, progress=False, workers=0)
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+    assert [p.name for p in tmp_path.iterdir()] == ["reports"]  # no staging folder was made
 
 
 def test_only_one_study_keeps_the_other_pages(small_report, paper):
