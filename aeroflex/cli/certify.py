@@ -18,9 +18,9 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..certify.comparison import certify
 
-    params = parameters_from(args)
     found = certify(
         model_from(args, params),
         airspeed=airspeed_from(args, params),

@@ -20,10 +20,10 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..design.checks import verify_design
     from ..design.synthesis import Weights, check_controller_file, design
 
-    params = parameters_from(args)
     weights = Weights(args.effort_force, args.effort_moment, args.sensor_noise)
     with OutputFiles() as out:
         target = None

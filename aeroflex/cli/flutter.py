@@ -20,10 +20,10 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..analysis.flutter import Boundary, flutter_analysis
     from ..analysis.pk import KFlutter
 
-    params = parameters_from(args)
     if (args.k1_grid is None) != (args.k2_grid is None):
         raise CLIError("--k1-grid and --k2-grid go together")
     if args.k1_grid is not None and args.open_loop:

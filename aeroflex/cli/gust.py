@@ -19,9 +19,9 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..loads.profiles import gust_response
 
-    params = parameters_from(args)
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
         result = gust_response(

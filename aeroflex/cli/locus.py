@@ -17,10 +17,10 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..analysis.locus import airspeed_locus, gain_locus
     from ..plotting.figures import figure_png
 
-    params = parameters_from(args)
     if args.vary == "airspeed" and (args.airspeed is not None or args.speed_ratio is not None):
         raise CLIError(
             "--airspeed and --speed-ratio apply to gain loci (--vary k1, k2 or ray); give --range A:B"

@@ -17,9 +17,9 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..analysis.margins import margins_table
 
-    params = parameters_from(args)
     if args.speeds is not None:
         airspeeds = np.linspace(*args.speeds)
     else:

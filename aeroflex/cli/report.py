@@ -11,10 +11,10 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..report import check_report_folder, run_report
     from ..reporting.page import ReportConfig
 
-    params = parameters_from(args)
     folder = check_report_folder(args.out, "--out")
     run_report(ReportConfig(params, args.order, args.quick), folder, only=args.only, progress=not args.quiet)
     print(f"wrote {folder / 'index.md'}")

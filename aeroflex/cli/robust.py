@@ -18,11 +18,11 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..core.parallel import executor_from
     from ..design.robust import robustness
     from ..design.uncertainty import load_uncertainty
 
-    params = parameters_from(args)
     uncertain = load_uncertainty(params, args.params)
     with executor_from(args.executor, "--executor") as executor:
         result = robustness(

@@ -17,9 +17,9 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
     from ..analysis.spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum_of
 
-    params = parameters_from(args)
     airspeed = airspeed_from(args, params)
     spec = spectrum_of(model_from(args, params), airspeed, closed_loop=not args.open_loop)
     if args.json:
