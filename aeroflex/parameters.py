@@ -226,6 +226,12 @@ MAX_LAGS = 8
 """Most lag terms of a fitted approximation of C(k) (``lags = 0`` is R. T. Jones' two)."""
 MAX_PANELS_PER_DIRECTION = 100
 """Most doublet-lattice panels along the chord or along the half span."""
+INTEGER_RANGES = {
+    "lags": (0, MAX_LAGS, "0 (Jones' two lags)"),
+    "panels_chordwise": (1, MAX_PANELS_PER_DIRECTION, "1"),
+    "panels_spanwise": (1, MAX_PANELS_PER_DIRECTION, "1"),
+}
+"""The parameters that are whole numbers: lowest, highest, and how a message names the lowest."""
 
 
 def parse_value(name: str, text: str) -> Any:
@@ -249,13 +255,14 @@ def _check(name: str, value: Any) -> Any:
         if value not in LAWS:
             raise ParameterError(f"parameter aerodynamics = {value!r}: must be one of {', '.join(LAWS)}")
         return value
-    if name in ("panels_chordwise", "panels_spanwise"):
+    if name in INTEGER_RANGES:
+        lower, upper, lower_text = INTEGER_RANGES[name]
         whole = isinstance(value, int) or (
             isinstance(value, float) and math.isfinite(value) and value.is_integer()
         )
-        if isinstance(value, bool) or not whole or not 1 <= value <= MAX_PANELS_PER_DIRECTION:
+        if isinstance(value, bool) or not whole or not lower <= value <= upper:
             raise ParameterError(
-                f"parameter {name} = {_shown(value)}: must be an integer from 1 to {MAX_PANELS_PER_DIRECTION}"
+                f"parameter {name} = {_shown(value)}: must be an integer from {lower_text} to {upper}"
             )
         return int(value)
     if (
@@ -267,15 +274,6 @@ def _check(name: str, value: Any) -> Any:
         raise ParameterError(
             f"parameter mach = {value!r}: the doublet-lattice method is subsonic, 0 <= mach < 1"
         )
-    if name == "lags":
-        whole = isinstance(value, int) or (
-            isinstance(value, float) and math.isfinite(value) and value.is_integer()
-        )
-        if isinstance(value, bool) or not whole or not 0 <= value <= MAX_LAGS:
-            raise ParameterError(
-                f"parameter lags = {_shown(value)}: must be an integer from 0 (Jones' two lags) to {MAX_LAGS}"
-            )
-        return int(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"parameter {name} = {value!r}: must be a real number")
     try:
