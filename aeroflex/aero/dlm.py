@@ -223,14 +223,19 @@ def cache_folder() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "aeroflex" / "dlm"
 
 
-def _cache_key(grid: PanelGrid, mach: float, k: float, semichord: float) -> str:
-    """A digest of everything a pressure matrix depends on, panelaero's version included."""
+def _panelaero_release() -> str:
+    """panelaero's version, or where it is importable but not installed as a distribution the time
+    stamp of its files: what a cached matrix was built with."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:
-        release = version("panelaero")
-    except PackageNotFoundError:  # importable but not installed as a distribution: key by its files
-        release = str(Path(_panelaero()[0].__file__).stat().st_mtime_ns)
+        return version("panelaero")
+    except PackageNotFoundError:
+        return str(Path(_panelaero()[0].__file__).stat().st_mtime_ns)
+
+
+def _cache_key(grid: PanelGrid, mach: float, k: float, semichord: float, release: str) -> str:
+    """A digest of everything a pressure matrix depends on, panelaero's `release` included."""
     data = {
         "planform": asdict(grid.planform),
         "panels": [grid.chordwise, grid.spanwise, grid.full_span],
@@ -243,11 +248,12 @@ def _cache_key(grid: PanelGrid, mach: float, k: float, semichord: float) -> str:
 
 
 def _cached_pressure_matrix(
-    grid: PanelGrid, mach: float, semichord: float, use_cache: bool, k: float
+    grid: PanelGrid, mach: float, semichord: float, release: str | None, k: float
 ) -> np.ndarray:
-    """`pressure_matrix`, read from the cache when it holds it and written there when it does not; a
-    cache that cannot be read or written is passed by (the matrix is computed)."""
-    path = cache_folder() / f"{_cache_key(grid, mach, k, semichord)}.npy" if use_cache else None
+    """`pressure_matrix`, read from the cache when it holds it and written there when it does not (no
+    cache without a panelaero `release`); a cache that cannot be read or written is passed by (the
+    matrix is computed)."""
+    path = cache_folder() / f"{_cache_key(grid, mach, k, semichord, release)}.npy" if release else None
     if path is not None and path.is_file():
         try:
             return np.load(path, allow_pickle=False)
@@ -285,7 +291,7 @@ def pressure_matrices(
         16.0 * len(ks) * grid.size**2 * 2, f"the pressure matrices of {grid.size} panels at {len(ks)} k"
     )
     b = 0.5 * grid.planform.root_chord if semichord is None else semichord
-    work = partial(_cached_pressure_matrix, grid, mach, b, cache)
+    work = partial(_cached_pressure_matrix, grid, mach, b, _panelaero_release() if cache else None)
     return np.array(
         map_points(work, ks, executor=executor, progress=progress, desc="doublet-lattice matrices")
     )

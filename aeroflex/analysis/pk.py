@@ -44,6 +44,7 @@ from ..parameters import check_range, check_speed_range
 from ..plotting.flutter import pk_plot
 
 __all__ = [
+    "FrequencyDomainModel",
     "ModalAerodynamics",
     "modal_aerodynamics",
     "TabulatedAerodynamics",
@@ -60,39 +61,32 @@ __all__ = [
 
 
 @dataclass(frozen=True, eq=False)
-class ModalAerodynamics:
-    """The modal matrices of the frequency-domain Theodorsen model of one `Model`."""
+class FrequencyDomainModel:
+    """What the p-k and k methods solve on: the modal structure of one wing and its aerodynamic forces in
+    the frequency domain. `ModalAerodynamics` (Theodorsen's strip theory) and `TabulatedAerodynamics`
+    (forces tabulated over k, as the doublet lattice gives them) say what the forces are."""
 
     mass: np.ndarray
     structural_damping: np.ndarray
     stiffness: np.ndarray
-    damping: np.ndarray
-    circulation_rate: np.ndarray
-    circulation_displacement: np.ndarray
     semichord: float
     labels: tuple[str, ...]
 
     def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M, D, K)`` of the quadratic eigenproblem at airspeed U (m/s) and reduced frequency k."""
-        c = complex(theodorsen(k))
-        u = airspeed
-        d = self.structural_damping + u * self.damping - u * c * self.circulation_rate
-        stiff = self.stiffness - u**2 * c * self.circulation_displacement
-        return self.mass, d, stiff
-
-    def describe(self) -> dict:
-        """What the aerodynamic forces are, for a result's JSON: ``{"aerodynamics": "theodorsen"}``."""
-        return {"aerodynamics": "theodorsen"}
+        raise NotImplementedError
 
     def k_matrix(self, k: float) -> np.ndarray:
-        """The k method's matrix at k > 0: ``Ω²(1 + i g) z = ω² A(k) z`` with ``A = (I + M̃_a) − i(b/k)(D̃_nc −
-        C R̃S̃_v) + (b/k)² C R̃S̃_d``."""
-        c, b = complex(theodorsen(k)), self.semichord
-        return (
-            self.mass
-            - 1j * (b / k) * (self.damping - c * self.circulation_rate)
-            + (b / k) ** 2 * c * (self.circulation_displacement)
-        )
+        """The k method's matrix A(k) at k > 0: ``Ω²(1 + i g) z = ω² A(k) z``."""
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        """What the aerodynamic forces are, for a result's JSON (``aerodynamics`` and its settings)."""
+        raise NotImplementedError
+
+    def divergence_speed(self) -> float:
+        """Lowest airspeed (m/s) where the static stiffness with the aerodynamic forces is singular."""
+        raise NotImplementedError
 
     def roots(self, airspeed: float, k: float) -> np.ndarray:
         """The 2n roots p (1/s) of the quadratic eigenproblem."""
@@ -104,37 +98,70 @@ class ModalAerodynamics:
 
     @cached_property
     def divergence(self) -> float:
-        """Lowest airspeed (m/s) where Ω² − U² R̃S̃_d is singular (inf if none): one eigenvalue solve,
-        kept."""
+        """`divergence_speed`: one eigenvalue solve, kept."""
         return self.divergence_speed()
 
-    def divergence_speed(self) -> float:
-        """Lowest airspeed (m/s) where Ω² − U² R̃S̃_d is singular (inf if none)."""
-        values = np.linalg.eigvals(np.linalg.solve(self.stiffness, self.circulation_displacement.real))
+    def _static_root(self, forces: np.ndarray) -> float | None:
+        """The largest positive real eigenvalue of ``Ω⁻² forces`` (real part): where Ω² − c·forces is first
+        singular as the scale c grows, at c = 1/λ; None if no such eigenvalue."""
+        values = np.linalg.eigvals(np.linalg.solve(self.stiffness, forces.real))
         positive = values.real[(values.real > 0) & (np.abs(values.imag) <= 1e-9 * np.abs(values))]
-        return float(1.0 / math.sqrt(positive.max())) if positive.size else math.inf
+        return float(positive.max()) if positive.size else None
 
 
 @dataclass(frozen=True, eq=False)
-class TabulatedAerodynamics(ModalAerodynamics):
+class ModalAerodynamics(FrequencyDomainModel):
+    """The modal matrices of the frequency-domain Theodorsen model of one `Model`."""
+
+    damping: np.ndarray
+    circulation_rate: np.ndarray
+    circulation_displacement: np.ndarray
+
+    def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M, D, K)`` of the quadratic eigenproblem at airspeed U (m/s) and reduced frequency k."""
+        c = complex(theodorsen(k))
+        u = airspeed
+        d = self.structural_damping + u * self.damping - u * c * self.circulation_rate
+        stiff = self.stiffness - u**2 * c * self.circulation_displacement
+        return self.mass, d, stiff
+
+    def describe(self) -> dict:
+        """``{"aerodynamics": "theodorsen"}``."""
+        return {"aerodynamics": "theodorsen"}
+
+    def k_matrix(self, k: float) -> np.ndarray:
+        """``A = (I + M̃_a) − i(b/k)(D̃_nc − C R̃S̃_v) + (b/k)² C R̃S̃_d``."""
+        c, b = complex(theodorsen(k)), self.semichord
+        return (
+            self.mass
+            - 1j * (b / k) * (self.damping - c * self.circulation_rate)
+            + (b / k) ** 2 * c * (self.circulation_displacement)
+        )
+
+    def divergence_speed(self) -> float:
+        """Lowest airspeed (m/s) where Ω² − U² R̃S̃_d is singular (inf if none)."""
+        root = self._static_root(self.circulation_displacement)
+        return math.inf if root is None else 1.0 / math.sqrt(root)
+
+
+@dataclass(frozen=True, eq=False)
+class TabulatedAerodynamics(FrequencyDomainModel):
     """Modal matrices with the aerodynamic forces tabulated over reduced frequency, as NASTRAN's SOL 145
     takes them: ``[p² I + p D̃ + (Ω² − ½ρU² Q(k))] z = 0``, Q(k) interpolated linearly in k between
     the tabulated values (the forces of the last k beyond it).
 
     Extra attributes: ``reduced_frequencies`` (K,), ``forces`` (K, n, n) complex per unit dynamic
-    pressure, ``air_density`` (kg/m³). The inherited strip-theory matrices are zero.
+    pressure, ``air_density`` (kg/m³), ``description`` (what the forces are, for `describe`).
     """
 
-    reduced_frequencies: np.ndarray = None
-    forces: np.ndarray = None
-    air_density: float = 0.0
-    description: dict = None
+    reduced_frequencies: np.ndarray
+    forces: np.ndarray
+    air_density: float
+    description: dict
 
     def describe(self) -> dict:
-        """What the tabulated forces are (`description`), with the ``reduced_frequencies`` list."""
-        return (self.description or {"aerodynamics": "tabulated"}) | {
-            "reduced_frequencies": self.reduced_frequencies.tolist()
-        }
+        """`description`, with the ``reduced_frequencies`` list."""
+        return self.description | {"reduced_frequencies": self.reduced_frequencies.tolist()}
 
     def force_at(self, k: float) -> np.ndarray:
         """Q at the reduced frequency k, interpolated linearly between the tabulated ones."""
@@ -150,18 +177,22 @@ class TabulatedAerodynamics(ModalAerodynamics):
         return self.mass, self.structural_damping, self.stiffness - q * self.force_at(k)
 
     def k_matrix(self, k: float) -> np.ndarray:
-        """The k method's matrix at k > 0: ``A = I + ½ρ (b/k)² Q(k)`` (the aerodynamic forces at U = ωb/k)."""
+        """``A = I + ½ρ (b/k)² Q(k)``: the aerodynamic forces at U = ωb/k."""
         return self.mass + 0.5 * self.air_density * (self.semichord / k) ** 2 * self.force_at(k)
 
     def divergence_speed(self) -> float:
         """Lowest airspeed (m/s) where Ω² − ½ρU² Re Q(0) is singular (inf if none)."""
-        values = np.linalg.eigvals(np.linalg.solve(self.stiffness, self.forces[0].real))
-        positive = values.real[(values.real > 0) & (np.abs(values.imag) <= 1e-9 * np.abs(values))]
-        return float(math.sqrt(2.0 / (self.air_density * positive.max()))) if positive.size else math.inf
+        root = self._static_root(self.forces[0])
+        return math.inf if root is None else math.sqrt(2.0 / (self.air_density * root))
 
 
 def tabulated_aerodynamics(
-    model: Model, reduced_frequencies, forces: np.ndarray, *, modes: int | None = None, description=None
+    model: Model,
+    reduced_frequencies,
+    forces: np.ndarray,
+    *,
+    modes: int | None = None,
+    description: dict | None = None,
 ) -> TabulatedAerodynamics:
     """The modal p-k matrices of the model's structure with generalized aerodynamic forces `forces`
     (K, 2N, 2N) on its Galerkin coefficients per unit dynamic pressure, tabulated at ascending reduced
@@ -172,22 +203,17 @@ def tabulated_aerodynamics(
     keep = slice(0, model.size if modes is None else modes)
     phi = model.modes[:, keep]
     omega = model.frequencies[keep]
-    n = omega.size
-    zero = np.zeros((n, n))
     aero = model.parameters.aero
     return TabulatedAerodynamics(
-        mass=np.eye(n),
+        mass=np.eye(omega.size),
         structural_damping=model.structural_damping[keep, keep],
         stiffness=np.diag(omega**2),
-        damping=zero,
-        circulation_rate=zero,
-        circulation_displacement=zero,
         semichord=0.5 * aero.chord,
         labels=model.mode_labels[keep],
         reduced_frequencies=ks,
         forces=np.einsum("ai,kab,bj->kij", phi, np.asarray(forces), phi),
         air_density=aero.air_density,
-        description=description,
+        description=description or {"aerodynamics": "tabulated"},
     )
 
 
@@ -267,7 +293,7 @@ MAX_PK_ITERATIONS = 100
 """Most p-k iterations for one root; a root that does not converge in them is an error."""
 
 
-def _pk_root(aero: ModalAerodynamics, airspeed: float, guess: complex, tol: float) -> tuple[complex, int]:
+def _pk_root(aero: FrequencyDomainModel, airspeed: float, guess: complex, tol: float) -> tuple[complex, int]:
     """The p-k iteration from a guessed root: the converged root (successive roots within `tol`
     relative) and the eigenvalue solves used, one per root update. The reduced frequency follows
     the fixed point ``k = |Im p(k)| b / U``, accelerated by the secant step on its residual (the plain
@@ -388,10 +414,10 @@ class PkResult(Result):
         )
 
 
-def _modal(model: Model | ModalAerodynamics, progress: bool = False) -> ModalAerodynamics:
+def _modal(model: Model | FrequencyDomainModel, progress: bool = False) -> FrequencyDomainModel:
     """The frequency-domain matrices of a model: Theodorsen's strip theory, or the doublet lattice its
     parameters name (``aerodynamics = "dlm"``, with their Mach number and panels)."""
-    if isinstance(model, ModalAerodynamics):
+    if isinstance(model, FrequencyDomainModel):
         return model
     aero = model.parameters.aero
     if aero.doublet_lattice:
@@ -406,13 +432,13 @@ def _modal(model: Model | ModalAerodynamics, progress: bool = False) -> ModalAer
 
 
 def pk_sweep(
-    model: Model | ModalAerodynamics,
+    model: Model | FrequencyDomainModel,
     airspeeds,
     *,
     modes: int = 4,
     tol: float = 1e-7,
     progress: bool = False,
-) -> tuple[np.ndarray, ModalAerodynamics, int]:
+) -> tuple[np.ndarray, FrequencyDomainModel, int]:
     """p-k roots of the `modes` lowest modes at ascending airspeeds (m/s), each mode followed from the
     previous airspeeds by extrapolation, for a Theodorsen `Model` or given modal matrices. Returns the
     roots, the modal matrices and the p-k iterations (root updates, one eigenvalue solve each); roots
@@ -433,14 +459,14 @@ def pk_sweep(
     return out, aero, iterations
 
 
-def _check_speeds(model: Model | ModalAerodynamics, speed_range) -> tuple[float, float]:
+def _check_speeds(model: Model | FrequencyDomainModel, speed_range) -> tuple[float, float]:
     """An airspeed range (m/s) as the state-space methods take it (`check_speed_range`)."""
     if isinstance(model, Model):
         return check_speed_range(model.parameters, speed_range)
     return check_range("speed_range", *speed_range, unit="m/s")
 
 
-def _check_modes(aero: ModalAerodynamics, modes: int) -> int:
+def _check_modes(aero: FrequencyDomainModel, modes: int) -> int:
     """`modes` to follow, an integer >= 1, capped at the model's modes."""
     return min(check_integer("modes", modes), aero.stiffness.shape[0])
 
@@ -449,7 +475,7 @@ MAX_PK_POINTS = 2000
 """Most airspeeds of one p-k sweep (each costs a p-k iteration per mode)."""
 
 
-def speed_scale(aero: ModalAerodynamics) -> float:
+def speed_scale(aero: FrequencyDomainModel) -> float:
     """A natural airspeed of the wing, m/s: its divergence speed, or where the lowest mode has k = 0.05."""
     divergence = aero.divergence
     return (
@@ -457,7 +483,7 @@ def speed_scale(aero: ModalAerodynamics) -> float:
     )
 
 
-def _pk_grid(aero: ModalAerodynamics, speed_range: tuple[float, float], points: int) -> np.ndarray:
+def _pk_grid(aero: FrequencyDomainModel, speed_range: tuple[float, float], points: int) -> np.ndarray:
     """Airspeeds of the p-k sweep: at least `points`, and steps of at most 5 % of `speed_scale`, so
     that each mode can be followed from one airspeed to the next."""
     lo, hi = speed_range
@@ -472,7 +498,7 @@ def _pk_grid(aero: ModalAerodynamics, speed_range: tuple[float, float], points: 
 
 
 def _crossing(
-    aero: ModalAerodynamics, lo: float, p_lo: complex, hi: float, p_hi: complex, rtol: float
+    aero: FrequencyDomainModel, lo: float, p_lo: complex, hi: float, p_hi: complex, rtol: float
 ) -> tuple[float, complex, int]:
     """Brent's method on Re p(U) of one followed mode between a stable and an unstable airspeed, each
     p-k iteration started from the root of the nearest airspeed solved; returns the airspeed, the root
@@ -499,7 +525,7 @@ def _crossing(
 
 
 def pk_flutter(
-    model: Model | ModalAerodynamics,
+    model: Model | FrequencyDomainModel,
     speed_range: tuple[float, float],
     *,
     modes: int = 4,
@@ -546,7 +572,7 @@ def pk_flutter(
     )
 
 
-def k_sweep(model: Model | ModalAerodynamics, reduced_frequencies, *, modes: int = 4) -> pd.DataFrame:
+def k_sweep(model: Model | FrequencyDomainModel, reduced_frequencies, *, modes: int = 4) -> pd.DataFrame:
     """The k method at reduced frequencies k > 0: per mode, airspeed (m/s), frequency (rad/s) and
     artificial damping g. Mode j is the j-th eigenvalue by ω at each k (no tracking across k)."""
     aero = _modal(model)
@@ -615,7 +641,11 @@ class KFlutter:
 
 
 def k_flutter(
-    model: Model | ModalAerodynamics, speed_range: tuple[float, float], *, modes: int = 4, points: int = 200
+    model: Model | FrequencyDomainModel,
+    speed_range: tuple[float, float],
+    *,
+    modes: int = 4,
+    points: int = 200,
 ) -> KFlutter:
     """Lowest flutter point of the k method in a speed range: where a mode's g crosses zero as k
     falls (U grows), interpolated linearly in k between the two bracketing k, then refined by Brent's
