@@ -276,7 +276,7 @@ def compare(
 
 
 @dataclass(frozen=True, eq=False)
-class Certification:
+class Certification(Result):
     """The paper's certificate beside the model (`Comparison`) and, if asked, the best quadratic
     certificate of the model (`ComputedCertificate`): the result of `certify`.
 
@@ -296,9 +296,6 @@ class Certification:
     def to_pandas(self) -> pd.DataFrame:
         """The headline numbers (`Comparison.to_frame`)."""
         return self.comparison.to_frame()
-
-    def _repr_html_(self) -> str:
-        return self.to_pandas()._repr_html_()
 
 
 def certify(

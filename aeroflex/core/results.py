@@ -13,11 +13,8 @@ __all__ = ["Result"]
 
 
 class Result:
-    """Base of the results that are tables: a subclass defines ``to_frame()``; ``to_pandas()`` and the
-    notebook view come from it."""
-
-    def to_frame(self) -> pd.DataFrame:  # pragma: no cover - every subclass defines it
-        raise NotImplementedError
+    """Base of the results: a subclass defines ``to_frame()`` (its table, which ``to_pandas()`` then
+    gives) or ``to_pandas()`` itself; the notebook view comes from it."""
 
     def to_pandas(self) -> pd.DataFrame:
         """The result as a DataFrame (`to_frame`)."""

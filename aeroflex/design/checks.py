@@ -24,6 +24,7 @@ from ..analysis.margins import frequency_grid
 from ..analysis.simulate import propagate, static_state
 from ..analysis.spectrum import damping_ratio, kelvin_voigt_cutoff
 from ..core.choices import SYNTHESIS_METHODS as METHODS
+from ..core.results import Result
 from ..loads.discrete import tuned_gust
 from ..model import AffineFamily, Model
 from ..parameters import Parameters
@@ -96,7 +97,7 @@ class Spillover:
         return SpilloverList([self]).to_pandas()
 
 
-class SpilloverList(list):
+class SpilloverList(Result, list):
     """The `Spillover` of a design on each full model: a list with the result protocol."""
 
     def to_pandas(self) -> pd.DataFrame:
@@ -127,9 +128,6 @@ class SpilloverList(list):
     def plot(self, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
         """Open- and closed-loop abscissa per model (`aeroflex.plotting.designs.spillover_plot`)."""
         return spillover_plot(self, ax, title=title)
-
-    def _repr_html_(self) -> str:
-        return self.to_pandas()._repr_html_()
 
 
 def _mode_damping(
@@ -254,7 +252,7 @@ def comparison_table(
 
 
 @dataclass(frozen=True, eq=False)
-class DesignCheck:
+class DesignCheck(Result):
     """A design with its checks on the full model: the result of `verify_design`.
 
     Attributes
@@ -304,9 +302,6 @@ class DesignCheck:
         return self.spillover.plot(
             ax, title=f"{self.design.method} on {self.design.modes} mode(s), full models"
         )
-
-    def _repr_html_(self) -> str:
-        return self.to_pandas()._repr_html_()
 
 
 def verify_design(design: Design, model: Model | None = None) -> DesignCheck:

@@ -244,7 +244,7 @@ class Sensitivity:
     relative: float
 
 
-class Sensitivities(list):
+class Sensitivities(Result, list):
     """dU_F/dp of each parameter at the first crossing (`sensitivities`): a list of `Sensitivity` with
     the result protocol.
 
@@ -274,9 +274,6 @@ class Sensitivities(list):
     def plot(self, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
         """The relative sensitivities as bars (`aeroflex.plotting.designs.sensitivity_plot`)."""
         return sensitivity_plot(self, ax, title=title)
-
-    def _repr_html_(self) -> str:
-        return self.to_pandas()._repr_html_()
 
 
 def _crossing_pair(model: Model, airspeed: float, closed: bool, frequency: float):
@@ -445,7 +442,7 @@ def worst_case(
 
 
 @dataclass(frozen=True, eq=False)
-class Robustness:
+class Robustness(Result):
     """The flutter speed under uncertainty: its distribution, and per loop its sensitivities and worst
     case at the nominal point (`robustness`).
 
@@ -498,9 +495,6 @@ class Robustness:
     def plot(self, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
         """The distribution (`RobustFlutter.plot`)."""
         return self.flutter.plot(ax, title=title)
-
-    def _repr_html_(self) -> str:
-        return self.to_pandas()._repr_html_()
 
 
 def robustness(
