@@ -21,6 +21,8 @@ from functools import cached_property
 import control
 import numpy as np
 
+from .aero.dlm import WingForces, doublet_lattice
+from .aero.rational import DEFAULT_LAGS, RationalForces, roger_fit
 from .aero.strip import StripMatrices, strip_matrices
 from .aero.theodorsen import RationalLag, lag_approximation
 from .core.errors import NumericalError, ParameterError
@@ -107,16 +109,23 @@ def _strip(aero, test: Projection) -> StripMatrices | None:
 
 
 def raw_pencil(
-    p: Parameters, a: Assembly, raw: dict | None = None, strip: StripMatrices | None = None
+    p: Parameters,
+    a: Assembly,
+    raw: dict | None = None,
+    strip: StripMatrices | None = None,
+    rational: RationalForces | None = None,
 ) -> Pencil:
     """The `Pencil` of a parameter set on an assembly (any real or complex parameter values); `raw`
-    and `strip` are its Galerkin and strip matrices when already at hand."""
+    and `strip` are its Galerkin and strip matrices when already at hand, `rational` the fit of its
+    doublet-lattice forces (required for ``aerodynamics = "dlm"``)."""
     raw = _structural_matrices(p, a) if raw is None else raw
     strip = _strip(p.aero, a.galerkin) if strip is None else strip
     n = 2 * a.order
     aero = p.aero
+    if aero.doublet_lattice and rational is None:
+        raise ParameterError("aerodynamics = 'dlm': the pencil needs the rational fit of the forces")
     lag = lag_approximation(aero.lags) if aero.unsteady else None
-    count = 0 if lag is None else lag.count
+    count = rational.count if aero.doublet_lattice else (0 if lag is None else lag.count)
     size = 2 * n + count * n
     numbers = [v for v in dataclasses.astuple(p.wing) + dataclasses.astuple(aero) if not isinstance(v, str)]
     dtype = np.result_type(*raw.values(), *numbers)
@@ -131,6 +140,9 @@ def raw_pencil(
     g[qdot] = raw["tip"]
     h[:2, q] = raw["tip"].T
     h[2:, qdot] = raw["tip"].T
+    if aero.doublet_lattice:
+        _roger_rows(e, f0, f1, f2, n, aero, rational)
+        return Pencil(e, f0, f1, f2, g, h)
     if lag is None:
         f1[qdot, qdot] = raw["aero_damping"]
         f2[qdot, q] = raw["aero_stiffness"]
@@ -146,6 +158,22 @@ def raw_pencil(
         f1[rows, qdot] = (u / b) * gain * strip.rate
         f2[rows, q] = (u**2 / b) * gain * strip.displacement
     return Pencil(e, f0, f1, f2, g, h)
+
+
+def _roger_rows(e, f0, f1, f2, n: int, aero, rational: RationalForces) -> None:
+    """Roger's approximation of the forces ``½ρU² Q(p̄) q`` in the pencil (`aeroflex.aero.rational`):
+    ``½ρb² A₂`` joins the mass, ``½ρU b A₁`` the damping, ``½ρU² A₀`` the stiffness, and each lag is a
+    coefficient vector ``ẋ_j = q̇ − (U/b) βⱼ x_j`` loading the structure with ``½ρU² A₍₂₊ⱼ₎ x_j``."""
+    q, qdot = slice(0, n), slice(n, 2 * n)
+    half, u, b = 0.5 * aero.air_density, aero.U_ref, 0.5 * aero.chord
+    e[qdot, qdot] -= half * b**2 * rational.acceleration
+    f1[qdot, qdot] = half * u * b * rational.rate
+    f2[qdot, q] = half * u**2 * rational.constant
+    for i, (pole, matrix) in enumerate(zip(rational.poles, rational.lags)):
+        rows = slice(2 * n + i * n, 2 * n + (i + 1) * n)
+        f2[qdot, rows] = half * u**2 * matrix
+        f0[rows, qdot] = np.eye(n)
+        f1[rows, rows] = -(u / b) * pole * np.eye(n)
 
 
 @dataclass(frozen=True, eq=False)
@@ -339,28 +367,75 @@ class Model:
         """The modal Kelvin–Voigt damping ``Φᵀ D Φ``, n×n: the structure's, whatever the aerodynamics."""
         return self._velocity_block("kelvin_voigt")
 
-    def _require_state_space(self) -> None:
-        """The doublet-lattice forces exist in the frequency domain only (their rational-function state
-        space is not in this version): a state-space analysis of such a model is refused in one line."""
-        if self.parameters.aero.doublet_lattice:
-            raise ParameterError(
-                "aerodynamics = 'dlm': the doublet-lattice forces are in the frequency domain only (their "
-                "state space by rational-function approximation is not in this version); use the p-k or k "
-                "method (flutter --method pk), or aerodynamics = theodorsen for the state space"
-            )
+    @cached_property
+    def wing_forces(self) -> WingForces | None:
+        """The doublet-lattice forces of an ``aerodynamics = "dlm"`` set (None otherwise), tabulated at
+        `aeroflex.aero.dlm.DLM_REDUCED_FREQUENCIES` (cached on disk)."""
+        if not self.parameters.aero.doublet_lattice:
+            return None
+        return doublet_lattice(self.parameters, self.assembly)
+
+    def _roger(self, table: np.ndarray, polynomial: bool = True) -> RationalForces:
+        lags = self.parameters.aero.lags or DEFAULT_LAGS
+        return roger_fit(self.wing_forces.reduced_frequencies, table, lags=lags, polynomial=polynomial)
 
     @cached_property
-    def parts(self) -> dict[str, np.ndarray]:
-        """The n×n blocks of the velocity rows of the coefficient law, by what multiplies them.
+    def rational(self) -> RationalForces | None:
+        """Roger's approximation of the doublet-lattice forces on the Galerkin coefficients (None
+        without the doublet lattice): ``lags`` terms (0: `aeroflex.aero.rational.DEFAULT_LAGS`)."""
+        return None if self.wing_forces is None else self._roger(self.wing_forces.motion)
 
-        ``v̇ = (−Ω + s² alpha) w + (−kelvin_voigt + s betagamma) v + b u``.
-        """
-        self._require_state_space()
-        return {
-            "kelvin_voigt": self.structural_damping,
-            "alpha": self._velocity_block("aero_stiffness") / self.frequencies[None, :],
-            "betagamma": self._velocity_block("aero_damping"),
+    @cached_property
+    def modal_rational(self) -> RationalForces | None:
+        """`rational` on the retained in-vacuo modes, ``Φᵀ Q Φ``, labelled: the fit's error per term."""
+        if self.rational is None:
+            return None
+        return self.rational.project(self.modes, self.modes, (self.mode_labels, self.mode_labels))
+
+    @cached_property
+    def root_rational(self) -> RationalForces | None:
+        """Roger's approximation of the doublet-lattice root loads (rows: shear, bending moment, torque)."""
+        return None if self.wing_forces is None else self._roger(self.wing_forces.root_motion)
+
+    @cached_property
+    def gust_rational(self) -> RationalForces | None:
+        """The approximation of the gust forces, Galerkin rows then the root loads, without the p̄ and p̄²
+        terms (the gust's rates are not states): ``Q_g(p̄) ≈ G₀ + Σ p̄/(p̄ + βⱼ) Gⱼ``."""
+        if self.wing_forces is None:
+            return None
+        f = self.wing_forces
+        return self._roger(np.concatenate([f.gust, f.root_gust], axis=1), polynomial=False)
+
+    def describe_aerodynamics(self) -> dict:
+        """What the state space's aerodynamics are, for a result's JSON: ``aerodynamics``, and for the
+        doublet lattice its ``mach``, panels, ``reduced_frequencies``, ``resolved_k``, the fit's
+        ``lags`` and its ``fit_error`` (`aeroflex.aero.rational.RationalForces.worst_error` on the
+        modes)."""
+        aero = self.parameters.aero
+        if self.wing_forces is None:
+            return {"aerodynamics": aero.aerodynamics}
+        return self.wing_forces.description | {
+            "reduced_frequencies": self.wing_forces.reduced_frequencies.tolist(),
+            "lags": self.rational.count,
+            "fit_error": self.modal_rational.worst_error(),
         }
+
+    @property
+    def semichord(self) -> float | None:
+        """b of the reduced frequency, m: half the chord of the unsteady aerodynamics (None for the
+        coefficient law)."""
+        aero = self.parameters.aero
+        return 0.5 * aero.chord if aero.unsteady or aero.doublet_lattice else None
+
+    @cached_property
+    def apparent_mass(self) -> np.ndarray | None:
+        """The aerodynamic mass on the Galerkin coefficients: Theodorsen's M_a, or ``−½ρb² A₂`` of the
+        doublet lattice's fit (None for the coefficient law)."""
+        if self.strip is not None:
+            return self.strip.mass
+        if self.rational is not None:
+            return -0.5 * self.parameters.aero.air_density * self.semichord**2 * self.rational.acceleration
+        return None
 
     @cached_property
     def lag(self) -> RationalLag | None:
@@ -380,7 +455,8 @@ class Model:
     @property
     def lag_size(self) -> int:
         """Number of aerodynamic lag states: one coefficient vector of size 2N per lag term."""
-        return 0 if self.lag is None else self.lag.count * 2 * self.order
+        lag = self.rational if self.rational is not None else self.lag
+        return 0 if lag is None else lag.count * 2 * self.order
 
     @property
     def state_size(self) -> int:
@@ -390,8 +466,7 @@ class Model:
     @cached_property
     def pencil(self) -> Pencil:
         """The model in raw coordinates (`raw_pencil`)."""
-        self._require_state_space()
-        return raw_pencil(self.parameters, self.assembly, self._raw, self.strip)
+        return raw_pencil(self.parameters, self.assembly, self._raw, self.strip, self.rational)
 
     @cached_property
     def to_raw(self) -> np.ndarray:
@@ -440,9 +515,9 @@ class Model:
     def inertia_inverse(self) -> np.ndarray:
         """``(I + Φᵀ M_a Φ)⁻¹``, shape (n, n): the apparent mass of Theodorsen's loads joins the
         structural one and premultiplies the velocity rows (the identity for the coefficient law)."""
-        if self.strip is None:
+        if self.apparent_mass is None:
             return np.eye(self.size)
-        return np.linalg.inv(np.eye(self.size) + self.modes.T @ self.strip.mass @ self.modes)
+        return np.linalg.inv(np.eye(self.size) + self.modes.T @ self.apparent_mass @ self.modes)
 
     def speed_ratio(self, airspeed=None):
         """``s = U / U_ref`` of airspeeds in m/s: `Parameters.speed_ratio`."""

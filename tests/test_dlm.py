@@ -214,12 +214,13 @@ def test_pressure_matrices_on_an_executor_are_the_serial_ones():
 # --- aerodynamics = "dlm" in a parameter set ---------------------------------------------------------
 
 
-def test_a_dlm_parameter_set_runs_p_k_and_k_and_refuses_the_state_space(capsys):
-    """The parameter set names the doublet lattice, its Mach number and panels; the p-k and k methods
-    run on it from the CLI and the API, with those in the JSON, and a state-space analysis is one line."""
+def test_a_dlm_parameter_set_runs_every_flutter_method(capsys):
+    """The parameter set names the doublet lattice, its Mach number and panels; the p-k, k and
+    state-space methods run on it from the CLI and the API, with those and the k list in the JSON."""
     import json
 
     from aeroflex import Model, preset
+    from aeroflex.aero.dlm import DLM_REDUCED_FREQUENCIES
     from aeroflex.analysis.pk import pk_flutter
     from aeroflex.cli import main
 
@@ -228,23 +229,16 @@ def test_a_dlm_parameter_set_runs_p_k_and_k_and_refuses_the_state_space(capsys):
     )
     model = Model.build(params, 6)
     assert pk_flutter(model, (0.0, 300.0)).speed == pytest.approx(goland_dlm_flutter_at(4, 8, 6), rel=1e-12)
-    with pytest.raises(
-        ParameterError, match="aerodynamics = 'dlm': the doublet-lattice forces are in the frequency"
-    ):
-        model.state_matrix()
     base = ["flutter", "--preset", "goland", "--order", "6", "--speed-range", "0:300", "--quiet"]
     sets = ["--set", "aerodynamics=dlm", "--set", "air_density=1.02", "--set", "panels_chordwise=4"]
     sets += ["--set", "panels_spanwise=8"]
-    for method in ("pk", "k"):
+    for method, rtol in (("pk", 1e-6), ("k", 1e-6), ("state-space", 1.5e-2)):
         assert main([*base, *sets, "--method", method, "--json"]) == 0
         data = json.loads(capsys.readouterr().out)
         assert data["aerodynamics"] == "dlm" and data["mach"] == 0.0 and data["method"] == method
-        assert (data["panels_chordwise"], data["panels_spanwise"]) == (4, 8) and len(
-            data["reduced_frequencies"]
-        ) == 25
-        assert data["speed"] == pytest.approx(goland_dlm_flutter_at(4, 8, 6), rel=1e-6)
-    assert main([*base, *sets]) == 2
-    assert "use the p-k or k method" in capsys.readouterr().err
+        assert (data["panels_chordwise"], data["panels_spanwise"]) == (4, 8)
+        assert data["reduced_frequencies"] == pytest.approx(DLM_REDUCED_FREQUENCIES.tolist())
+        assert data["speed"] == pytest.approx(goland_dlm_flutter_at(4, 8, 6), rel=rtol)
     assert main([*base, "--set", "aerodynamics=dlm", "--set", "mach=1", "--method", "pk"]) == 2
     assert "mach = 1.0: the doublet-lattice method is subsonic" in capsys.readouterr().err
 

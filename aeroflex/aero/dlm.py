@@ -27,6 +27,9 @@ from ..core.errors import ParameterError
 from ..core.io import write_bytes
 from ..core.limits import check_integer, check_memory
 from ..core.parallel import ExecutorSpec, map_points
+from ..parameters import Parameters
+from .strip import strip_matrices
+from .theodorsen import sears, theodorsen
 
 __all__ = [
     "MAX_PANELS",
@@ -38,6 +41,12 @@ __all__ = [
     "pressure_matrices",
     "cache_folder",
     "lift_slope",
+    "DLM_REDUCED_FREQUENCIES",
+    "WingForces",
+    "wing_forces",
+    "BOXES_PER_WAVELENGTH",
+    "resolved_frequency",
+    "doublet_lattice",
 ]
 
 MAX_PANELS = 4000
@@ -312,50 +321,203 @@ def lift_slope(grid: PanelGrid, *, mach: float = 0.0) -> float:
 
 
 def _surface(
-    basis, planform: Planform, elastic_axis: float, points: np.ndarray
+    bending: np.ndarray, twist: np.ndarray, planform: Planform, elastic_axis: float, points: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The upward displacement z and the slope ∂z/∂x at `points` (x, y) per Galerkin coefficient
-    ``[a; b]`` of the beam: ``z = ω(|y|) − (x − x_ea(|y|)) φ(|y|)``, the left half moving as the right one."""
+    """The upward displacement z and the slope ∂z/∂x at `points` (x, y) per coefficient of the span
+    functions `bending` and `twist` (sampled at ``|y|``, one column each):
+    ``z = ω(|y|) − (x − x_ea(|y|)) φ(|y|)``, the left half moving as the right one."""
     y = np.abs(points[:, 1])
-    f, h = basis.bending(y), basis.twist(y)
     axis = planform.leading_edge(y) + 0.5 * planform.chord(y) * (1 + elastic_axis)
     arm = (points[:, 0] - axis)[:, None]
-    z = np.hstack([f, -arm * h])
-    slope = np.hstack([np.zeros_like(f), -h])
+    z = np.hstack([bending, -arm * twist])
+    slope = np.hstack([np.zeros_like(bending), -twist])
     return z, slope
 
 
-def generalized_forces(
+DLM_REDUCED_FREQUENCIES = np.concatenate([[0.0], np.geomspace(0.02, 3.0, 24), np.geomspace(4.0, 40.0, 7)])
+"""Reduced frequencies k = ωb/U at which the doublet-lattice forces are tabulated by default: 24 up to
+k = 3, where wings flutter, and 7 more to k = 40 that pin the high-frequency asymptote of the rational
+fit (docs/aerodynamics.md)."""
+
+
+@dataclass(frozen=True, eq=False)
+class WingForces:
+    """Generalized aerodynamic forces of the doublet lattice on a beam, per unit dynamic pressure,
+    tabulated over reduced frequency (`wing_forces`).
+
+    Attributes
+    ----------
+    reduced_frequencies : ndarray, shape (K,)
+        k = ωb/U.
+    motion : ndarray of complex, shape (K, 2N, 2N)
+        On the Galerkin coefficients q = [a; b] of ω, φ: the force is ``½ρU² motion(k) q``.
+    gust : ndarray of complex, shape (K, 2N)
+        Of a vertical gust w_g (m/s, up) uniform along the span whose front passes x = 0 (the root's
+        leading edge) at t = 0: the force is ``½ρU² gust(k) w_g / U``.
+    root_motion, root_gust : ndarray of complex, shapes (K, 3, 2N) and (K, 3)
+        The same tested with the rigid motions v = 1, v = y, u = 1: root shear, bending moment and
+        torque (the rows of `aeroflex.structure.assembly.Assembly.root`).
+    semichord : float
+        b of k, m.
+    description : dict
+        ``aerodynamics``, ``mach``, ``panels_chordwise``, ``panels_spanwise``.
+    """
+
+    reduced_frequencies: np.ndarray
+    motion: np.ndarray
+    gust: np.ndarray
+    root_motion: np.ndarray
+    root_gust: np.ndarray
+    semichord: float
+    description: dict
+
+
+def wing_forces(
     grid: PanelGrid,
     basis,
     elastic_axis: float,
-    reduced_frequencies,
+    reduced_frequencies=DLM_REDUCED_FREQUENCIES,
     *,
     mach: float = 0.0,
     semichord: float,
     cache: bool = True,
     executor: ExecutorSpec = None,
     progress: bool = False,
-) -> np.ndarray:
-    """Q(k): the generalized aerodynamic forces on the beam's Galerkin coefficients per unit dynamic
-    pressure, shape (K, 2N, 2N) complex, at reduced frequencies k = ωb/U (b the `semichord`, m).
+) -> WingForces:
+    """The generalized forces of the panels on the beam's Galerkin coefficients, its root loads and the
+    gust's, at reduced frequencies k = ωb/U (b the `semichord`, m).
 
-    The wash at the downwash points is ``w = −(∂z/∂x + i (k/b) z)`` for harmonic motion; the panel
-    forces ``Δc_p A`` act upward at the doublet points and do virtual work with z there. Only the
-    panels of the right half load the (right) beam; the left half is its mirror image in the flow.
-    The pressure matrices come from `pressure_matrices` (cached, on `executor`).
+    The wash at the downwash points is ``w = −(∂z/∂x + i (k/b) z)`` for harmonic motion and
+    ``e^{−i (k/b) x}`` per unit w_g/U for the gust; the panel forces ``Δc_p A`` act upward at the
+    doublet points and do virtual work with z there. Only the panels of the right half load the
+    (right) beam; the left half is its mirror image in the flow. The pressure matrices come from
+    `pressure_matrices` (cached, on `executor`).
     """
     _check_mach(mach)
-    planform = grid.planform
-    g = grid.aerogrid
-    z_j, slope_j = _surface(basis, planform, elastic_axis, g["offset_j"])
-    z_l, _ = _surface(basis, planform, elastic_axis, g["offset_l"])
+    planform, g = grid.planform, grid.aerogrid
     right = g["offset_l"][:, 1] > 0
-    work = (z_l[right] * g["A"][right, None]).T
+
+    def sample(points):
+        y = np.abs(points[:, 1])
+        return basis.bending(y), basis.twist(y), np.stack([np.ones_like(y), y], axis=1), np.ones((y.size, 1))
+
+    f_j, h_j, _, _ = sample(g["offset_j"])
+    f_l, h_l, v_l, u_l = sample(g["offset_l"])
+    z_j, slope_j = _surface(f_j, h_j, planform, elastic_axis, g["offset_j"])
+    work = (_surface(f_l, h_l, planform, elastic_axis, g["offset_l"])[0][right] * g["A"][right, None]).T
+    root_work = (_surface(v_l, u_l, planform, elastic_axis, g["offset_l"])[0][right] * g["A"][right, None]).T
     ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
     pressures = pressure_matrices(
         grid, ks, mach=mach, semichord=semichord, cache=cache, executor=executor, progress=progress
     )
-    return np.array(
-        [work @ (q[right] @ -(slope_j + 1j * (k / semichord) * z_j)) for k, q in zip(ks, pressures)]
+    x_j = g["offset_j"][:, 0]
+    motion = np.array([q[right] @ -(slope_j + 1j * (k / semichord) * z_j) for k, q in zip(ks, pressures)])
+    gust = np.array([q[right] @ np.exp(-1j * (k / semichord) * x_j) for k, q in zip(ks, pressures)])
+    return WingForces(
+        ks,
+        work @ motion,
+        gust @ work.T,
+        root_work @ motion,
+        gust @ root_work.T,
+        semichord,
+        {
+            "aerodynamics": "dlm",
+            "mach": float(mach),
+            "panels_chordwise": grid.chordwise,
+            "panels_spanwise": grid.spanwise,
+        },
+    )
+
+
+BOXES_PER_WAVELENGTH = 12.5
+"""Chordwise panels a wavelength of the motion needs for the doublet lattice to resolve it: NASTRAN's
+guideline of a box length below 0.08 U/f."""
+
+
+def resolved_frequency(grid: PanelGrid, semichord: float) -> float:
+    """The highest reduced frequency k = ωb/U the grid resolves (`BOXES_PER_WAVELENGTH` of its longest
+    chordwise panel per wavelength 2πb/k)."""
+    return 2 * math.pi * semichord / (BOXES_PER_WAVELENGTH * float(grid.aerogrid["l"].max()))
+
+
+def _strip_table(parameters: Parameters, assembly, ks: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Theodorsen's strip loads per unit dynamic pressure in the form of `WingForces` (motion, gust,
+    root motion, root gust) at reduced frequencies `ks`: ``Q = (2/ρ)[(k/b)² M_a − i(k/b) D_nc +
+    C(k) R (i(k/b) S_v + S_d)]`` and ``Q_g = (2/ρ) S(k) e^{−ik} g``."""
+    aero = parameters.aero
+    tables = []
+    for test in (assembly.galerkin, assembly.root):
+        strip = strip_matrices(
+            test,
+            air_density=aero.air_density,
+            chord=aero.chord,
+            elastic_axis=aero.elastic_axis,
+            lift_slope=aero.lift_slope,
+        )
+        w = (ks / strip.semichord)[:, None, None]
+        c = theodorsen(ks)[:, None, None]
+        motion = (
+            w**2 * strip.mass
+            - 1j * w * strip.damping
+            + c * strip.circulation @ (1j * w * strip.rate + strip.displacement)
+        )
+        gust = (sears(ks) * np.exp(-1j * ks))[:, None] * strip.gust[None, :]
+        tables += [2 / aero.air_density * motion, 2 / aero.air_density * gust]
+    return tables[0], tables[1], tables[2], tables[3]
+
+
+def doublet_lattice(
+    parameters: Parameters,
+    assembly,
+    reduced_frequencies=DLM_REDUCED_FREQUENCIES,
+    *,
+    mach: float | None = None,
+    chordwise: int | None = None,
+    spanwise: int | None = None,
+    cache: bool = True,
+    executor: ExecutorSpec = None,
+    progress: bool = False,
+) -> WingForces:
+    """`wing_forces` of a parameter set's wing on an `aeroflex.structure.assembly.Assembly`: the
+    rectangular planform of its span and chord, its elastic axis, and its Mach number and panels unless
+    given (docs/aerodynamics.md).
+
+    Above the reduced frequency the grid resolves (`resolved_frequency`) the table goes on with
+    Theodorsen's strip loads, the two-dimensional limit the lattice's forces tend to as the wavelength
+    falls below the span: the high modes and the asymptote of the rational fit rest on them, not on
+    pressures the panels cannot resolve. ``description["resolved_k"]`` says where the switch is.
+    """
+    aero = parameters.aero
+    if not (aero.chord > 0 and aero.air_density > 0):
+        raise ParameterError(
+            f"chord = {aero.chord:g} m, air_density = {aero.air_density:g} kg/m3: the doublet-lattice method "
+            "needs the wing's chord and the air density"
+        )
+    grid = panel_grid(
+        Planform(parameters.wing.l, aero.chord, aero.chord),
+        aero.panels_chordwise if chordwise is None else chordwise,
+        aero.panels_spanwise if spanwise is None else spanwise,
+    )
+    b = 0.5 * aero.chord
+    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
+    resolved = resolved_frequency(grid, b)
+    low = ks <= max(resolved, ks[min(1, ks.size - 1)])  # at least k = 0 and the next from the lattice
+    lattice = wing_forces(
+        grid,
+        assembly.basis,
+        aero.elastic_axis,
+        ks[low],
+        mach=aero.mach if mach is None else mach,
+        semichord=b,
+        cache=cache,
+        executor=executor,
+        progress=progress,
+    )
+    strip = _strip_table(parameters, assembly, ks[~low])
+    parts = [lattice.motion, lattice.gust, lattice.root_motion, lattice.root_gust]
+    return WingForces(
+        ks,
+        *(np.concatenate([mine, theirs]) for mine, theirs in zip(parts, strip)),
+        b,
+        lattice.description | {"resolved_k": resolved},
     )

@@ -96,6 +96,9 @@ class Boundary(Result):
     windows : tuple of UnstableWindow
     solves : int
         Eigenvalue problems solved.
+    aerodynamics : dict
+        What the model's aerodynamics are (`aeroflex.model.Model.describe_aerodynamics`), merged into
+        `to_dict`.
     """
 
     speed: float | None
@@ -108,15 +111,16 @@ class Boundary(Result):
     speed_range: tuple[float, float]
     windows: tuple[UnstableWindow, ...] = field(default_factory=tuple)
     solves: int = 0
+    aerodynamics: dict = field(default_factory=dict)
 
     method = "state-space"
     """How the boundary was found: eigenvalues of the state-space model with its lag states."""
 
     def to_dict(self) -> dict:
-        """The fields as plain data for JSON, and ``method``."""
+        """The fields as plain data for JSON, ``method``, and the `aerodynamics` keys."""
         out = asdict(self)
         out["speed_range"] = list(self.speed_range)
-        return out | {"method": self.method}
+        return out | {"method": self.method} | out.pop("aerodynamics")
 
     def plot(self, ax=None) -> ControlPlot:
         """The unstable windows over airspeed (`aeroflex.plotting.flutter.boundary_plot`)."""
@@ -367,7 +371,7 @@ def flutter_boundary(
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
     if speed_range is None:
         speed_range = model.parameters.default_speed_range()
-    return family_boundary(
+    boundary = family_boundary(
         family,
         speed_range,
         rtol=rtol,
@@ -375,6 +379,7 @@ def flutter_boundary(
         modes=model.order,
         progress=progress,
     )
+    return dataclasses.replace(boundary, aerodynamics=model.describe_aerodynamics())
 
 
 def flutter_analysis(

@@ -32,7 +32,8 @@ import pandas as pd
 from control import ControlPlot
 from scipy.optimize import brentq
 
-from ..aero.dlm import Planform, generalized_forces, panel_grid
+from ..aero.dlm import DLM_REDUCED_FREQUENCIES, doublet_lattice
+from ..aero.rational import interpolate
 from ..aero.theodorsen import theodorsen
 from ..core.errors import NumericalError, ParameterError
 from ..core.limits import check_integer
@@ -165,11 +166,7 @@ class TabulatedAerodynamics(FrequencyDomainModel):
 
     def force_at(self, k: float) -> np.ndarray:
         """Q at the reduced frequency k, interpolated linearly between the tabulated ones."""
-        ks = self.reduced_frequencies
-        k = min(max(k, ks[0]), ks[-1])
-        i = min(int(np.searchsorted(ks, k, side="right")) - 1, ks.size - 2)
-        t = (k - ks[i]) / (ks[i + 1] - ks[i])
-        return (1 - t) * self.forces[i] + t * self.forces[i + 1]
+        return interpolate(self.reduced_frequencies, self.forces, k)
 
     def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M, D, K)`` of the quadratic eigenproblem at airspeed U (m/s) and reduced frequency k."""
@@ -217,51 +214,36 @@ def tabulated_aerodynamics(
     )
 
 
-DLM_REDUCED_FREQUENCIES = np.concatenate([[0.0], np.geomspace(0.02, 3.0, 24)])
-"""Reduced frequencies k = ωb/U at which the doublet-lattice forces are tabulated by default."""
-
-
 def dlm_aerodynamics(
     model: Model,
     *,
-    mach: float = 0.0,
-    chordwise: int = 8,
-    spanwise: int = 16,
+    mach: float | None = None,
+    chordwise: int | None = None,
+    spanwise: int | None = None,
     reduced_frequencies=DLM_REDUCED_FREQUENCIES,
     modes: int | None = None,
     cache: bool = True,
     executor: ExecutorSpec = None,
     progress: bool = False,
 ) -> TabulatedAerodynamics:
-    """The modal p-k matrices of the model's structure under doublet-lattice aerodynamics (panelaero):
-    the rectangular planform of its span and chord, `chordwise` × `spanwise` panels per half, the forces
-    tabulated at `reduced_frequencies`; the panel matrices are cached on disk and built on `executor`
-    (docs/aerodynamics.md)."""
-    aero = model.parameters.aero
-    if not (aero.chord > 0 and aero.air_density > 0):
-        raise ParameterError(
-            f"chord = {aero.chord:g} m, air_density = {aero.air_density:g} kg/m3: the doublet-lattice method "
-            "needs the wing's chord and the air density"
-        )
-    grid = panel_grid(Planform(model.parameters.wing.l, aero.chord, aero.chord), chordwise, spanwise)
-    forces = generalized_forces(
-        grid,
-        model.assembly.basis,
-        aero.elastic_axis,
+    """The modal p-k matrices of the model's structure under doublet-lattice aerodynamics (panelaero,
+    `aeroflex.aero.dlm.doublet_lattice`): the Mach number and `chordwise` × `spanwise` panels per half of
+    its parameter set unless given, the forces tabulated at `reduced_frequencies`; the panel matrices
+    are cached on disk and built on `executor` (docs/aerodynamics.md)."""
+    forces = doublet_lattice(
+        model.parameters,
+        model.assembly,
         reduced_frequencies,
         mach=mach,
-        semichord=0.5 * aero.chord,
+        chordwise=chordwise,
+        spanwise=spanwise,
         cache=cache,
         executor=executor,
         progress=progress,
     )
-    description = {
-        "aerodynamics": "dlm",
-        "mach": float(mach),
-        "panels_chordwise": grid.chordwise,
-        "panels_spanwise": grid.spanwise,
-    }
-    return tabulated_aerodynamics(model, reduced_frequencies, forces, modes=modes, description=description)
+    return tabulated_aerodynamics(
+        model, forces.reduced_frequencies, forces.motion, modes=modes, description=forces.description
+    )
 
 
 def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynamics:

@@ -207,14 +207,24 @@ def _complex_parameters(parameters: Parameters, name: str, step: complex) -> Par
     raise ParameterError(f"sensitivity of {name!r}: not a parameter; known: {', '.join(NAMES)}")
 
 
+LATTICE_GEOMETRY = {"l", "chord", "elastic_axis", "mach"}
+"""Parameters the doublet lattice's forces depend on: no complex step goes through panelaero."""
+
+
 def _pencil_derivative(
     model: Model, name: str, speed_ratio: float, closed: bool
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(∂F/∂p, ∂E/∂p)`` of the (closed-loop) pencil at a speed ratio, by the complex step."""
+    """``(∂F/∂p, ∂E/∂p)`` of the (closed-loop) pencil at a speed ratio, by the complex step; the
+    doublet lattice's fitted forces are held (a parameter of the panels' geometry is refused)."""
+    if model.rational is not None and name in LATTICE_GEOMETRY:
+        raise ParameterError(
+            f"sensitivity of {name!r} with aerodynamics = 'dlm': the doublet-lattice forces depend on it and "
+            f"are not differentiated; choose among the structure's parameters or air_density"
+        )
     nominal = model.parameters.values()[name]
     step = 1e-30 * max(abs(float(nominal)), 1e-3)
     moved = _complex_parameters(model.parameters, name, 1j * step)
-    pencil = raw_pencil(moved, model.assembly)
+    pencil = raw_pencil(moved, model.assembly, rational=model.rational)
     f = pencil.f0 + speed_ratio * pencil.f1 + speed_ratio**2 * pencil.f2
     if closed:
         f = f - pencil.g @ model.feedback_gain(moved.controller) @ pencil.h

@@ -22,6 +22,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from ..aero.rational import interpolate
 from ..aero.theodorsen import KUSSNER, sears, theodorsen
 from ..model import INPUTS, OUTPUTS, Model, tested_matrices
 from ..parameters import Controller, ParameterError
@@ -37,6 +38,7 @@ __all__ = [
     "gust_loop",
     "gust_lag_size",
     "exact_gust_response",
+    "exact_aerodynamics",
     "tip_law",
     "closed_loop_blocks",
 ]
@@ -50,7 +52,10 @@ OUTPUT_COLUMNS = (*LOADS, *INPUTS)
 
 
 def gust_lag_size(model: Model) -> int:
-    """Küssner lag states of the gust: two for Theodorsen's loads, none for the coefficient law."""
+    """Lag states of the gust: Küssner's two for Theodorsen's loads, one per lag of the gust's rational
+    fit for the doublet lattice, none for the coefficient law."""
+    if model.gust_rational is not None:
+        return model.gust_rational.count
     return KUSSNER.count if model.parameters.aero.unsteady else 0
 
 
@@ -86,7 +91,14 @@ def _dynamics(model: Model, airspeed: float) -> tuple[np.ndarray, np.ndarray]:
     a[:m, :m] = model.state_matrix(airspeed, closed_loop=False)
     b[:m, :2] = model.state_input_matrix
     v = slice(n, 2 * n)
-    if g:
+    if model.gust_rational is not None:
+        project = model.inertia_inverse @ model.modes.T
+        lag_loads, direct = _gust_lag_loads(model, airspeed, slice(0, 2 * model.order))
+        a[v, m:], b[v, 2] = project @ lag_loads, project @ direct
+        poles = model.gust_rational.poles
+        a[m:, m:] = -(airspeed / model.semichord) * np.diag(poles)
+        b[m:, 2] = -poles / model.semichord
+    elif g:
         strip = model.strip
         rate = airspeed / strip.semichord
         a[v, m:] = airspeed * (model.inertia_inverse @ model.modes.T @ strip.gust)[:, None]
@@ -95,6 +107,16 @@ def _dynamics(model: Model, airspeed: float) -> tuple[np.ndarray, np.ndarray]:
     else:
         b[v, 2] = model.speed_ratio(airspeed) * (model.modes.T @ model._raw["gust"])
     return a, b
+
+
+def _gust_lag_loads(model: Model, airspeed: float, rows: slice) -> tuple[np.ndarray, np.ndarray]:
+    """The doublet lattice's gust loads on `rows` of its fit (the Galerkin equations, or the root
+    loads after them) in the state ``μⱼ = νⱼ − w_g/U``, ``μ̇ⱼ = −(U/b)βⱼ μⱼ − (βⱼ/b) w_g`` (νⱼ the lags of
+    `aeroflex.model.Model.gust_rational`): ``½ρU² Σ Gⱼ μⱼ + ½ρU (G₀ + Σ Gⱼ) w_g``. Returns the loads per
+    lag state (columns) and per m/s of gust."""
+    fit, half = model.gust_rational, 0.5 * model.parameters.aero.air_density
+    lags = fit.lags[:, rows]
+    return half * airspeed**2 * lags.T, half * airspeed * (fit.constant[rows] + lags.sum(axis=0))
 
 
 def _force_summation(
@@ -113,7 +135,14 @@ def _force_summation(
     d = np.zeros((3, 3))
     d[:, :2] = root["tip"]
     inertia = root["mass"]
-    if model.strip is None:
+    if model.rational is not None:
+        fit, half, size = model.root_rational, 0.5 * params.aero.air_density, 2 * model.order
+        inertia = inertia - half * model.semichord**2 * fit.acceleration
+        c += half * airspeed**2 * fit.constant @ to_q + half * airspeed * model.semichord * fit.rate @ to_qdot
+        for i, matrix in enumerate(fit.lags):
+            c[:, 2 * n + i * size : 2 * n + (i + 1) * size] += half * airspeed**2 * matrix
+        c[:, m:], d[:, 2] = _gust_lag_loads(model, airspeed, slice(size, None))
+    elif model.strip is None:
         s = model.speed_ratio(airspeed)
         c += s**2 * root["aero_stiffness"] @ to_q + s * root["aero_damping"] @ to_qdot
         d[:, 2] = s * root["gust"]
@@ -249,6 +278,56 @@ def gust_loop(
     )
 
 
+def _strip_operators(model: Model, airspeed: float, omega: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Theodorsen's forces on the motion and Sears' on the gust, per frequency (`_operators`)."""
+    strip, root = model.strip, model.strip_on(model.assembly.root)
+    k = omega * strip.semichord / airspeed
+    c, gust = theodorsen(k)[:, None, None], (sears(k) * np.exp(-1j * k))[:, None]
+    s = 1j * omega[:, None, None]
+    downwash = s * strip.rate + airspeed * strip.displacement  # w_q = (iω S_v + U S_d) q
+    forces = -s * airspeed * strip.damping + airspeed * c * strip.circulation @ downwash
+    root_forces = -s * airspeed * root.damping + airspeed * c * root.circulation @ downwash
+    return (
+        forces - s**2 * strip.mass,
+        airspeed * gust * strip.gust[None, :],
+        root_forces - s**2 * root.mass,
+        airspeed * gust * root.gust[None, :],
+    )
+
+
+def _lattice_operators(model: Model, airspeed: float, omega: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The doublet lattice's tabulated forces, interpolated in k = ωb/U (`_operators`)."""
+    table, half = model.wing_forces, 0.5 * model.parameters.aero.air_density
+    k = omega * table.semichord / airspeed
+    ks = table.reduced_frequencies
+
+    def at(values: np.ndarray, scale: float) -> np.ndarray:
+        return scale * interpolate(ks, values, k)
+
+    return (
+        at(table.motion, half * airspeed**2),
+        at(table.gust, half * airspeed),
+        at(table.root_motion, half * airspeed**2),
+        at(table.root_gust, half * airspeed),
+    )
+
+
+def _operators(model: Model, airspeed: float, omega: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The exact aerodynamic forces at frequencies ω (rad/s) on the Galerkin coefficients q and on the
+    root loads: motion forces (F, 2N, 2N), gust forces per m/s (F, 2N), and the same for the root
+    loads (F, 3, 2N) and (F, 3), the apparent mass included."""
+    if model.wing_forces is not None:
+        return _lattice_operators(model, airspeed, omega)
+    return _strip_operators(model, airspeed, omega)
+
+
+def exact_aerodynamics(model: Model) -> str:
+    """What `exact_gust_response` uses in place of the lag states, for a result's ``method``."""
+    if model.wing_forces is not None:
+        return "doublet-lattice forces tabulated in k"
+    return "exact C(k) and Sears" if model.strip is not None else "the coefficient law"
+
+
 def exact_gust_response(
     model: Model,
     airspeed: float,
@@ -258,12 +337,13 @@ def exact_gust_response(
     closed_loop: bool = True,
 ) -> np.ndarray:
     """Frequency response from the gust to `LOADS` and the effort with the exact unsteady
-    aerodynamics: Theodorsen's C(k) on the motion and Sears' function on the gust (referred to the
-    leading edge, ``S(k) e^{−ik}``), k = ωb/U; root loads by force summation.
+    aerodynamics, root loads by force summation: Theodorsen's C(k) on the motion and Sears' function on
+    the gust (referred to the leading edge, ``S(k) e^{−ik}``), k = ωb/U; or the doublet lattice's
+    tabulated forces, interpolated linearly in k (no rational fit).
 
-    Per frequency, in the in-vacuo modal coordinates z (q = Φ z, all the model's modes),
-    ``[−ω²(I + Φᵀ M_a Φ) + iω Φᵀ(D_kv + U D_nc − U C R S_v)Φ + Ω² − U² C ΦᵀR S_d Φ + Φᵀ B Γ(ω)] z
-    = U S e^{−ik} Φᵀ g w_g``, with Γ the law ``u = −C(iω)[y; iω y]`` at the tip. For the coefficient
+    Per frequency, on the Galerkin coefficients q (in the model's modes, q = Φ z),
+    ``[−ω² M + iω D_kv + K − F_a(ω) + B Γ(ω)] q = F_g(ω) w_g``, with F_a, F_g the aerodynamic forces on
+    the motion and of the gust and Γ the law ``u = −C(iω)[y; iω y]`` at the tip. For the coefficient
     law (no wake memory) this is the state-space response itself.
 
     Parameters
@@ -280,39 +360,28 @@ def exact_gust_response(
         Per m/s of gust: `LOADS`, then ``L_tip, M_tip``.
     """
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
-    if model.strip is None:
+    if model.semichord is None:
         loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
         return loop.frequency_response(omega, squeeze=False).complex[:, 0, :].T
 
     airspeed = gust_airspeed(model, airspeed)
-    strip, root = model.strip, model.strip_on(model.assembly.root)
+    forces, gust, root_forces, root_gust = _operators(model, airspeed, omega)
     phi, tip = model.modes, model._raw["tip"]
-    k = omega * strip.semichord / airspeed
-    c, gust = theodorsen(k), sears(k) * np.exp(-1j * k)
     s = 1j * omega[:, None, None]
-    downwash = s * strip.rate + airspeed * strip.displacement  # w_q = (iω S_v + U S_d) q
-    forces = (
-        -s * (model._raw["kelvin_voigt"] + airspeed * strip.damping)
-        + airspeed * c[:, None, None] * strip.circulation @ downwash
-    )
-    dynamic = s**2 * (model._raw["mass"] + strip.mass) + model._raw["stiffness"] - forces  # Z(ω) on q
+    dynamic = s**2 * model._raw["mass"] + s * model._raw["kelvin_voigt"] + model._raw["stiffness"] - forces
     response = tip_law(model, controller, closed_loop).frequency_response(omega, squeeze=False)
     law = np.moveaxis(response.complex, -1, 0)  # C(iω), (F, 2, 4)
     measure = np.concatenate([np.broadcast_to(tip.T, (omega.size, 2, tip.shape[0])), s * tip.T], axis=1)
     feedback = law @ measure  # u = −Γ q
     dynamic = dynamic + tip @ feedback
-    rhs = airspeed * gust[:, None] * strip.gust[None, :]
-    modal = np.linalg.solve(phi.T @ dynamic @ phi, (phi.T @ rhs[..., None]))  # (F, n, 1)
+    modal = np.linalg.solve(phi.T @ dynamic @ phi, (phi.T @ gust[..., None]))  # (F, n, 1)
     q = (phi @ modal)[..., 0]
     u = -(feedback @ q[..., None])[..., 0]
     root_tests = tested_matrices(model.parameters, model.assembly, model.assembly.root)
-    inertia = root_tests["mass"] + root.mass
-    root_downwash = (downwash @ q[..., None])[..., 0]
     loads = (
-        -(s[..., 0] ** 2) * (q @ inertia.T)
-        - airspeed * (s[..., 0] * q) @ root.damping.T
-        + airspeed * c[:, None] * (root_downwash @ root.circulation.T)
-        + airspeed * gust[:, None] * root.gust[None, :]
+        -(s[..., 0] ** 2) * (q @ root_tests["mass"].T)
+        + (root_forces @ q[..., None])[..., 0]
+        + root_gust
         + u @ root_tests["tip"].T
     )
     tips = q @ tip

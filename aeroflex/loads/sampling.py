@@ -49,8 +49,8 @@ def sample_interval(model: Model, airspeed: float, gradient: float | None = None
     step = math.inf
     if gradient is None:
         step = 2 * math.pi / (SAMPLES_PER_PERIOD * modes[-1])
-        if model.strip is not None:
-            step = min(step, model.strip.semichord / airspeed / 5)
+        if model.semichord is not None:
+            step = min(step, model.semichord / airspeed / 5)
     else:
         passage = 2 * gradient / airspeed
         responding = modes[modes <= GUST_BANDWIDTH * 2 * math.pi / passage]

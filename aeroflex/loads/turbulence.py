@@ -25,7 +25,7 @@ from ..model import Model
 from ..parameters import Controller, ParameterError
 from ..plotting.loads import gust_history_plot, load_psd_plot
 from .cs25 import SCALE_LENGTH, turbulence_intensity
-from .plant import OUTPUT_COLUMNS, exact_gust_response, gust_airspeed, gust_loop
+from .plant import OUTPUT_COLUMNS, exact_aerodynamics, exact_gust_response, gust_airspeed, gust_loop
 from .sampling import check_amplitude, time_grid
 
 __all__ = [
@@ -281,7 +281,7 @@ def turbulence(
 
     if integrate:
         sigma, rate = _statistics(response, gust_shape, _breakpoints(poles, airspeed, scale))
-        method = "frequency-domain integration" + (", exact C(k) and Sears" if exact else "")
+        method = "frequency-domain integration" + (f", {exact_aerodynamics(model)}" if exact else "")
     else:
         sigma, rate = _lyapunov(loop, dryden_filter(airspeed, 1.0, scale))
         method = "Lyapunov equation"

@@ -1,13 +1,15 @@
-"""Pictures of the aerodynamic models: how far each rational approximation lies from C(k)."""
+"""Pictures of the aerodynamic models: how far each rational approximation lies from C(k), and a
+rational fit of tabulated forces against its table."""
 
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
 from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["lag_error_plot"]
+__all__ = ["lag_error_plot", "rational_fit_plot"]
 
 
 def lag_error_plot(data, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
@@ -30,5 +32,40 @@ def lag_error_plot(data, ax: plt.Axes | None = None, *, title: str | None = None
         title=title or "Rational approximations of C(k)",
     )
     ax.grid(True, which="both", alpha=0.3)
+    legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)
+
+
+def rational_fit_plot(
+    data, ax: plt.Axes | None = None, *, terms=None, title: str | None = None
+) -> ControlPlot:
+    """Tabulated forces (markers) and their rational fit (lines) in the complex plane, k growing along
+    each curve.
+
+    Parameters
+    ----------
+    data : RationalForces
+        Or anything callable at reduced frequencies with ``reduced_frequencies``, ``forces`` (K, rows,
+        columns) and ``labels``.
+    terms : sequence of (int, int), optional
+        The (row, column) terms to draw; default the first three diagonal ones.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 5))
+    forces = data.forces.reshape(data.forces.shape[0], data.forces.shape[1], -1)
+    terms = terms or [(i, min(i, forces.shape[2] - 1)) for i in range(min(3, forces.shape[1]))]
+    ks = data.reduced_frequencies
+    dense = np.linspace(0.0, ks[-1], 600)
+    fitted = np.asarray(data(dense)).reshape(dense.size, forces.shape[1], -1)
+    lines = []
+    for i, j in terms:
+        name = f"Q[{data.labels[0][i]}, {data.labels[1][j]}]" if data.labels else f"Q[{i}, {j}]"
+        (line,) = ax.plot(fitted[:, i, j].real, fitted[:, i, j].imag, label=f"{name} fit")
+        lines += [
+            line,
+            *ax.plot(forces[:, i, j].real, forces[:, i, j].imag, "o", ms=3, color=line.get_color()),
+        ]
+    ax.set(xlabel="Re Q", ylabel="Im Q", title=title or f"Rational fit, {data.poles.size} lags")
+    ax.grid(True, alpha=0.3)
     legend = ax.legend(fontsize=8)
     return control_plot([lines], [ax], legend)

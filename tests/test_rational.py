@@ -1,0 +1,202 @@
+"""Roger's rational approximation and the state space it gives the doublet lattice (docs/aerodynamics.md)."""
+
+import numpy as np
+import pytest
+
+from aeroflex import Model, preset
+from aeroflex.aero.rational import interpolate, roger_fit
+from aeroflex.core.errors import ParameterError
+
+pytest.importorskip("panelaero")
+
+
+def roger(k, poles, matrices):
+    """An exact Roger function at p̄ = ik: matrices A0, A1, A2, then one per pole."""
+    s = 1j * np.asarray(k)[:, None, None]
+    value = matrices[0] + s * matrices[1] + s**2 * matrices[2]
+    for beta, a in zip(poles, matrices[3:]):
+        value = value + s / (s + beta) * a
+    return value
+
+
+def test_the_fit_recovers_a_roger_function_exactly():
+    """Forces that are of Roger's form with the fit's poles are reproduced: the asymptote from the tail,
+    the lags by least squares (the tail's constant absorbs the lags to O(β/k²))."""
+    rng = np.random.default_rng(1)
+    poles = np.array([0.1, 0.6, 2.0])
+    matrices = rng.normal(size=(6, 3, 3))
+    ks = np.concatenate([[0.0], np.geomspace(0.01, 3.0, 30), np.geomspace(1e3, 1e5, 3)])
+    fit = roger_fit(ks, roger(ks, poles, matrices), poles=poles)
+    assert fit.constant == pytest.approx(matrices[0], abs=1e-12)  # the lags vanish at p̄ = 0
+    assert fit.rate == pytest.approx(matrices[1], abs=1e-5)
+    assert fit.acceleration == pytest.approx(matrices[2], abs=1e-9)
+    assert fit.lags == pytest.approx(matrices[3:], abs=1e-4)
+    assert fit.worst_error() < 1e-5
+
+
+def test_the_fit_is_exact_at_zero_and_its_projection_is_the_projected_fit():
+    from aeroflex.aero.dlm import DLM_REDUCED_FREQUENCIES
+
+    model = Model.build(
+        preset("goland").replace(aerodynamics="dlm", panels_chordwise=4, panels_spanwise=8), 4
+    )
+    forces = model.wing_forces
+    assert forces.reduced_frequencies == pytest.approx(DLM_REDUCED_FREQUENCIES)
+    fit = model.rational
+    assert fit(np.array([0.0]))[0] == pytest.approx(forces.motion[0].real, abs=1e-12)
+    k = np.array([0.3, 1.7])
+    projected = np.einsum("ai,kab,bj->kij", model.modes, fit(k), model.modes)
+    assert model.modal_rational(k) == pytest.approx(projected, rel=1e-10, abs=1e-10)
+
+
+def test_beyond_the_resolved_frequency_the_table_is_theodorsens():
+    """Above the k the panels resolve (12.5 chordwise boxes per wavelength), the table goes on with
+    Theodorsen's strip loads, the two-dimensional limit (tests/test_dlm.py builds them independently)."""
+    from test_dlm import strip_forces
+
+    params = preset("goland").replace(aerodynamics="dlm", panels_chordwise=4, panels_spanwise=8)
+    model = Model.build(params, 4)
+    forces = model.wing_forces
+    resolved = forces.description["resolved_k"]
+    assert resolved == pytest.approx(2 * np.pi * 0.5 / 12.5 * 4, rel=1e-12)  # π n_c / 12.5, b = c/2
+    high = forces.reduced_frequencies > resolved
+    theodorsen = Model.build(params.replace(aerodynamics="theodorsen"), 4)
+    expected = strip_forces(theodorsen, forces.reduced_frequencies[high])
+    assert forces.motion[high] == pytest.approx(expected, rel=1e-10, abs=1e-10 * np.abs(expected).max())
+    # so the fitted apparent mass is Theodorsen's, to the tail's lag remainder
+    mass = model.apparent_mass
+    assert mass == pytest.approx(theodorsen.strip.mass, abs=2e-2 * np.abs(theodorsen.strip.mass).max())
+
+
+@pytest.fixture(scope="module")
+def coarse():
+    """The Goland wing at ρ = 1.02 kg/m³ on 4 × 8 panels per half, N = 6."""
+    params = preset("goland").replace(
+        aerodynamics="dlm", air_density=1.02, panels_chordwise=4, panels_spanwise=8
+    )
+    return Model.build(params, 6)
+
+
+def test_the_state_space_flutters_where_p_k_on_the_fit_does(coarse):
+    """At the flutter point p = iω, so the p-k method on the fit's own Q(ik) and the eigenvalues of the
+    state space built from the fit must meet: this checks the lag states, the apparent mass and the
+    airspeed scaling of the assembly, independently of the fit's quality."""
+    from aeroflex.analysis.flutter import flutter_analysis
+    from aeroflex.analysis.pk import pk_flutter, tabulated_aerodynamics
+
+    dense = np.concatenate([[0.0], np.geomspace(1e-3, 40.0, 800)])
+    on_fit = pk_flutter(tabulated_aerodynamics(coarse, dense, coarse.rational(dense)), (0.0, 300.0), modes=6)
+    state_space = flutter_analysis(coarse, (0.0, 300.0))
+    assert state_space.speed == pytest.approx(on_fit.speed, rel=2e-5)
+    assert state_space.frequency == pytest.approx(on_fit.frequency, rel=2e-4)
+
+
+def test_the_state_space_meets_p_k_on_the_doublet_lattice_to_the_fit_error(coarse):
+    """The fit's effect on flutter: within 1.5 % at 4 × 8 panels (the slow test holds 0.2 % at 8 × 16)."""
+    from aeroflex.analysis.flutter import flutter_analysis
+
+    state_space = flutter_analysis(coarse, (0.0, 300.0))
+    pk = flutter_analysis(coarse, (0.0, 300.0), method="pk")
+    assert state_space.speed == pytest.approx(pk.speed, rel=1.5e-2)
+    assert state_space.to_dict()["aerodynamics"] == "dlm" and state_space.to_dict()["lags"] == 4
+
+
+@pytest.mark.parametrize("lags", [1, 2, 3, 5, 8])
+def test_no_fit_makes_the_slow_wing_unstable(lags):
+    """A rational fit can put spurious unstable roots in the state space; the asymptote taken from the
+    table's tail keeps every mode damped by the air at low speed, for any number of lags."""
+    params = preset("goland").replace(aerodynamics="dlm", panels_chordwise=4, panels_spanwise=8, lags=lags)
+    model = Model.build(params, 6)
+    for airspeed in (5.0, 50.0, 100.0):
+        assert np.linalg.eigvals(model.state_matrix(airspeed, closed_loop=False)).real.max() < 0
+
+
+@pytest.mark.slow
+def test_the_fit_meets_p_k_closely_on_the_default_panels():
+    from aeroflex.analysis.flutter import flutter_analysis
+
+    model = Model.build(preset("goland").replace(aerodynamics="dlm", air_density=1.02))
+    state_space = flutter_analysis(model, (0.0, 300.0))
+    pk = flutter_analysis(model, (0.0, 300.0), method="pk")
+    assert state_space.speed == pytest.approx(pk.speed, rel=2e-3)
+
+
+def test_interpolation_is_linear_and_held_at_the_ends():
+    ks = np.array([0.0, 1.0, 3.0])
+    table = np.array([[0.0], [2.0], [6.0]])
+    assert interpolate(ks, table, np.array([0.5, 2.0, 9.0])).ravel() == pytest.approx([1.0, 4.0, 6.0])
+
+
+@pytest.mark.parametrize(
+    "ks, message",
+    [([0.1, 0.2], "ascending from k = 0"), ([0.0], "two or more"), ([0.0, 0.2, 0.1], "ascending")],
+)
+def test_a_bad_table_is_one_line(ks, message):
+    with pytest.raises(ParameterError, match=message):
+        roger_fit(ks, np.ones((len(ks), 2, 2)))
+    with pytest.raises(ParameterError, match="lag roots must be finite and > 0"):
+        roger_fit([0.0, 1.0], np.ones((2, 2, 2)), poles=[-1.0])
+
+
+def test_the_gust_through_the_fit_meets_the_tabulated_doublet_lattice(coarse):
+    """The state space's gust response (the gust column fitted with lag states, the root loads by force
+    summation on the fit) against the frequency response with the tabulated forces: exact in the steady
+    limit (the fit is exact at k = 0) and within the fit's error up to past the torsion mode."""
+    from aeroflex.loads.plant import exact_gust_response, gust_loop
+
+    airspeed = 120.0
+    omega = np.concatenate([[0.0], np.geomspace(1.0, 300.0, 12)])
+    fitted = gust_loop(coarse, airspeed, closed_loop=False).frequency_response(omega, squeeze=False)
+    fitted = fitted.complex[:, 0, :].T
+    tabulated = exact_gust_response(coarse, airspeed, omega, closed_loop=False)
+    loads = slice(0, 5)
+    assert fitted[0, loads] == pytest.approx(tabulated[0, loads], rel=1e-9)
+    error = np.abs(fitted[:, loads] - tabulated[:, loads]).max(axis=0) / np.abs(tabulated[:, loads]).max(
+        axis=0
+    )
+    assert error.max() < 0.08
+
+
+def test_the_three_dimensional_gust_loads_less_than_strip_theory(coarse):
+    """The tip loss: the steady root bending moment of a uniform gust under the doublet lattice is below
+    strip theory's (lift slope 2π, no tip loss) by more than the lift slopes' ratio, since the loss is
+    outboard."""
+    from aeroflex.aero.dlm import Planform, lift_slope, panel_grid
+    from aeroflex.loads.plant import exact_gust_response
+
+    strip = Model.build(coarse.parameters.replace(aerodynamics="theodorsen"), 6)
+    lattice_static = exact_gust_response(coarse, 120.0, [0.0], closed_loop=False)[0, 0]
+    strip_static = exact_gust_response(strip, 120.0, [0.0], closed_loop=False)[0, 0]
+    aero, span = coarse.parameters.aero, coarse.parameters.wing.l
+    slope = lift_slope(panel_grid(Planform(span, aero.chord, aero.chord), 4, 8))
+    assert 0.4 < lattice_static.real / strip_static.real < slope / (2 * np.pi)
+
+
+def test_gusts_and_turbulence_run_on_the_doublet_lattice_from_the_command_line(capsys):
+    import json
+
+    from aeroflex.cli import main
+
+    base = ["gust", "--preset", "goland", "--order", "6", "--set", "aerodynamics=dlm"]
+    base += ["--set", "panels_chordwise=4", "--set", "panels_spanwise=8", "--json", "--open-loop"]
+    assert main([*base, "--profile", "1-cos"]) == 0
+    peaks = json.loads(capsys.readouterr().out)["peaks"]
+    assert peaks["root_bending_moment"] > 0
+    assert main([*base, "--profile", "turbulence", "--exact-aerodynamics"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["method"].endswith("doublet-lattice forces tabulated in k")
+    assert main([*base, "--profile", "turbulence"]) == 0
+    fitted = json.loads(capsys.readouterr().out)["A_bar"]["root_bending_moment"]
+    assert fitted == pytest.approx(data["A_bar"]["root_bending_moment"], rel=0.05)
+
+
+def test_sensitivities_run_on_the_fit_and_refuse_the_panels_geometry(coarse):
+    """The exact eigenvalue derivative goes through the fitted forces (held, as they do not depend on the
+    structure) and meets central differences; a parameter of the panels' geometry is one line."""
+    from aeroflex.design.robust import sensitivities
+
+    found = sensitivities(coarse, ["GJ", "air_density"], closed_loop=False, speed_range=(0.0, 300.0))
+    for item in found:
+        assert item.exact == pytest.approx(item.finite_difference, rel=1e-3)
+    with pytest.raises(ParameterError, match="sensitivity of 'chord' with aerodynamics = 'dlm'"):
+        sensitivities(coarse, ["chord"], closed_loop=False, speed_range=(0.0, 300.0))
