@@ -629,11 +629,45 @@ def _goland() -> Parameters:
     )
 
 
-PRESETS = {"paper": _paper, "goland": _goland}
+HALE_AIR = dict(
+    air_density=0.0889, chord=1.0, lift_slope=2.0 * math.pi, eccentricity=0.25, pitch_damping=-1.2
+)
+"""Strip-theory inputs of the HALE wing at 20 km: ρ_a = 0.0889 kg/m³, chord 1 m, elastic axis at mid-chord
+(e = 0.25 behind the quarter chord); M_θ̇ of the coefficient law is the Goland preset's (assumed)."""
+
+
+def _hale() -> Parameters:
+    wing = dict(
+        l=16.0, rho=0.75, I_w=0.1, EI=2.0e4, GJ=1.0e4, x_c=0.0, eta_w=0.0, eta_phi=0.0, m_s=0.0, J_s=0.0
+    )
+    aero = dataclasses.asdict(strip_theory(30.0, **HALE_AIR))
+    unsteady = dict(
+        aerodynamics="theodorsen",
+        air_density=HALE_AIR["air_density"],
+        chord=HALE_AIR["chord"],
+        elastic_axis=0.0,
+        lift_slope=HALE_AIR["lift_slope"],
+        lags=0,
+    )
+    return Parameters.from_values(
+        wing | aero | unsteady | dict(k1=0.0, k2=0.0, eps1=0.0, eps2=0.0),
+        name="hale",
+        assumed=frozenset({"beta_phi"}),
+        provenance=(
+            "HALE wing of Patil, Hodges & Cesnik (J. Aircraft 38(1), 2001): half span 16 m, chord 1 m (aspect "
+            "ratio 32 per side), 0.75 kg/m, 0.1 kg m, EI = 2e4 N m2, GJ = 1e4 N m2, elastic axis and centre of "
+            "mass at mid-chord, 20 km (rho_a = 0.0889 kg/m3); their linear flutter is 32.21 m/s at 22.61 rad/s "
+            "and divergence 37.29 m/s. Theodorsen strip theory with a_W = 2 pi; the coefficient law's pitch "
+            "damping M_thetadot = -1.2 is assumed (the Goland preset's); U_ref = 30 m/s is a scaling convention."
+        ),
+    )
+
+
+PRESETS = {"paper": _paper, "goland": _goland, "hale": _hale}
 
 
 def preset(name: str) -> Parameters:
-    """The named preset (``'paper'`` or ``'goland'``)."""
+    """The named preset (``'paper'``, ``'goland'`` or ``'hale'``)."""
     try:
         return PRESETS[name]()
     except KeyError:

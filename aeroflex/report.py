@@ -143,7 +143,7 @@ def _slowest_first(name: str) -> int:
     return SLOWEST.index(name) if name in SLOWEST else len(SLOWEST)
 
 
-SLOWEST = ("certificate", "synthesis", "unsteady", "margins", "gusts")
+SLOWEST = ("certificate", "doublet_lattice", "synthesis", "unsteady", "margins", "gusts")
 """The studies that take longest, started first so that the workers finish together."""
 
 

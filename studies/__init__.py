@@ -7,6 +7,7 @@ or one with ``python -m aeroflex.studies NAME [report options]``.
 
 from . import (
     certificate,
+    doublet_lattice,
     flutter,
     gain_design,
     gusts,
@@ -29,6 +30,7 @@ STUDIES = {
     "certificate": certificate,
     "gain_design": gain_design,
     "unsteady": unsteady,
+    "doublet_lattice": doublet_lattice,
     "gusts": gusts,
     "synthesis": synthesis,
 }

@@ -200,3 +200,27 @@ def test_sensitivities_run_on_the_fit_and_refuse_the_panels_geometry(coarse):
         assert item.exact == pytest.approx(item.finite_difference, rel=1e-3)
     with pytest.raises(ParameterError, match="sensitivity of 'chord' with aerodynamics = 'dlm'"):
         sensitivities(coarse, ["chord"], closed_loop=False, speed_range=(0.0, 300.0))
+
+
+def test_the_span_load_falls_at_the_tip_and_tends_to_two_dimensions():
+    """The sections' lift slopes average to the wing's C_Lα (equal strips), fall towards the tip, and
+    at midspan of a wing of aspect ratio 100 come within 3 % of the two-dimensional 2π."""
+    from aeroflex.aero.dlm import Planform, lift_slope, panel_grid, span_load
+
+    grid = panel_grid(Planform(6.096, 1.8288, 1.8288), 4, 8)
+    load = span_load(grid)
+    assert load.section_lift_slope.mean() == pytest.approx(lift_slope(grid), rel=1e-12)
+    assert np.all(np.diff(load.section_lift_slope) < 0)
+    slender = span_load(panel_grid(Planform(50.0, 1.0, 1.0), 4, 50))
+    assert slender.section_lift_slope[0] == pytest.approx(2 * np.pi, rel=3e-2)
+
+
+def test_the_hale_preset_flutters_where_patil_hodges_and_cesnik_found():
+    """Their linear flutter 32.21 m/s at 22.61 rad/s and divergence 37.29 m/s (finite-state inflow;
+    Theodorsen's exact C(k) here): within 1.5 %."""
+    from aeroflex.analysis.pk import pk_flutter
+
+    result = pk_flutter(Model.build(preset("hale"), 6), (0.0, 60.0))
+    assert result.speed == pytest.approx(32.21, rel=1.5e-2)
+    assert result.frequency == pytest.approx(22.61, rel=1.5e-2)
+    assert result.divergence == pytest.approx(37.29, rel=1e-2)

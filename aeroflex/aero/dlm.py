@@ -22,12 +22,16 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+from control import ControlPlot
 
 from ..core.errors import ParameterError
 from ..core.io import write_bytes
 from ..core.limits import check_integer, check_memory
 from ..core.parallel import ExecutorSpec, map_points
+from ..core.results import Result
 from ..parameters import Parameters
+from ..plotting.aero import span_load_plot
 from .strip import strip_matrices
 from .theodorsen import sears, theodorsen
 
@@ -41,6 +45,8 @@ __all__ = [
     "pressure_matrices",
     "cache_folder",
     "lift_slope",
+    "SpanLoad",
+    "span_load",
     "DLM_REDUCED_FREQUENCIES",
     "WingForces",
     "wing_forces",
@@ -313,11 +319,65 @@ def _copy(aerogrid: dict) -> dict:
 
 def lift_slope(grid: PanelGrid, *, mach: float = 0.0) -> float:
     """Steady lift-curve slope C_Lα (per rad) of the grid's wing: the lift of a unit wash on every
-    panel over the dynamic pressure and the area the grid covers."""
+    panel over the dynamic pressure and the area the grid covers (`span_load`)."""
+    return span_load(grid, mach=mach).lift_slope
+
+
+@dataclass(frozen=True, eq=False)
+class SpanLoad(Result):
+    """The steady lift along the span of a unit angle of attack (`span_load`).
+
+    Attributes
+    ----------
+    y : ndarray
+        Mid-span of each spanwise strip of panels on the right half, m.
+    section_lift_slope : ndarray
+        The section's c_l per radian there: its lift over q, its chord and its width.
+    lift_slope : float
+        The wing's C_Lα per radian.
+    strip_slope : float
+        What strip theory puts at every station, per radian (no tip loss).
+    span : float
+        Half span l, m.
+    """
+
+    y: np.ndarray
+    section_lift_slope: np.ndarray
+    lift_slope: float
+    strip_slope: float
+    span: float
+
+    def to_frame(self) -> pd.DataFrame:
+        """``y`` (m) and ``section_lift_slope`` (1/rad)."""
+        return pd.DataFrame({"y": self.y, "section_lift_slope": self.section_lift_slope})
+
+    def to_dict(self) -> dict:
+        """``lift_slope``, ``strip_slope``, ``y`` and ``section_lift_slope``."""
+        return {
+            "lift_slope": self.lift_slope,
+            "strip_slope": self.strip_slope,
+            "y": self.y.tolist(),
+            "section_lift_slope": self.section_lift_slope.tolist(),
+        }
+
+    def plot(self, ax=None, *, label: str | None = None, title: str | None = None) -> ControlPlot:
+        """The section lift slope against y/l with strip theory's (`aeroflex.plotting.aero.span_load_plot`)."""
+        return span_load_plot(self, ax, label=label, title=title)
+
+
+def span_load(grid: PanelGrid, *, mach: float = 0.0, strip_slope: float = 2 * math.pi) -> SpanLoad:
+    """The vortex lattice's lift along the span of the grid's wing at a unit angle of attack, against
+    strip theory's `strip_slope` (1/rad): where the air flows round the tip, the lift falls."""
     q = pressure_matrix(grid, mach=mach)
-    pressures = q @ np.ones(grid.size)
-    area = grid.aerogrid["A"]
-    return float(pressures @ area / area.sum())
+    g = grid.aerogrid
+    lift = (q @ np.ones(grid.size)) * g["A"]
+    right = g["offset_k"][:, 1] > 0
+    y = g["offset_k"][right, 1]
+    stations, index = np.unique(np.round(y, 12), return_inverse=True)
+    section = np.bincount(index, lift[right]) / np.bincount(index, g["A"][right])
+    return SpanLoad(
+        stations, section, float(lift.sum() / g["A"].sum()), float(strip_slope), grid.planform.span
+    )
 
 
 def _surface(

@@ -107,7 +107,9 @@ def interval(name: str, count: bool) -> Callable[[str], tuple]:
 def add_model_options(parser: argparse.ArgumentParser) -> None:
     """The options every subcommand shares: parameter source, overrides and basis order."""
     source = parser.add_mutually_exclusive_group()
-    source.add_argument("--preset", default="paper", help="parameter preset: paper or goland (default paper)")
+    source.add_argument(
+        "--preset", default="paper", help="parameter preset: paper, goland or hale (default paper)"
+    )
     source.add_argument("--params", metavar="FILE.toml", help="parameter file (TOML)")
     parser.add_argument(
         "--set",

@@ -29,6 +29,7 @@ STUDY_NAMES = (
     "certificate",
     "gain_design",
     "unsteady",
+    "doublet_lattice",
     "gusts",
     "synthesis",
 )

@@ -9,7 +9,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["lag_error_plot", "rational_fit_plot"]
+__all__ = ["lag_error_plot", "rational_fit_plot", "span_load_plot"]
 
 
 def lag_error_plot(data, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
@@ -66,6 +66,32 @@ def rational_fit_plot(
             *ax.plot(forces[:, i, j].real, forces[:, i, j].imag, "o", ms=3, color=line.get_color()),
         ]
     ax.set(xlabel="Re Q", ylabel="Im Q", title=title or f"Rational fit, {data.poles.size} lags")
+    ax.grid(True, alpha=0.3)
+    legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)
+
+
+def span_load_plot(
+    data, ax: plt.Axes | None = None, *, label: str | None = None, title: str | None = None
+) -> ControlPlot:
+    """The section lift slope along the span against strip theory's constant one.
+
+    Parameters
+    ----------
+    data : SpanLoad
+        Or anything with ``y`` (m), ``section_lift_slope`` (1/rad), ``strip_slope`` and ``span``.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    lines = ax.plot(data.y / data.span, data.section_lift_slope, "o-", ms=3, label=label or "doublet lattice")
+    lines += [ax.axhline(data.strip_slope, color="k", ls="--", lw=1, label="strip theory")]
+    ax.set(
+        xlabel="y / l",
+        ylabel="section lift slope c_lα (1/rad)",
+        xlim=(0, 1),
+        ylim=(0, 1.1 * max(data.strip_slope, float(np.max(data.section_lift_slope)))),
+        title=title or "Steady lift along the span at a unit angle of attack",
+    )
     ax.grid(True, alpha=0.3)
     legend = ax.legend(fontsize=8)
     return control_plot([lines], [ax], legend)

@@ -1,0 +1,144 @@
+"""Three-dimensional unsteady aerodynamics: the doublet-lattice method against strip theory on the Goland
+and HALE wings, flutter by p-k and by the state space of the rational fit, and the fit itself."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import matplotlib.pyplot as plt
+import pandas as pd
+
+from aeroflex import Model, preset
+from aeroflex.aero.dlm import Planform, panel_grid, span_load
+from aeroflex.analysis.flutter import flutter_analysis
+from aeroflex.analysis.pk import dlm_aerodynamics, pk_flutter
+from aeroflex.reporting.page import Page
+
+TITLE = "Doublet-lattice aerodynamics: Goland and HALE"
+
+WINGS = {
+    "goland": dict(speed_range=(0.0, 300.0), panels=(8, 16)),
+    "hale": dict(speed_range=(0.0, 60.0), panels=(4, 32)),
+}
+"""Each wing's flutter search range (m/s) and lattice (chordwise × spanwise per half): the HALE wing's
+panels are as wide as its chord is long, 16 m over 32."""
+
+DENSITY = {"goland": [(4, 8), (6, 12), (8, 16)], "hale": [(4, 16), (4, 32)]}
+"""The lattices of the panel-density study."""
+
+
+def run(page: Page) -> None:
+    cfg = page.config
+    page.text(
+        "Strip theory treats each section as part of an infinite wing; the doublet-lattice method (panelaero, "
+        "as NASTRAN's SOL 145 uses it) lets the air flow round the tip. The Goland wing (aspect ratio 3.3 per "
+        "side) and the HALE wing of Patil, Hodges & Cesnik (32 per side) at their presets' air density; the "
+        "state space runs on Roger's rational fit of the lattice's forces (4 lags, docs/aerodynamics.md). "
+        "This page uses the presets whatever the report's parameters."
+    )
+    models = {}
+    rows = []
+    for name, setup in WINGS.items():
+        chordwise, spanwise = setup["panels"]
+        params = preset(name)
+        strip = Model.build(params, cfg.order)
+        lattice = Model.build(
+            params.replace(aerodynamics="dlm", panels_chordwise=chordwise, panels_spanwise=spanwise),
+            cfg.order,
+        )
+        models[name] = (strip, lattice)
+        rows += _flutter_rows(name, strip, lattice, setup["speed_range"])
+    page.config = dataclasses.replace(cfg, parameters=models["goland"][1].parameters)
+    page.table(
+        pd.DataFrame(rows), "flutter", "Flutter by strip theory and by the doublet lattice", floatfmt=".5g"
+    )
+    _vgf(page, models["goland"], WINGS["goland"]["speed_range"])
+    _density(page, models, cfg.quick)
+    _span_loads(page)
+    _fit(page, models["goland"][1])
+
+
+def _flutter_rows(name: str, strip: Model, lattice: Model, speed_range) -> list[dict]:
+    results = {
+        "strip theory, p-k": flutter_analysis(strip, speed_range, method="pk"),
+        "doublet lattice, p-k": flutter_analysis(lattice, speed_range, method="pk"),
+        "doublet lattice, state space (rational fit)": flutter_analysis(lattice, speed_range),
+    }
+    base = results["strip theory, p-k"].speed
+    return [
+        {
+            "wing": name,
+            "method": method,
+            "flutter speed (m/s)": r.speed,
+            "frequency (rad/s)": r.frequency,
+            "against strip p-k": r.speed / base - 1,
+        }
+        for method, r in results.items()
+    ]
+
+
+def _vgf(page: Page, models: tuple[Model, Model], speed_range) -> None:
+    figure, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    for column, (model, label) in enumerate(zip(models, ("strip theory", "doublet lattice"))):
+        pk_flutter(model, (5.0, speed_range[1])).plot(axes[:, column], title=f"Goland, {label}")
+    page.figure(
+        figure, "vgf", "V-g-f of the Goland wing: strip theory (left) and the doublet lattice (right)"
+    )
+
+
+def _density(page: Page, models: dict, quick: bool) -> None:
+    rows = []
+    for name, lattices in DENSITY.items():
+        strip, lattice = models[name]
+        speed_range = WINGS[name]["speed_range"]
+        for chordwise, spanwise in lattices[-2:] if quick else lattices:
+            aero = dlm_aerodynamics(lattice, chordwise=chordwise, spanwise=spanwise)
+            rows.append(
+                {
+                    "wing": name,
+                    "panels per half": f"{chordwise} x {spanwise}",
+                    "flutter speed (m/s)": pk_flutter(aero, speed_range).speed,
+                }
+            )
+    page.text(
+        "The Goland wing's flutter speed rises with the panels towards the three-dimensional answers and the "
+        "state space of the fit follows p-k to 0.1 %. The HALE wing's lattice is far from converged on 32 "
+        "spanwise panels: refined (4 x 64: 30.41 m/s, 8 x 64: 31.48 m/s, docs/aerodynamics.md) it rises "
+        "towards strip theory's 32.5 m/s, as a wing of aspect ratio 32 should."
+    )
+    page.table(
+        pd.DataFrame(rows),
+        "density",
+        "p-k flutter speed against panel density (docs/aerodynamics.md: the finer lattices)",
+        floatfmt=".5g",
+    )
+
+
+def _span_loads(page: Page) -> None:
+    figure, ax = plt.subplots(figsize=(7, 4))
+    for name, setup in WINGS.items():
+        params = preset(name)
+        planform = Planform(params.wing.l, params.aero.chord, params.aero.chord)
+        load = span_load(panel_grid(planform, *setup["panels"]), strip_slope=params.aero.lift_slope)
+        load.plot(ax, label=f"{name}: C_Lα = {load.lift_slope:.3f}/rad")
+    page.figure(
+        figure, "span", "Steady section lift slope along the span: the tip loss against strip theory's 2π"
+    )
+
+
+def _fit(page: Page, lattice: Model) -> None:
+    fit = lattice.modal_rational
+    page.figure(
+        fit.plot().figure,
+        "fit",
+        "The Goland wing's modal forces Q(k) of the doublet lattice (points) and Roger's fit (lines)",
+    )
+    table = fit.to_pandas()
+    low = set(lattice.mode_labels[:4])
+    table = table[table["row"].isin(low) & table["column"].isin(low)]
+    page.table(
+        table.rename(columns={"relative": "error / largest force of its row"}),
+        "fit",
+        "Error of the fit per term over the four lowest modes (weighted 1/max(k, 0.3)²)",
+        floatfmt=".3g",
+    )
