@@ -259,6 +259,7 @@ def test_without_panelaero_the_dlm_asks_for_it_in_one_line(monkeypatch):
     for name in ("panelaero", "panelaero.VLM", "panelaero.DLM"):
         monkeypatch.setitem(sys.modules, name, None)  # an import of it fails
     with pytest.raises(
-        ParameterError, match=r"aerodynamics = 'dlm': needs panelaero \(pip install 'aeroflex\[dlm\]'\)"
+        ParameterError,
+        match=r"aerodynamics = 'dlm': needs panelaero, a dependency of aeroflex \(pip install panelaero\)",
     ):
         pressure_matrices(panel_grid(rectangular(4.0), 2, 2), [0.0, 0.3], cache=True)

@@ -64,7 +64,9 @@ def _panelaero():
     try:
         from panelaero import DLM, VLM
     except ImportError:
-        raise ParameterError("aerodynamics = 'dlm': needs panelaero (pip install 'aeroflex[dlm]')") from None
+        raise ParameterError(
+            "aerodynamics = 'dlm': needs panelaero, a dependency of aeroflex (pip install panelaero)"
+        ) from None
     return VLM, DLM
 
 
