@@ -33,7 +33,6 @@ from ..core.results import Result
 from ..parameters import Parameters
 from ..plotting.aero import span_load_plot
 from .strip import strip_matrices
-from .theodorsen import sears, theodorsen
 
 __all__ = [
     "MAX_PANELS",
@@ -502,10 +501,9 @@ def resolved_frequency(grid: PanelGrid, semichord: float) -> float:
     return 2 * math.pi * semichord / (BOXES_PER_WAVELENGTH * float(grid.aerogrid["l"].max()))
 
 
-def _strip_table(parameters: Parameters, assembly, ks: np.ndarray) -> tuple[np.ndarray, ...]:
+def _strip_table(parameters: Parameters, assembly, ks: np.ndarray) -> list[np.ndarray]:
     """Theodorsen's strip loads per unit dynamic pressure in the form of `WingForces` (motion, gust,
-    root motion, root gust) at reduced frequencies `ks`: ``Q = (2/ρ)[(k/b)² M_a − i(k/b) D_nc +
-    C(k) R (i(k/b) S_v + S_d)]`` and ``Q_g = (2/ρ) S(k) e^{−ik} g``."""
+    root motion, root gust) at reduced frequencies `ks` (`StripMatrices.harmonic`)."""
     aero = parameters.aero
     tables = []
     for test in (assembly.galerkin, assembly.root):
@@ -516,16 +514,8 @@ def _strip_table(parameters: Parameters, assembly, ks: np.ndarray) -> tuple[np.n
             elastic_axis=aero.elastic_axis,
             lift_slope=aero.lift_slope,
         )
-        w = (ks / strip.semichord)[:, None, None]
-        c = theodorsen(ks)[:, None, None]
-        motion = (
-            w**2 * strip.mass
-            - 1j * w * strip.damping
-            + c * strip.circulation @ (1j * w * strip.rate + strip.displacement)
-        )
-        gust = (sears(ks) * np.exp(-1j * ks))[:, None] * strip.gust[None, :]
-        tables += [2 / aero.air_density * motion, 2 / aero.air_density * gust]
-    return tables[0], tables[1], tables[2], tables[3]
+        tables += strip.harmonic(ks, aero.air_density)
+    return tables
 
 
 def doublet_lattice(

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..structure.assembly import Projection
+from .theodorsen import sears, theodorsen
 
 __all__ = ["StripMatrices", "strip_matrices"]
 
@@ -59,6 +60,22 @@ class StripMatrices:
     displacement: np.ndarray
     gust: np.ndarray
     semichord: float
+
+    def harmonic(self, reduced_frequencies, air_density: float) -> tuple[np.ndarray, np.ndarray]:
+        """The loads of harmonic motion and of a harmonic gust per unit dynamic pressure at reduced
+        frequencies k = ωb/U, with the exact C(k) and Sears' function referred to the leading edge:
+        ``Q = (2/ρ)[(k/b)² M_a − i(k/b) D_nc + C(k) R (i(k/b) S_v + S_d)]`` (force ``½ρU² Q q``) and
+        ``Q_g = (2/ρ) S(k) e^{−ik} g`` (force ``½ρU² Q_g w_g / U``); shapes (K, rows, 2N) and (K, rows)."""
+        ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
+        w = (ks / self.semichord)[:, None, None]
+        c = theodorsen(ks)[:, None, None]
+        motion = (
+            w**2 * self.mass
+            - 1j * w * self.damping
+            + c * self.circulation @ (1j * w * self.rate + self.displacement)
+        )
+        gust = (sears(ks) * np.exp(-1j * ks))[:, None] * self.gust[None, :]
+        return 2 / air_density * motion, 2 / air_density * gust
 
 
 def strip_matrices(

@@ -23,7 +23,7 @@ import control
 import numpy as np
 
 from ..aero.rational import interpolate
-from ..aero.theodorsen import KUSSNER, sears, theodorsen
+from ..aero.theodorsen import KUSSNER
 from ..model import INPUTS, OUTPUTS, Model, tested_matrices
 from ..parameters import Controller, ParameterError
 
@@ -278,47 +278,27 @@ def gust_loop(
     )
 
 
-def _strip_operators(model: Model, airspeed: float, omega: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Theodorsen's forces on the motion and Sears' on the gust, per frequency (`_operators`)."""
-    strip, root = model.strip, model.strip_on(model.assembly.root)
-    k = omega * strip.semichord / airspeed
-    c, gust = theodorsen(k)[:, None, None], (sears(k) * np.exp(-1j * k))[:, None]
-    s = 1j * omega[:, None, None]
-    downwash = s * strip.rate + airspeed * strip.displacement  # w_q = (iω S_v + U S_d) q
-    forces = -s * airspeed * strip.damping + airspeed * c * strip.circulation @ downwash
-    root_forces = -s * airspeed * root.damping + airspeed * c * root.circulation @ downwash
-    return (
-        forces - s**2 * strip.mass,
-        airspeed * gust * strip.gust[None, :],
-        root_forces - s**2 * root.mass,
-        airspeed * gust * root.gust[None, :],
-    )
-
-
-def _lattice_operators(model: Model, airspeed: float, omega: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The doublet lattice's tabulated forces, interpolated in k = ωb/U (`_operators`)."""
-    table, half = model.wing_forces, 0.5 * model.parameters.aero.air_density
-    k = omega * table.semichord / airspeed
-    ks = table.reduced_frequencies
-
-    def at(values: np.ndarray, scale: float) -> np.ndarray:
-        return scale * interpolate(ks, values, k)
-
-    return (
-        at(table.motion, half * airspeed**2),
-        at(table.gust, half * airspeed),
-        at(table.root_motion, half * airspeed**2),
-        at(table.root_gust, half * airspeed),
-    )
-
-
 def _operators(model: Model, airspeed: float, omega: np.ndarray) -> tuple[np.ndarray, ...]:
     """The exact aerodynamic forces at frequencies ω (rad/s) on the Galerkin coefficients q and on the
     root loads: motion forces (F, 2N, 2N), gust forces per m/s (F, 2N), and the same for the root
-    loads (F, 3, 2N) and (F, 3), the apparent mass included."""
+    loads (F, 3, 2N) and (F, 3), the apparent mass included. Theodorsen's and Sears' functions
+    (`aeroflex.aero.strip.StripMatrices.harmonic`), or the doublet lattice's table interpolated in k."""
+    aero = model.parameters.aero
+    k = omega * model.semichord / airspeed
     if model.wing_forces is not None:
-        return _lattice_operators(model, airspeed, omega)
-    return _strip_operators(model, airspeed, omega)
+        table = model.wing_forces
+        parts = [table.motion, table.gust, table.root_motion, table.root_gust]
+        motion, gust, root_motion, root_gust = (interpolate(table.reduced_frequencies, t, k) for t in parts)
+    else:
+        motion, gust = model.strip.harmonic(k, aero.air_density)
+        root_motion, root_gust = model.strip_on(model.assembly.root).harmonic(k, aero.air_density)
+    half = 0.5 * aero.air_density
+    return (
+        half * airspeed**2 * motion,
+        half * airspeed * gust,
+        half * airspeed**2 * root_motion,
+        half * airspeed * root_gust,
+    )
 
 
 def exact_aerodynamics(model: Model) -> str:
