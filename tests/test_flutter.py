@@ -146,3 +146,14 @@ def test_a_mode_shape_without_coupling_is_pure_bending(paper):
     amplitude = mode.to_pandas().bending_amplitude.to_numpy()
     assert amplitude[0] < 1e-12 and np.all(np.diff(amplitude) > 0)
     assert mode.eigenvalue in np.linalg.eigvals(model.state_matrix(0.0, closed_loop=False))
+
+
+def test_the_boundary_json_names_the_aerodynamics_flat_and_only_when_known():
+    """`flutter_boundary` merges the model's aerodynamics into the JSON as plain keys; a boundary of a
+    bare family (no model to describe) adds none, not an empty object."""
+    from aeroflex import Model, preset
+    from aeroflex.analysis.flutter import family_boundary, flutter_boundary
+
+    model = Model.build(preset("paper"), 3)
+    assert flutter_boundary(model, (0.0, 4000.0)).to_dict()["aerodynamics"] == "quasi-steady"
+    assert "aerodynamics" not in family_boundary(model.airspeed_family(), (0.0, 4000.0)).to_dict()

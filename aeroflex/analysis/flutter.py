@@ -119,8 +119,9 @@ class Boundary(Result):
     def to_dict(self) -> dict:
         """The fields as plain data for JSON, ``method``, and the `aerodynamics` keys."""
         out = asdict(self)
+        aerodynamics = out.pop("aerodynamics")
         out["speed_range"] = list(self.speed_range)
-        return out | {"method": self.method} | out.pop("aerodynamics")
+        return out | {"method": self.method} | aerodynamics
 
     def plot(self, ax=None) -> ControlPlot:
         """The unstable windows over airspeed (`aeroflex.plotting.flutter.boundary_plot`)."""
