@@ -27,7 +27,15 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..plotting.aero import rational_fit_plot
 
-__all__ = ["POLE_RANGE", "K_FLOOR", "DEFAULT_LAGS", "RationalForces", "roger_fit", "interpolate"]
+__all__ = [
+    "POLE_RANGE",
+    "K_FLOOR",
+    "DEFAULT_LAGS",
+    "RationalForces",
+    "roger_fit",
+    "interpolate",
+    "real_least_squares",
+]
 
 POLE_RANGE = (0.05, 3.0)
 """Lowest and highest lag root β (in k = ωb/U): the reduced frequencies where wings flutter."""
@@ -51,6 +59,14 @@ TAIL = 3
 """Highest tabulated frequencies that fix the fit's p̄ and p̄² terms."""
 
 
+def real_least_squares(design: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The real x that minimises ``|design @ x − target|`` for complex `design` (K, T) and `target` (K,)
+    or (K, M): the real and imaginary parts stacked, one solve for every column."""
+    stacked = np.concatenate([design.real, design.imag])
+    solution, *_ = np.linalg.lstsq(stacked, np.concatenate([target.real, target.imag]), rcond=None)
+    return solution
+
+
 def _lag_terms(sbar: np.ndarray, poles: np.ndarray) -> np.ndarray:
     """``p̄ / (p̄ + βⱼ)``, one column per lag root."""
     return np.stack([sbar / (sbar + beta) for beta in poles], axis=-1)
@@ -62,8 +78,7 @@ def _asymptote(ks: np.ndarray, forces: np.ndarray) -> tuple[np.ndarray, np.ndarr
     k = ks[-TAIL:]
     design = np.stack([np.ones_like(k), 1j * k, -(k**2)], axis=-1) / k[:, None] ** 2
     target = forces[-TAIL:].reshape(TAIL, -1) / k[:, None] ** 2
-    stacked = np.vstack([design.real, design.imag])
-    solution, *_ = np.linalg.lstsq(stacked, np.vstack([target.real, target.imag]), rcond=None)
+    solution = real_least_squares(design, target)
     return solution[1].reshape(forces.shape[1:]), solution[2].reshape(forces.shape[1:])
 
 
@@ -103,11 +118,6 @@ class RationalForces(Result):
         for beta, matrix in zip(self.poles, self.lags):
             value = value + (sbar / (sbar + beta))[extra] * matrix
         return value
-
-    def at_laplace(self, sbar: complex) -> np.ndarray:
-        """The approximation at a complex p̄ = s b / U."""
-        value = self.constant + sbar * self.rate + sbar**2 * self.acceleration
-        return value + sum(sbar / (sbar + beta) * matrix for beta, matrix in zip(self.poles, self.lags))
 
     @property
     def count(self) -> int:
@@ -218,15 +228,13 @@ def roger_fit(
     constant = forces[0].real
     zero = np.zeros(shape)
     rate, acceleration = _asymptote(ks, forces) if polynomial else (zero, zero)
-    rest = forces - constant - 1j * ks.reshape(-1, *[1] * len(shape)) * rate
-    rest = rest + ks.reshape(-1, *[1] * len(shape)) ** 2 * acceleration
-    design = _lag_terms(1j * ks[1:], poles)
-    weight = 1.0 / np.maximum(ks[1:], K_FLOOR) ** 2
-    design = weight[:, None] * design
-    target = weight[:, None] * rest[1:].reshape(ks.size - 1, -1)
-    stacked = np.vstack([design.real, design.imag])
-    solution, *_ = np.linalg.lstsq(stacked, np.vstack([target.real, target.imag]), rcond=None)
-    lag_matrices = solution.reshape((-1, *shape))
+    k = ks.reshape(-1, *[1] * len(shape))
+    rest = forces - constant - 1j * k * rate + k**2 * acceleration
+    weight = (1.0 / np.maximum(ks[1:], K_FLOOR) ** 2)[:, None]
+    design = weight * _lag_terms(1j * ks[1:], poles)
+    lag_matrices = real_least_squares(design, weight * rest[1:].reshape(ks.size - 1, -1)).reshape(
+        (-1, *shape)
+    )
     return RationalForces(
         poles,
         constant,

@@ -20,6 +20,7 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..parameters import MAX_LAGS
 from ..plotting.aero import lag_error_plot
+from .rational import real_least_squares
 
 __all__ = [
     "theodorsen",
@@ -108,8 +109,7 @@ def _fit_gains(poles: np.ndarray, k: np.ndarray, target: np.ndarray) -> tuple[np
     """The Aᵢ of the least-squares fit for fixed poles, with C∞ = 1 − Σ Aᵢ/βᵢ; and the residual."""
     design = 1.0 / (1j * k[:, None] + poles) - 1.0 / poles
     rhs = target - 1.0
-    stacked = np.vstack([design.real, design.imag])
-    gains, *_ = np.linalg.lstsq(stacked, np.concatenate([rhs.real, rhs.imag]), rcond=None)
+    gains = real_least_squares(design, rhs)
     residual = design @ gains - rhs
     return gains, np.concatenate([residual.real, residual.imag])
 
