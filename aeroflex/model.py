@@ -335,7 +335,10 @@ class Model:
         """The same reduced model with other gains and ε: nothing is re-assembled or re-factorized
         (the controller enters only through `state_matrix`)."""
         params = dataclasses.replace(self.parameters, controller=controller)
-        return Model(params, self.assembly, self.frequencies, self.modes, self._raw)
+        model = Model(params, self.assembly, self.frequencies, self.modes, self._raw)
+        if "_lattice" in self.__dict__:
+            model.__dict__["_lattice"] = self.__dict__["_lattice"]
+        return model
 
     # --- affine parts, in energy coordinates -------------------------------------------------------
 
@@ -367,13 +370,20 @@ class Model:
         """The modal Kelvin–Voigt damping ``Φᵀ D Φ``, n×n: the structure's, whatever the aerodynamics."""
         return self._velocity_block("kelvin_voigt")
 
-    @cached_property
-    def wing_forces(self) -> WingForces | None:
+    def lattice(self, *, progress: bool = False) -> WingForces | None:
         """The doublet-lattice forces of an ``aerodynamics = "dlm"`` set (None otherwise), tabulated at
-        `aeroflex.aero.dlm.DLM_REDUCED_FREQUENCIES` (cached on disk)."""
+        `aeroflex.aero.dlm.DLM_REDUCED_FREQUENCIES`: built (or read from the disk cache) once per model,
+        with a progress bar if asked, and shared by the state space, p-k and `with_controller`."""
         if not self.parameters.aero.doublet_lattice:
             return None
-        return doublet_lattice(self.parameters, self.assembly)
+        if "_lattice" not in self.__dict__:  # kept as cached_property keeps its values
+            self.__dict__["_lattice"] = doublet_lattice(self.parameters, self.assembly, progress=progress)
+        return self.__dict__["_lattice"]
+
+    @property
+    def wing_forces(self) -> WingForces | None:
+        """`lattice`, without a progress bar."""
+        return self.lattice()
 
     def _roger(self, table: np.ndarray, polynomial: bool = True) -> RationalForces:
         lags = self.parameters.aero.lags or DEFAULT_LAGS

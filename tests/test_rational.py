@@ -224,3 +224,18 @@ def test_the_hale_preset_flutters_where_patil_hodges_and_cesnik_found():
     assert result.speed == pytest.approx(32.21, rel=1.5e-2)
     assert result.frequency == pytest.approx(22.61, rel=1.5e-2)
     assert result.divergence == pytest.approx(37.29, rel=1e-2)
+
+
+def test_one_model_builds_its_lattice_once(coarse, monkeypatch):
+    """The state space, p-k, the k method and a model with other gains share one table of forces."""
+    import aeroflex.model as model_module
+    from aeroflex.analysis.flutter import flutter_analysis
+
+    model = Model.build(coarse.parameters, 6)
+    builds = []
+    build = model_module.doublet_lattice
+    monkeypatch.setattr(model_module, "doublet_lattice", lambda *a, **k: builds.append(1) or build(*a, **k))
+    for method in ("state-space", "pk", "k"):
+        flutter_analysis(model, (0.0, 300.0), method=method)
+    model.with_controller(model.parameters.controller).state_matrix(100.0)
+    assert len(builds) == 1

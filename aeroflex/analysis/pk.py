@@ -32,7 +32,7 @@ import pandas as pd
 from control import ControlPlot
 from scipy.optimize import brentq
 
-from ..aero.dlm import DLM_REDUCED_FREQUENCIES, doublet_lattice
+from ..aero.dlm import DLM_REDUCED_FREQUENCIES, WingForces, doublet_lattice
 from ..aero.rational import interpolate
 from ..aero.theodorsen import theodorsen
 from ..core.errors import NumericalError, ParameterError
@@ -241,6 +241,13 @@ def dlm_aerodynamics(
         executor=executor,
         progress=progress,
     )
+    return _lattice_aerodynamics(model, forces, modes)
+
+
+def _lattice_aerodynamics(
+    model: Model, forces: WingForces, modes: int | None = None
+) -> TabulatedAerodynamics:
+    """`tabulated_aerodynamics` of doublet-lattice `forces`, described by their settings."""
     return tabulated_aerodynamics(
         model, forces.reduced_frequencies, forces.motion, modes=modes, description=forces.description
     )
@@ -401,15 +408,8 @@ def _modal(model: Model | FrequencyDomainModel, progress: bool = False) -> Frequ
     parameters name (``aerodynamics = "dlm"``, with their Mach number and panels)."""
     if isinstance(model, FrequencyDomainModel):
         return model
-    aero = model.parameters.aero
-    if aero.doublet_lattice:
-        return dlm_aerodynamics(
-            model,
-            mach=aero.mach,
-            chordwise=aero.panels_chordwise,
-            spanwise=aero.panels_spanwise,
-            progress=progress,
-        )
+    if model.parameters.aero.doublet_lattice:
+        return _lattice_aerodynamics(model, model.lattice(progress=progress))
     return modal_aerodynamics(model)
 
 
