@@ -458,15 +458,16 @@ def wing_forces(
     planform, g = grid.planform, grid.aerogrid
     right = g["offset_l"][:, 1] > 0
 
-    def sample(points):
-        y = np.abs(points[:, 1])
-        return basis.bending(y), basis.twist(y), np.stack([np.ones_like(y), y], axis=1), np.ones((y.size, 1))
+    y_j, y_l = np.abs(g["offset_j"][:, 1]), np.abs(g["offset_l"][right, 1])
+    z_j, slope_j = _surface(basis.bending(y_j), basis.twist(y_j), planform, elastic_axis, g["offset_j"])
 
-    f_j, h_j, _, _ = sample(g["offset_j"])
-    f_l, h_l, v_l, u_l = sample(g["offset_l"])
-    z_j, slope_j = _surface(f_j, h_j, planform, elastic_axis, g["offset_j"])
-    work = (_surface(f_l, h_l, planform, elastic_axis, g["offset_l"])[0][right] * g["A"][right, None]).T
-    root_work = (_surface(v_l, u_l, planform, elastic_axis, g["offset_l"])[0][right] * g["A"][right, None]).T
+    def work(bending: np.ndarray, twist: np.ndarray) -> np.ndarray:
+        """Virtual work of unit panel forces at the right half's doublet points, per span function."""
+        z = _surface(bending, twist, planform, elastic_axis, g["offset_l"][right])[0]
+        return (z * g["A"][right, None]).T
+
+    beam = work(basis.bending(y_l), basis.twist(y_l))
+    root = work(np.stack([np.ones_like(y_l), y_l], axis=1), np.ones((y_l.size, 1)))  # v = 1, v = y; u = 1
     ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
     pressures = pressure_matrices(
         grid, ks, mach=mach, semichord=semichord, cache=cache, executor=executor, progress=progress
@@ -476,10 +477,10 @@ def wing_forces(
     gust = np.array([q[right] @ np.exp(-1j * (k / semichord) * x_j) for k, q in zip(ks, pressures)])
     return WingForces(
         ks,
-        work @ motion,
-        gust @ work.T,
-        root_work @ motion,
-        gust @ root_work.T,
+        beam @ motion,
+        gust @ beam.T,
+        root @ motion,
+        gust @ root.T,
         semichord,
         {
             "aerodynamics": "dlm",
