@@ -250,6 +250,16 @@ def _shown(value: Any) -> str:
     return f"{text[:12]}... ({len(text)} digits)" if isinstance(value, int) and len(text) > 20 else text
 
 
+def check_mach(mach: float) -> float:
+    """The Mach number of the doublet-lattice method as a float, or one line: it is subsonic."""
+    value = float(mach)
+    if not (math.isfinite(value) and 0 <= value < 1):
+        raise ParameterError(
+            f"parameter mach = {mach!r}: the doublet-lattice method is subsonic, 0 <= mach < 1"
+        )
+    return value
+
+
 def _check(name: str, value: Any) -> Any:
     if name == "aerodynamics":
         if value not in LAWS:
@@ -270,10 +280,8 @@ def _check(name: str, value: Any) -> Any:
         and isinstance(value, (int, float))
         and not isinstance(value, bool)
         and math.isfinite(value)
-    ) and not 0 <= value < 1:
-        raise ParameterError(
-            f"parameter mach = {value!r}: the doublet-lattice method is subsonic, 0 <= mach < 1"
-        )
+    ):
+        check_mach(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"parameter {name} = {value!r}: must be a real number")
     try:

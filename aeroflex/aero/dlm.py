@@ -30,7 +30,7 @@ from ..core.io import write_bytes
 from ..core.limits import check_integer, check_memory
 from ..core.parallel import ExecutorSpec, map_points
 from ..core.results import Result
-from ..parameters import Parameters
+from ..parameters import Parameters, check_mach
 from ..plotting.aero import span_load_plot
 from .strip import strip_matrices
 
@@ -207,20 +207,13 @@ def panel_frequency(k: float, semichord: float) -> float:
     return k / semichord
 
 
-def _check_mach(mach: float) -> float:
-    mach = float(mach)
-    if not (math.isfinite(mach) and 0 <= mach < 1):
-        raise ParameterError(f"mach = {mach!r}: the doublet-lattice method is subsonic, 0 <= mach < 1")
-    return mach
-
-
 def pressure_matrix(
     grid: PanelGrid, *, mach: float = 0.0, k: float = 0.0, semichord: float | None = None
 ) -> np.ndarray:
     """Q_jj: the pressure jumps Δc_p of the panels per unit normal wash at the downwash points, at the
     reduced frequency k = ωb/U (b the `semichord`, default half the root chord). At k = 0 it is the
     vortex lattice; otherwise the steady lattice plus panelaero's oscillatory doublet-lattice part."""
-    mach = _check_mach(mach)
+    mach = check_mach(mach)
     if not (math.isfinite(k) and k >= 0):
         raise ParameterError(f"k = {k!r}: the reduced frequency must be a finite number >= 0")
     vlm, dlm = _panelaero()
@@ -300,7 +293,7 @@ def pressure_matrices(
     """`pressure_matrix` at each reduced frequency, shape (K, n, n): built once and kept on disk
     (`cache_folder`, keyed by the planform, the panels, the Mach number, k and panelaero's version), on
     `executor` if given (one frequency per task), with a progress bar."""
-    mach = _check_mach(mach)
+    mach = check_mach(mach)
     _panelaero()  # one line now if it is missing, not a traceback from the cache
     ks = [float(k) for k in np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))]
     check_memory(
@@ -454,7 +447,7 @@ def wing_forces(
     (right) beam; the left half is its mirror image in the flow. The pressure matrices come from
     `pressure_matrices` (cached, on `executor`).
     """
-    _check_mach(mach)
+    check_mach(mach)
     planform, g = grid.planform, grid.aerogrid
     right = g["offset_l"][:, 1] > 0
 
