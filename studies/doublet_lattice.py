@@ -6,10 +6,12 @@ from __future__ import annotations
 import dataclasses
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 
 from aeroflex import Model, preset
-from aeroflex.aero.dlm import Planform, panel_grid, span_load
+from aeroflex.aero.dlm import Planform, panel_grid
+from aeroflex.aero.sections import section_loads, span_load
 from aeroflex.analysis.flutter import flutter_analysis
 from aeroflex.analysis.pk import dlm_aerodynamics, pk_flutter
 from aeroflex.reporting.page import Page
@@ -55,6 +57,7 @@ def run(page: Page) -> None:
     _vgf(page, models["goland"], WINGS["goland"]["speed_range"])
     _density(page, models, cfg.quick)
     _span_loads(page)
+    _section_loads(page)
     _fit(page, models["goland"][1])
 
 
@@ -123,6 +126,33 @@ def _span_loads(page: Page) -> None:
         load.plot(ax, label=f"{name}: C_Lα = {load.lift_slope:.3f}/rad")
     page.figure(
         figure, "span", "Steady section lift slope along the span: the tip loss against strip theory's 2π"
+    )
+
+
+SECTION_WING = dict(half_span=8.0, panels=(8, 32), elastic_axis=-0.2)
+"""The wing of the section-load figure: chord 1 m, aspect ratio 16, panels a quarter chord wide."""
+
+
+def _section_loads(page: Page) -> None:
+    ks = np.concatenate([[0.0], np.geomspace(0.05, 2.0, 9)])
+    wing = SECTION_WING
+    loads = section_loads(
+        panel_grid(Planform(wing["half_span"], 1.0, 1.0), *wing["panels"]),
+        ks,
+        elastic_axis=wing["elastic_axis"],
+    )
+    page.figure(
+        loads.plot().figure,
+        "section",
+        "Lift and moment of the centre section of a rectangular wing of aspect ratio 16 (8 x 32 panels per half, "
+        "a = -0.2) in rigid heave and pitch: the doublet lattice against Theodorsen's two-dimensional loads",
+    )
+    table = loads.to_pandas()
+    worst = table.groupby("term", sort=False)["error"].max()
+    page.text(
+        "Largest error of each load over k, relative to the largest Theodorsen load of its row: "
+        + ", ".join(f"{term} {error:.1%}" for term, error in worst.items())
+        + ". The lift converges fast; the moment slowly, first order in the chordwise panels (docs/aerodynamics.md)."
     )
 
 

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from aeroflex import ParameterError
-from aeroflex.aero.dlm import Planform, lift_slope, panel_grid, pressure_matrix
+from aeroflex.aero.dlm import Planform, panel_grid, pressure_matrix
+from aeroflex.aero.sections import lift_slope
 
 
 def helmbold(aspect_ratio: float, mach: float = 0.0) -> float:

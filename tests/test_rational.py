@@ -161,7 +161,8 @@ def test_the_three_dimensional_gust_loads_less_than_strip_theory(coarse):
     """The tip loss: the steady root bending moment of a uniform gust under the doublet lattice is below
     strip theory's (lift slope 2π, no tip loss) by more than the lift slopes' ratio, since the loss is
     outboard."""
-    from aeroflex.aero.dlm import Planform, lift_slope, panel_grid
+    from aeroflex.aero.dlm import Planform, panel_grid
+    from aeroflex.aero.sections import lift_slope
     from aeroflex.loads.plant import exact_gust_response
 
     strip = Model.build(coarse.parameters.replace(aerodynamics="theodorsen"), 6)
@@ -205,7 +206,8 @@ def test_sensitivities_run_on_the_fit_and_refuse_the_panels_geometry(coarse):
 def test_the_span_load_falls_at_the_tip_and_tends_to_two_dimensions():
     """The sections' lift slopes average to the wing's C_Lα (equal strips), fall towards the tip, and
     at midspan of a wing of aspect ratio 100 come within 3 % of the two-dimensional 2π."""
-    from aeroflex.aero.dlm import Planform, lift_slope, panel_grid, span_load
+    from aeroflex.aero.dlm import Planform, panel_grid
+    from aeroflex.aero.sections import lift_slope, span_load
 
     grid = panel_grid(Planform(6.096, 1.8288, 1.8288), 4, 8)
     load = span_load(grid)

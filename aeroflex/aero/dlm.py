@@ -22,16 +22,12 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
-from control import ControlPlot
 
 from ..core.errors import ParameterError
 from ..core.io import write_bytes
 from ..core.limits import check_integer, check_memory
 from ..core.parallel import ExecutorSpec, map_points
-from ..core.results import Result
 from ..parameters import Parameters, check_mach
-from ..plotting.aero import span_load_plot
 from .strip import strip_matrices
 
 __all__ = [
@@ -40,12 +36,10 @@ __all__ = [
     "PanelGrid",
     "panel_grid",
     "panel_frequency",
+    "surface_motion",
     "pressure_matrix",
     "pressure_matrices",
     "cache_folder",
-    "lift_slope",
-    "SpanLoad",
-    "span_load",
     "DLM_REDUCED_FREQUENCIES",
     "WingForces",
     "wing_forces",
@@ -311,70 +305,7 @@ def _copy(aerogrid: dict) -> dict:
     return {key: value.copy() if isinstance(value, np.ndarray) else value for key, value in aerogrid.items()}
 
 
-def lift_slope(grid: PanelGrid, *, mach: float = 0.0) -> float:
-    """Steady lift-curve slope C_Lα (per rad) of the grid's wing: the lift of a unit wash on every
-    panel over the dynamic pressure and the area the grid covers (`span_load`)."""
-    return span_load(grid, mach=mach).lift_slope
-
-
-@dataclass(frozen=True, eq=False)
-class SpanLoad(Result):
-    """The steady lift along the span of a unit angle of attack (`span_load`).
-
-    Attributes
-    ----------
-    y : ndarray
-        Mid-span of each spanwise strip of panels on the right half, m.
-    section_lift_slope : ndarray
-        The section's c_l per radian there: its lift over q, its chord and its width.
-    lift_slope : float
-        The wing's C_Lα per radian.
-    strip_slope : float
-        What strip theory puts at every station, per radian (no tip loss).
-    span : float
-        Half span l, m.
-    """
-
-    y: np.ndarray
-    section_lift_slope: np.ndarray
-    lift_slope: float
-    strip_slope: float
-    span: float
-
-    def to_frame(self) -> pd.DataFrame:
-        """``y`` (m) and ``section_lift_slope`` (1/rad)."""
-        return pd.DataFrame({"y": self.y, "section_lift_slope": self.section_lift_slope})
-
-    def to_dict(self) -> dict:
-        """``lift_slope``, ``strip_slope``, ``y`` and ``section_lift_slope``."""
-        return {
-            "lift_slope": self.lift_slope,
-            "strip_slope": self.strip_slope,
-            "y": self.y.tolist(),
-            "section_lift_slope": self.section_lift_slope.tolist(),
-        }
-
-    def plot(self, ax=None, *, label: str | None = None, title: str | None = None) -> ControlPlot:
-        """The section lift slope against y/l with strip theory's (`aeroflex.plotting.aero.span_load_plot`)."""
-        return span_load_plot(self, ax, label=label, title=title)
-
-
-def span_load(grid: PanelGrid, *, mach: float = 0.0, strip_slope: float = 2 * math.pi) -> SpanLoad:
-    """The vortex lattice's lift along the span of the grid's wing at a unit angle of attack, against
-    strip theory's `strip_slope` (1/rad): where the air flows round the tip, the lift falls."""
-    q = pressure_matrix(grid, mach=mach)
-    g = grid.aerogrid
-    lift = (q @ np.ones(grid.size)) * g["A"]
-    right = g["offset_k"][:, 1] > 0
-    y = g["offset_k"][right, 1]
-    stations, index = np.unique(np.round(y, 12), return_inverse=True)
-    section = np.bincount(index, lift[right]) / np.bincount(index, g["A"][right])
-    return SpanLoad(
-        stations, section, float(lift.sum() / g["A"].sum()), float(strip_slope), grid.planform.span
-    )
-
-
-def _surface(
+def surface_motion(
     bending: np.ndarray, twist: np.ndarray, planform: Planform, elastic_axis: float, points: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """The upward displacement z and the slope ∂z/∂x at `points` (x, y) per coefficient of the span
@@ -452,11 +383,11 @@ def wing_forces(
     right = g["offset_l"][:, 1] > 0
 
     y_j, y_l = np.abs(g["offset_j"][:, 1]), np.abs(g["offset_l"][right, 1])
-    z_j, slope_j = _surface(basis.bending(y_j), basis.twist(y_j), planform, elastic_axis, g["offset_j"])
+    z_j, slope_j = surface_motion(basis.bending(y_j), basis.twist(y_j), planform, elastic_axis, g["offset_j"])
 
     def work(bending: np.ndarray, twist: np.ndarray) -> np.ndarray:
         """Virtual work of unit panel forces at the right half's doublet points, per span function."""
-        z = _surface(bending, twist, planform, elastic_axis, g["offset_l"][right])[0]
+        z = surface_motion(bending, twist, planform, elastic_axis, g["offset_l"][right])[0]
         return (z * g["A"][right, None]).T
 
     beam = work(basis.bending(y_l), basis.twist(y_l))

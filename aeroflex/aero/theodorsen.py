@@ -24,6 +24,7 @@ from .rational import real_least_squares
 
 __all__ = [
     "theodorsen",
+    "section_coefficients",
     "LagErrors",
     "lag_errors",
     "RationalLag",
@@ -48,6 +49,25 @@ def theodorsen(k) -> np.ndarray:
     h1, h0 = scipy.special.hankel2(1, kp), scipy.special.hankel2(0, kp)
     out[positive] = h1 / (h1 + 1j * h0)
     return out
+
+
+def section_coefficients(k, elastic_axis: float) -> np.ndarray:
+    """Theodorsen's lift and moment coefficients of a section in rigid harmonic motion, shape (K, 2, 2).
+
+    Rows: lift c_l = L / (q c) (up) and moment c_m = M / (q c²) about the elastic axis (nose up), q the
+    dynamic pressure and c = 2b the chord. Columns: heave z = b (up, one semichord) and pitch α = 1 rad
+    (nose up). ``elastic_axis`` is Theodorsen's a (semichords aft of mid-chord); k = ωb/U.
+    docs/aerodynamics.md gives the formulas; at k = 0 they are 2π and π(½ + a) per radian of pitch.
+    """
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    a, c = elastic_axis, theodorsen(k)
+    wash = 1 + (0.5 - a) * 1j * k  # three-quarter-chord downwash of the pitch, over U
+    lift = [np.pi * k**2 - 2j * np.pi * k * c, np.pi * (1j * k + a * k**2) + 2 * np.pi * c * wash]
+    moment = [
+        0.5 * np.pi * a * k**2 - np.pi * (0.5 + a) * 1j * k * c,
+        0.5 * np.pi * ((0.125 + a**2) * k**2 - (0.5 - a) * 1j * k) + np.pi * (0.5 + a) * c * wash,
+    ]
+    return np.moveaxis(np.array([lift, moment]), -1, 0)
 
 
 @dataclass(frozen=True, eq=False)

@@ -3,13 +3,15 @@ rational fit of tabulated forces against its table."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import matplotlib.pyplot as plt
 import numpy as np
 from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["lag_error_plot", "rational_fit_plot", "span_load_plot"]
+__all__ = ["lag_error_plot", "rational_fit_plot", "span_load_plot", "section_load_plot"]
 
 
 def lag_error_plot(data, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
@@ -84,7 +86,8 @@ def span_load_plot(
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4))
     lines = ax.plot(data.y / data.span, data.section_lift_slope, "o-", ms=3, label=label or "doublet lattice")
-    lines += [ax.axhline(data.strip_slope, color="k", ls="--", lw=1, label="strip theory")]
+    drawn = any(line.get_label() == "strip theory" for line in ax.get_lines())  # once per axes
+    lines += [ax.axhline(data.strip_slope, color="k", ls="--", lw=1, label="_" if drawn else "strip theory")]
     ax.set(
         xlabel="y / l",
         ylabel="section lift slope c_lα (1/rad)",
@@ -95,3 +98,46 @@ def span_load_plot(
     ax.grid(True, alpha=0.3)
     legend = ax.legend(fontsize=8)
     return control_plot([lines], [ax], legend)
+
+
+def section_load_plot(data, ax: Sequence[plt.Axes] | None = None, *, title: str | None = None) -> ControlPlot:
+    """Magnitude and phase over k of a section's loads in rigid heave and pitch: the lattice's (markers)
+    on Theodorsen's (lines).
+
+    Parameters
+    ----------
+    data : SectionLoads
+        Or anything with ``reduced_frequencies``, ``lattice`` and ``theodorsen`` (K, 2, 2), the names of
+        their four ``terms`` and ``aspect_ratio``.
+    ax : two matplotlib Axes, optional
+        Magnitude and phase; default a new figure.
+    """
+    axes = (
+        list(ax) if ax is not None else list(plt.subplots(1, 2, figsize=(12, 4.5), layout="constrained")[1])
+    )
+    count = data.reduced_frequencies.size
+    shown = data.reduced_frequencies > 0  # the heave loads vanish at k = 0: no point on a log scale
+    k = data.reduced_frequencies[shown]
+    lattice, theory = (loads.reshape(count, 4)[shown] for loads in (data.lattice, data.theodorsen))
+    groups = [[], []]
+    for i, name in enumerate(data.terms):
+        for axis, group, part in zip(axes, groups, (np.abs, lambda z: np.degrees(np.angle(z)))):
+            (line,) = axis.plot(k, part(theory[:, i]), label=f"{name}, Theodorsen")
+            group += [
+                line,
+                *axis.plot(
+                    k, part(lattice[:, i]), "o", ms=4, color=line.get_color(), label=f"{name}, lattice"
+                ),
+            ]
+    axes[0].set(
+        xlabel="reduced frequency k = ωb/U",
+        ylabel="|c_l|, |c_m|",
+        xscale="log",
+        yscale="log",
+        title=title or f"Section loads against Theodorsen, aspect ratio {data.aspect_ratio:.3g}",
+    )
+    axes[1].set(xlabel="reduced frequency k = ωb/U", ylabel="phase (deg)", xscale="log", title="Phase")
+    for axis in axes:
+        axis.grid(True, which="both", alpha=0.3)
+    legend = axes[0].legend(fontsize=7, ncol=2)
+    return control_plot(groups, axes, legend)
