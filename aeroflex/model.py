@@ -20,6 +20,7 @@ from functools import cached_property
 
 import control
 import numpy as np
+import scipy.linalg
 
 from .aero.dlm import WingForces, doublet_lattice
 from .aero.rational import DEFAULT_LAGS, RationalForces, roger_fit
@@ -28,6 +29,7 @@ from .aero.theodorsen import RationalLag, lag_approximation
 from .core.errors import NumericalError, ParameterError
 from .core.limits import check_integer
 from .parameters import Controller, Parameters
+from .spanwise import Section, along_span
 from .structure.assembly import Assembly, Projection, assemble
 from .structure.basis import DEFAULT_ORDER, check_order
 
@@ -35,6 +37,28 @@ __all__ = ["Model", "AffineFamily", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
 
 INPUTS = ("L_tip", "M_tip")
 OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
+
+
+def _point_masses(p: Parameters, a: Assembly, test: Projection) -> np.ndarray:
+    """The inertia of the tip store and the masses along the span tested with `test`: rows the tests,
+    columns q = [a; b] (docs/model.md, "Real wings")."""
+    masses = p.wing.store + p.wing.masses
+    if not masses:
+        return np.zeros((test.v.shape[1] + test.u.shape[1], 2 * a.order))
+    y = np.array([m.y for m in masses], dtype=float)
+    mass, offset = (np.array([getattr(m, key) for m in masses]) for key in ("mass", "offset"))
+    inertia = np.array([m.inertia_about_axis for m in masses])
+    v, u, f, h = test.v_at(y), test.u_at(y), a.basis.bending(y), a.basis.twist(y)
+
+    def weighted(left, weight, right):
+        return (left * weight[:, None]).T @ right
+
+    return np.block(
+        [
+            [weighted(v, mass, f), weighted(v, mass * offset, h)],
+            [weighted(u, mass * offset, f), weighted(u, inertia, h)],
+        ]
+    )
 
 
 def tested_matrices(p: Parameters, a: Assembly, test: Projection) -> dict[str, np.ndarray]:
@@ -45,37 +69,57 @@ def tested_matrices(p: Parameters, a: Assembly, test: Projection) -> dict[str, n
     angle of attack w_g / U_ref times the alphas (docs/loads.md).
     """
     w, aero, t = p.wing, p.aero, test
-    tf, th = a.tip_f, a.tip_h
+
+    def at(value):
+        return along_span(value, t.points)
+
+    rho, x_c = at(w.rho), at(w.x_c)
     mass = np.block(
         [
-            [
-                w.rho * t.vf + w.m_s * np.outer(t.v_tip, tf),
-                w.x_c * (w.rho * t.vh + w.m_s * np.outer(t.v_tip, th)),
-            ],
-            [
-                w.x_c * (w.rho * t.uf + w.m_s * np.outer(t.u_tip, tf)),
-                w.I_w_star * t.uh + w.J_s_star * np.outer(t.u_tip, th),
-            ],
+            [t.gram("v", "f", rho), t.gram("v", "h", rho * x_c)],
+            [t.gram("u", "f", rho * x_c), t.gram("u", "h", at(w.I_w) + rho * x_c**2)],
         ]
-    )
+    ) + _point_masses(p, a, t)
     zero_v, zero_u = np.zeros_like(t.vf), np.zeros_like(t.uf)
-    aero_stiffness = np.block([[zero_v, aero.alpha_w * t.vh], [zero_u, aero.alpha_phi * t.uh]])
+    aero_stiffness = np.block(
+        [[zero_v, t.gram("v", "h", at(aero.alpha_w))], [zero_u, t.gram("u", "h", at(aero.alpha_phi))]]
+    )
     aero_damping = np.block(
-        [[aero.gamma_w * t.vf, aero.beta_w * t.vh], [aero.gamma_phi * t.uf, aero.beta_phi * t.uh]]
+        [
+            [t.gram("v", "f", at(aero.gamma_w)), t.gram("v", "h", at(aero.beta_w))],
+            [t.gram("u", "f", at(aero.gamma_phi)), t.gram("u", "h", at(aero.beta_phi))],
+        ]
     )
     tip = np.zeros((t.v_tip.size + t.u_tip.size, 2))
     tip[: t.v_tip.size, 0], tip[t.v_tip.size :, 1] = t.v_tip, t.u_tip
-    gust = np.concatenate([aero.alpha_w * t.v_span, aero.alpha_phi * t.u_span]) / aero.U_ref
+    gust = np.concatenate([t.span("v", at(aero.alpha_w)), t.span("u", at(aero.alpha_phi))]) / aero.U_ref
     return dict(mass=mass, aero_stiffness=aero_stiffness, aero_damping=aero_damping, tip=tip, gust=gust)
 
 
 def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
     """Raw Galerkin matrices in the basis coefficients q = [a; b] (SI units per coefficient)."""
     w = p.wing
-    zero = np.zeros_like(a.stiff_f)
-    stiffness = np.block([[w.EI * a.stiff_f, zero], [zero, w.GJ * a.stiff_h]])
-    kelvin_voigt = np.block([[w.eta_w * w.EI * a.stiff_f, zero], [zero, w.eta_phi * w.GJ * a.stiff_h]])
+    ei, gj = along_span(w.EI, a.points), along_span(w.GJ, a.points)
+    bending, twist = a.stiffness(ei, gj)
+    damped = a.stiffness(ei * along_span(w.eta_w, a.points), gj * along_span(w.eta_phi, a.points))
+    zero = np.zeros_like(bending)
+    stiffness = np.block([[bending, zero], [zero, twist]])
+    kelvin_voigt = np.block([[damped[0], zero], [zero, damped[1]]])
     return tested_matrices(p, a, a.galerkin) | dict(stiffness=stiffness, kelvin_voigt=kelvin_voigt)
+
+
+def _unit_stiffness(stiffness: np.ndarray) -> np.ndarray:
+    """T with ``Tᵀ K T = I``: the diagonal scaling to a unit diagonal, then the inverse transposed
+    Cholesky factor of what remains (the identity on a uniform wing, whose K is diagonal). Nothing
+    inverts the badly conditioned mass."""
+    scale = 1.0 / np.sqrt(np.diag(stiffness))
+    scaled = scale[:, None] * stiffness * scale[None, :]
+    try:
+        factor = np.linalg.cholesky(0.5 * (scaled + scaled.T))
+    except np.linalg.LinAlgError:
+        raise NumericalError("the stiffness matrix is not positive definite in double precision") from None
+    inverse = scipy.linalg.solve_triangular(factor, np.eye(scale.size), lower=True)
+    return scale[:, None] * inverse.T
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,6 +152,22 @@ def _strip(aero, test: Projection) -> StripMatrices | None:
     )
 
 
+def _numbers(p: Parameters) -> list:
+    """Every number of the wing and its aerodynamics (real, or complex in a complex-step derivative):
+    scalars, the values of the tables and of the masses."""
+    out = []
+    for part in (p.wing, p.aero):
+        for f in dataclasses.fields(part):
+            value = getattr(part, f.name)
+            if isinstance(value, Section):
+                out.append(value.values)
+            elif f.name == "masses":
+                out += [number for mass in value for number in dataclasses.astuple(mass)]
+            elif not isinstance(value, str):
+                out.append(value)
+    return out
+
+
 def raw_pencil(
     p: Parameters,
     a: Assembly,
@@ -127,8 +187,7 @@ def raw_pencil(
     lag = lag_approximation(aero.lags) if aero.unsteady else None
     count = rational.count if aero.doublet_lattice else (0 if lag is None else lag.count)
     size = 2 * n + count * n
-    numbers = [v for v in dataclasses.astuple(p.wing) + dataclasses.astuple(aero) if not isinstance(v, str)]
-    dtype = np.result_type(*raw.values(), *numbers)
+    dtype = np.result_type(*raw.values(), *_numbers(p))
     e, f0, f1, f2 = (np.zeros((size, size), dtype=dtype) for _ in range(4))
     g, h = np.zeros((size, 2), dtype=dtype), np.zeros((4, size), dtype=dtype)
     q, qdot = slice(0, n), slice(n, 2 * n)
@@ -307,18 +366,20 @@ class Model:
             Reuse integrals already computed for this order and span.
         """
         order = check_order(order)
-        if assembly is None or assembly.order != order or assembly.basis.length != parameters.wing.l:
-            assembly = assemble(order, parameters.wing.l)
+        stations = parameters.stations
+        if assembly is None or not assembly.matches(order, parameters.wing.l, stations):
+            assembly = assemble(order, parameters.wing.l, stations)
         with np.errstate(all="ignore"):
             raw = _structural_matrices(parameters, assembly)
-            scale = 1.0 / np.sqrt(np.diag(raw["stiffness"]))
-            scaled_mass = scale[:, None] * raw["mass"] * scale[None, :]
+            to_unit_stiffness = _unit_stiffness(raw["stiffness"])
+            scaled_mass = to_unit_stiffness.T @ raw["mass"] @ to_unit_stiffness
         if not all(np.isfinite(m).all() for m in raw.values()) or not np.isfinite(scaled_mass).all():
             raise NumericalError(
                 f"parameter set {parameters.name!r} is numerically degenerate: its Galerkin matrices overflow"
             )
-        # Symmetric eigensolve of the stiffness-scaled mass: its eigenvalues are 1/Ω², largest first.
-        inv_omega2, vectors = np.linalg.eigh(scaled_mass)
+        # Symmetric eigensolve of the mass in coordinates of unit stiffness: its eigenvalues are 1/Ω²,
+        # largest first.
+        inv_omega2, vectors = np.linalg.eigh(0.5 * (scaled_mass + scaled_mass.T))
         inv_omega2, vectors = inv_omega2[::-1], vectors[:, ::-1]
         if not inv_omega2[-1] > 0:
             raise NumericalError(
@@ -329,7 +390,9 @@ class Model:
         _check_damping_range(parameters, 1.0 / np.sqrt(inv_omega2), order)
         inv_omega2, vectors = inv_omega2[:keep], vectors[:, :keep]
         frequencies = 1.0 / np.sqrt(inv_omega2)
-        return cls(parameters, assembly, frequencies, (scale[:, None] * vectors) * frequencies[None, :], raw)
+        return cls(
+            parameters, assembly, frequencies, (to_unit_stiffness @ vectors) * frequencies[None, :], raw
+        )
 
     def with_controller(self, controller: Controller) -> Model:
         """The same reduced model with other gains and ε: nothing is re-assembled or re-factorized

@@ -25,6 +25,7 @@ import numpy as np
 
 from .core.errors import ParameterError
 from .core.io import write_text
+from .spanwise import PointMass, Section, breakpoints, check_masses, check_section
 
 __all__ = [
     "Wing",
@@ -32,6 +33,9 @@ __all__ = [
     "Controller",
     "Parameters",
     "ParameterError",
+    "Section",
+    "PointMass",
+    "SECTION_NAMES",
     "PRESETS",
     "preset",
     "load_toml",
@@ -68,40 +72,54 @@ class Wing:
     ----------
     l : float
         Span, m.
-    rho : float
+    rho : float or Section
         Mass per unit span, kg/m.
-    I_w : float
+    I_w : float or Section
         Moment of inertia per unit span about the centre of mass, kg·m.
-    EI, GJ : float
+    EI, GJ : float or Section
         Bending stiffness, N·m², and torsional stiffness, N·m²/rad.
-    x_c : float
+    x_c : float or Section
         Offset of the centre of mass from the elastic axis, m.
-    eta_w, eta_phi : float
+    eta_w, eta_phi : float or Section
         Kelvin–Voigt damping coefficients of bending and twist, s.
     m_s, J_s : float
-        Store mass, kg, and its moment of inertia about its centre of mass, kg·m².
+        Store mass, kg, and its moment of inertia about its centre of mass, kg·m² (at the tip, offset
+        x_c(l)).
+    masses : tuple of PointMass
+        Masses along the span (engines, pods, stores); default none.
+
+    A `Section` is the property tabulated along the span (`aeroflex.spanwise`).
     """
 
     l: float
-    rho: float
-    I_w: float
-    EI: float
-    GJ: float
-    x_c: float
-    eta_w: float
-    eta_phi: float
+    rho: float | Section
+    I_w: float | Section
+    EI: float | Section
+    GJ: float | Section
+    x_c: float | Section
+    eta_w: float | Section
+    eta_phi: float | Section
     m_s: float
     J_s: float
+    masses: tuple[PointMass, ...] = ()
 
     @property
     def I_w_star(self) -> float:
-        """Moment of inertia per unit span about the elastic axis, kg·m."""
+        """Moment of inertia per unit span about the elastic axis, kg·m (a uniform wing's)."""
         return self.I_w + self.rho * self.x_c**2
 
     @property
     def J_s_star(self) -> float:
-        """Store moment of inertia about the elastic axis, kg·m²."""
+        """Store moment of inertia about the elastic axis, kg·m² (a uniform wing's)."""
         return self.J_s + self.m_s * self.x_c**2
+
+    @property
+    def store(self) -> tuple[PointMass, ...]:
+        """The tip store as a point mass at y = l with the offset x_c(l) (none without one)."""
+        if self.m_s == 0 and self.J_s == 0:
+            return ()
+        offset = self.x_c(self.l) if isinstance(self.x_c, Section) else self.x_c
+        return (PointMass(self.l, self.m_s, self.J_s, offset),)
 
 
 @dataclass(frozen=True)
@@ -116,20 +134,23 @@ class Aerodynamics:
     (Theodorsen's a: elastic axis aft of mid-chord, semichords, ``|a| < 1``) and ``lift_slope`` (1/rad),
     with C(k) in the time domain by R. T. Jones' two lags (``lags = 0``) or a fit with ``lags``
     terms; U_ref is then only the unit of the speed ratio.
+
+    The coefficient law (per unit span), the chord, the elastic axis and the lift slope may each be a
+    `Section`: tabulated along the span.
     """
 
-    alpha_w: float
-    beta_w: float
-    gamma_w: float
-    alpha_phi: float
-    beta_phi: float
-    gamma_phi: float
+    alpha_w: float | Section
+    beta_w: float | Section
+    gamma_w: float | Section
+    alpha_phi: float | Section
+    beta_phi: float | Section
+    gamma_phi: float | Section
     U_ref: float
     aerodynamics: str = "quasi-steady"
     air_density: float = 0.0
-    chord: float = 0.0
-    elastic_axis: float = 0.0
-    lift_slope: float = 2.0 * math.pi
+    chord: float | Section = 0.0
+    elastic_axis: float | Section = 0.0
+    lift_slope: float | Section = 2.0 * math.pi
     lags: int = 0
     mach: float = 0.0
     panels_chordwise: int = 8
@@ -214,6 +235,26 @@ _NON_NEGATIVE = {
     "lift_slope",
 }
 
+
+SECTION_NAMES = (
+    "rho",
+    "I_w",
+    "EI",
+    "GJ",
+    "x_c",
+    "eta_w",
+    "eta_phi",
+    "alpha_w",
+    "beta_w",
+    "gamma_w",
+    "alpha_phi",
+    "beta_phi",
+    "gamma_phi",
+    "chord",
+    "elastic_axis",
+    "lift_slope",
+)
+"""The properties that may be tabulated along the span (`Section`)."""
 
 TEXT_NAMES = {"aerodynamics"}
 """Parameters whose values are words, not numbers."""
@@ -347,20 +388,34 @@ def _coefficient_law_of_strips(values: dict[str, Any]) -> tuple[dict[str, Any], 
     if "U_ref" not in values:
         values["U_ref"] = THEODORSEN_U_REF
         filled.add("U_ref")
+    if "l" not in values:  # reported as missing by the caller
+        return values, filled
+    span = _check("l", values["l"])
     strips = {
-        n: _check(n, values[n]) for n in ("U_ref", "air_density", "chord", "lift_slope", "elastic_axis")
+        n: _check_value(n, values[n], span)
+        for n in ("U_ref", "air_density", "chord", "lift_slope", "elastic_axis")
     }
-    if strips["air_density"] <= 0 or strips["chord"] <= 0:  # refused by from_values, naming them
+    if strips["air_density"] <= 0 or _lowest(strips["chord"]) <= 0:  # refused by from_values, naming them
         return values | dict.fromkeys(COEFFICIENT_NAMES, 0.0), filled
+    tables = [strips[n] for n in ("chord", "lift_slope", "elastic_axis")]
+    stations = breakpoints(tables, span) if any(isinstance(t, Section) for t in tables) else None
+    chord, lift_slope, elastic_axis = (
+        t if stations is None else (t(stations) if isinstance(t, Section) else np.full(stations.size, t))
+        for t in tables
+    )
     law = strip_theory(
         strips["U_ref"],
         air_density=strips["air_density"],
-        chord=strips["chord"],
-        lift_slope=strips["lift_slope"],
-        eccentricity=(0.5 + strips["elastic_axis"]) / 2,
+        chord=chord,
+        lift_slope=lift_slope,
+        eccentricity=(0.5 + elastic_axis) / 2,
         pitch_damping=0.0,
     )
-    values.update({n: getattr(law, n) for n in COEFFICIENT_NAMES})
+    for n in COEFFICIENT_NAMES:  # on a varying strip: linear between the stations of its tables
+        value = getattr(law, n)
+        values[n] = (
+            value if stations is None else Section(stations, np.broadcast_to(value, stations.shape).copy())
+        )
     return values, filled
 
 
@@ -369,14 +424,39 @@ MAX_APPARENT_MASS_RATIO = 1e12
 it the structure is lost in the air's inertia in double precision (real wings: 0.01 to 10)."""
 
 
+def _lowest(value) -> float:
+    """A number, or a `Section`'s smallest value."""
+    return value.extremes[0] if isinstance(value, Section) else value
+
+
+def _highest(value) -> float:
+    """A number, or a `Section`'s largest value."""
+    return value.extremes[1] if isinstance(value, Section) else value
+
+
 def _check_apparent_mass(values: Mapping[str, Any]) -> None:
-    ratio = math.pi * values["air_density"] * (0.5 * values["chord"]) ** 2 / values["rho"]
+    chord, rho = _highest(values["chord"]), _lowest(values["rho"])
+    ratio = math.pi * values["air_density"] * (0.5 * chord) ** 2 / rho
     if ratio > MAX_APPARENT_MASS_RATIO:
         raise ParameterError(
-            f"parameter chord = {values['chord']:g} m with air_density = {values['air_density']:g} kg/m3: the air's "
-            f"apparent mass pi rho_a b^2 is {ratio:.3g} times the wing's mass per length rho = {values['rho']:g} kg/m "
+            f"parameter chord = {chord:g} m with air_density = {values['air_density']:g} kg/m3: the air's "
+            f"apparent mass pi rho_a b^2 is {ratio:.3g} times the wing's mass per length rho = {rho:g} kg/m "
             f"(at most {MAX_APPARENT_MASS_RATIO:g})"
         )
+
+
+def _check_value(name: str, value: Any, span: float | None) -> Any:
+    """`_check` of one value, or of a `Section` (a property of `SECTION_NAMES`) station by station on
+    the span `span` (m), or of the list of point masses."""
+    if name == "masses":
+        return check_masses(value, span, _check)
+    if isinstance(value, Section):
+        if name not in SECTION_NAMES:
+            raise ParameterError(
+                f"parameter {name}: cannot be a table along the span; only {', '.join(SECTION_NAMES)} can"
+            )
+        return check_section(name, value, span, _check)
+    return _check(name, value)
 
 
 def _unknown(name: str) -> ParameterError:
@@ -422,12 +502,13 @@ class Parameters:
         missing = [n for n in NAMES if n not in values]
         if missing:
             raise ParameterError(f"missing parameters: {', '.join(missing)}")
-        checked = {n: _check(n, values[n]) for n in NAMES}
+        span = _check("l", values["l"])
+        checked = {n: _check_value(n, values[n], span) for n in NAMES}
         if checked["aerodynamics"] == "theodorsen":
             for name in ("air_density", "chord", "lift_slope"):
-                if checked[name] < MIN_POSITIVE:
+                if _lowest(checked[name]) < MIN_POSITIVE:
                     raise ParameterError(
-                        f"parameter {name} = {checked[name]:g}: Theodorsen strip theory needs {name} > 0"
+                        f"parameter {name} = {_lowest(checked[name]):g}: Theodorsen strip theory needs {name} > 0"
                     )
             _check_apparent_mass(checked)
         groups = {
@@ -468,12 +549,37 @@ class Parameters:
         """``(0, SPEED_RANGE_FACTOR · U_ref)``, m/s: where flutter searches and sweeps look by default."""
         return (0.0, SPEED_RANGE_FACTOR * self.aero.U_ref)
 
-    def values(self) -> dict[str, float]:
-        """Every value by name, in the order of `NAMES`."""
-        out: dict[str, float] = {}
-        for part in (self.wing, self.aero, self.controller):
-            out.update(dataclasses.asdict(part))
+    def values(self) -> dict[str, Any]:
+        """Every value by name, in the order of `NAMES`: numbers, words, `Section` tables and the tuple
+        of point masses."""
+        return {
+            f.name: getattr(part, f.name)
+            for part in (self.wing, self.aero, self.controller)
+            for f in fields(part)
+        }
+
+    def json_values(self) -> dict[str, Any]:
+        """`values` as strict-JSON-ready data: a table as its ``y``, ``values`` and ``interpolation``,
+        the masses as a list of their ``y``, ``mass``, ``inertia`` and ``offset``."""
+        out = {}
+        for name, value in self.values().items():
+            if isinstance(value, Section):
+                value = value.json_data()
+            elif name == "masses":
+                value = [dataclasses.asdict(m) for m in value]
+            out[name] = value
         return out
+
+    @property
+    def stations(self) -> np.ndarray:
+        """Where the span's quadrature breaks: 0, l and every station of the tables (m)."""
+        return breakpoints(list(self.values().values()), self.wing.l)
+
+    @property
+    def uniform(self) -> bool:
+        """No property varies along the span and no mass is on it: the paper's wing."""
+        values = self.values()
+        return not values["masses"] and not any(isinstance(values[n], Section) for n in SECTION_NAMES)
 
     def replace(self, **overrides: float) -> Parameters:
         """A copy with some values changed by name; changed values are no longer 'assumed'."""
@@ -736,20 +842,66 @@ def load_toml(path: str | Path) -> Parameters:
     data = _read_toml(path)
     data.pop("uncertainty", None)  # read by `uncertainty_table` (aeroflex.design.robust)
     base_name = data.pop("preset", None)
-    values: dict[str, Any] = {}
+    tables = _sections_table(data.pop("sections", None), path)
+    values: dict[str, Any] = {"masses": data.pop("masses")} if "masses" in data else {}
     for key, value in data.items():
         if isinstance(value, dict):
             if key not in _GROUPS:
                 raise ParameterError(
-                    f"parameter file {str(path)!r}: unknown table [{key}]; known: {', '.join(_GROUPS)}"
+                    f"parameter file {str(path)!r}: unknown table [{key}]; known: {', '.join(_GROUPS)}, "
+                    "sections, masses"
                 )
             values.update(value)
         else:
             values[key] = value
+    for name, value in values.items():
+        if isinstance(value, dict):  # a table of one property: {y = [...], values = [...]}
+            values[name] = _inline_section(name, value, path)
+    for name, table in tables.items():
+        if name in values:
+            raise ParameterError(
+                f"parameter file {str(path)!r}: {name} is given twice, in [sections] and as a value"
+            )
+        values[name] = table
     if base_name is None:
         return Parameters.from_values(values, name=str(path))
     base = preset(str(base_name))
     return dataclasses.replace(base.replace(**values), name=f"{base.name} + {path}")
+
+
+def _sections_table(table, path: Path) -> dict[str, Section]:
+    """The properties of a ``[sections]`` table: stations ``y``, an optional ``interpolation`` and one
+    list of values per property."""
+    if table is None:
+        return {}
+    name = f"parameter file {str(path)!r}"
+    if not isinstance(table, dict):
+        raise ParameterError(f"{name}: sections must be a table [sections]")
+    table = dict(table)
+    if "y" not in table:
+        raise ParameterError(f"{name}: [sections] needs the stations y (m from the root, 0 to l)")
+    y, interpolation = table.pop("y"), table.pop("interpolation", "linear")
+    return {key: Section(y, values, interpolation) for key, values in table.items()}
+
+
+def _inline_section(name: str, table: dict, path: Path) -> Section:
+    """One property given as ``{y = [...], values = [...], interpolation = "..."}``."""
+    keys = set(table)
+    if not {"y", "values"} <= keys <= {"y", "values", "interpolation"}:
+        raise ParameterError(
+            f"parameter file {str(path)!r}: {name} = a table with {', '.join(sorted(keys)) or 'nothing'}; "
+            "a property along the span has y, values and optionally interpolation"
+        )
+    return Section(table["y"], table["values"], table.get("interpolation", "linear"))
+
+
+def _toml_value(value: Any) -> str:
+    """A value as TOML: a number or word by its repr, a `Section` as an inline table."""
+    if isinstance(value, Section):
+        numbers = (", ".join(repr(float(x)) for x in array) for array in (value.y, value.values))
+        y, values = numbers
+        return f'{{ y = [{y}], values = [{values}], interpolation = "{value.interpolation}" }}'
+    return repr(value)
 
 
 def uncertainty_table(path: str | Path) -> dict | None:
@@ -769,5 +921,8 @@ def write_toml(parameters: Parameters, path: str | Path) -> None:
     lines = [f"# aeroflex parameters, from {parameters.name}"]
     for key, cls in _GROUPS.items():
         lines.append(f"\n[{key}]")
-        lines += [f"{f.name} = {values[f.name]!r}" for f in fields(cls)]
+        lines += [f"{f.name} = {_toml_value(values[f.name])}" for f in fields(cls) if f.name != "masses"]
+    for mass in values["masses"]:
+        lines.append("\n[[masses]]")
+        lines += [f"{key} = {float(value)!r}" for key, value in dataclasses.asdict(mass).items()]
     write_text(path, "\n".join(lines) + "\n")

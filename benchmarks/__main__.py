@@ -285,37 +285,50 @@ def robust_cost() -> dict:
 
 def dlm_cost() -> dict:
     """The Goland wing at 1.02 kg/m³ under the doublet lattice, 8 × 16 panels per half at the default
-    25 reduced frequencies: the matrices built cold (into an empty cache) and again from the cache, and
-    the p-k flutter solve on them."""
+    reduced frequencies: the matrices built cold (into an empty cache) and again from the cache, the p-k
+    flutter solve on them, and the state space's flutter solve on their rational fit."""
     import os
     import tempfile
 
-    from aeroflex.analysis.pk import DLM_REDUCED_FREQUENCIES, dlm_aerodynamics, pk_flutter
+    from aeroflex.analysis.flutter import flutter_analysis
+    from aeroflex.analysis.pk import dlm_aerodynamics, pk_flutter
 
-    model = Model.build(preset("goland").replace(air_density=1.02), 8)
+    params = preset("goland").replace(
+        air_density=1.02, aerodynamics="dlm", panels_chordwise=8, panels_spanwise=16
+    )
+    model = Model.build(params, 8)
     saved = os.environ.get("AEROFLEX_CACHE")
     with tempfile.TemporaryDirectory() as folder:
         os.environ["AEROFLEX_CACHE"] = folder
         try:
             start = time.perf_counter()
-            aero = dlm_aerodynamics(model, chordwise=8, spanwise=16)
+            aero = dlm_aerodynamics(model)
             cold = time.perf_counter() - start
             start = time.perf_counter()
-            dlm_aerodynamics(model, chordwise=8, spanwise=16)
+            dlm_aerodynamics(model)
             cached = time.perf_counter() - start
+            model.lattice()  # the state space's table, from the cache: its flutter solve is timed alone
         finally:
             if saved is None:
                 os.environ.pop("AEROFLEX_CACHE")
             else:
                 os.environ["AEROFLEX_CACHE"] = saved
+    lattice_ks = int(np.count_nonzero(aero.reduced_frequencies <= aero.description["resolved_k"]))
     flutter = pk_flutter(aero, (0.0, 300.0))
+    start = time.perf_counter()
+    state_space = flutter_analysis(model, (0.0, 300.0))
+    state_space_s = time.perf_counter() - start
     return {
         "dlm_panels": 2 * 8 * 16,
-        "dlm_build_s_per_k": cold / DLM_REDUCED_FREQUENCIES.size,
+        "dlm_lattice_k": lattice_ks,
+        "dlm_build_s_per_k": cold / lattice_ks,
         "dlm_cached_s": cached,
         "dlm_cache_ratio": cached / cold,
         "dlm_pk_solves": flutter.solves,
         "dlm_flutter_speed": flutter.speed,
+        "dlm_state_space_flutter_solves": state_space.solves,
+        "dlm_state_space_flutter_s": state_space_s,
+        "dlm_state_space_flutter_speed": state_space.speed,
     }
 
 
@@ -354,10 +367,14 @@ DETAIL_KEYS = (
     "robust_solves_per_sample",
     "robust_nominal_solves",
     "dlm_panels",
+    "dlm_lattice_k",
     "dlm_build_s_per_k",
     "dlm_cached_s",
     "dlm_pk_solves",
     "dlm_flutter_speed",
+    "dlm_state_space_flutter_solves",
+    "dlm_state_space_flutter_s",
+    "dlm_state_space_flutter_speed",
 )
 """Keys of the JSON beside `TARGETS` that ``--help`` names (the figures behind the targets)."""
 
@@ -452,6 +469,12 @@ def main() -> None:
             f"p-k {result['dlm_pk_solves']} solves ({result['dlm_flutter_speed']:.2f} m/s); cached rerun / cold",
             f"{result['dlm_cache_ratio']:.3f}",
             "<= 0.1",
+        ),
+        (
+            f"  state space on the rational fit: {result['dlm_state_space_flutter_solves']} solves, "
+            f"{result['dlm_state_space_flutter_s']:.2f} s ({result['dlm_state_space_flutter_speed']:.2f} m/s)",
+            "",
+            "",
         ),
         (
             "sweep peak memory, 10^4 / 10^3 points",

@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LAYERS = [
     "core",
     "plotting",
+    "spanwise",
     "parameters",
     "structure",
     "aero",

@@ -19,8 +19,9 @@ def converged(params, order, **kw):
 def test_stiffness_of_the_basis_is_diagonal():
     a = assemble(10, 3.0)
     expected = np.diag(3.0 / (2 * np.arange(10) + 1))  # ∫ P_j P_k dy = l / (2k + 1) δ_jk
-    np.testing.assert_allclose(a.stiff_f, expected, atol=1e-14)
-    np.testing.assert_allclose(a.stiff_h, expected, atol=1e-14)
+    bending, twist = a.stiffness()
+    np.testing.assert_allclose(bending, expected, atol=1e-14)
+    np.testing.assert_allclose(twist, expected, atol=1e-14)
 
 
 def test_modes_are_mass_orthonormal_and_stiffness_diagonal(paper):

@@ -82,7 +82,7 @@ def test_non_negative_parameters(paper, name):
 INTEGER_NAMES = ("lags", "panels_chordwise", "panels_spanwise")
 
 
-@pytest.mark.parametrize("name", [n for n in NAMES if n not in ("aerodynamics", *INTEGER_NAMES)])
+@pytest.mark.parametrize("name", [n for n in NAMES if n not in ("aerodynamics", "masses", *INTEGER_NAMES)])
 @pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
 def test_every_value_finite(paper, name, value):
     with pytest.raises(ParameterError, match=rf"parameter {name} = .*: must be finite"):
@@ -152,7 +152,7 @@ def test_toml_round_trip(tmp_path, paper):
 
 def test_toml_flat_sections_and_preset_base(tmp_path, paper):
     flat = tmp_path / "flat.toml"
-    flat.write_text("\n".join(f"{k} = {v!r}" for k, v in paper.values().items()))
+    flat.write_text("\n".join(f"{k} = {v!r}" for k, v in paper.values().items() if k != "masses"))
     assert load_toml(flat).values() == paper.values()
     based = tmp_path / "based.toml"
     based.write_text('preset = "paper"\n[controller]\nk1 = 10\n')

@@ -51,7 +51,6 @@ __all__ = [
     "TabulatedAerodynamics",
     "tabulated_aerodynamics",
     "dlm_aerodynamics",
-    "DLM_REDUCED_FREQUENCIES",
     "pk_sweep",
     "pk_flutter",
     "k_sweep",

@@ -145,7 +145,7 @@ class Spectrum(Result):
             "closed_loop": self.closed_loop,
         }
         if self.parameters is not None:
-            data |= {"parameters": self.parameters.values(), "assumed": sorted(self.parameters.assumed)}
+            data |= {"parameters": self.parameters.json_values(), "assumed": sorted(self.parameters.assumed)}
         return data
 
     def plot(self, ax: plt.Axes | None = None, *, label: str | None = None, **kwargs) -> ControlPlot:

@@ -280,7 +280,7 @@ class DesignCheck(Result):
             "reduced_abscissa": self.reduced_abscissa,
             "disk_margin": self.disk_margin,
             "spillover": self.spillover.to_dict(),
-            "parameters": p.values(),
+            "parameters": p.json_values(),
             "assumed": sorted(p.assumed),
         }
 

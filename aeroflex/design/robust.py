@@ -482,7 +482,7 @@ class Robustness(Result):
         return self.flutter.to_dict() | {
             "sensitivities": {loop: data(s) for loop, s in self.sensitivities.items()},
             "worst_case": {loop: data(w) for loop, w in self.worst_cases.items()},
-            "parameters": p.values(),
+            "parameters": p.json_values(),
             "assumed": sorted(p.assumed),
         }
 

@@ -347,7 +347,7 @@ def _hinf(model: Model, airspeed: float, weights: Weights) -> tuple[control.Stat
     scaled = control.ss(ak, bk, ck, dk)
     loop = general.close(scaled)
     if np.linalg.eigvals(loop.A).real.max() >= 0:
-        raise failed("the controller does not stabilize the design model")
+        raise failed(f"the controller does not stabilize the design model ({weights.describe()})")
     achieved = float(control.norm(loop, p="inf"))
     if not achieved <= level * (1 + 1e-6):
         raise failed(

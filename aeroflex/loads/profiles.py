@@ -65,7 +65,7 @@ class GustResponse(Result):
             "altitude": self.altitude,
             "flight_profile_factor": self.flight_profile_factor,
             "route": self.route,
-            "parameters": p.values(),
+            "parameters": p.json_values(),
             "assumed": sorted(p.assumed),
         }
 

@@ -15,7 +15,7 @@ from .. import __version__
 from ..aero.theodorsen import lag_approximation
 from ..analysis.spectrum import kelvin_voigt_cutoff
 from ..core.io import write_bytes, write_text
-from ..parameters import Parameters
+from ..parameters import Parameters, Section
 from ..plotting.figures import figure_png
 from ..structure.basis import DEFAULT_ORDER
 
@@ -50,12 +50,24 @@ def _states(parameters: Parameters, order: int) -> str:
     return f"{4 * order} structural and {lags} lag states"
 
 
+def _shown(value) -> str:
+    """A parameter value in the table: a number to 6 digits, a word, a table along the span or the
+    masses in brief."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, tuple):
+        return "; ".join(f"{m.mass:.6g} kg at y = {m.y:.6g} m" for m in value) or "none"
+    if isinstance(value, Section):
+        return repr(value)
+    return f"{value:.6g}"
+
+
 def parameter_table(parameters: Parameters) -> str:
     """Markdown table of every parameter value, assumed values marked."""
     rows = [
         (
             name,
-            value if isinstance(value, str) else f"{value:.6g}",
+            _shown(value),
             "assumed" if name in parameters.assumed else "",
         )
         for name, value in parameters.values().items()

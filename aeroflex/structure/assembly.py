@@ -1,24 +1,33 @@
-"""The parameter-free matrices of the weak form (docs/model.md).
+"""The integrals of the weak form (docs/model.md).
 
-Every physical coefficient multiplies one of a few integrals of basis products, so the integrals are
-computed once per basis and the model is assembled from them by scaling and adding: a new gain,
-airspeed or coefficient costs no quadrature.
+Every physical coefficient multiplies an integral of basis products, weighted by the coefficient where
+it varies along the span. The basis and the tests are sampled once per basis at composite Gauss points
+that break at the stations of the wing's tables (`aeroflex.spanwise`), so every integral of a
+polynomial property is exact on each segment; the model is assembled from them by weighting and
+adding: a new gain, airspeed or coefficient costs no basis evaluation.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from .basis import LegendreBasis, gauss_points
 
-__all__ = ["Assembly", "Projection", "assemble"]
+__all__ = ["Assembly", "Projection", "assemble", "EXTRA_POINTS"]
+
+EXTRA_POINTS = 5
+"""Gauss points per segment beyond the order N: N + 5 points integrate degree 2N + 9 exactly, the
+products of two basis functions (degree N + 1 each) with a property of degree up to 7 on the segment:
+a linear table, the products of linear tables in the mass (ρ x_c²) and in the strip loads (b⁴ a²)."""
 
 
 @dataclass(frozen=True, eq=False)
 class Projection:
-    """Integrals of test functions against the basis: v tests the bending equation, u the twist.
+    """Tests against the basis: v tests the bending equation, u the twist.
 
     The weak form tested with the basis itself (v = f_j, u = h_j) gives the Galerkin equations; tested
     with the rigid motions the clamped basis leaves out (v = 1, v = y, u = 1) it gives the root shear,
@@ -26,49 +35,106 @@ class Projection:
 
     Attributes
     ----------
-    vf, vh : ndarray, shape (n_v, N)
-        ``∫ v_i f_k dy`` and ``∫ v_i h_k dy``.
-    uf, uh : ndarray, shape (n_u, N)
-        ``∫ u_i f_k dy`` and ``∫ u_i h_k dy``.
-    v_tip, u_tip : ndarray, shape (n_v,) and (n_u,)
-        The tests at the tip, ``v_i(l)`` and ``u_i(l)``.
-    v_span, u_span : ndarray, shape (n_v,) and (n_u,)
-        ``∫ v_i dy`` and ``∫ u_i dy``: the tests against a load uniform along the span.
+    points, weights : ndarray, shape (P,)
+        The quadrature, m and m.
+    v, u : ndarray, shapes (P, n_v) and (P, n_u)
+        The tests at the points.
+    f, h : ndarray, shape (P, N)
+        The basis at the points.
+    v_at, u_at : callable
+        The tests at any stations ``y`` (m): arrays (len(y), n_v) and (len(y), n_u).
+    length : float
+        Span l, m.
     """
 
-    vf: np.ndarray
-    vh: np.ndarray
-    uf: np.ndarray
-    uh: np.ndarray
-    v_tip: np.ndarray
-    u_tip: np.ndarray
-    v_span: np.ndarray
-    u_span: np.ndarray
+    points: np.ndarray
+    weights: np.ndarray
+    v: np.ndarray
+    u: np.ndarray
+    f: np.ndarray
+    h: np.ndarray
+    v_at: Callable[[np.ndarray], np.ndarray]
+    u_at: Callable[[np.ndarray], np.ndarray]
+    length: float
+
+    def gram(self, test: str, trial: str, weight=None) -> np.ndarray:
+        """``∫ weight · test_i trial_k dy`` of the tests ``"v"`` or ``"u"`` against the basis ``"f"`` or
+        ``"h"``, `weight` sampled at `points` (None: 1)."""
+        w = self.weights if weight is None else self.weights * weight
+        return (getattr(self, test) * w[:, None]).T @ getattr(self, trial)
+
+    def span(self, test: str, weight=None) -> np.ndarray:
+        """``∫ weight · test_i dy``: the tests against a load `weight` along the span (None: 1)."""
+        w = self.weights if weight is None else self.weights * weight
+        return getattr(self, test).T @ w
+
+    @cached_property
+    def vf(self) -> np.ndarray:
+        """``∫ v_i f_k dy``."""
+        return self.gram("v", "f")
+
+    @cached_property
+    def vh(self) -> np.ndarray:
+        """``∫ v_i h_k dy``."""
+        return self.gram("v", "h")
+
+    @cached_property
+    def uf(self) -> np.ndarray:
+        """``∫ u_i f_k dy``."""
+        return self.gram("u", "f")
+
+    @cached_property
+    def uh(self) -> np.ndarray:
+        """``∫ u_i h_k dy``."""
+        return self.gram("u", "h")
+
+    @cached_property
+    def v_tip(self) -> np.ndarray:
+        """``v_i(l)``."""
+        return self.v_at(np.array([self.length]))[0]
+
+    @cached_property
+    def u_tip(self) -> np.ndarray:
+        """``u_i(l)``."""
+        return self.u_at(np.array([self.length]))[0]
+
+    @cached_property
+    def v_span(self) -> np.ndarray:
+        """``∫ v_i dy``."""
+        return self.span("v")
+
+    @cached_property
+    def u_span(self) -> np.ndarray:
+        """``∫ u_i dy``."""
+        return self.span("u")
 
 
 @dataclass(frozen=True, eq=False)
 class Assembly:
-    """Integrals of the integrated-Legendre basis of one order on one span.
+    """The integrated-Legendre basis of one order on one span, sampled for the weak form's integrals.
 
     Attributes
     ----------
     basis : LegendreBasis
         The basis these integrals belong to.
+    breakpoints : ndarray
+        Where the quadrature breaks: 0, the stations of the tables, l (m).
     galerkin : Projection
-        The basis tested with itself: ``∫ f_j f_k dy``, ``∫ f_j h_k dy``, ``∫ h_j h_k dy`` (m⁵, m⁴, m³).
+        The basis tested with itself.
     root : Projection
         The basis tested with the rigid motions v = 1, v = y and u = 1 (the root loads).
-    stiff_f, stiff_h : ndarray, shape (N, N)
-        ``∫ f_j'' f_k'' dy`` and ``∫ h_j' h_k' dy`` (m); diagonal for this basis.
+    curvature, slope : ndarray, shape (P, N)
+        ``f_k''`` and ``h_k'`` at the quadrature points (1/m⁰ and 1).
     tip_f, tip_h : ndarray, shape (N,)
         ``f_k(l)`` (m²) and ``h_k(l)`` (m): the tip input and output maps.
     """
 
     basis: LegendreBasis
+    breakpoints: np.ndarray
     galerkin: Projection
     root: Projection
-    stiff_f: np.ndarray
-    stiff_h: np.ndarray
+    curvature: np.ndarray
+    slope: np.ndarray
     tip_f: np.ndarray
     tip_h: np.ndarray
 
@@ -77,27 +143,40 @@ class Assembly:
         """Number N of basis functions per field."""
         return self.basis.order
 
+    @property
+    def points(self) -> np.ndarray:
+        """The quadrature points, m."""
+        return self.galerkin.points
 
-def _gram(left: np.ndarray, right: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    return (left * weights[:, None]).T @ right
+    def stiffness(self, bending=None, twist=None) -> tuple[np.ndarray, np.ndarray]:
+        """``∫ EI f_j'' f_k'' dy`` and ``∫ GJ h_j' h_k' dy`` with EI = `bending` and GJ = `twist` sampled
+        at the points (None: 1; then both are diagonal for this basis)."""
+        w = self.galerkin.weights
+        grams = []
+        for values, weight in ((self.curvature, bending), (self.slope, twist)):
+            scaled = w if weight is None else w * weight
+            grams.append((values * scaled[:, None]).T @ values)
+        return grams[0], grams[1]
+
+    def matches(self, order: int, length: float, breakpoints: np.ndarray) -> bool:
+        """Whether this assembly is the one of `order`, `length` and `breakpoints`."""
+        return (
+            self.order == order
+            and self.basis.length == length
+            and np.array_equal(self.breakpoints, breakpoints)
+        )
 
 
-def _projection(v, u, v_tip, u_tip, f, h, w) -> Projection:
-    """The `Projection` of tests sampled as columns of `v` and `u` at quadrature points with weights `w`."""
-    return Projection(
-        vf=_gram(v, f, w),
-        vh=_gram(v, h, w),
-        uf=_gram(u, f, w),
-        uh=_gram(u, h, w),
-        v_tip=v_tip,
-        u_tip=u_tip,
-        v_span=v.T @ w,
-        u_span=u.T @ w,
-    )
+def composite_points(count: int, breakpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre points and weights, `count` per segment between consecutive `breakpoints` (m)."""
+    unit, weights = gauss_points(count, 1.0)
+    widths = np.diff(breakpoints)
+    points = breakpoints[:-1, None] + widths[:, None] * unit[None, :]
+    return points.ravel(), (widths[:, None] * weights[None, :]).ravel()
 
 
-def assemble(order: int, length: float) -> Assembly:
-    """Integrate the basis products of the weak form exactly by Gauss–Legendre quadrature.
+def assemble(order: int, length: float, breakpoints=None) -> Assembly:
+    """Sample the basis for the weak form's integrals on composite Gauss–Legendre points.
 
     Parameters
     ----------
@@ -105,25 +184,32 @@ def assemble(order: int, length: float) -> Assembly:
         Number N of basis functions per field, N >= 1.
     length : float
         Span length l, m.
+    breakpoints : array_like, optional
+        Stations where a property's table has a kink or a jump (m, 0 and l included); default 0 and l.
 
     Returns
     -------
     Assembly
     """
     basis = LegendreBasis(order, length)
-    # f_k has degree k + 2, so products have degree <= 2N + 2: N + 2 points are exact.
-    y, w = gauss_points(order + 2, length)
+    stations = np.array([0.0, length]) if breakpoints is None else np.asarray(breakpoints, dtype=float)
+    y, w = composite_points(order + EXTRA_POINTS, stations)
     f, h = basis.bending(y), basis.twist(y)
     tip = np.array([length])
-    f_tip, h_tip = basis.bending(tip)[0], basis.twist(tip)[0]
-    # the rigid tests have degree <= 1, so their products with the basis are integrated exactly too
-    v_rigid, u_rigid = np.stack([np.ones_like(y), y], axis=1), np.ones((y.size, 1))
+
+    def rigid_v(at):
+        return np.stack([np.ones_like(at), at], axis=1)
+
+    def rigid_u(at):
+        return np.ones((np.size(at), 1))
+
     return Assembly(
         basis=basis,
-        galerkin=_projection(f, h, f_tip, h_tip, f, h, w),
-        root=_projection(v_rigid, u_rigid, np.array([1.0, length]), np.ones(1), f, h, w),
-        stiff_f=_gram(basis.bending(y, 2), basis.bending(y, 2), w),
-        stiff_h=_gram(basis.twist(y, 1), basis.twist(y, 1), w),
-        tip_f=f_tip,
-        tip_h=h_tip,
+        breakpoints=stations,
+        galerkin=Projection(y, w, f, h, f, h, basis.bending, basis.twist, length),
+        root=Projection(y, w, rigid_v(y), rigid_u(y), f, h, rigid_v, rigid_u, length),
+        curvature=basis.bending(y, 2),
+        slope=basis.twist(y, 1),
+        tip_f=basis.bending(tip)[0],
+        tip_h=basis.twist(tip)[0],
     )

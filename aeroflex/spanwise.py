@@ -1,0 +1,238 @@
+"""Section properties that vary along the span, and masses along it (docs/model.md, "Real wings").
+
+A property of the wing may be a `Section`: values at stations y from the root (0) to the tip (l),
+interpolated linearly or held constant over each segment at its inboard value. A `PointMass` is an
+engine, a pod or a store at a station: its mass, its inertia about its own centre of mass and that
+centre's offset from the elastic axis (signed as x_c). Both enter every integral of the weak form; the
+quadrature breaks at the stations (`aeroflex.structure.assembly`), so it stays exact.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .core.errors import ParameterError
+
+__all__ = [
+    "Section",
+    "PointMass",
+    "INTERPOLATIONS",
+    "MAX_STATIONS",
+    "MAX_MASSES",
+    "along_span",
+    "check_section",
+    "check_masses",
+    "breakpoints",
+]
+
+INTERPOLATIONS = ("linear", "constant")
+"""How a `Section` fills the span between stations: linearly, or with each segment's inboard value."""
+
+MAX_STATIONS = 4000
+"""Most stations of one table: the quadrature has a few points per segment and every property table
+adds its stations."""
+
+MAX_MASSES = 1000
+"""Most point masses along the span."""
+
+
+@dataclass(frozen=True, eq=False)
+class Section:
+    """A section property tabulated along the span.
+
+    Parameters
+    ----------
+    y : array_like, shape (S,)
+        Stations, m from the root: strictly increasing from 0 to the span l.
+    values : array_like, shape (S,)
+        The property at the stations, in its SI unit.
+    interpolation : {"linear", "constant"}
+        Linear between stations, or each segment ``[y_i, y_{i+1})`` at its inboard value ``values[i]``
+        (the last value then only closes the table).
+    """
+
+    y: np.ndarray
+    values: np.ndarray
+    interpolation: str = "linear"
+
+    def __post_init__(self):
+        for key in ("y", "values"):  # arrays where they are numbers; `check_section` says what is wrong
+            data = getattr(self, key)
+            try:
+                array = np.asarray(data, dtype=float)
+            except (TypeError, ValueError, OverflowError):
+                array = np.asarray(data)  # complex values (complex-step derivatives), or not numbers
+            object.__setattr__(self, key, array)
+
+    def __call__(self, y) -> np.ndarray:
+        """The property at span positions `y` (m), an array of their shape."""
+        y = np.asarray(y, dtype=float)
+        if self.interpolation == "linear":
+            return np.interp(y, self.y, self.values)
+        segment = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, self.y.size - 2)
+        return self.values[segment]
+
+    def scaled(self, factor: float) -> Section:
+        """The same table with every value times `factor`."""
+        return Section(self.y, self.values * factor, self.interpolation)
+
+    def __mul__(self, factor: float) -> Section:
+        return self.scaled(factor)
+
+    __rmul__ = __mul__
+
+    @property
+    def extremes(self) -> tuple[float, float]:
+        """Smallest and largest value."""
+        return float(np.min(self.values.real)), float(np.max(self.values.real))
+
+    def json_data(self) -> dict:
+        """``y``, ``values`` and ``interpolation``, strict-JSON-ready."""
+        return {"y": self.y.tolist(), "values": self.values.tolist(), "interpolation": self.interpolation}
+
+    def __repr__(self) -> str:
+        try:
+            low, high = self.extremes
+        except (TypeError, ValueError, AttributeError):
+            return "Section(not a table of numbers)"
+        return f"Section({np.size(self.y)} stations, {self.interpolation}, {low:g} to {high:g})"
+
+
+@dataclass(frozen=True)
+class PointMass:
+    """A mass at a station of the span: an engine, a pod, a store.
+
+    Parameters
+    ----------
+    y : float
+        Station, m from the root (0 < y <= l).
+    mass : float
+        kg.
+    inertia : float
+        Moment of inertia about its own centre of mass (pitch), kg·m², as the tip store's J_s.
+    offset : float
+        Its centre of mass ahead of the elastic axis, m, signed as x_c.
+    """
+
+    y: float
+    mass: float
+    inertia: float = 0.0
+    offset: float = 0.0
+
+    @property
+    def inertia_about_axis(self) -> float:
+        """Moment of inertia about the elastic axis, J + m x², kg·m²."""
+        return self.inertia + self.mass * self.offset**2
+
+
+def along_span(value, y) -> np.ndarray:
+    """A property (a number or a `Section`) at span positions `y` (m), an array of their shape."""
+    if isinstance(value, Section):
+        return value(y)
+    return np.full(np.shape(y), value, dtype=np.result_type(value, float))
+
+
+def breakpoints(values: Sequence, span: float) -> np.ndarray:
+    """0, l and every station of the `Section` among `values`, sorted and unique (m)."""
+    stations = [np.array([0.0, span])] + [v.y for v in values if isinstance(v, Section)]
+    return np.unique(np.concatenate(stations))
+
+
+def _array(name: str, key: str, data) -> np.ndarray:
+    try:
+        array = np.array(data, dtype=float)  # a copy: the checked table owns its arrays
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"parameter {name}: the table's {key} must be numbers") from None
+    if array.ndim != 1:
+        raise ParameterError(
+            f"parameter {name}: the table's {key} must be a list of numbers, not {array.ndim}-D"
+        )
+    return array
+
+
+def check_section(
+    name: str, section: Section, span: float, check_value: Callable[[str, float], float]
+) -> Section:
+    """`section` with float arrays, or one line naming the property `name` (and the station where a
+    value is wrong) unless its stations rise strictly from 0 to `span` (m), the arrays have one length
+    of 2 to `MAX_STATIONS`, and every value passes `check_value` (the scalar's limits)."""
+    if section.interpolation not in INTERPOLATIONS:
+        raise ParameterError(
+            f"parameter {name}: interpolation = {section.interpolation!r}; must be one of {', '.join(INTERPOLATIONS)}"
+        )
+    y, values = _array(name, "y", section.y), _array(name, "values", section.values)
+    if y.size != values.size:
+        raise ParameterError(
+            f"parameter {name}: {values.size} values at {y.size} stations y; one per station"
+        )
+    if not 2 <= y.size <= MAX_STATIONS:
+        raise ParameterError(f"parameter {name}: {y.size} stations; a table has 2 to {MAX_STATIONS}")
+    if not np.isfinite(y).all():
+        raise ParameterError(f"parameter {name}: station y = {y[~np.isfinite(y)][0]!r} is not finite")
+    if y[0] != 0 or not math.isclose(y[-1], span, rel_tol=1e-12, abs_tol=0.0):
+        raise ParameterError(
+            f"parameter {name}: stations from y = {y[0]:g} to {y[-1]:g} m; they must run from 0 to l = {span:g} m"
+        )
+    steps = np.diff(y)
+    if not (steps > 0).all():
+        i = int(np.argmax(steps <= 0)) + 1
+        raise ParameterError(
+            f"parameter {name}: station {i} (y = {y[i]:g} m) does not lie beyond the one before it"
+        )
+    y[-1] = span
+    checked = []
+    for i, value in enumerate(values):
+        try:
+            checked.append(check_value(name, float(value)))
+        except ParameterError as exc:
+            raise ParameterError(f"{exc} (station {i}, y = {y[i]:g} m)") from None
+    y.setflags(write=False)
+    values = np.array(checked)
+    values.setflags(write=False)
+    return Section(y, values, section.interpolation)
+
+
+def check_masses(masses, span: float, check_value: Callable[[str, float], float]) -> tuple[PointMass, ...]:
+    """`masses` (point masses or mappings with ``y``, ``mass``, ``inertia``, ``offset``) as a tuple of
+    `PointMass`, or one line naming the mass: each lies in (0, l], its mass and inertia >= 0, and every
+    value passes `check_value`."""
+    if isinstance(masses, (PointMass, dict)):
+        masses = [masses]
+    try:
+        entries = list(masses)
+    except TypeError:
+        raise ParameterError(f"parameter masses = {masses!r}: must be a list of point masses") from None
+    if len(entries) > MAX_MASSES:
+        raise ParameterError(f"parameter masses: {len(entries)} point masses; at most {MAX_MASSES}")
+    out = []
+    for i, entry in enumerate(entries):
+        label = f"masses[{i}]"
+        if isinstance(entry, dict):
+            unknown = set(entry) - {"y", "mass", "inertia", "offset"}
+            if unknown or not {"y", "mass"} <= set(entry):
+                raise ParameterError(
+                    f"parameter {label}: keys {', '.join(sorted(entry))}; a mass has y and mass, and may have "
+                    "inertia and offset"
+                )
+            entry = PointMass(**entry)
+        if not isinstance(entry, PointMass):
+            raise ParameterError(
+                f"parameter {label} = {entry!r}: must be a PointMass or a table with y and mass"
+            )
+        numbers = {
+            key: check_value(f"{label}.{key}", getattr(entry, key))
+            for key in ("y", "mass", "inertia", "offset")
+        }
+        if not 0 < numbers["y"] <= span:
+            raise ParameterError(
+                f"parameter {label}.y = {numbers['y']:g} m: a mass lies in (0, l = {span:g} m]"
+            )
+        for key in ("mass", "inertia"):
+            if numbers[key] < 0:
+                raise ParameterError(f"parameter {label}.{key} = {numbers[key]:g}: must be >= 0")
+        out.append(PointMass(**numbers))
+    return tuple(out)
