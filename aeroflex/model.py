@@ -22,14 +22,14 @@ import control
 import numpy as np
 import scipy.linalg
 
-from .aero.dlm import WingForces, doublet_lattice
+from .aero.dlm import WingForces, doublet_lattice, strip_forces
 from .aero.rational import DEFAULT_LAGS, RationalForces, roger_fit
 from .aero.strip import StripMatrices, strip_matrices
 from .aero.theodorsen import RationalLag, lag_approximation
 from .core.errors import NumericalError, ParameterError
 from .core.limits import check_integer
 from .parameters import Controller, Parameters
-from .spanwise import Section, along_span
+from .spanwise import Section, along_span, highest
 from .structure.assembly import Assembly, Projection, assemble
 from .structure.basis import DEFAULT_ORDER, check_order
 
@@ -182,10 +182,10 @@ def raw_pencil(
     strip = _strip(p.aero, a.galerkin) if strip is None else strip
     n = 2 * a.order
     aero = p.aero
-    if aero.doublet_lattice and rational is None:
-        raise ParameterError("aerodynamics = 'dlm': the pencil needs the rational fit of the forces")
+    if aero.tabulated and rational is None:
+        raise ParameterError("tabulated aerodynamics: the pencil needs the rational fit of the forces")
     lag = lag_approximation(aero.lags) if aero.unsteady else None
-    count = rational.count if aero.doublet_lattice else (0 if lag is None else lag.count)
+    count = rational.count if aero.tabulated else (0 if lag is None else lag.count)
     size = 2 * n + count * n
     dtype = np.result_type(*raw.values(), *_numbers(p))
     e, f0, f1, f2 = (np.zeros((size, size), dtype=dtype) for _ in range(4))
@@ -199,7 +199,7 @@ def raw_pencil(
     g[qdot] = raw["tip"]
     h[:2, q] = raw["tip"].T
     h[2:, qdot] = raw["tip"].T
-    if aero.doublet_lattice:
+    if aero.tabulated:
         _roger_rows(e, f0, f1, f2, n, aero, rational)
         return Pencil(e, f0, f1, f2, g, h)
     if lag is None:
@@ -224,7 +224,7 @@ def _roger_rows(e, f0, f1, f2, n: int, aero, rational: RationalForces) -> None:
     ``½ρb² A₂`` joins the mass, ``½ρU b A₁`` the damping, ``½ρU² A₀`` the stiffness, and each lag is a
     coefficient vector ``ẋ_j = q̇ − (U/b) βⱼ x_j`` loading the structure with ``½ρU² A₍₂₊ⱼ₎ x_j``."""
     q, qdot = slice(0, n), slice(n, 2 * n)
-    half, u, b = 0.5 * aero.air_density, aero.U_ref, 0.5 * aero.chord
+    half, u, b = 0.5 * aero.air_density, aero.U_ref, aero.reference_semichord
     e[qdot, qdot] -= half * b**2 * rational.acceleration
     f1[qdot, qdot] = half * u * b * rational.rate
     f2[qdot, q] = half * u**2 * rational.constant
@@ -291,7 +291,7 @@ def _check_damping_range(parameters: Parameters, frequencies: np.ndarray, order:
     """Refuse Kelvin–Voigt damping whose rates span more than double precision resolves: the
     eigenvalues near the spectral abscissa would be round-off, and stability a coin toss."""
     w = parameters.wing
-    name, eta = max((("eta_w", w.eta_w), ("eta_phi", w.eta_phi)), key=lambda item: item[1])
+    name, eta = max((("eta_w", highest(w.eta_w)), ("eta_phi", highest(w.eta_phi))), key=lambda item: item[1])
     if eta <= 0:
         return
     fastest = eta * float(frequencies.max()) ** 2
@@ -309,14 +309,20 @@ def _mass_culprit(parameters: Parameters) -> str:
     radius of gyration of the section (√(I_w/ρ)) or of the store (√(J_s/m_s)), whichever is worse;
     their ratio squared is the condition of the 2 × 2 inertia."""
     w = parameters.wing
-    ratios = {"section": (abs(w.x_c) / math.sqrt(w.I_w / w.rho), "I_w/rho", math.sqrt(w.I_w / w.rho))}
+    y = parameters.stations
+    x_c, radius = along_span(w.x_c, y), np.sqrt(along_span(w.I_w, y) / along_span(w.rho, y))
+    worst = int(np.argmax(np.abs(x_c) / radius))
+    where = "section's" if parameters.uniform else f"section's at y = {y[worst]:g} m"
+    ratios = {where: (abs(x_c[worst]) / radius[worst], "I_w/rho", radius[worst], x_c[worst])}
     if w.m_s > 0 and w.J_s > 0:
-        ratios["store"] = (abs(w.x_c) / math.sqrt(w.J_s / w.m_s), "J_s/m_s", math.sqrt(w.J_s / w.m_s))
-    where, (ratio, name, radius) = max(ratios.items(), key=lambda item: item[1][0])
+        x_tip = along_span(w.x_c, w.l)
+        gyration = math.sqrt(w.J_s / w.m_s)
+        ratios["store's"] = (abs(x_tip) / gyration, "J_s/m_s", gyration, x_tip)
+    where, (ratio, name, radius, offset) = max(ratios.items(), key=lambda item: item[1][0])
     if ratio < 1e3:
         return f"parameter set {parameters.name!r} is numerically degenerate"
     return (
-        f"parameter x_c = {w.x_c:g} m is {ratio:.3g} times the {where}'s radius of gyration sqrt({name}) = "
+        f"parameter x_c = {offset:g} m is {ratio:.3g} times the {where} radius of gyration sqrt({name}) = "
         f"{radius:.3g} m"
     )
 
@@ -399,8 +405,8 @@ class Model:
         (the controller enters only through `state_matrix`)."""
         params = dataclasses.replace(self.parameters, controller=controller)
         model = Model(params, self.assembly, self.frequencies, self.modes, self._raw)
-        if "_lattice" in self.__dict__:
-            model.__dict__["_lattice"] = self.__dict__["_lattice"]
+        if "_forces" in self.__dict__:
+            model.__dict__["_forces"] = self.__dict__["_forces"]
         return model
 
     # --- affine parts, in energy coordinates -------------------------------------------------------
@@ -433,20 +439,25 @@ class Model:
         """The modal Kelvin–Voigt damping ``Φᵀ D Φ``, n×n: the structure's, whatever the aerodynamics."""
         return self._velocity_block("kelvin_voigt")
 
-    def lattice(self, *, progress: bool = False) -> WingForces | None:
-        """The doublet-lattice forces of an ``aerodynamics = "dlm"`` set (None otherwise), tabulated at
-        `aeroflex.aero.dlm.DLM_REDUCED_FREQUENCIES`: built (or read from the disk cache) once per model,
-        with a progress bar if asked, and shared by the state space, p-k and `with_controller`."""
-        if not self.parameters.aero.doublet_lattice:
+    def force_table(self, *, progress: bool = False) -> WingForces | None:
+        """The tabulated forces of the aerodynamics (None for the coefficient law and for Theodorsen's
+        lag states): the doublet lattice's (``aerodynamics = "dlm"``), or Theodorsen's strip loads where
+        the chord or the elastic axis varies along the span, at `aeroflex.aero.dlm.DLM_REDUCED_FREQUENCIES`.
+        Built (the lattice's read from the disk cache) once per model, with a progress bar if asked,
+        and shared by the state space, p-k and `with_controller`."""
+        aero = self.parameters.aero
+        if not aero.tabulated:
             return None
-        if "_lattice" not in self.__dict__:  # kept as cached_property keeps its values
-            self.__dict__["_lattice"] = doublet_lattice(self.parameters, self.assembly, progress=progress)
-        return self.__dict__["_lattice"]
+        if "_forces" not in self.__dict__:  # kept as cached_property keeps its values
+            build = doublet_lattice if aero.doublet_lattice else strip_forces
+            options = {"progress": progress} if aero.doublet_lattice else {}
+            self.__dict__["_forces"] = build(self.parameters, self.assembly, **options)
+        return self.__dict__["_forces"]
 
     @property
     def wing_forces(self) -> WingForces | None:
-        """`lattice`, without a progress bar."""
-        return self.lattice()
+        """`force_table`, without a progress bar."""
+        return self.force_table()
 
     def _roger(self, table: np.ndarray, polynomial: bool = True) -> RationalForces:
         lags = self.parameters.aero.lags or DEFAULT_LAGS
@@ -454,8 +465,8 @@ class Model:
 
     @cached_property
     def rational(self) -> RationalForces | None:
-        """Roger's approximation of the doublet-lattice forces on the Galerkin coefficients (None
-        without the doublet lattice): ``lags`` terms (0: `aeroflex.aero.rational.DEFAULT_LAGS`)."""
+        """Roger's approximation of the tabulated forces on the Galerkin coefficients (None
+        without a table): ``lags`` terms (0: `aeroflex.aero.rational.DEFAULT_LAGS`)."""
         return None if self.wing_forces is None else self._roger(self.wing_forces.motion)
 
     @cached_property
@@ -467,7 +478,7 @@ class Model:
 
     @cached_property
     def root_rational(self) -> RationalForces | None:
-        """Roger's approximation of the doublet-lattice root loads (rows: shear, bending moment, torque)."""
+        """Roger's approximation of the tabulated root loads (rows: shear, bending moment, torque)."""
         return None if self.wing_forces is None else self._roger(self.wing_forces.root_motion)
 
     @cached_property
@@ -498,7 +509,7 @@ class Model:
         """b of the reduced frequency, m: half the chord of the unsteady aerodynamics (None for the
         coefficient law)."""
         aero = self.parameters.aero
-        return 0.5 * aero.chord if aero.unsteady or aero.doublet_lattice else None
+        return aero.reference_semichord if aero.unsteady or aero.tabulated else None
 
     @cached_property
     def apparent_mass(self) -> np.ndarray | None:

@@ -25,7 +25,7 @@ import numpy as np
 
 from .core.errors import ParameterError
 from .core.io import write_text
-from .spanwise import PointMass, Section, breakpoints, check_masses, check_section
+from .spanwise import PointMass, Section, breakpoints, check_masses, check_section, highest, lowest
 
 __all__ = [
     "Wing",
@@ -157,15 +157,32 @@ class Aerodynamics:
     panels_spanwise: int = 16
 
     @property
+    def varying_strips(self) -> bool:
+        """The chord or the elastic axis varies along the span (a `Section` whose values differ)."""
+        return any(isinstance(v, Section) and not v.is_constant for v in (self.chord, self.elastic_axis))
+
+    @property
     def unsteady(self) -> bool:
-        """Theodorsen's strip theory (with lag states), rather than the paper's coefficient law."""
-        return self.aerodynamics == "theodorsen"
+        """Theodorsen's strip theory with its lag states on the Galerkin coefficients: a uniform chord
+        and elastic axis, so that C(k) is the same along the span (the lift slope may vary)."""
+        return self.aerodynamics == "theodorsen" and not self.varying_strips
 
     @property
     def doublet_lattice(self) -> bool:
-        """The doublet-lattice method (``aerodynamics = "dlm"``): frequency-domain forces only, for the
-        p-k and k methods (its state space, by rational-function approximation, is not in this version)."""
+        """The doublet-lattice method (``aerodynamics = "dlm"``)."""
         return self.aerodynamics == "dlm"
+
+    @property
+    def tabulated(self) -> bool:
+        """Forces tabulated over reduced frequency, in the state space by Roger's rational fit: the
+        doublet lattice, or Theodorsen's strip theory where the chord or the elastic axis varies."""
+        return self.doublet_lattice or (self.aerodynamics == "theodorsen" and self.varying_strips)
+
+    @property
+    def reference_semichord(self) -> float:
+        """b of the reduced frequency k = ωb/U, m: half the chord at the root."""
+        chord = self.chord(0.0) if isinstance(self.chord, Section) else self.chord
+        return 0.5 * chord
 
     def scaled(self, speed_ratio: float) -> Aerodynamics:
         """The same law given at airspeed ``s U_ref``: the alphas times s², betas and gammas times s.
@@ -395,7 +412,7 @@ def _coefficient_law_of_strips(values: dict[str, Any]) -> tuple[dict[str, Any], 
         n: _check_value(n, values[n], span)
         for n in ("U_ref", "air_density", "chord", "lift_slope", "elastic_axis")
     }
-    if strips["air_density"] <= 0 or _lowest(strips["chord"]) <= 0:  # refused by from_values, naming them
+    if strips["air_density"] <= 0 or lowest(strips["chord"]) <= 0:  # refused by from_values, naming them
         return values | dict.fromkeys(COEFFICIENT_NAMES, 0.0), filled
     tables = [strips[n] for n in ("chord", "lift_slope", "elastic_axis")]
     stations = breakpoints(tables, span) if any(isinstance(t, Section) for t in tables) else None
@@ -424,18 +441,8 @@ MAX_APPARENT_MASS_RATIO = 1e12
 it the structure is lost in the air's inertia in double precision (real wings: 0.01 to 10)."""
 
 
-def _lowest(value) -> float:
-    """A number, or a `Section`'s smallest value."""
-    return value.extremes[0] if isinstance(value, Section) else value
-
-
-def _highest(value) -> float:
-    """A number, or a `Section`'s largest value."""
-    return value.extremes[1] if isinstance(value, Section) else value
-
-
 def _check_apparent_mass(values: Mapping[str, Any]) -> None:
-    chord, rho = _highest(values["chord"]), _lowest(values["rho"])
+    chord, rho = highest(values["chord"]), lowest(values["rho"])
     ratio = math.pi * values["air_density"] * (0.5 * chord) ** 2 / rho
     if ratio > MAX_APPARENT_MASS_RATIO:
         raise ParameterError(
@@ -506,9 +513,9 @@ class Parameters:
         checked = {n: _check_value(n, values[n], span) for n in NAMES}
         if checked["aerodynamics"] == "theodorsen":
             for name in ("air_density", "chord", "lift_slope"):
-                if _lowest(checked[name]) < MIN_POSITIVE:
+                if lowest(checked[name]) < MIN_POSITIVE:
                     raise ParameterError(
-                        f"parameter {name} = {_lowest(checked[name]):g}: Theodorsen strip theory needs {name} > 0"
+                        f"parameter {name} = {lowest(checked[name]):g}: Theodorsen strip theory needs {name} > 0"
                     )
             _check_apparent_mass(checked)
         groups = {

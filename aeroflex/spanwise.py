@@ -24,6 +24,9 @@ __all__ = [
     "MAX_STATIONS",
     "MAX_MASSES",
     "along_span",
+    "lowest",
+    "highest",
+    "root_slope",
     "check_section",
     "check_masses",
     "breakpoints",
@@ -86,6 +89,13 @@ class Section:
     __rmul__ = __mul__
 
     @property
+    def is_constant(self) -> bool:
+        """Every value the table takes along the span is the same (with ``"constant"`` interpolation the
+        last value only closes the table)."""
+        used = self.values if self.interpolation == "linear" else self.values[:-1]
+        return bool(np.all(used == used[0]))
+
+    @property
     def extremes(self) -> tuple[float, float]:
         """Smallest and largest value."""
         return float(np.min(self.values.real)), float(np.max(self.values.real))
@@ -134,6 +144,24 @@ def along_span(value, y) -> np.ndarray:
     if isinstance(value, Section):
         return value(y)
     return np.full(np.shape(y), value, dtype=np.result_type(value, float))
+
+
+def lowest(value) -> float:
+    """A number, or a `Section`'s smallest value."""
+    return value.extremes[0] if isinstance(value, Section) else value
+
+
+def highest(value) -> float:
+    """A number, or a `Section`'s largest value."""
+    return value.extremes[1] if isinstance(value, Section) else value
+
+
+def root_slope(value) -> float:
+    """d/dy of a property at the root (per m): 0 for a number and a ``"constant"`` table, the first
+    segment's slope for a ``"linear"`` one."""
+    if not isinstance(value, Section) or value.interpolation == "constant":
+        return 0.0
+    return (value.values[1] - value.values[0]) / (value.y[1] - value.y[0])
 
 
 def breakpoints(values: Sequence, span: float) -> np.ndarray:

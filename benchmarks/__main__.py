@@ -307,7 +307,7 @@ def dlm_cost() -> dict:
             start = time.perf_counter()
             dlm_aerodynamics(model)
             cached = time.perf_counter() - start
-            model.lattice()  # the state space's table, from the cache: its flutter solve is timed alone
+            model.force_table()  # the state space's table, from the cache: its flutter solve is timed alone
         finally:
             if saved is None:
                 os.environ.pop("AEROFLEX_CACHE")

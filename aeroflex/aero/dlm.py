@@ -28,7 +28,7 @@ from ..core.io import write_bytes
 from ..core.limits import check_integer, check_memory
 from ..core.parallel import ExecutorSpec, map_points
 from ..parameters import Parameters, check_mach
-from .strip import strip_matrices
+from .strip import harmonic_strip_loads
 
 __all__ = [
     "MAX_PANELS",
@@ -45,6 +45,7 @@ __all__ = [
     "wing_forces",
     "BOXES_PER_WAVELENGTH",
     "resolved_frequency",
+    "strip_forces",
     "doublet_lattice",
 ]
 
@@ -426,21 +427,24 @@ def resolved_frequency(grid: PanelGrid, semichord: float) -> float:
     return 2 * math.pi * semichord / (BOXES_PER_WAVELENGTH * float(grid.aerogrid["l"].max()))
 
 
-def _strip_table(parameters: Parameters, assembly, ks: np.ndarray) -> list[np.ndarray]:
-    """Theodorsen's strip loads per unit dynamic pressure in the form of `WingForces` (motion, gust,
-    root motion, root gust) at reduced frequencies `ks` (`StripMatrices.harmonic`)."""
+def strip_forces(parameters: Parameters, assembly, reduced_frequencies=DLM_REDUCED_FREQUENCIES) -> WingForces:
+    """Theodorsen's strip loads of a parameter set's wing as a table of forces per unit dynamic pressure
+    (`WingForces`, k of the root's semichord), section by section: the chord, elastic axis and lift
+    slope may vary along the span (`aeroflex.aero.strip.harmonic_strip_loads`)."""
     aero = parameters.aero
+    b = aero.reference_semichord
+    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
     tables = []
     for test in (assembly.galerkin, assembly.root):
-        strip = strip_matrices(
+        tables += harmonic_strip_loads(
             test,
-            air_density=aero.air_density,
+            ks,
             chord=aero.chord,
             elastic_axis=aero.elastic_axis,
             lift_slope=aero.lift_slope,
+            semichord=b,
         )
-        tables += strip.harmonic(ks, aero.air_density)
-    return tables
+    return WingForces(ks, *tables, b, {"aerodynamics": "theodorsen", "strips": "varying"})
 
 
 def doublet_lattice(
@@ -490,11 +494,12 @@ def doublet_lattice(
         executor=executor,
         progress=progress,
     )
-    strip = _strip_table(parameters, assembly, ks[~low])
+    strip = strip_forces(parameters, assembly, ks[~low])
     parts = [lattice.motion, lattice.gust, lattice.root_motion, lattice.root_gust]
+    theirs = [strip.motion, strip.gust, strip.root_motion, strip.root_gust]
     return WingForces(
         ks,
-        *(np.concatenate([mine, theirs]) for mine, theirs in zip(parts, strip)),
+        *(np.concatenate([mine, other]) for mine, other in zip(parts, theirs)),
         b,
         lattice.description | {"resolved_k": resolved},
     )

@@ -13,6 +13,7 @@ from matplotlib.animation import FuncAnimation
 from ..core.results import Result
 from ..model import Model
 from ..plotting.modes import mode_animation, mode_shape_plot
+from ..spanwise import along_span
 
 __all__ = ["ModeShape", "mode_shape"]
 
@@ -99,6 +100,6 @@ def mode_shape(
         airspeed,
         abs(values[j].imag),
         complex(values[j]),
-        0.5 * p.aero.chord,
-        p.aero.elastic_axis,
+        p.aero.reference_semichord,
+        float(along_span(p.aero.elastic_axis, 0.0)),  # the root's, where they vary
     )

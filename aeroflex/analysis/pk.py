@@ -204,7 +204,7 @@ def tabulated_aerodynamics(
         mass=np.eye(omega.size),
         structural_damping=model.structural_damping[keep, keep],
         stiffness=np.diag(omega**2),
-        semichord=0.5 * aero.chord,
+        semichord=aero.reference_semichord,
         labels=model.mode_labels[keep],
         reduced_frequencies=ks,
         forces=np.einsum("ai,kab,bj->kij", phi, np.asarray(forces), phi),
@@ -407,8 +407,8 @@ def _modal(model: Model | FrequencyDomainModel, progress: bool = False) -> Frequ
     parameters name (``aerodynamics = "dlm"``, with their Mach number and panels)."""
     if isinstance(model, FrequencyDomainModel):
         return model
-    if model.parameters.aero.doublet_lattice:
-        return _lattice_aerodynamics(model, model.lattice(progress=progress))
+    if model.parameters.aero.tabulated:
+        return _lattice_aerodynamics(model, model.force_table(progress=progress))
     return modal_aerodynamics(model)
 
 

@@ -13,6 +13,7 @@ from ..core.results import Result
 from ..model import Model
 from ..parameters import Controller, Parameters
 from ..plotting.spectra import convergence_plot, spectrum_plot
+from ..spanwise import highest
 
 __all__ = [
     "Spectrum",
@@ -174,7 +175,7 @@ def kelvin_voigt_cutoff(parameters: Parameters) -> float:
 
     Right of it the discrete eigenvalues converge one by one; left of it lies the accumulation.
     """
-    eta = max(parameters.wing.eta_w, parameters.wing.eta_phi)
+    eta = max(highest(parameters.wing.eta_w), highest(parameters.wing.eta_phi))
     return -np.inf if eta == 0 else -1.0 / (2.0 * eta)
 
 

@@ -282,20 +282,22 @@ class Certification(Result):
 
     Attributes
     ----------
-    comparison : Comparison
+    comparison : Comparison or None
+        None on a wing that varies along the span, where the paper's certificate does not apply.
     computed : ComputedCertificate or None
     """
 
-    comparison: Comparison
+    comparison: Comparison | None
     computed: ComputedCertificate | None = None
 
     def to_dict(self) -> dict:
         """`Comparison.to_dict`, with `ComputedCertificate.to_dict` where computed."""
-        return self.comparison.to_dict() | (self.computed.to_dict() if self.computed else {})
+        paper = self.comparison.to_dict() if self.comparison else {}
+        return paper | (self.computed.to_dict() if self.computed else {})
 
     def to_pandas(self) -> pd.DataFrame:
-        """The headline numbers (`Comparison.to_frame`)."""
-        return self.comparison.to_frame()
+        """The headline numbers (`Comparison.to_frame`, or the computed certificate's)."""
+        return self.comparison.to_frame() if self.comparison else self.computed.to_pandas()
 
 
 def certify(
@@ -303,9 +305,15 @@ def certify(
 ) -> Certification:
     """`compare` at an airspeed (m/s), and with `computed` the best quadratic certificate of the model
     with constant `K` (default the paper's K_E) in the same speed range. `options` are the other
-    keywords of `compare` (``eps1, eps2, free_eps, speed_range, progress``, ...)."""
+    keywords of `compare` (``eps1, eps2, free_eps, speed_range, progress``, ...).
+
+    On a wing that varies along the span the paper's certificate does not apply: with `computed` and a
+    given `K` the computed certificate stands alone (in ``speed_range``, default the parameter set's)."""
     if K is not None and not computed:
         raise ParameterError(f"K = {K:g}: applies to the computed certificate only (computed=True)")
+    if computed and K is not None and not model.parameters.uniform:
+        found = computed_certificate(model, K, airspeed=airspeed, speed_range=options.get("speed_range"))
+        return Certification(None, found)
     comparison = compare(model, airspeed=airspeed, **options)
     if not computed:
         return Certification(comparison)

@@ -35,6 +35,10 @@ def run(args: argparse.Namespace) -> None:
     if args.json:
         print_json(found.to_dict())
         return
+    if found.comparison is None:
+        _print_computed(found.computed, args.speed_range or params.default_speed_range())
+        print(f"note: {params.note()}")
+        return
     _print_comparison(found.comparison)
     if found.computed is not None:
         _print_computed(found.computed, found.comparison.flutter.speed_range)

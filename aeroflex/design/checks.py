@@ -54,7 +54,7 @@ def full_models(model: Model) -> dict[str, Model]:
         f"N = {min(2 * order, MAX_ORDER)}": Model.build(parameters, min(2 * order, MAX_ORDER)),
     }
     aero = parameters.aero
-    if not aero.unsteady and aero.air_density > 0 and aero.chord > 0:
+    if aero.aerodynamics == "quasi-steady" and aero.air_density > 0 and aero.reference_semichord > 0:
         models[f"N = {order}, Theodorsen"] = Model.build(parameters.replace(aerodynamics="theodorsen"), order)
     return models
 

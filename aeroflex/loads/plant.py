@@ -26,6 +26,7 @@ from ..aero.rational import interpolate
 from ..aero.theodorsen import KUSSNER
 from ..model import INPUTS, OUTPUTS, Model, tested_matrices
 from ..parameters import Controller, ParameterError
+from ..spanwise import along_span, root_slope
 
 __all__ = [
     "LOADS",
@@ -169,8 +170,21 @@ def _mode_displacement(model: Model) -> np.ndarray:
     root = np.zeros(1)
     curvature, shear, slope = basis.bending(root, 2)[0], basis.bending(root, 3)[0], basis.twist(root, 1)[0]
     zero = np.zeros(model.order)
-    raw = np.array([w.EI * np.r_[curvature, zero], -w.EI * np.r_[shear, zero], w.GJ * np.r_[zero, slope]])
-    rate = raw * np.array([w.eta_w, w.eta_w, w.eta_phi])[:, None]
+
+    def rows(ei, ei_slope, gj):
+        """Root moment EI w2, shear -(EI w2)' = -(EI' w2 + EI w3) and torque GJ phi' (wk: k-th derivative)."""
+        return np.array(
+            [
+                ei * np.r_[curvature, zero],
+                -np.r_[ei_slope * curvature + ei * shear, zero],
+                gj * np.r_[zero, slope],
+            ]
+        )
+
+    ei, ei_slope, gj = along_span(w.EI, 0.0), root_slope(w.EI), along_span(w.GJ, 0.0)
+    eta_w, eta_w_slope, eta_phi = along_span(w.eta_w, 0.0), root_slope(w.eta_w), along_span(w.eta_phi, 0.0)
+    raw = rows(ei, ei_slope, gj)
+    rate = rows(eta_w * ei, eta_w_slope * ei + eta_w * ei_slope, eta_phi * gj)  # Kelvin-Voigt: eta EI, eta GJ
     c = np.zeros((3, model.state_size + gust_lag_size(model)))
     c[:, :n] = raw @ model.modes / model.frequencies[None, :]
     c[:, n : 2 * n] = rate @ model.modes

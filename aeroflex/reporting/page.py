@@ -12,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from .. import __version__
+from ..aero.rational import DEFAULT_LAGS
 from ..aero.theodorsen import lag_approximation
 from ..analysis.spectrum import kelvin_voigt_cutoff
 from ..core.io import write_bytes, write_text
@@ -44,9 +45,12 @@ def _states(parameters: Parameters, order: int) -> str:
     """``"32 states"``, or with Theodorsen loads ``"32 structural and 32 lag states"``."""
 
     aero = parameters.aero
-    if not aero.unsteady:
+    if aero.tabulated:
+        lags = (aero.lags or DEFAULT_LAGS) * 2 * order
+    elif aero.unsteady:
+        lags = lag_approximation(aero.lags).count * 2 * order
+    else:
         return f"{4 * order} states"
-    lags = lag_approximation(aero.lags).count * 2 * order
     return f"{4 * order} structural and {lags} lag states"
 
 

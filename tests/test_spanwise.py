@@ -1,0 +1,247 @@
+"""Wings whose sections vary along the span, with masses on it: the uniform wing as a table, the tip store
+as a point mass, the classical tapered cantilevers, convergence in the order, torsional divergence of a
+tapered wing by Bessel functions, and one-line refusals of bad tables."""
+
+from __future__ import annotations
+
+import math
+
+import control
+import numpy as np
+import pytest
+import scipy.optimize
+import scipy.special
+
+from aeroflex import Model, ParameterError, preset
+from aeroflex.analysis.flutter import flutter_analysis
+from aeroflex.analysis.spectrum import spectrum_of
+from aeroflex.certify.comparison import certify
+from aeroflex.certify.paper import CertificateError
+from aeroflex.loads.plant import gust_plant
+from aeroflex.spanwise import PointMass, Section
+
+STRUCTURE = ("rho", "I_w", "EI", "GJ", "x_c", "eta_w", "eta_phi")
+LAW = ("alpha_w", "beta_w", "gamma_w", "alpha_phi", "beta_phi", "gamma_phi")
+
+
+def as_tables(params, names, stations, interpolation="linear"):
+    """`params` with each of `names` given as a table of its own value at `stations` (fractions of l)."""
+    y = np.asarray(stations) * params.wing.l
+    values = params.values()
+    return params.replace(**{n: Section(y, np.full(y.size, values[n]), interpolation) for n in names})
+
+
+def eigenvalues(params, order=8):
+    return np.sort_complex(spectrum_of(Model.build(params, order)).eigenvalues)
+
+
+@pytest.mark.parametrize(
+    "stations, interpolation",
+    [
+        ([0, 1], "linear"),
+        ([0, 1], "constant"),
+        ([0, 0.13, 0.5, 0.71, 1], "linear"),
+        ([0, 0.4, 1], "constant"),
+    ],
+)
+def test_the_uniform_wing_as_a_table_reproduces_its_eigenvalues(stations, interpolation):
+    """Every section property and the coefficient law of the paper's wing given as tables of their own
+    values: the closed-loop eigenvalues agree to round-off (the quadrature breaks at the stations)."""
+    paper = preset("paper")
+    tabled = as_tables(paper, STRUCTURE + LAW, stations, interpolation)
+    assert not tabled.uniform and paper.uniform
+    reference, found = eigenvalues(paper), eigenvalues(tabled)
+    assert np.abs(found - reference).max() < 1e-9 * np.abs(reference).max()
+
+
+def test_the_uniform_goland_wing_as_a_table_reproduces_its_flutter_point_and_gust_loads():
+    goland = preset("goland")
+    tabled = as_tables(goland, STRUCTURE + ("chord", "elastic_axis", "lift_slope"), [0, 0.3, 1])
+    assert tabled.aero.unsteady  # a chord and an elastic axis that do not vary keep the lag states
+    speeds = [flutter_analysis(Model.build(p, 6), (0.0, 300.0)).speed for p in (goland, tabled)]
+    assert speeds[1] == pytest.approx(speeds[0], rel=1e-10)
+    gains = [control.dcgain(gust_plant(Model.build(p, 6), 100.0))[-3:, -1] for p in (goland, tabled)]
+    np.testing.assert_allclose(gains[1], gains[0], rtol=1e-9)
+
+
+def test_a_point_mass_at_the_tip_is_the_tip_store():
+    paper = preset("paper")
+    w = paper.wing
+    massed = paper.replace(m_s=0.0, J_s=0.0, masses=[PointMass(w.l, w.m_s, w.J_s, w.x_c)])
+    reference, found = eigenvalues(paper), eigenvalues(massed)
+    assert np.abs(found - reference).max() < 1e-9 * np.abs(reference).max()
+
+
+def test_a_massless_point_changes_nothing_and_a_mass_inboard_lowers_the_frequencies():
+    paper = preset("paper")
+    free = Model.build(paper, 8).frequencies
+    empty = Model.build(paper.replace(masses=[PointMass(5.0, 0.0)]), 8).frequencies
+    engine = Model.build(paper.replace(masses=[PointMass(5.0, 2000.0, 300.0, 0.5)]), 8).frequencies
+    np.testing.assert_allclose(empty, free, rtol=1e-12)
+    assert np.all(engine[:4] < free[:4])
+
+
+def tapered_beam(delta: float, stiffness_power: int, mass_power: int, stations: int = 3200):
+    """The cantilever ``EI = EI₀ (1 − y/L)^n``, ``ρ = ρ₀ (1 − y/L)^m`` cut at l = (1 − δ) L (whose tip
+    values vanish at L), tabulated at stations graded towards the tip; its first three bending λ² =
+    ω √(ρ₀ L⁴ / EI₀)."""
+    length, ei0, rho0 = 10.0, 1e9, 5000.0
+    xi = 1 - np.geomspace(1, delta, stations)
+    xi[0] = 0.0
+    y = xi * length
+    params = preset("paper").replace(
+        **dict.fromkeys(("m_s", "J_s", "eta_w", "eta_phi", "x_c", "k1", "k2", "eps1", "eps2") + LAW, 0.0),
+        l=length * (1 - delta),
+        EI=Section(y, ei0 * (1 - xi) ** stiffness_power),
+        rho=Section(y, rho0 * (1 - xi) ** mass_power),
+        GJ=1e12,  # torsion far above
+    )
+    frequencies = np.sort(Model.build(params, 12).frequencies)[:3]
+    return frequencies / math.sqrt(ei0 / (rho0 * length**4))
+
+
+@pytest.mark.parametrize(
+    "powers, published",
+    [((3, 1), (5.3151, 15.2072)), ((4, 2), (8.7192, 21.1457))],
+    ids=["wedge", "cone"],
+)
+def test_the_wedge_and_the_cone_tend_to_their_classical_frequencies_as_the_cut_moves_to_the_tip(
+    powers, published
+):
+    """The stiffness vanishes at the tip, so the beam is cut at 1 − δ of its length: as δ falls from
+    1e-2 to 1e-3 the first two λ² move towards the published values, and at 1e-3 lie within 5e-5 of
+    them (the rest is the linear interpolation between the 3200 stations and the cut)."""
+    far, near = (tapered_beam(delta, *powers)[:2] for delta in (1e-2, 1e-3))
+    assert np.all(np.abs(near - published) < np.abs(far - published))
+    np.testing.assert_allclose(near, published, rtol=5e-5)
+
+
+def stick(order: int, interpolation: str) -> np.ndarray:
+    """A two-segment stick model (EI and ρ change at 40 % span: a jump, or a kink when linear)."""
+    y = [0.0, 4.0, 10.0]
+    params = preset("paper").replace(
+        **dict.fromkeys(("m_s", "J_s", "eta_w", "eta_phi", "x_c") + LAW, 0.0),
+        l=10.0,
+        EI=Section(y, [2e6, 1e6, 1e6], interpolation),
+        rho=Section(y, [60.0, 40.0, 40.0], interpolation),
+        GJ=1e12,
+    )
+    return np.sort(Model.build(params, order).frequencies)[:3]
+
+
+def test_a_jump_in_the_properties_converges_only_algebraically_in_the_order():
+    """The measurement behind the docs' advice (docs/model.md): with a jump in EI and ρ the first three
+    frequencies converge like N^-1.5 (each doubling of N gains less than a factor 4), with a kink like
+    N^-3, against the uniform wing's exponential rate."""
+    for interpolation, slowest, fastest in (("constant", 2.0, 4.0), ("linear", 5.0, 16.0)):
+        reference = stick(64, interpolation)
+        errors = [np.abs(stick(n, interpolation) / reference - 1).max() for n in (8, 16, 32)]
+        gains = np.array(errors[:-1]) / np.array(errors[1:])
+        assert np.all((slowest < gains) & (gains < fastest)), (interpolation, gains)
+
+
+def test_torsional_divergence_of_a_tapered_wing_meets_the_bessel_solution():
+    """``(GJ θ')' + q c² e a_W θ = 0``, θ(0) = 0, θ'(l) = 0, with GJ and the aerodynamic moment per twist
+    α_φ tapering linearly in the same ratio τ: θ = A J₀(κr) + B Y₀(κr), r = l/τ − y, so κ solves
+    ``J₀(κ r₀) Y₁(κ r₁) − Y₀(κ r₀) J₁(κ r₁) = 0`` (r₀ = l/τ, r₁ = l/τ − l), and the divergence
+    speed ratio is κ √(GJ₀/α_φ₀)."""
+    paper = preset("paper")
+    length, taper = paper.wing.l, 0.6
+    gj0, alpha0 = paper.wing.GJ, paper.aero.alpha_phi
+    y = np.array([0.0, length])
+    shape = np.array([1.0, 1.0 - taper])
+    params = paper.replace(
+        **dict.fromkeys(
+            ("k1", "k2", "eps1", "eps2", "alpha_w", "beta_w", "gamma_w", "beta_phi", "gamma_phi"), 0.0
+        ),
+        GJ=Section(y, gj0 * shape),
+        alpha_phi=Section(y, alpha0 * shape),
+    )
+    r0, r1 = length / taper, length / taper - length
+
+    def determinant(kappa):
+        j0, y0 = scipy.special.j0(kappa * r0), scipy.special.y0(kappa * r0)
+        return j0 * scipy.special.y1(kappa * r1) - y0 * scipy.special.j1(kappa * r1)
+
+    uniform = math.pi / (2 * length)  # the untapered wing's κ: the bracket's scale
+    kappa = scipy.optimize.brentq(determinant, 0.3 * uniform, 1.5 * uniform, xtol=1e-14)
+    expected = kappa * math.sqrt(gj0 / alpha0) * paper.aero.U_ref
+    result = flutter_analysis(Model.build(params, 10), (0.0, 3 * expected))
+    assert result.kind == "divergence"
+    assert result.speed == pytest.approx(expected, rel=1e-7)
+
+
+def test_the_papers_certificate_refuses_a_wing_that_varies_along_the_span_and_the_computed_one_runs():
+    paper = preset("paper")
+    tapered = Model.build(paper.replace(EI=Section([0, paper.wing.l], [2.4e8, 1.6e8])), 6)
+    with pytest.raises(CertificateError, match="proved for constant coefficients"):
+        certify(tapered)
+    found = certify(tapered, computed=True, K=3.0)
+    assert found.comparison is None and found.computed.rate > 0
+    # certified on the order where its front converged: the true rate there, to the front's tolerance
+    assert found.computed.rate <= found.computed.spectral_energy_rate * (1 + 1e-3)
+
+
+@pytest.mark.parametrize(
+    "table, message",
+    [
+        (
+            Section([0, 8, 16], [1e8, 2e8, 3e8]),
+            r"parameter EI: stations from y = 0 to 16 m; they must run from 0 to l = 16.2 m",
+        ),
+        (Section([1, 16.2], [1e8, 2e8]), r"parameter EI: stations from y = 1 to 16.2 m"),
+        (
+            Section([0, 9, 9, 16.2], [1e8] * 4),
+            r"parameter EI: station 2 \(y = 9 m\) does not lie beyond the one before it",
+        ),
+        (Section([0, 9, 16.2], [1e8, -2.0, 1e8]), r"parameter EI = -2.0: must be > 0 \(station 1, y = 9 m\)"),
+        (
+            Section([0, 9, 16.2], [1e8, math.nan, 1e8]),
+            r"parameter EI = nan: must be finite \(station 1, y = 9 m\)",
+        ),
+        (Section([0, 9, 16.2], [1e8, 1e300, 1e8]), r"parameter EI = 1e\+300: magnitude must be at most"),
+        (Section([0, 16.2], [1e8, 2e8, 3e8]), r"parameter EI: 3 values at 2 stations y; one per station"),
+        (Section([16.2], [1e8]), r"parameter EI: 1 stations; a table has 2 to 4000"),
+        (
+            Section(np.linspace(0, 16.2, 4001), np.ones(4001)),
+            r"parameter EI: 4001 stations; a table has 2 to 4000",
+        ),
+        (
+            Section([0, 16.2], [1e8, 2e8], "cubic"),
+            r"parameter EI: interpolation = 'cubic'; must be one of linear, constant",
+        ),
+        (Section([0, 16.2], ["stiff", 2e8]), r"parameter EI: the table's values must be numbers"),
+        (
+            Section([[0, 16.2]], [[1e8, 2e8]]),
+            r"parameter EI: the table's y must be a list of numbers, not 2-D",
+        ),
+    ],
+)
+def test_a_bad_table_is_one_line_naming_the_property_and_the_station(table, message):
+    with pytest.raises(ParameterError, match=message):
+        preset("paper").replace(EI=table)
+
+
+@pytest.mark.parametrize(
+    "masses, message",
+    [
+        ([PointMass(0.0, 10.0)], r"parameter masses\[0\].y = 0 m: a mass lies in \(0, l = 16.2 m\]"),
+        ([PointMass(5.0, 1.0), PointMass(17.0, 1.0)], r"parameter masses\[1\].y = 17 m"),
+        ([PointMass(5.0, -1.0)], r"parameter masses\[0\].mass = -1: must be >= 0"),
+        ([PointMass(5.0, 1.0, math.inf)], r"parameter masses\[0\].inertia = inf: must be finite"),
+        ([{"y": 5.0}], r"parameter masses\[0\]: keys y; a mass has y and mass"),
+        ([{"y": 5.0, "mass": 1.0, "mas": 2.0}], r"parameter masses\[0\]: keys mas, mass, y"),
+        (["engine"], r"parameter masses\[0\] = 'engine': must be a PointMass"),
+        ([PointMass(5.0, 1.0)] * 1001, r"parameter masses: 1001 point masses; at most 1000"),
+    ],
+)
+def test_bad_masses_are_one_line_naming_the_mass(masses, message):
+    with pytest.raises(ParameterError, match=message):
+        preset("paper").replace(masses=masses)
+
+
+def test_only_section_properties_take_tables():
+    with pytest.raises(
+        ParameterError, match=r"parameter U_ref: cannot be a table along the span; only rho, "
+    ):
+        preset("paper").replace(U_ref=Section([0, 16.2], [1.0, 2.0]))
