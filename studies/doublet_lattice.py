@@ -121,7 +121,7 @@ def _span_loads(page: Page) -> None:
     figure, ax = plt.subplots(figsize=(7, 4))
     for name, setup in WINGS.items():
         params = preset(name)
-        planform = Planform(params.wing.l, params.aero.chord, params.aero.chord)
+        planform = Planform.trapezoid(params.wing.l, params.aero.chord, params.aero.chord)
         load = span_load(panel_grid(planform, *setup["panels"]), strip_slope=params.aero.lift_slope)
         load.plot(ax, label=f"{name}: C_Lα = {load.lift_slope:.3f}/rad")
     page.figure(
@@ -137,7 +137,7 @@ def _section_loads(page: Page) -> None:
     ks = np.concatenate([[0.0], np.geomspace(0.05, 2.0, 9)])
     wing = SECTION_WING
     loads = section_loads(
-        panel_grid(Planform(wing["half_span"], 1.0, 1.0), *wing["panels"]),
+        panel_grid(Planform.trapezoid(wing["half_span"], 1.0, 1.0), *wing["panels"]),
         ks,
         elastic_axis=wing["elastic_axis"],
     )

@@ -21,7 +21,7 @@ def helmbold(aspect_ratio: float, mach: float = 0.0) -> float:
 
 
 def rectangular(aspect_ratio: float) -> Planform:
-    return Planform(aspect_ratio / 2, 1.0, 1.0)
+    return Planform.trapezoid(aspect_ratio / 2, 1.0, 1.0)
 
 
 def test_the_reference_rectangular_wing_has_the_design_notes_lift_slope():
@@ -59,7 +59,7 @@ def test_the_doublet_lattice_tends_to_the_vortex_lattice_as_k_falls():
 
 
 def test_a_symmetric_wash_gives_symmetric_pressures():
-    grid = panel_grid(Planform(4.0, 2.0, 1.0, math.radians(20)), 4, 8)
+    grid = panel_grid(Planform.trapezoid(4.0, 2.0, 1.0, math.radians(20)), 4, 8)
     pressures = pressure_matrix(grid) @ np.ones(grid.size)
     half = grid.size // 2
     left = pressures[:half].reshape(8, 4)[::-1]  # the left half lists its strips from the tip inwards
@@ -76,7 +76,7 @@ def test_a_symmetric_wash_gives_symmetric_pressures():
         ),
         (lambda: panel_grid(rectangular(6.7), 0, 4), "panels_chordwise = 0"),
         (lambda: panel_grid(rectangular(6.7), 100, 100), "more than the 4000 one grid takes"),
-        (lambda: Planform(0.0, 1.0, 1.0), "span = 0.0 m"),
+        (lambda: Planform.trapezoid(0.0, 1.0, 1.0), "span = 0.0 m"),
         (lambda: pressure_matrix(panel_grid(rectangular(6.7), 2, 2), k=-1.0), "k = -1.0"),
     ],
 )

@@ -169,7 +169,7 @@ def test_the_three_dimensional_gust_loads_less_than_strip_theory(coarse):
     lattice_static = exact_gust_response(coarse, 120.0, [0.0], closed_loop=False)[0, 0]
     strip_static = exact_gust_response(strip, 120.0, [0.0], closed_loop=False)[0, 0]
     aero, span = coarse.parameters.aero, coarse.parameters.wing.l
-    slope = lift_slope(panel_grid(Planform(span, aero.chord, aero.chord), 4, 8))
+    slope = lift_slope(panel_grid(Planform.trapezoid(span, aero.chord, aero.chord), 4, 8))
     assert 0.4 < lattice_static.real / strip_static.real < slope / (2 * np.pi)
 
 
@@ -209,11 +209,11 @@ def test_the_span_load_falls_at_the_tip_and_tends_to_two_dimensions():
     from aeroflex.aero.dlm import Planform, panel_grid
     from aeroflex.aero.sections import lift_slope, span_load
 
-    grid = panel_grid(Planform(6.096, 1.8288, 1.8288), 4, 8)
+    grid = panel_grid(Planform.trapezoid(6.096, 1.8288, 1.8288), 4, 8)
     load = span_load(grid)
     assert load.section_lift_slope.mean() == pytest.approx(lift_slope(grid), rel=1e-12)
     assert np.all(np.diff(load.section_lift_slope) < 0)
-    slender = span_load(panel_grid(Planform(50.0, 1.0, 1.0), 4, 50))
+    slender = span_load(panel_grid(Planform.trapezoid(50.0, 1.0, 1.0), 4, 50))
     assert slender.section_lift_slope[0] == pytest.approx(2 * np.pi, rel=3e-2)
 
 

@@ -55,7 +55,9 @@ def test_the_steady_centre_section_tends_to_two_dimensions_as_one_over_the_aspec
     """Square panels, aspect ratio 2, 8 and 32: each fourfold step cuts the error of the centre
     section at least threefold (lifting line: the induced angle falls as 1/A), to 4 % at 32."""
     errors = [
-        section_loads(panel_grid(Planform(half, 1.0, 1.0), 4, 4 * half), [0.0], elastic_axis=A).error().max()
+        section_loads(panel_grid(Planform.trapezoid(half, 1.0, 1.0), 4, 4 * half), [0.0], elastic_axis=A)
+        .error()
+        .max()
         for half in (1, 4, 16)
     ]
     assert errors[0] > 3 * errors[1] > 9 * errors[2]
@@ -67,7 +69,9 @@ def test_the_unsteady_centre_section_tends_to_theodorsen_as_the_chord_is_divided
     and phase), come closer to Theodorsen's on 8 chordwise panels than on 4; the lift within 2.5 %, the
     moment within 13 % (it converges slowly, first order: the slow test refines further)."""
     coarse, fine = (
-        section_loads(panel_grid(Planform(8.0, 1.0, 1.0), chordwise, 16), [0.5, 1.0], elastic_axis=A).error()
+        section_loads(
+            panel_grid(Planform.trapezoid(8.0, 1.0, 1.0), chordwise, 16), [0.5, 1.0], elastic_axis=A
+        ).error()
         for chordwise in (4, 8)
     )
     assert np.all(fine.max(axis=2) < coarse.max(axis=2))
@@ -79,7 +83,9 @@ def test_the_unsteady_section_loads_converge_in_the_chordwise_panels():
     """16 chordwise panels on square-ish strips: lift within 4 % and moment within 8 % up to k = 2, and
     both closer than on 8."""
     errors = [
-        section_loads(panel_grid(Planform(4.0, 1.0, 1.0), chordwise, 32), [0.5, 1.0, 2.0], elastic_axis=A)
+        section_loads(
+            panel_grid(Planform.trapezoid(4.0, 1.0, 1.0), chordwise, 32), [0.5, 1.0, 2.0], elastic_axis=A
+        )
         .error()
         .max(axis=2)
         for chordwise in (8, 16)
@@ -89,7 +95,7 @@ def test_the_unsteady_section_loads_converge_in_the_chordwise_panels():
 
 
 def test_section_loads_follow_the_result_protocol():
-    loads = section_loads(panel_grid(Planform(4.0, 1.0, 1.0), 4, 8), [0.0, 0.5], elastic_axis=A)
+    loads = section_loads(panel_grid(Planform.trapezoid(4.0, 1.0, 1.0), 4, 8), [0.0, 0.5], elastic_axis=A)
     frame = loads.to_pandas()
     assert list(frame["term"][:4]) == list(loads.terms) and len(frame) == 8
     assert frame["magnitude_ratio"].iloc[5] == pytest.approx(
@@ -104,4 +110,6 @@ def test_a_station_off_the_half_span_is_one_line(station):
     with pytest.raises(
         ParameterError, match=r"station = .*: must be a fraction of the half span in \[0, 1\]"
     ):
-        section_loads(panel_grid(Planform(4.0, 1.0, 1.0), 2, 4), [0.0], elastic_axis=A, station=station)
+        section_loads(
+            panel_grid(Planform.trapezoid(4.0, 1.0, 1.0), 2, 4), [0.0], elastic_axis=A, station=station
+        )

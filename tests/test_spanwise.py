@@ -4,6 +4,7 @@ tapered wing by Bessel functions, and one-line refusals of bad tables."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import control
@@ -13,6 +14,9 @@ import scipy.optimize
 import scipy.special
 
 from aeroflex import Model, ParameterError, preset
+from aeroflex.aero.dlm import panel_grid, planform_of
+from aeroflex.aero.sections import lift_slope
+from aeroflex.aero.strip import harmonic_strip_loads, strip_matrices
 from aeroflex.analysis.flutter import flutter_analysis
 from aeroflex.analysis.spectrum import spectrum_of
 from aeroflex.certify.comparison import certify
@@ -245,3 +249,132 @@ def test_only_section_properties_take_tables():
         ParameterError, match=r"parameter U_ref: cannot be a table along the span; only rho, "
     ):
         preset("paper").replace(U_ref=Section([0, 16.2], [1.0, 2.0]))
+
+
+def test_the_sectionwise_strip_loads_are_theodorsens_matrices_on_a_uniform_wing():
+    """`harmonic_strip_loads` (the loads written out section by section) against the lag model's
+    matrices at p = ik (`StripMatrices.harmonic`), motion and gust, Galerkin and root rows."""
+    goland = preset("goland")
+    model, aero = Model.build(goland, 6), goland.aero
+    ks = np.array([0.0, 0.05, 0.4, 2.0, 30.0])
+    for test in (model.assembly.galerkin, model.assembly.root):
+        expected = model.strip_on(test).harmonic(ks, aero.air_density)
+        found = harmonic_strip_loads(
+            test,
+            ks,
+            chord=aero.chord,
+            elastic_axis=aero.elastic_axis,
+            lift_slope=aero.lift_slope,
+            semichord=0.5 * aero.chord,
+        )
+        for mine, theirs in zip(found, expected):
+            assert np.abs(mine - theirs).max() < 1e-12 * np.abs(theirs).max()
+
+
+def test_a_wing_of_two_chords_carries_the_loads_of_its_two_uniform_parts():
+    """A chord that jumps at 40 % span (and an elastic axis with it): the loads are those of two uniform
+    wings, each tested on its own segment (the quadrature weights zero on the other) at its own
+    reduced frequency k b_i / b, the gust delayed from the root's leading edge to each part's."""
+    goland = preset("goland")
+    l, a = goland.wing.l, goland.aero.elastic_axis
+    y = [0.0, 0.4 * l, l]
+    chords, axes = np.array([2.0, 1.2, 1.2]), np.array([a, -0.1, -0.1])
+    tapered = goland.replace(chord=Section(y, chords, "constant"), elastic_axis=Section(y, axes, "constant"))
+    model = Model.build(tapered, 6)
+    test, b = model.assembly.galerkin, 1.0
+    ks = np.array([0.0, 0.3, 1.5])
+    found = harmonic_strip_loads(
+        test,
+        ks,
+        chord=tapered.aero.chord,
+        elastic_axis=tapered.aero.elastic_axis,
+        lift_slope=2 * np.pi,
+        semichord=b,
+    )
+    motion, gust = np.zeros_like(found[0]), np.zeros_like(found[1])
+    root_edge = -b * (1 + a)
+    for inboard, (chord, axis) in enumerate(zip(chords[:2], axes[:2])):
+        inside = (test.points < y[1]) == (inboard == 0)
+        part = dataclasses.replace(test, weights=test.weights * inside)
+        strip = strip_matrices(part, air_density=1.0, chord=chord, elastic_axis=axis, lift_slope=2 * np.pi)
+        local = ks * 0.5 * chord / b
+        m, g = strip.harmonic(local, 1.0)
+        edge = (
+            -0.5 * chord * (1 + axis)
+        )  # the part's leading edge: its gust arrives (edge - root_edge)/U later
+        motion += m
+        gust += g * np.exp(-1j * (ks / b) * (edge - root_edge))[:, None]
+    np.testing.assert_allclose(found[0], motion, rtol=0, atol=1e-12 * np.abs(motion).max())
+    np.testing.assert_allclose(found[1], gust, rtol=0, atol=1e-12 * np.abs(gust).max())
+
+
+def test_a_tapered_wing_flutters_later_and_its_state_space_meets_p_k():
+    """The Goland wing tapered to half its chord at the tip: Theodorsen's loads on the table of
+    section-by-section forces, p-k exact against the state space on their rational fit within 0.2 %;
+    less lift outboard, so the wing flutters later than the uniform one."""
+    goland = preset("goland")
+    tapered = goland.replace(chord=Section([0.0, goland.wing.l], [1.8288, 0.9144]))
+    assert tapered.aero.tabulated and not tapered.aero.unsteady
+    model = Model.build(tapered, 6)
+    pk = flutter_analysis(model, (0.0, 400.0), method="pk")
+    state_space = flutter_analysis(model, (0.0, 400.0))
+    uniform = flutter_analysis(Model.build(goland, 6), (0.0, 400.0), method="pk")
+    assert state_space.speed == pytest.approx(pk.speed, rel=2e-3)
+    assert pk.speed > 1.1 * uniform.speed
+    assert model.describe_aerodynamics()["fit_error"] < 0.02
+
+
+def test_the_lattice_takes_the_planform_of_the_tables():
+    """A uniform set's planform is the rectangle; a chord tapered to half has its leading edge swept so
+    that the elastic axis stays straight, and its lift slope lies within 5 % of the DATCOM form of
+    Helmbold's formula on the mid-chord sweep."""
+    goland = preset("goland")
+    l, c, a = goland.wing.l, goland.aero.chord, goland.aero.elastic_axis
+    rectangle = planform_of(goland)
+    assert rectangle.chords == (c, c) and rectangle.leading_edges == (0.0, 0.0)
+    tapered = planform_of(goland.replace(chord=Section([0.0, l], [c, 0.5 * c])))
+    axis = np.array(tapered.leading_edges) + 0.5 * np.array(tapered.chords) * (1 + a)
+    assert axis == pytest.approx([axis[0]] * 2, abs=1e-12)
+    mid = np.array(tapered.leading_edges) + 0.5 * np.array(tapered.chords)
+    sweep, ratio = math.atan((mid[1] - mid[0]) / l), tapered.aspect_ratio
+    datcom = 2 * math.pi * ratio / (2 + math.sqrt(ratio**2 * (1 + math.tan(sweep) ** 2) + 4))
+    assert lift_slope(panel_grid(tapered, 8, 16)) == pytest.approx(datcom, rel=0.05)
+
+
+def tapered_lattice(chordwise: int, spanwise: int):
+    goland = preset("goland").replace(air_density=1.02)
+    chord = Section([0.0, goland.wing.l], [1.8288, 0.9144])
+    return goland.replace(
+        chord=chord, aerodynamics="dlm", panels_chordwise=chordwise, panels_spanwise=spanwise
+    )
+
+
+def test_the_state_space_of_a_tapered_lattice_meets_its_p_k_flutter_point():
+    model = Model.build(tapered_lattice(4, 8), 6)
+    pk = flutter_analysis(model, (0.0, 400.0), method="pk")
+    assert flutter_analysis(model, (0.0, 400.0)).speed == pytest.approx(pk.speed, rel=0.01)
+
+
+@pytest.mark.slow
+def test_a_tapered_wing_under_the_doublet_lattice_rises_with_the_panels_above_strip_theory():
+    """The lattice converges from below (first order in the chordwise panel, docs/aerodynamics.md): 4 x 8
+    panels lie under strip theory's 171.1 m/s, 6 x 12 and 8 x 16 above it and rising."""
+    speeds = [
+        flutter_analysis(Model.build(tapered_lattice(*panels), 6), (0.0, 400.0), method="pk").speed
+        for panels in ((4, 8), (6, 12), (8, 16))
+    ]
+    strip = flutter_analysis(
+        Model.build(tapered_lattice(4, 8).replace(aerodynamics="theodorsen"), 6), (0.0, 400.0), method="pk"
+    )
+    assert speeds[0] < speeds[1] < speeds[2] and speeds[1] > strip.speed
+
+
+def test_the_lattice_refuses_a_chord_that_jumps():
+    goland = preset("goland")
+    jumping = goland.replace(
+        chord=Section([0.0, 2.0, goland.wing.l], [2.0, 1.5, 1.5], "constant"), aerodynamics="dlm"
+    )
+    with pytest.raises(
+        ParameterError, match="parameter chord: a table with interpolation = 'constant' jumps"
+    ):
+        planform_of(jumping)

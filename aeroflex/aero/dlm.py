@@ -28,6 +28,7 @@ from ..core.io import write_bytes
 from ..core.limits import check_integer, check_memory
 from ..core.parallel import ExecutorSpec, map_points
 from ..parameters import Parameters, check_mach
+from ..spanwise import Section, along_span, breakpoints, lowest
 from .strip import harmonic_strip_loads
 
 __all__ = [
@@ -35,6 +36,7 @@ __all__ = [
     "Planform",
     "PanelGrid",
     "panel_grid",
+    "planform_of",
     "panel_frequency",
     "surface_motion",
     "pressure_matrix",
@@ -66,44 +68,73 @@ def _panelaero():
 
 @dataclass(frozen=True)
 class Planform:
-    """A straight-tapered, swept half wing.
+    """A half wing whose chord and leading edge are linear between spanwise stations.
 
     Attributes
     ----------
     span : float
         Half span l, m (root at y = 0).
-    root_chord, tip_chord : float
-        m.
-    sweep : float
-        Leading-edge sweep angle, rad (positive aft).
+    stations : tuple of float
+        y of the stations, m: strictly increasing from 0 to `span`.
+    chords : tuple of float
+        The chord at each station, m.
+    leading_edges : tuple of float
+        x of the leading edge at each station, m (x aft).
+
+    `trapezoid` makes the straight-tapered, swept wing; `doublet_lattice` a parameter set's, whose
+    elastic axis is straight.
     """
 
     span: float
-    root_chord: float
-    tip_chord: float
-    sweep: float = 0.0
+    stations: tuple[float, ...]
+    chords: tuple[float, ...]
+    leading_edges: tuple[float, ...]
 
     def __post_init__(self):
-        for name in ("span", "root_chord", "tip_chord"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ParameterError(f"{name} = {value!r} m: must be a finite length > 0")
-        if not (math.isfinite(self.sweep) and abs(self.sweep) < math.radians(80)):
-            raise ParameterError(f"sweep = {self.sweep!r} rad: must lie within ±80 degrees")
+        if not (math.isfinite(self.span) and self.span > 0):
+            raise ParameterError(f"span = {self.span!r} m: must be a finite length > 0")
+        y, c, x = (np.asarray(v, dtype=float) for v in (self.stations, self.chords, self.leading_edges))
+        if not (y.size >= 2 and y.size == c.size == x.size and y[0] == 0 and y[-1] == self.span):
+            raise ParameterError(
+                f"planform stations {self.stations!r}: one chord and one leading edge per station, from 0 to "
+                f"the span {self.span:g} m"
+            )
+        if not (np.all(np.diff(y) > 0) and np.all(np.isfinite(x))):
+            raise ParameterError(
+                f"planform stations {self.stations!r}: must increase, with finite leading edges"
+            )
+        bad = ~(np.isfinite(c) & (c > 0))
+        if bad.any():
+            raise ParameterError(f"chord = {c[bad][0]!r} m: must be a finite length > 0")
+
+    @classmethod
+    def trapezoid(
+        cls, span: float, root_chord: float, tip_chord: float | None = None, sweep: float = 0.0
+    ) -> Planform:
+        """The straight-tapered wing: `root_chord` to `tip_chord` (default the same, m), its leading edge
+        swept back by `sweep` (rad, within ±80°) from x = 0 at the root."""
+        if not (math.isfinite(sweep) and abs(sweep) < math.radians(80)):
+            raise ParameterError(f"sweep = {sweep!r} rad: must lie within ±80 degrees")
+        tip = root_chord if tip_chord is None else tip_chord
+        return cls(span, (0.0, span), (root_chord, tip), (0.0, span * math.tan(sweep)))
 
     def chord(self, y) -> np.ndarray:
-        """Local chord at ``|y|`` (m), linear from root to tip."""
-        eta = np.abs(np.asarray(y, dtype=float)) / self.span
-        return self.root_chord + (self.tip_chord - self.root_chord) * eta
+        """Local chord at ``|y|`` (m)."""
+        return np.interp(np.abs(np.asarray(y, dtype=float)), self.stations, self.chords)
 
     def leading_edge(self, y) -> np.ndarray:
         """x of the leading edge at ``|y|``, m."""
-        return np.abs(np.asarray(y, dtype=float)) * math.tan(self.sweep)
+        return np.interp(np.abs(np.asarray(y, dtype=float)), self.stations, self.leading_edges)
+
+    @property
+    def root_chord(self) -> float:
+        """The chord at the root, m."""
+        return self.chords[0]
 
     @property
     def area(self) -> float:
         """Area of the half wing, m²."""
-        return 0.5 * (self.root_chord + self.tip_chord) * self.span
+        return float(np.sum(0.5 * (np.array(self.chords[1:]) + self.chords[:-1]) * np.diff(self.stations)))
 
     @property
     def aspect_ratio(self) -> float:
@@ -307,13 +338,13 @@ def _copy(aerogrid: dict) -> dict:
 
 
 def surface_motion(
-    bending: np.ndarray, twist: np.ndarray, planform: Planform, elastic_axis: float, points: np.ndarray
+    bending: np.ndarray, twist: np.ndarray, planform: Planform, elastic_axis, points: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """The upward displacement z and the slope ∂z/∂x at `points` (x, y) per coefficient of the span
     functions `bending` and `twist` (sampled at ``|y|``, one column each):
     ``z = ω(|y|) − (x − x_ea(|y|)) φ(|y|)``, the left half moving as the right one."""
     y = np.abs(points[:, 1])
-    axis = planform.leading_edge(y) + 0.5 * planform.chord(y) * (1 + elastic_axis)
+    axis = planform.leading_edge(y) + 0.5 * planform.chord(y) * (1 + along_span(elastic_axis, y))
     arm = (points[:, 0] - axis)[:, None]
     z = np.hstack([bending, -arm * twist])
     slope = np.hstack([np.zeros_like(bending), -twist])
@@ -361,7 +392,7 @@ class WingForces:
 def wing_forces(
     grid: PanelGrid,
     basis,
-    elastic_axis: float,
+    elastic_axis,
     reduced_frequencies=DLM_REDUCED_FREQUENCIES,
     *,
     mach: float = 0.0,
@@ -447,6 +478,31 @@ def strip_forces(parameters: Parameters, assembly, reduced_frequencies=DLM_REDUC
     return WingForces(ks, *tables, b, {"aerodynamics": "theodorsen", "strips": "varying"})
 
 
+def planform_of(parameters: Parameters) -> Planform:
+    """The half wing of a parameter set: its chord (a number or a ``"linear"`` table) and its elastic
+    axis (Theodorsen's a), at the stations of their tables, around an elastic axis straight along y
+    with the root's leading edge at x = 0 (as `strip_forces` has it)."""
+    aero, span = parameters.aero, parameters.wing.l
+    if not (lowest(aero.chord) > 0 and aero.air_density > 0):
+        raise ParameterError(
+            f"chord = {lowest(aero.chord):g} m, air_density = {aero.air_density:g} kg/m3: the doublet-lattice "
+            "method needs the wing's chord and the air density"
+        )
+    for name in ("chord", "elastic_axis"):
+        value = getattr(aero, name)
+        if isinstance(value, Section) and value.interpolation == "constant" and not value.is_constant:
+            raise ParameterError(
+                f"parameter {name}: a table with interpolation = 'constant' jumps; the lattice's planform is "
+                "linear between stations: give it with interpolation = 'linear'"
+            )
+    y = breakpoints([aero.chord, aero.elastic_axis], span)
+    chord, a = along_span(aero.chord, y), along_span(aero.elastic_axis, y)
+    axis = 0.5 * chord[0] * (1 + a[0])
+    return Planform(
+        span, tuple(y.tolist()), tuple(chord.tolist()), tuple((axis - 0.5 * chord * (1 + a)).tolist())
+    )
+
+
 def doublet_lattice(
     parameters: Parameters,
     assembly,
@@ -459,9 +515,9 @@ def doublet_lattice(
     executor: ExecutorSpec = None,
     progress: bool = False,
 ) -> WingForces:
-    """`wing_forces` of a parameter set's wing on an `aeroflex.structure.assembly.Assembly`: the
-    rectangular planform of its span and chord, its elastic axis, and its Mach number and panels unless
-    given (docs/aerodynamics.md).
+    """`wing_forces` of a parameter set's wing on an `aeroflex.structure.assembly.Assembly`: its
+    planform (`planform_of`: the span, the chord and the elastic axis, which may vary along it), and its
+    Mach number and panels unless given (docs/aerodynamics.md).
 
     Above the reduced frequency the grid resolves (`resolved_frequency`) the table goes on with
     Theodorsen's strip loads, the two-dimensional limit the lattice's forces tend to as the wavelength
@@ -469,17 +525,12 @@ def doublet_lattice(
     pressures the panels cannot resolve. ``description["resolved_k"]`` says where the switch is.
     """
     aero = parameters.aero
-    if not (aero.chord > 0 and aero.air_density > 0):
-        raise ParameterError(
-            f"chord = {aero.chord:g} m, air_density = {aero.air_density:g} kg/m3: the doublet-lattice method "
-            "needs the wing's chord and the air density"
-        )
     grid = panel_grid(
-        Planform(parameters.wing.l, aero.chord, aero.chord),
+        planform_of(parameters),
         aero.panels_chordwise if chordwise is None else chordwise,
         aero.panels_spanwise if spanwise is None else spanwise,
     )
-    b = 0.5 * aero.chord
+    b = aero.reference_semichord
     ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
     resolved = resolved_frequency(grid, b)
     low = ks <= max(resolved, ks[min(1, ks.size - 1)])  # at least k = 0 and the next from the lattice
