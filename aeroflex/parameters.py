@@ -565,6 +565,24 @@ class Parameters:
             for f in fields(part)
         }
 
+    def number(self, name: str) -> float:
+        """A numeric parameter's value, or 1.0 for a table along the span: the number robust flutter and
+        the sensitivities vary, which for a table is a scale factor on all of it (docs/synthesis.md)."""
+        value = self.values()[name] if name in NAMES else None
+        if name not in NAMES or name in TEXT_NAMES or name == "masses":
+            raise ParameterError(f"parameter {name!r}: not a number to vary; known: {', '.join(NAMES)}")
+        return 1.0 if isinstance(value, Section) else float(value)
+
+    def replace_numbers(self, **numbers: float) -> Parameters:
+        """`replace` by `number`s: a table's number scales the whole table."""
+        values = self.values()
+        return self.replace(
+            **{
+                n: values[n].scaled(v) if isinstance(values.get(n), Section) else v
+                for n, v in numbers.items()
+            }
+        )
+
     def json_values(self) -> dict[str, Any]:
         """`values` as strict-JSON-ready data: a table as its ``y``, ``values`` and ``interpolation``,
         the masses as a list of their ``y``, ``mass``, ``inertia`` and ``offset``."""

@@ -65,10 +65,10 @@ class Section:
     def __post_init__(self):
         for key in ("y", "values"):  # arrays where they are numbers; `check_section` says what is wrong
             data = getattr(self, key)
-            try:
-                array = np.asarray(data, dtype=float)
+            try:  # complex values stay complex (complex-step derivatives)
+                array = np.asarray(data, dtype=complex if np.iscomplexobj(data) else float)
             except (TypeError, ValueError, OverflowError):
-                array = np.asarray(data)  # complex values (complex-step derivatives), or not numbers
+                array = np.asarray(data)  # not numbers: `check_section` says so
             object.__setattr__(self, key, array)
 
     def __call__(self, y) -> np.ndarray:

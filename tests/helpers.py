@@ -1,10 +1,30 @@
 """Helpers shared by the tests: root finding for transcendental equations, structural parameter sets,
-and eigenvalue mismatch."""
+eigenvalue mismatch, and in-process runs of the command line with strict JSON."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 from scipy.optimize import brentq
+
+from aeroflex.cli import main
+
+
+def run(capsys, *args):
+    """Exit status, stdout and stderr of one in-process run of the command line."""
+    status = main(list(args))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def strict(text):
+    """JSON text parsed strictly: NaN and Infinity are refused."""
+
+    def refuse(token):
+        raise ValueError(f"not strict JSON: {token}")
+
+    return json.loads(text, parse_constant=refuse)
 
 
 def roots(func, upper: float, count: int, step: float = 1e-3) -> np.ndarray:

@@ -3,7 +3,6 @@ strict JSON, no traceback, and no existing file touched by a failed run."""
 
 from __future__ import annotations
 
-import json
 import os
 import stat
 import subprocess
@@ -12,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import CERTIFY_KEYS
+from helpers import CERTIFY_KEYS, run, strict
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -24,24 +23,10 @@ from aeroflex.studies import STUDIES
 REFERENCE = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
 
 
-def run(capsys, *args):
-    """Exit status, stdout and stderr of one in-process run."""
-    status = main(list(args))
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
 def assert_contract(status, err):
     assert status in (0, 2), err
     assert "Traceback" not in err
     assert len(err.strip().splitlines()) <= (1 if status == 2 else 3), err
-
-
-def strict(text):
-    def refuse(token):
-        raise ValueError(f"not strict JSON: {token}")
-
-    return json.loads(text, parse_constant=refuse)
 
 
 def test_cli_names_every_study():
@@ -343,7 +328,9 @@ def test_conjugates_stay_adjacent_positive_first():
     assert values[4] == -60 + 49j and values[5] == -60 - 49j
 
 
-@pytest.mark.parametrize("base", ["paper", "goland"])
+@pytest.mark.parametrize(
+    "base", ["paper", pytest.param("goland", marks=pytest.mark.slow)]
+)  # goland: also the Theodorsen file test
 def test_every_subcommand_runs_on_a_parameter_file_whose_name_has_dots(capsys, tmp_path, base):
     """Labels hold the file name; python-control system names are made safe from them. certify
     names no system and takes a parameter file the same way (its run is long: see the slow test)."""

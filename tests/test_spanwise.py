@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 import scipy.special
+from helpers import run, strict
 
 from aeroflex import Model, ParameterError, preset
 from aeroflex.aero.dlm import panel_grid, planform_of
@@ -177,10 +178,10 @@ def test_torsional_divergence_of_a_tapered_wing_meets_the_bessel_solution():
 
 def test_the_papers_certificate_refuses_a_wing_that_varies_along_the_span_and_the_computed_one_runs():
     paper = preset("paper")
-    tapered = Model.build(paper.replace(EI=Section([0, paper.wing.l], [2.4e8, 1.6e8])), 6)
+    tapered = Model.build(paper.replace(EI=Section([0, paper.wing.l], [2.4e8, 1.6e8])), 4)
     with pytest.raises(CertificateError, match="proved for constant coefficients"):
         certify(tapered)
-    found = certify(tapered, computed=True, K=3.0)
+    found = certify(tapered, computed=True, K=3.0, speed_range=(0.0, 2000.0))
     assert found.comparison is None and found.computed.rate > 0
     # certified on the order where its front converged: the true rate there, to the front's tolerance
     assert found.computed.rate <= found.computed.spectral_energy_rate * (1 + 1e-3)
@@ -378,3 +379,118 @@ def test_the_lattice_refuses_a_chord_that_jumps():
         ParameterError, match="parameter chord: a table with interpolation = 'constant' jumps"
     ):
         planform_of(jumping)
+
+
+TAPERED_FILE = """preset = "goland"
+
+[sections]
+y = [0.0, 2.5, 6.096]
+EI = [9.77e6, 7.0e6, 4.9e6]
+GJ = [0.987e6, 0.8e6, 0.5e6]
+rho = [35.71, 30.0, 25.0]
+chord = [1.8288, 1.5, 1.2]
+
+[[masses]]
+y = 2.1
+mass = 40.0
+inertia = 3.0
+offset = 0.1
+
+[uncertainty]
+EI = { distribution = "uniform", half_width = "10%" }
+GJ = { distribution = "uniform", half_width = "5%" }
+"""
+
+
+SUBCOMMANDS = [
+    ["spectrum", "--json"],
+    ["flutter", "--json", "--open-loop", "--method", "pk"],
+    ["gust", "--profile", "1-cos", "--json"],
+    ["locus", "--vary", "k1", "--out", "{tmp}/k1.png", "--quiet"],
+    ["flutter", "--json", "--open-loop"],
+    ["margins", "--speed-ratios", "0.5:1:2", "--quiet", "--no-disk"],
+    ["gust", "--profile", "turbulence", "--json", "--spectrum", "dryden"],
+    ["design", "--method", "lqr", "--modes", "1", "--json"],
+    [
+        "robust",
+        "--samples",
+        "8",
+        "--replicates",
+        "2",
+        "--json",
+        "--quiet",
+        "--open-loop",
+        "--speed-range",
+        "0:400",
+    ],
+    ["report", "--only", "spectrum", "--quick", "--quiet", "--out", "{tmp}/report"],
+]
+"""Every subcommand on the tapered file; the first three in the default run, all in the slow one."""
+
+
+def run_on_tapered_file(capsys, tmp_path, runs):
+    path = tmp_path / "tapered.toml"
+    path.write_text(TAPERED_FILE)
+    common = ["--params", str(path), "--order", "4"]
+    for args in runs:
+        status, out, err = run(capsys, *(a.format(tmp=tmp_path) for a in args), *common)
+        assert status == 0, (args, err)
+        if "--json" in args:
+            data = strict(out)
+            if args[0] == "spectrum":
+                assert data["parameters"]["EI"]["y"] == [0.0, 2.5, 6.096]
+                assert data["parameters"]["masses"] == [
+                    {"y": 2.1, "mass": 40.0, "inertia": 3.0, "offset": 0.1}
+                ]
+    status, _, err = run(capsys, "certify", *common, "--set", "aerodynamics=quasi-steady")
+    assert status == 2 and "proved for constant coefficients" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_file_with_sections_and_masses_runs_spectrum_flutter_and_gust(capsys, tmp_path):
+    run_on_tapered_file(capsys, tmp_path, SUBCOMMANDS[:3])
+
+
+@pytest.mark.slow
+def test_every_subcommand_runs_on_a_file_with_sections_and_masses(capsys, tmp_path):
+    run_on_tapered_file(capsys, tmp_path, SUBCOMMANDS)
+
+
+def test_a_tables_sensitivity_is_that_of_its_scale_factor():
+    """dU_F/d(factor on the EI table) by the eigenvalue derivative meets central differences, and on a
+    one-value table it is EI times the scalar's dU_F/dEI."""
+    from aeroflex.design.robust import sensitivities
+
+    goland = preset("goland")
+    tabled = goland.replace(EI=Section([0.0, goland.wing.l], [goland.wing.EI] * 2))
+    [table] = sensitivities(
+        Model.build(tabled, 6), ["EI"], closed_loop=False, speed_range=(0.0, 300.0), check=True
+    )
+    [scalar] = sensitivities(Model.build(goland, 6), ["EI"], closed_loop=False, speed_range=(0.0, 300.0))
+    assert table.exact == pytest.approx(table.finite_difference, rel=1e-4)
+    assert table.exact == pytest.approx(goland.wing.EI * scalar.exact, rel=1e-8)
+
+
+def test_an_uncertain_table_is_a_scale_factor_on_all_of_it():
+    """``EI = 10 %`` on a table is a factor uniform in [0.9, 1.1] on the whole table: on a table of one
+    value the sampled flutter speeds are those of the scalar EI ±10 %."""
+    from aeroflex.design.robust import robust_flutter
+    from aeroflex.design.uncertainty import uncertainty_from
+
+    goland = preset("goland")
+    tabled = goland.replace(EI=Section([0.0, goland.wing.l], [goland.wing.EI] * 2))
+    spec = {"EI": {"distribution": "uniform", "half_width": "10%"}}
+    [factor] = uncertainty_from(spec, tabled)
+    assert (factor.nominal, factor.scale) == (1.0, pytest.approx(0.1))
+    np.testing.assert_allclose(tabled.replace_numbers(EI=1.1).wing.EI.values, 1.1 * goland.wing.EI)
+    speeds = [
+        robust_flutter(
+            Model.build(p, 4),
+            uncertainty_from(spec, p),
+            samples=8,
+            replicates=2,
+            speed_range=(0.0, 400.0),
+            closed_loop=False,
+        ).open_loop_speed
+        for p in (goland, tabled)
+    ]
+    np.testing.assert_allclose(speeds[1], speeds[0], rtol=1e-9)

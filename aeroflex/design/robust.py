@@ -32,7 +32,7 @@ from ..analysis.flutter import flutter_boundary
 from ..core.parallel import ExecutorSpec, map_chunks
 from ..core.results import Result
 from ..model import Model, raw_pencil
-from ..parameters import NAMES, ParameterError, Parameters
+from ..parameters import NAMES, ParameterError, Parameters, Section
 from ..plotting.designs import robust_flutter_plot, sensitivity_plot
 from ..structure.assembly import assemble
 from ..structure.basis import check_order
@@ -60,10 +60,12 @@ def _speeds(values: dict, names: tuple[str, ...], order: int, speed_range, close
     and the eigenvalue solves of each sample (rows of `samples`)."""
     out = np.full((samples.shape[0], 3), np.nan)
     base = Parameters.from_values(values)
-    assembly = assemble(check_order(order), base.wing.l)  # Model.build reuses it while the span stays put
+    assembly = assemble(check_order(order), base.wing.l, base.stations)  # reused while the span stays put
     for i, row in enumerate(samples):
         try:
-            model = Model.build(base.replace(**dict(zip(names, row.tolist()))), order, assembly=assembly)
+            model = Model.build(
+                base.replace_numbers(**dict(zip(names, row.tolist()))), order, assembly=assembly
+            )
         except (ParameterError, ArithmeticError, np.linalg.LinAlgError):
             continue
         solves = 0
@@ -202,13 +204,16 @@ def _complex_parameters(parameters: Parameters, name: str, step: complex) -> Par
     for group in ("wing", "aero", "controller"):
         part = getattr(parameters, group)
         if name in {f.name for f in dataclasses.fields(part)}:
-            moved = dataclasses.replace(part, **{name: getattr(part, name) + step})
+            value = getattr(part, name)
+            moved = value.scaled(1 + step) if isinstance(value, Section) else value + step
+            moved = dataclasses.replace(part, **{name: moved})
             return dataclasses.replace(parameters, **{group: moved})
     raise ParameterError(f"sensitivity of {name!r}: not a parameter; known: {', '.join(NAMES)}")
 
 
-LATTICE_GEOMETRY = {"l", "chord", "elastic_axis", "mach"}
-"""Parameters the doublet lattice's forces depend on: no complex step goes through panelaero."""
+TABLE_GEOMETRY = {"l", "chord", "elastic_axis", "lift_slope", "mach"}
+"""Parameters tabulated forces depend on (the lattice's and the strip loads' tables): no complex step goes
+through their tables, which are held."""
 
 
 def _pencil_derivative(
@@ -216,13 +221,12 @@ def _pencil_derivative(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(∂F/∂p, ∂E/∂p)`` of the (closed-loop) pencil at a speed ratio, by the complex step; the
     doublet lattice's fitted forces are held (a parameter of the panels' geometry is refused)."""
-    if model.rational is not None and name in LATTICE_GEOMETRY:
+    if model.rational is not None and name in TABLE_GEOMETRY:
         raise ParameterError(
-            f"sensitivity of {name!r} with aerodynamics = 'dlm': the doublet-lattice forces depend on it and "
-            f"are not differentiated; choose among the structure's parameters or air_density"
+            f"sensitivity of {name!r} with aerodynamics = {model.parameters.aero.aerodynamics!r}: the tabulated "
+            "forces depend on it and are not differentiated; choose among the structure's parameters or air_density"
         )
-    nominal = model.parameters.values()[name]
-    step = 1e-30 * max(abs(float(nominal)), 1e-3)
+    step = 1e-30 * max(abs(model.parameters.number(name)), 1e-3)
     moved = _complex_parameters(model.parameters, name, 1j * step)
     pencil = raw_pencil(moved, model.assembly, rational=model.rational)
     f = pencil.f0 + speed_ratio * pencil.f1 + speed_ratio**2 * pencil.f2
@@ -331,14 +335,14 @@ def sensitivities(
         df, de = _pencil_derivative(model, name, s, closed_loop)
         d_param = np.vdot(y, (df - lam * de) @ z) / norm
         exact = float(-model.parameters.aero.U_ref * d_param.real / d_speed.real)
-        value = float(model.parameters.values()[name])
+        value = model.parameters.number(name)
         fd = None
         if check:
             h = relative_step * (abs(value) if value else 1.0)
             speeds = [
                 flutter_boundary(
                     Model.build(
-                        model.parameters.replace(**{name: value + sign * h}),
+                        model.parameters.replace_numbers(**{name: value + sign * h}),
                         model.order,
                         assembly=model.assembly,
                     ),

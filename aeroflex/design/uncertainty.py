@@ -93,7 +93,6 @@ def _amount(name: str, key: str, text, nominal: float) -> float:
 def uncertainty_from(table: Mapping, parameters: Parameters) -> tuple[Uncertain, ...]:
     """The uncertain parameters of an ``[uncertainty]`` table (name → ``{distribution, std |
     half_width | low, high}``) about the nominal `parameters`."""
-    values = parameters.values()
     out = []
     for name, spec in table.items():
         if name not in NAMES or name in TEXT:
@@ -107,7 +106,7 @@ def uncertainty_from(table: Mapping, parameters: Parameters) -> tuple[Uncertain,
             raise ParameterError(
                 f"uncertainty {name}.distribution = {kind!r}: must be one of {', '.join(DISTRIBUTIONS)}"
             )
-        nominal = float(values[name])
+        nominal = parameters.number(name)  # a table's: the factor 1 on all of it
         if kind == "normal":
             scale = _amount(name, "std", spec.get("std"), nominal)
         elif kind == "uniform" and "half_width" in spec:
@@ -130,7 +129,7 @@ def uncertainty_from(table: Mapping, parameters: Parameters) -> tuple[Uncertain,
         ends = (nominal - scale, nominal + scale) if kind == "uniform" else (nominal,)
         for end in ends:  # the box (the normal's centre) must hold admissible values of the parameter
             try:
-                parameters.replace(**{name: end})
+                parameters.replace_numbers(**{name: end})
             except ParameterError as exc:
                 raise ParameterError(
                     f"uncertainty {name}: {'its box' if kind == 'uniform' else 'its mean'} leaves the admissible values ({exc})"
