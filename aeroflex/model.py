@@ -31,9 +31,9 @@ from .core.limits import check_integer
 from .parameters import Controller, Parameters
 from .spanwise import Section, along_span, highest
 from .structure.assembly import Assembly, Projection, assemble
-from .structure.basis import DEFAULT_ORDER, check_order
+from .structure.basis import DEFAULT_ORDER, MAX_BASIS_SIZE, ElementBasis, LegendreBasis, check_order
 
-__all__ = ["Model", "AffineFamily", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
+__all__ = ["Model", "AffineFamily", "assembly_of", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
 
 INPUTS = ("L_tip", "M_tip")
 OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
@@ -44,7 +44,7 @@ def _point_masses(p: Parameters, a: Assembly, test: Projection) -> np.ndarray:
     columns q = [a; b] (docs/model.md, "Real wings")."""
     masses = p.wing.store + p.wing.masses
     if not masses:
-        return np.zeros((test.v.shape[1] + test.u.shape[1], 2 * a.order))
+        return np.zeros((test.v.shape[1] + test.u.shape[1], 2 * a.size))
     y = np.array([m.y for m in masses], dtype=float)
     mass, offset = (np.array([getattr(m, key) for m in masses]) for key in ("mass", "offset"))
     inertia = np.array([m.inertia_about_axis for m in masses])
@@ -106,6 +106,30 @@ def _structural_matrices(p: Parameters, a: Assembly) -> dict[str, np.ndarray]:
     stiffness = np.block([[bending, zero], [zero, twist]])
     kelvin_voigt = np.block([[damped[0], zero], [zero, damped[1]]])
     return tested_matrices(p, a, a.galerkin) | dict(stiffness=stiffness, kelvin_voigt=kelvin_voigt)
+
+
+def _basis_and_breakpoints(parameters: Parameters, order: int):
+    """The basis a parameter set asks for at `order` (`Wing.basis`) and its quadrature's breakpoints;
+    one line where an element basis would be too large."""
+    stations, length = parameters.stations, parameters.wing.l
+    if parameters.wing.basis == "legendre":
+        return LegendreBasis(order, length), stations
+    breaks = parameters.element_breaks
+    basis = ElementBasis(order, breaks)
+    if basis.size > MAX_BASIS_SIZE:
+        raise ParameterError(
+            f"parameter basis = 'elements': {len(breaks) - 1} elements x order {order} = {basis.size} functions "
+            f"per field, more than {MAX_BASIS_SIZE}; use a lower order, fewer stations or basis = 'legendre'"
+        )
+    return basis, np.union1d(stations, breaks)
+
+
+def assembly_of(parameters: Parameters, order: int) -> Assembly:
+    """The `Assembly` of a parameter set at `order`: its basis, sampled on the quadrature that breaks at
+    the stations of its tables (and at the elements' joints)."""
+    basis, _ = _basis_and_breakpoints(parameters, order)
+    elements = basis.breaks if isinstance(basis, ElementBasis) else None
+    return assemble(order, parameters.wing.l, parameters.stations, elements)
 
 
 def _unit_stiffness(stiffness: np.ndarray) -> np.ndarray:
@@ -180,7 +204,7 @@ def raw_pencil(
     doublet-lattice forces (required for ``aerodynamics = "dlm"``)."""
     raw = _structural_matrices(p, a) if raw is None else raw
     strip = _strip(p.aero, a.galerkin) if strip is None else strip
-    n = 2 * a.order
+    n = 2 * a.size
     aero = p.aero
     if aero.tabulated and rational is None:
         raise ParameterError("tabulated aerodynamics: the pencil needs the rational fit of the forces")
@@ -372,9 +396,8 @@ class Model:
             Reuse integrals already computed for this order and span.
         """
         order = check_order(order)
-        stations = parameters.stations
-        if assembly is None or not assembly.matches(order, parameters.wing.l, stations):
-            assembly = assemble(order, parameters.wing.l, stations)
+        if assembly is None or not assembly.matches(*_basis_and_breakpoints(parameters, order)):
+            assembly = assembly_of(parameters, order)
         with np.errstate(all="ignore"):
             raw = _structural_matrices(parameters, assembly)
             to_unit_stiffness = _unit_stiffness(raw["stiffness"])
@@ -413,8 +436,14 @@ class Model:
 
     @property
     def order(self) -> int:
-        """Basis functions per field, N."""
+        """The order N the model was built with: basis functions per field (per element and field with
+        ``basis = "elements"``)."""
         return self.assembly.order
+
+    @property
+    def basis_size(self) -> int:
+        """Basis functions per field (N for the global basis)."""
+        return self.assembly.size
 
     @property
     def size(self) -> int:
@@ -540,7 +569,7 @@ class Model:
     def lag_size(self) -> int:
         """Number of aerodynamic lag states: one coefficient vector of size 2N per lag term."""
         lag = self.rational if self.rational is not None else self.lag
-        return 0 if lag is None else lag.count * 2 * self.order
+        return 0 if lag is None else lag.count * 2 * self.basis_size
 
     @property
     def state_size(self) -> int:
@@ -555,7 +584,7 @@ class Model:
     @cached_property
     def to_raw(self) -> np.ndarray:
         """T, shape (pencil size, state_size): ``z = T x``, i.e. ``q = Φ Ω⁻¹ w``, ``q̇ = Φ v``, the lags as they are."""
-        n, size, lags = self.size, 2 * self.order, self.lag_size
+        n, size, lags = self.size, 2 * self.basis_size, self.lag_size
         t = np.zeros((2 * size + lags, self.state_size))
         t[:size, :n] = self.modes / self.frequencies[None, :]
         t[size : 2 * size, n : 2 * n] = self.modes
@@ -565,7 +594,7 @@ class Model:
     def left_to_raw(self, left: np.ndarray) -> np.ndarray:
         """The left eigenvector of the pencil (``yᴴ F = λ yᴴ E``) of a left eigenvector ℓ of the state
         matrix, ``yᴴ = ℓᴴ T⁻¹ E⁻¹``; valid when all 2N modes are kept (T square)."""
-        n, size = self.size, 2 * self.order
+        n, size = self.size, 2 * self.basis_size
         mass = self._raw["mass"]
         y = np.empty(2 * size + self.lag_size, dtype=complex)
         y[:size] = mass @ self.modes @ (self.frequencies * left[:n])  # (ℓ_wᴴ Ω Φᵀ M)ᴴ, M real symmetric
@@ -578,7 +607,7 @@ class Model:
         """``(A0, A1, A2, B)`` of the open loop ``ẋ = (A0 + s A1 + s² A2) x + B u``: the `pencil` in
         energy coordinates. The displacement rows are ``ẇ = Ω v`` by construction; the velocity rows
         are ``(I + Φᵀ M_a Φ)⁻¹ Φᵀ`` times the pencil's, the lag rows the pencil's, each times T."""
-        n, size = self.size, 2 * self.order
+        n, size = self.size, 2 * self.basis_size
         pencil, t = self.pencil, self.to_raw
         v, lags = slice(size, 2 * size), slice(2 * size, None)
         project = self.inertia_inverse @ self.modes.T
@@ -689,7 +718,7 @@ class Model:
     @cached_property
     def mode_labels(self) -> tuple[str, ...]:
         """ "bending k" or "torsion k" for each in-vacuo mode, by where its strain energy lies."""
-        n = self.order
+        n = self.basis_size
         bending = self.modes[:n]
         strain = (
             np.einsum("ij,ik,kj->j", bending, self._raw["stiffness"][:n, :n], bending) / self.frequencies**2
@@ -765,7 +794,7 @@ class Model:
     def state_names(self) -> list[str]:
         """Names of the state entries: modal displacements ``w[i]`` then velocities ``v[i]``."""
         names = [f"w[{i}]" for i in range(self.size)] + [f"v[{i}]" for i in range(self.size)]
-        size = 2 * self.order
+        size = 2 * self.basis_size
         return names + [f"lag{i // size + 1}[{i % size}]" for i in range(self.lag_size)]
 
     # --- states, fields, energy --------------------------------------------------------------------
@@ -799,7 +828,7 @@ class Model:
         bending, twist : ndarray, shape (m,) or (k, m)
         """
         q, qdot = self.coefficients(state)
-        coef, basis, n = (qdot if rate else q), self.assembly.basis, self.order
+        coef, basis, n = (qdot if rate else q), self.assembly.basis, self.basis_size
         bending = coef[..., :n] @ basis.bending(y, derivative).T
         twist = coef[..., n:] @ basis.twist(y, derivative).T if derivative <= 1 else None
         return bending, twist

@@ -36,6 +36,7 @@ __all__ = [
     "Section",
     "PointMass",
     "SECTION_NAMES",
+    "BASES",
     "PRESETS",
     "preset",
     "load_toml",
@@ -87,6 +88,9 @@ class Wing:
         x_c(l)).
     masses : tuple of PointMass
         Masses along the span (engines, pods, stores); default none.
+    basis : {"legendre", "elements"}
+        The Galerkin basis: integrated Legendre polynomials over the span, or elements joined at the
+        stations of the tables and the masses, ``order`` functions each (docs/model.md: which when).
 
     A `Section` is the property tabulated along the span (`aeroflex.spanwise`).
     """
@@ -102,6 +106,7 @@ class Wing:
     m_s: float
     J_s: float
     masses: tuple[PointMass, ...] = ()
+    basis: str = "legendre"
 
     @property
     def I_w_star(self) -> float:
@@ -273,12 +278,16 @@ SECTION_NAMES = (
 )
 """The properties that may be tabulated along the span (`Section`)."""
 
-TEXT_NAMES = {"aerodynamics"}
+TEXT_NAMES = {"aerodynamics", "basis"}
 """Parameters whose values are words, not numbers."""
 
 LAWS = ("quasi-steady", "theodorsen", "dlm")
 """Aerodynamic models: the paper's coefficient law (given, or filled in by quasi-steady strip
 theory), or Theodorsen's unsteady strip theory (`aeroflex.aero.strip`)."""
+
+BASES = ("legendre", "elements")
+"""The Galerkin bases: integrated Legendre polynomials over the whole span, or elements joined at the
+stations of the wing's tables and masses (`aeroflex.structure.basis.ElementBasis`)."""
 
 MAX_LAGS = 8
 """Most lag terms of a fitted approximation of C(k) (``lags = 0`` is R. T. Jones' two)."""
@@ -322,6 +331,10 @@ def _check(name: str, value: Any) -> Any:
     if name == "aerodynamics":
         if value not in LAWS:
             raise ParameterError(f"parameter aerodynamics = {value!r}: must be one of {', '.join(LAWS)}")
+        return value
+    if name == "basis":
+        if value not in BASES:
+            raise ParameterError(f"parameter basis = {value!r}: must be one of {', '.join(BASES)}")
         return value
     if name in INTEGER_RANGES:
         lower, upper, lower_text = INTEGER_RANGES[name]
@@ -599,6 +612,12 @@ class Parameters:
     def stations(self) -> np.ndarray:
         """Where the span's quadrature breaks: 0, l and every station of the tables (m)."""
         return breakpoints(list(self.values().values()), self.wing.l)
+
+    @property
+    def element_breaks(self) -> tuple[float, ...]:
+        """Where the elements of ``basis = "elements"`` join: the `stations` and the masses (m)."""
+        masses = [m.y for m in self.wing.masses if m.y < self.wing.l]
+        return tuple(np.unique(np.concatenate([self.stations, masses])).tolist())
 
     @property
     def uniform(self) -> bool:

@@ -82,7 +82,9 @@ def test_non_negative_parameters(paper, name):
 INTEGER_NAMES = ("lags", "panels_chordwise", "panels_spanwise")
 
 
-@pytest.mark.parametrize("name", [n for n in NAMES if n not in ("aerodynamics", "masses", *INTEGER_NAMES)])
+@pytest.mark.parametrize(
+    "name", [n for n in NAMES if n not in ("aerodynamics", "basis", "masses", *INTEGER_NAMES)]
+)
 @pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
 def test_every_value_finite(paper, name, value):
     with pytest.raises(ParameterError, match=rf"parameter {name} = .*: must be finite"):

@@ -494,3 +494,66 @@ def test_an_uncertain_table_is_a_scale_factor_on_all_of_it():
         for p in (goland, tabled)
     ]
     np.testing.assert_allclose(speeds[1], speeds[0], rtol=1e-9)
+
+
+def stick_with(order: int, interpolation: str, basis: str, masses=()) -> np.ndarray:
+    y = [0.0, 4.0, 10.0]
+    params = preset("paper").replace(
+        **dict.fromkeys(("m_s", "J_s", "eta_w", "eta_phi", "x_c") + LAW, 0.0),
+        l=10.0,
+        EI=Section(y, [2e6, 1e6, 1e6], interpolation),
+        rho=Section(y, [60.0, 40.0, 40.0], interpolation),
+        GJ=1e12,
+        basis=basis,
+        masses=masses,
+    )
+    return np.sort(Model.build(params, order).frequencies)[:3]
+
+
+@pytest.mark.parametrize(
+    "interpolation, masses",
+    [("constant", ()), ("linear", ()), ("linear", (PointMass(6.0, 100.0),))],
+    ids=["jump", "kink", "engine"],
+)
+def test_elements_joined_at_the_stations_keep_the_exponential_rate(interpolation, masses):
+    """A jump, a kink or a mass inboard: elements joined there (``basis = "elements"``) converge to 1e-7
+    at 8 functions per element, where the global basis of 16 is still off by more than 1e-5 and tends to
+    the same frequencies only algebraically (48 functions halve its error at best)."""
+    reference = stick_with(24, interpolation, "elements", masses)
+    elements = np.abs(stick_with(8, interpolation, "elements", masses) / reference - 1).max()
+    legendre = np.abs(stick_with(16, interpolation, "legendre", masses) / reference - 1).max()
+    assert elements < 1e-7 < 1e-5 < legendre
+    assert np.abs(stick_with(48, interpolation, "legendre", masses) / reference - 1).max() < 0.5 * legendre
+
+
+def test_one_element_is_the_global_basis():
+    paper = preset("paper")
+    reference, found = eigenvalues(paper), eigenvalues(paper.replace(basis="elements"))
+    assert np.abs(found - reference).max() < 1e-9 * np.abs(reference).max()
+
+
+def test_the_element_functions_are_smooth_where_the_weak_form_needs_it():
+    """f and f' continuous across a joint (f'' may jump), h continuous; each derivative is the slope of
+    the one before it."""
+    from aeroflex.structure.basis import ElementBasis
+
+    basis = ElementBasis(5, (0.0, 1.0, 2.5, 3.0))
+    joint = np.array([1.0 - 1e-10, 1.0 + 1e-10, 2.5 - 1e-10, 2.5 + 1e-10])
+    for values in (basis.bending(joint), basis.bending(joint, 1), basis.twist(joint)):
+        assert np.abs(values[0] - values[1]).max() < 1e-8 and np.abs(values[2] - values[3]).max() < 1e-8
+    assert np.abs(basis.bending(joint, 2)[0] - basis.bending(joint, 2)[1]).max() > 0.5
+    y, h = np.array([0.3, 1.7, 2.9]), 1e-6
+    for field, top in ((basis.bending, 3), (basis.twist, 1)):
+        for d in range(top):
+            slope = (field(y + h, d) - field(y - h, d)) / (2 * h)
+            assert np.abs(slope - field(y, d + 1)).max() < 1e-6
+    assert np.all(basis.bending(np.zeros(1))[0] == 0) and np.all(basis.bending(np.zeros(1), 1)[0] == 0)
+
+
+def test_an_element_basis_too_large_is_one_line():
+    paper = preset("paper")
+    many = paper.replace(EI=Section(np.linspace(0, paper.wing.l, 40), np.full(40, 2e8)), basis="elements")
+    with pytest.raises(
+        ParameterError, match=r"parameter basis = 'elements': 39 elements x order 8 = 312 functions"
+    ):
+        Model.build(many, 8)

@@ -377,7 +377,7 @@ def flutter_boundary(
         speed_range,
         rtol=rtol,
         right_of=kelvin_voigt_cutoff(model.parameters),
-        modes=model.order,
+        modes=model.basis_size,
         progress=progress,
     )
     return dataclasses.replace(boundary, aerodynamics=model.describe_aerodynamics())

@@ -149,7 +149,7 @@ def spillover(design: Design, models: dict[str, Model] | None = None) -> Spillov
     out = []
     for name, model in models.items():
         family = model.airspeed_family(closed_loop=False)
-        converged = model.order  # the upper half of a Galerkin basis's modes is not converged
+        converged = model.basis_size  # the upper half of a Galerkin basis's modes is not converged
         a_open = model.state_matrix(design.airspeed, closed_loop=False)
         a_closed = _loop_blocks(model, design.controller, a_open)
         open_values, open_vectors = np.linalg.eig(a_open)

@@ -31,10 +31,9 @@ from control import ControlPlot
 from ..analysis.flutter import flutter_boundary
 from ..core.parallel import ExecutorSpec, map_chunks
 from ..core.results import Result
-from ..model import Model, raw_pencil
+from ..model import Model, assembly_of, raw_pencil
 from ..parameters import NAMES, ParameterError, Parameters, Section
 from ..plotting.designs import robust_flutter_plot, sensitivity_plot
-from ..structure.assembly import assemble
 from ..structure.basis import check_order
 from .uncertainty import (
     Uncertain,
@@ -60,7 +59,7 @@ def _speeds(values: dict, names: tuple[str, ...], order: int, speed_range, close
     and the eigenvalue solves of each sample (rows of `samples`)."""
     out = np.full((samples.shape[0], 3), np.nan)
     base = Parameters.from_values(values)
-    assembly = assemble(check_order(order), base.wing.l, base.stations)  # reused while the span stays put
+    assembly = assembly_of(base, check_order(order))  # reused while the span and the stations stay put
     for i, row in enumerate(samples):
         try:
             model = Model.build(
@@ -317,7 +316,7 @@ def sensitivities(
     """The first crossing speed U_F (m/s, `Sensitivities.speed`) and dU_F/dp of each parameter by the exact eigenvalue
     derivative (module docstring); with `check`, also by central differences of the flutter search at
     ``p (1 ± relative_step)``. Needs all 2N modes (the pencil's left vector)."""
-    if model.size != 2 * model.order:
+    if model.size != 2 * model.basis_size:
         raise ParameterError("sensitivities: build the model with all 2N modes (modes=None)")
     bnd = flutter_boundary(model, speed_range, closed_loop=closed_loop, rtol=1e-12)
     if bnd.speed is None:

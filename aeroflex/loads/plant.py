@@ -94,7 +94,7 @@ def _dynamics(model: Model, airspeed: float) -> tuple[np.ndarray, np.ndarray]:
     v = slice(n, 2 * n)
     if model.gust_rational is not None:
         project = model.inertia_inverse @ model.modes.T
-        lag_loads, direct = _gust_lag_loads(model, airspeed, slice(0, 2 * model.order))
+        lag_loads, direct = _gust_lag_loads(model, airspeed, slice(0, 2 * model.basis_size))
         a[v, m:], b[v, 2] = project @ lag_loads, project @ direct
         poles = model.gust_rational.poles
         a[m:, m:] = -(airspeed / model.semichord) * np.diag(poles)
@@ -128,16 +128,16 @@ def _force_summation(
     n, m, params = model.size, model.state_size, model.parameters
     root = tested_matrices(params, model.assembly, model.assembly.root)
     total = m + gust_lag_size(model)
-    to_q = np.zeros((2 * model.order, total))  # q from the state
+    to_q = np.zeros((2 * model.basis_size, total))  # q from the state
     to_q[:, :n] = model.modes / model.frequencies[None, :]
-    to_qdot = np.zeros((2 * model.order, total))
+    to_qdot = np.zeros((2 * model.basis_size, total))
     to_qdot[:, n : 2 * n] = model.modes
     c = np.zeros((3, total))
     d = np.zeros((3, 3))
     d[:, :2] = root["tip"]
     inertia = root["mass"]
     if model.rational is not None:
-        fit, half, size = model.root_rational, 0.5 * params.aero.air_density, 2 * model.order
+        fit, half, size = model.root_rational, 0.5 * params.aero.air_density, 2 * model.basis_size
         inertia = inertia - half * model.semichord**2 * fit.acceleration
         c += half * airspeed**2 * fit.constant @ to_q + half * airspeed * model.semichord * fit.rate @ to_qdot
         for i, matrix in enumerate(fit.lags):
@@ -152,7 +152,7 @@ def _force_summation(
         inertia = inertia + strip.mass
         downwash = strip.rate @ to_qdot + airspeed * strip.displacement @ to_q
         c += -airspeed * strip.damping @ to_qdot + airspeed * lag.c_inf * strip.circulation @ downwash
-        size = 2 * model.order
+        size = 2 * model.basis_size
         for i in range(lag.count):
             c[:, 2 * n + i * size : 2 * n + (i + 1) * size] += airspeed * strip.circulation
         c[:, m:] += airspeed * strip.gust[:, None]
@@ -169,7 +169,7 @@ def _mode_displacement(model: Model) -> np.ndarray:
     n, w, basis = model.size, model.parameters.wing, model.assembly.basis
     root = np.zeros(1)
     curvature, shear, slope = basis.bending(root, 2)[0], basis.bending(root, 3)[0], basis.twist(root, 1)[0]
-    zero = np.zeros(model.order)
+    zero = np.zeros(model.basis_size)
 
     def rows(ei, ei_slope, gj):
         """Root moment EI w2, shear -(EI w2)' = -(EI' w2 + EI w3) and torque GJ phi' (wk: k-th derivative)."""

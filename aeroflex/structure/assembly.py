@@ -15,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .basis import LegendreBasis, gauss_points
+from .basis import ElementBasis, LegendreBasis, gauss_points
 
 __all__ = ["Assembly", "Projection", "assemble", "EXTRA_POINTS"]
 
@@ -115,7 +115,7 @@ class Assembly:
 
     Attributes
     ----------
-    basis : LegendreBasis
+    basis : LegendreBasis or ElementBasis
         The basis these integrals belong to.
     breakpoints : ndarray
         Where the quadrature breaks: 0, the stations of the tables, l (m).
@@ -129,7 +129,7 @@ class Assembly:
         ``f_k(l)`` (m²) and ``h_k(l)`` (m): the tip input and output maps.
     """
 
-    basis: LegendreBasis
+    basis: LegendreBasis | ElementBasis
     breakpoints: np.ndarray
     galerkin: Projection
     root: Projection
@@ -140,8 +140,13 @@ class Assembly:
 
     @property
     def order(self) -> int:
-        """Number N of basis functions per field."""
+        """The order N asked for: functions per field, or per element and field."""
         return self.basis.order
+
+    @property
+    def size(self) -> int:
+        """Functions per field."""
+        return self.basis.size
 
     @property
     def points(self) -> np.ndarray:
@@ -158,13 +163,9 @@ class Assembly:
             grams.append((values * scaled[:, None]).T @ values)
         return grams[0], grams[1]
 
-    def matches(self, order: int, length: float, breakpoints: np.ndarray) -> bool:
-        """Whether this assembly is the one of `order`, `length` and `breakpoints`."""
-        return (
-            self.order == order
-            and self.basis.length == length
-            and np.array_equal(self.breakpoints, breakpoints)
-        )
+    def matches(self, basis, breakpoints: np.ndarray) -> bool:
+        """Whether this assembly samples `basis` with these quadrature `breakpoints`."""
+        return self.basis == basis and np.array_equal(self.breakpoints, breakpoints)
 
 
 def composite_points(count: int, breakpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -175,24 +176,28 @@ def composite_points(count: int, breakpoints: np.ndarray) -> tuple[np.ndarray, n
     return points.ravel(), (widths[:, None] * weights[None, :]).ravel()
 
 
-def assemble(order: int, length: float, breakpoints=None) -> Assembly:
+def assemble(order: int, length: float, breakpoints=None, elements=None) -> Assembly:
     """Sample the basis for the weak form's integrals on composite Gauss–Legendre points.
 
     Parameters
     ----------
     order : int
-        Number N of basis functions per field, N >= 1.
+        Number N of basis functions per field (per element with `elements`), N >= 1.
     length : float
         Span length l, m.
     breakpoints : array_like, optional
         Stations where a property's table has a kink or a jump (m, 0 and l included); default 0 and l.
+    elements : sequence of float, optional
+        The breaks 0 < … < l of an `ElementBasis`; default the global `LegendreBasis`.
 
     Returns
     -------
     Assembly
     """
-    basis = LegendreBasis(order, length)
+    basis = LegendreBasis(order, length) if elements is None else ElementBasis(order, tuple(elements))
     stations = np.array([0.0, length]) if breakpoints is None else np.asarray(breakpoints, dtype=float)
+    if elements is not None:
+        stations = np.union1d(stations, elements)
     y, w = composite_points(order + EXTRA_POINTS, stations)
     f, h = basis.bending(y), basis.twist(y)
     tip = np.array([length])

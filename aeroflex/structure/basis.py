@@ -15,7 +15,15 @@ from numpy.polynomial import legendre
 
 from ..core.limits import check_integer
 
-__all__ = ["LegendreBasis", "gauss_points", "DEFAULT_ORDER", "MAX_ORDER", "check_order"]
+__all__ = [
+    "LegendreBasis",
+    "ElementBasis",
+    "MAX_BASIS_SIZE",
+    "gauss_points",
+    "DEFAULT_ORDER",
+    "MAX_ORDER",
+    "check_order",
+]
 
 DEFAULT_ORDER = 8
 """Basis functions per field. Measured, not assumed: the smallest N at which every closed-loop
@@ -67,6 +75,11 @@ class LegendreBasis:
     order: int
     length: float
 
+    @property
+    def size(self) -> int:
+        """Functions per field: the order."""
+        return self.order
+
     def _coefficients(self, integrations: int) -> list[np.ndarray]:
         """Legendre-series coefficients (in ξ = 2y/l − 1) of the k-fold integrals of P_k (derivatives
         for negative k)."""
@@ -114,3 +127,78 @@ class LegendreBasis:
             raise ValueError(f"derivative too high for this basis: {integrations} integrations left")
         xi = 2.0 * np.asarray(y, dtype=float) / self.length - 1.0
         return np.stack([legendre.legval(xi, c) for c in self._coefficients(integrations)], axis=-1)
+
+
+MAX_BASIS_SIZE = 128
+"""Most functions per field of an element basis (elements × order)."""
+
+
+@dataclass(frozen=True)
+class ElementBasis:
+    """Integrated-Legendre functions on elements joined at `breaks`.
+
+    On each element the bending curvature ``f''`` and the twist slope ``h'`` run through the Legendre
+    polynomials P_0 … P_{order−1} of the element's coordinate and vanish elsewhere; f, f' and h are their
+    integrals from the root. So f is C¹ and h continuous across the breaks, the root conditions hold,
+    and where the wing's properties jump or kink at a break the basis keeps the exponential rate a
+    global polynomial loses (docs/model.md). On one element it is `LegendreBasis`.
+
+    Parameters
+    ----------
+    order : int
+        Functions per element and field.
+    breaks : tuple of float
+        0 = y_0 < y_1 < … < y_E = l, m.
+    """
+
+    order: int
+    breaks: tuple[float, ...]
+
+    @property
+    def length(self) -> float:
+        """Span l, m."""
+        return self.breaks[-1]
+
+    @property
+    def size(self) -> int:
+        """Functions per field: order × elements, element by element."""
+        return self.order * (len(self.breaks) - 1)
+
+    def bending(self, y: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """``f_k`` or a derivative (0 to 3) at points ``y`` (m), shape (m, size)."""
+        if not 0 <= derivative <= 3:
+            raise ValueError(f"derivative = {derivative}: the bending basis has derivatives 0 to 3")
+        return self._evaluate(y, 2 - derivative)
+
+    def twist(self, y: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """``h_k`` or ``h_k'`` at points ``y`` (m), shape (m, size)."""
+        return self._evaluate(y, 1 - derivative)
+
+    def _evaluate(self, y, integrations: int) -> np.ndarray:
+        """The `integrations`-fold integral from the root of each element's P_k (−1: its derivative)."""
+        if integrations < -1:
+            raise ValueError(f"derivative too high for this basis: {integrations} integrations left")
+        y = np.asarray(y, dtype=float)
+        columns = []
+        for a, b in zip(self.breaks[:-1], self.breaks[1:]):
+            half = 0.5 * (b - a)
+            xi = np.clip(2.0 * (y - a) / (b - a) - 1.0, -1.0, 1.0)
+            inside, beyond = (y >= a) & (y <= b), y > b
+            for k in range(self.order):
+                c = np.zeros(k + 1)
+                c[-1] = 1.0
+                if integrations > 0:
+                    c = legendre.legint(c, m=integrations, lbnd=-1.0)
+                elif integrations < 0:
+                    c = legendre.legder(c)
+                value = half**integrations * legendre.legval(xi, c)
+                if integrations == 1:  # beyond the element the slope integral holds its end value
+                    value = np.where(beyond, half * legendre.legval(1.0, c), value)
+                elif integrations == 2:  # and the displacement goes on straight
+                    slope = legendre.legval(1.0, legendre.legint(np.eye(k + 1)[-1], lbnd=-1.0)) * half
+                    end = half**2 * legendre.legval(1.0, c)
+                    value = np.where(beyond, end + slope * (y - b), value)
+                else:  # the curvature (or its derivative) lives on the element only
+                    value = np.where(inside & ~((y == a) & (a > 0)), value, 0.0)
+                columns.append(np.where(y < a, 0.0, value))
+        return np.stack(columns, axis=-1)
