@@ -121,7 +121,7 @@ def test_the_wedge_and_the_cone_tend_to_their_classical_frequencies_as_the_cut_m
     np.testing.assert_allclose(near, published, rtol=5e-5)
 
 
-def stick(order: int, interpolation: str) -> np.ndarray:
+def stick_with(order: int, interpolation: str, basis: str, masses=()) -> np.ndarray:
     """A two-segment stick model (EI and ρ change at 40 % span: a jump, or a kink when linear)."""
     y = [0.0, 4.0, 10.0]
     params = preset("paper").replace(
@@ -130,6 +130,8 @@ def stick(order: int, interpolation: str) -> np.ndarray:
         EI=Section(y, [2e6, 1e6, 1e6], interpolation),
         rho=Section(y, [60.0, 40.0, 40.0], interpolation),
         GJ=1e12,
+        basis=basis,
+        masses=masses,
     )
     return np.sort(Model.build(params, order).frequencies)[:3]
 
@@ -139,8 +141,8 @@ def test_a_jump_in_the_properties_converges_only_algebraically_in_the_order():
     frequencies converge like N^-1.5 (each doubling of N gains less than a factor 4), with a kink like
     N^-3, against the uniform wing's exponential rate."""
     for interpolation, slowest, fastest in (("constant", 2.0, 4.0), ("linear", 5.0, 16.0)):
-        reference = stick(64, interpolation)
-        errors = [np.abs(stick(n, interpolation) / reference - 1).max() for n in (8, 16, 32)]
+        reference = stick_with(64, interpolation, "legendre")
+        errors = [np.abs(stick_with(n, interpolation, "legendre") / reference - 1).max() for n in (8, 16, 32)]
         gains = np.array(errors[:-1]) / np.array(errors[1:])
         assert np.all((slowest < gains) & (gains < fastest)), (interpolation, gains)
 
@@ -494,20 +496,6 @@ def test_an_uncertain_table_is_a_scale_factor_on_all_of_it():
         for p in (goland, tabled)
     ]
     np.testing.assert_allclose(speeds[1], speeds[0], rtol=1e-9)
-
-
-def stick_with(order: int, interpolation: str, basis: str, masses=()) -> np.ndarray:
-    y = [0.0, 4.0, 10.0]
-    params = preset("paper").replace(
-        **dict.fromkeys(("m_s", "J_s", "eta_w", "eta_phi", "x_c") + LAW, 0.0),
-        l=10.0,
-        EI=Section(y, [2e6, 1e6, 1e6], interpolation),
-        rho=Section(y, [60.0, 40.0, 40.0], interpolation),
-        GJ=1e12,
-        basis=basis,
-        masses=masses,
-    )
-    return np.sort(Model.build(params, order).frequencies)[:3]
 
 
 @pytest.mark.parametrize(

@@ -18,6 +18,7 @@ from ..core.limits import check_integer
 __all__ = [
     "LegendreBasis",
     "ElementBasis",
+    "integrated_legendre",
     "MAX_BASIS_SIZE",
     "gauss_points",
     "DEFAULT_ORDER",
@@ -34,6 +35,16 @@ MAX_ORDER = 64
 """Largest order accepted. Up to it the converged eigenvalues stay put (N = 16, 32, 64 agree to
 1e-7, a test checks it) although the raw mass matrix's condition number grows like N⁸; beyond
 it round-off in the modal transformation, not the basis, sets the accuracy."""
+
+
+def integrated_legendre(k: int, integrations: int) -> np.ndarray:
+    """Legendre-series coefficients of the `integrations`-fold integral of P_k from ξ = −1 (its
+    derivatives for negative counts)."""
+    c = np.zeros(k + 1)
+    c[-1] = 1.0
+    if integrations > 0:
+        return legendre.legint(c, m=integrations, lbnd=-1.0)
+    return legendre.legder(c, m=-integrations) if integrations < 0 else c
 
 
 def check_order(order) -> int:
@@ -81,19 +92,9 @@ class LegendreBasis:
         return self.order
 
     def _coefficients(self, integrations: int) -> list[np.ndarray]:
-        """Legendre-series coefficients (in ξ = 2y/l − 1) of the k-fold integrals of P_k (derivatives
-        for negative k)."""
+        """Legendre-series coefficients (in ξ = 2y/l − 1) of the integrals of each P_k."""
         scale = (0.5 * self.length) ** integrations
-        out = []
-        for k in range(self.order):
-            c = np.zeros(k + 1)
-            c[-1] = 1.0
-            if integrations > 0:
-                c = legendre.legint(c, m=integrations, lbnd=-1.0)
-            elif integrations < 0:
-                c = legendre.legder(c, m=-integrations)
-            out.append(scale * c)
-        return out
+        return [scale * integrated_legendre(k, integrations) for k in range(self.order)]
 
     def bending(self, y: np.ndarray, derivative: int = 0) -> np.ndarray:
         """Values of ``f_k`` or their derivatives at points ``y``.
@@ -185,17 +186,12 @@ class ElementBasis:
             xi = np.clip(2.0 * (y - a) / (b - a) - 1.0, -1.0, 1.0)
             inside, beyond = (y >= a) & (y <= b), y > b
             for k in range(self.order):
-                c = np.zeros(k + 1)
-                c[-1] = 1.0
-                if integrations > 0:
-                    c = legendre.legint(c, m=integrations, lbnd=-1.0)
-                elif integrations < 0:
-                    c = legendre.legder(c)
+                c = integrated_legendre(k, integrations)
                 value = half**integrations * legendre.legval(xi, c)
                 if integrations == 1:  # beyond the element the slope integral holds its end value
                     value = np.where(beyond, half * legendre.legval(1.0, c), value)
                 elif integrations == 2:  # and the displacement goes on straight
-                    slope = legendre.legval(1.0, legendre.legint(np.eye(k + 1)[-1], lbnd=-1.0)) * half
+                    slope = half * legendre.legval(1.0, integrated_legendre(k, 1))
                     end = half**2 * legendre.legval(1.0, c)
                     value = np.where(beyond, end + slope * (y - b), value)
                 else:  # the curvature (or its derivative) lives on the element only
