@@ -33,7 +33,7 @@ from .spanwise import Section, along_span, highest
 from .structure.assembly import Assembly, Projection, assemble
 from .structure.basis import DEFAULT_ORDER, MAX_BASIS_SIZE, ElementBasis, LegendreBasis, check_order
 
-__all__ = ["Model", "AffineFamily", "assembly_of", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
+__all__ = ["Model", "AffineFamily", "assembly_of", "describe_basis", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
 
 INPUTS = ("L_tip", "M_tip")
 OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
@@ -122,6 +122,16 @@ def _basis_and_breakpoints(parameters: Parameters, order: int):
             f"per field, more than {MAX_BASIS_SIZE}; use a lower order, fewer stations or basis = 'legendre'"
         )
     return basis, np.union1d(stations, breaks)
+
+
+def describe_basis(parameters: Parameters, order: int) -> str:
+    """The Galerkin basis a parameter set asks for at `order`, in words: ``"integrated-Legendre basis,
+    N = 8 per field"``, or for elements where they join and how many functions that makes."""
+    basis, _ = _basis_and_breakpoints(parameters, order)
+    if isinstance(basis, LegendreBasis):
+        return f"integrated-Legendre basis, N = {order} per field"
+    joints = ", ".join(f"{y:g}" for y in basis.breaks[1:-1]) or "none"
+    return f"integrated-Legendre elements joined at y = {joints} m, N = {order} per element ({basis.size} per field)"
 
 
 def assembly_of(parameters: Parameters, order: int) -> Assembly:

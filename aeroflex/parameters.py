@@ -608,6 +608,13 @@ class Parameters:
             out[name] = value
         return out
 
+    def span_averaged(self) -> Parameters:
+        """The uniform equivalent: every table replaced by its average along the span
+        (`aeroflex.spanwise.Section.mean`); the masses stay where they are."""
+        values = self.values()
+        means = {n: values[n].mean for n in SECTION_NAMES if isinstance(values[n], Section)}
+        return dataclasses.replace(self.replace(**means), name=f"{self.name}, averaged along the span")
+
     @property
     def stations(self) -> np.ndarray:
         """Where the span's quadrature breaks: 0, l and every station of the tables (m)."""
@@ -821,11 +828,50 @@ def _hale() -> Parameters:
     )
 
 
-PRESETS = {"paper": _paper, "goland": _goland, "hale": _hale}
+TAPERED_ENGINE = dict(y=0.35 * 6.096, mass=40.0, inertia=2.0, offset=0.3)
+"""The tapered preset's engine: 40 kg at 35 % span, 2 kg·m² about its own centre of mass, which lies 0.3 m
+ahead of the elastic axis (assumed values)."""
+
+
+def _tapered() -> Parameters:
+    goland = _goland()
+    w, a = goland.wing, goland.aero
+    y = [0.0, w.l]
+
+    def taper(root: float, tip_ratio: float = 0.5) -> Section:
+        return Section(y, [root, tip_ratio * root])
+
+    values = {n: v for n, v in goland.values().items() if n not in COEFFICIENT_NAMES + ("U_ref",)}
+    values |= dict(
+        rho=taper(w.rho),
+        I_w=taper(w.I_w, 0.125),  # ∝ ρ c²: half the mass per length, half the chord
+        EI=taper(w.EI),
+        GJ=taper(w.GJ),
+        x_c=taper(w.x_c),  # the centre of mass stays at 43 % of the local chord
+        chord=taper(a.chord),
+        masses=[PointMass(**TAPERED_ENGINE)],
+        basis="elements",  # joined at the engine: the global basis converges only algebraically there
+    )
+    return Parameters.from_values(
+        values,
+        name="tapered",
+        assumed=frozenset({"rho", "I_w", "EI", "GJ", "x_c", "chord", "masses"}),
+        provenance=(
+            "The Goland wing tapered linearly to half its root chord, stiffness and mass per length at the tip "
+            "(I_w to an eighth, x_c to half, so that the centre of mass stays at 43 % of the local chord), with an "
+            "engine of 40 kg (2 kg m2, 0.3 m ahead of the elastic axis) at 35 % span; the elastic axis stays at "
+            "33 % chord (a = -0.34). Theodorsen strip theory at sea level on the tabulated section-by-section "
+            "loads. The taper and the engine are aeroflex's assumptions, not a published wing; the coefficient law "
+            "is quasi-steady strip theory of the same strips. The Galerkin basis is two elements joined at the engine."
+        ),
+    )
+
+
+PRESETS = {"paper": _paper, "goland": _goland, "hale": _hale, "tapered": _tapered}
 
 
 def preset(name: str) -> Parameters:
-    """The named preset (``'paper'``, ``'goland'`` or ``'hale'``)."""
+    """The named preset (``'paper'``, ``'goland'``, ``'hale'`` or ``'tapered'``)."""
     try:
         return PRESETS[name]()
     except KeyError:

@@ -96,6 +96,16 @@ class Section:
         return bool(np.all(used == used[0]))
 
     @property
+    def mean(self) -> float:
+        """The average along the span, ∫ value dy / l (exact for both interpolations)."""
+        widths = np.diff(self.y)
+        if self.interpolation == "linear":
+            total = np.sum(0.5 * (self.values[1:] + self.values[:-1]) * widths)
+        else:
+            total = np.sum(self.values[:-1] * widths)
+        return float(total / (self.y[-1] - self.y[0]))
+
+    @property
     def extremes(self) -> tuple[float, float]:
         """Smallest and largest value."""
         return float(np.min(self.values.real)), float(np.max(self.values.real))

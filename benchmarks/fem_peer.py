@@ -13,21 +13,35 @@ from skfem import Basis, BilinearForm, ElementLineHermite, ElementLineP2, MeshLi
 from skfem.helpers import dd, grad
 
 from aeroflex.parameters import Parameters
+from aeroflex.spanwise import along_span
+
+
+def _field(*factors):
+    """y ↦ the product of properties (numbers or `Section` tables) at y."""
+    return lambda y: np.prod([along_span(f, y) for f in factors], axis=0)
 
 
 @BilinearForm
 def _mass(u, v, w):
-    return u * v
+    return w["weight"] * u * v
 
 
 @BilinearForm
 def _bending_stiffness(u, v, w):
-    return dd(u)[0, 0] * dd(v)[0, 0]
+    return w["weight"] * dd(u)[0, 0] * dd(v)[0, 0]
 
 
 @BilinearForm
 def _twist_stiffness(u, v, w):
-    return grad(u)[0] * grad(v)[0]
+    return w["weight"] * grad(u)[0] * grad(v)[0]
+
+
+def _assemble(form, basis: Basis, field, other: Basis | None = None) -> np.ndarray:
+    """The form weighted by `field` (y ↦ values) at the quadrature points."""
+    weight = field(basis.global_coordinates()[0])
+    return (
+        form.assemble(basis, weight=weight) if other is None else form.assemble(basis, other, weight=weight)
+    ).toarray()
 
 
 def _free(basis: Basis) -> np.ndarray:
@@ -59,41 +73,59 @@ def refine(a: np.ndarray, values: np.ndarray, steps: int = 2) -> np.ndarray:
 
 
 def closed_loop_matrix(p: Parameters, elements: int, speed_ratio: float = 1.0) -> np.ndarray:
-    """Closed-loop first-order matrix (energy coordinates) of the FEM model with `elements` elements."""
+    """Closed-loop first-order matrix (energy coordinates) of the FEM model with `elements` elements of
+    equal length, plus nodes at the stations of the tables and at the masses; the tip store and the
+    masses along the span are point inertias (docs/model.md)."""
     w, a, c = p.wing, p.aero, p.controller
-    mesh = MeshLine(np.linspace(0.0, w.l, elements + 1))
+    nodes = np.union1d(np.linspace(0.0, w.l, elements + 1), [*p.stations, *(m.y for m in w.masses)])
+    mesh = MeshLine(nodes)
     bw, bp = Basis(mesh, ElementLineHermite(), intorder=8), Basis(mesh, ElementLineP2(), intorder=8)
     fw, fp = _free(bw), _free(bp)
     tip = np.array([[w.l]])
     tw = bw.probes(tip).toarray()[0][fw]
     tp = bp.probes(tip).toarray()[0][fp]
-    gram_ff = _mass.assemble(bw).toarray()[np.ix_(fw, fw)]
-    gram_hh = _mass.assemble(bp).toarray()[np.ix_(fp, fp)]
-    gram_fh = _mass.assemble(bp, bw).toarray()[np.ix_(fw, fp)]  # rows: bending test, cols: twist trial
-    kw = _bending_stiffness.assemble(bw).toarray()[np.ix_(fw, fw)]
-    kp = _twist_stiffness.assemble(bp).toarray()[np.ix_(fp, fp)]
-    nw, npf = fw.size, fp.size
-    zero = np.zeros((nw, npf))
+
+    def gram(field, test: Basis, trial: Basis | None = None) -> np.ndarray:
+        """∫ field · test · trial on the free DOFs (rows: test, columns: trial)."""
+        rows, cols = (fw if test is bw else fp), (fw if (trial or test) is bw else fp)
+        if trial is None:
+            return _assemble(_mass, test, field)[np.ix_(rows, cols)]
+        return _assemble(_mass, trial, field, test)[np.ix_(rows, cols)]
+
+    kw = _assemble(_bending_stiffness, bw, _field(w.EI))[np.ix_(fw, fw)]
+    kp = _assemble(_twist_stiffness, bp, _field(w.GJ))[np.ix_(fp, fp)]
+
+    def inertia(y):  # about the elastic axis, I_w + ρ x_c²
+        return along_span(w.I_w, y) + along_span(w.rho, y) * along_span(w.x_c, y) ** 2
+
     mass = np.block(
         [
-            [
-                w.rho * gram_ff + w.m_s * np.outer(tw, tw),
-                w.x_c * (w.rho * gram_fh + w.m_s * np.outer(tw, tp)),
-            ],
-            [
-                w.x_c * (w.rho * gram_fh.T + w.m_s * np.outer(tp, tw)),
-                w.I_w_star * gram_hh + w.J_s_star * np.outer(tp, tp),
-            ],
+            [gram(_field(w.rho), bw), gram(_field(w.rho, w.x_c), bw, bp)],
+            [gram(_field(w.rho, w.x_c), bp, bw), gram(inertia, bp)],
         ]
     )
+    points = [*w.store, *w.masses]
+    for m in points:  # point inertias: the tip store and the masses along the span
+        at = np.array([[m.y]])
+        pw, pp = bw.probes(at).toarray()[0][fw], bp.probes(at).toarray()[0][fp]
+        mass += np.block(
+            [
+                [m.mass * np.outer(pw, pw), m.mass * m.offset * np.outer(pw, pp)],
+                [m.mass * m.offset * np.outer(pp, pw), m.inertia_about_axis * np.outer(pp, pp)],
+            ]
+        )
+    nw, npf = fw.size, fp.size
+    zero = np.zeros((nw, npf))
     s = speed_ratio
     stiffness = np.block(
-        [[w.EI * kw, -(s**2) * a.alpha_w * gram_fh], [zero.T, w.GJ * kp - s**2 * a.alpha_phi * gram_hh]]
+        [[kw, -(s**2) * gram(_field(a.alpha_w), bw, bp)], [zero.T, kp - s**2 * gram(_field(a.alpha_phi), bp)]]
     )
+    kw_damped = _assemble(_bending_stiffness, bw, _field(w.eta_w, w.EI))[np.ix_(fw, fw)]
+    kp_damped = _assemble(_twist_stiffness, bp, _field(w.eta_phi, w.GJ))[np.ix_(fp, fp)]
     damping = np.block(
         [
-            [w.eta_w * w.EI * kw - s * a.gamma_w * gram_ff, -s * a.beta_w * gram_fh],
-            [-s * a.gamma_phi * gram_fh.T, w.eta_phi * w.GJ * kp - s * a.beta_phi * gram_hh],
+            [kw_damped - s * gram(_field(a.gamma_w), bw), -s * gram(_field(a.beta_w), bw, bp)],
+            [-s * gram(_field(a.gamma_phi), bp, bw), kp_damped - s * gram(_field(a.beta_phi), bp)],
         ]
     )
     tips = np.zeros((nw + npf, 2))
@@ -102,7 +134,7 @@ def closed_loop_matrix(p: Parameters, elements: int, speed_ratio: float = 1.0) -
     damping = damping + tips @ np.diag([c.k1, c.k2]) @ tips.T
     # Same conditioning as aeroflex: the in-vacuo modes of (K_s, M) by a symmetric generalized
     # eigensolve, then energy coordinates, so the stiff Kelvin–Voigt rows do not swamp the slow modes.
-    structural = scipy.linalg.block_diag(w.EI * kw, w.GJ * kp)
+    structural = scipy.linalg.block_diag(kw, kp)
     omega2, modes = scipy.linalg.eigh(structural, mass)
     omega = np.sqrt(omega2)
     n = omega.size

@@ -14,6 +14,7 @@ from . import (
     loci,
     margins,
     simulation,
+    spanwise,
     spectrum,
     synthesis,
     unsteady,
@@ -31,6 +32,7 @@ STUDIES = {
     "gain_design": gain_design,
     "unsteady": unsteady,
     "doublet_lattice": doublet_lattice,
+    "spanwise": spanwise,
     "gusts": gusts,
     "synthesis": synthesis,
 }

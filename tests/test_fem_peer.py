@@ -19,17 +19,22 @@ def slow(a, cutoff=-25.0):
     return refine(a, values[values.real > cutoff])
 
 
-def test_finite_elements_converge_to_the_spectral_eigenvalues(paper):
-    reference = slow(Model.build(paper, 16).state_matrix(1.3 * paper.aero.U_ref))
+def assert_h4_convergence(params, order: int, last: float) -> None:
+    """The peer on 8, 16 and 32 elements against aeroflex at `order`, at 1.3 U_ref: cubic Hermite and
+    quadratic Lagrange elements, so the eigenvalue errors fall like h⁴, to `last` on 32."""
+    reference = slow(Model.build(params, order).state_matrix(1.3 * params.aero.U_ref))
     errors = []
     for elements in (8, 16, 32):
-        fem = slow(closed_loop_matrix(paper, elements, speed_ratio=1.3))
+        fem = slow(closed_loop_matrix(params, elements, speed_ratio=1.3))
         assert fem.size == reference.size
         errors.append(relative_mismatch(reference, fem))
-    # cubic Hermite / quadratic Lagrange: eigenvalue errors fall like h⁴
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(rates > 3.5), (errors, rates)
-    assert errors[-1] < 1e-7
+    assert errors[-1] < last
+
+
+def test_finite_elements_converge_to_the_spectral_eigenvalues(paper):
+    assert_h4_convergence(paper, 16, 1e-7)
 
 
 @pytest.mark.slow
@@ -72,3 +77,47 @@ def test_the_bench_extra_installs_what_the_benchmarks_import():
     core = {"aeroflex", "benchmarks", "numpy", "scipy", "control", "pandas", "matplotlib", "tqdm", "slycot"}
     third_party = {m for m in imported - core if m not in sys.stdlib_module_names}
     assert third_party <= extra | {"skfem"} and ("scikit_fem" in extra) == ("skfem" in imported), third_party
+
+
+def test_finite_elements_converge_to_the_eigenvalues_of_a_wing_that_varies_along_the_span(paper):
+    """The paper's wing tapered (EI, GJ, ρ, I_w, x_c, η and the coefficient law along the span, some
+    linear, some jumping at 40 % span) with an engine at 6 m: the scikit-fem peer, with nodes at the
+    stations, converges to aeroflex's element basis at the h⁴ rate."""
+    from aeroflex.spanwise import PointMass, Section
+
+    l = paper.wing.l
+    y = [0.0, 0.4 * l, l]
+
+    def table(value, ratio, interpolation="linear"):
+        return Section(y, [value, value * (1 + ratio) / 2, value * ratio], interpolation)
+
+    w, a = paper.wing, paper.aero
+    varying = paper.replace(
+        EI=table(w.EI, 0.5),
+        GJ=table(w.GJ, 0.6, "constant"),
+        rho=table(w.rho, 0.5),
+        I_w=table(w.I_w, 0.4, "constant"),
+        x_c=table(w.x_c, 0.5),
+        eta_w=table(w.eta_w, 2.0),
+        alpha_w=table(a.alpha_w, 0.5),
+        alpha_phi=table(a.alpha_phi, 0.3),
+        beta_phi=table(a.beta_phi, 0.3),
+        masses=[PointMass(6.0, 800.0, 300.0, 0.5)],
+        basis="elements",
+    )
+    assert_h4_convergence(varying, 12, 1e-6)
+
+
+def test_the_tapered_presets_structure_meets_the_finite_elements():
+    """The `tapered` preset (its quasi-steady law of the same strips, the engine at 35 % span): the peer
+    at 32 elements agrees with aeroflex's elements to 1e-6 in its four slowest modes at 100 m/s."""
+    from aeroflex import preset
+
+    tapered = preset("tapered").replace(aerodynamics="quasi-steady")
+
+    def lowest(a, count=8):  # no Kelvin-Voigt damping here: the four slowest modes
+        values = np.linalg.eigvals(a)
+        return refine(a, values[np.argsort(np.abs(values))[:count]])
+
+    reference = lowest(Model.build(tapered, 12).state_matrix(100.0))
+    assert relative_mismatch(reference, lowest(closed_loop_matrix(tapered, 32, speed_ratio=1.0))) < 1e-6

@@ -41,7 +41,8 @@ def check_pages(folder, names, order):
     for name, page in zip(names, pages):
         text = (folder / page).read_text()
         assert text.startswith(f"# {STUDIES[name].TITLE}\n")
-        assert f"aeroflex {__version__}" in text and f"N = {order} per field" in text
+        basis = f"N = {order} per element" if name == "spanwise" else f"N = {order} per field"
+        assert f"aeroflex {__version__}" in text and basis in text
         assert "| EI " in text  # every parameter
         if name == "unsteady":  # the Goland benchmark, whatever the report's set: nothing assumed
             assert "**goland**" in text and "Assumed values" not in text
@@ -132,8 +133,12 @@ def test_explorer_shows_the_spectrum_of_aeroflex_spectrum(tmp_path, capsys, pape
     from aeroflex.reporting.explore import Explorer
 
     ex = Explorer(paper, order=6, save_to=tmp_path / "state.toml")
-    for name, value in (("k1", 12000.0), ("k2", 800.0), ("eps1", 2e-3), ("eps2", 3e-3), ("airspeed", 300.0)):
+    moves = (("k1", 12000.0), ("k2", 800.0), ("eps1", 2e-3), ("eps2", 3e-3), ("airspeed", 300.0))
+    for name, value in moves[:-1]:  # silently: each update costs a certificate; the last one reads them all
+        ex.sliders[name].eventson = False
         ex.sliders[name].set_val(value)
+        ex.sliders[name].eventson = True
+    ex.sliders[moves[-1][0]].set_val(moves[-1][1])
     plotted = ex.points.get_offsets()
     path = ex.save()
     assert main(["spectrum", "--params", str(path), "--order", "6", "--count", "200", "--json"]) == 0

@@ -108,7 +108,7 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
     """The options every subcommand shares: parameter source, overrides and basis order."""
     source = parser.add_mutually_exclusive_group()
     source.add_argument(
-        "--preset", default="paper", help="parameter preset: paper, goland or hale (default paper)"
+        "--preset", default="paper", help="parameter preset: paper, goland, hale or tapered (default paper)"
     )
     source.add_argument("--params", metavar="FILE.toml", help="parameter file (TOML)")
     parser.add_argument(

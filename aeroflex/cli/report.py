@@ -30,6 +30,7 @@ STUDY_NAMES = (
     "gain_design",
     "unsteady",
     "doublet_lattice",
+    "spanwise",
     "gusts",
     "synthesis",
 )

@@ -19,6 +19,7 @@ from .options import (
 def run(args: argparse.Namespace) -> None:
     params = parameters_from(args)  # bad input is refused before the analyses load
     from ..analysis.spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum_of
+    from ..model import describe_basis
 
     airspeed = airspeed_from(args, params)
     spec = spectrum_of(model_from(args, params), airspeed, closed_loop=not args.open_loop)
@@ -29,7 +30,7 @@ def run(args: argparse.Namespace) -> None:
     loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
     print(
         f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {params.speed_ratio(airspeed):g}), "
-        f"integrated-Legendre basis, N = {spec.order} per field ({spec.eigenvalues.size} states)"
+        f"{describe_basis(params, spec.order)} ({spec.eigenvalues.size} states)"
     )
     headers = {"real": "Re (1/s)", "imag": "Im (1/s)", "frequency": "frequency (rad/s)"}
     print(format_table(shown, index=True, **headers, damping_ratio="damping ratio"))

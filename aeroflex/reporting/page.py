@@ -16,6 +16,7 @@ from ..aero.rational import DEFAULT_LAGS
 from ..aero.theodorsen import lag_approximation
 from ..analysis.spectrum import kelvin_voigt_cutoff
 from ..core.io import write_bytes, write_text
+from ..model import assembly_of, describe_basis
 from ..parameters import Parameters, Section
 from ..plotting.figures import figure_png
 from ..structure.basis import DEFAULT_ORDER
@@ -41,17 +42,17 @@ class ReportConfig:
     quick: bool = False
 
 
-def _states(parameters: Parameters, order: int) -> str:
-    """``"32 states"``, or with Theodorsen loads ``"32 structural and 32 lag states"``."""
-
+def _states(parameters: Parameters, size: int) -> str:
+    """``"32 states"`` for `size` functions per field, or with Theodorsen loads ``"32 structural and 32
+    lag states"``."""
     aero = parameters.aero
     if aero.tabulated:
-        lags = (aero.lags or DEFAULT_LAGS) * 2 * order
+        lags = (aero.lags or DEFAULT_LAGS) * 2 * size
     elif aero.unsteady:
-        lags = lag_approximation(aero.lags).count * 2 * order
+        lags = lag_approximation(aero.lags).count * 2 * size
     else:
-        return f"{4 * order} states"
-    return f"{4 * order} structural and {lags} lag states"
+        return f"{4 * size} states"
+    return f"{4 * size} structural and {lags} lag states"
 
 
 def _shown(value) -> str:
@@ -135,8 +136,8 @@ class Page:
         cutoff = kelvin_voigt_cutoff(p)
         header = [
             f"# {self.title}",
-            f"aeroflex {__version__} · preset/parameters: **{p.name}** · integrated-Legendre Galerkin basis, "
-            f"N = {cfg.order} per field ({_states(p, cfg.order)})"
+            f"aeroflex {__version__} · preset/parameters: **{p.name}** · Galerkin: {describe_basis(p, cfg.order)} "
+            f"({_states(p, assembly_of(p, cfg.order).size)})"
             + (" · quick configuration" if cfg.quick else ""),
             f"> {p.note()}",
         ]
