@@ -498,6 +498,8 @@ class Parameters:
         Names whose values are assumptions, not taken from a source.
     provenance : str
         One-paragraph note on where the values come from.
+    changed : frozenset of str
+        Names set since (`replace`): the provenance no longer describes their values.
     """
 
     wing: Wing
@@ -506,6 +508,7 @@ class Parameters:
     name: str = "custom"
     assumed: frozenset[str] = field(default_factory=frozenset)
     provenance: str = ""
+    changed: frozenset[str] = field(default_factory=frozenset)
 
     @classmethod
     def from_values(cls, values: Mapping[str, Any], **meta: Any) -> Parameters:
@@ -641,20 +644,36 @@ class Parameters:
             if name not in values:
                 raise _unknown(name)
             values[name] = value
+        changed = {n for n, v in overrides.items() if not _same(v, self.values()[n])}
         return Parameters.from_values(
             values,
             name=self.name,
             assumed=frozenset(self.assumed - set(overrides)),
             provenance=self.provenance,
+            changed=frozenset(self.changed | changed),
         )
 
     def note(self) -> str:
         """Provenance line for printed outputs, naming the assumed values."""
         text = f"parameters: {self.name}. {self.provenance}".strip()
+        if self.changed:
+            values = self.values()
+            shown = ", ".join(f"{n} = {values[n]!r}" for n in NAMES if n in self.changed)
+            text += f" Set since: {shown}."
         if self.assumed:
             shown = ", ".join(n for n in NAMES if n in self.assumed)
             text += f" Assumed values (not from a source): {shown}."
         return text
+
+
+def _same(new: Any, old: Any) -> bool:
+    """Whether a value set by `replace` is the one it replaces (numbers and words only)."""
+    if isinstance(new, (Section, list, tuple, dict)) or isinstance(old, (Section, tuple)):
+        return False
+    try:
+        return bool(new == old)
+    except (TypeError, ValueError):
+        return False
 
 
 def strip_theory(

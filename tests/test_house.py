@@ -185,8 +185,9 @@ def test_the_readme_has_its_tour():
     assert len(README_EXAMPLES) >= 6
 
 
-SLOW_EXAMPLES = ("aeroflex certify",)
-"""Tour commands whose run is long (the certified-speed search): checked by the slow tests."""
+SLOW_EXAMPLES = ("aeroflex certify", "aeroflex flutter --preset goland --set aerodynamics=dlm")
+"""Tour commands whose run is long (the certified-speed search, the lattice's matrices built cold):
+checked by the slow tests."""
 
 
 @pytest.mark.parametrize(

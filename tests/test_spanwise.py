@@ -545,3 +545,18 @@ def test_an_element_basis_too_large_is_one_line():
         ParameterError, match=r"parameter basis = 'elements': 39 elements x order 8 = 312 functions"
     ):
         Model.build(many, 8)
+
+
+def test_the_docs_parameter_file_with_sections_and_masses_loads_as_written(tmp_path):
+    from pathlib import Path
+
+    from aeroflex.parameters import load_toml
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "model.md").read_text()
+    [example] = [block for block in text.split("```toml\n")[1:] if "[sections]" in block]
+    path = tmp_path / "wing.toml"
+    path.write_text(example.split("```")[0])
+    wing = load_toml(path)
+    assert wing.wing.EI.values.tolist() == [9.77e6, 7.0e6, 4.9e6] and wing.wing.GJ.values[-1] == 0.5e6
+    assert wing.wing.masses == (PointMass(2.1, 40.0, 3.0, 0.1),) and wing.wing.basis == "elements"
+    assert Model.build(wing, 4).basis_size == 12  # three elements: the stations 2.5 m and the mass at 2.1 m
