@@ -24,13 +24,12 @@ def dense_reference(a, b, c):
     ("order", "vary", "k_scale"),
     [
         (DEFAULT_ORDER, "k1", 1.0),
-        (DEFAULT_ORDER, "k2", 20.0),
         *(
             pytest.param(order, vary, k_scale, marks=pytest.mark.slow)
             for order in (DEFAULT_ORDER, 2 * DEFAULT_ORDER)
             for vary in ("k1", "k2")
             for k_scale in (1.0, 20.0)
-            if (order, vary, k_scale) not in ((DEFAULT_ORDER, "k1", 1.0), (DEFAULT_ORDER, "k2", 20.0))
+            if (order, vary, k_scale) != (DEFAULT_ORDER, "k1", 1.0)
         ),
     ],
 )

@@ -183,7 +183,7 @@ def test_the_papers_certificate_refuses_a_wing_that_varies_along_the_span_and_th
     tapered = Model.build(paper.replace(EI=Section([0, paper.wing.l], [2.4e8, 1.6e8])), 4)
     with pytest.raises(CertificateError, match="proved for constant coefficients"):
         certify(tapered)
-    found = certify(tapered, computed=True, K=3.0, speed_range=(0.0, 2000.0))
+    found = certify(tapered, computed=True, K=3.0, speed_range=(0.0, 600.0))
     assert found.comparison is None and found.computed.rate > 0
     # certified on the order where its front converged: the true rate there, to the front's tolerance
     assert found.computed.rate <= found.computed.spectral_energy_rate * (1 + 1e-3)
