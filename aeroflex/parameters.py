@@ -420,7 +420,7 @@ def _coefficient_law_of_strips(values: dict[str, Any]) -> tuple[dict[str, Any], 
         filled.add("U_ref")
     if "l" not in values:  # reported as missing by the caller
         return values, filled
-    span = _check("l", values["l"])
+    span = _check_value("l", values["l"], None)
     strips = {
         n: _check_value(n, values[n], span)
         for n in ("U_ref", "air_density", "chord", "lift_slope", "elastic_axis")
@@ -525,7 +525,7 @@ class Parameters:
         missing = [n for n in NAMES if n not in values]
         if missing:
             raise ParameterError(f"missing parameters: {', '.join(missing)}")
-        span = _check("l", values["l"])
+        span = _check_value("l", values["l"], None)
         checked = {n: _check_value(n, values[n], span) for n in NAMES}
         if checked["aerodynamics"] == "theodorsen":
             for name in ("air_density", "chord", "lift_slope"):

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import control
 import numpy as np
@@ -560,3 +561,56 @@ def test_the_docs_parameter_file_with_sections_and_masses_loads_as_written(tmp_p
     assert wing.wing.EI.values.tolist() == [9.77e6, 7.0e6, 4.9e6] and wing.wing.GJ.values[-1] == 0.5e6
     assert wing.wing.masses == (PointMass(2.1, 40.0, 3.0, 0.1),) and wing.wing.basis == "elements"
     assert Model.build(wing, 4).basis_size == 12  # three elements: the stations 2.5 m and the mass at 2.1 m
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("[sections]\nEI = [1e8, 2e8]\n", r"\[sections\] needs the stations y"),
+        (
+            "[sections]\ny = [0.0, 8.0]\nEI = [1e8, 2e8]\n",
+            r"parameter EI: stations from y = 0 to 8 m; they must run from 0 to l = 16.2 m",
+        ),
+        (
+            "[sections]\ny = [0.0, 16.2]\nEI = [1e8, -2e8]\n",
+            r"parameter EI = -200000000.0: must be > 0 \(station 1, y = 16.2 m\)",
+        ),
+        (
+            "EI = 3e8\n[sections]\ny = [0.0, 16.2]\nEI = [1e8, 2e8]\n",
+            r"EI is given twice, in \[sections\] and as a value",
+        ),
+        (
+            "[wing]\nEI = { y = [0.0, 16.2], value = [1e8, 2e8] }\n",
+            r"EI = a table with value, y; a property along the span has y, values",
+        ),
+        ("[sections]\ny = [0.0, 16.2]\nl = [1.0, 2.0]\n", r"parameter l: cannot be a table along the span"),
+        (
+            "[[masses]]\ny = 20.0\nmass = 10.0\n",
+            r"parameter masses\[0\].y = 20 m: a mass lies in \(0, l = 16.2 m\]",
+        ),
+        ("sections = 3\n", r"sections must be a table \[sections\]"),
+        (
+            "[sections]\ny = [0.0, 16.2]\nEI = [1e8, 2e8]\ninterpolation = 'spline'\n",
+            r"interpolation = 'spline'; must be one of",
+        ),
+        ("basis = 'fourier'\n", r"parameter basis = 'fourier': must be one of legendre, elements"),
+    ],
+)
+def test_a_bad_table_in_a_file_is_one_line_and_exit_2(capsys, tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text('preset = "paper"\n' + text)
+    status, out, err = run(capsys, "spectrum", "--params", str(path))
+    assert status == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert re.search(message, err), err
+
+
+def test_the_explorer_runs_on_a_tapered_wing_and_saves_its_tables(tmp_path):
+    from aeroflex.parameters import load_toml
+    from aeroflex.reporting.explore import Explorer
+
+    explorer = Explorer(preset("tapered"), order=3, save_to=tmp_path / "state.toml")
+    explorer.sliders["airspeed"].set_val(150.0)
+    assert math.isnan(explorer.state()["certified_rate"])  # the paper's certificate does not apply
+    saved = load_toml(explorer.save())
+    assert saved.wing.EI.values.tolist() == preset("tapered").wing.EI.values.tolist()
+    assert saved.wing.masses == preset("tapered").wing.masses and saved.aero.U_ref == 150.0

@@ -150,7 +150,8 @@ class Explorer:
         p = self.parameters
         if self.airspeed == 0:
             return p
-        return p.replace(**dataclasses.asdict(p.aero.scaled(p.speed_ratio(self.airspeed))))
+        scaled = p.aero.scaled(p.speed_ratio(self.airspeed))
+        return p.replace(**{f.name: getattr(scaled, f.name) for f in dataclasses.fields(scaled)})
 
     def save(self, path: str | Path | None = None) -> Path:
         """Write `saved_parameters` as a TOML file (atomically); returns its path."""
