@@ -11,6 +11,7 @@ import re
 import control
 import numpy as np
 import pytest
+import scipy.integrate
 import scipy.optimize
 import scipy.special
 from helpers import run, strict
@@ -23,8 +24,8 @@ from aeroflex.analysis.flutter import flutter_analysis
 from aeroflex.analysis.spectrum import spectrum_of
 from aeroflex.certify.comparison import certify
 from aeroflex.certify.paper import CertificateError
-from aeroflex.loads.plant import gust_plant
-from aeroflex.spanwise import PointMass, Section
+from aeroflex.loads.plant import LOADS, gust_plant
+from aeroflex.spanwise import PointMass, Section, along_span
 
 STRUCTURE = ("rho", "I_w", "EI", "GJ", "x_c", "eta_w", "eta_phi")
 LAW = ("alpha_w", "beta_w", "gamma_w", "alpha_phi", "beta_phi", "gamma_phi")
@@ -614,3 +615,66 @@ def test_the_explorer_runs_on_a_tapered_wing_and_saves_its_tables(tmp_path):
     saved = load_toml(explorer.save())
     assert saved.wing.EI.values.tolist() == preset("tapered").wing.EI.values.tolist()
     assert saved.wing.masses == preset("tapered").wing.masses and saved.aero.U_ref == 150.0
+
+
+def test_steady_gust_loads_of_a_tapered_wing_meet_the_static_aeroelastic_solution():
+    """A steady gust w_g on the paper's wing with EI, GJ and the coefficient law tapering (a kink at
+    40 % span), at 150 m/s: the plant's static gain against the static aeroelastic problem solved
+    apart: the twist ``−(GJ φ')' = α_φ(φ + w_g/U)``, φ(0) = 0, GJ φ'(l) = 0 by `scipy.integrate.solve_bvp`,
+    then the lift α_ω(φ + w_g/U) integrated into the root loads and, twice over EI, the tip deflection."""
+    paper = preset("paper")
+    l, w, a = paper.wing.l, paper.wing, paper.aero
+    y = np.array([0.0, 0.4 * l, l])
+
+    def table(value, ratio):
+        return Section(y, [value, value * (1 + ratio) / 2, value * ratio])
+
+    quiet = dict.fromkeys(("k1", "k2", "eps1", "eps2", "beta_w", "gamma_w", "beta_phi", "gamma_phi"), 0.0)
+    wing = paper.replace(
+        **quiet,
+        EI=table(w.EI, 0.5),
+        GJ=table(w.GJ, 0.6),
+        alpha_w=table(a.alpha_w, 0.5),
+        alpha_phi=table(a.alpha_phi, 0.3),
+        basis="elements",
+    )
+    airspeed = 150.0
+    plant = gust_plant(Model.build(wing, 12), airspeed)
+    rows = [plant.output_labels.index(name) for name in LOADS]
+    found = np.real(control.dcgain(plant[rows, plant.input_labels.index("w_gust")])).ravel()
+
+    s, gust = airspeed / a.U_ref, 1.0 / airspeed
+
+    def at(value, t):
+        return along_span(value, t)
+
+    def twist(t, z):  # z = [φ, GJ φ']
+        return np.vstack([z[1] / at(wing.wing.GJ, t), -(s**2) * at(wing.aero.alpha_phi, t) * (z[0] + gust)])
+
+    mesh = np.union1d(np.linspace(0.0, l, 200), y)
+    solved = scipy.integrate.solve_bvp(
+        twist,
+        lambda za, zb: np.array([za[0], zb[1]]),
+        mesh,
+        np.zeros((2, mesh.size)),
+        tol=1e-10,
+        max_nodes=10**5,
+    )
+    assert solved.status == 0
+    t = np.linspace(0.0, l, 4001)
+    phi = solved.sol(t)[0]
+    lift, moment = (
+        s**2 * at(wing.aero.alpha_w, t) * (phi + gust),
+        s**2 * at(wing.aero.alpha_phi, t) * (phi + gust),
+    )
+    trapezoid = scipy.integrate.trapezoid
+    bending = np.array([trapezoid((t - u) * lift * (t >= u), t) for u in t])  # EI ω'' = ∫_y^l (t − y) L dt
+    slope = scipy.integrate.cumulative_trapezoid(bending / at(wing.wing.EI, t), t, initial=0.0)
+    expected = [
+        trapezoid(t * lift, t),
+        trapezoid(lift, t),
+        trapezoid(moment, t),
+        trapezoid(slope, t),
+        phi[-1],
+    ]
+    np.testing.assert_allclose(found, expected, rtol=1e-6)
