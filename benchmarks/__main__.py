@@ -29,6 +29,7 @@ from aeroflex.design.robust import robust_flutter
 from aeroflex.design.uncertainty import DEFAULT_UNCERTAINTY, uncertainty_from
 from aeroflex.loads.discrete import gust_history, tuned_gust
 from aeroflex.loads.turbulence import turbulence, turbulence_record
+from aeroflex.spanwise import Section
 from benchmarks.fem_peer import closed_loop_matrix, refine
 
 TOLERANCE = 1e-8
@@ -89,6 +90,34 @@ def sweep_overhead(model: Model) -> dict:
         "sweep_overhead_ratio": ours / bare,
         "naive_per_point_s": naive_per_point,
         "naive_route_ratio": naive_per_point / (ours / 10_000),
+    }
+
+
+def spanwise_cost(model: Model) -> dict:
+    """The paper's wing against the same wing tapered (EI, GJ, ρ, the coefficient law as tables with a
+    kink at 40 % span) at the same order: an airspeed sweep of 1000 points on each, the cost per point,
+    and the build."""
+    params = model.parameters
+    l, a = params.wing.l, params.aero
+    y = [0.0, 0.4 * l, l]
+
+    def table(value: float) -> Section:
+        return Section(y, [value, 0.75 * value, 0.5 * value])
+
+    tapered = params.replace(
+        **{n: table(params.values()[n]) for n in ("EI", "GJ", "rho", "alpha_w", "alpha_phi")}
+    )
+    speeds = np.linspace(0.0, 2.0 * a.U_ref, 1000)
+    uniform_s = best_of(lambda: abscissa_map(model, airspeed=speeds))
+    tapered_model = Model.build(tapered, model.order)
+    tapered_s = best_of(lambda: abscissa_map(tapered_model, airspeed=speeds))
+    build_uniform = best_of(lambda: Model.build(params, model.order))
+    build_tapered = best_of(lambda: Model.build(tapered, model.order))
+    return {
+        "spanwise_sweep_cost_ratio": tapered_s / uniform_s,
+        "spanwise_build_s": build_tapered,
+        "uniform_build_s": build_uniform,
+        "spanwise_states": tapered_model.state_size,
     }
 
 
@@ -344,6 +373,7 @@ TARGETS = {
     "turbulence_cost_ratio": ("<=", 0.01),
     "robust_efficiency": (">=", 0.8),
     "dlm_cache_ratio": ("<=", 0.1),
+    "spanwise_sweep_cost_ratio": ("<=", 1.2),
 }
 
 
@@ -366,6 +396,9 @@ DETAIL_KEYS = (
     "robust_same_results",
     "robust_solves_per_sample",
     "robust_nominal_solves",
+    "spanwise_build_s",
+    "uniform_build_s",
+    "spanwise_states",
     "dlm_panels",
     "dlm_lattice_k",
     "dlm_build_s_per_k",
@@ -391,6 +424,7 @@ def main() -> None:
     model = Model.build(preset("paper"), DEFAULT_ORDER)
     result = {"machine": machine(), "order": DEFAULT_ORDER}
     result |= sweep_overhead(model)
+    result |= spanwise_cost(model)
     result |= flutter_cost(model)
     result |= accuracy_per_dof()
     result["growth"] = growth()
@@ -475,6 +509,12 @@ def main() -> None:
             f"{result['dlm_state_space_flutter_s']:.2f} s ({result['dlm_state_space_flutter_speed']:.2f} m/s)",
             "",
             "",
+        ),
+        (
+            f"tapered wing (tables, {result['spanwise_states']} states) / uniform: airspeed sweep per point "
+            f"(build {result['spanwise_build_s'] * 1e3:.1f} ms against {result['uniform_build_s'] * 1e3:.1f} ms)",
+            f"{result['spanwise_sweep_cost_ratio']:.3f}",
+            "<= 1.2",
         ),
         (
             "sweep peak memory, 10^4 / 10^3 points",
