@@ -1,7 +1,8 @@
 """aeroflex: Galerkin reduction and control analysis of a flexible wing with a tip store.
 
 The model is the coupled bending–torsion wing of Lhachemi, Saussié & Zhu under unsteady aerodynamic
-loads with two PD tip controllers, reduced on an integrated-Legendre basis to a state space model.
+loads with two PD tip controllers, reduced on an integrated-Legendre basis to a state space model; its
+sections may vary along the span (`Section`) and carry masses (`PointMass`).
 The names below are loaded on first use, so that ``import aeroflex.cli`` stays light (the command
 line checks its environment before numpy, python-control or matplotlib are imported).
 """
@@ -22,6 +23,8 @@ _EXPORTS = {
     "Wing": "parameters",
     "load_toml": "parameters",
     "preset": "parameters",
+    "Section": "spanwise",
+    "PointMass": "spanwise",
     "ParameterError": "core.errors",
     "NumericalError": "core.errors",
     "Spectrum": "analysis.spectrum",

@@ -678,3 +678,21 @@ def test_steady_gust_loads_of_a_tapered_wing_meet_the_static_aeroelastic_solutio
         phi[-1],
     ]
     np.testing.assert_allclose(found, expected, rtol=1e-6)
+
+
+def test_a_computed_certificate_too_large_for_an_sdp_is_one_line_before_any_sdp():
+    from aeroflex.certify.lyapunov import computed_certificate
+
+    with pytest.raises(
+        ParameterError, match=r"at N = 3 the model has 72 states, more than the 32 an SDP solves"
+    ):
+        computed_certificate(Model.build(preset("tapered"), 2), 3.0)
+
+
+def test_the_default_order_converges_the_tapered_preset_on_its_elements():
+    """The measurement behind the default N = 8 per element: the first six in-vacuo frequencies of the
+    `tapered` preset agree with N = 16 to 1e-5 (the global basis at N = 8 is off by 1.8 %)."""
+    tapered = preset("tapered")
+    fine = Model.build(tapered, 16).frequencies[:6]
+    assert np.abs(Model.build(tapered, 8).frequencies[:6] / fine - 1).max() < 1e-5
+    assert np.abs(Model.build(tapered.replace(basis="legendre"), 8).frequencies[:6] / fine - 1).max() > 1e-2

@@ -260,6 +260,22 @@ def best_rate(a: np.ndarray, K: float, *, rtol: float = 1e-4) -> QuadraticCertif
     return best
 
 
+MAX_SDP_STATES = 32
+"""Most states of a model whose certificate is computed: one SDP on 32 states takes about 3 s, the
+certificate and its certified speed take some tens of them, and the cost grows like the sixth power
+of the states (docs/performance.md)."""
+
+
+def _check_sdp_size(model: Model, why: str) -> None:
+    """One line, before any SDP, where a model is too large for one."""
+    if model.state_size > MAX_SDP_STATES:
+        raise ParameterError(
+            f"certify --computed: {why}, and at N = {model.order} the model has {model.state_size} states, more "
+            f"than the {MAX_SDP_STATES} an SDP solves in reasonable time (its cost grows like the sixth power of "
+            "the states); fewer lag states (--set lags=1) make it smaller"
+        )
+
+
 def converged_front_order(
     parameters: Parameters,
     *,
@@ -273,8 +289,11 @@ def converged_front_order(
     Returns the order and one row per order tried (``order``, ``rate``, ``K``, ``relative_change``).
     """
     rows: list[dict] = []
+    _check_sdp_size(Model.build(parameters, 3), "the front is measured from N = 2 and 3")
     for order in range(2, max_order + 1):
-        a = Model.build(parameters, order).state_matrix(airspeed)
+        model = Model.build(parameters, order)
+        _check_sdp_size(model, f"the front has not converged by N = {order - 1}")
+        a = model.state_matrix(airspeed)
         cert = least_K(a, fraction * -2.0 * float(spectral_abscissa(a)))
         change = abs(cert.K - rows[-1]["K"]) / cert.K if rows else math.nan
         rows.append({"order": order, "rate": cert.rate, "K": cert.K, "relative_change": change})
