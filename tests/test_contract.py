@@ -237,6 +237,7 @@ def test_parameter_files_that_are_not_regular_utf8_toml(capsys, tmp_path):
 # --- environment, ignored options, warnings ------------------------------------------------------------
 
 
+@pytest.mark.slow  # two fresh interpreters
 def test_a_bad_matplotlib_backend_only_stops_the_window(tmp_path):
     env = dict(os.environ, MPLBACKEND="nonsense")
     drawn = subprocess.run(

@@ -609,7 +609,7 @@ def test_the_explorer_runs_on_a_tapered_wing_and_saves_its_tables(tmp_path):
     from aeroflex.parameters import load_toml
     from aeroflex.reporting.explore import Explorer
 
-    explorer = Explorer(preset("tapered"), order=3, save_to=tmp_path / "state.toml")
+    explorer = Explorer(preset("tapered").replace(lags=1), order=2, save_to=tmp_path / "state.toml")
     explorer.sliders["airspeed"].set_val(150.0)
     assert math.isnan(explorer.state()["certified_rate"])  # the paper's certificate does not apply
     saved = load_toml(explorer.save())

@@ -161,7 +161,9 @@ def test_hinf_gamma_is_the_verified_closed_loop_norm(modes):
     assert d.gamma_optimal < d.gamma <= 1.1 * d.gamma_optimal * (1 + 1e-9)
 
 
-@pytest.mark.parametrize(("method", "modes"), [("hinf", 3), ("lqg", 2), ("lqr", 2)])
+@pytest.mark.parametrize(
+    ("method", "modes"), [pytest.param("hinf", 3, marks=pytest.mark.slow), ("lqg", 2), ("lqr", 2)]
+)  # H-infinity: also the design checks of its well-posedness in every hinf design
 def test_a_design_does_not_change_with_the_ninth_digit_of_the_plant(method, modes):
     from aeroflex.analysis.flutter import family_boundary
     from aeroflex.design.checks import disk_margin
