@@ -473,6 +473,11 @@ class Model:
     def _velocity_block(self, name: str) -> np.ndarray:
         return self.modes.T @ self._raw[name] @ self.modes
 
+    @property
+    def galerkin_stiffness(self) -> np.ndarray:
+        """K_s on the raw Galerkin coefficients q = [a; b] (SI units per coefficient)."""
+        return self._raw["stiffness"]
+
     @cached_property
     def structural_damping(self) -> np.ndarray:
         """The modal Kelvin–Voigt damping ``Φᵀ D Φ``, n×n: the structure's, whatever the aerodynamics."""

@@ -113,13 +113,7 @@ def add_parser(sub) -> None:
         "flutter",
         "lowest flutter or divergence speed in a speed range",
         run,
-        flags=("open-loop", "json", "csv", "quiet"),
-    )
-    p.add_argument(
-        "--speed-range",
-        type=interval("--speed-range", False),
-        metavar="A:B",
-        help="airspeeds in m/s (default 0 to 30 U_ref)",
+        flags=("open-loop", "json", "csv", "quiet", "speed-range"),
     )
     p.add_argument(
         "--k1-grid",

@@ -186,6 +186,9 @@ FLAGS = {
     "json": dict(action="store_true", help="print one strict JSON object (null: infinite or undefined)"),
     "csv": dict(metavar="FILE", help="also write the result as CSV"),
     "quiet": dict(action="store_true", help="no progress bar"),
+    "speed-range": dict(
+        type=interval("--speed-range", False), metavar="A:B", help="airspeeds in m/s (default 0 to 30 U_ref)"
+    ),
 }
 
 

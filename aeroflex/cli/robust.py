@@ -9,7 +9,6 @@ from ..parameters import Parameters
 from .options import (
     format_table,
     integer,
-    interval,
     model_from,
     parameters_from,
     print_json,
@@ -91,7 +90,7 @@ def add_parser(sub) -> None:
         "robust",
         "flutter speed under parameter uncertainty: quasi-Monte Carlo, sensitivities, worst case",
         run,
-        flags=("open-loop", "json", "quiet"),
+        flags=("open-loop", "json", "quiet", "speed-range"),
     )
     p.add_argument(
         "--samples",
@@ -113,10 +112,4 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--executor", metavar="processes|dask://host:port", help="where to run the samples (default here)"
-    )
-    p.add_argument(
-        "--speed-range",
-        type=interval("--speed-range", False),
-        metavar="A:B",
-        help="airspeeds in m/s (default 0 to 30 U_ref)",
     )

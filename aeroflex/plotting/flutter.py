@@ -10,7 +10,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["vgf_lines", "pk_plot", "boundary_plot"]
+__all__ = ["vgf_lines", "pk_plot", "boundary_plot", "effectiveness_plot"]
 
 
 def vgf_lines(axes: Sequence[plt.Axes], airspeed, roots, labels=None, **style) -> list[list]:
@@ -93,3 +93,41 @@ def boundary_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
     unique = dict(zip(labels, handles))
     legend = ax.legend(unique.values(), unique.keys(), fontsize=8) if unique else None
     return control_plot([bars], [ax], legend)
+
+
+def effectiveness_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
+    """A flap's effectiveness (the wing's lift over the rigid wing's) against airspeed, with the reversal
+    and divergence speeds.
+
+    Parameters
+    ----------
+    data : Reversal
+        Or anything with ``airspeed`` (m/s), ``effectiveness``, ``speed`` and ``divergence_speed`` (m/s or
+        None) and ``flap`` (with a ``name``).
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    below = data.airspeed < (data.divergence_speed or np.inf)
+    lines = ax.plot(data.airspeed[below], data.effectiveness[below], label=f"flap {data.flap.name}")
+    ax.axhline(0.0, color="grey", lw=0.8)
+    if data.speed is not None:
+        lines += ax.plot([data.speed], [0.0], "r*", ms=11, label=f"reversal, {data.speed:.5g} m/s")
+    if data.divergence_speed is not None:
+        lines += [
+            ax.axvline(
+                data.divergence_speed,
+                color="k",
+                ls="--",
+                lw=1,
+                label=f"divergence, {data.divergence_speed:.5g} m/s",
+            )
+        ]
+    ax.set(
+        xlabel="airspeed U (m/s)",
+        ylabel="flap effectiveness (lift / rigid lift)",
+        ylim=(-1.0, 1.5),
+        title="Static aeroelastic flap effectiveness",
+    )
+    ax.grid(True, alpha=0.3)
+    legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)

@@ -1,0 +1,155 @@
+"""Static aeroelastic effectiveness of a trailing-edge flap and the control-reversal speed
+(docs/aerodynamics.md, "Flaps").
+
+At dynamic pressure q the wing twists under the flap's moment until ``(K_s − q Q₀) x = q g δ``, with Q₀
+the steady strip loads per unit dynamic pressure (Theodorsen's at k = 0) and g the flap's. Its lift is
+``q (r·x + g_L) δ``; the effectiveness is that over the rigid wing's ``q g_L δ``. Where the nose-down
+moment of a trailing-edge-down flap twists away all of its lift, the flap reverses.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+import scipy.linalg
+import scipy.optimize
+from control import ControlPlot
+
+from ..aero.flaps import Flap, check_flaps, flap_loads
+from ..aero.strip import harmonic_strip_loads
+from ..core.errors import ParameterError
+from ..core.results import Result
+from ..model import Model
+from ..parameters import check_speed_range
+from ..plotting.flutter import effectiveness_plot
+from ..spanwise import lowest
+
+__all__ = ["Reversal", "reversal", "REVERSAL_POINTS"]
+
+REVERSAL_POINTS = 201
+"""Airspeeds of the effectiveness table."""
+
+
+@dataclass(frozen=True, eq=False)
+class Reversal(Result):
+    """A flap's effectiveness against airspeed and its reversal speed (`reversal`).
+
+    Attributes
+    ----------
+    flap : Flap
+    airspeed, effectiveness : ndarray
+        m/s, and the wing's lift over the rigid wing's.
+    speed : float or None
+        The reversal speed, m/s (None: none below divergence in the range).
+    divergence_speed : float or None
+        Where K_s − q Q₀ is singular, m/s (None: none in the range).
+    speed_range : tuple of float
+        m/s.
+    air_density : float
+        kg/m³.
+    """
+
+    flap: Flap
+    airspeed: np.ndarray
+    effectiveness: np.ndarray
+    speed: float | None
+    divergence_speed: float | None
+    speed_range: tuple[float, float]
+    air_density: float
+
+    def to_frame(self) -> pd.DataFrame:
+        """``airspeed`` (m/s), ``dynamic_pressure`` (Pa) and ``effectiveness``."""
+        return pd.DataFrame(
+            {
+                "airspeed": self.airspeed,
+                "dynamic_pressure": 0.5 * self.air_density * self.airspeed**2,
+                "effectiveness": self.effectiveness,
+            }
+        )
+
+    def to_dict(self) -> dict:
+        """``flap`` (`Flap.json_data`), ``reversal_speed`` and ``divergence_speed`` (m/s or null),
+        ``speed_range``, ``method``, and the table's ``airspeed`` and ``effectiveness``."""
+        finite = np.isfinite(self.effectiveness)
+        return {
+            "flap": self.flap.json_data(),
+            "reversal_speed": self.speed,
+            "divergence_speed": self.divergence_speed,
+            "speed_range": list(self.speed_range),
+            "method": "steady strip theory (Theodorsen at k = 0, thin-aerofoil flap derivatives)",
+            "airspeed": self.airspeed[finite].tolist(),
+            "effectiveness": self.effectiveness[finite].tolist(),
+        }
+
+    def plot(self, ax=None) -> ControlPlot:
+        """Effectiveness against airspeed (`aeroflex.plotting.flutter.effectiveness_plot`)."""
+        return effectiveness_plot(self, ax)
+
+
+def _steady_parts(model: Model, flap: Flap):
+    """K_s, Q₀ on the Galerkin coefficients, the lift row r of Q₀, and the flap's g and g_L."""
+    p = model.parameters
+    aero, assembly = p.aero, model.assembly
+    strips = dict(chord=aero.chord, elastic_axis=aero.elastic_axis, lift_slope=aero.lift_slope)
+    b = aero.reference_semichord
+    steady = harmonic_strip_loads(assembly.galerkin, [0.0], **strips, semichord=b)[0][0].real
+    root = harmonic_strip_loads(assembly.root, [0.0], **strips, semichord=b)[0][0].real
+    options = dict(chord=aero.chord, elastic_axis=aero.elastic_axis, stations=p.stations)
+    g = flap_loads(assembly.galerkin, flap, **options)
+    lift = flap_loads(assembly.root, flap, **options)[0]  # the root shear test v = 1: the flap's lift
+    return model.galerkin_stiffness, steady, root[0], g, lift
+
+
+def _check_strips(model: Model, flap: Flap) -> None:
+    p = model.parameters
+    aero = p.aero
+    if aero.doublet_lattice:
+        raise ParameterError(
+            "reversal with aerodynamics = 'dlm': the flap as a rotation of the lattice's panels is not in this "
+            "version; --set aerodynamics=theodorsen gives the strip-theory answer"
+        )
+    if not (aero.air_density > 0 and lowest(aero.chord) > 0):
+        raise ParameterError(
+            f"reversal: the flap's loads need the air density and the chord (air_density = {aero.air_density:g}, "
+            f"chord = {lowest(aero.chord):g}); set them, as the goland preset does"
+        )
+    check_flaps([flap], p.wing.l)
+
+
+def reversal(
+    model: Model, flap: Flap, speed_range: tuple[float, float] | None = None, *, points: int = REVERSAL_POINTS
+) -> Reversal:
+    """The flap's static effectiveness on a table of airspeeds in `speed_range` (m/s, default the
+    parameter set's), its reversal speed (the effectiveness's zero below divergence, refined by Brent's
+    method to 1e-12 in q) and the divergence speed (the generalized eigenvalue of K_s and Q₀)."""
+    _check_strips(model, flap)
+    p = model.parameters
+    lo, hi = check_speed_range(p, speed_range or p.default_speed_range())
+    stiffness, steady, lift_row, g, rigid = _steady_parts(model, flap)
+    if rigid == 0:
+        raise ParameterError(f"flap {flap.name}: it makes no lift (a span of zero chord)")
+    half = 0.5 * p.aero.air_density
+
+    def effectiveness(q: float) -> float:
+        return 1.0 + q * float(lift_row @ np.linalg.solve(stiffness - q * steady, g)) / rigid
+
+    inverse = scipy.linalg.eigvals(steady, stiffness)  # 1/q of divergence
+    real = inverse.real[(np.abs(inverse.imag) <= 1e-9 * np.abs(inverse)) & (inverse.real > 0)]
+    q_div = 1.0 / real.max() if real.size else math.inf
+    airspeed = np.linspace(lo, hi, int(points))
+    q = half * airspeed**2
+    with np.errstate(all="ignore"):
+        table = np.array([effectiveness(v) if v != q_div else np.nan for v in q])
+    speed = None
+    top = min(q_div, half * hi**2)
+    below = q < top
+    crossing = np.nonzero(np.diff(np.sign(table[below])) != 0)[0]
+    if crossing.size:
+        i = crossing[0]
+        q_r = scipy.optimize.brentq(effectiveness, q[i], q[i + 1], xtol=1e-12 * q[i + 1], rtol=1e-14)
+        speed = math.sqrt(q_r / half)
+    divergence = math.sqrt(q_div / half) if q_div <= half * hi**2 else None
+    return Reversal(flap, airspeed, table, speed, divergence, (lo, hi), p.aero.air_density)

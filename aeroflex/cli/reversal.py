@@ -1,0 +1,60 @@
+"""``aeroflex reversal``."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..core.io import OutputFiles
+from .options import format_table, model_from, parameters_from, print_json, subcommand
+
+
+def run(args: argparse.Namespace) -> None:
+    params = parameters_from(args)  # bad input is refused before the analyses load
+    from ..aero.flaps import parse_flap
+    from ..analysis.reversal import reversal
+    from ..plotting.figures import figure_png
+
+    flap = parse_flap(args.flap)
+    with OutputFiles() as out:
+        png = out.add(args.out, "--out") if args.out is not None else None
+        csv = out.add(args.csv, "--csv") if args.csv is not None else None
+        result = reversal(model_from(args, params), flap, args.speed_range)
+        if png is not None:
+            out.write(png, figure_png(result.plot().figure))
+        if csv is not None:
+            out.write(csv, result.to_pandas().to_csv(index=False))
+    if args.json:
+        print_json(result.to_dict())
+        return
+    data = result.to_dict()
+    lo, hi = data["speed_range"]
+    f = data["flap"]
+    print(
+        f"flap {f['name']}, y = {f['y1']:g} to {f['y2']:g} m, chord fraction {f['chord_fraction']:g} "
+        f"(C_Ldelta = {f['lift_derivative']:.6g}, C_Mdelta about the quarter chord = {f['moment_derivative']:.6g} per rad), "
+        f"{data['method']}"
+    )
+    reversed_at = "none" if data["reversal_speed"] is None else f"{data['reversal_speed']:.10g} m/s"
+    diverges = "none" if data["divergence_speed"] is None else f"{data['divergence_speed']:.10g} m/s"
+    print(f"  {lo:g} to {hi:g} m/s: reversal {reversed_at}; divergence {diverges}")
+    shown = result.to_pandas().iloc[:: max(1, len(result.airspeed) // 10)]
+    print(format_table(shown, index=False))
+    print(f"note: {params.note()}")
+
+
+def add_parser(sub) -> None:
+    """The subcommand's parser."""
+    p = subcommand(
+        sub,
+        "reversal",
+        "static flap effectiveness against airspeed and the control-reversal speed",
+        run,
+        flags=("json", "csv", "speed-range"),
+    )
+    p.add_argument(
+        "--flap",
+        required=True,
+        metavar="NAME:Y1:Y2:CHORD_FRACTION",
+        help="the trailing-edge flap: its name, span from Y1 to Y2 (m) and chord fraction",
+    )
+    p.add_argument("--out", metavar="FILE.png", help="also draw the effectiveness against airspeed")

@@ -1,0 +1,157 @@
+"""Trailing-edge flaps: the thin-aerofoil derivatives against Glauert's integrals done by quadrature, one
+line for bad flaps, and the static effectiveness and reversal speed of a full-span flap against the
+closed-form solution of the torsion equation with the flap's moment."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.optimize
+from helpers import run, strict
+
+from aeroflex import Model, ParameterError, preset
+from aeroflex.aero.flaps import Flap, check_flaps, flap_loads, parse_flap
+from aeroflex.analysis.reversal import reversal
+
+
+@pytest.mark.parametrize("fraction", [0.1, 0.25, 0.5, 0.9])
+def test_the_flap_derivatives_are_glauerts_integrals_of_the_deflected_camber(fraction):
+    """A flat plate whose aft `fraction` of chord turns trailing edge down by δ: the camber slope is −δ
+    aft of the hinge; A₀ = −(1/π)∫ z' dθ, A₁ = (2/π)∫ z' cos θ dθ, A₂ = (2/π)∫ z' cos 2θ dθ, so
+    C_L = 2π(A₀ + A₁/2) and C_m,c/4 = (π/4)(A₂ − A₁), with x = (c/2)(1 − cos θ)."""
+    hinge = math.acos(1 - 2 * (1 - fraction))  # θ of x/c = 1 − fraction
+
+    def slope(theta):
+        return -1.0 if theta > hinge else 0.0
+
+    def integral(weight):
+        return scipy.integrate.quad(lambda t: slope(t) * weight(t), 0, math.pi, points=[hinge], epsabs=1e-13)[
+            0
+        ]
+
+    a0 = -integral(lambda t: 1.0) / math.pi
+    a1 = 2 * integral(math.cos) / math.pi
+    a2 = 2 * integral(lambda t: math.cos(2 * t)) / math.pi
+    flap = Flap("f", 0.0, 1.0, fraction)
+    assert flap.lift_derivative == pytest.approx(2 * math.pi * (a0 + a1 / 2), rel=1e-12)
+    assert flap.moment_derivative == pytest.approx(math.pi / 4 * (a2 - a1), rel=1e-12, abs=1e-14)
+
+
+def test_a_flap_of_the_whole_chord_is_the_flat_plates_incidence():
+    """As the chord fraction tends to 1 the flap is the whole plate at incidence: C_L → 2π, C_m,c/4 → 0."""
+    whole = Flap("f", 0.0, 1.0, 1 - 1e-12)
+    assert whole.lift_derivative == pytest.approx(2 * math.pi, rel=1e-5)
+    assert whole.moment_derivative == pytest.approx(0.0, abs=1e-5)
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: Flap("f", 0.0, 1.0, 0.0), r"flap f: chord_fraction = 0.0; must lie in \(0, 1\)"),
+        (lambda: Flap("f", 0.0, 1.0, 1.0), r"flap f: chord_fraction = 1.0; must lie in \(0, 1\)"),
+        (lambda: Flap("f", 2.0, 1.0, 0.2), r"flap f: span 2 to 1 m; need 0 <= y1 < y2"),
+        (lambda: Flap("f", -1.0, 1.0, 0.2), r"flap f: span -1 to 1 m"),
+        (lambda: Flap("f", 0.0, math.nan, 0.2), r"flap f: y2 = nan must be a finite number"),
+        (lambda: Flap("", 0.0, 1.0, 0.2), r"flap name '': a letter"),
+        (lambda: check_flaps([Flap("a", 0.0, 7.0, 0.2)], 6.096), r"flap a: span 0 to 7 m leaves the wing"),
+        (
+            lambda: check_flaps([Flap("a", 0.0, 3.0, 0.2), Flap("b", 2.0, 4.0, 0.2)], 6.0),
+            r"flaps a .* and b .* overlap",
+        ),
+        (
+            lambda: check_flaps([Flap("a", 0.0, 1.0, 0.2), Flap("a", 2.0, 4.0, 0.2)], 6.0),
+            r"the name 'a' is given twice",
+        ),
+        (lambda: parse_flap("a:1:x:0.2"), r"--flap a:1:x:0.2: Y1, Y2 and CHORD_FRACTION must be numbers"),
+        (lambda: parse_flap("a:1:2"), r"--flap a:1:2: expected NAME:Y1:Y2:CHORD_FRACTION"),
+    ],
+)
+def test_a_bad_flap_is_one_line(make, message):
+    with pytest.raises(ParameterError, match=message):
+        make()
+
+
+def test_adjacent_flaps_load_the_wing_as_one():
+    model = Model.build(preset("goland"), 6)
+    aero, test = model.parameters.aero, model.assembly.galerkin
+    loads = [
+        flap_loads(test, Flap(name, y1, y2, 0.25), chord=aero.chord, elastic_axis=aero.elastic_axis)
+        for name, y1, y2 in (("inner", 1.0, 3.5), ("outer", 3.5, 6.0), ("both", 1.0, 6.0))
+    ]
+    np.testing.assert_allclose(loads[0] + loads[1], loads[2], rtol=1e-12)
+
+
+def full_span_effectiveness(params, flap: Flap, q: float) -> float:
+    """The uniform wing under a full-span flap: ``GJ θ'' + q c² e a_W θ = −q c² (C_Mδ + e C_Lδ) δ``,
+    θ(0) = 0, θ'(l) = 0, so θ = (m/λ²)(cos λy + tan λl sin λy − 1); its lift over the rigid wing's is
+    ``1 + (C_Mδ + e C_Lδ)/(e C_Lδ) · (tan λl / λl − 1)``, λ² = q c² e a_W / GJ."""
+    w, a = params.wing, params.aero
+    e = 0.5 * (0.5 + a.elastic_axis)
+    x = w.l * math.sqrt(q * a.chord**2 * e * a.lift_slope / w.GJ)
+    ratio = (flap.moment_derivative + e * flap.lift_derivative) / (e * flap.lift_derivative)
+    return 1 + ratio * (math.tan(x) / x - 1)
+
+
+def test_a_full_span_flap_reverses_where_the_torsion_equation_says():
+    goland = preset("goland")
+    flap = Flap("full", 0.0, goland.wing.l, 0.25)
+    found = reversal(Model.build(goland, 10), flap, (0.0, 300.0))
+    half = 0.5 * goland.aero.air_density
+    for row in found.to_pandas().iloc[[20, 60, 100, 140]].itertuples():
+        assert row.effectiveness == pytest.approx(
+            full_span_effectiveness(goland, flap, row.dynamic_pressure), rel=1e-9
+        )
+    q_divergence = half * found.divergence_speed**2
+    q_reversal = scipy.optimize.brentq(
+        lambda q: full_span_effectiveness(goland, flap, q), 1.0, 0.999 * q_divergence, xtol=1e-10
+    )
+    assert found.speed == pytest.approx(math.sqrt(q_reversal / half), rel=1e-9)
+    assert found.divergence_speed == pytest.approx(252.2779584, rel=1e-9)  # the closed form of docs/checks.md
+
+
+def test_an_outboard_aileron_reverses_earlier_than_a_full_span_flap_and_the_result_is_strict_json():
+    goland = preset("goland")
+    model = Model.build(goland, 8)
+    aileron = reversal(model, Flap("aileron", 0.75 * goland.wing.l, goland.wing.l, 0.25), (0.0, 300.0))
+    full = reversal(model, Flap("full", 0.0, goland.wing.l, 0.25), (0.0, 300.0))
+    assert aileron.speed < full.speed < full.divergence_speed
+    assert aileron.effectiveness[0] == pytest.approx(1.0, abs=1e-15)
+    json.dumps(aileron.to_dict(), allow_nan=False)
+    assert len(aileron.plot().lines[0, 0]) == 3
+
+
+def test_the_reversal_command_prints_and_writes_the_librarys_result(capsys, tmp_path):
+    args = ["reversal", "--preset", "goland", "--flap", "aileron:4.572:6.096:0.25", "--speed-range", "0:300"]
+    status, out, err = run(capsys, *args, "--json")
+    assert status == 0, err
+    data = strict(out)
+    expected = reversal(
+        Model.build(preset("goland"), 8), parse_flap("aileron:4.572:6.096:0.25"), (0.0, 300.0)
+    )
+    assert data["reversal_speed"] == expected.speed and data["flap"]["chord_fraction"] == 0.25
+    status, out, err = run(capsys, *args, "--out", str(tmp_path / "e.png"), "--csv", str(tmp_path / "e.csv"))
+    assert status == 0 and f"reversal {expected.speed:.10g} m/s" in out
+    assert (tmp_path / "e.png").stat().st_size > 0 and (tmp_path / "e.csv").read_text().startswith(
+        "airspeed,"
+    )
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--flap", "a:4:7:0.25"], "flap a: span 4 to 7 m leaves the wing (l = 6.096 m)"),
+        (["--flap", "a:4:5:1.5"], "flap a: chord_fraction = 1.5; must lie in (0, 1)"),
+        (["--flap", "a:4:5:0.2", "--set", "aerodynamics=dlm"], "reversal with aerodynamics = 'dlm'"),
+        (
+            ["--flap", "a:4:5:0.2", "--set", "aerodynamics=quasi-steady", "--set", "air_density=0"],
+            "need the air density",
+        ),
+    ],
+)
+def test_bad_reversal_input_is_one_line(capsys, extra, message):
+    status, out, err = run(capsys, "reversal", "--preset", "goland", *extra)
+    assert status == 2 and out == "" and message in err and len(err.strip().splitlines()) == 1
