@@ -590,7 +590,7 @@ class Parameters:
         return 1.0 if isinstance(value, Section) else float(value)
 
     def replace_numbers(self, **numbers: float) -> Parameters:
-        """`replace` by `number`s: a table's number scales the whole table."""
+        """`replace` by the numbers of `number`: a table's number scales the whole table."""
         values = self.values()
         return self.replace(
             **{

@@ -158,8 +158,8 @@ class RationalForces(Result):
         return float(error.max() / peak.max())
 
     def to_frame(self) -> pd.DataFrame:
-        """One row per term (entry) of the fit: ``row, column, peak`` (the largest |Q| over k),
-        ``error`` (the largest |Q_fit − Q|) and ``relative`` (the error over the largest peak of its row:
+        """One row per term (entry) of the fit: ``row, column, peak`` (the largest ``|Q|`` over k),
+        ``error`` (the largest ``|Q_fit − Q|``) and ``relative`` (the error over the largest peak of its row:
         the scale of the equation the term enters, so that a nearly zero term is not judged alone)."""
         error, peak = (e.reshape(e.shape[0], -1) for e in self.errors())
         rows, cols = error.shape

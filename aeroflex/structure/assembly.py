@@ -168,6 +168,17 @@ class Assembly:
         return self.basis == basis and np.array_equal(self.breakpoints, breakpoints)
 
 
+def rigid_bending(y) -> np.ndarray:
+    """The rigid bending tests v = 1 and v = y at stations `y` (m), shape (len(y), 2)."""
+    y = np.asarray(y, dtype=float)
+    return np.stack([np.ones_like(y), y], axis=1)
+
+
+def rigid_twist(y) -> np.ndarray:
+    """The rigid twist test u = 1 at stations `y` (m), shape (len(y), 1)."""
+    return np.ones((np.size(y), 1))
+
+
 def composite_points(count: int, breakpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Gauss–Legendre points and weights, `count` per segment between consecutive `breakpoints` (m)."""
     unit, weights = gauss_points(count, 1.0)
@@ -201,18 +212,11 @@ def assemble(order: int, length: float, breakpoints=None, elements=None) -> Asse
     y, w = composite_points(order + EXTRA_POINTS, stations)
     f, h = basis.bending(y), basis.twist(y)
     tip = np.array([length])
-
-    def rigid_v(at):
-        return np.stack([np.ones_like(at), at], axis=1)
-
-    def rigid_u(at):
-        return np.ones((np.size(at), 1))
-
     return Assembly(
         basis=basis,
         breakpoints=stations,
         galerkin=Projection(y, w, f, h, f, h, basis.bending, basis.twist, length),
-        root=Projection(y, w, rigid_v(y), rigid_u(y), f, h, rigid_v, rigid_u, length),
+        root=Projection(y, w, rigid_bending(y), rigid_twist(y), f, h, rigid_bending, rigid_twist, length),
         curvature=basis.bending(y, 2),
         slope=basis.twist(y, 1),
         tip_f=basis.bending(tip)[0],
