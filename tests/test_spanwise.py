@@ -696,3 +696,11 @@ def test_the_default_order_converges_the_tapered_preset_on_its_elements():
     fine = Model.build(tapered, 16).frequencies[:6]
     assert np.abs(Model.build(tapered, 8).frequencies[:6] / fine - 1).max() < 1e-5
     assert np.abs(Model.build(tapered.replace(basis="legendre"), 8).frequencies[:6] / fine - 1).max() > 1e-2
+
+
+def test_a_model_with_tables_and_tabulated_forces_pickles_for_the_process_pools():
+    import pickle
+
+    model = Model.build(preset("tapered").replace(lags=1), 3)
+    again = pickle.loads(pickle.dumps(model))
+    np.testing.assert_array_equal(again.state_matrix(120.0), model.state_matrix(120.0))
