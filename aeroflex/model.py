@@ -197,7 +197,7 @@ def _numbers(p: Parameters) -> list:
                 out.append(value.values)
             elif f.name == "masses":
                 out += [number for mass in value for number in dataclasses.astuple(mass)]
-            elif not isinstance(value, str):
+            elif f.name != "flaps" and not isinstance(value, str):  # the flaps enter as inputs, not here
                 out.append(value)
     return out
 

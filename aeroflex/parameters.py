@@ -25,7 +25,17 @@ import numpy as np
 
 from .core.errors import ParameterError
 from .core.io import write_text
-from .spanwise import PointMass, Section, breakpoints, check_masses, check_section, highest, lowest
+from .spanwise import (
+    Flap,
+    PointMass,
+    Section,
+    breakpoints,
+    check_flaps,
+    check_masses,
+    check_section,
+    highest,
+    lowest,
+)
 
 __all__ = [
     "Wing",
@@ -35,6 +45,7 @@ __all__ = [
     "ParameterError",
     "Section",
     "PointMass",
+    "Flap",
     "SECTION_NAMES",
     "BASES",
     "PRESETS",
@@ -141,7 +152,8 @@ class Aerodynamics:
     terms; U_ref is then only the unit of the speed ratio.
 
     The coefficient law (per unit span), the chord, the elastic axis and the lift slope may each be a
-    `Section`: tabulated along the span.
+    `Section`: tabulated along the span. ``flaps`` are the wing's trailing-edge flaps (`Flap`, default
+    none; docs/aerodynamics.md, "Flaps").
     """
 
     alpha_w: float | Section
@@ -160,6 +172,7 @@ class Aerodynamics:
     mach: float = 0.0
     panels_chordwise: int = 8
     panels_spanwise: int = 16
+    flaps: tuple[Flap, ...] = ()
 
     @property
     def varying_strips(self) -> bool:
@@ -470,6 +483,8 @@ def _check_value(name: str, value: Any, span: float | None) -> Any:
     the span `span` (m), or of the list of point masses."""
     if name == "masses":
         return check_masses(value, span, _check)
+    if name == "flaps":
+        return check_flaps(value, span)
     if isinstance(value, Section):
         if name not in SECTION_NAMES:
             raise ParameterError(
@@ -585,7 +600,7 @@ class Parameters:
         """A numeric parameter's value, or 1.0 for a table along the span: the number robust flutter and
         the sensitivities vary, which for a table is a scale factor on all of it (docs/synthesis.md)."""
         value = self.values()[name] if name in NAMES else None
-        if name not in NAMES or name in TEXT_NAMES or name == "masses":
+        if name not in NAMES or name in TEXT_NAMES or name in ("masses", "flaps"):
             raise ParameterError(f"parameter {name!r}: not a number to vary; known: {', '.join(NAMES)}")
         return 1.0 if isinstance(value, Section) else float(value)
 
@@ -608,6 +623,8 @@ class Parameters:
                 value = value.json_data()
             elif name == "masses":
                 value = [dataclasses.asdict(m) for m in value]
+            elif name == "flaps":
+                value = [dataclasses.asdict(f) for f in value]
             out[name] = value
         return out
 
@@ -952,13 +969,13 @@ def load_toml(path: str | Path) -> Parameters:
     data.pop("uncertainty", None)  # read by `uncertainty_table` (aeroflex.design.robust)
     base_name = data.pop("preset", None)
     tables = _sections_table(data.pop("sections", None), path)
-    values: dict[str, Any] = {"masses": data.pop("masses")} if "masses" in data else {}
+    values: dict[str, Any] = {key: data.pop(key) for key in ("masses", "flaps") if key in data}
     for key, value in data.items():
         if isinstance(value, dict):
             if key not in _GROUPS:
                 raise ParameterError(
                     f"parameter file {str(path)!r}: unknown table [{key}]; known: {', '.join(_GROUPS)}, "
-                    "sections, masses"
+                    "sections, masses, flaps"
                 )
             values.update(value)
         else:
@@ -1030,8 +1047,15 @@ def write_toml(parameters: Parameters, path: str | Path) -> None:
     lines = [f"# aeroflex parameters, from {parameters.name}"]
     for key, cls in _GROUPS.items():
         lines.append(f"\n[{key}]")
-        lines += [f"{f.name} = {_toml_value(values[f.name])}" for f in fields(cls) if f.name != "masses"]
+        lines += [
+            f"{f.name} = {_toml_value(values[f.name])}"
+            for f in fields(cls)
+            if f.name not in ("masses", "flaps")
+        ]
     for mass in values["masses"]:
         lines.append("\n[[masses]]")
         lines += [f"{key} = {float(value)!r}" for key, value in dataclasses.asdict(mass).items()]
+    for flap in values["flaps"]:
+        lines.append("\n[[flaps]]")
+        lines += [f"{key} = {value!r}" for key, value in dataclasses.asdict(flap).items()]
     write_text(path, "\n".join(lines) + "\n")

@@ -1,15 +1,19 @@
-"""Section properties that vary along the span, and masses along it (docs/model.md, "Real wings").
+"""Section properties that vary along the span, masses and flaps along it (docs/model.md, "Real wings";
+docs/aerodynamics.md, "Flaps").
 
 A property of the wing may be a `Section`: values at stations y from the root (0) to the tip (l),
 interpolated linearly or held constant over each segment at its inboard value. A `PointMass` is an
 engine, a pod or a store at a station: its mass, its inertia about its own centre of mass and that
 centre's offset from the elastic axis (signed as x_c). Both enter every integral of the weak form; the
-quadrature breaks at the stations (`aeroflex.structure.assembly`), so it stays exact.
+quadrature breaks at the stations (`aeroflex.structure.assembly`), so it stays exact. A `Flap` is a
+trailing-edge flap over a span range, its hinge at Theodorsen's c = 1 − 2c_f semichords aft of mid-chord
+(θ_h = arccos(−c) in Glauert's angle); a deflection δ is positive trailing edge down, which adds lift.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -20,6 +24,10 @@ from .core.errors import ParameterError
 __all__ = [
     "Section",
     "PointMass",
+    "Flap",
+    "parse_flap",
+    "check_flaps",
+    "MAX_FLAPS",
     "INTERPOLATIONS",
     "MAX_STATIONS",
     "MAX_MASSES",
@@ -41,6 +49,9 @@ adds its stations."""
 
 MAX_MASSES = 1000
 """Most point masses along the span."""
+
+MAX_FLAPS = 64
+"""Most flaps of one wing."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,6 +160,141 @@ class PointMass:
         return self.inertia + self.mass * self.offset**2
 
 
+@dataclass(frozen=True)
+class Flap:
+    """A trailing-edge flap.
+
+    Parameters
+    ----------
+    name : str
+        Its name (letters, digits, ``_`` and ``-``).
+    y1, y2 : float
+        The span it covers, m from the root (0 <= y1 < y2 <= l).
+    chord_fraction : float
+        Its chord over the local chord, in (0, 1).
+    """
+
+    name: str
+    y1: float
+    y2: float
+    chord_fraction: float
+
+    def __post_init__(self):
+        if not re.fullmatch(r"[A-Za-z][\w-]{0,31}", str(self.name)):
+            raise ParameterError(
+                f"flap name {self.name!r}: a letter, then up to 31 letters, digits, '_' or '-'"
+            )
+        for key in ("y1", "y2", "chord_fraction"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ParameterError(f"flap {self.name}: {key} = {value!r} must be a finite number")
+        if not 0 < self.chord_fraction < 1:
+            raise ParameterError(
+                f"flap {self.name}: chord_fraction = {self.chord_fraction!r}; must lie in (0, 1)"
+            )
+        if not 0 <= self.y1 < self.y2:
+            raise ParameterError(f"flap {self.name}: span {self.y1:g} to {self.y2:g} m; need 0 <= y1 < y2")
+
+    @property
+    def hinge(self) -> float:
+        """Theodorsen's c: the hinge in semichords aft of mid-chord, 1 − 2 c_f."""
+        return 1.0 - 2.0 * self.chord_fraction
+
+    @property
+    def hinge_angle(self) -> float:
+        """θ_h = arccos(−c), rad: the hinge in Glauert's angle from the leading edge."""
+        return math.acos(-self.hinge)
+
+    @property
+    def lift_derivative(self) -> float:
+        """C_Lδ = 2(π − θ_h + sin θ_h) per rad (thin-aerofoil theory; 2 T₁₀ in Theodorsen's notation)."""
+        theta = self.hinge_angle
+        return 2.0 * (math.pi - theta + math.sin(theta))
+
+    @property
+    def moment_derivative(self) -> float:
+        """C_Mδ about the quarter chord (the aerodynamic centre), nose up per rad:
+        −½ sin θ_h (1 − cos θ_h)."""
+        theta = self.hinge_angle
+        return -0.5 * math.sin(theta) * (1.0 - math.cos(theta))
+
+    def json_data(self) -> dict:
+        """``name``, ``y1``, ``y2``, ``chord_fraction``, and the steady ``lift_derivative`` and
+        ``moment_derivative`` (per rad)."""
+        return {
+            "name": self.name,
+            "y1": self.y1,
+            "y2": self.y2,
+            "chord_fraction": self.chord_fraction,
+            "lift_derivative": self.lift_derivative,
+            "moment_derivative": self.moment_derivative,
+        }
+
+
+def parse_flap(text: str) -> Flap:
+    """A flap from ``NAME:Y1:Y2:CHORD_FRACTION`` (m, m, fraction), or one line saying what is wrong."""
+    parts = str(text).split(":")
+    if len(parts) != 4:
+        raise ParameterError(f"--flap {text}: expected NAME:Y1:Y2:CHORD_FRACTION, e.g. aileron:4.5:6.1:0.25")
+    try:
+        y1, y2, fraction = (float(p) for p in parts[1:])
+    except ValueError:
+        raise ParameterError(f"--flap {text}: Y1, Y2 and CHORD_FRACTION must be numbers") from None
+    return Flap(parts[0], y1, y2, fraction)
+
+
+def _listed(value, name: str, single: type, most: int, what: str) -> list:
+    """`value` (one `single` or mapping, or a list of them) as a list of at most `most` entries, or one
+    line naming the parameter `name`."""
+    if isinstance(value, (single, dict)):
+        value = [value]
+    try:
+        entries = list(value)
+    except TypeError:
+        raise ParameterError(f"parameter {name} = {value!r}: must be a list of {what}") from None
+    if len(entries) > most:
+        raise ParameterError(f"parameter {name}: {len(entries)} {what}; at most {most}")
+    return entries
+
+
+def check_flaps(flaps, span: float) -> tuple[Flap, ...]:
+    """`flaps` (flaps or mappings with ``name``, ``y1``, ``y2``, ``chord_fraction``) as a tuple of `Flap`,
+    or one line: each within the span l (m), names distinct, spans not overlapping."""
+    entries = _listed(flaps, "flaps", Flap, MAX_FLAPS, "flaps")
+    flaps = []
+    for i, entry in enumerate(entries):
+        if isinstance(entry, dict):
+            keys = {"name", "y1", "y2", "chord_fraction"}
+            if set(entry) != keys:
+                raise ParameterError(
+                    f"parameter flaps[{i}]: keys {', '.join(sorted(entry)) or 'none'}; a flap has name, y1, y2 and "
+                    "chord_fraction"
+                )
+            entry = Flap(**entry)
+        if not isinstance(entry, Flap):
+            raise ParameterError(f"parameter flaps[{i}] = {entry!r}: must be a Flap or a table [[flaps]]")
+        flaps.append(entry)
+    flaps = tuple(flaps)
+    for flap in flaps:
+        if flap.y2 > span * (1 + 1e-12):
+            raise ParameterError(
+                f"flap {flap.name}: span {flap.y1:g} to {flap.y2:g} m leaves the wing (l = {span:g} m)"
+            )
+    names = [f.name for f in flaps]
+    if len(set(names)) != len(names):
+        raise ParameterError(
+            f"flaps: the name {next(n for n in names if names.count(n) > 1)!r} is given twice"
+        )
+    ordered = sorted(flaps, key=lambda f: f.y1)
+    for left, right in zip(ordered, ordered[1:]):
+        if right.y1 < left.y2:
+            raise ParameterError(
+                f"flaps {left.name} ({left.y1:g} to {left.y2:g} m) and {right.name} ({right.y1:g} to {right.y2:g} m) "
+                "overlap"
+            )
+    return flaps
+
+
 def along_span(value, y) -> np.ndarray:
     """A property (a number or a `Section`) at span positions `y` (m), an array of their shape."""
     if isinstance(value, Section):
@@ -238,14 +384,7 @@ def check_masses(masses, span: float, check_value: Callable[[str, float], float]
     """`masses` (point masses or mappings with ``y``, ``mass``, ``inertia``, ``offset``) as a tuple of
     `PointMass`, or one line naming the mass: each lies in (0, l], its mass and inertia >= 0, and every
     value passes `check_value`."""
-    if isinstance(masses, (PointMass, dict)):
-        masses = [masses]
-    try:
-        entries = list(masses)
-    except TypeError:
-        raise ParameterError(f"parameter masses = {masses!r}: must be a list of point masses") from None
-    if len(entries) > MAX_MASSES:
-        raise ParameterError(f"parameter masses: {len(entries)} point masses; at most {MAX_MASSES}")
+    entries = _listed(masses, "masses", PointMass, MAX_MASSES, "point masses")
     out = []
     for i, entry in enumerate(entries):
         label = f"masses[{i}]"

@@ -14,8 +14,9 @@ import scipy.optimize
 from helpers import run, strict
 
 from aeroflex import Model, ParameterError, preset
-from aeroflex.aero.flaps import Flap, check_flaps, flap_loads, parse_flap
+from aeroflex.aero.flaps import flap_loads
 from aeroflex.analysis.reversal import reversal
+from aeroflex.spanwise import Flap, check_flaps, parse_flap
 
 
 @pytest.mark.parametrize("fraction", [0.1, 0.25, 0.5, 0.9])
@@ -154,4 +155,66 @@ def test_the_reversal_command_prints_and_writes_the_librarys_result(capsys, tmp_
 )
 def test_bad_reversal_input_is_one_line(capsys, extra, message):
     status, out, err = run(capsys, "reversal", "--preset", "goland", *extra)
+    assert status == 2 and out == "" and message in err and len(err.strip().splitlines()) == 1
+
+
+FLAPS_FILE = """preset = "goland"
+
+[[flaps]]
+name = "aileron"
+y1 = 4.572
+y2 = 6.096
+chord_fraction = 0.25
+
+[[flaps]]
+name = "inboard"
+y1 = 0.5
+y2 = 3.0
+chord_fraction = 0.3
+"""
+
+
+def test_flaps_in_a_parameter_file_round_trip_and_are_named_by_reversal(capsys, tmp_path):
+    from aeroflex.parameters import load_toml, write_toml
+
+    path = tmp_path / "flaps.toml"
+    path.write_text(FLAPS_FILE)
+    params = load_toml(path)
+    assert [f.name for f in params.aero.flaps] == ["aileron", "inboard"]
+    write_toml(params, tmp_path / "again.toml")
+    assert load_toml(tmp_path / "again.toml").aero.flaps == params.aero.flaps
+    status, out, err = run(
+        capsys, "reversal", "--params", str(path), "--flap", "aileron", "--speed-range", "0:300", "--json"
+    )
+    assert status == 0, err
+    direct = reversal(Model.build(preset("goland"), 8), Flap("aileron", 4.572, 6.096, 0.25), (0.0, 300.0))
+    assert strict(out)["reversal_speed"] == direct.speed
+    status, _, err = run(capsys, "reversal", "--params", str(path))
+    assert status == 2 and "name one of the parameter set's flaps (aileron, inboard)" in err
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            "[[flaps]]\nname = 'a'\ny1 = 0.0\ny2 = 7.0\nchord_fraction = 0.2\n",
+            "flap a: span 0 to 7 m leaves the wing",
+        ),
+        ("[[flaps]]\nname = 'a'\ny1 = 0.0\ny2 = 2.0\nchord_fraction = 1.2\n", "flap a: chord_fraction = 1.2"),
+        (
+            "[[flaps]]\nname = 'a'\ny1 = 0.0\ny2 = 2.0\n",
+            "parameter flaps[0]: keys name, y1, y2; a flap has name",
+        ),
+        (
+            "[[flaps]]\nname = 'a'\ny1 = 0.0\ny2 = 3.0\nchord_fraction = 0.2\n"
+            "[[flaps]]\nname = 'b'\ny1 = 2.0\ny2 = 4.0\nchord_fraction = 0.2\n",
+            "flaps a (0 to 3 m) and b (2 to 4 m) overlap",
+        ),
+        ("flaps = 3\n", "parameter flaps = 3: must be a list of flaps"),
+    ],
+)
+def test_a_bad_flap_in_a_file_is_one_line_and_exit_2(capsys, tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text('preset = "goland"\n' + text)
+    status, out, err = run(capsys, "spectrum", "--params", str(path))
     assert status == 2 and out == "" and message in err and len(err.strip().splitlines()) == 1

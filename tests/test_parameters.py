@@ -83,7 +83,7 @@ INTEGER_NAMES = ("lags", "panels_chordwise", "panels_spanwise")
 
 
 @pytest.mark.parametrize(
-    "name", [n for n in NAMES if n not in ("aerodynamics", "basis", "masses", *INTEGER_NAMES)]
+    "name", [n for n in NAMES if n not in ("aerodynamics", "basis", "masses", "flaps", *INTEGER_NAMES)]
 )
 @pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
 def test_every_value_finite(paper, name, value):
@@ -154,7 +154,9 @@ def test_toml_round_trip(tmp_path, paper):
 
 def test_toml_flat_sections_and_preset_base(tmp_path, paper):
     flat = tmp_path / "flat.toml"
-    flat.write_text("\n".join(f"{k} = {v!r}" for k, v in paper.values().items() if k != "masses"))
+    flat.write_text(
+        "\n".join(f"{k} = {v!r}" for k, v in paper.values().items() if k not in ("masses", "flaps"))
+    )
     assert load_toml(flat).values() == paper.values()
     based = tmp_path / "based.toml"
     based.write_text('preset = "paper"\n[controller]\nk1 = 10\n')

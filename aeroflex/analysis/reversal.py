@@ -18,14 +18,14 @@ import scipy.linalg
 import scipy.optimize
 from control import ControlPlot
 
-from ..aero.flaps import Flap, check_flaps, flap_loads
+from ..aero.flaps import flap_loads
 from ..aero.strip import harmonic_strip_loads
 from ..core.errors import ParameterError
 from ..core.results import Result
 from ..model import Model
 from ..parameters import check_speed_range
 from ..plotting.flutter import effectiveness_plot
-from ..spanwise import lowest
+from ..spanwise import Flap, check_flaps, lowest
 
 __all__ = ["Reversal", "reversal", "REVERSAL_POINTS"]
 
@@ -119,12 +119,36 @@ def _check_strips(model: Model, flap: Flap) -> None:
     check_flaps([flap], p.wing.l)
 
 
+def _flap_of(model: Model, flap: Flap | str | None) -> Flap:
+    """`flap`, or the parameter set's flap of that name, or its only flap."""
+    flaps = model.parameters.aero.flaps
+    if isinstance(flap, Flap):
+        return flap
+    names = ", ".join(f.name for f in flaps) or "none"
+    if flap is None:
+        if len(flaps) != 1:
+            raise ParameterError(
+                f"flap: name one of the parameter set's flaps ({names}) or give NAME:Y1:Y2:CHORD_FRACTION"
+            )
+        return flaps[0]
+    for candidate in flaps:
+        if candidate.name == flap:
+            return candidate
+    raise ParameterError(f"flap {flap!r}: not a flap of the parameter set (its flaps: {names})")
+
+
 def reversal(
-    model: Model, flap: Flap, speed_range: tuple[float, float] | None = None, *, points: int = REVERSAL_POINTS
+    model: Model,
+    flap: Flap | str | None = None,
+    speed_range: tuple[float, float] | None = None,
+    *,
+    points: int = REVERSAL_POINTS,
 ) -> Reversal:
-    """The flap's static effectiveness on a table of airspeeds in `speed_range` (m/s, default the
-    parameter set's), its reversal speed (the effectiveness's zero below divergence, refined by Brent's
-    method to 1e-12 in q) and the divergence speed (the generalized eigenvalue of K_s and Q₀)."""
+    """The static effectiveness of `flap` (a `Flap`, the name of one of the parameter set's flaps, or
+    None for its only one) on a table of airspeeds in `speed_range` (m/s, default the parameter set's),
+    its reversal speed (the effectiveness's zero below divergence, refined by Brent's method to 1e-12
+    in q) and the divergence speed (the generalized eigenvalue of K_s and Q₀)."""
+    flap = _flap_of(model, flap)
     _check_strips(model, flap)
     p = model.parameters
     lo, hi = check_speed_range(p, speed_range or p.default_speed_range())

@@ -10,11 +10,11 @@ from .options import format_table, model_from, parameters_from, print_json, subc
 
 def run(args: argparse.Namespace) -> None:
     params = parameters_from(args)  # bad input is refused before the analyses load
-    from ..aero.flaps import parse_flap
     from ..analysis.reversal import reversal
     from ..plotting.figures import figure_png
+    from ..spanwise import parse_flap
 
-    flap = parse_flap(args.flap)
+    flap = parse_flap(args.flap) if args.flap and ":" in args.flap else args.flap
     with OutputFiles() as out:
         png = out.add(args.out, "--out") if args.out is not None else None
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
@@ -53,8 +53,8 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--flap",
-        required=True,
         metavar="NAME:Y1:Y2:CHORD_FRACTION",
-        help="the trailing-edge flap: its name, span from Y1 to Y2 (m) and chord fraction",
+        help="the trailing-edge flap: its name, span from Y1 to Y2 (m) and chord fraction; or the NAME of a "
+        "flap of the parameter file (default its only one)",
     )
     p.add_argument("--out", metavar="FILE.png", help="also draw the effectiveness against airspeed")

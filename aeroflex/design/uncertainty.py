@@ -40,7 +40,7 @@ DEFAULT_UNCERTAINTY = {
 """EI, GJ and the mass offset each off by up to ten percent."""
 
 
-TEXT = {"aerodynamics", "lags", "basis", "masses"}
+TEXT = {"aerodynamics", "lags", "basis", "masses", "flaps"}
 
 
 @dataclass(frozen=True)

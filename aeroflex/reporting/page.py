@@ -17,7 +17,7 @@ from ..aero.theodorsen import lag_approximation
 from ..analysis.spectrum import kelvin_voigt_cutoff
 from ..core.io import write_bytes, write_text
 from ..model import assembly_of, describe_basis
-from ..parameters import Parameters, Section
+from ..parameters import Flap, Parameters, Section
 from ..plotting.figures import figure_png
 from ..structure.basis import DEFAULT_ORDER
 
@@ -60,6 +60,10 @@ def _shown(value) -> str:
     masses in brief."""
     if isinstance(value, str):
         return value
+    if isinstance(value, tuple) and value and isinstance(value[0], Flap):
+        return "; ".join(
+            f"{f.name}: y = {f.y1:.6g} to {f.y2:.6g} m, chord fraction {f.chord_fraction:g}" for f in value
+        )
     if isinstance(value, tuple):
         return "; ".join(f"{m.mass:.6g} kg at y = {m.y:.6g} m" for m in value) or "none"
     if isinstance(value, Section):
