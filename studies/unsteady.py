@@ -1,5 +1,6 @@
 """Unsteady aerodynamics on the Goland wing: C(k) and its lag approximations, flutter by the p-k and
-k methods and in the state space, the flutter mode, and flutter suppression by the paper's PD law."""
+k methods and in the state space, the flutter mode, flutter suppression by the paper's PD law, and the
+static effectiveness of its flaps with their reversal speeds."""
 
 from __future__ import annotations
 
@@ -14,9 +15,11 @@ from aeroflex.analysis.flutter import boundary_map, flutter_boundary
 from aeroflex.analysis.locus import airspeed_locus
 from aeroflex.analysis.modes import mode_shape
 from aeroflex.analysis.pk import k_flutter, pk_flutter
+from aeroflex.analysis.reversal import reversal
 from aeroflex.analysis.simulate import peak_effort, static_state
 from aeroflex.plotting.flutter import vgf_lines
 from aeroflex.reporting.page import Page
+from aeroflex.spanwise import Flap
 
 TITLE = "Unsteady aerodynamics: the Goland wing"
 
@@ -27,6 +30,8 @@ SPEED_RANGE = (0.0, 300.0)
 TIP_FORCE, TIP_MOMENT = 1.0e3, 5.0e2
 """Initial condition of the effort study: the wing released from its static deflection under these
 tip loads (N, N·m)."""
+FLAPS = (Flap("aileron", 0.75 * 6.096, 6.096, 0.25), Flap("full_span", 0.0, 6.096, 0.25))
+"""The flaps of the reversal study: 25 % chord on the outer quarter of the span, and over all of it."""
 EFFORT_BOUND = (TIP_FORCE, TIP_MOMENT)
 """Gains are allowed while their peak |L_tip| and |M_tip| stay below the released loads."""
 
@@ -46,6 +51,7 @@ def run(page: Page) -> None:
     pk = _flutter_methods(page, model, cfg.quick)
     _mode_shape(page, model, pk)
     _suppression(page, model, cfg.quick)
+    _reversal(page, model)
 
 
 def _approximations(page: Page) -> None:
@@ -176,4 +182,34 @@ def _suppression(page: Page, model: Model, quick: bool) -> None:
         fig,
         "suppression",
         "Closed-loop first crossing over (k1, k2); white line: the effort bound; ★ the best gains under it",
+    )
+
+
+def _reversal(page: Page, model: Model) -> None:
+    results = [reversal(model, flap, SPEED_RANGE) for flap in FLAPS]
+    figure = results[0].plot().figure
+    results[1].plot(figure.axes[0])
+    page.figure(
+        figure,
+        "reversal",
+        "Static effectiveness of a 25 % chord flap (lift over the rigid wing's): an outboard aileron and a "
+        "full-span flap, with their reversal speeds and divergence",
+    )
+    rows = [
+        {
+            "flap": r.flap.name,
+            "span (m)": f"{r.flap.y1:g} to {r.flap.y2:g}",
+            "C_Ldelta (1/rad)": r.flap.lift_derivative,
+            "C_Mdelta, quarter chord (1/rad)": r.flap.moment_derivative,
+            "reversal speed (m/s)": r.speed,
+            "divergence speed (m/s)": r.divergence_speed,
+        }
+        for r in results
+    ]
+    page.table(
+        pd.DataFrame(rows),
+        "reversal",
+        "Control reversal by steady strip theory (docs/aerodynamics.md, 'Flaps'; the full-span flap is tested "
+        "against the closed form of the torsion equation)",
+        floatfmt=".6g",
     )

@@ -113,15 +113,9 @@ def effectiveness_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
     if data.speed is not None:
         lines += ax.plot([data.speed], [0.0], "r*", ms=11, label=f"reversal, {data.speed:.5g} m/s")
     if data.divergence_speed is not None:
-        lines += [
-            ax.axvline(
-                data.divergence_speed,
-                color="k",
-                ls="--",
-                lw=1,
-                label=f"divergence, {data.divergence_speed:.5g} m/s",
-            )
-        ]
+        label = f"divergence, {data.divergence_speed:.5g} m/s"
+        drawn = any(line.get_label() == label for line in ax.get_lines())  # once per axes
+        lines += [ax.axvline(data.divergence_speed, color="k", ls="--", lw=1, label="_" if drawn else label)]
     ax.set(
         xlabel="airspeed U (m/s)",
         ylabel="flap effectiveness (lift / rigid lift)",
