@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 
 import matplotlib
 
@@ -27,10 +28,18 @@ def quick_report(tmp_path_factory, paper):
     return out
 
 
-@pytest.fixture
-def small_report(tmp_path, paper):
-    out = tmp_path / "reports"
+@pytest.fixture(scope="module")
+def small_report_once(tmp_path_factory, paper):
+    out = tmp_path_factory.mktemp("small") / "reports"
     run_report(ReportConfig(paper, 4, quick=True), out, only=SMALL, progress=False, workers=1)
+    return out
+
+
+@pytest.fixture
+def small_report(tmp_path, small_report_once):
+    """A fresh copy of the small report, for a test to change (the report runs once per process)."""
+    out = tmp_path / "reports"
+    shutil.copytree(small_report_once, out)
     return out
 
 
