@@ -28,6 +28,7 @@ __all__ = [
     "parse_flap",
     "check_flaps",
     "MAX_FLAPS",
+    "CHORD_FRACTIONS",
     "INTERPOLATIONS",
     "MAX_STATIONS",
     "MAX_MASSES",
@@ -52,6 +53,10 @@ MAX_MASSES = 1000
 
 MAX_FLAPS = 64
 """Most flaps of one wing."""
+
+CHORD_FRACTIONS = (1e-3, 1 - 1e-3)
+"""The chord fractions a flap may have: nearer 0 or 1 the hinge angle arccos(2c_f − 1) is lost in round-off
+(a flap of 1e-300 of the chord would print a lift slope of 2e-16 per rad, π's round-off)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -188,9 +193,11 @@ class Flap:
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ParameterError(f"flap {self.name}: {key} = {value!r} must be a finite number")
-        if not 0 < self.chord_fraction < 1:
+        low, high = CHORD_FRACTIONS
+        if not low <= self.chord_fraction <= high:
             raise ParameterError(
-                f"flap {self.name}: chord_fraction = {self.chord_fraction!r}; must lie in (0, 1)"
+                f"flap {self.name}: chord_fraction = {self.chord_fraction!r}; must lie in (0, 1), from {low:g} "
+                f"to {high:g}"
             )
         if not 0 <= self.y1 < self.y2:
             raise ParameterError(f"flap {self.name}: span {self.y1:g} to {self.y2:g} m; need 0 <= y1 < y2")

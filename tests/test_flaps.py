@@ -42,18 +42,29 @@ def test_the_flap_derivatives_are_glauerts_integrals_of_the_deflected_camber(fra
     assert flap.moment_derivative == pytest.approx(math.pi / 4 * (a2 - a1), rel=1e-12, abs=1e-14)
 
 
-def test_a_flap_of_the_whole_chord_is_the_flat_plates_incidence():
-    """As the chord fraction tends to 1 the flap is the whole plate at incidence: C_L → 2π, C_m,c/4 → 0."""
-    whole = Flap("f", 0.0, 1.0, 1 - 1e-12)
-    assert whole.lift_derivative == pytest.approx(2 * math.pi, rel=1e-5)
-    assert whole.moment_derivative == pytest.approx(0.0, abs=1e-5)
+def test_a_flap_of_the_whole_chord_tends_to_the_flat_plates_incidence():
+    """As the chord fraction tends to 1 the flap is the whole plate at incidence: C_L → 2π, C_m,c/4 → 0
+    (the gaps fall as θ_h³ and θ_h³ / 4, θ_h → 0)."""
+    gaps = [
+        (
+            2 * math.pi - Flap("f", 0.0, 1.0, fraction).lift_derivative,
+            -Flap("f", 0.0, 1.0, fraction).moment_derivative,
+        )
+        for fraction in (0.99, 0.999)
+    ]
+    assert 0 < gaps[1][0] < 0.05 * gaps[0][0] and gaps[1][0] < 1e-4
+    assert 0 < gaps[1][1] < 0.05 * gaps[0][1] and gaps[1][1] < 1e-4
 
 
 @pytest.mark.parametrize(
     "make, message",
     [
-        (lambda: Flap("f", 0.0, 1.0, 0.0), r"flap f: chord_fraction = 0.0; must lie in \(0, 1\)"),
+        (
+            lambda: Flap("f", 0.0, 1.0, 0.0),
+            r"flap f: chord_fraction = 0.0; must lie in \(0, 1\), from 0.001 to 0.999",
+        ),
         (lambda: Flap("f", 0.0, 1.0, 1.0), r"flap f: chord_fraction = 1.0; must lie in \(0, 1\)"),
+        (lambda: Flap("f", 0.0, 1.0, 1e-300), r"flap f: chord_fraction = 1e-300; must lie in \(0, 1\)"),
         (lambda: Flap("f", 2.0, 1.0, 0.2), r"flap f: span 2 to 1 m; need 0 <= y1 < y2"),
         (lambda: Flap("f", -1.0, 1.0, 0.2), r"flap f: span -1 to 1 m"),
         (lambda: Flap("f", 0.0, math.nan, 0.2), r"flap f: y2 = nan must be a finite number"),
