@@ -30,7 +30,7 @@ from .core.errors import NumericalError, ParameterError
 from .core.limits import check_integer
 from .parameters import Controller, Parameters
 from .spanwise import Section, along_span, highest
-from .structure.assembly import Assembly, Projection, assemble
+from .structure.assembly import Assembly, Projection, assemble, weighted_gram
 from .structure.basis import DEFAULT_ORDER, MAX_BASIS_SIZE, ElementBasis, LegendreBasis, check_order
 
 __all__ = ["Model", "AffineFamily", "assembly_of", "describe_basis", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
@@ -49,14 +49,10 @@ def _point_masses(p: Parameters, a: Assembly, test: Projection) -> np.ndarray:
     mass, offset = (np.array([getattr(m, key) for m in masses]) for key in ("mass", "offset"))
     inertia = np.array([m.inertia_about_axis for m in masses])
     v, u, f, h = test.v_at(y), test.u_at(y), a.basis.bending(y), a.basis.twist(y)
-
-    def weighted(left, weight, right):
-        return (left * weight[:, None]).T @ right
-
     return np.block(
         [
-            [weighted(v, mass, f), weighted(v, mass * offset, h)],
-            [weighted(u, mass * offset, f), weighted(u, inertia, h)],
+            [weighted_gram(v, f, mass), weighted_gram(v, h, mass * offset)],
+            [weighted_gram(u, f, mass * offset), weighted_gram(u, h, inertia)],
         ]
     )
 
@@ -134,10 +130,12 @@ def describe_basis(parameters: Parameters, order: int) -> str:
     return f"integrated-Legendre elements joined at y = {joints} m, N = {order} per element ({basis.size} per field)"
 
 
-def assembly_of(parameters: Parameters, order: int) -> Assembly:
+def assembly_of(parameters: Parameters, order: int, reuse: Assembly | None = None) -> Assembly:
     """The `Assembly` of a parameter set at `order`: its basis, sampled on the quadrature that breaks at
-    the stations of its tables (and at the elements' joints)."""
-    basis, _ = _basis_and_breakpoints(parameters, order)
+    the stations of its tables (and at the elements' joints); `reuse` where it is that one already."""
+    basis, breakpoints = _basis_and_breakpoints(parameters, order)
+    if reuse is not None and reuse.matches(basis, breakpoints):
+        return reuse
     elements = basis.breaks if isinstance(basis, ElementBasis) else None
     return assemble(order, parameters.wing.l, parameters.stations, elements)
 
@@ -406,8 +404,7 @@ class Model:
             Reuse integrals already computed for this order and span.
         """
         order = check_order(order)
-        if assembly is None or not assembly.matches(*_basis_and_breakpoints(parameters, order)):
-            assembly = assembly_of(parameters, order)
+        assembly = assembly_of(parameters, order, assembly)
         with np.errstate(all="ignore"):
             raw = _structural_matrices(parameters, assembly)
             to_unit_stiffness = _unit_stiffness(raw["stiffness"])

@@ -17,7 +17,7 @@ import numpy as np
 
 from .basis import ElementBasis, LegendreBasis, gauss_points
 
-__all__ = ["Assembly", "Projection", "assemble", "EXTRA_POINTS"]
+__all__ = ["Assembly", "Projection", "assemble", "composite_points", "weighted_gram", "EXTRA_POINTS"]
 
 EXTRA_POINTS = 5
 """Gauss points per segment beyond the order N: N + 5 points integrate degree 2N + 9 exactly, the
@@ -60,8 +60,7 @@ class Projection:
     def gram(self, test: str, trial: str, weight=None) -> np.ndarray:
         """``∫ weight · test_i trial_k dy`` of the tests ``"v"`` or ``"u"`` against the basis ``"f"`` or
         ``"h"``, `weight` sampled at `points` (None: 1)."""
-        w = self.weights if weight is None else self.weights * weight
-        return (getattr(self, test) * w[:, None]).T @ getattr(self, trial)
+        return weighted_gram(getattr(self, test), getattr(self, trial), self.weights, weight)
 
     def span(self, test: str, weight=None) -> np.ndarray:
         """``∫ weight · test_i dy``: the tests against a load `weight` along the span (None: 1)."""
@@ -98,16 +97,6 @@ class Projection:
         """``u_i(l)``."""
         return self.u_at(np.array([self.length]))[0]
 
-    @cached_property
-    def v_span(self) -> np.ndarray:
-        """``∫ v_i dy``."""
-        return self.span("v")
-
-    @cached_property
-    def u_span(self) -> np.ndarray:
-        """``∫ u_i dy``."""
-        return self.span("u")
-
 
 @dataclass(frozen=True, eq=False)
 class Assembly:
@@ -125,8 +114,6 @@ class Assembly:
         The basis tested with the rigid motions v = 1, v = y and u = 1 (the root loads).
     curvature, slope : ndarray, shape (P, N)
         ``f_k''`` and ``h_k'`` at the quadrature points (1/m⁰ and 1).
-    tip_f, tip_h : ndarray, shape (N,)
-        ``f_k(l)`` (m²) and ``h_k(l)`` (m): the tip input and output maps.
     """
 
     basis: LegendreBasis | ElementBasis
@@ -135,8 +122,6 @@ class Assembly:
     root: Projection
     curvature: np.ndarray
     slope: np.ndarray
-    tip_f: np.ndarray
-    tip_h: np.ndarray
 
     @property
     def order(self) -> int:
@@ -157,15 +142,20 @@ class Assembly:
         """``∫ EI f_j'' f_k'' dy`` and ``∫ GJ h_j' h_k' dy`` with EI = `bending` and GJ = `twist` sampled
         at the points (None: 1; then both are diagonal for this basis)."""
         w = self.galerkin.weights
-        grams = []
-        for values, weight in ((self.curvature, bending), (self.slope, twist)):
-            scaled = w if weight is None else w * weight
-            grams.append((values * scaled[:, None]).T @ values)
-        return grams[0], grams[1]
+        return weighted_gram(self.curvature, self.curvature, w, bending), weighted_gram(
+            self.slope, self.slope, w, twist
+        )
 
     def matches(self, basis, breakpoints: np.ndarray) -> bool:
         """Whether this assembly samples `basis` with these quadrature `breakpoints`."""
         return self.basis == basis and np.array_equal(self.breakpoints, breakpoints)
+
+
+def weighted_gram(left: np.ndarray, right: np.ndarray, weights: np.ndarray, weight=None) -> np.ndarray:
+    """``Σ_p w_p weight_p left_pi right_pk``: the quadrature of the products of the columns of `left` and
+    `right` sampled at the points, weighted by `weight` there (None: 1)."""
+    w = weights if weight is None else weights * weight
+    return (left * w[:, None]).T @ right
 
 
 def rigid_bending(y) -> np.ndarray:
@@ -211,7 +201,6 @@ def assemble(order: int, length: float, breakpoints=None, elements=None) -> Asse
         stations = np.union1d(stations, elements)
     y, w = composite_points(order + EXTRA_POINTS, stations)
     f, h = basis.bending(y), basis.twist(y)
-    tip = np.array([length])
     return Assembly(
         basis=basis,
         breakpoints=stations,
@@ -219,6 +208,4 @@ def assemble(order: int, length: float, breakpoints=None, elements=None) -> Asse
         root=Projection(y, w, rigid_bending(y), rigid_twist(y), f, h, rigid_bending, rigid_twist, length),
         curvature=basis.bending(y, 2),
         slope=basis.twist(y, 1),
-        tip_f=basis.bending(tip)[0],
-        tip_h=basis.twist(tip)[0],
     )
