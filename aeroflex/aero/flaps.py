@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..spanwise import Flap, along_span
-from ..structure.basis import gauss_points
+from ..structure.assembly import composite_points
 
 __all__ = ["flap_loads"]
 
@@ -17,10 +17,7 @@ def flap_loads(test, flap: Flap, *, chord, elastic_axis, stations=(), points: in
     flap's span, e = (½ + a)/2 the elastic axis behind the quarter chord in chords. `chord` and
     `elastic_axis` (Theodorsen's a) are numbers or tables; Gauss points break at `stations` (m)."""
     breaks = np.unique(np.concatenate([[flap.y1, flap.y2], [s for s in stations if flap.y1 < s < flap.y2]]))
-    unit, weights = gauss_points(points, 1.0)
-    widths = np.diff(breaks)
-    y = (breaks[:-1, None] + widths[:, None] * unit[None, :]).ravel()
-    w = (widths[:, None] * weights[None, :]).ravel()
+    y, w = composite_points(points, breaks)
     c, a = along_span(chord, y), along_span(elastic_axis, y)
     eccentricity = 0.5 * (0.5 + a)
     lift = w * c * flap.lift_derivative

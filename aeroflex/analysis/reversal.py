@@ -18,8 +18,8 @@ import scipy.linalg
 import scipy.optimize
 from control import ControlPlot
 
+from ..aero.dlm import strip_forces
 from ..aero.flaps import flap_loads
-from ..aero.strip import harmonic_strip_loads
 from ..core.errors import ParameterError
 from ..core.results import Result
 from ..model import Model
@@ -93,14 +93,11 @@ def _steady_parts(model: Model, flap: Flap):
     """K_s, Q₀ on the Galerkin coefficients, the lift row r of Q₀, and the flap's g and g_L."""
     p = model.parameters
     aero, assembly = p.aero, model.assembly
-    strips = dict(chord=aero.chord, elastic_axis=aero.elastic_axis, lift_slope=aero.lift_slope)
-    b = aero.reference_semichord
-    steady = harmonic_strip_loads(assembly.galerkin, [0.0], **strips, semichord=b)[0][0].real
-    root = harmonic_strip_loads(assembly.root, [0.0], **strips, semichord=b)[0][0].real
+    steady = strip_forces(p, assembly, [0.0])  # Theodorsen's strips at k = 0, section by section
     options = dict(chord=aero.chord, elastic_axis=aero.elastic_axis, stations=p.stations)
     g = flap_loads(assembly.galerkin, flap, **options)
     lift = flap_loads(assembly.root, flap, **options)[0]  # the root shear test v = 1: the flap's lift
-    return model.galerkin_stiffness, steady, root[0], g, lift
+    return model.galerkin_stiffness, steady.motion[0].real, steady.root_motion[0, 0].real, g, lift
 
 
 def _check_strips(model: Model, flap: Flap) -> None:
