@@ -599,9 +599,9 @@ class Parameters:
     def number(self, name: str) -> float:
         """A numeric parameter's value, or 1.0 for a table along the span: the number robust flutter and
         the sensitivities vary, which for a table is a scale factor on all of it (docs/synthesis.md)."""
-        value = self.values()[name] if name in NAMES else None
         if name not in NAMES or name in TEXT_NAMES or name in ("masses", "flaps"):
             raise ParameterError(f"parameter {name!r}: not a number to vary; known: {', '.join(NAMES)}")
+        value = self.values()[name]
         return 1.0 if isinstance(value, Section) else float(value)
 
     def replace_numbers(self, **numbers: float) -> Parameters:

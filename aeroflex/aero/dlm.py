@@ -126,6 +126,12 @@ class Planform:
         """x of the leading edge at ``|y|``, m."""
         return np.interp(np.abs(np.asarray(y, dtype=float)), self.stations, self.leading_edges)
 
+    def axis(self, y, elastic_axis) -> np.ndarray:
+        """x of the elastic axis at ``|y|`` (m), Theodorsen's `elastic_axis` (a number or a table) semichords
+        aft of mid-chord."""
+        y = np.abs(np.asarray(y, dtype=float))
+        return self.leading_edge(y) + 0.5 * self.chord(y) * (1 + along_span(elastic_axis, y))
+
     @property
     def root_chord(self) -> float:
         """The chord at the root, m."""
@@ -344,7 +350,7 @@ def surface_motion(
     functions `bending` and `twist` (sampled at ``|y|``, one column each):
     ``z = ω(|y|) − (x − x_ea(|y|)) φ(|y|)``, the left half moving as the right one."""
     y = np.abs(points[:, 1])
-    axis = planform.leading_edge(y) + 0.5 * planform.chord(y) * (1 + along_span(elastic_axis, y))
+    axis = planform.axis(y, elastic_axis)
     arm = (points[:, 0] - axis)[:, None]
     z = np.hstack([bending, -arm * twist])
     slope = np.hstack([np.zeros_like(bending), -twist])

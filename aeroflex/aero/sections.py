@@ -194,7 +194,7 @@ def section_loads(
     ones = np.ones((grid.size, 1))
     z, slope = surface_motion(b * ones, ones, planform, elastic_axis, g["offset_j"])
     chord = float(planform.chord(y))
-    axis = float(planform.leading_edge(y)) + 0.5 * chord * (1 + elastic_axis)
+    axis = float(planform.axis(y, elastic_axis))
     arm = g["offset_l"][strip, 0] - axis
     loads = []
     for k, q in zip(ks, pressures):

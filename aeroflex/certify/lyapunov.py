@@ -289,9 +289,10 @@ def converged_front_order(
     Returns the order and one row per order tried (``order``, ``rate``, ``K``, ``relative_change``).
     """
     rows: list[dict] = []
-    _check_sdp_size(Model.build(parameters, 3), "the front is measured from N = 2 and 3")
+    first = {order: Model.build(parameters, order) for order in (2, 3)}  # the front needs both
+    _check_sdp_size(first[3], "the front is measured from N = 2 and 3")
     for order in range(2, max_order + 1):
-        model = Model.build(parameters, order)
+        model = first.pop(order, None) or Model.build(parameters, order)
         _check_sdp_size(model, f"the front has not converged by N = {order - 1}")
         a = model.state_matrix(airspeed)
         cert = least_K(a, fraction * -2.0 * float(spectral_abscissa(a)))
