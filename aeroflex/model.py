@@ -33,7 +33,16 @@ from .spanwise import Section, along_span, highest
 from .structure.assembly import Assembly, Projection, assemble, weighted_gram
 from .structure.basis import DEFAULT_ORDER, MAX_BASIS_SIZE, ElementBasis, LegendreBasis, check_order
 
-__all__ = ["Model", "AffineFamily", "assembly_of", "describe_basis", "DEFAULT_ORDER", "INPUTS", "OUTPUTS"]
+__all__ = [
+    "Model",
+    "AffineFamily",
+    "assembly_of",
+    "basis_of",
+    "describe_basis",
+    "DEFAULT_ORDER",
+    "INPUTS",
+    "OUTPUTS",
+]
 
 INPUTS = ("L_tip", "M_tip")
 OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
@@ -120,10 +129,15 @@ def _basis_and_breakpoints(parameters: Parameters, order: int):
     return basis, np.union1d(stations, breaks)
 
 
+def basis_of(parameters: Parameters, order: int) -> LegendreBasis | ElementBasis:
+    """The Galerkin basis a parameter set asks for at `order`, without sampling it."""
+    return _basis_and_breakpoints(parameters, order)[0]
+
+
 def describe_basis(parameters: Parameters, order: int) -> str:
     """The Galerkin basis a parameter set asks for at `order`, in words: ``"integrated-Legendre basis,
     N = 8 per field"``, or for elements where they join and how many functions that makes."""
-    basis, _ = _basis_and_breakpoints(parameters, order)
+    basis = basis_of(parameters, order)
     if isinstance(basis, LegendreBasis):
         return f"integrated-Legendre basis, N = {order} per field"
     joints = ", ".join(f"{y:g}" for y in basis.breaks[1:-1]) or "none"

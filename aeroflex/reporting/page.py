@@ -16,7 +16,7 @@ from ..aero.rational import DEFAULT_LAGS
 from ..aero.theodorsen import lag_approximation
 from ..analysis.spectrum import kelvin_voigt_cutoff
 from ..core.io import write_bytes, write_text
-from ..model import assembly_of, describe_basis
+from ..model import basis_of, describe_basis
 from ..parameters import Flap, Parameters, Section
 from ..plotting.figures import figure_png
 from ..structure.basis import DEFAULT_ORDER
@@ -141,8 +141,7 @@ class Page:
         header = [
             f"# {self.title}",
             f"aeroflex {__version__} · preset/parameters: **{p.name}** · Galerkin: {describe_basis(p, cfg.order)} "
-            f"({_states(p, assembly_of(p, cfg.order).size)})"
-            + (" · quick configuration" if cfg.quick else ""),
+            f"({_states(p, basis_of(p, cfg.order).size)})" + (" · quick configuration" if cfg.quick else ""),
             f"> {p.note()}",
         ]
         if cutoff > -float("inf"):
