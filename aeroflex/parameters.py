@@ -656,12 +656,12 @@ class Parameters:
         """A copy with some values changed by name; changed values are no longer 'assumed'."""
         if not overrides:
             return self
-        values = self.values()
+        old, values = self.values(), self.values()
         for name, value in overrides.items():
             if name not in values:
                 raise _unknown(name)
             values[name] = value
-        changed = {n for n, v in overrides.items() if not _same(v, self.values()[n])}
+        changed = {n for n, v in overrides.items() if not _same(v, old[n])}
         return Parameters.from_values(
             values,
             name=self.name,
