@@ -1,14 +1,85 @@
-"""The loads of trailing-edge flaps (`aeroflex.spanwise.Flap`) on the wing's Galerkin tests
+"""The loads of trailing-edge flaps (`aeroflex.spanwise.Flap`): Theodorsen's flap functions T₁ … T₁₄,
+the section's unsteady lift, moment and hinge moment, and their integrals on the wing's Galerkin tests
 (docs/aerodynamics.md, "Flaps")."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..spanwise import Flap, along_span
-from ..structure.assembly import composite_points
+from ..structure.assembly import EXTRA_POINTS, Projection, composite_points
+from .theodorsen import theodorsen
 
-__all__ = ["flap_loads"]
+__all__ = [
+    "flap_functions",
+    "flap_section_coefficients",
+    "FlapSection",
+    "flap_section",
+    "FlapTests",
+    "flap_tests",
+    "flap_loads",
+]
+
+
+def flap_functions(hinge, elastic_axis=0.0) -> dict[str, np.ndarray]:
+    """Theodorsen's flap functions ``T1`` … ``T14`` of a hinge at c semichords aft of mid-chord
+    (``hinge``, −1 ≤ c ≤ 1) and an elastic axis at a (T₉, T₁₃ and T₁₄ depend on it); they broadcast.
+    The formulas are in docs/aerodynamics.md; T₁ … T₁₃ vanish as c → 1, where the flap has no chord."""
+    c, a = np.broadcast_arrays(np.asarray(hinge, dtype=float), np.asarray(elastic_axis, dtype=float))
+    root, angle = np.sqrt(np.clip(1.0 - c**2, 0.0, None)), np.arccos(np.clip(c, -1.0, 1.0))
+    t = {
+        "T1": -root * (2 + c**2) / 3 + c * angle,
+        "T2": c * (1 - c**2) - root * (1 + c**2) * angle + c * angle**2,
+        "T3": -(0.125 + c**2) * angle**2 + 0.25 * c * root * angle * (7 + 2 * c**2) - 0.125 * (1 - c**2) * (5 * c**2 + 4),
+        "T4": -angle + c * root,
+        "T5": -(1 - c**2) - angle**2 + 2 * c * root * angle,
+        "T7": -(0.125 + c**2) * angle + 0.125 * c * root * (7 + 2 * c**2),
+        "T8": -root * (2 * c**2 + 1) / 3 + c * angle,
+        "T10": root + angle,
+        "T11": angle * (1 - 2 * c) + root * (2 - c),
+        "T12": root * (2 + c) - angle * (2 * c + 1),
+        "T14": 0.0625 + 0.5 * a * c,
+    }
+    t["T6"] = t["T2"]
+    t["T9"] = 0.5 * (root**3 / 3 + a * t["T4"])
+    t["T13"] = -0.5 * (t["T7"] + (c - a) * t["T1"])
+    return {f"T{i}": t[f"T{i}"] for i in range(1, 15)}
+
+
+def flap_section_coefficients(k, elastic_axis: float, hinge: float) -> np.ndarray:
+    """Theodorsen's section with a flap in harmonic motion at reduced frequencies k = ωb/U, shape
+    (K, 3, 3), thin-aerofoil theory (no lift-slope correction).
+
+    Rows: lift c_l = L / (q c) (up), moment c_m = M / (q c²) about the elastic axis (nose up) and hinge
+    moment c_h = H / (q c²) about the hinge (trailing edge down), q the dynamic pressure and c = 2b the
+    chord. Columns: heave z = b (up), pitch α = 1 rad (nose up) and flap δ = 1 rad (trailing edge down),
+    as in `aeroflex.aero.theodorsen.section_coefficients`, whose 2 × 2 block this contains. The
+    elastic axis is at a and the hinge at c semichords aft of mid-chord.
+    """
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    a, c, theodorsen_c, ik = elastic_axis, hinge, theodorsen(k), 1j * k
+    t = flap_functions(c, a)
+    t1, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13 = (float(t[f"T{i}"]) for i in (1, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13))
+    wash = [-ik, 1 + (0.5 - a) * ik, (t10 + 0.5 * t11 * ik) / np.pi]  # Q / U of each column
+    lift = [np.pi * k**2, np.pi * (ik + a * k**2), -t4 * ik + t1 * k**2]
+    moment = [
+        0.5 * np.pi * a * k**2,
+        0.5 * np.pi * ((0.125 + a**2) * k**2 - (0.5 - a) * ik),
+        0.5 * (-(t4 + t10) + ik * (-t1 + t8 + (c - a) * t4 - 0.5 * t11) - k**2 * (t7 + (c - a) * t1)),
+    ]
+    hinge_moment = [
+        0.5 * t1 * k**2,
+        -0.5 * (-2 * t9 - t1 + t4 * (a - 0.5)) * ik + t13 * k**2,
+        -((t5 - t4 * t10) - 0.5 * t4 * t11 * ik + t3 * k**2) / (2 * np.pi),
+    ]
+    rows = [
+        [lift[j] + 2 * np.pi * theodorsen_c * wash[j] for j in range(3)],
+        [moment[j] + np.pi * (0.5 + a) * theodorsen_c * wash[j] for j in range(3)],
+        [hinge_moment[j] - 0.5 * t12 * theodorsen_c * wash[j] for j in range(3)],
+    ]
+    return np.moveaxis(np.array(rows), -1, 0)
 
 
 def flap_loads(test, flap: Flap, *, chord, elastic_axis, stations=(), points: int = 12) -> np.ndarray:
