@@ -29,6 +29,9 @@ __all__ = [
     "check_flaps",
     "MAX_FLAPS",
     "CHORD_FRACTIONS",
+    "SERVO_FIELDS",
+    "SERVO_BANDWIDTH",
+    "SERVO_DAMPING",
     "INTERPOLATIONS",
     "MAX_STATIONS",
     "MAX_MASSES",
@@ -55,6 +58,20 @@ MAX_FLAPS = 64
 """Most flaps of one wing."""
 
 CHORD_FRACTIONS = (1e-3, 1 - 1e-3)
+
+SERVO_BANDWIDTH = 2 * math.pi * 30.0
+"""The servo's natural frequency where a flap gives none, rad/s (30 Hz): an assumed value."""
+SERVO_DAMPING = 0.7
+"""The servo's damping ratio where a flap gives none: an assumed value."""
+SERVO_FIELDS = {
+    "servo_bandwidth": ("rad/s", 1e-2, 1e5),
+    "servo_damping": ("", 1e-3, 10.0),
+    "max_deflection": ("rad", 1e-9, math.pi / 2),
+    "max_rate": ("rad/s", 1e-9, 1e4),
+    "max_hinge_moment": ("N m", 1e-9, 1e12),
+}
+"""The optional servo and limit fields of a flap: unit and the allowed range (None: the default servo,
+or no limit)."""
 """The chord fractions a flap may have: nearer 0 or 1 the hinge angle arccos(2c_f − 1) is lost in round-off
 (a flap of 1e-300 of the chord would print a lift slope of 2e-16 per rad, π's round-off)."""
 
@@ -177,12 +194,22 @@ class Flap:
         The span it covers, m from the root (0 <= y1 < y2 <= l).
     chord_fraction : float
         Its chord over the local chord, in (0, 1).
+    servo_bandwidth, servo_damping : float, optional
+        The natural frequency (rad/s) and damping ratio of its second-order servo; default
+        `SERVO_BANDWIDTH` and `SERVO_DAMPING`, assumed values.
+    max_deflection, max_rate, max_hinge_moment : float, optional
+        Its limits: rad, rad/s and N·m (None: none).
     """
 
     name: str
     y1: float
     y2: float
     chord_fraction: float
+    servo_bandwidth: float | None = None
+    servo_damping: float | None = None
+    max_deflection: float | None = None
+    max_rate: float | None = None
+    max_hinge_moment: float | None = None
 
     def __post_init__(self):
         if not re.fullmatch(r"[A-Za-z][\w-]{0,31}", str(self.name)):
@@ -201,6 +228,28 @@ class Flap:
             )
         if not 0 <= self.y1 < self.y2:
             raise ParameterError(f"flap {self.name}: span {self.y1:g} to {self.y2:g} m; need 0 <= y1 < y2")
+        for key, (unit, low, high) in SERVO_FIELDS.items():
+            value = getattr(self, key)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:
+                raise ParameterError(
+                    f"flap {self.name}: {key} = {value!r}; must be a number from {low:g} to {high:g} {unit}".rstrip()
+                )
+
+    @property
+    def servo(self) -> tuple[float, float, bool]:
+        """``(bandwidth, damping, assumed)``: the servo's natural frequency (rad/s) and damping ratio,
+        and whether either is the assumed default."""
+        assumed = self.servo_bandwidth is None or self.servo_damping is None
+        bandwidth = SERVO_BANDWIDTH if self.servo_bandwidth is None else float(self.servo_bandwidth)
+        damping = SERVO_DAMPING if self.servo_damping is None else float(self.servo_damping)
+        return bandwidth, damping, assumed
+
+    @property
+    def limits(self) -> dict[str, float | None]:
+        """``deflection`` (rad), ``rate`` (rad/s) and ``hinge_moment`` (N·m): the limits, None where none."""
+        return {"deflection": self.max_deflection, "rate": self.max_rate, "hinge_moment": self.max_hinge_moment}
 
     @property
     def hinge(self) -> float:
@@ -226,8 +275,10 @@ class Flap:
         return -0.5 * math.sin(theta) * (1.0 - math.cos(theta))
 
     def json_data(self) -> dict:
-        """``name``, ``y1``, ``y2``, ``chord_fraction``, and the steady ``lift_derivative`` and
-        ``moment_derivative`` (per rad)."""
+        """``name``, ``y1``, ``y2``, ``chord_fraction``, the steady ``lift_derivative`` and
+        ``moment_derivative`` (per rad), the ``servo_bandwidth`` (rad/s) and ``servo_damping`` with
+        ``servo_assumed``, and ``max_deflection``, ``max_rate``, ``max_hinge_moment`` (null: none)."""
+        bandwidth, damping, assumed = self.servo
         return {
             "name": self.name,
             "y1": self.y1,
@@ -235,6 +286,12 @@ class Flap:
             "chord_fraction": self.chord_fraction,
             "lift_derivative": self.lift_derivative,
             "moment_derivative": self.moment_derivative,
+            "servo_bandwidth": bandwidth,
+            "servo_damping": damping,
+            "servo_assumed": assumed,
+            "max_deflection": self.max_deflection,
+            "max_rate": self.max_rate,
+            "max_hinge_moment": self.max_hinge_moment,
         }
 
 
@@ -272,10 +329,10 @@ def check_flaps(flaps, span: float) -> tuple[Flap, ...]:
     for i, entry in enumerate(entries):
         if isinstance(entry, dict):
             keys = {"name", "y1", "y2", "chord_fraction"}
-            if set(entry) != keys:
+            if not keys <= set(entry) <= keys | set(SERVO_FIELDS):
                 raise ParameterError(
                     f"parameter flaps[{i}]: keys {', '.join(sorted(entry)) or 'none'}; a flap has name, y1, y2 and "
-                    "chord_fraction"
+                    f"chord_fraction, and may have {', '.join(SERVO_FIELDS)}"
                 )
             entry = Flap(**entry)
         if not isinstance(entry, Flap):

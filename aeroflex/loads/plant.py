@@ -42,6 +42,8 @@ __all__ = [
     "exact_aerodynamics",
     "tip_law",
     "closed_loop_blocks",
+    "open_dynamics",
+    "force_summation",
 ]
 
 GUST_INPUT = "w_gust"
@@ -84,7 +86,7 @@ def gust_airspeed(model: Model, airspeed: float | None) -> float:
     return airspeed
 
 
-def _dynamics(model: Model, airspeed: float) -> tuple[np.ndarray, np.ndarray]:
+def open_dynamics(model: Model, airspeed: float) -> tuple[np.ndarray, np.ndarray]:
     """``(A, B)`` of the open loop with the gust: state ``[x; ν]``, inputs ``L_tip, M_tip, w_gust``."""
     n, m, g = model.size, model.state_size, gust_lag_size(model)
     a = np.zeros((m + g, m + g))
@@ -120,20 +122,21 @@ def _gust_lag_loads(model: Model, airspeed: float, rows: slice) -> tuple[np.ndar
     return half * airspeed**2 * lags.T, half * airspeed * (fit.constant[rows] + lags.sum(axis=0))
 
 
-def _force_summation(
+def force_summation(
     model: Model, airspeed: float, a: np.ndarray, b: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Rows ``(C, D)`` of root shear, bending moment and torque: the weak form tested with the rigid
-    motions, in the order of `LOADS` (bending moment, shear, torque)."""
-    n, m, params = model.size, model.state_size, model.parameters
+    motions, in the order of `LOADS` (bending moment, shear, torque). ``(a, b)`` are `open_dynamics`,
+    or dynamics that extend it by states and inputs after its own (whose other loads the caller adds)."""
+    n, m, g, params = model.size, model.state_size, gust_lag_size(model), model.parameters
     root = tested_matrices(params, model.assembly, model.assembly.root)
-    total = m + gust_lag_size(model)
+    total = a.shape[1]
     to_q = np.zeros((2 * model.basis_size, total))  # q from the state
     to_q[:, :n] = model.modes / model.frequencies[None, :]
     to_qdot = np.zeros((2 * model.basis_size, total))
     to_qdot[:, n : 2 * n] = model.modes
     c = np.zeros((3, total))
-    d = np.zeros((3, 3))
+    d = np.zeros((3, b.shape[1]))
     d[:, :2] = root["tip"]
     inertia = root["mass"]
     if model.rational is not None:
@@ -142,7 +145,7 @@ def _force_summation(
         c += half * airspeed**2 * fit.constant @ to_q + half * airspeed * model.semichord * fit.rate @ to_qdot
         for i, matrix in enumerate(fit.lags):
             c[:, 2 * n + i * size : 2 * n + (i + 1) * size] += half * airspeed**2 * matrix
-        c[:, m:], d[:, 2] = _gust_lag_loads(model, airspeed, slice(size, None))
+        c[:, m : m + g], d[:, 2] = _gust_lag_loads(model, airspeed, slice(size, None))
     elif model.strip is None:
         s = model.speed_ratio(airspeed)
         c += s**2 * root["aero_stiffness"] @ to_q + s * root["aero_damping"] @ to_qdot
@@ -155,7 +158,7 @@ def _force_summation(
         size = 2 * model.basis_size
         for i in range(lag.count):
             c[:, 2 * n + i * size : 2 * n + (i + 1) * size] += airspeed * strip.circulation
-        c[:, m:] += airspeed * strip.gust[:, None]
+        c[:, m : m + g] += airspeed * strip.gust[:, None]
     # inertial loads: −M q̈ with q̈ = Φ v̇ from the velocity rows of the dynamics
     acceleration = model.modes @ a[n : 2 * n]
     c -= inertia @ acceleration
@@ -210,14 +213,14 @@ def gust_plant(
     """
     _check_route(route)
     airspeed = gust_airspeed(model, airspeed)
-    a, b = _dynamics(model, airspeed)
+    a, b = open_dynamics(model, airspeed)
     n, m = model.size, model.state_size
     measured = np.zeros((4, a.shape[0]))
     measured[:, :m] = model.output_matrix
     tip = np.zeros((2, a.shape[0]))
     tip[:, :n] = model.displacement_map
     if route == "force-summation":
-        root_c, root_d = _force_summation(model, airspeed, a, b)
+        root_c, root_d = force_summation(model, airspeed, a, b)
     else:
         root_c, root_d = _mode_displacement(model), np.zeros((3, 3))
     c = np.vstack([measured, root_c, tip])
