@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from aeroflex import Model, ParameterError, preset
+from aeroflex.actuation.allocation import flap_loop, loop_abscissa
 from aeroflex.actuation.plant import flap_plant
 from aeroflex.actuation.servo import servo_block
 from aeroflex.aero.flaps import flap_strip
@@ -67,3 +68,69 @@ def test_the_flap_plant_is_theodorsens_loads_with_jones_lags_and_meets_the_exact
     exact = exact_response(model, airspeed, AILERON, OMEGA)
     error = np.abs(state_space - exact) / np.abs(exact).max(axis=0)
     assert 1e-4 < error.max() < 0.1, error
+
+
+def test_two_tip_flaps_and_fast_servos_realize_the_tip_law_as_their_span_shrinks():
+    """Under the coefficient law the flaps' loads are steady, so two flaps on [l − 2ε, l] allocated
+    exactly make the tip force and moment as ε → 0, and the servos follow as their bandwidth grows: the
+    closed loop's eight slowest eigenvalues converge to the tip law's at first order in ε."""
+    goland = preset("goland").replace(aerodynamics="quasi-steady", k1=3000.0, k2=3000.0, eps1=0.5, eps2=0.5)
+    model, airspeed, l = Model.build(goland, 6), 120.0, goland.wing.l
+    reference = np.linalg.eigvals(model.state_matrix(airspeed))
+    reference = reference[np.argsort(np.abs(reference))][:8]
+    errors = []
+    for eps in (0.05, 0.0125, 0.003125):
+        bandwidth = 200.0 / eps
+        flaps = [
+            Flap("inner", l - 2 * eps, l - eps, 0.2, servo_bandwidth=bandwidth),
+            Flap("outer", l - eps, l, 0.6, servo_bandwidth=bandwidth),
+        ]
+        values = np.linalg.eigvals(flap_loop(model, airspeed, flaps=flaps).A)
+        errors.append(max(np.min(np.abs(values - r)) / abs(r) for r in reference))
+    assert errors[2] < 0.01
+    assert 3.0 < errors[0] / errors[1] < 5.0 and 3.0 < errors[1] / errors[2] < 5.0  # first order: 4 per step
+
+
+def test_the_loop_through_one_aileron_keeps_the_tip_laws_stability_on_goland():
+    goland = preset("goland").replace(k1=3000.0, k2=3000.0)
+    model = Model.build(goland, 6)
+    for airspeed in (140.0,):
+        tip = np.linalg.eigvals(model.state_matrix(airspeed)).real.max()
+        open_loop = np.linalg.eigvals(model.state_matrix(airspeed, closed_loop=False)).real.max()
+        flap = loop_abscissa(model, airspeed, flaps=[AILERON])
+        assert open_loop > 0 > flap > tip  # stable, less damped: one flap cannot make force and moment apart
+
+
+@pytest.mark.parametrize(
+    "servo, message",
+    [
+        (control.tf2ss(control.tf([1.0], [0.01, 1.0])), "relative degree two or more"),
+        (control.ss([[-1.0, 0], [0, -2.0]], [[1.0], [1.0]], [[1.0, 0]], [[0]]), "relative degree two or more"),
+        (control.tf2ss(control.tf([1.0], [1.0, -1.0, 1.0])), "must be finite and stable"),
+        (control.rss(2, 2, 1), "one input and one output"),
+    ],
+)
+def test_a_servo_that_cannot_give_the_flaps_rate_and_acceleration_is_one_line(servo, message):
+    with pytest.raises(ParameterError, match=message):
+        servo_block(AILERON, servo)
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("max_rate", -1.0, r"flap aileron: max_rate = -1.0; must be a number from 1e-09 to 10000 rad/s"),
+        ("servo_bandwidth", 1e308, r"servo_bandwidth = 1e\+308; must be a number from 0.01 to 100000 rad/s"),
+        ("max_deflection", 2.0, r"max_deflection = 2.0; must be a number from 1e-09 to 1.5708 rad"),
+        ("servo_damping", float("nan"), r"servo_damping = nan"),
+    ],
+)
+def test_a_bad_servo_or_limit_is_one_line(field, value, message):
+    with pytest.raises(ParameterError, match=message):
+        Flap("aileron", 4.5, 6.096, 0.25, **{field: value})
+
+
+def test_flaps_need_strip_aerodynamics_of_a_constant_chord_over_them():
+    with pytest.raises(ParameterError, match="flaps with tabulated aerodynamics"):
+        flap_plant(Model.build(preset("tapered"), 4), 100.0, flaps=[AILERON])
+    with pytest.raises(ParameterError, match="the parameter set has none"):
+        flap_plant(Model.build(preset("goland"), 4), 100.0)
