@@ -47,8 +47,9 @@ def flap_loop(
 ) -> control.StateSpace:
     """The wing under a tip law ``u = −C(s) y`` (the paper's PD law of a `Controller`, default the
     parameter set's, or any controller on the tip measurements) flown through the flaps: the commands
-    are `allocation` times u, through each flap's servo. Inputs ``w_gust`` and each command (added to
-    the law's, rad); the outputs are `flap_plant`'s and the law's ``L_tip, M_tip`` demand."""
+    are `allocation` times u, through each flap's servo. Inputs ``w_gust`` and each ``<name>_command``
+    (added to the law's, rad); the outputs are `flap_plant`'s, the law's demand ``L_tip_demand``,
+    ``M_tip_demand`` and the command each servo receives, ``<name>_command``."""
     airspeed = model.parameters.airspeed(airspeed)
     flaps = flaps_of(model, flaps)
     plant = flap_plant(model, airspeed, flaps=flaps, servos=servos)
@@ -64,13 +65,14 @@ def flap_loop(
     through = d[:, 3:] @ allocation(model, airspeed, flaps)
     c_plant = np.hstack([c, np.zeros((c.shape[0], law.nstates))]) + through @ effort
     d_loop = np.vstack([np.hstack([d[:, 2:3], d[:, 3:]]), np.zeros((2, 1 + count))])
+    sent = np.hstack([np.zeros((count, 1)), np.eye(count)])  # the command: the law's and the added one
     return control.ss(
         a_loop,
         b_loop,
-        np.vstack([c_plant, effort]),
-        d_loop,
+        np.vstack([c_plant, effort, allocation(model, airspeed, flaps) @ effort]),
+        np.vstack([d_loop, sent]),
         inputs=[GUST_INPUT, *(command_name(f) for f in flaps)],
-        outputs=[*plant.output_labels, *(f"{name}_demand" for name in INPUTS)],
+        outputs=[*plant.output_labels, *(f"{name}_demand" for name in INPUTS), *(command_name(f) for f in flaps)],
         states=[*plant.state_labels, *(f"controller[{i}]" for i in range(law.nstates))],
         name=model.system_name("flap_loop"),
     )

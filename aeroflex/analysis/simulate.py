@@ -13,6 +13,7 @@ from ..parameters import Controller, ParameterError
 __all__ = [
     "response",
     "propagate",
+    "hold_maps",
     "hold_kernel",
     "convolve",
     "uniform_step",
@@ -33,7 +34,7 @@ def uniform_step(times: np.ndarray) -> float:
     return float(steps[0]) if steps.size else 0.0
 
 
-def _hold_maps(a: np.ndarray, b: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def hold_maps(a: np.ndarray, b: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(Φ, Γ₀, Γ₁)`` of ``x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}``: exact for inputs linear between
     samples, from one matrix exponential of the augmented system."""
     m, p = a.shape[0], b.shape[1]
@@ -65,7 +66,7 @@ def hold_kernel(
     -------
     g, r : ndarray, shape (count, o, p)
     """
-    transition, start, ramp = _hold_maps(a, b, step)
+    transition, start, ramp = hold_maps(a, b, step)
     m, p = b.shape
     columns = np.empty((count, m, 2 * p))  # Φ^k [Γ₀ + Φ Γ₁, Γ₁]
     block = min(KERNEL_BLOCK, count)
@@ -127,7 +128,7 @@ def propagate(
     m = a.shape[0]
     count = 1 if inputs is None else inputs.shape[0]
     b = np.zeros((m, 0)) if b is None else b
-    transition, start, ramp = _hold_maps(a, b, step)
+    transition, start, ramp = hold_maps(a, b, step)
     states = np.empty((count, m, x0.shape[1]))
     states[0] = x0
     if count > 1:

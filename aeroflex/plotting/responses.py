@@ -15,7 +15,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["field_map_plot", "effort_plot", "energy_plot"]
+__all__ = ["field_map_plot", "effort_plot", "energy_plot", "limited_response_plot"]
 
 
 def field_map_plot(model, data, axes: Sequence[plt.Axes] | None = None, *, title: str = "") -> ControlPlot:
@@ -93,3 +93,27 @@ def energy_plot(model, responses: Sequence, ax: plt.Axes | None = None, *, label
     ax.grid(True, which="both", alpha=0.3)
     legend = ax.legend() if any(labels) else None
     return control_plot([lines], [ax], legend)
+
+
+def limited_response_plot(result, flap: str, ax: plt.Axes | None = None) -> ControlPlot:
+    """A flap's command and deflection against time (degrees), with its deflection limit dashed.
+
+    Parameters
+    ----------
+    result : aeroflex.actuation.limits.LimitedResponse
+        Or anything with ``times``, ``outputs`` (columns ``<flap>_command`` and ``<flap>_deflection``)
+        and ``flaps``.
+    flap : str
+        The flap's name.
+    """
+    ax = ax if ax is not None else plt.subplots(figsize=(7, 4), layout="constrained")[1]
+    frame, limit = result.outputs, next(f for f in result.flaps if f.name == flap).max_deflection
+    lines = ax.plot(result.times, np.degrees(frame[f"{flap}_command"]), color="tab:gray", label="command")
+    lines += ax.plot(result.times, np.degrees(frame[f"{flap}_deflection"]), color="tab:blue", label="deflection")
+    if limit is not None:
+        for sign in (-1, 1):
+            lines.append(ax.axhline(sign * np.degrees(limit), color="tab:red", linestyle="--", linewidth=0.8))
+    ax.set(xlabel="t (s)", ylabel="δ (deg)", title=f"Flap {flap}: command and deflection")
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    return control_plot([lines], [ax])
