@@ -1057,5 +1057,7 @@ def write_toml(parameters: Parameters, path: str | Path) -> None:
         lines += [f"{key} = {float(value)!r}" for key, value in dataclasses.asdict(mass).items()]
     for flap in values["flaps"]:
         lines.append("\n[[flaps]]")
-        lines += [f"{key} = {value!r}" for key, value in dataclasses.asdict(flap).items() if value is not None]
+        lines += [
+            f"{key} = {value!r}" for key, value in dataclasses.asdict(flap).items() if value is not None
+        ]
     write_text(path, "\n".join(lines) + "\n")

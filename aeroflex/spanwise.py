@@ -249,7 +249,11 @@ class Flap:
     @property
     def limits(self) -> dict[str, float | None]:
         """``deflection`` (rad), ``rate`` (rad/s) and ``hinge_moment`` (N·m): the limits, None where none."""
-        return {"deflection": self.max_deflection, "rate": self.max_rate, "hinge_moment": self.max_hinge_moment}
+        return {
+            "deflection": self.max_deflection,
+            "rate": self.max_rate,
+            "hinge_moment": self.max_hinge_moment,
+        }
 
     @property
     def hinge(self) -> float:

@@ -8,6 +8,7 @@ or one with ``python -m aeroflex.studies NAME [report options]``.
 from . import (
     certificate,
     doublet_lattice,
+    flaps,
     flutter,
     gain_design,
     gusts,
@@ -35,5 +36,6 @@ STUDIES = {
     "spanwise": spanwise,
     "gusts": gusts,
     "synthesis": synthesis,
+    "flaps": flaps,
 }
 """Study modules of the default report by name, in page order."""

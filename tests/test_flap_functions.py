@@ -71,7 +71,9 @@ def test_the_apparent_mass_is_the_potential_of_the_plate_in_normal_motion(c, a):
     t = flap_functions(c, a)
     flap, pitch = potential(lambda s: s - c, c, 1.0), potential(lambda s: s - a, -1.0, 1.0)
     assert quad(flap, -1, 1, [c]) == pytest.approx(-t["T1"], rel=1e-8)
-    assert -quad(lambda x: flap(x) * (x - a), -1, 1, [c]) == pytest.approx(t["T7"] + (c - a) * t["T1"], rel=1e-8)
+    assert -quad(lambda x: flap(x) * (x - a), -1, 1, [c]) == pytest.approx(
+        t["T7"] + (c - a) * t["T1"], rel=1e-8
+    )
     assert -quad(lambda x: flap(x) * (x - c), c, 1) == pytest.approx(t["T3"] / math.pi, rel=1e-8)
     assert -quad(lambda x: plunge(x) * (x - c), c, 1) == pytest.approx(t["T1"], rel=1e-8)
     assert -quad(lambda x: pitch(x) * (x - c), c, 1) == pytest.approx(-2 * t["T13"], rel=1e-8)
@@ -93,7 +95,9 @@ def test_the_steady_hinge_moment_is_glauerts_series(c):
     t = flap_functions(c)
     closed = -(t["T5"] - t["T4"] * t["T10"] + t["T10"] * t["T12"]) / (2 * math.pi)
     assert steady[2, 2].real == pytest.approx(closed, rel=1e-13)
-    assert steady[2, 2].real == pytest.approx(series, rel=5e-6)  # the series converges as 1/n: 3e-7 to 1e-6 here
+    assert steady[2, 2].real == pytest.approx(
+        series, rel=5e-6
+    )  # the series converges as 1/n: 3e-7 to 1e-6 here
 
 
 def test_a_flap_of_no_chord_makes_nothing_and_the_functions_broadcast():

@@ -31,7 +31,9 @@ def test_limits_out_of_reach_give_the_linear_response_exactly(model):
     inputs = np.vstack([GUST, np.zeros_like(GUST)])
     states = propagate(loop.A, loop.B, np.zeros(loop.nstates), 1e-3, inputs.T)  # today's exact-hold response
     expected = loop.C @ states.T + loop.D @ inputs
-    np.testing.assert_allclose(limited.outputs.to_numpy().T, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(
+        limited.outputs.to_numpy().T, expected, rtol=0, atol=1e-12 * np.abs(expected).max()
+    )
     assert limited.limited and not limited.clipped.any()
     assert limited.activity()["active"].eq(0).all()
 
@@ -39,18 +41,24 @@ def test_limits_out_of_reach_give_the_linear_response_exactly(model):
 def test_a_pure_rate_limit_turns_a_step_command_into_a_ramp_of_the_set_slope(model):
     rate = 0.5
     flap = [Flap("aileron", 4.5, 6.096, 0.25, max_rate=rate, servo_bandwidth=3000.0)]
-    loop = flap_loop(model, 120.0, flaps=flap, controller=preset("goland").controller)  # no law: the command alone
+    loop = flap_loop(
+        model, 120.0, flaps=flap, controller=preset("goland").controller
+    )  # no law: the command alone
     step = np.where(TIMES >= 0.1, 0.05, 0.0)[:, None]
     response = limited_response(loop, flap, 0 * TIMES, TIMES, commands=step)
     command = response.outputs["aileron_command"].to_numpy()
     start = int(np.argmax(command > 0))  # the first sample past the step's
-    np.testing.assert_allclose(np.diff(command)[start - 1 : start + 99], rate * 1e-3, rtol=1e-12)  # 0.05 / 0.5 s
+    np.testing.assert_allclose(
+        np.diff(command)[start - 1 : start + 99], rate * 1e-3, rtol=1e-12
+    )  # 0.05 / 0.5 s
     assert command[-1] == pytest.approx(0.05, rel=1e-12)
     deflection = response.outputs["aileron_deflection"].to_numpy()
     slope = np.gradient(deflection, TIMES)[(TIMES > 0.12) & (TIMES < 0.19)]
     np.testing.assert_allclose(slope, rate, rtol=2e-3)  # the fast servo follows the ramp
     table = response.activity().set_index("quantity")
-    assert table.loc["rate", "active"] == pytest.approx(0.1, abs=2e-3) and table.loc["rate", "onset"] == pytest.approx(0.1)
+    assert table.loc["rate", "active"] == pytest.approx(0.1, abs=2e-3) and table.loc[
+        "rate", "onset"
+    ] == pytest.approx(0.1)
     assert np.isnan(table.loc["deflection", "onset"])
 
 
@@ -64,4 +72,8 @@ def test_saturation_cuts_the_gust_alleviation_and_is_reported_in_strict_json(mod
     table = limited.activity().set_index("quantity")
     assert (table["active"] > 0).all() and (table["onset"] > 0).all()
     data = json.loads(json.dumps(limited.to_dict(), allow_nan=False))
-    assert data["limited"] and {row["quantity"] for row in data["activity"]} == {"deflection", "rate", "hinge_moment"}
+    assert data["limited"] and {row["quantity"] for row in data["activity"]} == {
+        "deflection",
+        "rate",
+        "hinge_moment",
+    }

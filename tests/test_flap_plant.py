@@ -18,13 +18,17 @@ from aeroflex.spanwise import Flap
 AILERON = Flap("aileron", 4.5, 6.096, 0.25)
 
 
-def exact_response(model: Model, airspeed: float, flap: Flap, omega: np.ndarray, function=theodorsen) -> np.ndarray:
+def exact_response(
+    model: Model, airspeed: float, flap: Flap, omega: np.ndarray, function=theodorsen
+) -> np.ndarray:
     """Tip deflection, tip twist and hinge moment per radian of command, shape (F, 3): per frequency
     ``(s² M + s D + K − F_a) q = F_δ δ`` on the raw coefficients, Theodorsen's loads with the wing's and
     the flap's circulation through `function` (default the exact C(k)), δ = G_servo(iω)."""
     p, raw, assembly = model.parameters, model._raw, model.assembly
     rho, strip = p.aero.air_density, model.strip
-    options = dict(air_density=rho, chord=p.aero.chord, elastic_axis=p.aero.elastic_axis, lift_slope=p.aero.lift_slope)
+    options = dict(
+        air_density=rho, chord=p.aero.chord, elastic_axis=p.aero.elastic_axis, lift_slope=p.aero.lift_slope
+    )
     f = flap_strip(assembly.galerkin, assembly.basis, flap, **options)
     b, u = strip.semichord, airspeed
     k = omega * b / u
@@ -32,7 +36,11 @@ def exact_response(model: Model, airspeed: float, flap: Flap, omega: np.ndarray,
     out = []
     for w, c, delta in zip(omega, function(k), servo):
         s = 1j * w
-        aero = s**2 * strip.mass + s * u * strip.damping - u * c * strip.circulation @ (s * strip.rate + u * strip.displacement)
+        aero = (
+            s**2 * strip.mass
+            + s * u * strip.damping
+            - u * c * strip.circulation @ (s * strip.rate + u * strip.displacement)
+        )
         dynamic = s**2 * raw["mass"] + s * raw["kelvin_voigt"] + raw["stiffness"] + aero
         circulation = c * (u * f.t10 + s * b * f.t11)
         load = u**2 * f.g2 + s * u * f.g1 + s**2 * f.g0 + u * f.gc * circulation
@@ -57,7 +65,9 @@ def plant_response(model: Model, airspeed: float) -> np.ndarray:
 
 
 @pytest.mark.parametrize("airspeed", [60.0, 130.0])
-def test_the_flap_plant_is_theodorsens_loads_with_jones_lags_and_meets_the_exact_ck_within_their_error(airspeed):
+def test_the_flap_plant_is_theodorsens_loads_with_jones_lags_and_meets_the_exact_ck_within_their_error(
+    airspeed,
+):
     """With Jones' C(s̄) in the frequency-domain solve the plant is exact (round-off); with C(k) itself
     it differs by Jones' error: up to 4 % of each output's peak at 60 m/s, 7 % at 130 m/s, where the
     lightly damped flutter mode (at 137 m/s) amplifies it."""
@@ -105,7 +115,10 @@ def test_the_loop_through_one_aileron_keeps_the_tip_laws_stability_on_goland():
     "servo, message",
     [
         (control.tf2ss(control.tf([1.0], [0.01, 1.0])), "relative degree two or more"),
-        (control.ss([[-1.0, 0], [0, -2.0]], [[1.0], [1.0]], [[1.0, 0]], [[0]]), "relative degree two or more"),
+        (
+            control.ss([[-1.0, 0], [0, -2.0]], [[1.0], [1.0]], [[1.0, 0]], [[0]]),
+            "relative degree two or more",
+        ),
         (control.tf2ss(control.tf([1.0], [1.0, -1.0, 1.0])), "must be finite and stable"),
         (control.rss(2, 2, 1), "one input and one output"),
     ],

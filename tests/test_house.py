@@ -27,6 +27,7 @@ LAYERS = [
     "model",
     "analysis",
     "loads",
+    "actuation",
     "certify",
     "design",
     "reporting",

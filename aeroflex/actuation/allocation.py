@@ -14,6 +14,7 @@ from ..core.errors import ParameterError
 from ..loads.plant import GUST_INPUT, closed_loop_blocks, tip_law
 from ..model import INPUTS, Model
 from ..parameters import Controller
+from ..spanwise import along_span
 from .plant import command_name, flap_plant, flaps_of
 
 __all__ = ["allocation", "flap_loop", "loop_abscissa", "loop_flutter_speed"]
@@ -29,11 +30,14 @@ def allocation(model: Model, airspeed: float, flaps=None) -> np.ndarray:
     flaps = flaps_of(model, flaps)
     q = 0.5 * p.aero.air_density * airspeed**2
     options = dict(chord=p.aero.chord, elastic_axis=p.aero.elastic_axis, stations=model.assembly.breakpoints)
-    root = np.array([flap_loads(model.assembly.root, flap, **options) for flap in flaps]).T  # shear, moment, torque
+    root = np.array(
+        [flap_loads(model.assembly.root, flap, **options) for flap in flaps]
+    ).T  # shear, moment, torque
     effectiveness = q * root[[0, 2]]
     if not q > 0 or not np.abs(effectiveness).max() > 0:
         raise ParameterError(f"airspeed = {airspeed:g} m/s: the flaps make no load to allocate")
-    scale = np.diag([1.0, 1.0 / float(np.mean(np.atleast_1d(p.aero.chord.values if hasattr(p.aero.chord, "values") else p.aero.chord)))])
+    chord = float(np.mean(along_span(p.aero.chord, p.stations)))
+    scale = np.diag([1.0, 1.0 / chord])
     return np.linalg.pinv(scale @ effectiveness) @ scale
 
 
@@ -72,7 +76,11 @@ def flap_loop(
         np.vstack([c_plant, effort, allocation(model, airspeed, flaps) @ effort]),
         np.vstack([d_loop, sent]),
         inputs=[GUST_INPUT, *(command_name(f) for f in flaps)],
-        outputs=[*plant.output_labels, *(f"{name}_demand" for name in INPUTS), *(command_name(f) for f in flaps)],
+        outputs=[
+            *plant.output_labels,
+            *(f"{name}_demand" for name in INPUTS),
+            *(command_name(f) for f in flaps),
+        ],
         states=[*plant.state_labels, *(f"controller[{i}]" for i in range(law.nstates))],
         name=model.system_name("flap_loop"),
     )
@@ -83,13 +91,18 @@ def loop_abscissa(model: Model, airspeed: float, **options) -> float:
     return float(np.linalg.eigvals(flap_loop(model, airspeed, **options).A).real.max())
 
 
-def loop_flutter_speed(model: Model, speed_range: tuple[float, float], *, points: int = 41, **options) -> float | None:
-    """The lowest airspeed in `speed_range` (m/s) where `flap_loop` loses stability, by a scan of the
-    spectral abscissa on `points` airspeeds and Brent's method to 1e-6 m/s; None if it stays stable."""
+def loop_flutter_speed(
+    model: Model, speed_range: tuple[float, float], *, points: int = 41, **options
+) -> float | None:
+    """The lowest airspeed in `speed_range` (m/s, from a positive one: the allocation grows as 1/q) where
+    `flap_loop` loses stability, by a scan of the spectral abscissa on `points` airspeeds and Brent's
+    method to 1e-6 m/s; None if it stays stable, NaN if it is unstable at the lowest."""
     lo, hi = speed_range
     speeds = np.linspace(max(lo, 1e-3 * hi), hi, points)
     values = [loop_abscissa(model, u, **options) for u in speeds]
     for i in range(1, len(speeds)):
         if values[i - 1] < 0 <= values[i]:
-            return scipy.optimize.brentq(lambda u: loop_abscissa(model, u, **options), speeds[i - 1], speeds[i], xtol=1e-6)
+            return scipy.optimize.brentq(
+                lambda u: loop_abscissa(model, u, **options), speeds[i - 1], speeds[i], xtol=1e-6
+            )
     return None if values[0] < 0 else math.nan

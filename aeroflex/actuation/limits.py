@@ -109,7 +109,13 @@ MAX_ITERATIONS = 100
 
 
 def limited_response(
-    loop, flaps, gust: np.ndarray, times: np.ndarray, *, commands: np.ndarray | None = None, limits: bool = True
+    loop,
+    flaps,
+    gust: np.ndarray,
+    times: np.ndarray,
+    *,
+    commands: np.ndarray | None = None,
+    limits: bool = True,
 ) -> LimitedResponse:
     """The response of `loop` (`flap_loop`, from rest) to the gust history `gust` (m/s) at uniformly
     spaced `times` (s), with `commands` (rad, shape (T, flaps), default none) added to the law's, the
@@ -129,7 +135,9 @@ def limited_response(
     if commands is not None:
         given[:, columns] = np.asarray(commands, dtype=float).reshape(times.size, count)
     inputs = given.copy()
-    feed = c[sent] @ gamma1[:, columns] + d[np.ix_(sent, columns)] - np.eye(count)  # s -> the unlimited command
+    feed = (
+        c[sent] @ gamma1[:, columns] + d[np.ix_(sent, columns)] - np.eye(count)
+    )  # s -> the unlimited command
     states = np.zeros((times.size, a.shape[0]))
     clipped = np.zeros((times.size, count, 2), dtype=bool)
     correction, previous = np.zeros(count), np.zeros(count)
@@ -137,12 +145,16 @@ def limited_response(
         drift = phi @ states[k - 1] + gamma0 @ inputs[k - 1]
         if active:
             free = c[sent] @ (drift + gamma1 @ given[k]) + d[sent] @ given[k]
-            correction, previous, clipped[k] = _settle(free, feed, correction, previous, bound, rate * step, times[k])
+            correction, previous, clipped[k] = _settle(
+                free, feed, correction, previous, bound, rate * step, times[k]
+            )
             inputs[k, columns] = given[k, columns] + correction
         states[k] = drift + gamma1 @ inputs[k]
     outputs = states @ c.T + inputs @ d.T
     if not np.isfinite(outputs).all():
-        raise NumericalError("the limited response leaves floating point: the loop is unstable at this airspeed")
+        raise NumericalError(
+            "the limited response leaves floating point: the loop is unstable at this airspeed"
+        )
     frame = pd.DataFrame(outputs, columns=list(loop.output_labels))
     return LimitedResponse(times, frame, tuple(flaps), active, clipped)
 

@@ -14,6 +14,7 @@ import control
 import numpy as np
 
 from ..aero.flaps import FlapStrip, flap_strip
+from ..aero.strip import strip_matrices
 from ..core.errors import ParameterError
 from ..loads.plant import (
     GUST_INPUT,
@@ -22,6 +23,7 @@ from ..loads.plant import (
     force_summation,
     gust_airspeed,
     gust_lag_size,
+    mode_displacement,
     open_dynamics,
 )
 from ..model import INPUTS, OUTPUTS, Model
@@ -44,7 +46,9 @@ def flaps_of(model: Model, flaps=None) -> tuple[Flap, ...]:
     p = model.parameters
     flaps = check_flaps(p.aero.flaps if flaps is None else flaps, p.wing.l)
     if not flaps:
-        raise ParameterError("flaps: the parameter set has none; add [[flaps]] to the file or give --flap NAME:Y1:Y2:CF")
+        raise ParameterError(
+            "flaps: the parameter set has none; add [[flaps]] to the file or give --flap NAME:Y1:Y2:CF"
+        )
     if p.aero.tabulated:
         raise ParameterError(
             "flaps with tabulated aerodynamics (the doublet lattice, or a chord or elastic axis varying along the "
@@ -69,7 +73,9 @@ def _strips(model: Model, flap: Flap) -> tuple[FlapStrip, FlapStrip]:
         lift_slope=aero.lift_slope,
         stations=assembly.breakpoints,
     )
-    return tuple(flap_strip(test, assembly.basis, flap, **options) for test in (assembly.galerkin, assembly.root))
+    return tuple(
+        flap_strip(test, assembly.basis, flap, **options) for test in (assembly.galerkin, assembly.root)
+    )
 
 
 class _Layout:
@@ -125,7 +131,7 @@ def flap_plant(
     a0, b0 = open_dynamics(model, airspeed)
     a, b = np.zeros((layout.size, layout.size)), np.zeros((layout.size, layout.inputs))
     a[: layout.base, : layout.base], b[: layout.base, :3] = a0, b0
-    n, v = model.size, slice(model.size, 2 * model.size)
+    v = slice(model.size, 2 * model.size)
     project = model.inertia_inverse @ model.modes.T
     forces, hinges = [], []
     for j, (flap, block) in enumerate(zip(flaps, blocks)):
@@ -176,13 +182,17 @@ def _flap_motion(layout: _Layout, j: int, block, airspeed: float, strip: FlapStr
     return rows | {"circulation": circulation, "acceleration_input": cab * command}
 
 
-def _loads(strip: FlapStrip, motion: dict, airspeed: float, *, unsteady: bool) -> tuple[np.ndarray, np.ndarray]:
+def _loads(
+    strip: FlapStrip, motion: dict, airspeed: float, *, unsteady: bool
+) -> tuple[np.ndarray, np.ndarray]:
     """The flap's loads on the tests as ``(rows on the state, rows on the inputs)``: all of
     `FlapStrip`'s terms, or only the steady ones under the coefficient law."""
     u = airspeed
     if not unsteady:
         steady = u**2 * (strip.g2 + strip.gc * strip.t10)
-        return np.outer(steady, motion["deflection"]), np.zeros((steady.size, motion["acceleration_input"].size))
+        return np.outer(steady, motion["deflection"]), np.zeros(
+            (steady.size, motion["acceleration_input"].size)
+        )
     state = (
         u**2 * np.outer(strip.g2, motion["deflection"])
         + u * np.outer(strip.g1, motion["rate"])
@@ -214,15 +224,15 @@ def _outputs(model: Model, airspeed, a, b, layout, forces, hinges, route) -> tup
 
 
 def _mode_displacement_rows(model: Model, size: int) -> np.ndarray:
-    from ..loads.plant import _mode_displacement
-
-    rows = _mode_displacement(model)
+    rows = mode_displacement(model)
     out = np.zeros((3, size))
     out[:, : rows.shape[1]] = rows
     return out
 
 
-def _hinge(model: Model, airspeed: float, a, b, strip: FlapStrip, motion: dict) -> tuple[np.ndarray, np.ndarray]:
+def _hinge(
+    model: Model, airspeed: float, a, b, strip: FlapStrip, motion: dict
+) -> tuple[np.ndarray, np.ndarray]:
     """The hinge moment's row on the state and on the inputs (`FlapStrip`)."""
     u, n, size = airspeed, model.size, 2 * model.basis_size
     to_q, to_qdot = np.zeros((size, a.shape[0])), np.zeros((size, a.shape[0]))
@@ -234,7 +244,10 @@ def _hinge(model: Model, airspeed: float, a, b, strip: FlapStrip, motion: dict) 
     lag, gust = model.lag, gust_lag_size(model)
     if lag is None:  # quasi-steady: the steady flap, the wing's downwash and the gust's angle at once
         strip_matrices = _quasi_steady_wash(model, airspeed, to_q, to_qdot)
-        row = u**2 * (strip.h2 + strip.hc * strip.t10) * motion["deflection"] + u * strip.hc * strip.wash @ strip_matrices
+        row = (
+            u**2 * (strip.h2 + strip.hc * strip.t10) * motion["deflection"]
+            + u * strip.hc * strip.wash @ strip_matrices
+        )
         feed = np.zeros(b.shape[1])
         feed[2] = u * strip.hc * strip.uniform_wash
         return row, feed
@@ -257,8 +270,6 @@ def _hinge(model: Model, airspeed: float, a, b, strip: FlapStrip, motion: dict) 
 def _quasi_steady_wash(model: Model, airspeed: float, to_q, to_qdot) -> np.ndarray:
     """The wing's downwash field ``S_v q̇ + U S_d q`` on the state, C(k) = 1."""
     aero = model.parameters.aero
-    from ..aero.strip import strip_matrices
-
     strip = strip_matrices(
         model.assembly.galerkin,
         air_density=aero.air_density,

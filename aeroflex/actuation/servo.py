@@ -27,9 +27,15 @@ def servo_block(flap: Flap, servo: control.StateSpace | None = None) -> control.
         a = np.array([[0.0, 1.0], [-(bandwidth**2), -2.0 * damping * bandwidth]])
         return control.ss(a, [[0.0], [bandwidth**2]], [[1.0, 0.0]], [[0.0]], name=f"servo_{flap.name}")
     if not isinstance(servo, control.StateSpace) or servo.ninputs != 1 or servo.noutputs != 1:
-        raise ParameterError(f"servo of flap {flap.name}: need a control.StateSpace with one input and one output")
+        raise ParameterError(
+            f"servo of flap {flap.name}: need a control.StateSpace with one input and one output"
+        )
     markov = float(np.abs(servo.C @ servo.B).max()) if servo.nstates else 0.0
-    if servo.nstates < 2 or np.any(servo.D != 0) or markov > 1e-12 * max(1.0, float(np.abs(servo.C @ servo.A @ servo.B).max())):
+    if (
+        servo.nstates < 2
+        or np.any(servo.D != 0)
+        or markov > 1e-12 * max(1.0, float(np.abs(servo.C @ servo.A @ servo.B).max()))
+    ):
         raise ParameterError(
             f"servo of flap {flap.name}: the flap's loads need its rate and acceleration, so the servo must have no "
             "feedthrough (D = 0) and CB = 0 (relative degree two or more), e.g. a second-order block"
@@ -45,7 +51,9 @@ def servo_blocks(flaps, servos: Mapping[str, control.StateSpace] | None = None) 
     unknown = sorted(set(servos) - {f.name for f in flaps})
     if unknown:
         names = ", ".join(f.name for f in flaps) or "none"
-        raise ParameterError(f"servos: {', '.join(unknown)} is not a flap of the parameter set (its flaps: {names})")
+        raise ParameterError(
+            f"servos: {', '.join(unknown)} is not a flap of the parameter set (its flaps: {names})"
+        )
     return [servo_block(flap, servos.get(flap.name)) for flap in flaps]
 
 

@@ -31,7 +31,9 @@ def flap_functions(hinge, elastic_axis=0.0) -> dict[str, np.ndarray]:
     t = {
         "T1": -root * (2 + c**2) / 3 + c * angle,
         "T2": c * (1 - c**2) - root * (1 + c**2) * angle + c * angle**2,
-        "T3": -(0.125 + c**2) * angle**2 + 0.25 * c * root * angle * (7 + 2 * c**2) - 0.125 * (1 - c**2) * (5 * c**2 + 4),
+        "T3": -(0.125 + c**2) * angle**2
+        + 0.25 * c * root * angle * (7 + 2 * c**2)
+        - 0.125 * (1 - c**2) * (5 * c**2 + 4),
         "T4": -angle + c * root,
         "T5": -(1 - c**2) - angle**2 + 2 * c * root * angle,
         "T7": -(0.125 + c**2) * angle + 0.125 * c * root * (7 + 2 * c**2),
@@ -60,7 +62,9 @@ def flap_section_coefficients(k, elastic_axis: float, hinge: float) -> np.ndarra
     k = np.atleast_1d(np.asarray(k, dtype=float))
     a, c, theodorsen_c, ik = elastic_axis, hinge, theodorsen(k), 1j * k
     t = flap_functions(c, a)
-    t1, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13 = (float(t[f"T{i}"]) for i in (1, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13))
+    t1, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13 = (
+        float(t[f"T{i}"]) for i in (1, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13)
+    )
     wash = [-ik, 1 + (0.5 - a) * ik, (t10 + 0.5 * t11 * ik) / np.pi]  # Q / U of each column
     lift = [np.pi * k**2, np.pi * (ik + a * k**2), -t4 * ik + t1 * k**2]
     moment = [
@@ -127,7 +131,9 @@ class FlapStrip:
 
 def _constant_over(name: str, value, flap: Flap, stations) -> float:
     """The value of a number or table over the flap's span, or one line where it varies there."""
-    y = np.union1d([flap.y1, 0.5 * (flap.y1 + flap.y2), flap.y2], [s for s in stations if flap.y1 < s < flap.y2])
+    y = np.union1d(
+        [flap.y1, 0.5 * (flap.y1 + flap.y2), flap.y2], [s for s in stations if flap.y1 < s < flap.y2]
+    )
     values = along_span(value, y)
     if np.ptp(values) > 1e-12 * np.abs(values).max():
         raise ParameterError(
@@ -170,8 +176,10 @@ def flap_strip(
         h2=-apparent * span * (t["T5"] - t["T4"] * t["T10"]) / np.pi,
         hc=-rho * b**2 * t["T12"] * span,
         wash=np.concatenate([bending.T @ (w * kappa), twist.T @ (w * kappa)]) / span,
-        acceleration=apparent * np.concatenate([-t["T1"] * b * (bending.T @ w), -2 * t["T13"] * b**2 * (twist.T @ w)]),
-        rate=apparent * np.concatenate([zero, -(-2 * t["T9"] - t["T1"] + t["T4"] * (a - 0.5)) * b * (twist.T @ w)]),
+        acceleration=apparent
+        * np.concatenate([-t["T1"] * b * (bending.T @ w), -2 * t["T13"] * b**2 * (twist.T @ w)]),
+        rate=apparent
+        * np.concatenate([zero, -(-2 * t["T9"] - t["T1"] + t["T4"] * (a - 0.5)) * b * (twist.T @ w)]),
         uniform_wash=float(w @ kappa) / span,
         semichord=b,
     )

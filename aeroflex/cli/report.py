@@ -33,6 +33,7 @@ STUDY_NAMES = (
     "spanwise",
     "gusts",
     "synthesis",
+    "flaps",
 )
 """The studies of `aeroflex.studies` (a test checks that the two lists agree; the parser names them
 without importing the studies, which import matplotlib)."""

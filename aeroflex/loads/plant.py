@@ -44,6 +44,7 @@ __all__ = [
     "closed_loop_blocks",
     "open_dynamics",
     "force_summation",
+    "mode_displacement",
 ]
 
 GUST_INPUT = "w_gust"
@@ -167,7 +168,7 @@ def force_summation(
     return c[order], d[order]
 
 
-def _mode_displacement(model: Model) -> np.ndarray:
+def mode_displacement(model: Model) -> np.ndarray:
     """Rows C of root bending moment, shear and torque from the deflected shape at the root."""
     n, w, basis = model.size, model.parameters.wing, model.assembly.basis
     root = np.zeros(1)
@@ -222,7 +223,7 @@ def gust_plant(
     if route == "force-summation":
         root_c, root_d = force_summation(model, airspeed, a, b)
     else:
-        root_c, root_d = _mode_displacement(model), np.zeros((3, 3))
+        root_c, root_d = mode_displacement(model), np.zeros((3, 3))
     c = np.vstack([measured, root_c, tip])
     d = np.vstack([np.zeros((4, 3)), root_d, np.zeros((2, 3))])
     states = model.state_names() + [f"gust{i + 1}" for i in range(gust_lag_size(model))]

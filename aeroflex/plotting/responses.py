@@ -109,7 +109,9 @@ def limited_response_plot(result, flap: str, ax: plt.Axes | None = None) -> Cont
     ax = ax if ax is not None else plt.subplots(figsize=(7, 4), layout="constrained")[1]
     frame, limit = result.outputs, next(f for f in result.flaps if f.name == flap).max_deflection
     lines = ax.plot(result.times, np.degrees(frame[f"{flap}_command"]), color="tab:gray", label="command")
-    lines += ax.plot(result.times, np.degrees(frame[f"{flap}_deflection"]), color="tab:blue", label="deflection")
+    lines += ax.plot(
+        result.times, np.degrees(frame[f"{flap}_deflection"]), color="tab:blue", label="deflection"
+    )
     if limit is not None:
         for sign in (-1, 1):
             lines.append(ax.axhline(sign * np.degrees(limit), color="tab:red", linestyle="--", linewidth=0.8))
