@@ -354,3 +354,12 @@ def test_docs_cli_examples_print_what_the_text_shows(capsys, tmp_path, monkeypat
     """The command-line reference's examples, run in a fresh folder (they write their files there)."""
     monkeypatch.chdir(tmp_path)
     test_readme_console_examples_print_what_the_text_shows(capsys, command, shown)
+
+
+def test_every_subpackage_is_installed():
+    """A subpackage missing from pyproject's list works in an editable install and fails in a plain one."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {module_name(path) for path in PACKAGE.rglob("__init__.py")} | {"aeroflex.studies"}
+    assert found <= listed, sorted(found - listed)
