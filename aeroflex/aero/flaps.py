@@ -49,6 +49,33 @@ def flap_functions(hinge, elastic_axis=0.0) -> dict[str, np.ndarray]:
     return {f"T{i}": t[f"T{i}"] for i in range(1, 15)}
 
 
+def _flap_terms(hinge: float, elastic_axis: float) -> dict[str, float]:
+    """The flap's coefficients in Theodorsen's loads per unit span (docs/flaps.md), in units of ρb² times
+    the powers of U and b that make the dimensions: the non-circulatory lift on δ̇, δ̈ (``lift_rate``,
+    ``lift_acceleration``), moment on δ, δ̇, δ̈ (``moment``, ``moment_rate``, ``moment_acceleration``), the
+    hinge moment on δ, δ̇, δ̈ and on ḧ, α̇, α̈ (``hinge``, ``hinge_rate``, ``hinge_acceleration``,
+    ``hinge_heave``, ``hinge_pitch_rate``, ``hinge_pitch_acceleration``) and on the circulation
+    (``hinge_circulation``), and the flap's three-quarter-chord downwash ``U wash δ + b wash_rate δ̇``."""
+    c, a = hinge, elastic_axis
+    t = {key: float(value) for key, value in flap_functions(c, a).items()}
+    return {
+        "lift_rate": -t["T4"],
+        "lift_acceleration": -t["T1"],
+        "moment": -(t["T4"] + t["T10"]),
+        "moment_rate": -t["T1"] + t["T8"] + (c - a) * t["T4"] - 0.5 * t["T11"],
+        "moment_acceleration": t["T7"] + (c - a) * t["T1"],
+        "hinge": -(t["T5"] - t["T4"] * t["T10"]) / np.pi,
+        "hinge_rate": t["T4"] * t["T11"] / (2 * np.pi),
+        "hinge_acceleration": t["T3"] / np.pi,
+        "hinge_heave": t["T1"],
+        "hinge_pitch_rate": 2 * t["T9"] + t["T1"] - t["T4"] * (a - 0.5),
+        "hinge_pitch_acceleration": -2 * t["T13"],
+        "hinge_circulation": -t["T12"],
+        "wash": t["T10"] / np.pi,
+        "wash_rate": t["T11"] / (2 * np.pi),
+    }
+
+
 def flap_section_coefficients(k, elastic_axis: float, hinge: float) -> np.ndarray:
     """Theodorsen's section with a flap in harmonic motion at reduced frequencies k = ωb/U, shape
     (K, 3, 3), thin-aerofoil theory (no lift-slope correction).
@@ -60,27 +87,24 @@ def flap_section_coefficients(k, elastic_axis: float, hinge: float) -> np.ndarra
     elastic axis is at a and the hinge at c semichords aft of mid-chord.
     """
     k = np.atleast_1d(np.asarray(k, dtype=float))
-    a, c, theodorsen_c, ik = elastic_axis, hinge, theodorsen(k), 1j * k
-    t = flap_functions(c, a)
-    t1, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13 = (
-        float(t[f"T{i}"]) for i in (1, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13)
-    )
-    wash = [-ik, 1 + (0.5 - a) * ik, (t10 + 0.5 * t11 * ik) / np.pi]  # Q / U of each column
-    lift = [np.pi * k**2, np.pi * (ik + a * k**2), -t4 * ik + t1 * k**2]
+    a, theodorsen_c, ik = elastic_axis, theodorsen(k), 1j * k
+    f = _flap_terms(hinge, a)
+    wash = [-ik, 1 + (0.5 - a) * ik, f["wash"] + f["wash_rate"] * ik]  # Q / U of each column
+    lift = [np.pi * k**2, np.pi * (ik + a * k**2), f["lift_rate"] * ik - f["lift_acceleration"] * k**2]
     moment = [
         0.5 * np.pi * a * k**2,
         0.5 * np.pi * ((0.125 + a**2) * k**2 - (0.5 - a) * ik),
-        0.5 * (-(t4 + t10) + ik * (-t1 + t8 + (c - a) * t4 - 0.5 * t11) - k**2 * (t7 + (c - a) * t1)),
+        0.5 * (f["moment"] + f["moment_rate"] * ik - f["moment_acceleration"] * k**2),
     ]
     hinge_moment = [
-        0.5 * t1 * k**2,
-        -0.5 * (-2 * t9 - t1 + t4 * (a - 0.5)) * ik + t13 * k**2,
-        -((t5 - t4 * t10) - 0.5 * t4 * t11 * ik + t3 * k**2) / (2 * np.pi),
+        0.5 * f["hinge_heave"] * k**2,  # heave z = b up: h = −b, ḧ = ω² b
+        0.5 * (f["hinge_pitch_rate"] * ik - f["hinge_pitch_acceleration"] * k**2),
+        0.5 * (f["hinge"] + f["hinge_rate"] * ik - f["hinge_acceleration"] * k**2),
     ]
     rows = [
         [lift[j] + 2 * np.pi * theodorsen_c * wash[j] for j in range(3)],
         [moment[j] + np.pi * (0.5 + a) * theodorsen_c * wash[j] for j in range(3)],
-        [hinge_moment[j] - 0.5 * t12 * theodorsen_c * wash[j] for j in range(3)],
+        [hinge_moment[j] + 0.5 * f["hinge_circulation"] * theodorsen_c * wash[j] for j in range(3)],
     ]
     return np.moveaxis(np.array(rows), -1, 0)
 
@@ -131,9 +155,7 @@ class FlapStrip:
 
 def _constant_over(name: str, value, flap: Flap, stations) -> float:
     """The value of a number or table over the flap's span, or one line where it varies there."""
-    y = np.union1d(
-        [flap.y1, 0.5 * (flap.y1 + flap.y2), flap.y2], [s for s in stations if flap.y1 < s < flap.y2]
-    )
+    y = np.union1d(_breaks(flap, stations), [0.5 * (flap.y1 + flap.y2)])
     values = along_span(value, y)
     if np.ptp(values) > 1e-12 * np.abs(values).max():
         raise ParameterError(
@@ -141,6 +163,12 @@ def _constant_over(name: str, value, flap: Flap, stations) -> float:
             "loads need it constant there: split it into flaps"
         )
     return float(values[0])
+
+
+def _breaks(flap: Flap, stations) -> np.ndarray:
+    """The flap's ends and the `stations` (m) between them."""
+    inside = [station for station in stations if flap.y1 < station < flap.y2]
+    return np.unique(np.concatenate([[flap.y1, flap.y2], inside]))
 
 
 def flap_strip(
@@ -152,34 +180,30 @@ def flap_strip(
     rho = air_density
     b = 0.5 * _constant_over("chord", chord, flap, stations)
     a = _constant_over("elastic_axis", elastic_axis, flap, stations)
-    c = flap.hinge
-    t = {key: float(value) for key, value in flap_functions(c, a).items()}
-    breaks = np.unique(np.concatenate([[flap.y1, flap.y2], [s for s in stations if flap.y1 < s < flap.y2]]))
-    y, w = composite_points(basis.size + EXTRA_POINTS, breaks)
+    f = _flap_terms(flap.hinge, a)
+    y, w = composite_points(basis.size + EXTRA_POINTS, _breaks(flap, stations))
     v, u = test.v_at(y).T @ w, test.u_at(y).T @ w  # ∫ v dy and ∫ u dy over the flap
     lift, moment = np.concatenate([v, np.zeros_like(u)]), np.concatenate([np.zeros_like(v), u])
-    m1 = -t["T1"] + t["T8"] + (c - a) * t["T4"] - 0.5 * t["T11"]
-    m2 = t["T7"] + (c - a) * t["T1"]
     kappa = along_span(lift_slope, y) / (2 * np.pi)
     bending, twist = basis.bending(y), basis.twist(y)
-    zero = np.zeros(basis.size)
     span, apparent = flap.y2 - flap.y1, rho * b**2
+    heave = -(bending.T @ w)  # ∫ ḧ dy per q̈ of the bending, h = −ω
+    pitch = twist.T @ w
     return FlapStrip(
-        g0=apparent * (-t["T1"] * b * lift + m2 * b**2 * moment),
-        g1=apparent * (-t["T4"] * lift + m1 * b * moment),
-        g2=-apparent * (t["T4"] + t["T10"]) * moment,
+        g0=apparent * (f["lift_acceleration"] * b * lift + f["moment_acceleration"] * b**2 * moment),
+        g1=apparent * (f["lift_rate"] * lift + f["moment_rate"] * b * moment),
+        g2=apparent * f["moment"] * moment,
         gc=2 * np.pi * rho * b * (lift + b * (0.5 + a) * moment),
-        t10=t["T10"] / np.pi,
-        t11=t["T11"] / (2 * np.pi),
-        h0=apparent * span * t["T3"] * b**2 / np.pi,
-        h1=apparent * span * t["T4"] * t["T11"] * b / (2 * np.pi),
-        h2=-apparent * span * (t["T5"] - t["T4"] * t["T10"]) / np.pi,
-        hc=-rho * b**2 * t["T12"] * span,
+        t10=f["wash"],
+        t11=f["wash_rate"],
+        h0=apparent * span * f["hinge_acceleration"] * b**2,
+        h1=apparent * span * f["hinge_rate"] * b,
+        h2=apparent * span * f["hinge"],
+        hc=apparent * span * f["hinge_circulation"],
         wash=np.concatenate([bending.T @ (w * kappa), twist.T @ (w * kappa)]) / span,
         acceleration=apparent
-        * np.concatenate([-t["T1"] * b * (bending.T @ w), -2 * t["T13"] * b**2 * (twist.T @ w)]),
-        rate=apparent
-        * np.concatenate([zero, -(-2 * t["T9"] - t["T1"] + t["T4"] * (a - 0.5)) * b * (twist.T @ w)]),
+        * np.concatenate([f["hinge_heave"] * b * heave, f["hinge_pitch_acceleration"] * b**2 * pitch]),
+        rate=apparent * np.concatenate([np.zeros(basis.size), f["hinge_pitch_rate"] * b * pitch]),
         uniform_wash=float(w @ kappa) / span,
         semichord=b,
     )
@@ -190,8 +214,7 @@ def flap_loads(test, flap: Flap, *, chord, elastic_axis, stations=(), points: in
     `aeroflex.structure.assembly.Projection`): ``[∫ v c C_Lδ dy; ∫ u c² (C_Mδ + e C_Lδ) dy]`` over the
     flap's span, e = (½ + a)/2 the elastic axis behind the quarter chord in chords. `chord` and
     `elastic_axis` (Theodorsen's a) are numbers or tables; Gauss points break at `stations` (m)."""
-    breaks = np.unique(np.concatenate([[flap.y1, flap.y2], [s for s in stations if flap.y1 < s < flap.y2]]))
-    y, w = composite_points(points, breaks)
+    y, w = composite_points(points, _breaks(flap, stations))
     c, a = along_span(chord, y), along_span(elastic_axis, y)
     eccentricity = 0.5 * (0.5 + a)
     lift = w * c * flap.lift_derivative
