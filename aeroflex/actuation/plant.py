@@ -20,6 +20,7 @@ from ..loads.plant import (
     GUST_INPUT,
     LOADS,
     ROUTES,
+    coefficient_rows,
     force_summation,
     gust_airspeed,
     gust_lag_size,
@@ -215,7 +216,7 @@ def _outputs(model: Model, airspeed, a, b, layout, forces, hinges, route) -> tup
             root_c, root_d = root_c + state[[1, 0, 2]], root_d + inputs[[1, 0, 2]]
         c[4:7], d[4:7] = root_c, root_d
     else:
-        c[4:7] = _mode_displacement_rows(model, layout.size)
+        c[4:7] = mode_displacement(model, layout.size)
     for j, (strip, motion) in enumerate(hinges):
         row = 9 + 3 * j
         c[row], c[row + 1] = motion["deflection"], motion["rate"]
@@ -223,48 +224,37 @@ def _outputs(model: Model, airspeed, a, b, layout, forces, hinges, route) -> tup
     return c, d
 
 
-def _mode_displacement_rows(model: Model, size: int) -> np.ndarray:
-    rows = mode_displacement(model)
-    out = np.zeros((3, size))
-    out[:, : rows.shape[1]] = rows
-    return out
-
-
 def _hinge(
     model: Model, airspeed: float, a, b, strip: FlapStrip, motion: dict
 ) -> tuple[np.ndarray, np.ndarray]:
     """The hinge moment's row on the state and on the inputs (`FlapStrip`)."""
     u, n, size = airspeed, model.size, 2 * model.basis_size
-    to_q, to_qdot = np.zeros((size, a.shape[0])), np.zeros((size, a.shape[0]))
-    to_q[:, :n] = model.modes / model.frequencies[None, :]
-    to_qdot[:, n : 2 * n] = model.modes
-    acceleration = model.modes @ a[n : 2 * n], model.modes @ b[n : 2 * n]  # q̈ on the state, on the inputs
-    row = strip.acceleration @ acceleration[0] + u * strip.rate @ to_qdot
-    feed = strip.acceleration @ acceleration[1]
+    to_q, to_qdot = coefficient_rows(model, a.shape[0])
     lag, gust = model.lag, gust_lag_size(model)
     if lag is None:  # quasi-steady: the steady flap, the wing's downwash and the gust's angle at once
-        strip_matrices = _quasi_steady_wash(model, airspeed, to_q, to_qdot)
+        downwash = _quasi_steady_wash(model, airspeed, to_q, to_qdot)
         row = (
             u**2 * (strip.h2 + strip.hc * strip.t10) * motion["deflection"]
-            + u * strip.hc * strip.wash @ strip_matrices
+            + u * strip.hc * strip.wash @ downwash
         )
         feed = np.zeros(b.shape[1])
         feed[2] = u * strip.hc * strip.uniform_wash
         return row, feed
-    strip_matrices = model.strip
-    wing = lag.c_inf * (strip_matrices.rate @ to_qdot + u * strip_matrices.displacement @ to_q)
+    acceleration = model.modes @ a[n : 2 * n], model.modes @ b[n : 2 * n]  # q̈ on the state, on the inputs
+    wing = lag.c_inf * (model.strip.rate @ to_qdot + u * model.strip.displacement @ to_q)
     for i in range(lag.count):
         wing[:, 2 * n + i * size : 2 * n + (i + 1) * size] += np.eye(size)
     circulation = motion["circulation"] + strip.wash @ wing
     circulation[model.state_size : model.state_size + gust] += strip.uniform_wash
     row = (
-        row
+        strip.acceleration @ acceleration[0]
+        + u * strip.rate @ to_qdot
         + u**2 * strip.h2 * motion["deflection"]
         + u * strip.h1 * motion["rate"]
         + strip.h0 * motion["acceleration"]
         + u * strip.hc * circulation
     )
-    return row, feed + strip.h0 * motion["acceleration_input"]
+    return row, strip.acceleration @ acceleration[1] + strip.h0 * motion["acceleration_input"]
 
 
 def _quasi_steady_wash(model: Model, airspeed: float, to_q, to_qdot) -> np.ndarray:

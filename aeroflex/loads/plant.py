@@ -45,6 +45,7 @@ __all__ = [
     "open_dynamics",
     "force_summation",
     "mode_displacement",
+    "coefficient_rows",
 ]
 
 GUST_INPUT = "w_gust"
@@ -123,6 +124,16 @@ def _gust_lag_loads(model: Model, airspeed: float, rows: slice) -> tuple[np.ndar
     return half * airspeed**2 * lags.T, half * airspeed * (fit.constant[rows] + lags.sum(axis=0))
 
 
+def coefficient_rows(model: Model, columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """The rows that give the raw coefficients q and q̇ from a state of `columns` entries that begins
+    with the model's ``[w; v]`` (``q = Φ Ω⁻¹ w``, ``q̇ = Φ v``)."""
+    n, size = model.size, 2 * model.basis_size
+    to_q, to_qdot = np.zeros((size, columns)), np.zeros((size, columns))
+    to_q[:, :n] = model.modes / model.frequencies[None, :]
+    to_qdot[:, n : 2 * n] = model.modes
+    return to_q, to_qdot
+
+
 def force_summation(
     model: Model, airspeed: float, a: np.ndarray, b: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -132,10 +143,7 @@ def force_summation(
     n, m, g, params = model.size, model.state_size, gust_lag_size(model), model.parameters
     root = tested_matrices(params, model.assembly, model.assembly.root)
     total = a.shape[1]
-    to_q = np.zeros((2 * model.basis_size, total))  # q from the state
-    to_q[:, :n] = model.modes / model.frequencies[None, :]
-    to_qdot = np.zeros((2 * model.basis_size, total))
-    to_qdot[:, n : 2 * n] = model.modes
+    to_q, to_qdot = coefficient_rows(model, total)
     c = np.zeros((3, total))
     d = np.zeros((3, b.shape[1]))
     d[:, :2] = root["tip"]
@@ -168,8 +176,9 @@ def force_summation(
     return c[order], d[order]
 
 
-def mode_displacement(model: Model) -> np.ndarray:
-    """Rows C of root bending moment, shear and torque from the deflected shape at the root."""
+def mode_displacement(model: Model, columns: int | None = None) -> np.ndarray:
+    """Rows C of root bending moment, shear and torque from the deflected shape at the root, on a state
+    of `columns` entries (default the gust plant's) that begins with the model's."""
     n, w, basis = model.size, model.parameters.wing, model.assembly.basis
     root = np.zeros(1)
     curvature, shear, slope = basis.bending(root, 2)[0], basis.bending(root, 3)[0], basis.twist(root, 1)[0]
@@ -189,7 +198,7 @@ def mode_displacement(model: Model) -> np.ndarray:
     eta_w, eta_w_slope, eta_phi = along_span(w.eta_w, 0.0), root_slope(w.eta_w), along_span(w.eta_phi, 0.0)
     raw = rows(ei, ei_slope, gj)
     rate = rows(eta_w * ei, eta_w_slope * ei + eta_w * ei_slope, eta_phi * gj)  # Kelvin-Voigt: eta EI, eta GJ
-    c = np.zeros((3, model.state_size + gust_lag_size(model)))
+    c = np.zeros((3, model.state_size + gust_lag_size(model) if columns is None else columns))
     c[:, :n] = raw @ model.modes / model.frequencies[None, :]
     c[:, n : 2 * n] = rate @ model.modes
     return c
