@@ -60,20 +60,21 @@ def flap_loop(
     law = tip_law(model, controller)
     count = len(flaps)
     a, b, c, d = plant.A, plant.B, plant.C, plant.D
-    commands = b[:, 3:] @ allocation(model, airspeed, flaps)  # the tip demand u -> the state
+    mix = allocation(model, airspeed, flaps)  # the tip demand u -> the commands
+    commands = b[:, 3:] @ mix
     measured = c[:4]  # the tip measurements, without feedthrough
     a_loop = closed_loop_blocks(a, commands, measured, law)
     effort = np.hstack([-law.D @ measured, -law.C])  # u = −(C_c x_c + D_c y)
     inputs = np.hstack([b[:, 2:3], b[:, 3:]])
     b_loop = np.vstack([inputs, np.zeros((law.nstates, 1 + count))])
-    through = d[:, 3:] @ allocation(model, airspeed, flaps)
+    through = d[:, 3:] @ mix
     c_plant = np.hstack([c, np.zeros((c.shape[0], law.nstates))]) + through @ effort
     d_loop = np.vstack([np.hstack([d[:, 2:3], d[:, 3:]]), np.zeros((2, 1 + count))])
     sent = np.hstack([np.zeros((count, 1)), np.eye(count)])  # the command: the law's and the added one
     return control.ss(
         a_loop,
         b_loop,
-        np.vstack([c_plant, effort, allocation(model, airspeed, flaps) @ effort]),
+        np.vstack([c_plant, effort, mix @ effort]),
         np.vstack([d_loop, sent]),
         inputs=[GUST_INPUT, *(command_name(f) for f in flaps)],
         outputs=[

@@ -85,7 +85,8 @@ class LimitedResponse(Result):
 
     def to_dict(self) -> dict:
         """``limited``, ``activity`` (records of `activity`, NaN as null) and the ``peaks`` of the outputs."""
-        activity = self.activity().astype(object).where(self.activity().notna(), None)
+        table = self.activity()
+        activity = table.astype(object).where(table.notna(), None)
         return {
             "limited": self.limited,
             "activity": activity.to_dict(orient="records"),
