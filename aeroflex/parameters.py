@@ -675,12 +675,23 @@ class Parameters:
         text = f"parameters: {self.name}. {self.provenance}".strip()
         if self.changed:
             values = self.values()
-            shown = ", ".join(f"{n} = {values[n]!r}" for n in NAMES if n in self.changed)
+            shown = ", ".join(f"{n} = {_noted(values[n])}" for n in NAMES if n in self.changed)
             text += f" Set since: {shown}."
         if self.assumed:
             shown = ", ".join(n for n in NAMES if n in self.assumed)
             text += f" Assumed values (not from a source): {shown}."
         return text
+
+
+def _noted(value: Any) -> str:
+    """A changed value as the provenance note shows it: flaps by name and span."""
+    if isinstance(value, tuple) and all(isinstance(f, Flap) for f in value) and value:
+        return (
+            "("
+            + ", ".join(f"{f.name} {f.y1:g}-{f.y2:g} m at {f.chord_fraction:g} chord" for f in value)
+            + ")"
+        )
+    return repr(value)
 
 
 def _same(new: Any, old: Any) -> bool:

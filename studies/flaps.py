@@ -1,6 +1,6 @@
-"""The paper's tip law flown through an outboard aileron and its servo on the Goland wing: flutter with
-and without the servo's lag, the deflection, rate and hinge-moment budget against airspeed, gust
-alleviation with saturation, and the aileron's reversal speed."""
+"""The paper's tip law and an LQG design flown through an outboard aileron and its servo on the Goland
+wing: flutter with and without the servo's lag, the deflection, rate and hinge-moment budget against
+airspeed, gust alleviation with saturation, and the aileron's reversal speed."""
 
 from __future__ import annotations
 
@@ -11,16 +11,19 @@ import numpy as np
 import pandas as pd
 
 from aeroflex import Model, preset
-from aeroflex.actuation.allocation import flap_loop, loop_flutter_speed
+from aeroflex.actuation.allocation import flap_loop
 from aeroflex.actuation.limits import limited_response
+from aeroflex.actuation.stability import loop_stability
 from aeroflex.analysis.flutter import flutter_analysis
 from aeroflex.analysis.reversal import reversal
+from aeroflex.design.checks import verify_design
+from aeroflex.design.synthesis import Weights, design
 from aeroflex.loads.cs25 import design_gust_velocity, true_gust_velocity
 from aeroflex.loads.discrete import one_minus_cosine
 from aeroflex.reporting.page import Page
 from aeroflex.spanwise import Flap
 
-TITLE = "Flaps and servos: the paper's law through an aileron"
+TITLE = "Flaps and servos: the paper's law and an LQG design through an aileron"
 
 LAW = dict(k1=3000.0, k2=3000.0)
 """The tip law of the gust page (N·s/m, N·m·s/rad)."""
@@ -40,6 +43,10 @@ LOOP_RANGE = (30.0, 300.0)
 GRADIENT = 30.0
 """m: the 1-cosine gust's gradient H."""
 GUST_SPEED = 120.0
+LQG = dict(modes=2, airspeed=150.0, weights=Weights(sensor_noise=1.0))
+"""The LQG design on the aileron's command: two in-vacuo modes at 150 m/s, above the open loop's flutter,
+with a sensor noise of the tip response's size (a filter slow enough to leave the residual modes alone);
+the aileron's limits are its budgets."""
 
 
 def run(page: Page) -> None:
@@ -55,36 +62,77 @@ def run(page: Page) -> None:
         "30 Hz and damping 0.7 and the limits (2°, 20°/s, 200 N·m) are assumed values. This page uses the preset "
         "whatever the report's parameters."
     )
-    _flutter(page, model)
-    _budget(page, model)
-    _gust(page, model)
+    lqg = design(model, "lqg", flaps=[AILERON], **LQG)
+    laws = {"the paper's law": None, "LQG": lqg.controller}
+    _flutter(page, model, laws)
+    _design(page, model, lqg)
+    _budget(page, model, laws)
+    _gust(page, model, laws)
     _reversal(page, model)
 
 
-def _flutter(page: Page, model: Model) -> None:
+def _flutter(page: Page, model: Model, laws: dict) -> None:
     rows = [
         {
             "loop": "open loop",
+            "stable from (m/s)": 0.0,
             "flutter speed (m/s)": flutter_analysis(model, SPEED_RANGE, closed_loop=False).speed,
         },
         {
-            "loop": "the tip law (tip force and moment)",
+            "loop": "the paper's law on the tip force and moment",
+            "stable from (m/s)": 0.0,
             "flutter speed (m/s)": flutter_analysis(model, SPEED_RANGE).speed,
         },
     ]
-    for hertz in (5.0, 10.0, 30.0, 300.0):
-        flap = dataclasses.replace(AILERON, servo_bandwidth=2 * np.pi * hertz)
-        speed = loop_flutter_speed(model, LOOP_RANGE, flaps=[flap])
-        rows.append({"loop": f"through the aileron, servo {hertz:g} Hz", "flutter speed (m/s)": speed})
+    figure, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained", sharey=True)
+    for ax, (name, law) in zip(axes, laws.items()):
+        for hertz in (5.0, 10.0, 30.0, 300.0):
+            flap = dataclasses.replace(AILERON, servo_bandwidth=2 * np.pi * hertz)
+            found = loop_stability(model, LOOP_RANGE, controller=law, flaps=[flap])
+            found.plot(ax, label=f"servo {hertz:g} Hz")
+            rows.append(
+                {
+                    "loop": f"{name} through the aileron, servo {hertz:g} Hz",
+                    "stable from (m/s)": found.stable_from,
+                    "flutter speed (m/s)": found.speed,
+                }
+            )
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_title(name)
     page.text(
-        "One aileron cannot make the tip force and the moment apart, so it realizes the law only in part; the "
-        "servo's lag costs more margin as its bandwidth falls towards the flutter frequency (about 11 Hz)."
+        "One aileron cannot make the tip force and the moment apart, so it realizes the paper's law only in part; "
+        "the servo's lag costs more margin as its bandwidth falls towards the flutter frequency (about 11 Hz). The "
+        "allocation grows as 1/q: at low airspeed the law, measured at the tip and acting inboard of it, "
+        "destabilizes a high mode (about 470 Hz). The LQG design, which has the 30 Hz servo in its model, "
+        "suppresses flutter far better; a faster servo than it was designed for passes that high mode, and at "
+        "300 Hz either loop is unstable everywhere."
     )
     page.table(
         pd.DataFrame(rows),
         "flutter",
-        "Flutter speed of each loop (the aileron's searched from 30 m/s; NaN: unstable already there)",
+        "Where each loop is stable: from the lowest stable airspeed (the aileron's searched from 30 m/s; NaN: "
+        "nowhere) to its flutter speed",
         floatfmt=".5g",
+    )
+    page.figure(
+        figure, "stability", "Spectral abscissa of the loops through the aileron, unstable airspeeds shaded"
+    )
+
+
+def _design(page: Page, model: Model, lqg) -> None:
+    check = verify_design(lqg, model)
+    page.text(
+        f"The LQG design: {check.describe()}. Its weights are the wing's energy and the aileron's deflection and "
+        "rate over their budgets (the limits); its Kalman filter hears the tip measurements with noise of the tip "
+        "response's size. On the full models it stays stable, though residual modes lose damping:"
+    )
+    page.table(check.to_pandas(), "lqg_spillover", "The LQG design on full models at 150 m/s", floatfmt=".4g")
+    page.table(
+        check.budget,
+        "lqg_budget",
+        "What the LQG design demands of the aileron in the tuned design gusts at 150 m/s, linear: far beyond "
+        "its limits, which the gust section below then imposes",
+        floatfmt=".4g",
     )
 
 
@@ -94,59 +142,72 @@ def _gust_history(model: Model, airspeed: float):
     return times, one_minus_cosine(times, airspeed, GRADIENT, amplitude), amplitude
 
 
-def _budget(page: Page, model: Model) -> None:
+def _budget(page: Page, model: Model, laws: dict) -> None:
     rows = []
-    for airspeed in (60.0, 80.0, 100.0, 120.0, 140.0):
-        times, gust, _ = _gust_history(model, airspeed)
-        linear = limited_response(
-            flap_loop(model, airspeed, flaps=[AILERON]), [AILERON], gust, times, limits=False
-        )
-        peaks = linear.activity().set_index("quantity")["peak"]
-        rows.append(
-            {
-                "airspeed (m/s)": airspeed,
-                "deflection (deg)": np.degrees(peaks["deflection"]),
-                "rate (deg/s)": np.degrees(peaks["rate"]),
-                "hinge moment (N·m)": peaks["hinge_moment"],
-            }
-        )
+    for name, law in laws.items():
+        for airspeed in (60.0, 80.0, 100.0, 120.0, 140.0):
+            times, gust, _ = _gust_history(model, airspeed)
+            loop = flap_loop(model, airspeed, controller=law, flaps=[AILERON])
+            peaks = limited_response(loop, [AILERON], gust, times, limits=False).activity()
+            peaks = peaks.set_index("quantity")["peak"]
+            rows.append(
+                {
+                    "law": name,
+                    "airspeed (m/s)": airspeed,
+                    "deflection (deg)": np.degrees(peaks["deflection"]),
+                    "rate (deg/s)": np.degrees(peaks["rate"]),
+                    "hinge moment (N·m)": peaks["hinge_moment"],
+                }
+            )
     page.table(
         pd.DataFrame(rows),
         "budget",
-        f"What the law demands of the aileron in the design 1-cosine gust (H = {GRADIENT:g} m, CS-25.341(a), sea "
+        f"What each law demands of the aileron in the design 1-cosine gust (H = {GRADIENT:g} m, CS-25.341(a), sea "
         "level), without limits: peak deflection, rate and hinge moment",
         floatfmt=".4g",
     )
 
 
-def _gust(page: Page, model: Model) -> None:
+def _gust(page: Page, model: Model, laws: dict) -> None:
     times, gust, amplitude = _gust_history(model, GUST_SPEED)
-    loop = flap_loop(model, GUST_SPEED, flaps=[AILERON])
-    limited, linear = (limited_response(loop, [AILERON], gust, times, limits=on) for on in (True, False))
-    open_loop = flap_loop(model, GUST_SPEED, flaps=[AILERON], controller=preset("goland").controller)
-    free = limited_response(open_loop, [AILERON], gust, times, limits=False)
-    peak = {
-        name: float(np.abs(r.outputs["root_bending_moment"]).max())
-        for name, r in (("open loop", free), ("linear loop", linear), ("with the limits", limited))
-    }
-    rows = [
-        {
-            "response": name,
-            "peak root bending moment (N·m)": value,
-            "alleviation": 1 - value / peak["open loop"],
-        }
-        for name, value in peak.items()
-    ]
+    rows, limited = [], {}
+    for name, law in laws.items():
+        loop = flap_loop(model, GUST_SPEED, controller=law, flaps=[AILERON])
+        limited[name], linear = (
+            limited_response(loop, [AILERON], gust, times, limits=on) for on in (True, False)
+        )
+        for label, response in (("linear", linear), ("with the limits", limited[name])):
+            rows.append({"response": f"{name}, {label}", "peak": _peak(response)})
+    free = limited_response(
+        flap_loop(model, GUST_SPEED, controller=preset("goland").controller, flaps=[AILERON]),
+        [AILERON],
+        gust,
+        times,
+        limits=False,
+    )
+    rows.insert(0, {"response": "open loop", "peak": _peak(free)})
+    table = pd.DataFrame(rows).rename(columns={"peak": "peak root bending moment (N·m)"})
+    table["alleviation"] = 1 - table.iloc[:, 1] / _peak(free)
     page.table(
-        pd.DataFrame(rows),
+        table,
         "gust",
         f"Design 1-cosine gust of {amplitude:.3g} m/s at {GUST_SPEED:g} m/s: the alleviation with and without the limits",
         floatfmt=".4g",
     )
-    page.table(limited.activity(), "limits", "When and how long each limit acted (s)", floatfmt=".4g")
-    figure, ax = plt.subplots(figsize=(8, 4), layout="constrained")
-    limited.plot(ax)
+    for name, response in limited.items():
+        stem = "limits" if name == "the paper's law" else "lqg_limits"
+        page.table(
+            response.activity(), stem, f"{name}: when and how long each limit acted (s)", floatfmt=".4g"
+        )
+    figure, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+    for ax, (name, response) in zip(axes, limited.items()):
+        response.plot(ax)
+        ax.set_title(name)
     page.figure(figure, "aileron", "The aileron's command and deflection in the gust, its limits dashed")
+
+
+def _peak(response) -> float:
+    return float(np.abs(response.outputs["root_bending_moment"]).max())
 
 
 def _reversal(page: Page, model: Model) -> None:

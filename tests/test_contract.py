@@ -113,6 +113,20 @@ def test_extreme_airspeeds_and_ranges(capsys, option, value):
         strict(out)
 
 
+FLAPS = [
+    "--preset",
+    "goland",
+    "--order",
+    "3",
+    "--set",
+    "k1=3000",
+    "--set",
+    "k2=3000",
+    "--flap",
+    "aileron:4.5:6.096:0.25",
+]
+
+
 def test_json_outputs_are_strict(capsys, tmp_path):
     for args in (
         ["spectrum", "--json", "--order", "4"],
@@ -134,6 +148,9 @@ def test_json_outputs_are_strict(capsys, tmp_path):
         ["gust", "--json", "--order", "3", "--profile", "turbulence"],
         ["gust", "--json", "--order", "3", "--profile", "tuned", "--preset", "goland"],
         ["design", "--json", "--order", "3", "--method", "hinf", "--modes", "2"],
+        ["flutter", *FLAPS, "--json", "--through-flaps", "--speed-range", "30:300"],
+        ["gust", *FLAPS, "--json", "--saturation", "0.0349:0.349", "--profile", "1-cos", "--gradient", "30"],
+        ["design", *FLAPS, "--json", "--through-flaps", "--method", "lqg", "--airspeed", "150"],
         ["robust", "--json", "--order", "3", "--samples", "4", "--replicates", "2", "--quiet"],
     ):
         status, out, err = run(capsys, *args)
@@ -381,7 +398,6 @@ def test_certify_runs_on_a_parameter_file_whose_name_has_dots(capsys, tmp_path):
             "notaport",
         ),
         (["robust", "--executor", "threads"], "processes or dask"),
-        (["design", "--method", "hinf", "--effort-moment", "1e-9"], "--effort-moment 1e-09"),
         (["gust", "--profile", "step", "--airspeed", "2.4e8"], "airspeed = 2.4e+08"),
         (["gust", "--profile", "1-cos", "--airspeed", "1e-300"], "airspeed = 1e-300"),
     ],

@@ -61,7 +61,7 @@ def potential(upwash, lo: float, hi: float):
     return at
 
 
-@pytest.mark.parametrize("c, a", [(0.4, -0.3), (-0.2, 0.25)])
+@pytest.mark.parametrize("c, a", [(0.4, -0.3), pytest.param(-0.2, 0.25, marks=pytest.mark.slow)])
 def test_the_apparent_mass_is_the_potential_of_the_plate_in_normal_motion(c, a):
     """The terms in the accelerations (k² in the coefficients): lift ρb∫Δφ_t, moment −ρb²∫Δφ_t (x − a)
     and hinge moment −ρb²∫_c^1 Δφ_t (x − c) of the potential of the accelerated plate, integrated

@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 
 from aeroflex import Model, ParameterError, preset
-from aeroflex.actuation.allocation import flap_loop, loop_abscissa
+from aeroflex.actuation.allocation import flap_loop
 from aeroflex.actuation.plant import flap_plant
 from aeroflex.actuation.servo import servo_block
+from aeroflex.actuation.stability import loop_stability
 from aeroflex.aero.flaps import flap_strip
 from aeroflex.aero.theodorsen import theodorsen
+from aeroflex.analysis.flutter import flutter_analysis
 from aeroflex.spanwise import Flap
 
 AILERON = Flap("aileron", 4.5, 6.096, 0.25)
@@ -101,13 +103,31 @@ def test_two_tip_flaps_and_fast_servos_realize_the_tip_law_as_their_span_shrinks
     assert 3.0 < errors[0] / errors[1] < 5.0 and 3.0 < errors[1] / errors[2] < 5.0  # first order: 4 per step
 
 
+def test_the_flutter_speed_through_two_tip_flaps_converges_to_the_tip_laws():
+    """The limit case of the eigenvalue test for the whole search: the flutter speed of the loop through
+    two flaps on [l − 2ε, l] converges to `flutter_analysis`'s of the tip law at first order in ε."""
+    goland = preset("goland").replace(aerodynamics="quasi-steady", k1=300.0, k2=300.0, eps1=0.5, eps2=0.5)
+    model, l = Model.build(goland, 6), goland.wing.l
+    exact = flutter_analysis(model, (0.0, 400.0)).speed
+    errors = []
+    for eps in (0.0125, 0.003125):
+        flaps = [
+            Flap("inner", l - 2 * eps, l - eps, 0.2, servo_bandwidth=200.0 / eps),
+            Flap("outer", l - eps, l, 0.6, servo_bandwidth=200.0 / eps),
+        ]
+        found = loop_stability(model, (20.0, 400.0), flaps=flaps)
+        assert len(found.windows) == 1 and found.windows[0].end is None and found.stable_from == 20.0
+        errors.append(abs(found.speed - exact))
+    assert errors[1] < 0.01 and 3.0 < errors[0] / errors[1] < 5.0
+
+
 def test_the_loop_through_one_aileron_keeps_the_tip_laws_stability_on_goland():
     goland = preset("goland").replace(k1=3000.0, k2=3000.0)
     model = Model.build(goland, 6)
     for airspeed in (140.0,):
         tip = np.linalg.eigvals(model.state_matrix(airspeed)).real.max()
         open_loop = np.linalg.eigvals(model.state_matrix(airspeed, closed_loop=False)).real.max()
-        flap = loop_abscissa(model, airspeed, flaps=[AILERON])
+        flap = np.linalg.eigvals(flap_loop(model, airspeed, flaps=[AILERON]).A).real.max()
         assert open_loop > 0 > flap > tip  # stable, less damped: one flap cannot make force and moment apart
 
 

@@ -13,7 +13,7 @@ from aeroflex import Model, preset
 from aeroflex.cli import main
 from aeroflex.core.errors import ParameterError
 from aeroflex.design.checks import spillover
-from aeroflex.design.synthesis import Weights, _regulator, _scales, closed_loop_matrix, design
+from aeroflex.design.synthesis import Weights, _regulator, _scales, _tip_problem, closed_loop_matrix, design
 from aeroflex.model import INPUTS, OUTPUTS
 
 
@@ -36,7 +36,9 @@ def test_lqr_on_one_mode_is_the_closed_form_riccati_solution(airspeed):
     energy, _ = _scales(model, weights)
     r = np.array([weights.force**-2, weights.moment**-2])
     expected = single_mode_riccati(a, model.state_input_matrix, 1 / (2 * energy), r)
-    np.testing.assert_allclose(_regulator(model, airspeed, weights), expected, rtol=1e-8)
+    np.testing.assert_allclose(
+        _regulator(_tip_problem(model, airspeed, weights, gust=False)), expected, rtol=1e-8
+    )
     # on one mode the four measurements determine the state: the static law is the state feedback
     np.testing.assert_allclose(d.controller.D @ model.output_matrix, expected, rtol=1e-8)
 

@@ -3,11 +3,8 @@ commands, the closed loop through the servos, and its flutter speed (docs/flaps.
 
 from __future__ import annotations
 
-import math
-
 import control
 import numpy as np
-import scipy.optimize
 
 from ..aero.flaps import flap_loads
 from ..core.errors import ParameterError
@@ -17,7 +14,7 @@ from ..parameters import Controller
 from ..spanwise import along_span
 from .plant import command_name, flap_plant, flaps_of
 
-__all__ = ["allocation", "flap_loop", "loop_abscissa", "loop_flutter_speed"]
+__all__ = ["allocation", "flap_loop", "command_law", "command_plant"]
 
 
 def allocation(model: Model, airspeed: float, flaps=None) -> np.ndarray:
@@ -49,61 +46,66 @@ def flap_loop(
     flaps=None,
     servos=None,
 ) -> control.StateSpace:
-    """The wing under a tip law ``u = −C(s) y`` (the paper's PD law of a `Controller`, default the
-    parameter set's, or any controller on the tip measurements) flown through the flaps: the commands
-    are `allocation` times u, through each flap's servo. Inputs ``w_gust`` and each ``<name>_command``
-    (added to the law's, rad); the outputs are `flap_plant`'s, the law's demand ``L_tip_demand``,
-    ``M_tip_demand`` and the command each servo receives, ``<name>_command``."""
+    """The wing under a law ``u = −C(s) y`` on the tip measurements flown through the flaps.
+
+    A tip law (the paper's PD law of a `Controller`, default the parameter set's, or a controller with
+    outputs ``L_tip, M_tip``) reaches the servos through `allocation`; a controller whose outputs are
+    the flaps' ``<name>_command`` (`aeroflex.actuation.synthesis`) drives them directly. Inputs
+    ``w_gust`` and each ``<name>_command`` (added to the law's, rad); the outputs are `flap_plant`'s,
+    for a tip law its demand ``L_tip_demand, M_tip_demand``, and the command each servo receives,
+    ``<name>_command``."""
     airspeed = model.parameters.airspeed(airspeed)
     flaps = flaps_of(model, flaps)
     plant = flap_plant(model, airspeed, flaps=flaps, servos=servos)
-    law = tip_law(model, controller)
+    law, mix, demands = _law(model, airspeed, flaps, controller)
     count = len(flaps)
     a, b, c, d = plant.A, plant.B, plant.C, plant.D
-    mix = allocation(model, airspeed, flaps)  # the tip demand u -> the commands
-    commands = b[:, 3:] @ mix
     measured = c[:4]  # the tip measurements, without feedthrough
-    a_loop = closed_loop_blocks(a, commands, measured, law)
+    a_loop = closed_loop_blocks(a, b[:, 3:] @ mix, measured, law)
     effort = np.hstack([-law.D @ measured, -law.C])  # u = −(C_c x_c + D_c y)
     inputs = np.hstack([b[:, 2:3], b[:, 3:]])
     b_loop = np.vstack([inputs, np.zeros((law.nstates, 1 + count))])
-    through = d[:, 3:] @ mix
-    c_plant = np.hstack([c, np.zeros((c.shape[0], law.nstates))]) + through @ effort
-    d_loop = np.vstack([np.hstack([d[:, 2:3], d[:, 3:]]), np.zeros((2, 1 + count))])
+    c_plant = np.hstack([c, np.zeros((c.shape[0], law.nstates))]) + d[:, 3:] @ mix @ effort
+    d_loop = np.vstack([np.hstack([d[:, 2:3], d[:, 3:]]), np.zeros((len(demands), 1 + count))])
     sent = np.hstack([np.zeros((count, 1)), np.eye(count)])  # the command: the law's and the added one
     return control.ss(
         a_loop,
         b_loop,
-        np.vstack([c_plant, effort, mix @ effort]),
+        np.vstack([c_plant, effort[: len(demands)], mix @ effort]),
         np.vstack([d_loop, sent]),
         inputs=[GUST_INPUT, *(command_name(f) for f in flaps)],
-        outputs=[
-            *plant.output_labels,
-            *(f"{name}_demand" for name in INPUTS),
-            *(command_name(f) for f in flaps),
-        ],
+        outputs=[*plant.output_labels, *demands, *(command_name(f) for f in flaps)],
         states=[*plant.state_labels, *(f"controller[{i}]" for i in range(law.nstates))],
         name=model.system_name("flap_loop"),
     )
 
 
-def loop_abscissa(model: Model, airspeed: float, **options) -> float:
-    """The spectral abscissa of `flap_loop` at airspeed U (1/s)."""
-    return float(np.linalg.eigvals(flap_loop(model, airspeed, **options).A).real.max())
-
-
-def loop_flutter_speed(
-    model: Model, speed_range: tuple[float, float], *, points: int = 41, **options
-) -> float | None:
-    """The lowest airspeed in `speed_range` (m/s, from a positive one: the allocation grows as 1/q) where
-    `flap_loop` loses stability, by a scan of the spectral abscissa on `points` airspeeds and Brent's
-    method to 1e-6 m/s; None if it stays stable, NaN if it is unstable at the lowest."""
-    lo, hi = speed_range
-    speeds = np.linspace(max(lo, 1e-3 * hi), hi, points)
-    values = [loop_abscissa(model, u, **options) for u in speeds]
-    for i in range(1, len(speeds)):
-        if values[i - 1] < 0 <= values[i]:
-            return scipy.optimize.brentq(
-                lambda u: loop_abscissa(model, u, **options), speeds[i - 1], speeds[i], xtol=1e-6
+def _law(
+    model: Model, airspeed: float, flaps, controller
+) -> tuple[control.StateSpace, np.ndarray, list[str]]:
+    """The law on the tip measurements, the matrix from its outputs to the commands, and the names of
+    its demand outputs (none when it commands the flaps itself)."""
+    commands = [command_name(f) for f in flaps]
+    if isinstance(controller, control.StateSpace) and list(controller.output_labels) == commands:
+        if controller.ninputs != 4:
+            raise ParameterError(
+                f"controller: takes {controller.ninputs} inputs; a law on the tip measurements takes 4"
             )
-    return None if values[0] < 0 else math.nan
+        return controller, np.eye(len(flaps)), []
+    law = tip_law(model, controller)
+    return law, allocation(model, airspeed, flaps), [f"{name}_demand" for name in INPUTS]
+
+
+def command_law(
+    model: Model, airspeed: float, flaps, controller: Controller | control.StateSpace | None = None
+) -> control.StateSpace:
+    """The law of `flap_loop` from the tip measurements to the flap commands, ``commands = −C(s) y``
+    (a tip law through `allocation`)."""
+    law, mix, _ = _law(model, airspeed, flaps_of(model, flaps), controller)
+    return control.ss(law.A, law.B, mix @ law.C, mix @ law.D)
+
+
+def command_plant(model: Model, airspeed: float, flaps, servos=None) -> control.StateSpace:
+    """`flap_plant` from the flap commands (rad) to the tip measurements: where `flap_loop` closes."""
+    plant = flap_plant(model, airspeed, flaps=flaps, servos=servos)
+    return control.ss(plant.A, plant.B[:, 3:], plant.C[:4], plant.D[:4, 3:])

@@ -8,6 +8,7 @@ from ..core.choices import SYNTHESIS_METHODS
 from ..core.io import OutputFiles
 from ..structure.basis import MAX_ORDER
 from .options import (
+    add_flap_options,
     airspeed_from,
     format_table,
     integer,
@@ -21,6 +22,7 @@ from .options import (
 
 def run(args: argparse.Namespace) -> None:
     params = parameters_from(args)  # bad input is refused before the analyses load
+    from ..actuation.budgets import assumed_notes
     from ..design.checks import verify_design
     from ..design.synthesis import Weights, check_controller_file, design
 
@@ -32,7 +34,12 @@ def run(args: argparse.Namespace) -> None:
             target = out.add(args.out, "--out")
         model = model_from(args, params)
         result = design(
-            model, args.method, modes=args.modes, airspeed=airspeed_from(args, params), weights=weights
+            model,
+            args.method,
+            modes=args.modes,
+            airspeed=airspeed_from(args, params),
+            weights=weights,
+            flaps=params.aero.flaps if args.through_flaps else None,
         )
         check = verify_design(result, model)
         if target is not None:
@@ -49,6 +56,13 @@ def run(args: argparse.Namespace) -> None:
         "residual_losing_damping": "residual modes losing damping",
     }
     print(format_table(table.drop(columns="unstable_modes"), floatfmt=".5g", **headers))
+    if check.budget is not None:
+        print(
+            "budget in the tuned 1-cosine gusts at the design airspeed, full model, linear (rad, rad/s, N·m):"
+        )
+        print(format_table(check.budget.fillna({"within": "-"}), floatfmt=".5g"))
+        for note in assumed_notes(check.design.flaps, budgets=True):
+            print(f"note: {note}")
     if target is not None:
         print(f"wrote {args.out}")
     print(f"note: {params.note()}")
@@ -92,3 +106,4 @@ def add_parser(sub) -> None:
         default=1e-2,
         help="sensor noise relative to the tip response (default 0.01)",
     )
+    add_flap_options(p)

@@ -10,6 +10,7 @@ from ..core.choices import FLUTTER_METHODS
 from ..core.io import OutputFiles
 from .options import (
     CLIError,
+    add_flap_options,
     format_table,
     interval,
     model_from,
@@ -30,9 +31,14 @@ def run(args: argparse.Namespace) -> None:
         raise CLIError("--open-loop does not apply to a (k1, k2) grid")
     if args.k1_grid is not None and args.method != "state-space":
         raise CLIError(f"--method {args.method} does not apply to a (k1, k2) grid (closed loop: state-space)")
+    if args.through_flaps:
+        _check_through_flaps(args)
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
         model = model_from(args, params)
+        if args.through_flaps:
+            _through_flaps(args, model, out, csv)
+            return
         if args.k1_grid is not None:
             _grid(args, model, out, csv)
             return
@@ -57,6 +63,36 @@ def run(args: argparse.Namespace) -> None:
         _print_frequency_domain(result)
     if not args.json:
         print(f"note: {params.note()}")
+
+
+def _check_through_flaps(args: argparse.Namespace) -> None:
+    for given, option in ((args.k1_grid is not None, "--k1-grid"), (args.open_loop, "--open-loop")):
+        if given:
+            raise CLIError(f"{option} does not apply with --through-flaps (the law flown through the flaps)")
+    if args.method != "state-space":
+        raise CLIError(f"--method {args.method} does not apply with --through-flaps (state-space only)")
+
+
+def _through_flaps(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:
+    """``flutter --through-flaps``: where the law flown through the flaps is stable."""
+    from ..actuation.budgets import assumed_notes
+    from ..actuation.stability import loop_stability
+
+    result = loop_stability(model, args.speed_range or model.parameters.default_speed_range())
+    if csv is not None:
+        out.write(csv, result.to_pandas().to_csv(index=False))
+    if args.json:
+        print_json(result.to_dict())
+        return
+    data = result.to_dict()
+    lo, hi = data["speed_range"]
+    flaps = ", ".join(f["name"] for f in data["flaps"])
+    print(f"{data['law']} through {flaps}, {lo:g} to {hi:g} m/s: {data['status']}")
+    for w in data["windows"]:
+        print(f"  unstable window {_span(w['start'], w['end'])}, frequency {w['frequency']:.6g} rad/s")
+    for note in assumed_notes(result.flaps):
+        print(f"note: {note}")
+    print(f"note: {model.parameters.note()}")
 
 
 def _grid(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:
@@ -85,9 +121,16 @@ def _print_boundary(bnd) -> None:
             f"(s = {bnd.speed_ratio:.10g}), frequency {bnd.frequency:.6g} rad/s, mode {bnd.mode}"
         )
     for w in bnd.windows:
-        start = "below range" if w.start is None else f"{w.start:.10g} m/s"
-        end = "beyond range" if w.end is None else f"{w.end:.10g} m/s"
-        print(f"  unstable window: {w.mode} ({w.kind}) from {start} to {end}")
+        print(f"  unstable window: {w.mode} ({w.kind}) {_span(w.start, w.end)}")
+
+
+def _span(start: float | None, end: float | None) -> str:
+    """``from A to B`` of a window, m/s (None: below or beyond the range)."""
+    shown = [
+        "below range" if start is None else f"{start:.10g} m/s",
+        "beyond range" if end is None else f"{end:.10g} m/s",
+    ]
+    return f"from {shown[0]} to {shown[1]}"
 
 
 def _print_frequency_domain(result) -> None:
@@ -128,3 +171,4 @@ def add_parser(sub) -> None:
         default="state-space",
         help="state-space (lag states, default), pk (p-k with exact C(k)) or k (k method); pk and k need Theodorsen loads",
     )
+    add_flap_options(p)

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from ..core.choices import GUST_PROFILES, TURBULENCE_SPECTRA
 from ..core.io import OutputFiles
 from ..loads.cs25 import GRADIENT_RANGE, MAX_ALTITUDE
 from .options import (
+    CLIError,
+    add_flap_options,
     airspeed_from,
     format_table,
     model_from,
@@ -20,24 +23,12 @@ from .options import (
 
 def run(args: argparse.Namespace) -> None:
     params = parameters_from(args)  # bad input is refused before the analyses load
-    from ..loads.profiles import gust_response
-
+    through = args.through_flaps or args.saturation is not None
+    if through:
+        _check_through_flaps(args)
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
-        result = gust_response(
-            model_from(args, params),
-            args.profile,
-            airspeed=airspeed_from(args, params),
-            altitude=args.altitude,
-            flight_profile_factor=args.flight_profile_factor,
-            amplitude=args.amplitude,
-            gradient=args.gradient,
-            duration=args.duration,
-            time_step=args.time_step,
-            spectrum=args.spectrum,
-            exact_aerodynamics=args.exact_aerodynamics,
-            closed_loop=not args.open_loop,
-        )
+        result = (_flap_gust if through else _gust)(args, params)
         if csv is not None:
             out.write(csv, result.series().to_csv(index=False))
     if args.json:
@@ -45,8 +36,84 @@ def run(args: argparse.Namespace) -> None:
         return
     print(result.describe())
     print(format_table(result.to_pandas(), floatfmt=".5g"))
+    if through and result.saturation:
+        print("limit activity in the critical gust (s):")
+        print(format_table(result.critical.activity(), floatfmt=".5g"))
     for note in [*result.notes(), params.note()]:
         print(f"note: {note}")
+
+
+def _definition(args: argparse.Namespace, params) -> dict:
+    """The gust, the airspeed and the time grid, as every profile takes them."""
+    return dict(
+        airspeed=airspeed_from(args, params),
+        altitude=args.altitude,
+        flight_profile_factor=args.flight_profile_factor,
+        amplitude=args.amplitude,
+        gradient=args.gradient,
+        duration=args.duration,
+        time_step=args.time_step,
+    )
+
+
+def _gust(args: argparse.Namespace, params):
+    from ..loads.profiles import gust_response
+
+    return gust_response(
+        model_from(args, params),
+        args.profile,
+        spectrum=args.spectrum,
+        exact_aerodynamics=args.exact_aerodynamics,
+        closed_loop=not args.open_loop,
+        **_definition(args, params),
+    )
+
+
+def _flap_gust(args: argparse.Namespace, params):
+    """``gust --through-flaps`` or ``--saturation``: the discrete gusts on the loop through the flaps."""
+    from ..actuation.gusts import flap_gust
+
+    return flap_gust(
+        model_from(args, params),
+        args.profile,
+        saturation=args.saturation is not None,
+        limits=args.saturation or None,
+        **_definition(args, params),
+    )
+
+
+def _check_through_flaps(args: argparse.Namespace) -> None:
+    for given, option in (
+        (args.profile == "turbulence", "--profile turbulence"),
+        (args.open_loop, "--open-loop"),
+        (args.spectrum is not None, "--spectrum"),
+        (args.exact_aerodynamics, "--exact-aerodynamics"),
+    ):
+        if given:
+            raise CLIError(
+                f"{option} does not apply through the flaps (the discrete gusts: step, 1-cos, tuned)"
+            )
+
+
+def _limits(text: str) -> tuple[float, float] | tuple[()]:
+    """``--saturation MAX_DEFLECTION:MAX_RATE`` (rad, rad/s, each > 0), or nothing: the flaps' own."""
+    if text == "":
+        return ()
+    parts = text.split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        deflection, rate = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--saturation = {text!r}: expected MAX_DEFLECTION:MAX_RATE in rad and rad/s"
+        ) from None
+    for name, value in (("MAX_DEFLECTION", deflection), ("MAX_RATE", rate)):
+        if not (math.isfinite(value) and 0 < value <= 1e12):
+            raise argparse.ArgumentTypeError(
+                f"--saturation {name} = {value:g}: must be a finite number > 0, at most 1e12"
+            )
+    return deflection, rate
 
 
 def add_parser(sub) -> None:
@@ -72,6 +139,15 @@ def add_parser(sub) -> None:
         "--exact-aerodynamics",
         action="store_true",
         help="turbulence: integrate with Theodorsen's C(k) and Sears' function instead of the lag states",
+    )
+    add_flap_options(p)
+    p.add_argument(
+        "--saturation",
+        type=_limits,
+        nargs="?",
+        const="",
+        metavar="MAX_DEFLECTION:MAX_RATE",
+        help="through the flaps with their deflection and rate limits: the flaps' own, or these (rad, rad/s) on every flap",
     )
 
 

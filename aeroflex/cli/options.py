@@ -127,6 +127,23 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_flap_options(parser: argparse.ArgumentParser, through: bool = True) -> None:
+    """``--flap`` (repeatable) and, with `through`, ``--through-flaps``."""
+    parser.add_argument(
+        "--flap",
+        action="append",
+        metavar="NAME:Y1:Y2:CHORD_FRACTION",
+        help="a trailing-edge flap: its name, span from Y1 to Y2 (m) and chord fraction, or the NAME of a flap "
+        "of the parameter file (repeatable; in place of the file's flaps)",
+    )
+    if through:
+        parser.add_argument(
+            "--through-flaps",
+            action="store_true",
+            help="fly the law through the flaps and their servos (the tip law by static allocation)",
+        )
+
+
 def add_airspeed_options(parser: argparse.ArgumentParser) -> None:
     """``--airspeed U`` or ``--speed-ratio S`` (default: the reference airspeed)."""
     group = parser.add_mutually_exclusive_group()
@@ -147,7 +164,28 @@ def parameters_from(args: argparse.Namespace) -> Parameters:
         if not sep:
             raise CLIError(f"--set {item!r}: expected NAME=VALUE")
         overrides[name.strip()] = parse_value(name.strip(), text)
-    return params.replace(**overrides)
+    params = params.replace(**overrides)
+    return params if not getattr(args, "flap", None) else params.replace(flaps=flaps_given(args.flap, params))
+
+
+def flaps_given(items: Sequence[str], params: Parameters) -> tuple:
+    """The flaps ``--flap`` names: each ``NAME:Y1:Y2:CHORD_FRACTION``, or the NAME of a flap of the
+    parameter set."""
+    from ..spanwise import parse_flap
+
+    own = {f.name: f for f in params.aero.flaps}
+    flaps = []
+    for item in items:
+        if ":" in item:
+            flaps.append(parse_flap(item))
+        elif item in own:
+            flaps.append(own[item])
+        else:
+            names = ", ".join(own) or "none"
+            raise CLIError(
+                f"--flap {item!r}: not a flap of the parameter set (its flaps: {names}); or give NAME:Y1:Y2:CHORD_FRACTION"
+            )
+    return tuple(flaps)
 
 
 def airspeed_from(args: argparse.Namespace, params: Parameters) -> float:

@@ -5,16 +5,25 @@ from __future__ import annotations
 import argparse
 
 from ..core.io import OutputFiles
-from .options import format_table, model_from, parameters_from, print_json, subcommand
+from .options import (
+    CLIError,
+    add_flap_options,
+    format_table,
+    model_from,
+    parameters_from,
+    print_json,
+    subcommand,
+)
 
 
 def run(args: argparse.Namespace) -> None:
     params = parameters_from(args)  # bad input is refused before the analyses load
     from ..analysis.reversal import reversal
     from ..plotting.figures import figure_png
-    from ..spanwise import parse_flap
 
-    flap = parse_flap(args.flap) if args.flap and ":" in args.flap else args.flap
+    if args.flap and len(args.flap) > 1:
+        raise CLIError(f"--flap: reversal takes one flap; got {len(args.flap)}")
+    flap = params.aero.flaps[0] if args.flap else None  # --flap put it in the parameter set
     with OutputFiles() as out:
         png = out.add(args.out, "--out") if args.out is not None else None
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
@@ -51,10 +60,5 @@ def add_parser(sub) -> None:
         run,
         flags=("json", "csv", "speed-range"),
     )
-    p.add_argument(
-        "--flap",
-        metavar="NAME:Y1:Y2:CHORD_FRACTION",
-        help="the trailing-edge flap: its name, span from Y1 to Y2 (m) and chord fraction; or the NAME of a "
-        "flap of the parameter file (default its only one)",
-    )
+    add_flap_options(p, through=False)  # one flap; default the parameter file's only one
     p.add_argument("--out", metavar="FILE.png", help="also draw the effectiveness against airspeed")

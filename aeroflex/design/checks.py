@@ -18,6 +18,10 @@ import numpy as np
 import pandas as pd
 from control import ControlPlot
 
+from ..actuation.allocation import command_law, command_plant
+from ..actuation.budgets import flap_budgets
+from ..actuation.gusts import flap_gust
+from ..actuation.limits import LIMIT_NAMES
 from ..analysis.flutter import family_boundary
 from ..analysis.margins import disk_margin as refined_disk_margin
 from ..analysis.margins import frequency_grid
@@ -30,7 +34,7 @@ from ..model import AffineFamily, Model
 from ..parameters import Parameters
 from ..plotting.designs import spillover_plot
 from ..structure.basis import MAX_ORDER
-from .synthesis import Design, Weights, _loop_blocks, closed_loop_family, closed_loop_matrix, design
+from .synthesis import Design, Weights, closed_loop_family, closed_loop_matrix, design
 
 __all__ = [
     "full_models",
@@ -40,6 +44,8 @@ __all__ = [
     "disk_margin",
     "release_effort",
     "comparison_table",
+    "design_margin",
+    "budget_check",
     "DesignCheck",
     "verify_design",
 ]
@@ -151,7 +157,7 @@ def spillover(design: Design, models: dict[str, Model] | None = None) -> Spillov
         family = model.airspeed_family(closed_loop=False)
         converged = model.basis_size  # the upper half of a Galerkin basis's modes is not converged
         a_open = model.state_matrix(design.airspeed, closed_loop=False)
-        a_closed = _loop_blocks(model, design.controller, a_open)
+        a_closed = design.loop_matrix(model)
         open_values, open_vectors = np.linalg.eig(a_open)
         closed_values, closed_vectors = np.linalg.eig(a_closed)
         cutoff = kelvin_voigt_cutoff(model.parameters)
@@ -177,14 +183,72 @@ def spillover(design: Design, models: dict[str, Model] | None = None) -> Spillov
     return SpilloverList(out)
 
 
+def _margin(loop_matrix: np.ndarray, plant: control.StateSpace, law: control.StateSpace) -> float:
+    """Balanced disk margin of ``law · plant`` broken at the plant input, refined in frequency; NaN when
+    the closed loop (`loop_matrix`) is unstable (a margin measures the distance of a stable loop)."""
+    if np.linalg.eigvals(loop_matrix).real.max() >= 0:
+        return math.nan
+    loop = control.series(plant, law)
+    return refined_disk_margin(loop, frequency_grid(loop.A, 500))[0]
+
+
 def disk_margin(model: Model, controller: control.StateSpace, airspeed: float) -> float:
     """Balanced disk margin of the loop broken at the plant input, ``C(s) P(s)``, at airspeed U (m/s),
-    refined in frequency (`aeroflex.analysis.margins.disk_margin`); NaN when the closed loop is unstable (a
-    margin measures the distance of a stable loop)."""
-    if np.linalg.eigvals(closed_loop_matrix(model, controller, airspeed)).real.max() >= 0:
-        return math.nan
-    loop = control.series(model.plant(airspeed), controller)
-    return refined_disk_margin(loop, frequency_grid(loop.A, 500))[0]
+    refined in frequency (`aeroflex.analysis.margins.disk_margin`); NaN when the closed loop is unstable."""
+    return _margin(closed_loop_matrix(model, controller, airspeed), model.plant(airspeed), controller)
+
+
+def design_margin(design: Design, model: Model) -> float:
+    """`disk_margin` of the design on `model` at its airspeed; through flaps, broken at the servo commands."""
+    if not design.flaps:
+        return disk_margin(model, design.controller, design.airspeed)
+    u, flaps = design.airspeed, design.flaps
+    plant = command_plant(model, u, flaps, design.servos)
+    return _margin(design.loop_matrix(model), plant, command_law(model, u, flaps, design.controller))
+
+
+def budget_check(design: Design, model: Model) -> pd.DataFrame:
+    """What a design through flaps demands of them in the tuned 1-cosine gusts at its airspeed on
+    `model`, linear: per flap and quantity (deflection, rate, hinge moment) the ``budget``
+    (`aeroflex.actuation.budgets`; the hinge moment's its limit, NaN: none), the ``peak`` (rad, rad/s,
+    N·m), their ``ratio`` and ``within`` (peak at most the budget); NaN peaks where the loop is unstable."""
+    if np.linalg.eigvals(design.loop_matrix(model)).real.max() >= 0:
+        peaks = pd.Series(math.nan, index=[f"{f.name}_{q}" for f in design.flaps for q in LIMIT_NAMES])
+    else:
+        peaks = _gust_peaks(design, model)
+    budgets = flap_budgets(design.flaps).set_index("flap")
+    rows = []
+    for flap in design.flaps:
+        for quantity in LIMIT_NAMES:
+            limit = flap.max_hinge_moment if quantity == "hinge_moment" else budgets.at[flap.name, quantity]
+            budget = math.nan if limit is None else float(limit)
+            peak = float(peaks[f"{flap.name}_{quantity}"])
+            known = math.isfinite(budget) and math.isfinite(peak)
+            rows.append(
+                {
+                    "flap": flap.name,
+                    "quantity": quantity,
+                    "budget": budget,
+                    "peak": peak,
+                    "ratio": peak / budget,
+                    "within": bool(peak <= budget) if known else None,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _gust_peaks(design: Design, model: Model) -> pd.Series:
+    """The linear loop's largest peaks over the tuned gusts, by output name."""
+    found = flap_gust(
+        model,
+        "tuned",
+        airspeed=design.airspeed,
+        controller=design.controller,
+        flaps=design.flaps,
+        servos=design.servos,
+        saturation=False,
+    )
+    return found.to_pandas().set_index("output")["linear"]
 
 
 def release_effort(
@@ -265,6 +329,8 @@ class DesignCheck(Result):
         unstable).
     spillover : SpilloverList
     parameters : Parameters
+    budget : pandas.DataFrame or None
+        Through flaps, `budget_check` on the full model; None for the tip force and moment.
     """
 
     design: Design
@@ -272,14 +338,25 @@ class DesignCheck(Result):
     disk_margin: float
     spillover: SpilloverList
     parameters: Parameters
+    budget: pd.DataFrame | None = None
 
     def to_dict(self) -> dict:
-        """`Design.to_dict` with ``reduced_abscissa, disk_margin, spillover, parameters, assumed``."""
-        p = self.parameters
+        """`Design.to_dict` with ``reduced_abscissa, disk_margin, spillover, budget`` (records of
+        `budget_check`, NaN as null; null without flaps), ``budget_assumed`` (the flaps whose budget is
+        the assumed one), ``parameters, assumed``."""
+        p, table = self.parameters, self.budget
+        budget = (
+            None
+            if table is None
+            else table.astype(object).where(table.notna(), None).to_dict(orient="records")
+        )
+        assumed = flap_budgets(self.design.flaps)
         return self.design.to_dict() | {
             "reduced_abscissa": self.reduced_abscissa,
             "disk_margin": self.disk_margin,
             "spillover": self.spillover.to_dict(),
+            "budget": budget,
+            "budget_assumed": assumed.flap[assumed.assumed].tolist(),
             "parameters": p.json_values(),
             "assumed": sorted(p.assumed),
         }
@@ -305,14 +382,16 @@ class DesignCheck(Result):
 
 
 def verify_design(design: Design, model: Model | None = None) -> DesignCheck:
-    """The design's spillover on the full models (`spillover`) and its disk margin on `model` (default
-    the full model of the design's order), at the design airspeed."""
+    """The design's spillover on the full models (`spillover`), its disk margin on `model` (default
+    the full model of the design's order) and, through flaps, its `budget_check` there, at the design
+    airspeed."""
     reduced = design.reduced
     model = model or Model.build(reduced.parameters, reduced.order)
     return DesignCheck(
         design,
         design.reduced_abscissa(),
-        disk_margin(model, design.controller, design.airspeed),
+        design_margin(design, model),
         spillover(design),
         model.parameters,
+        budget_check(design, model) if design.flaps else None,
     )

@@ -27,18 +27,24 @@ import io
 import json
 import math
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import control
 import numpy as np
 import pandas as pd
 
+from ..actuation.allocation import flap_loop
+from ..actuation.budgets import flap_budgets
+from ..actuation.plant import flap_plant, flaps_of
+from ..actuation.servo import servo_blocks
 from ..analysis.simulate import static_state
 from ..core.choices import SYNTHESIS_METHODS as METHODS
 from ..core.errors import NumericalError, one_line
-from ..loads.plant import closed_loop_blocks, gust_plant
+from ..loads.plant import closed_loop_blocks, gust_lag_size, gust_plant
 from ..model import INPUTS, OUTPUTS, AffineFamily, Model
 from ..parameters import ParameterError
+from ..spanwise import Flap
 
 __all__ = [
     "METHODS",
@@ -94,12 +100,18 @@ class Design:
     airspeed : float
         Design airspeed, m/s.
     controller : control.StateSpace
-        ``u = −C(s) y``: inputs the tip measurements, outputs ``L_tip, M_tip``.
+        ``u = −C(s) y``: inputs the tip measurements, outputs ``L_tip, M_tip`` or, designed on flaps,
+        their commands ``<name>_command`` (rad).
     reduced : Model
         The model the design saw.
     gamma, gamma_optimal : float or None
         H∞ only: the closed-loop H∞ norm of the scaled design problem, computed from the loop (at
         most the design level `HINF_MARGIN` γ_opt), and the optimum γ_opt; None for other methods.
+    flaps : tuple of Flap
+        The flaps the law is flown through (empty: the tip force and moment); ``pd`` reaches them by
+        static allocation (`aeroflex.actuation.allocation`), the other methods command them.
+    servos : mapping of str to control.StateSpace, optional
+        Servo blocks by flap name in place of the flaps' second-order ones.
     """
 
     method: str
@@ -109,6 +121,8 @@ class Design:
     reduced: Model
     gamma: float | None = None
     gamma_optimal: float | None = None
+    flaps: tuple[Flap, ...] = ()
+    servos: Mapping[str, control.StateSpace] | None = None
 
     @property
     def order(self) -> int:
@@ -116,8 +130,8 @@ class Design:
         return self.controller.nstates
 
     def to_dict(self) -> dict:
-        """``method, modes, airspeed, order, gamma, gamma_optimal, inputs, outputs`` and the matrices
-        ``A, B, C, D``."""
+        """``method, modes, airspeed, order, gamma, gamma_optimal, inputs, outputs``, the names of the
+        ``flaps`` flown through, and the matrices ``A, B, C, D``."""
         c = self.controller
         return {
             "method": self.method,
@@ -127,7 +141,8 @@ class Design:
             "gamma": self.gamma,
             "gamma_optimal": self.gamma_optimal,
             "inputs": list(OUTPUTS),
-            "outputs": list(INPUTS),
+            "outputs": list(c.output_labels),
+            "flaps": [f.name for f in self.flaps],
             "A": c.A.tolist(),
             "B": c.B.tolist(),
             "C": c.C.tolist(),
@@ -150,7 +165,7 @@ class Design:
     def toml(self) -> str:
         """The controller as TOML: a ``[controller]`` table with the design data and the matrices."""
         lines = [
-            "# aeroflex controller: u = -C(s) y (inputs: tip measurements; outputs: L_tip, M_tip)",
+            f"# aeroflex controller: u = -C(s) y (inputs: tip measurements; outputs: {', '.join(self.controller.output_labels)})",
             "[controller]",
         ]
         for key, value in self.to_dict().items():
@@ -162,11 +177,19 @@ class Design:
         """The controller as the file `out` names by its suffix: ``.npz`` (`npz`) or ``.toml`` (`toml`)."""
         return self.npz() if check_controller_file(out) == ".npz" else self.toml()
 
+    def loop_matrix(self, model: Model | None = None, airspeed: float | None = None) -> np.ndarray:
+        """State matrix of the design closed on `model` (default the reduced one) at airspeed U (m/s,
+        default the design's), through its flaps where it has them: the model's states first."""
+        model = model or self.reduced
+        airspeed = self.airspeed if airspeed is None else airspeed
+        if self.flaps:
+            options = dict(controller=self.controller, flaps=self.flaps, servos=self.servos)
+            return flap_loop(model, airspeed, **options).A
+        return closed_loop_matrix(model, self.controller, airspeed)
+
     def reduced_abscissa(self) -> float:
         """Spectral abscissa of the closed loop on the reduced model at the design airspeed, 1/s."""
-        return float(
-            np.linalg.eigvals(closed_loop_matrix(self.reduced, self.controller, self.airspeed)).real.max()
-        )
+        return float(np.linalg.eigvals(self.loop_matrix()).real.max())
 
 
 CONTROLLER_SUFFIXES = (".toml", ".npz")
@@ -190,12 +213,12 @@ def _toml_value(value) -> str:
     return repr(float(value)) if isinstance(value, float) else repr(value)
 
 
-def _controller(a, b, c, d, name: str) -> control.StateSpace:
-    return control.ss(a, b, c, d, inputs=list(OUTPUTS), outputs=list(INPUTS), name=name)
+def _controller(a, b, c, d, name: str, outputs=INPUTS) -> control.StateSpace:
+    return control.ss(a, b, c, d, inputs=list(OUTPUTS), outputs=list(outputs), name=name)
 
 
-def _static(gain: np.ndarray, name: str) -> control.StateSpace:
-    return _controller(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((2, 0)), gain, name)
+def _static(gain: np.ndarray, name: str, outputs=INPUTS) -> control.StateSpace:
+    return _controller(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((gain.shape[0], 0)), gain, name, outputs)
 
 
 def _scales(model: Model, weights: Weights) -> tuple[float, np.ndarray]:
@@ -207,16 +230,97 @@ def _scales(model: Model, weights: Weights) -> tuple[float, np.ndarray]:
     return max(energy, 1e-300), np.maximum(y0, 1e-300)
 
 
-def _regulator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
-    """The LQR gain K (2 × state) of the open loop at the airspeed."""
-    a = model.state_matrix(airspeed, closed_loop=False)
-    b = model.state_input_matrix
-    energy, _ = _scales(model, weights)
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    """What a synthesis sees at one airspeed (docs/synthesis.md).
+
+    `plant` has inputs ``L_tip, M_tip, w_gust`` (then perhaps flap commands) and outputs the tip
+    measurements, the loads and perhaps the flaps'. The controller drives the inputs `controls`, an
+    effort of `control_scale` costing as much as the energy E₀; beyond the wing's energy it is charged
+    for the outputs `penalized` over their `penalty_scale` (the flaps' deflection and rate budgets). The
+    regulator and the filter see the states `kept`: all but the gust's lags, which no control reaches.
+    """
+
+    plant: control.StateSpace
+    controls: np.ndarray
+    control_scale: np.ndarray
+    penalized: np.ndarray
+    penalty_scale: np.ndarray
+    kept: np.ndarray
+    structural: int
+    energy: float
+    y0: np.ndarray
+    weights: Weights
+    airspeed: float
+    span: float
+
+    @property
+    def names(self) -> list[str]:
+        """The controller's outputs: the inputs it drives."""
+        return [self.plant.input_labels[i] for i in self.controls]
+
+    def reduced(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``A``, the controls' ``B`` and the measurements' ``C`` on the kept states."""
+        p, kept = self.plant, self.kept
+        return p.A[np.ix_(kept, kept)], p.B[np.ix_(kept, self.controls)], p.C[np.ix_(range(4), kept)]
+
+
+def _tip_problem(model: Model, airspeed: float, weights: Weights, gust: bool = True) -> _Problem:
+    """The design on the tip force and moment; without `gust` (LQR and LQG, which need neither the
+    gust nor the loads) on the wing's own plant, which still air admits."""
+    energy, y0 = _scales(model, weights)
+    return _Problem(
+        gust_plant(model, airspeed) if gust else model.plant(airspeed),
+        np.arange(2),
+        np.array([weights.force, weights.moment]),
+        np.zeros(0, int),
+        np.zeros(0),
+        np.arange(model.state_size),
+        2 * model.size,
+        energy,
+        y0,
+        weights,
+        airspeed,
+        model.parameters.wing.l,
+    )
+
+
+def _flap_problem(model: Model, airspeed: float, weights: Weights, flaps, servos) -> _Problem:
+    """The design on the flap commands through their servos, charged for the deflection and rate over
+    their budgets (`aeroflex.actuation.budgets.flap_budgets`)."""
+    plant = flap_plant(model, airspeed, flaps=flaps, servos=servos)
+    budgets = flap_budgets(flaps)
+    outputs = list(plant.output_labels)
+    penalized = [outputs.index(f"{f.name}_{q}") for f in flaps for q in ("deflection", "rate")]
+    energy, y0 = _scales(model, weights)
+    base = model.state_size + gust_lag_size(model)
+    return _Problem(
+        plant,
+        3 + np.arange(len(flaps)),
+        budgets["deflection"].to_numpy(),
+        np.array(penalized),
+        budgets[["deflection", "rate"]].to_numpy().ravel(),
+        np.concatenate([np.arange(model.state_size), np.arange(base, plant.nstates)]),
+        2 * model.size,
+        energy,
+        y0,
+        weights,
+        airspeed,
+        model.parameters.wing.l,
+    )
+
+
+def _regulator(problem: _Problem) -> np.ndarray:
+    """The LQR gain K (controls × kept states) of ``J = ∫ E/E₀ + Σ (z/z₀)² + Σ (u/u₀)² dt``, z the
+    penalized outputs (no feedthrough of the controls) and u₀ the control scales."""
+    a, b, _ = problem.reduced()
     q = np.zeros(a.shape)
-    structural = np.arange(2 * model.size)
-    q[structural, structural] = 1.0 / (2.0 * energy)
-    r = np.diag([weights.force**-2, weights.moment**-2])
-    return _riccati_gain(a, b, q, r, "LQR", airspeed)
+    structural = np.arange(problem.structural)
+    q[structural, structural] = 1.0 / (2.0 * problem.energy)
+    charged = problem.plant.C[np.ix_(problem.penalized, problem.kept)] / problem.penalty_scale[:, None]
+    q += charged.T @ charged
+    r = np.diag(problem.control_scale**-2.0)
+    return _riccati_gain(a, b, q, r, "LQR", problem.airspeed)
 
 
 RICCATI_RESIDUAL = 1e-8
@@ -250,15 +354,15 @@ def _riccati_gain(a, b, q, r, what: str, airspeed: float) -> np.ndarray:
     return gain
 
 
-def _estimator(model: Model, airspeed: float, weights: Weights) -> np.ndarray:
-    """The Kalman gain L (state × 4) from the tip measurements: the regulator of the dual system, with
-    process noise of intensity diag(L₀², M₀²) at the tip actuators."""
-    a = model.state_matrix(airspeed, closed_loop=False)
-    b, c = model.state_input_matrix, model.output_matrix
-    _, y0 = _scales(model, weights)
-    process = b @ np.diag([weights.force**2, weights.moment**2]) @ b.T
-    sensor = np.diag((weights.sensor_noise * y0) ** 2)
-    return _riccati_gain(a.T, c.T, 0.5 * (process + process.T), sensor, "Kalman filter", airspeed).T
+def _estimator(problem: _Problem) -> np.ndarray:
+    """The Kalman gain L (kept states × 4) from the tip measurements: the regulator of the dual system,
+    with process noise of intensity diag(L₀², M₀²) at the tip force and moment."""
+    a, _, c = problem.reduced()
+    w = problem.weights
+    tip = problem.plant.B[np.ix_(problem.kept, [0, 1])]
+    process = tip @ np.diag([w.force**2, w.moment**2]) @ tip.T
+    sensor = np.diag((w.sensor_noise * problem.y0) ** 2)
+    return _riccati_gain(a.T, c.T, 0.5 * (process + process.T), sensor, "Kalman filter", problem.airspeed).T
 
 
 HINF_MARGIN = 1.1
@@ -279,8 +383,8 @@ grows with the cube of the states; designs are meant for modal reductions."""
 
 @dataclass(frozen=True, eq=False)
 class _GeneralizedPlant:
-    """The scaled H∞ problem: inputs ``[w_gust (m/s), sensor noise (4)], [ũ (2)]``, outputs
-    ``[root bending moment / (L₀ l), x / √(2E₀), ũ (2)], [y / y₀ (4)]``, with ``u = diag(L₀, M₀) ũ``."""
+    """The scaled H∞ problem: inputs ``[w_gust (m/s), sensor noise (4)], [ũ]``, outputs ``[root
+    bending moment / (L₀ l), x / √(2E₀), z / z₀, ũ], [y / y₀ (4)]``, with ``u = diag(u₀) ũ``."""
 
     system: control.StateSpace
     input_scale: np.ndarray
@@ -298,64 +402,99 @@ class _GeneralizedPlant:
         return control.ss(a, b, c, d11 + d12 @ k.D @ d21)
 
 
-def _generalized_plant(model: Model, airspeed: float, weights: Weights) -> _GeneralizedPlant:
-    """The scaled H∞ problem of `model` at airspeed U (m/s); performance outputs the root bending
-    moment over L₀ l, the structural state over √(2E₀) (so its square is E/E₀, the LQR's energy term)
-    and the scaled effort ũ."""
-    plant = gust_plant(model, airspeed)
-    energy, y0 = _scales(model, weights)
+def _generalized_plant(problem: _Problem) -> _GeneralizedPlant:
+    """The scaled H∞ problem; performance outputs the root bending moment over L₀ l, the structural
+    state over √(2E₀) (so its square is E/E₀, the LQR's energy term), the penalized outputs over their
+    scales and the scaled effort ũ."""
+    plant, w = problem.plant, problem.weights
     a, b, c, d = plant.A, plant.B, plant.C, plant.D
-    m, structural = a.shape[0], 2 * model.size
-    moment_scale = weights.force * model.parameters.wing.l  # L₀ at the tip, at the root
-    su = np.array([weights.force, weights.moment])
-    c_energy = HINF_ENERGY_WEIGHT * np.eye(structural, m) / math.sqrt(2 * energy)
-    b_w = np.hstack([b[:, 2:], np.zeros((m, 4))])
-    c_z = np.vstack([c[4:5] / moment_scale, c_energy, np.zeros((2, m))])
+    m, structural, count = a.shape[0], problem.structural, problem.controls.size
+    moment_scale = w.force * problem.span  # L₀ at the tip, at the root
+    su, y0, charged = problem.control_scale, problem.y0, problem.penalized
+    zs = problem.penalty_scale[:, None]
+    c_energy = HINF_ENERGY_WEIGHT * np.eye(structural, m) / math.sqrt(2 * problem.energy)
+    b_w = np.hstack([b[:, 2:3], np.zeros((m, 4))])
+    c_z = np.vstack([c[4:5] / moment_scale, c_energy, c[charged] / zs, np.zeros((count, m))])
     d_zw = np.zeros((c_z.shape[0], 5))
     d_zw[0, 0] = d[4, 2] / moment_scale
-    d_zu = np.vstack([d[4:5, :2] * su / moment_scale, np.zeros((structural, 2)), np.eye(2)])
-    d_yw = np.hstack([d[:4, 2:] / y0[:, None], weights.sensor_noise * np.eye(4)])
+    d_zw[1 + structural : 1 + structural + charged.size, 0] = d[charged, 2] / zs[:, 0]
+    b_u, d_u = b[:, problem.controls] * su, d[:, problem.controls] * su
+    d_zu = np.vstack(
+        [d_u[4:5] / moment_scale, np.zeros((structural, count)), d_u[charged] / zs, np.eye(count)]
+    )
+    d_yw = np.hstack([d[:4, 2:3] / y0[:, None], w.sensor_noise * np.eye(4)])
     system = control.ss(
         a,
-        np.hstack([b_w, b[:, :2] * su]),
+        np.hstack([b_w, b_u]),
         np.vstack([c_z, c[:4] / y0[:, None]]),
-        np.block([[d_zw, d_zu], [d_yw, np.zeros((4, 2))]]),
+        np.block([[d_zw, d_zu], [d_yw, np.zeros((4, count))]]),
     )
     return _GeneralizedPlant(system, su, y0)
 
 
-def _hinf(model: Model, airspeed: float, weights: Weights) -> tuple[control.StateSpace, float, float]:
-    """H∞ controller from ``[w_gust, sensor noise]`` to ``[root bending moment, L_tip, M_tip]`` (scaled):
-    the central controller at `HINF_MARGIN` times the optimum, verified by the closed loop's H∞ norm.
-    Returns the controller, the verified norm γ and the optimum γ_opt."""
-    from slycot import sb10ad, sb10fd
+GAMMA_TOLERANCE = 1e-7
+"""Relative width to which the bisection brackets the optimum γ_opt."""
+
+
+def _central(general: _GeneralizedPlant, count: int, level: float) -> tuple[control.StateSpace, float] | None:
+    """slycot's central controller at the level γ (scaled signals) and its closed loop's H∞ norm, or
+    None unless it exists, stabilizes the problem and meets the level."""
+    from slycot import sb10fd
     from slycot.exceptions import SlycotError
 
-    general = _generalized_plant(model, airspeed, weights)
     p = general.system
-    n, inputs, outputs = p.nstates, p.ninputs, p.noutputs
+    try:
+        ak, bk, ck, dk, _ = sb10fd(p.nstates, p.ninputs, p.noutputs, count, 4, level, p.A, p.B, p.C, p.D)
+    except (SlycotError, ValueError, ArithmeticError, np.linalg.LinAlgError):
+        return None
+    controller = control.ss(ak, bk, ck, dk)
+    loop = general.close(controller)
+    if not np.isfinite(loop.A).all() or np.linalg.eigvals(loop.A).real.max() >= 0:
+        return None
+    achieved = float(control.norm(loop, p="inf"))
+    return (controller, achieved) if achieved <= level * (1 + 1e-6) else None
+
+
+def _bracket(general: _GeneralizedPlant, count: int, failed) -> tuple[float, float]:
+    """Levels ``low < high`` with a verified central controller at `high` and none at `low`."""
+    high = 1.0
+    while _central(general, count, high) is None:
+        high *= 10.0
+        if high > 1e12:
+            raise failed("no admissible central controller up to a level of 1e12")
+    low = high / 10.0
+    while _central(general, count, low) is not None:
+        low, high = low / 10.0, low
+        if low < 1e-12:
+            raise failed("the central controller meets every level down to 1e-12 (a degenerate problem)")
+    return low, high
+
+
+def _hinf(problem: _Problem) -> tuple[control.StateSpace, float, float]:
+    """H∞ controller from ``[w_gust, sensor noise]`` to the scaled performance outputs: the central
+    controller at `HINF_MARGIN` times the optimum, verified by the closed loop's H∞ norm. The optimum
+    γ_opt is the least level whose central controller exists, stabilizes and meets it (each verified),
+    by bisection to `GAMMA_TOLERANCE`: slycot's own estimate (sb10ad) moves with the plant's ninth digit
+    on problems with flaps. Returns the controller, the verified norm γ and γ_opt."""
+    general = _generalized_plant(problem)
+    airspeed, weights, count = problem.airspeed, problem.weights, problem.controls.size
 
     def failed(why: str) -> NumericalError:
-        return NumericalError(f"H-infinity synthesis at {airspeed:g} m/s: {why}")
+        return NumericalError(f"H-infinity synthesis at {airspeed:g} m/s: {why} ({weights.describe()})")
 
-    try:
-        optimum = float(sb10ad(n, inputs, outputs, 2, 4, 1e100, p.A, p.B, p.C, p.D, job=1)[0])
-        level = HINF_MARGIN * optimum
-        ak, bk, ck, dk, _ = sb10fd(n, inputs, outputs, 2, 4, level, p.A, p.B, p.C, p.D)
-    except (SlycotError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        raise failed(f"{one_line(exc)} ({weights.describe()})") from None
-    scaled = control.ss(ak, bk, ck, dk)
-    loop = general.close(scaled)
-    if np.linalg.eigvals(loop.A).real.max() >= 0:
-        raise failed(f"the controller does not stabilize the design model ({weights.describe()})")
-    achieved = float(control.norm(loop, p="inf"))
-    if not achieved <= level * (1 + 1e-6):
-        raise failed(
-            f"the closed loop's norm {achieved:.4g} exceeds the design level {level:.4g} ({weights.describe()})"
-        )
-    # back to physical signals: ũ = K (y / y₀), u = diag(L₀, M₀) ũ, and aeroflex's u = −C(s) y
+    low, high = _bracket(general, count, failed)
+    while high > low * (1 + GAMMA_TOLERANCE):
+        middle = math.sqrt(low * high)
+        low, high = (low, middle) if _central(general, count, middle) is not None else (middle, high)
+    optimum, level = high, HINF_MARGIN * high
+    found = _central(general, count, level)
+    if found is None:
+        raise failed(f"no admissible central controller at {HINF_MARGIN:g} times the optimum {optimum:.4g}")
+    scaled, achieved = found
+    # back to physical signals: ũ = K (y / y₀), u = diag(u₀) ũ, and aeroflex's u = −C(s) y
     su, y0 = general.input_scale, general.output_scale
-    controller = _controller(ak, bk / y0, -su[:, None] * ck, -su[:, None] * dk / y0, "hinf")
+    ak, bk, ck, dk = scaled.A, scaled.B, scaled.C, scaled.D
+    controller = _controller(ak, bk / y0, -su[:, None] * ck, -su[:, None] * dk / y0, "hinf", problem.names)
     return controller, achieved, optimum
 
 
@@ -366,10 +505,17 @@ def design(
     modes: int = 2,
     airspeed: float | None = None,
     weights: Weights | None = None,
+    flaps=None,
+    servos: Mapping[str, control.StateSpace] | None = None,
 ) -> Design:
     """Design a controller by `method` on the `modes` lowest in-vacuo modes of the model (its
-    parameters and basis order) at airspeed U (m/s, default U_ref); see the module docstring. ``pd`` ignores the reduction and returns the parameter
-    set's law.
+    parameters and basis order) at airspeed U (m/s, default U_ref); see the module docstring. ``pd``
+    ignores the reduction and returns the parameter set's law.
+
+    With `flaps` (a sequence of `Flap`; the parameter set's are ``model.parameters.aero.flaps``) the
+    law is flown through them and their servos (`servos` by flap name, default each flap's second-order
+    one): ``pd`` by static allocation, the other methods designed on the flap commands with the servos
+    in the design model and the deflection and rate budgets (`aeroflex.actuation.budgets`) as weights.
 
     Every design is verified: Riccati solutions by their residuals, H∞ by the closed-loop norm, and
     each design against the same design on the plant perturbed by `PERTURBATION` (EI and GJ): a
@@ -383,18 +529,15 @@ def design(
     reduced = Model.build(parameters, order, modes=modes, assembly=model.assembly)  # checks modes against 2N
     airspeed = parameters.airspeed(airspeed)
     reduced.speed_ratio(airspeed)
-    if method in ("lqg", "hinf") and reduced.state_size > MAX_HINF_STATES:
-        raise ParameterError(
-            f"modes = {modes}: a {method} design model has {reduced.state_size} states, more than "
-            f"{MAX_HINF_STATES}; design on fewer modes (spillover checks the full models)"
-        )
-    result = _design_on(reduced, method, airspeed, weights)
+    flaps = () if flaps is None else flaps_of(reduced, flaps)
+    if flaps:
+        servo_blocks(flaps, servos)  # a bad servo is refused before any synthesis
+    result = _design_on(reduced, method, airspeed, weights, flaps, servos)
     if method != "pd":
         wing = parameters.wing
         nudged = parameters.replace(EI=wing.EI * (1 + PERTURBATION), GJ=wing.GJ * (1 - PERTURBATION))
-        _check_well_posed(
-            result, _design_on(Model.build(nudged, order, modes=modes), method, airspeed, weights)
-        )
+        again = _design_on(Model.build(nudged, order, modes=modes), method, airspeed, weights, flaps, servos)
+        _check_well_posed(result, again)
     return result
 
 
@@ -405,21 +548,32 @@ WELL_POSED = 1e-4
 """Largest relative change of the reduced closed loop (abscissa, H∞ norm) under `PERTURBATION`."""
 
 
-def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights) -> Design:
+def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights, flaps, servos) -> Design:
     gamma = optimum = None
     if method == "pd":
         controller = _static(reduced.feedback_gain(), "pd")
-    elif method == "lqr":
-        gain = _regulator(reduced, airspeed, weights)
-        controller = _static(gain @ np.linalg.pinv(reduced.output_matrix), "lqr")
-    elif method == "lqg":
-        a = reduced.state_matrix(airspeed, closed_loop=False)
-        b, c = reduced.state_input_matrix, reduced.output_matrix
-        k, ell = _regulator(reduced, airspeed, weights), _estimator(reduced, airspeed, weights)
-        controller = _controller(a - b @ k - ell @ c, ell, k, np.zeros((2, 4)), "lqg")
+        return Design(method, reduced.size, airspeed, controller, reduced, flaps=flaps, servos=servos)
+    if flaps:
+        problem = _flap_problem(reduced, airspeed, weights, flaps, servos)
     else:
-        controller, gamma, optimum = _hinf(reduced, airspeed, weights)
-    return Design(method, reduced.size, airspeed, controller, reduced, gamma, optimum)
+        problem = _tip_problem(reduced, airspeed, weights, gust=method == "hinf")
+    if method in ("lqg", "hinf") and problem.kept.size > MAX_HINF_STATES:
+        raise ParameterError(
+            f"modes = {reduced.size}: a {method} design model has {problem.kept.size} states, more than "
+            f"{MAX_HINF_STATES}; design on fewer modes (spillover checks the full models)"
+        )
+    names, count = problem.names, problem.controls.size
+    if method == "lqr":
+        # the state read from the tip measurements by least squares (exact where they determine it)
+        _, _, c = problem.reduced()
+        controller = _static(_regulator(problem) @ np.linalg.pinv(c), "lqr", names)
+    elif method == "lqg":
+        a, b, c = problem.reduced()
+        k, ell = _regulator(problem), _estimator(problem)
+        controller = _controller(a - b @ k - ell @ c, ell, k, np.zeros((count, 4)), "lqg", names)
+    else:
+        controller, gamma, optimum = _hinf(problem)
+    return Design(method, reduced.size, airspeed, controller, reduced, gamma, optimum, flaps, servos)
 
 
 def _check_well_posed(design: Design, nudged: Design) -> None:

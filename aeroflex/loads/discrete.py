@@ -24,6 +24,7 @@ from ..plotting.loads import gust_history_plot, tuned_search_plot
 from .cs25 import GRADIENT_RANGE, check_gradient, design_gust_velocity, true_gust_velocity
 from .plant import OUTPUT_COLUMNS, gust_airspeed, gust_loop
 from .sampling import (
+    SAMPLES_PER_PERIOD,
     check_amplitude,
     default_duration,
     resolved_frequency,
@@ -31,7 +32,17 @@ from .sampling import (
     time_grid,
 )
 
-__all__ = ["TUNED_GRADIENTS", "one_minus_cosine", "GustHistory", "gust_history", "TunedGust", "tuned_gust"]
+__all__ = [
+    "TUNED_GRADIENTS",
+    "one_minus_cosine",
+    "GustSet",
+    "gust_set",
+    "respond",
+    "GustHistory",
+    "gust_history",
+    "TunedGust",
+    "tuned_gust",
+]
 
 
 TUNED_GRADIENTS = 20
@@ -117,7 +128,7 @@ class GustHistory(Result):
         return gust_history_plot([self], ax=ax)
 
 
-def _respond(loop: control.StateSpace, gusts: np.ndarray, step: float, airspeed: float) -> np.ndarray:
+def respond(loop: control.StateSpace, gusts: np.ndarray, step: float, airspeed: float) -> np.ndarray:
     """Outputs (k, 7, T) of the gust loop from rest for gust histories (k, T): one response kernel
     for all of them, then a convolution each (superposition, exact for inputs linear between samples).
     A response that leaves floating point (a wing unstable at the airspeed, over the duration) is a
@@ -136,6 +147,81 @@ def _respond(loop: control.StateSpace, gusts: np.ndarray, step: float, airspeed:
             f"(spectral abscissa of the loop {abscissa:.3g} 1/s); a shorter duration or a lower airspeed"
         )
     return outputs
+
+
+@dataclass(frozen=True, eq=False)
+class GustSet:
+    """Discrete gusts on one time grid (`gust_set`).
+
+    Attributes
+    ----------
+    times : ndarray, shape (T,)
+        s.
+    gusts : ndarray, shape (k, T)
+        Gust velocities, m/s TAS.
+    gradients : ndarray, shape (k,)
+        H of each 1-cosine gust, m (NaN for the sharp-edged gust).
+    velocities : ndarray, shape (k,)
+        The peak gust velocity of each, m/s TAS.
+    """
+
+    times: np.ndarray
+    gusts: np.ndarray
+    gradients: np.ndarray
+    velocities: np.ndarray
+
+    @property
+    def step(self) -> float:
+        """The time step, s."""
+        return float(self.times[1] - self.times[0])
+
+
+def gust_set(
+    model: Model,
+    profile: str,
+    airspeed: float,
+    *,
+    gradient: float = GRADIENT_RANGE[1],
+    gradients: int = TUNED_GRADIENTS,
+    amplitude: float | None = None,
+    altitude: float = 0.0,
+    flight_profile_factor: float = 1.0,
+    duration: float | None = None,
+    time_step: float | None = None,
+    shortest_period: float = np.inf,
+) -> GustSet:
+    """The gusts of a discrete profile at airspeed U (m/s): ``"step"``, one ``"1-cos"`` of `gradient`
+    (m), or ``"tuned"``, `gradients` 1-cosine gusts from 9 m to 107 m; each at its design velocity at
+    `altitude` (m) with F_g, or all at `amplitude` (m/s TAS). `duration` and `time_step` (s) default to
+    `default_duration` and `sample_interval`, the step at most `shortest_period` (s) over
+    `SAMPLES_PER_PERIOD`."""
+    if profile == "tuned":
+        gradients = check_integer("gradients", gradients, 2, MAX_TUNED_GRADIENTS)
+        grid = np.geomspace(*GRADIENT_RANGE, int(gradients))
+    elif profile in ("1-cos", "step"):
+        grid = np.array([check_gradient(gradient if profile == "1-cos" else GRADIENT_RANGE[1])])
+    else:
+        raise ParameterError(f"profile = {profile!r}: the discrete gusts are 1-cos, step and tuned")
+    if amplitude is None:
+        velocities = np.array(
+            [
+                true_gust_velocity(design_gust_velocity(h, altitude, flight_profile_factor), model)
+                for h in grid
+            ]
+        )
+    else:
+        velocities = np.full(grid.size, check_amplitude(amplitude))
+    shape = None if profile == "step" else grid
+    step = min(
+        sample_interval(model, airspeed, None if shape is None else shape[0]),
+        shortest_period / SAMPLES_PER_PERIOD,
+    )
+    default = (default_duration(model, airspeed, None if shape is None else shape[-1]), step)
+    times = time_grid(duration, time_step, airspeed, default)
+    if shape is None:
+        return GustSet(times, np.full((1, times.size), velocities[0]), np.array([np.nan]), velocities)
+    gusts = np.stack([one_minus_cosine(times, airspeed, h, v) for h, v in zip(grid, velocities)])
+    return GustSet(times, gusts, grid, velocities)
 
 
 def gust_history(
@@ -176,16 +262,20 @@ def gust_history(
         raise ParameterError(f"profile = {profile!r}: gust_history takes 1-cos or step")
     airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
-    gradient = check_gradient(gradient if profile == "1-cos" else GRADIENT_RANGE[1])
-    if amplitude is None:
-        amplitude = true_gust_velocity(design_gust_velocity(gradient, altitude, flight_profile_factor), model)
-    amplitude = check_amplitude(amplitude)
-    shape = gradient if profile == "1-cos" else None
-    default = (default_duration(model, airspeed, shape), sample_interval(model, airspeed, shape))
-    times = time_grid(duration, time_step, airspeed, default)
-    step = times[1] - times[0]
-    gust = one_minus_cosine(times, airspeed, gradient, amplitude) if shape else np.full(times.size, amplitude)
-    outputs = _respond(loop, gust[None], step, airspeed)[0]
+    gusts = gust_set(
+        model,
+        profile,
+        airspeed,
+        gradient=gradient,
+        amplitude=amplitude,
+        altitude=altitude,
+        flight_profile_factor=flight_profile_factor,
+        duration=duration,
+        time_step=time_step,
+    )
+    times, gust, amplitude = gusts.times, gusts.gusts[0], float(gusts.velocities[0])
+    shape = float(gusts.gradients[0]) if profile == "1-cos" else None
+    outputs = respond(loop, gusts.gusts, gusts.step, airspeed)[0]
     return GustHistory(times, gust, outputs, profile, airspeed, shape, amplitude, closed_loop)
 
 
@@ -255,24 +345,21 @@ def tuned_gust(
     each at its design velocity (or all at `amplitude`, m/s TAS), simulated together on one time grid
     (one matrix exponential and one pass for all of them); `time_step` (s) defaults to
     `sample_interval` of the shortest gust."""
-    gradients = check_integer("gradients", gradients, 2, MAX_TUNED_GRADIENTS)
     airspeed = gust_airspeed(model, airspeed)
     loop = gust_loop(model, airspeed, controller=controller, closed_loop=closed_loop)
-    grid = np.geomspace(*GRADIENT_RANGE, int(gradients))
-    if amplitude is None:
-        velocities = np.array(
-            [
-                true_gust_velocity(design_gust_velocity(h, altitude, flight_profile_factor), model)
-                for h in grid
-            ]
-        )
-    else:
-        velocities = np.full(grid.size, check_amplitude(amplitude))
-    default = (default_duration(model, airspeed, grid[-1]), sample_interval(model, airspeed, grid[0]))
-    times = time_grid(duration, time_step, airspeed, default)
-    step = times[1] - times[0]
-    gusts = np.stack([one_minus_cosine(times, airspeed, h, v) for h, v in zip(grid, velocities)])
-    outputs = _respond(loop, gusts, step, airspeed)
+    found = gust_set(
+        model,
+        "tuned",
+        airspeed,
+        gradients=gradients,
+        amplitude=amplitude,
+        altitude=altitude,
+        flight_profile_factor=flight_profile_factor,
+        duration=duration,
+        time_step=time_step,
+    )
+    times, gusts, grid, velocities = found.times, found.gusts, found.gradients, found.velocities
+    outputs = respond(loop, gusts, found.step, airspeed)
     peaks = np.abs(outputs).max(axis=2)
     worst = int(np.argmax(peaks[:, 0]))
     history = GustHistory(

@@ -10,7 +10,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["vgf_lines", "pk_plot", "boundary_plot", "effectiveness_plot"]
+__all__ = ["vgf_lines", "pk_plot", "boundary_plot", "effectiveness_plot", "loop_stability_plot"]
 
 
 def vgf_lines(axes: Sequence[plt.Axes], airspeed, roots, labels=None, **style) -> list[list]:
@@ -124,4 +124,34 @@ def effectiveness_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
     )
     ax.grid(True, alpha=0.3)
     legend = ax.legend(fontsize=8)
+    return control_plot([lines], [ax], legend)
+
+
+def loop_stability_plot(data, ax: plt.Axes | None = None, *, label: str | None = None) -> ControlPlot:
+    """The spectral abscissa of a loop against airspeed, its unstable windows shaded and its flutter
+    speed starred.
+
+    Parameters
+    ----------
+    data : LoopStability
+        Or anything with ``airspeeds`` (m/s), ``abscissa`` (1/s), ``windows`` (each with ``start`` and
+        ``end``, None: beyond the scan) and ``speed`` (m/s or None).
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4))
+    lines = ax.plot(data.airspeeds, data.abscissa, label=label)
+    lo, hi = data.airspeeds[0], data.airspeeds[-1]
+    for window in data.windows:
+        start = lo if window.start is None else window.start
+        ax.axvspan(start, hi if window.end is None else window.end, color=lines[0].get_color(), alpha=0.07)
+    if data.speed is not None:
+        lines += ax.plot([data.speed], [0.0], "*", color=lines[0].get_color(), ms=11)
+    ax.axhline(0.0, color="grey", lw=0.8)
+    ax.set(
+        xlabel="airspeed U (m/s)",
+        ylabel="spectral abscissa (1/s)",
+        title="Stability of the loop through the flaps",
+    )
+    ax.grid(True, alpha=0.3)
+    legend = ax.legend(fontsize=8) if label else None
     return control_plot([lines], [ax], legend)
