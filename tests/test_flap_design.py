@@ -174,8 +174,15 @@ def test_flutter_through_the_flaps_prints_the_librarys_windows(capsys, flap_file
         (["flutter", "--through-flaps", "--open-loop"], "--open-loop does not apply with --through-flaps"),
         (["flutter", "--through-flaps", "--method", "pk"], "--method pk does not apply with --through-flaps"),
         (["gust", "--saturation", "--profile", "turbulence"], "--profile turbulence does not apply"),
-        (["gust", "--saturation", "0:1"], "--saturation MAX_DEFLECTION = 0: must be a finite number > 0"),
-        (["gust", "--saturation", "1e309:1"], "must be a finite number > 0"),
+        (
+            ["gust", "--saturation", "0:1"],
+            "--saturation MAX_DEFLECTION = 0: must lie from 1e-09 to 1.5708 rad",
+        ),
+        (
+            ["gust", "--saturation", "0.1:1e308"],
+            "--saturation MAX_RATE = 1e+308: must lie from 1e-09 to 10000 rad/s",
+        ),
+        (["gust", "--saturation", "1e309:1"], "MAX_DEFLECTION = inf: must lie"),
         (["gust", "--saturation", "a:b"], "expected MAX_DEFLECTION:MAX_RATE"),
         (["gust", "--through-flaps", "--flap", "flap2"], "--flap 'flap2': not a flap of the parameter set"),
         (["reversal", "--flap", "aileron", "--flap", "a:0:1:0.2"], "reversal takes one flap; got 2"),

@@ -96,24 +96,27 @@ def _check_through_flaps(args: argparse.Namespace) -> None:
 
 
 def _limits(text: str) -> tuple[float, float] | tuple[()]:
-    """``--saturation MAX_DEFLECTION:MAX_RATE`` (rad, rad/s, each > 0), or nothing: the flaps' own."""
+    """``--saturation MAX_DEFLECTION:MAX_RATE`` (rad, rad/s, in a flap's ranges), or nothing: the flaps' own."""
+    from ..spanwise import SERVO_FIELDS
+
     if text == "":
         return ()
     parts = text.split(":")
     try:
         if len(parts) != 2:
             raise ValueError
-        deflection, rate = (float(p) for p in parts)
+        values = tuple(float(p) for p in parts)
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"--saturation = {text!r}: expected MAX_DEFLECTION:MAX_RATE in rad and rad/s"
         ) from None
-    for name, value in (("MAX_DEFLECTION", deflection), ("MAX_RATE", rate)):
-        if not (math.isfinite(value) and 0 < value <= 1e12):
+    for name, field, value in zip(("MAX_DEFLECTION", "MAX_RATE"), ("max_deflection", "max_rate"), values):
+        unit, lo, hi = SERVO_FIELDS[field]
+        if not (math.isfinite(value) and lo <= value <= hi):
             raise argparse.ArgumentTypeError(
-                f"--saturation {name} = {value:g}: must be a finite number > 0, at most 1e12"
+                f"--saturation {name} = {value:g}: must lie from {lo:g} to {hi:g} {unit}"
             )
-    return deflection, rate
+    return values
 
 
 def add_parser(sub) -> None:
