@@ -220,17 +220,20 @@ def raw_pencil(
     raw: dict | None = None,
     strip: StripMatrices | None = None,
     rational: RationalForces | None = None,
+    lag: RationalLag | None = None,
 ) -> Pencil:
     """The `Pencil` of a parameter set on an assembly (any real or complex parameter values); `raw`
     and `strip` are its Galerkin and strip matrices when already at hand, `rational` the fit of its
-    doublet-lattice forces (required for ``aerodynamics = "dlm"``)."""
+    doublet-lattice forces (required for ``aerodynamics = "dlm"``), `lag` the rational form of C(k) in
+    place of the parameter set's (`lag_approximation`)."""
     raw = _structural_matrices(p, a) if raw is None else raw
     strip = _strip(p.aero, a.galerkin) if strip is None else strip
     n = 2 * a.size
     aero = p.aero
     if aero.tabulated and rational is None:
         raise ParameterError("tabulated aerodynamics: the pencil needs the rational fit of the forces")
-    lag = lag_approximation(aero.lags) if aero.unsteady else None
+    if lag is None and aero.unsteady:
+        lag = lag_approximation(aero.lags)
     count = rational.count if aero.tabulated else (0 if lag is None else lag.count)
     size = 2 * n + count * n
     dtype = np.result_type(*raw.values(), *_numbers(p))
@@ -453,6 +456,17 @@ class Model:
             model.__dict__["_forces"] = self.__dict__["_forces"]
         return model
 
+    def with_lag(self, lag: RationalLag) -> Model:
+        """The same reduced model with another rational form of C(k) of as many lags (the state keeps its
+        layout); for Theodorsen's strip theory only."""
+        if self.lag is None or lag.count != self.lag.count:
+            raise ParameterError(
+                f"lag: a model with {self.lag and self.lag.count} lags takes a form of as many"
+            )
+        model = Model(self.parameters, self.assembly, self.frequencies, self.modes, self._raw)
+        model.__dict__["lag"] = lag
+        return model
+
     # --- affine parts, in energy coordinates -------------------------------------------------------
 
     @property
@@ -605,7 +619,7 @@ class Model:
     @cached_property
     def pencil(self) -> Pencil:
         """The model in raw coordinates (`raw_pencil`)."""
-        return raw_pencil(self.parameters, self.assembly, self._raw, self.strip, self.rational)
+        return raw_pencil(self.parameters, self.assembly, self._raw, self.strip, self.rational, self.lag)
 
     @cached_property
     def to_raw(self) -> np.ndarray:

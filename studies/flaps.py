@@ -15,6 +15,7 @@ from aeroflex.actuation.allocation import flap_loop
 from aeroflex.actuation.limits import limited_response
 from aeroflex.actuation.stability import loop_stability
 from aeroflex.analysis.flutter import flutter_analysis
+from aeroflex.analysis.pk import pk_flutter
 from aeroflex.analysis.reversal import reversal
 from aeroflex.design.checks import verify_design
 from aeroflex.design.synthesis import Weights, design
@@ -72,29 +73,33 @@ def run(page: Page) -> None:
 
 
 def _flutter(page: Page, model: Model, laws: dict) -> None:
+    tip = flutter_analysis(model, SPEED_RANGE)
     rows = [
         {
             "loop": "open loop",
             "stable from (m/s)": 0.0,
             "flutter speed (m/s)": flutter_analysis(model, SPEED_RANGE, closed_loop=False).speed,
+            "exact C(k) (m/s)": pk_flutter(model, SPEED_RANGE).speed,
         },
         {
-            "loop": "the paper's law on the tip force and moment",
+            "loop": f"the paper's law on the tip force and moment ({tip.kind})",
             "stable from (m/s)": 0.0,
-            "flutter speed (m/s)": flutter_analysis(model, SPEED_RANGE).speed,
+            "flutter speed (m/s)": tip.speed,
+            "exact C(k) (m/s)": tip.speed if tip.kind == "divergence" else np.nan,  # static: C(0) = 1 exactly
         },
     ]
     figure, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained", sharey=True)
     for ax, (name, law) in zip(axes, laws.items()):
         for hertz in (5.0, 10.0, 30.0, 300.0):
             flap = dataclasses.replace(AILERON, servo_bandwidth=2 * np.pi * hertz)
-            found = loop_stability(model, LOOP_RANGE, controller=law, flaps=[flap])
+            found = loop_stability(model, LOOP_RANGE, controller=law, flaps=[flap], exact=True)
             found.plot(ax, label=f"servo {hertz:g} Hz")
             rows.append(
                 {
                     "loop": f"{name} through the aileron, servo {hertz:g} Hz",
                     "stable from (m/s)": found.stable_from,
                     "flutter speed (m/s)": found.speed,
+                    "exact C(k) (m/s)": found.exact_speed,
                 }
             )
         ax.set_yscale("symlog", linthresh=1.0)
@@ -111,7 +116,8 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
         pd.DataFrame(rows),
         "flutter",
         "Where each loop is stable: from the lowest stable airspeed (the aileron's searched from 30 m/s; NaN: "
-        "nowhere) to its flutter speed",
+        "nowhere) to its flutter speed, with Jones' lags and with Theodorsen's exact C(k) (p-k; for the loops "
+        "through the aileron each edge solved with the lag form made exact on the imaginary axis)",
         floatfmt=".5g",
     )
     page.figure(

@@ -135,8 +135,8 @@ def flap_file(tmp_path):
         pytest.param(["flutter", "--speed-range", "0:300"], marks=pytest.mark.slow),
         pytest.param(["margins", "--speeds", "50:150:3"], marks=pytest.mark.slow),
         pytest.param(["locus", "--vary", "k1", "--out", "{tmp}/locus.png"], marks=pytest.mark.slow),
-        ["gust", "--profile", "1-cos", "--airspeed", "120"],
-        ["design", "--method", "pd"],
+        pytest.param(["gust", "--profile", "1-cos", "--airspeed", "120"], marks=pytest.mark.slow),
+        pytest.param(["design", "--method", "pd"], marks=pytest.mark.slow),
         pytest.param(["reversal", "--speed-range", "0:300"], marks=pytest.mark.slow),
         ["flutter", "--through-flaps", "--speed-range", "30:300"],
         ["gust", "--saturation", "--profile", "1-cos", "--airspeed", "120"],
@@ -155,6 +155,7 @@ def test_a_parameter_file_with_flaps_and_servos_runs_in_every_subcommand(
         assert [f if isinstance(f, str) else f["name"] for f in flaps] == ["aileron"]
 
 
+@pytest.mark.slow
 def test_flutter_through_the_flaps_prints_the_librarys_windows(capsys, flap_file):
     status, out, err = run(
         capsys, "flutter", "--params", flap_file, "--through-flaps", "--speed-range", "30:300"
@@ -172,7 +173,7 @@ def test_flutter_through_the_flaps_prints_the_librarys_windows(capsys, flap_file
     "args, message",
     [
         (["flutter", "--through-flaps", "--open-loop"], "--open-loop does not apply with --through-flaps"),
-        (["flutter", "--through-flaps", "--method", "pk"], "--method pk does not apply with --through-flaps"),
+        (["flutter", "--through-flaps", "--method", "k"], "--method k does not apply with --through-flaps"),
         (["gust", "--saturation", "--profile", "turbulence"], "--profile turbulence does not apply"),
         (
             ["gust", "--saturation", "0:1"],

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from aeroflex import Model, ParameterError, preset
-from aeroflex.actuation.allocation import flap_loop
+from aeroflex.actuation.allocation import allocation, flap_loop
 from aeroflex.actuation.plant import flap_plant
 from aeroflex.actuation.servo import servo_block
 from aeroflex.actuation.stability import loop_stability
@@ -115,7 +115,7 @@ def test_the_flutter_speed_through_two_tip_flaps_converges_to_the_tip_laws():
             Flap("inner", l - 2 * eps, l - eps, 0.2, servo_bandwidth=200.0 / eps),
             Flap("outer", l - eps, l, 0.6, servo_bandwidth=200.0 / eps),
         ]
-        found = loop_stability(model, (20.0, 400.0), flaps=flaps)
+        found = loop_stability(model, (20.0, 400.0), flaps=flaps, points=11)
         assert len(found.windows) == 1 and found.windows[0].end is None and found.stable_from == 20.0
         errors.append(abs(found.speed - exact))
     assert errors[1] < 0.01 and 3.0 < errors[0] / errors[1] < 5.0
@@ -167,3 +167,75 @@ def test_flaps_need_strip_aerodynamics_of_a_constant_chord_over_them():
         flap_plant(Model.build(preset("tapered"), 4), 100.0, flaps=[AILERON])
     with pytest.raises(ParameterError, match="the parameter set has none"):
         flap_plant(Model.build(preset("goland"), 4), 100.0)
+
+
+def exact_loop_matrix(model: Model, airspeed: float, flap: Flap, omega: float) -> np.ndarray:
+    """The loop of the paper's law through the flap by static allocation at s = iω on the raw
+    coefficients, Theodorsen's loads with the exact C(k): singular where the loop has the eigenvalue iω."""
+    p, raw, assembly = model.parameters, model._raw, model.assembly
+    strip = model.strip
+    options = dict(
+        air_density=p.aero.air_density,
+        chord=p.aero.chord,
+        elastic_axis=p.aero.elastic_axis,
+        lift_slope=p.aero.lift_slope,
+    )
+    f = flap_strip(assembly.galerkin, assembly.basis, flap, **options)
+    b, u, s = strip.semichord, airspeed, 1j * omega
+    c = complex(theodorsen(omega * b / u))
+    aero = (
+        s**2 * strip.mass
+        + s * u * strip.damping
+        - u * c * strip.circulation @ (s * strip.rate + u * strip.displacement)
+    )
+    dynamic = s**2 * raw["mass"] + s * raw["kelvin_voigt"] + raw["stiffness"] + aero
+    load = u**2 * f.g2 + s * u * f.g1 + s**2 * f.g0 + u * f.gc * c * (u * f.t10 + s * b * f.t11)
+    servo = complex(servo_block(flap).frequency_response([omega], squeeze=False).complex[0, 0, 0])
+    tip = raw["tip"].T
+    command = -(allocation(model, airspeed, [flap]) @ model.feedback_gain() @ np.vstack([tip, s * tip]))[0]
+    return dynamic - np.outer(load, servo * command)
+
+
+def test_the_loop_is_affine_in_the_lag_forms_c_infinity():
+    from aeroflex.actuation.stability import _loop_parts
+    from aeroflex.aero.theodorsen import RationalLag
+
+    model = Model.build(preset("goland").replace(k1=3000.0, k2=3000.0), 6)
+    options = dict(controller=None, flaps=[AILERON], servos=None)
+    a0, a1 = _loop_parts(model, 120.0, options)
+    lag = model.lag
+    for c in (lag.c_inf, -0.7, 2.5):
+        moved = model.with_lag(RationalLag(c, lag.gains, lag.poles, "moved"))
+        a = flap_loop(moved, 120.0, **options).A
+        assert np.abs(a - (a0 + c * a1)).max() <= 1e-12 * np.abs(a).max()
+
+
+def test_the_exact_flutter_point_through_the_flap_is_a_root_of_the_exact_frequency_domain_loop():
+    """`loop_stability(exact=True)` sets the lag form's C∞ so that the lag states make C(k) on the
+    imaginary axis: its flutter point (U, ω) must make the loop assembled independently in the frequency
+    domain with Theodorsen's C(k) singular, and a point 1 % away must not."""
+    model = Model.build(preset("goland").replace(k1=3000.0, k2=3000.0), 6)
+    found = loop_stability(model, (100.0, 200.0), flaps=[AILERON], exact=True, points=5)
+    speed, omega = found.exact_speed, found.exact_windows[-1].frequency
+    assert speed == found.exact_windows[-1].start and abs(speed - found.speed) < 0.05 * speed
+
+    def singularity(u: float) -> float:
+        values = np.linalg.svd(exact_loop_matrix(model, u, AILERON, omega), compute_uv=False)
+        return values[-1] / values[0]
+
+    assert singularity(speed) < 1e-10 < 1e-4 < singularity(1.01 * speed)
+
+
+def test_the_exact_edge_of_the_open_loop_is_the_pk_methods_flutter_point():
+    """The open wing in the flap loop's layout (the law's gains zero): its exact edge is `pk_flutter`'s,
+    an independent p-k on the modal second-order form."""
+    from aeroflex.analysis.pk import pk_flutter
+
+    goland = preset("goland")
+    model = Model.build(goland, 6)
+    still = goland.controller  # k1 = k2 = 0
+    found = loop_stability(model, (30.0, 300.0), controller=still, flaps=[AILERON], exact=True, points=7)
+    pk = pk_flutter(model, (0.0, 300.0))
+    assert found.exact_speed == pytest.approx(pk.speed, rel=1e-7)
+    assert found.exact_windows[0].frequency == pytest.approx(pk.frequency, rel=1e-7)
+    assert abs(found.speed - pk.speed) > 1e-4 * pk.speed  # Jones' lags do differ

@@ -17,7 +17,8 @@ import pandas as pd
 import scipy.optimize
 from control import ControlPlot
 
-from ..core.errors import ParameterError
+from ..aero.theodorsen import RationalLag, theodorsen
+from ..core.errors import NumericalError, ParameterError
 from ..core.results import Result
 from ..model import Model
 from ..parameters import Controller, check_speed_range
@@ -26,7 +27,7 @@ from ..spanwise import Flap
 from .allocation import flap_loop
 from .plant import flaps_of
 
-__all__ = ["LoopWindow", "LoopStability", "loop_stability", "law_name", "LOWEST_FRACTION"]
+__all__ = ["LoopWindow", "LoopStability", "loop_stability", "exact_edge", "law_name", "LOWEST_FRACTION"]
 
 LOWEST_FRACTION = 1e-3
 """The scan starts at least at this fraction of the range's top: the allocation grows as 1/q."""
@@ -64,11 +65,14 @@ class LoopStability(Result):
     abscissa, frequency : ndarray
         Real part (1/s) and |Im| (rad/s) of the rightmost eigenvalue at each.
     windows : tuple of LoopWindow
+        With the lag states' C(k) (the scan's).
     speed_range : tuple of float
         m/s.
     flaps : tuple of Flap
     law : str
         What closes the loop.
+    exact_windows : tuple of LoopWindow, optional
+        The same windows with Theodorsen's exact C(k) at each edge (`exact_edge`); None if not computed.
     """
 
     airspeeds: np.ndarray
@@ -78,12 +82,18 @@ class LoopStability(Result):
     speed_range: tuple[float, float]
     flaps: tuple[Flap, ...]
     law: str
+    exact_windows: tuple[LoopWindow, ...] | None = None
 
     @property
     def speed(self) -> float | None:
         """The lowest airspeed (m/s) where the loop, stable just below, loses stability; None if it
         never does in the range."""
-        return next((w.start for w in self.windows if w.start is not None), None)
+        return _first_start(self.windows)
+
+    @property
+    def exact_speed(self) -> float | None:
+        """`speed` with Theodorsen's exact C(k) (`exact_windows`); None if not computed or none."""
+        return None if self.exact_windows is None else _first_start(self.exact_windows)
 
     @property
     def stable_from(self) -> float | None:
@@ -113,9 +123,13 @@ class LoopStability(Result):
 
     def to_dict(self) -> dict:
         """``speed, stable_from`` (m/s, null: none), ``status``, ``windows`` (``start, end, frequency``),
-        ``speed_range``, ``law``, ``flaps`` and the scan (``airspeed``, ``abscissa``, ``frequency``)."""
+        ``exact_speed`` and ``exact_windows`` (null: not computed), ``speed_range``, ``law``, ``flaps`` and
+        the scan (``airspeed``, ``abscissa``, ``frequency``)."""
+        exact = None if self.exact_windows is None else [vars(w).copy() for w in self.exact_windows]
         return {
             "speed": self.speed,
+            "exact_speed": self.exact_speed,
+            "exact_windows": exact,
             "stable_from": self.stable_from,
             "status": self.status,
             "windows": [vars(w).copy() for w in self.windows],
@@ -133,6 +147,10 @@ class LoopStability(Result):
         return loop_stability_plot(self, ax, label=label)
 
 
+def _first_start(windows) -> float | None:
+    return next((w.start for w in windows if w.start is not None), None)
+
+
 def _rightmost(model: Model, airspeed: float, options: dict) -> complex:
     values = np.linalg.eigvals(flap_loop(model, airspeed, **options).A)
     return complex(values[np.argmax(values.real)])
@@ -146,10 +164,12 @@ def loop_stability(
     controller: Controller | control.StateSpace | None = None,
     flaps=None,
     servos=None,
+    exact: bool = False,
 ) -> LoopStability:
     """The loop `flap_loop` (the law `controller` through the flaps and servos) on `points` airspeeds of
     `speed_range` (m/s, from at least `LOWEST_FRACTION` of its top), its unstable windows with edges by
-    Brent's method to `SPEED_TOLERANCE`.
+    Brent's method to `SPEED_TOLERANCE`; with `exact`, each edge again with Theodorsen's exact C(k)
+    (`exact_edge`).
 
     A window narrower than the scan's spacing can be missed; the scan is in the result."""
     lo, hi = check_speed_range(model.parameters, speed_range)
@@ -175,6 +195,7 @@ def loop_stability(
             windows.append(LoopWindow(start, edge(i), frequency))
     if unstable[-1]:
         windows.append(LoopWindow(start, None, frequency))
+    exact_windows = tuple(_exact_window(model, w, options) for w in windows) if exact else None
     return LoopStability(
         speeds,
         roots.real,
@@ -183,7 +204,63 @@ def loop_stability(
         (lo, hi),
         tuple(flaps),
         law_name(model, controller),
+        exact_windows,
     )
+
+
+def _exact_window(model: Model, window: LoopWindow, options: dict) -> LoopWindow:
+    edges = [
+        None if u is None else exact_edge(model, u, abs(_rightmost(model, u, options).imag), **options)
+        for u in (window.start, window.end)
+    ]
+    frequency = window.frequency if edges[0] is None else edges[0][1]
+    return LoopWindow(*(None if e is None else e[0] for e in edges), frequency)
+
+
+def _loop_parts(model: Model, airspeed: float, options: dict) -> tuple[np.ndarray, np.ndarray]:
+    """``A₀, A₁`` of the loop's state matrix ``A₀ + C∞ A₁``: it is affine in the lag form's C∞, the
+    one place C(k) enters apart from the lag states (docs/flaps.md, "Exact C(k)")."""
+    lag = model.lag
+    a = [
+        flap_loop(model.with_lag(RationalLag(c, lag.gains, lag.poles, lag.name)), airspeed, **options).A
+        for c in (0.0, 1.0)
+    ]
+    return a[0], a[1] - a[0]
+
+
+EXACT_TOLERANCE = 1e-10
+"""Largest residual |λ − iω| / ω of an `exact_edge`."""
+
+
+def exact_edge(model: Model, airspeed: float, frequency: float, **options) -> tuple[float, float]:
+    """The airspeed U (m/s) and frequency ω (rad/s) near a stability edge of `flap_loop` (`airspeed`,
+    `frequency`: the lag states' edge) where the loop has the eigenvalue iω with Theodorsen's exact
+    C(k), k = ωb/U. The lag form's C∞ is set at each (U, ω) so that C∞ + Σ Aᵢ/(ik + βᵢ) = C(k): on the
+    imaginary axis, where an edge lies, the lag states then make the exact C(k). A static edge (ω = 0,
+    where the forms are exact) is returned as it is. Solved by Powell's hybrid method on (U, ω), checked
+    by its residual (`EXACT_TOLERANCE`)."""
+    lag, b = model.lag, model.semichord
+    if lag is None:
+        raise ParameterError("exact C(k): the loop has no lag states (the coefficient law); use Theodorsen's")
+    if not frequency > 1e-9 * airspeed / b:
+        return airspeed, frequency
+
+    def residual(x: np.ndarray) -> list[float]:
+        u, w = x[0] * airspeed, x[1] * frequency
+        k = w * b / u
+        c = complex(theodorsen(k)) - complex(np.sum(lag.gains / (1j * k + lag.poles)))
+        a0, a1 = _loop_parts(model, u, options)
+        values = np.linalg.eigvals(a0 + c * a1)
+        r = (values[np.argmin(np.abs(values - 1j * w))] - 1j * w) / frequency
+        return [r.real, r.imag]
+
+    found = scipy.optimize.root(residual, [1.0, 1.0], method="hybr", options={"xtol": 1e-13})
+    if not np.hypot(*residual(found.x)) <= EXACT_TOLERANCE:
+        raise NumericalError(
+            f"exact C(k) near {airspeed:.6g} m/s, {frequency:.6g} rad/s: the edge did not converge "
+            f"(residual {np.hypot(*residual(found.x)):.2e}); the lag states' edge stands"
+        )
+    return float(found.x[0] * airspeed), float(found.x[1] * frequency)
 
 
 def law_name(model: Model, controller: Controller | control.StateSpace | None) -> str:

@@ -69,8 +69,10 @@ def _check_through_flaps(args: argparse.Namespace) -> None:
     for given, option in ((args.k1_grid is not None, "--k1-grid"), (args.open_loop, "--open-loop")):
         if given:
             raise CLIError(f"{option} does not apply with --through-flaps (the law flown through the flaps)")
-    if args.method != "state-space":
-        raise CLIError(f"--method {args.method} does not apply with --through-flaps (state-space only)")
+    if args.method == "k":
+        raise CLIError(
+            "--method k does not apply with --through-flaps (state-space, or pk for the exact C(k))"
+        )
 
 
 def _through_flaps(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:
@@ -78,7 +80,8 @@ def _through_flaps(args: argparse.Namespace, model, out: OutputFiles, csv) -> No
     from ..actuation.budgets import assumed_notes
     from ..actuation.stability import loop_stability
 
-    result = loop_stability(model, args.speed_range or model.parameters.default_speed_range())
+    speed_range = args.speed_range or model.parameters.default_speed_range()
+    result = loop_stability(model, speed_range, exact=args.method == "pk")
     if csv is not None:
         out.write(csv, result.to_pandas().to_csv(index=False))
     if args.json:
@@ -90,6 +93,10 @@ def _through_flaps(args: argparse.Namespace, model, out: OutputFiles, csv) -> No
     print(f"{data['law']} through {flaps}, {lo:g} to {hi:g} m/s: {data['status']}")
     for w in data["windows"]:
         print(f"  unstable window {_span(w['start'], w['end'])}, frequency {w['frequency']:.6g} rad/s")
+    for w in data["exact_windows"] or ():
+        print(
+            f"  with the exact C(k): unstable {_span(w['start'], w['end'])}, frequency {w['frequency']:.6g} rad/s"
+        )
     for note in assumed_notes(result.flaps):
         print(f"note: {note}")
     print(f"note: {model.parameters.note()}")
