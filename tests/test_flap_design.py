@@ -139,6 +139,7 @@ def flap_file(tmp_path):
         pytest.param(["design", "--method", "pd"], marks=pytest.mark.slow),
         pytest.param(["reversal", "--speed-range", "0:300"], marks=pytest.mark.slow),
         ["flutter", "--through-flaps", "--speed-range", "30:300"],
+        ["spectrum", "--through-flaps", "--airspeed", "120"],
         ["gust", "--saturation", "--profile", "1-cos", "--airspeed", "120"],
         ["design", "--method", "lqg", "--through-flaps", "--airspeed", "150"],
     ],
@@ -150,7 +151,10 @@ def test_a_parameter_file_with_flaps_and_servos_runs_in_every_subcommand(
     json = [] if command[0] in ("locus", "margins") else ["--json"]
     status, out, err = run(capsys, *command, "--params", flap_file, "--order", "4", *json)
     assert status == 0, err
-    if "--through-flaps" in command or "--saturation" in command:
+    if command[0] == "spectrum" and "--through-flaps" in command:
+        flaps = [f["name"] for f in strict(out)["parameters"]["flaps"]]
+        assert flaps == ["aileron"] and len(strict(out)["eigenvalues"]) > 0
+    elif "--through-flaps" in command or "--saturation" in command:
         flaps = strict(out)["flaps"]
         assert [f if isinstance(f, str) else f["name"] for f in flaps] == ["aileron"]
 

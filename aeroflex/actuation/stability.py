@@ -18,6 +18,7 @@ import scipy.optimize
 from control import ControlPlot
 
 from ..aero.theodorsen import RationalLag, theodorsen
+from ..analysis.spectrum import Spectrum, kelvin_voigt_cutoff, sort_eigenvalues
 from ..core.errors import NumericalError, ParameterError
 from ..core.results import Result
 from ..model import Model
@@ -27,7 +28,15 @@ from ..spanwise import Flap
 from .allocation import flap_loop
 from .plant import flaps_of
 
-__all__ = ["LoopWindow", "LoopStability", "loop_stability", "exact_edge", "law_name", "LOWEST_FRACTION"]
+__all__ = [
+    "LoopWindow",
+    "LoopStability",
+    "loop_stability",
+    "loop_spectrum",
+    "exact_edge",
+    "law_name",
+    "LOWEST_FRACTION",
+]
 
 LOWEST_FRACTION = 1e-3
 """The scan starts at least at this fraction of the range's top: the allocation grows as 1/q."""
@@ -261,6 +270,23 @@ def exact_edge(model: Model, airspeed: float, frequency: float, **options) -> tu
             f"(residual {np.hypot(*residual(found.x)):.2e}); the lag states' edge stands"
         )
     return float(found.x[0] * airspeed), float(found.x[1] * frequency)
+
+
+def loop_spectrum(
+    model: Model,
+    airspeed: float | None = None,
+    *,
+    controller: Controller | control.StateSpace | None = None,
+    flaps=None,
+    servos=None,
+) -> Spectrum:
+    """The sorted eigenvalues of `flap_loop` at airspeed U (m/s, default U_ref): the wing, the flaps'
+    lags, the servos and the controller, as `aeroflex.analysis.spectrum.spectrum_of` gives the wing's."""
+    p = model.parameters
+    airspeed = p.airspeed(airspeed)
+    loop = flap_loop(model, airspeed, controller=controller, flaps=flaps, servos=servos)
+    values = sort_eigenvalues(np.linalg.eigvals(loop.A))
+    return Spectrum(values, model.order, airspeed, True, kelvin_voigt_cutoff(p), p)
 
 
 def law_name(model: Model, controller: Controller | control.StateSpace | None) -> str:

@@ -6,6 +6,8 @@ import argparse
 import math
 
 from .options import (
+    CLIError,
+    add_flap_options,
     airspeed_from,
     format_table,
     integer,
@@ -22,12 +24,20 @@ def run(args: argparse.Namespace) -> None:
     from ..model import describe_basis
 
     airspeed = airspeed_from(args, params)
-    spec = spectrum_of(model_from(args, params), airspeed, closed_loop=not args.open_loop)
+    if args.through_flaps and args.open_loop:
+        raise CLIError("--open-loop does not apply with --through-flaps (the law flown through the flaps)")
+    model = model_from(args, params)
+    if args.through_flaps:
+        from ..actuation.stability import law_name, loop_spectrum
+
+        spec, loop = loop_spectrum(model, airspeed), f"{law_name(model, None)} through the flaps"
+    else:
+        spec = spectrum_of(model, airspeed, closed_loop=not args.open_loop)
+        loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
     if args.json:
         print_json(spec.to_dict(count=args.count))
         return
     shown = spec.to_frame().head(args.count)
-    loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
     print(
         f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {params.speed_ratio(airspeed):g}), "
         f"{describe_basis(params, spec.order)} ({spec.eigenvalues.size} states)"
@@ -37,6 +47,11 @@ def run(args: argparse.Namespace) -> None:
     print(f"spectral abscissa: {spec.spectral_abscissa:.9g} 1/s")
     if math.isfinite(kelvin_voigt_cutoff(params)):
         print(f"note: {ACCUMULATION_NOTE} Here -1/(2 eta) = {kelvin_voigt_cutoff(params):g} 1/s.")
+    if args.through_flaps:
+        from ..actuation.budgets import assumed_notes
+
+        for note in assumed_notes(params.aero.flaps):
+            print(f"note: {note}")
     print(f"note: {params.note()}")
 
 
@@ -51,3 +66,4 @@ def add_parser(sub) -> None:
         flags=("open-loop", "json"),
     )
     p.add_argument("--count", type=integer("--count"), default=10, help="eigenvalues shown (default 10)")
+    add_flap_options(p)
