@@ -218,8 +218,15 @@ def _peak(response) -> float:
 
 def _reversal(page: Page, model: Model) -> None:
     found = reversal(model, AILERON, SPEED_RANGE)
+    lattice = reversal(
+        Model.build(model.parameters.replace(aerodynamics="dlm"), model.order), AILERON, SPEED_RANGE
+    )
     figure, ax = plt.subplots(figsize=(7, 4), layout="constrained")
-    found.plot(ax)
+    found.plot(ax, label="strip theory")
+    lattice.plot(ax, label="vortex lattice, the aileron's panels turned")
     page.figure(
-        figure, "reversal", f"The aileron's static effectiveness: it reverses at {found.speed:.5g} m/s"
+        figure,
+        "reversal",
+        f"The aileron's static effectiveness: it reverses at {found.speed:.5g} m/s by strip theory and at "
+        f"{lattice.speed:.5g} m/s by the vortex lattice ({lattice.method.split('; ')[1]})",
     )

@@ -152,12 +152,60 @@ def test_the_reversal_command_prints_and_writes_the_librarys_result(capsys, tmp_
     )
 
 
+def test_a_full_span_flap_of_the_lattice_approaches_thin_aerofoil_effectiveness_at_first_order():
+    """On a rectangular wing of aspect ratio 40, a full-span flap's lift over the lift of the same angle
+    of attack is the flap effectiveness τ = 1 − (θ_h − sin θ_h)/π of thin-aerofoil theory (lifting-line
+    theory keeps the two-dimensional τ for a full-span flap); the vortex lattice reaches it at first order
+    in the chordwise panels (the hinge's kink), 9.9 %, 5.1 % and 2.5 % low with 4, 8, 16 panels."""
+    from aeroflex.aero.dlm import flap_forces, lattice_of, pressure_matrix
+
+    wing = preset("goland").replace(l=20.0, chord=1.0)
+    basis = Model.build(wing, 2).assembly.basis
+    hinge = math.acos(1 - 2 * 0.75)
+    tau = 1 - (hinge - math.sin(hinge)) / math.pi
+    ratios = []
+    for chordwise in (4, 8, 16):
+        grid = lattice_of(wing, chordwise, 20)
+        flap = Flap("f", 0.0, 20.0, 0.25)
+        forces = flap_forces(grid, basis, wing.aero.elastic_axis, [flap], [0.0], semichord=0.5)
+        assert forces.hinges == (0.75,) and forces.spans == ((0.0, 20.0),)
+        q, g = pressure_matrix(grid, k=0.0), grid.aerogrid
+        right = g["offset_l"][:, 1] > 0
+        alpha = (g["A"][right] * (q[right] @ np.ones(grid.size))).sum()
+        ratios.append(forces.on_root[0, 0, 0].real / alpha)
+    errors = [tau - r for r in ratios]
+    assert 0 < errors[2] < 0.03 and all(1.7 < e0 / e1 < 2.3 for e0, e1 in zip(errors, errors[1:]))
+    assert 2 * ratios[2] - ratios[1] == pytest.approx(tau, rel=3e-3)  # Richardson's extrapolation
+
+
+def test_the_lattice_flap_reverses_the_goland_aileron_and_says_which_panels_turn(capsys):
+    status, out, err = run(
+        capsys,
+        "reversal",
+        "--preset",
+        "goland",
+        "--set",
+        "aerodynamics=dlm",
+        "--flap",
+        "aileron:4.5:6.096:0.25",
+        "--json",
+    )
+    assert status == 0, err
+    data = strict(out)
+    assert "y = 4.572 to 6.096 m, chord fraction 0.25" in data["method"]  # the panels' edges
+    strip = reversal(Model.build(preset("goland"), 6), Flap("aileron", 4.572, 6.096, 0.25), (0.0, 300.0))
+    assert 0.9 < data["reversal_speed"] / strip.speed < 1.0  # the tip's lift loss: earlier than strips
+
+
 @pytest.mark.parametrize(
     "extra, message",
     [
         (["--flap", "a:4:7:0.25"], "flap a: span 4 to 7 m leaves the wing (l = 6.096 m)"),
         (["--flap", "a:4:5:1.5"], "flap a: chord_fraction = 1.5; must lie in (0, 1)"),
-        (["--flap", "a:4:5:0.2", "--set", "aerodynamics=dlm"], "reversal with aerodynamics = 'dlm'"),
+        (
+            ["--flap", "a:4.05:4.3:0.2", "--set", "aerodynamics=dlm"],
+            "flap a: no panel of the 8 x 16 lattice lies on it",
+        ),
         (
             ["--flap", "a:4:5:0.2", "--set", "aerodynamics=quasi-steady", "--set", "air_density=0"],
             "need the air density",

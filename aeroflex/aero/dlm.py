@@ -48,7 +48,11 @@ __all__ = [
     "BOXES_PER_WAVELENGTH",
     "resolved_frequency",
     "strip_forces",
+    "lattice_of",
     "doublet_lattice",
+    "lattice_flap",
+    "FlapForces",
+    "flap_forces",
 ]
 
 MAX_PANELS = 4000
@@ -420,16 +424,9 @@ def wing_forces(
     planform, g = grid.planform, grid.aerogrid
     right = g["offset_l"][:, 1] > 0
 
-    y_j, y_l = np.abs(g["offset_j"][:, 1]), np.abs(g["offset_l"][right, 1])
+    y_j = np.abs(g["offset_j"][:, 1])
     z_j, slope_j = surface_motion(basis.bending(y_j), basis.twist(y_j), planform, elastic_axis, g["offset_j"])
-
-    def work(bending: np.ndarray, twist: np.ndarray) -> np.ndarray:
-        """Virtual work of unit panel forces at the right half's doublet points, per span function."""
-        z = surface_motion(bending, twist, planform, elastic_axis, g["offset_l"][right])[0]
-        return (z * g["A"][right, None]).T
-
-    beam = work(basis.bending(y_l), basis.twist(y_l))
-    root = work(np.stack([np.ones_like(y_l), y_l], axis=1), np.ones((y_l.size, 1)))  # v = 1, v = y; u = 1
+    beam, root = _beam_work(grid, basis, elastic_axis)
     ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
     pressures = pressure_matrices(
         grid, ks, mach=mach, semichord=semichord, cache=cache, executor=executor, progress=progress
@@ -450,6 +447,118 @@ def wing_forces(
             "panels_chordwise": grid.chordwise,
             "panels_spanwise": grid.spanwise,
         },
+    )
+
+
+def _beam_work(grid: PanelGrid, basis, elastic_axis) -> tuple[np.ndarray, np.ndarray]:
+    """Virtual work of unit panel forces at the right half's doublet points on the beam's span functions
+    (2N × right panels) and on the root tests v = 1, v = y, u = 1 (3 × right panels)."""
+    g = grid.aerogrid
+    right = g["offset_l"][:, 1] > 0
+    y_l = np.abs(g["offset_l"][right, 1])
+
+    def work(bending: np.ndarray, twist: np.ndarray) -> np.ndarray:
+        z = surface_motion(bending, twist, grid.planform, elastic_axis, g["offset_l"][right])[0]
+        return (z * g["A"][right, None]).T
+
+    root = work(np.stack([np.ones_like(y_l), y_l], axis=1), np.ones((y_l.size, 1)))
+    return work(basis.bending(y_l), basis.twist(y_l)), root
+
+
+def lattice_flap(grid: PanelGrid, flap) -> tuple[np.ndarray, float, tuple[float, float]]:
+    """The panels of both halves that turn with `flap` (a `aeroflex.spanwise.Flap`): those whose centre
+    lies within its span and aft of its hinge, which falls on the chordwise panel edge nearest the
+    flap's. Returns the mask over the panels, that hinge as a chord fraction, and the span (m) the
+    panels' edges cover; a flap on no panel is one line."""
+    g, planform = grid.aerogrid, grid.planform
+    y = np.abs(g["offset_k"][:, 1])
+    fraction = (g["offset_k"][:, 0] - planform.leading_edge(y)) / planform.chord(y)
+    fronts = np.linspace(0.0, 1.0, grid.chordwise + 1)[:-1]
+    hinge = float(fronts[np.argmin(np.abs(fronts - (1.0 - flap.chord_fraction)))])  # the nearest panel edge
+    mask = (y >= flap.y1) & (y <= flap.y2) & (fraction > hinge)
+    if not mask.any():
+        raise ParameterError(
+            f"flap {flap.name}: no panel of the {grid.chordwise} x {grid.spanwise} lattice lies on it (centres within "
+            f"y = {flap.y1:g} to {flap.y2:g} m, aft of {1 - flap.chord_fraction:g} chord); more panels or a wider flap"
+        )
+    width = planform.span / grid.spanwise
+    ends = (float(y[mask].min() - 0.5 * width), float(y[mask].max() + 0.5 * width))
+    return mask, hinge, ends
+
+
+@dataclass(frozen=True, eq=False)
+class FlapForces:
+    """The doublet lattice's forces of trailing-edge flaps, each the rotation of its panels about its
+    hinge (`flap_forces`), per unit dynamic pressure and radian (trailing edge down).
+
+    Attributes
+    ----------
+    reduced_frequencies : ndarray, shape (K,)
+    on_wing : ndarray of complex, shape (K, 2N, F)
+        Generalized forces on the Galerkin coefficients.
+    on_root : ndarray of complex, shape (K, 3, F)
+        Root shear, bending moment and torque (the root tests v = 1, v = y, u = 1).
+    hinge_motion : ndarray of complex, shape (K, F, 2N)
+        Hinge moments of the beam's motion, per Galerkin coefficient.
+    hinge : ndarray of complex, shape (K, F, F)
+        Hinge moments of the flaps' own rotations.
+    hinges, spans : tuple
+        Each flap as the lattice has it: its hinge (chord fraction of its panels' front edges) and the
+        span its panels cover (m).
+    """
+
+    reduced_frequencies: np.ndarray
+    on_wing: np.ndarray
+    on_root: np.ndarray
+    hinge_motion: np.ndarray
+    hinge: np.ndarray
+    hinges: tuple[float, ...]
+    spans: tuple[tuple[float, float], ...]
+
+
+def flap_forces(
+    grid: PanelGrid,
+    basis,
+    elastic_axis,
+    flaps,
+    reduced_frequencies=DLM_REDUCED_FREQUENCIES,
+    *,
+    mach: float = 0.0,
+    semichord: float,
+    cache: bool = True,
+    executor: ExecutorSpec = None,
+) -> FlapForces:
+    """The forces of `flaps` as rotations of their panels (`lattice_flap`) at reduced frequencies
+    k = ωb/U, from the same cached pressure matrices as `wing_forces`: a flap's panels move as
+    ``z = −(x − x_h) δ``, so their wash is ``δ (1 + i (k/b)(x − x_h))``, and its hinge moment is the
+    virtual work of the panel forces on that motion."""
+    g, planform = grid.aerogrid, grid.planform
+    right = g["offset_l"][:, 1] > 0
+    found = [lattice_flap(grid, f) for f in flaps]
+    x_j, y_j = g["offset_j"][:, 0], np.abs(g["offset_j"][:, 1])
+    x_l, y_l = g["offset_l"][right, 0], np.abs(g["offset_l"][right, 1])
+    arm_j = np.stack(
+        [m * (x_j - planform.leading_edge(y_j) - h * planform.chord(y_j)) for m, h, _ in found], 1
+    )
+    on = np.stack([m for m, _, _ in found], 1).astype(float)
+    arm_l = np.stack(
+        [m[right] * (x_l - planform.leading_edge(y_l) - h * planform.chord(y_l)) for m, h, _ in found], 1
+    )
+    hinge_work = (-arm_l * g["A"][right, None]).T  # z = −(x − x_h) per radian, times the panel areas
+    beam, root = _beam_work(grid, basis, elastic_axis)
+    z_j, slope_j = surface_motion(basis.bending(y_j), basis.twist(y_j), planform, elastic_axis, g["offset_j"])
+    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
+    pressures = pressure_matrices(grid, ks, mach=mach, semichord=semichord, cache=cache, executor=executor)
+    flap_wash = [q[right] @ (on + 1j * (k / semichord) * arm_j) for k, q in zip(ks, pressures)]
+    motion = [q[right] @ -(slope_j + 1j * (k / semichord) * z_j) for k, q in zip(ks, pressures)]
+    return FlapForces(
+        ks,
+        np.array([beam @ w for w in flap_wash]),
+        np.array([root @ w for w in flap_wash]),
+        np.array([hinge_work @ m for m in motion]),
+        np.array([hinge_work @ w for w in flap_wash]),
+        tuple(h for _, h, _ in found),
+        tuple(s for _, _, s in found),
     )
 
 
@@ -509,6 +618,18 @@ def planform_of(parameters: Parameters) -> Planform:
     )
 
 
+def lattice_of(
+    parameters: Parameters, chordwise: int | None = None, spanwise: int | None = None
+) -> PanelGrid:
+    """The panel grid of a parameter set's wing (`planform_of`), with its panels unless given."""
+    aero = parameters.aero
+    return panel_grid(
+        planform_of(parameters),
+        aero.panels_chordwise if chordwise is None else chordwise,
+        aero.panels_spanwise if spanwise is None else spanwise,
+    )
+
+
 def doublet_lattice(
     parameters: Parameters,
     assembly,
@@ -531,11 +652,7 @@ def doublet_lattice(
     pressures the panels cannot resolve. ``description["resolved_k"]`` says where the switch is.
     """
     aero = parameters.aero
-    grid = panel_grid(
-        planform_of(parameters),
-        aero.panels_chordwise if chordwise is None else chordwise,
-        aero.panels_spanwise if spanwise is None else spanwise,
-    )
+    grid = lattice_of(parameters, chordwise, spanwise)
     b = aero.reference_semichord
     ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
     resolved = resolved_frequency(grid, b)

@@ -2,7 +2,8 @@
 (docs/aerodynamics.md, "Flaps").
 
 At dynamic pressure q the wing twists under the flap's moment until ``(K_s − q Q₀) x = q g δ``, with Q₀
-the steady strip loads per unit dynamic pressure (Theodorsen's at k = 0) and g the flap's. Its lift is
+the steady loads per unit dynamic pressure (Theodorsen's strips at k = 0, or with ``aerodynamics =
+"dlm"`` the vortex lattice, the flap the rotation of its panels) and g the flap's. Its lift is
 ``q (r·x + g_L) δ``; the effectiveness is that over the rigid wing's ``q g_L δ``. Where the nose-down
 moment of a trailing-edge-down flap twists away all of its lift, the flap reverses.
 """
@@ -18,7 +19,7 @@ import scipy.linalg
 import scipy.optimize
 from control import ControlPlot
 
-from ..aero.dlm import strip_forces
+from ..aero.dlm import flap_forces, lattice_of, strip_forces, wing_forces
 from ..aero.flaps import flap_loads
 from ..core.errors import ParameterError
 from ..core.results import Result
@@ -31,6 +32,8 @@ __all__ = ["Reversal", "reversal", "REVERSAL_POINTS"]
 
 REVERSAL_POINTS = 201
 """Airspeeds of the effectiveness table."""
+
+STRIP_METHOD = "steady strip theory (Theodorsen at k = 0, thin-aerofoil flap derivatives)"
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,6 +62,7 @@ class Reversal(Result):
     divergence_speed: float | None
     speed_range: tuple[float, float]
     air_density: float
+    method: str = STRIP_METHOD
 
     def to_frame(self) -> pd.DataFrame:
         """``airspeed`` (m/s), ``dynamic_pressure`` (Pa) and ``effectiveness``."""
@@ -79,35 +83,63 @@ class Reversal(Result):
             "reversal_speed": self.speed,
             "divergence_speed": self.divergence_speed,
             "speed_range": list(self.speed_range),
-            "method": "steady strip theory (Theodorsen at k = 0, thin-aerofoil flap derivatives)",
+            "method": self.method,
             "airspeed": self.airspeed[finite].tolist(),
             "effectiveness": self.effectiveness[finite].tolist(),
         }
 
-    def plot(self, ax=None) -> ControlPlot:
+    def plot(self, ax=None, *, label: str | None = None) -> ControlPlot:
         """Effectiveness against airspeed (`aeroflex.plotting.flutter.effectiveness_plot`)."""
-        return effectiveness_plot(self, ax)
+        return effectiveness_plot(self, ax, label=label)
 
 
 def _steady_parts(model: Model, flap: Flap):
-    """K_s, Q₀ on the Galerkin coefficients, the lift row r of Q₀, and the flap's g and g_L."""
+    """K_s, Q₀ on the Galerkin coefficients, the lift row r of Q₀, the flap's g and g_L, and the method."""
     p = model.parameters
     aero, assembly = p.aero, model.assembly
+    if aero.doublet_lattice:
+        return _lattice_parts(model, flap)
     steady = strip_forces(p, assembly, [0.0])  # Theodorsen's strips at k = 0, section by section
     options = dict(chord=aero.chord, elastic_axis=aero.elastic_axis, stations=p.stations)
     g = flap_loads(assembly.galerkin, flap, **options)
     lift = flap_loads(assembly.root, flap, **options)[0]  # the root shear test v = 1: the flap's lift
-    return model.galerkin_stiffness, steady.motion[0].real, steady.root_motion[0, 0].real, g, lift
+    return (
+        model.galerkin_stiffness,
+        steady.motion[0].real,
+        steady.root_motion[0, 0].real,
+        g,
+        lift,
+        STRIP_METHOD,
+    )
+
+
+def _lattice_parts(model: Model, flap: Flap):
+    """`_steady_parts` from the vortex lattice (the doublet lattice at k = 0), the flap the rotation of
+    its panels (`aeroflex.aero.dlm.flap_forces`)."""
+    p = model.parameters
+    aero, assembly = p.aero, model.assembly
+    grid, b = lattice_of(p), aero.reference_semichord
+    wing = wing_forces(grid, assembly.basis, aero.elastic_axis, [0.0], mach=aero.mach, semichord=b)
+    turned = flap_forces(grid, assembly.basis, aero.elastic_axis, [flap], [0.0], mach=aero.mach, semichord=b)
+    (y1, y2), hinge = turned.spans[0], turned.hinges[0]
+    method = (
+        f"vortex lattice (the doublet lattice at k = 0, panelaero, {grid.chordwise} x {grid.spanwise} panels, "
+        f"Mach {aero.mach:g}); the flap the rotation of its panels, y = {y1:.6g} to {y2:.6g} m, chord fraction "
+        f"{1 - hinge:.6g}"
+    )
+    return (
+        model.galerkin_stiffness,
+        wing.motion[0].real,
+        wing.root_motion[0, 0].real,
+        turned.on_wing[0, :, 0].real,
+        float(turned.on_root[0, 0, 0].real),
+        method,
+    )
 
 
 def _check_strips(model: Model, flap: Flap) -> None:
     p = model.parameters
     aero = p.aero
-    if aero.doublet_lattice:
-        raise ParameterError(
-            "reversal with aerodynamics = 'dlm': the flap as a rotation of the lattice's panels is not in this "
-            "version; --set aerodynamics=theodorsen gives the strip-theory answer"
-        )
     if not (aero.air_density > 0 and lowest(aero.chord) > 0):
         raise ParameterError(
             f"reversal: the flap's loads need the air density and the chord (air_density = {aero.air_density:g}, "
@@ -149,7 +181,7 @@ def reversal(
     _check_strips(model, flap)
     p = model.parameters
     lo, hi = check_speed_range(p, speed_range or p.default_speed_range())
-    stiffness, steady, lift_row, g, rigid = _steady_parts(model, flap)
+    stiffness, steady, lift_row, g, rigid, method = _steady_parts(model, flap)
     if rigid == 0:
         raise ParameterError(f"flap {flap.name}: it makes no lift (a span of zero chord)")
     half = 0.5 * p.aero.air_density
@@ -173,4 +205,4 @@ def reversal(
         q_r = scipy.optimize.brentq(effectiveness, q[i], q[i + 1], xtol=1e-12 * q[i + 1], rtol=1e-14)
         speed = math.sqrt(q_r / half)
     divergence = math.sqrt(q_div / half) if q_div <= half * hi**2 else None
-    return Reversal(flap, airspeed, table, speed, divergence, (lo, hi), p.aero.air_density)
+    return Reversal(flap, airspeed, table, speed, divergence, (lo, hi), p.aero.air_density, method)

@@ -95,7 +95,7 @@ def boundary_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
     return control_plot([bars], [ax], legend)
 
 
-def effectiveness_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
+def effectiveness_plot(data, ax: plt.Axes | None = None, *, label: str | None = None) -> ControlPlot:
     """A flap's effectiveness (the wing's lift over the rigid wing's) against airspeed, with the reversal
     and divergence speeds.
 
@@ -108,14 +108,19 @@ def effectiveness_plot(data, ax: plt.Axes | None = None) -> ControlPlot:
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4))
     below = data.airspeed < (data.divergence_speed or np.inf)
-    lines = ax.plot(data.airspeed[below], data.effectiveness[below], label=f"flap {data.flap.name}")
+    lines = ax.plot(data.airspeed[below], data.effectiveness[below], label=label or f"flap {data.flap.name}")
+    color = lines[0].get_color()
     ax.axhline(0.0, color="grey", lw=0.8)
     if data.speed is not None:
-        lines += ax.plot([data.speed], [0.0], "r*", ms=11, label=f"reversal, {data.speed:.5g} m/s")
+        lines += ax.plot(
+            [data.speed], [0.0], "*", color=color, ms=11, label=f"reversal, {data.speed:.5g} m/s"
+        )
     if data.divergence_speed is not None:
-        label = f"divergence, {data.divergence_speed:.5g} m/s"
-        drawn = any(line.get_label() == label for line in ax.get_lines())  # once per axes
-        lines += [ax.axvline(data.divergence_speed, color="k", ls="--", lw=1, label="_" if drawn else label)]
+        shown = f"divergence, {data.divergence_speed:.5g} m/s"
+        drawn = any(line.get_label() == shown for line in ax.get_lines())  # once per axes
+        lines += [
+            ax.axvline(data.divergence_speed, color=color, ls="--", lw=1, label="_" if drawn else shown)
+        ]
     ax.set(
         xlabel="airspeed U (m/s)",
         ylabel="flap effectiveness (lift / rigid lift)",
