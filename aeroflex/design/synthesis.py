@@ -451,7 +451,10 @@ def _central(general: _GeneralizedPlant, count: int, level: float) -> tuple[cont
     loop = general.close(controller)
     if not np.isfinite(loop.A).all() or np.linalg.eigvals(loop.A).real.max() >= 0:
         return None
-    achieved = float(control.norm(loop, p="inf"))
+    try:
+        achieved = float(control.norm(loop, p="inf"))
+    except (SlycotError, ValueError, ArithmeticError, np.linalg.LinAlgError):
+        return None  # the norm's own eigenvalue iteration failed: no verified controller at this level
     return (controller, achieved) if achieved <= level * (1 + 1e-6) else None
 
 
@@ -533,6 +536,7 @@ def design(
     if flaps:
         servo_blocks(flaps, servos)  # a bad servo is refused before any synthesis
     result = _design_on(reduced, method, airspeed, weights, flaps, servos)
+    _check_stabilizes(result)
     if method != "pd":
         wing = parameters.wing
         nudged = parameters.replace(EI=wing.EI * (1 + PERTURBATION), GJ=wing.GJ * (1 - PERTURBATION))
@@ -574,6 +578,23 @@ def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights, f
     else:
         controller, gamma, optimum = _hinf(problem)
     return Design(method, reduced.size, airspeed, controller, reduced, gamma, optimum, flaps, servos)
+
+
+def _check_stabilizes(design: Design) -> None:
+    """Refuse a synthesis whose closed loop on its own design model is unstable (the static LQR where
+    the tip measurements do not determine the state)."""
+    abscissa = design.reduced_abscissa()
+    if design.method != "pd" and not abscissa < 0:
+        hint = (
+            "the static law reads the state from the tip measurements, which miss the flaps' and servos' "
+            "states: use lqg"
+            if design.flaps and design.method == "lqr"
+            else "design on fewer modes or use lqg"
+        )
+        raise NumericalError(
+            f"{design.method} design at {design.airspeed:g} m/s on {design.modes} mode(s): its closed loop on "
+            f"the design model is unstable (spectral abscissa {abscissa:.4g} 1/s); {hint}"
+        )
 
 
 def _check_well_posed(design: Design, nudged: Design) -> None:
