@@ -28,6 +28,7 @@ from .allocation import flap_loop
 from .budgets import assumed_notes
 from .limits import LIMIT_NAMES, LimitedResponse, limited_response
 from .plant import flaps_of
+from .servo import servo_blocks
 from .stability import law_name
 
 __all__ = ["FlapGust", "flap_gust", "RESPONSES", "MAX_LIMITED_SAMPLES"]
@@ -203,7 +204,7 @@ def flap_gust(
             f"airspeed = {airspeed:g} m/s: the loop through the flaps is unstable (spectral abscissa "
             f"{abscissa:.4g} 1/s); its gust response grows without bound"
         )
-    fastest = max(f.servo[0] for f in flaps if servos is None or f.name not in servos) if flaps else 0.0
+    fastest = max(float(np.abs(np.linalg.eigvals(block.A)).max()) for block in servo_blocks(flaps, servos))
     found = gust_set(
         model,
         profile,
