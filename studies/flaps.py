@@ -60,8 +60,8 @@ def run(page: Page) -> None:
         "tip force and moment made by one aileron on the outer quarter span (25 % chord): each airspeed's static "
         "allocation, the least-squares inverse of the aileron's steady lift and moment, sends the command to a "
         "second-order servo; Theodorsen's flap loads (T-functions, Jones' lags) act on the wing. The servo's "
-        "30 Hz and damping 0.7 and the limits (2°, 20°/s, 200 N·m) are assumed values. This page uses the preset "
-        "whatever the report's parameters."
+        "30 Hz and damping 0.7 and the limits (2°, 20°/s, 200 N·m) are assumed values. Beside the paper's law, an "
+        "LQG design commands the aileron itself. This page uses the preset whatever the report's parameters."
     )
     lqg = design(model, "lqg", flaps=[AILERON], **LQG)
     laws = {"the paper's law": None, "LQG": lqg.controller}
