@@ -193,7 +193,10 @@ def test_flutter_through_the_flaps_prints_the_librarys_windows(capsys, flap_file
         (["reversal", "--flap", "aileron", "--flap", "a:0:1:0.2"], "reversal takes one flap; got 2"),
         (["design", "--method", "lqg", "--through-flaps", "--flap", "a:0:7:0.2"], "leaves the wing"),
         (["flutter", "--through-flaps", "--flap", "a:0:3:0.2", "--flap", "b:2:4:0.2"], "overlap"),
-        (["design", "--method", "lqr", "--through-flaps", "--airspeed", "150"], "miss the flaps' and servos' states"),
+        (
+            ["design", "--method", "lqr", "--through-flaps", "--airspeed", "150"],
+            "miss the flaps' and servos' states",
+        ),
     ],
 )
 def test_bad_flap_options_are_one_line(capsys, flap_file, args, message):
