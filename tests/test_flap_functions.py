@@ -61,7 +61,15 @@ def potential(upwash, lo: float, hi: float):
     return at
 
 
-@pytest.mark.parametrize("c, a", [(0.4, -0.3), pytest.param(-0.2, 0.25, marks=pytest.mark.slow)])
+def test_the_flaps_apparent_lift_is_the_potential_of_the_plate_in_normal_motion():
+    """The default run's share of the next test: the lift ρb∫Δφ_t of the accelerated flap against T₁."""
+    c = 0.4
+    flap = potential(lambda s: s - c, c, 1.0)
+    assert quad(flap, -1, 1, [c]) == pytest.approx(-flap_functions(c, -0.3)["T1"], rel=1e-8)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("c, a", [(0.4, -0.3), (-0.2, 0.25)])
 def test_the_apparent_mass_is_the_potential_of_the_plate_in_normal_motion(c, a):
     """The terms in the accelerations (k² in the coefficients): lift ρb∫Δφ_t, moment −ρb²∫Δφ_t (x − a)
     and hinge moment −ρb²∫_c^1 Δφ_t (x − c) of the potential of the accelerated plate, integrated

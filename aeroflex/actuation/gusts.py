@@ -162,10 +162,12 @@ def _with_limits(flaps, limits: tuple[float, float] | None) -> tuple[Flap, ...]:
     return tuple(dataclasses.replace(f, max_deflection=deflection, max_rate=rate) for f in flaps)
 
 
-def _peaks(loop: control.StateSpace, outputs: np.ndarray, names: list[str]) -> np.ndarray:
-    """Peak magnitudes (k, len(names)) of the named outputs of responses (k, outputs, T)."""
+def _peaks(loop: control.StateSpace, names: list[str], found, airspeed: float) -> np.ndarray:
+    """Peak magnitudes (gusts, len(names)) of the named outputs of the linear `loop` in the gusts of
+    `found` (`aeroflex.loads.discrete.GustSet`), all at once by superposition."""
     rows = [list(loop.output_labels).index(n) for n in names]
-    return np.abs(outputs[:, rows]).max(axis=2)
+    gust_only = control.ss(loop.A, loop.B[:, :1], loop.C[rows], loop.D[rows, :1])
+    return np.abs(respond(gust_only, found.gusts, found.step, airspeed)).max(axis=2)
 
 
 def flap_gust(
@@ -185,12 +187,13 @@ def flap_gust(
     servos=None,
     saturation: bool = True,
     limits: tuple[float, float] | None = None,
+    open_loop: bool = True,
 ) -> FlapGust:
     """The discrete gusts of `profile` (``"step"``, ``"1-cos"``, ``"tuned"``; `aeroflex.loads.discrete.gust_set`)
     at airspeed U (m/s, default U_ref) on the open loop, on `flap_loop` (the law `controller` through
     the flaps and servos), and with `saturation` on that loop with the flaps' deflection and rate limits
     (or `limits`, ``(max_deflection, max_rate)`` in rad and rad/s, on every flap). The time step
-    resolves the fastest servo."""
+    resolves the fastest servo. Without `open_loop` the open loop's peaks are NaN (not computed)."""
     airspeed = gust_airspeed(model, airspeed)
     flaps = _with_limits(flaps_of(model, flaps), limits)
     if saturation and not any(f.max_deflection is not None or f.max_rate is not None for f in flaps):
@@ -219,13 +222,13 @@ def flap_gust(
         shortest_period=2 * math.pi / fastest,
     )
     names = [*ROOT_LOADS, *(f"{f.name}_{q}" for f in flaps for q in LIMIT_NAMES)]
-    silent = dataclasses.replace(model.parameters.controller, k1=0.0, k2=0.0)  # the open loop, same layout
-    still = flap_loop(model, airspeed, controller=silent, flaps=flaps, servos=servos)
-    gust_only = [control.ss(s.A, s.B[:, :1], s.C, s.D[:, :1]) for s in (still, loop)]
-    peaks = [
-        _peaks(s, respond(g, found.gusts, found.step, airspeed), names)
-        for s, g in zip((still, loop), gust_only)
-    ]
+    peaks = [np.full((found.gusts.shape[0], len(names)), np.nan), _peaks(loop, names, found, airspeed)]
+    if open_loop:
+        silent = dataclasses.replace(
+            model.parameters.controller, k1=0.0, k2=0.0
+        )  # the open loop, same layout
+        still = flap_loop(model, airspeed, controller=silent, flaps=flaps, servos=servos)
+        peaks[0] = _peaks(still, names, found, airspeed)
     responses = []
     if saturation:
         count = found.gusts.shape[0] * found.times.size

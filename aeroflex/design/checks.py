@@ -247,6 +247,7 @@ def _gust_peaks(design: Design, model: Model) -> pd.Series:
         flaps=design.flaps,
         servos=design.servos,
         saturation=False,
+        open_loop=False,
     )
     return found.to_pandas().set_index("output")["linear"]
 
