@@ -12,6 +12,7 @@ import pandas as pd
 
 from aeroflex import Model, preset
 from aeroflex.actuation.allocation import flap_loop
+from aeroflex.actuation.lattice import lattice_flutter
 from aeroflex.actuation.limits import limited_response
 from aeroflex.actuation.stability import loop_stability
 from aeroflex.analysis.flutter import flutter_analysis
@@ -78,14 +79,14 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
         {
             "loop": "open loop",
             "stable from (m/s)": 0.0,
-            "flutter speed (m/s)": flutter_analysis(model, SPEED_RANGE, closed_loop=False).speed,
-            "exact C(k) (m/s)": pk_flutter(model, SPEED_RANGE).speed,
+            "state space (m/s)": flutter_analysis(model, SPEED_RANGE, closed_loop=False).speed,
+            "p-k (m/s)": pk_flutter(model, SPEED_RANGE).speed,
         },
         {
             "loop": f"the paper's law on the tip force and moment ({tip.kind})",
             "stable from (m/s)": 0.0,
-            "flutter speed (m/s)": tip.speed,
-            "exact C(k) (m/s)": tip.speed if tip.kind == "divergence" else np.nan,  # static: C(0) = 1 exactly
+            "state space (m/s)": tip.speed,
+            "p-k (m/s)": tip.speed if tip.kind == "divergence" else np.nan,  # static: C(0) = 1 exactly
         },
     ]
     figure, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained", sharey=True)
@@ -98,12 +99,13 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
                 {
                     "loop": f"{name} through the aileron, servo {hertz:g} Hz",
                     "stable from (m/s)": found.stable_from,
-                    "flutter speed (m/s)": found.speed,
-                    "exact C(k) (m/s)": found.exact_speed,
+                    "state space (m/s)": found.speed,
+                    "p-k (m/s)": found.exact_speed,
                 }
             )
         ax.set_yscale("symlog", linthresh=1.0)
         ax.set_title(name)
+    rows += _lattice_rows(model)
     page.text(
         "One aileron cannot make the tip force and the moment apart, so it realizes the paper's law only in part; "
         "the servo's lag costs more margin as its bandwidth falls towards the flutter frequency (about 11 Hz). The "
@@ -116,13 +118,35 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
         pd.DataFrame(rows),
         "flutter",
         "Where each loop is stable: from the lowest stable airspeed (the aileron's searched from 30 m/s; NaN: "
-        "nowhere) to its flutter speed, with Jones' lags and with Theodorsen's exact C(k) (p-k; for the loops "
-        "through the aileron each edge solved with the lag form made exact on the imaginary axis)",
+        "nowhere) to its flutter speed, in the state space (Jones' lags) and by p-k with Theodorsen's exact C(k) (for the loops "
+        "through the aileron each edge solved with the lag form made exact on the imaginary axis); under the "
+        "doublet lattice, the aileron the rotation of its panels, by p-k only",
         floatfmt=".5g",
     )
     page.figure(
         figure, "stability", "Spectral abscissa of the loops through the aileron, unstable airspeeds shaded"
     )
+
+
+def _lattice_rows(model: Model) -> list[dict]:
+    """The open wing and the paper's law through the aileron (30 Hz) under the doublet lattice, by p-k."""
+    lattice = Model.build(model.parameters.replace(aerodynamics="dlm"), model.order)
+    flap = dataclasses.replace(AILERON, max_deflection=None, max_rate=None, max_hinge_moment=None)
+    loops = {
+        "open loop, doublet lattice": pk_flutter(lattice, SPEED_RANGE),
+        "the paper's law through the aileron, servo 30 Hz, doublet lattice": lattice_flutter(
+            lattice, LOOP_RANGE, flaps=[flap]
+        ),
+    }
+    return [
+        {
+            "loop": name,
+            "stable from (m/s)": np.nan,
+            "state space (m/s)": np.nan,
+            "p-k (m/s)": found.speed,
+        }
+        for name, found in loops.items()
+    ]
 
 
 def _design(page: Page, model: Model, lqg) -> None:

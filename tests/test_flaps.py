@@ -178,6 +178,60 @@ def test_a_full_span_flap_of_the_lattice_approaches_thin_aerofoil_effectiveness_
     assert 2 * ratios[2] - ratios[1] == pytest.approx(tau, rel=3e-3)  # Richardson's extrapolation
 
 
+COARSE = dict(panels_chordwise=4, panels_spanwise=8)
+"""A lattice coarse enough for the default run: the checks hold on any grid."""
+
+
+def test_the_lattices_loop_without_gains_flutters_where_the_p_k_method_says():
+    """The lattice's loop through the aileron with the law's gains zero is the wing alone: its p-k
+    flutter point is `pk_flutter`'s of the doublet lattice (which splits nothing: complex stiffness)."""
+    import dataclasses
+
+    from aeroflex.actuation.lattice import lattice_flutter
+    from aeroflex.analysis.pk import pk_flutter
+
+    goland = preset("goland").replace(aerodynamics="dlm", **COARSE)
+    model = Model.build(goland, 4)
+    still = dataclasses.replace(goland.controller, k1=0.0, k2=0.0)
+    loop = lattice_flutter(model, (30.0, 200.0), controller=still, flaps=[Flap("aileron", 4.5, 6.096, 0.25)])
+    alone = pk_flutter(model, (0.0, 200.0))
+    assert loop.speed == pytest.approx(alone.speed, rel=2e-6) and loop.frequency == pytest.approx(
+        alone.frequency, rel=2e-6
+    )
+    assert loop.to_dict()["closed_loop"] and loop.to_dict()["flaps"] == ["aileron"]
+
+
+def test_the_lattices_flutter_point_through_the_aileron_is_a_root_of_the_frequency_domain_loop():
+    """Under the paper's law through the aileron, the p-k flutter point (U, ω) makes the loop assembled
+    directly at s = iω singular: ``[−ω² + iωD + Ω² − q Q(k)] z = q Q_δ(k) G(iω) c(z)``, the command
+    c = −A K [T; iωT] z of the static allocation A, the tabulated forces at k = ωb/U."""
+    from aeroflex.actuation.allocation import allocation
+    from aeroflex.actuation.lattice import lattice_loop
+    from aeroflex.actuation.servo import servo_block
+    from aeroflex.aero.rational import interpolate
+    from aeroflex.analysis.pk import pk_flutter
+
+    goland = preset("goland").replace(aerodynamics="dlm", k1=3000.0, k2=3000.0, **COARSE)
+    model, aileron = Model.build(goland, 4), Flap("aileron", 4.5, 6.096, 0.25)
+    loop = lattice_loop(model, flaps=[aileron])
+    found = pk_flutter(loop, (100.0, 200.0))
+    u, w = found.speed, found.frequency
+
+    def singularity(speed: float) -> float:
+        k, q, s = w * loop.semichord / speed, 0.5 * goland.aero.air_density * speed**2, 1j * w
+        wing = loop.stiffness + s * loop.structural_damping + s**2 * loop.mass - q * loop.force_at(k)
+        servo = complex(servo_block(aileron).frequency_response([w], squeeze=False).complex[0, 0, 0])
+        command = -(
+            allocation(model, speed, [aileron]) @ model.feedback_gain() @ np.vstack([loop.tip, s * loop.tip])
+        )
+        turned = interpolate(loop.flap_frequencies, loop.flap_table, k)
+        rows = np.diag(loop.stiffness) + w**2  # each mode's equation in its own scale
+        values = np.linalg.svd((wing - q * servo * turned @ command) / rows[:, None], compute_uv=False)
+        return values[-1] / values[0]
+
+    assert 150.0 < u < 190.0 and singularity(u) < 1e-7 < 1e-4 < singularity(1.01 * u)
+
+
 def test_the_lattice_flap_reverses_the_goland_aileron_and_says_which_panels_turn(capsys):
     status, out, err = run(
         capsys,

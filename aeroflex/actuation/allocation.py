@@ -6,6 +6,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from ..aero.dlm import flap_forces, lattice_of
 from ..aero.flaps import flap_loads
 from ..core.errors import ParameterError
 from ..loads.plant import GUST_INPUT, closed_loop_blocks, tip_law
@@ -14,7 +15,7 @@ from ..parameters import Controller
 from ..spanwise import along_span
 from .plant import command_name, flap_plant, flaps_of
 
-__all__ = ["allocation", "flap_loop", "command_law", "command_plant"]
+__all__ = ["allocation", "allocation_from", "steady_root", "flap_loop", "command_law", "command_plant"]
 
 
 def allocation(model: Model, airspeed: float, flaps=None) -> np.ndarray:
@@ -23,19 +24,33 @@ def allocation(model: Model, airspeed: float, flaps=None) -> np.ndarray:
     (its root shear and torque at dynamic pressure q, thin-aerofoil derivatives) make the 2 × F
     effectiveness G; the allocation is the least-squares inverse of G with the moment row divided by
     the mean chord, so that one flap meets force and moment in the same measure."""
+    flaps = flaps_of(model, flaps, lattice=True)
+    return allocation_from(model, steady_root(model, flaps), airspeed)
+
+
+def allocation_from(model: Model, root: np.ndarray, airspeed: float) -> np.ndarray:
+    """`allocation` from the flaps' steady root loads per unit dynamic pressure (`steady_root`)."""
     p = model.parameters
-    flaps = flaps_of(model, flaps)
-    q = 0.5 * p.aero.air_density * airspeed**2
-    options = dict(chord=p.aero.chord, elastic_axis=p.aero.elastic_axis, stations=model.assembly.breakpoints)
-    root = np.array(
-        [flap_loads(model.assembly.root, flap, **options) for flap in flaps]
-    ).T  # shear, moment, torque
-    effectiveness = q * root[[0, 2]]
-    if not q > 0 or not np.abs(effectiveness).max() > 0:
+    effectiveness = 0.5 * p.aero.air_density * airspeed**2 * root[[0, 2]]
+    if not np.abs(effectiveness).max() > 0:
         raise ParameterError(f"airspeed = {airspeed:g} m/s: the flaps make no load to allocate")
     chord = float(np.mean(along_span(p.aero.chord, p.stations)))
     scale = np.diag([1.0, 1.0 / chord])
     return np.linalg.pinv(scale @ effectiveness) @ scale
+
+
+def steady_root(model: Model, flaps) -> np.ndarray:
+    """Root shear, bending moment and torque (3 × F) of the flaps' steady loads per unit dynamic pressure
+    and radian: thin-aerofoil strips, or under the doublet lattice the vortex lattice's turned panels."""
+    p = model.parameters
+    if p.aero.doublet_lattice:
+        grid, b = lattice_of(p), p.aero.reference_semichord
+        turned = flap_forces(
+            grid, model.assembly.basis, p.aero.elastic_axis, flaps, [0.0], mach=p.aero.mach, semichord=b
+        )
+        return turned.on_root[0].real
+    options = dict(chord=p.aero.chord, elastic_axis=p.aero.elastic_axis, stations=model.assembly.breakpoints)
+    return np.array([flap_loads(model.assembly.root, flap, **options) for flap in flaps]).T
 
 
 def flap_loop(

@@ -42,15 +42,16 @@ def command_name(flap: Flap) -> str:
     return f"{flap.name}_command"
 
 
-def flaps_of(model: Model, flaps=None) -> tuple[Flap, ...]:
-    """`flaps` (default the parameter set's), checked against the wing and its aerodynamics."""
+def flaps_of(model: Model, flaps=None, *, lattice: bool = False) -> tuple[Flap, ...]:
+    """`flaps` (default the parameter set's), checked against the wing and its aerodynamics; with
+    `lattice` the doublet lattice's flaps (`aeroflex.actuation.lattice`) are allowed too."""
     p = model.parameters
     flaps = check_flaps(p.aero.flaps if flaps is None else flaps, p.wing.l)
     if not flaps:
         raise ParameterError(
             "flaps: the parameter set has none; add [[flaps]] to the file or give --flap NAME:Y1:Y2:CF"
         )
-    if p.aero.tabulated:
+    if p.aero.tabulated and not (lattice and p.aero.doublet_lattice):
         raise ParameterError(
             "flaps with tabulated aerodynamics (the doublet lattice, or a chord or elastic axis varying along the "
             "span): the flap's unsteady loads are not in this version; --set aerodynamics=theodorsen on a uniform "

@@ -435,7 +435,13 @@ def pk_sweep(
         else:
             guesses = _extrapolate(speeds[:i], out[:i], u)
         for j in range(modes):
-            out[i, j], used = _pk_root(aero, max(u, 1e-9), guesses[j], tol)
+            try:
+                out[i, j], used = _pk_root(aero, max(u, 1e-9), guesses[j], tol)
+            except NumericalError:
+                if i == 0:
+                    raise
+                # an extrapolation that overshoots a fast-moving root: start again from the last airspeed's
+                out[i, j], used = _pk_root(aero, max(u, 1e-9), out[i - 1, j], tol)
             iterations += used
     return out, aero, iterations
 

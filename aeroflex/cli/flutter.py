@@ -76,30 +76,62 @@ def _check_through_flaps(args: argparse.Namespace) -> None:
 
 
 def _through_flaps(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:
-    """``flutter --through-flaps``: where the law flown through the flaps is stable."""
+    """``flutter --through-flaps``: where the law flown through the flaps is stable; under the doublet
+    lattice, its p-k flutter point."""
     from ..actuation.budgets import assumed_notes
-    from ..actuation.stability import loop_stability
 
     speed_range = args.speed_range or model.parameters.default_speed_range()
-    result = loop_stability(model, speed_range, exact=args.method == "pk")
+    lattice = model.parameters.aero.doublet_lattice
+    result = (_lattice if lattice else _stability)(args, model, speed_range)
     if csv is not None:
         out.write(csv, result.to_pandas().to_csv(index=False))
     if args.json:
         print_json(result.to_dict())
         return
-    data = result.to_dict()
-    lo, hi = data["speed_range"]
-    flaps = ", ".join(f["name"] for f in data["flaps"])
-    print(f"{data['law']} through {flaps}, {lo:g} to {hi:g} m/s: {data['status']}")
-    for w in data["windows"]:
-        print(f"  unstable window {_span(w['start'], w['end'])}, frequency {w['frequency']:.6g} rad/s")
-    for w in data["exact_windows"] or ():
-        print(
-            f"  with the exact C(k): unstable {_span(w['start'], w['end'])}, frequency {w['frequency']:.6g} rad/s"
-        )
-    for note in assumed_notes(result.flaps):
+    for line in (_lattice_lines if lattice else _stability_lines)(result.to_dict()):
+        print(line)
+    for note in assumed_notes(model.parameters.aero.flaps):
         print(f"note: {note}")
     print(f"note: {model.parameters.note()}")
+
+
+def _stability(args: argparse.Namespace, model, speed_range):
+    from ..actuation.stability import loop_stability
+
+    return loop_stability(model, speed_range, exact=args.method == "pk")
+
+
+def _stability_lines(data: dict) -> list[str]:
+    lo, hi = data["speed_range"]
+    flaps = ", ".join(f["name"] for f in data["flaps"])
+    lines = [f"{data['law']} through {flaps}, {lo:g} to {hi:g} m/s: {data['status']}"]
+    for w in data["windows"]:
+        lines.append(f"  unstable window {_span(w['start'], w['end'])}, frequency {w['frequency']:.6g} rad/s")
+    for w in data["exact_windows"] or ():
+        lines.append(
+            f"  with the exact C(k): unstable {_span(w['start'], w['end'])}, frequency {w['frequency']:.6g} rad/s"
+        )
+    return lines
+
+
+def _lattice(args: argparse.Namespace, model, speed_range):
+    """Under the doublet lattice: the p-k method on the loop (`aeroflex.actuation.lattice`)."""
+    from ..actuation.lattice import lattice_flutter
+
+    if args.method != "pk":
+        raise CLIError(
+            "--through-flaps with aerodynamics = 'dlm': the lattice's flaps take --method pk (p-k)"
+        )
+    return lattice_flutter(model, speed_range, progress=not args.quiet)
+
+
+def _lattice_lines(data: dict) -> list[str]:
+    lo, hi = data["speed_range"]
+    found = "no flutter in range"
+    if data["speed"] is not None:
+        found = f"flutter at {data['speed']:.10g} m/s, frequency {data['frequency']:.6g} rad/s, mode {data['mode']}"
+    where = f"through {', '.join(data['flaps'])}, doublet lattice, {lo:g} to {hi:g} m/s"
+    return [f"{data['law']} {where}, p-k method: {found}"]
 
 
 def _grid(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:

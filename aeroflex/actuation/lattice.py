@@ -1,0 +1,165 @@
+"""Flutter through the flaps under the doublet lattice: the p-k method on the loop whose forces, the
+flaps' too, are tabulated over k (docs/flaps.md, "The lattice's flap in p-k").
+
+At an airspeed U and a reduced frequency k the wing's and the flaps' forces ``½ρU² Q(k)`` are split as
+NASTRAN's PK method splits them: the real part a stiffness, the imaginary part over ω = kU/b a
+damping. With the flaps' servos and the law (the paper's by static allocation, or any controller on the
+tip measurements) the loop is then one real state matrix A(U, k), whose eigenvalues the p-k iteration
+of `aeroflex.analysis.pk` follows, k = |Im p| b/U. On the imaginary axis, where flutter lies, the split is
+exact: the flutter point is the one of the tabulated forces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..aero.dlm import flap_forces, lattice_of, resolved_frequency
+from ..aero.rational import interpolate
+from ..analysis.pk import PkResult, TabulatedAerodynamics, dlm_aerodynamics, pk_flutter
+from ..core.errors import ParameterError
+from ..model import Model
+from ..parameters import Controller
+from .allocation import allocation_from, steady_root
+from .plant import flaps_of
+from .servo import kinematics, servo_blocks
+from .stability import law_name
+
+__all__ = ["LatticeLoop", "lattice_loop", "lattice_flutter"]
+
+
+@dataclass(frozen=True, eq=False)
+class LatticeLoop(TabulatedAerodynamics):
+    """`TabulatedAerodynamics` of the wing with its flaps, servos and law: `roots` are the eigenvalues of
+    the loop's state matrix at (U, k).
+
+    Extra attributes: ``flap_table`` (K_f, n, F) complex, the flaps' modal forces per unit dynamic
+    pressure and radian at ``flap_frequencies`` (K_f,); ``tip`` (2, n), the tip deflection and twist of
+    the modal coordinates; ``servos``, the servo blocks; ``model``, ``flaps`` and ``law``, what closes
+    the loop (a `Controller` through `allocation`, or a controller on the commands); ``root``, the flaps'
+    steady root loads per unit dynamic pressure (`steady_root`).
+    """
+
+    flap_frequencies: np.ndarray
+    flap_table: np.ndarray
+    tip: np.ndarray
+    servos: tuple
+    model: Model
+    flaps: tuple
+    law: Controller | control.StateSpace | None
+    root: np.ndarray
+
+    def describe(self) -> dict:
+        """The lattice's description with the ``flaps``, the ``law`` and ``closed_loop``."""
+        return super().describe() | {
+            "flaps": [f.name for f in self.flaps],
+            "law": law_name(self.model, self.law),
+            "closed_loop": True,
+        }
+
+    def _controller(self, airspeed: float) -> control.StateSpace:
+        """The law from the tip measurements to the commands, ``commands = −C(s) y``."""
+        law = self.law
+        if isinstance(law, control.StateSpace):
+            return law
+        gain = allocation_from(self.model, self.root, airspeed) @ self.model.feedback_gain(law)
+        return control.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((gain.shape[0], 0)), gain)
+
+    def state_matrix(self, airspeed: float, k: float) -> np.ndarray:
+        """The loop's real state matrix at airspeed U (m/s) and reduced frequency k: modal z and ż, each
+        servo's state, the controller's."""
+        n, q = self.stiffness.shape[0], 0.5 * self.air_density * airspeed**2
+        scale = self.semichord / (max(k, 1e-9) * airspeed)  # 1/ω: the imaginary part over ω is a damping
+        wing = self.force_at(k)
+        flaps = interpolate(self.flap_frequencies, self.flap_table, k)
+        law = self._controller(airspeed)
+        sizes = [s.nstates for s in self.servos]
+        m = 2 * n + sum(sizes) + law.nstates
+        a = np.zeros((m, m))
+        v = slice(n, 2 * n)
+        a[:n, v] = np.eye(n)
+        a[v, :n] = -self.stiffness + q * wing.real
+        a[v, v] = -self.structural_damping + q * scale * wing.imag
+        measured = np.zeros((4, m))
+        measured[:2, :n], measured[2:, v] = self.tip, self.tip
+        commands = np.zeros((len(self.servos), m))  # −(C_c x_c + D_c y) on the state
+        c0 = 2 * n + sum(sizes)
+        commands[:, c0:] = -law.C
+        commands -= law.D @ measured
+        a[c0:, :] += law.B @ measured
+        a[c0:, c0:] += law.A
+        start = 2 * n
+        for j, (servo, size) in enumerate(zip(self.servos, sizes)):
+            block = slice(start, start + size)
+            deflection, rate, _, _ = kinematics(servo)
+            a[block, block] += servo.A
+            a[block] += np.outer(servo.B[:, 0], commands[j])
+            a[v, block] += q * (
+                np.outer(flaps[:, j].real, deflection) + scale * np.outer(flaps[:, j].imag, rate)
+            )
+            start += size
+        return a
+
+    def roots(self, airspeed: float, k: float) -> np.ndarray:
+        """The loop's eigenvalues at (U, k), 1/s."""
+        return np.linalg.eigvals(self.state_matrix(airspeed, k))
+
+
+def lattice_loop(
+    model: Model,
+    *,
+    controller: Controller | control.StateSpace | None = None,
+    flaps=None,
+    servos=None,
+    modes: int | None = None,
+    progress: bool = False,
+) -> LatticeLoop:
+    """The frequency-domain loop of a doublet-lattice `model` through its flaps (the rotations of their
+    panels, `aeroflex.aero.dlm.flap_forces`) and servos under `controller` (default the parameter set's
+    PD law by static allocation, from the vortex lattice's steady flap loads). The flaps' forces are
+    tabulated up to the k the grid resolves and held beyond it."""
+    p = model.parameters
+    if not p.aero.doublet_lattice:
+        raise ParameterError(
+            f"aerodynamics = {p.aero.aerodynamics!r}: the lattice's loop needs aerodynamics = 'dlm' (with Theodorsen's "
+            "strips the loop through flaps is a state space: flutter --through-flaps --method pk)"
+        )
+    flaps = flaps_of(model, flaps, lattice=True)
+    blocks = tuple(servo_blocks(flaps, servos))
+    wing = dlm_aerodynamics(model, modes=modes, progress=progress)
+    grid, b = lattice_of(p), p.aero.reference_semichord
+    ks = wing.reduced_frequencies
+    ks = ks[ks <= max(resolved_frequency(grid, b), ks[1])]
+    turned = flap_forces(
+        grid, model.assembly.basis, p.aero.elastic_axis, flaps, ks, mach=p.aero.mach, semichord=b
+    )
+    phi = model.modes[:, : wing.stiffness.shape[0]]
+    return LatticeLoop(
+        **{name: getattr(wing, name) for name in wing.__dataclass_fields__},
+        flap_frequencies=ks,
+        flap_table=np.einsum("ai,kaf->kif", phi, turned.on_wing),
+        tip=model._raw["tip"].T @ phi,
+        servos=blocks,
+        model=model,
+        flaps=flaps,
+        law=controller,
+        root=steady_root(model, flaps),
+    )
+
+
+def lattice_flutter(
+    model: Model,
+    speed_range: tuple[float, float],
+    *,
+    controller: Controller | control.StateSpace | None = None,
+    flaps=None,
+    servos=None,
+    modes: int = 4,
+    progress: bool = False,
+) -> PkResult:
+    """`pk_flutter` of `lattice_loop`: the lowest flutter speed (m/s) of the law through the flaps under
+    the doublet lattice, its `modes` lowest structural modes followed."""
+    loop = lattice_loop(model, controller=controller, flaps=flaps, servos=servos, progress=progress)
+    return pk_flutter(loop, speed_range, modes=modes, progress=progress)
