@@ -149,7 +149,17 @@ def test_json_outputs_are_strict(capsys, tmp_path):
         ["gust", "--json", "--order", "3", "--profile", "tuned", "--preset", "goland"],
         ["design", "--json", "--order", "3", "--method", "hinf", "--modes", "2"],
         ["flutter", *FLAPS, "--json", "--through-flaps", "--speed-range", "30:300", "--method", "pk"],
-        ["flutter", *FLAPS, "--json", "--through-flaps", "--method", "pk", "--speed-range", "30:200", "--quiet"]
+        [
+            "flutter",
+            *FLAPS,
+            "--json",
+            "--through-flaps",
+            "--method",
+            "pk",
+            "--speed-range",
+            "30:200",
+            "--quiet",
+        ]
         + ["--set", "aerodynamics=dlm", "--set", "panels_chordwise=4", "--set", "panels_spanwise=8"],
         ["gust", *FLAPS, "--json", "--saturation", "0.0349:0.349", "--profile", "1-cos", "--gradient", "30"],
         ["design", *FLAPS, "--json", "--through-flaps", "--method", "lqg", "--airspeed", "150"],

@@ -138,9 +138,11 @@ def flap_file(tmp_path):
         pytest.param(["gust", "--profile", "1-cos", "--airspeed", "120"], marks=pytest.mark.slow),
         pytest.param(["design", "--method", "pd"], marks=pytest.mark.slow),
         pytest.param(["reversal", "--speed-range", "0:300"], marks=pytest.mark.slow),
-        ["flutter", "--through-flaps", "--speed-range", "30:300"],
+        pytest.param(["flutter", "--through-flaps", "--speed-range", "30:300"], marks=pytest.mark.slow),
         ["spectrum", "--through-flaps", "--airspeed", "120"],
-        ["gust", "--saturation", "--profile", "1-cos", "--airspeed", "120"],
+        pytest.param(
+            ["gust", "--saturation", "--profile", "1-cos", "--airspeed", "120"], marks=pytest.mark.slow
+        ),
         ["design", "--method", "lqg", "--through-flaps", "--airspeed", "150"],
     ],
 )
