@@ -5,7 +5,7 @@ At an airspeed U and a reduced frequency k the wing's and the flaps' forces ``½
 NASTRAN's PK method splits them: the real part a stiffness, the imaginary part over ω = kU/b a
 damping. With the flaps' servos and the law (the paper's by static allocation, or any controller on the
 tip measurements) the loop is then one real state matrix A(U, k), whose eigenvalues the p-k iteration
-of `aeroflex.analysis.pk` follows, k = |Im p| b/U. On the imaginary axis, where flutter lies, the split is
+of `aeroflex.analysis.pk` follows, ``k = |Im p| b/U``. On the imaginary axis, where flutter lies, the split is
 exact: the flutter point is the one of the tabulated forces.
 """
 

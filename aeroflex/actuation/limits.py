@@ -58,7 +58,7 @@ class LimitedResponse(Result):
         return pd.concat([pd.DataFrame({"time": self.times}), self.outputs], axis=1)
 
     def activity(self) -> pd.DataFrame:
-        """Per flap and limit: the ``limit``, the ``peak`` |value| of the flap's deflection, rate and
+        """Per flap and limit: the ``limit``, the ``peak`` magnitude of the flap's deflection, rate and
         hinge moment (rad, rad/s, N·m), the time ``active`` (s) the limiter cut the command (for the hinge
         moment: the time above its limit) and when that first happened, ``onset`` (s; NaN: never)."""
         step = self.times[1] - self.times[0] if self.times.size > 1 else 0.0

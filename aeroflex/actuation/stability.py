@@ -54,7 +54,7 @@ class LoopWindow:
     start, end : float or None
         m/s; None where it reaches below or beyond the scanned range.
     frequency : float
-        |Im| of the rightmost eigenvalue at the window's start (at the range's lowest airspeed if it
+        Magnitude of the imaginary part of the rightmost eigenvalue at the window's start (at the range's lowest airspeed if it
         starts below), rad/s.
     """
 
@@ -72,7 +72,7 @@ class LoopStability(Result):
     airspeeds : ndarray
         The scanned airspeeds, m/s.
     abscissa, frequency : ndarray
-        Real part (1/s) and |Im| (rad/s) of the rightmost eigenvalue at each.
+        Real part (1/s) and magnitude of the imaginary part (rad/s) of the rightmost eigenvalue at each.
     windows : tuple of LoopWindow
         With the lag states' C(k) (the scan's).
     speed_range : tuple of float
@@ -238,7 +238,7 @@ def _loop_parts(model: Model, airspeed: float, options: dict) -> tuple[np.ndarra
 
 
 EXACT_TOLERANCE = 1e-10
-"""Largest residual |λ − iω| / ω of an `exact_edge`."""
+"""Largest residual ``|λ − iω| / ω`` of an `exact_edge`."""
 
 
 def exact_edge(model: Model, airspeed: float, frequency: float, **options) -> tuple[float, float]:

@@ -113,7 +113,7 @@ def flap_section_coefficients(k, elastic_axis: float, hinge: float) -> np.ndarra
 class FlapStrip:
     """Theodorsen's loads of one flap on the wing's tests, and its hinge moment (docs/aerodynamics.md,
     "Flaps"). The flap's circulation ``Γ = C ⋆ Q_δ``, ``Q_δ = U t₁₀ δ + b t₁₁ δ̇`` (m/s), loads the tests
-    and the hinge with the rest:
+    and the hinge with the rest::
 
         F = U² g₂ δ + U g₁ δ̇ + g₀ δ̈ + U g_c Γ                       (on the tests, N and N·m per coefficient)
         H = U² h₂ δ + U h₁ δ̇ + h₀ δ̈ + U h_c (Γ + r·(C ⋆ w_q))
