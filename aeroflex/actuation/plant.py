@@ -54,8 +54,8 @@ def flaps_of(model: Model, flaps=None, *, lattice: bool = False) -> tuple[Flap, 
     if p.aero.tabulated and not (lattice and p.aero.doublet_lattice):
         raise ParameterError(
             "flaps with tabulated aerodynamics (the doublet lattice, or a chord or elastic axis varying along the "
-            "span): the flap's unsteady loads are not in this version; --set aerodynamics=theodorsen on a uniform "
-            "chord gives Theodorsen's"
+            "span): the flap's plant is not in this version (under the doublet lattice, flutter --through-flaps "
+            "--method pk and reversal take its flaps); --set aerodynamics=theodorsen on a uniform chord gives Theodorsen's"
         )
     if not (p.aero.air_density > 0 and lowest(p.aero.chord) > 0):
         raise ParameterError(
