@@ -57,6 +57,8 @@ def check_pages(folder, names, order):
             assert "**goland**" in text and "Assumed values" not in text
         elif name == "doublet_lattice":  # Goland under the lattice, whatever the report's set: it says so
             assert "**goland**" in text and "Set since: aerodynamics = 'dlm'" in text
+        elif name == "flaps":  # Goland, nothing of it assumed; the servo and the limits are, and it says so
+            assert "**goland**" in text and "are assumed values" in text
         elif name == "gusts":  # Goland's header; its last table names the report set's assumptions
             assert "**goland**" in text and "The last table uses the report's parameter set" in text
         else:  # the paper's set: the assumed values named in the header and marked in the table
