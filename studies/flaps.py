@@ -120,7 +120,7 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
         "Where each loop is stable: from the lowest stable airspeed (the aileron's searched from 30 m/s; NaN: "
         "nowhere) to its flutter speed, in the state space (Jones' lags) and by p-k with Theodorsen's exact C(k) (for the loops "
         "through the aileron each edge solved with the lag form made exact on the imaginary axis); under the "
-        "doublet lattice, the aileron the rotation of its panels, by p-k only",
+        "doublet lattice, the aileron the rotation of its panels (p-k on the tabulated forces)",
         floatfmt=".5g",
     )
     page.figure(
@@ -129,23 +129,24 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
 
 
 def _lattice_rows(model: Model) -> list[dict]:
-    """The open wing and the paper's law through the aileron (30 Hz) under the doublet lattice, by p-k."""
+    """The open wing and the paper's law through the aileron (30 Hz) under the doublet lattice: in the
+    state space (the fitted forces) and by p-k (the tables)."""
     lattice = Model.build(model.parameters.replace(aerodynamics="dlm"), model.order)
     flap = dataclasses.replace(AILERON, max_deflection=None, max_rate=None, max_hinge_moment=None)
-    loops = {
-        "open loop, doublet lattice": pk_flutter(lattice, SPEED_RANGE),
-        "the paper's law through the aileron, servo 30 Hz, doublet lattice": lattice_flutter(
-            lattice, LOOP_RANGE, flaps=[flap]
-        ),
-    }
+    through = loop_stability(lattice, LOOP_RANGE, flaps=[flap])
     return [
         {
-            "loop": name,
-            "stable from (m/s)": np.nan,
-            "state space (m/s)": np.nan,
-            "p-k (m/s)": found.speed,
-        }
-        for name, found in loops.items()
+            "loop": "open loop, doublet lattice",
+            "stable from (m/s)": 0.0,
+            "state space (m/s)": flutter_analysis(lattice, SPEED_RANGE, closed_loop=False).speed,
+            "p-k (m/s)": pk_flutter(lattice, SPEED_RANGE).speed,
+        },
+        {
+            "loop": "the paper's law through the aileron, servo 30 Hz, doublet lattice",
+            "stable from (m/s)": through.stable_from,
+            "state space (m/s)": through.speed,
+            "p-k (m/s)": lattice_flutter(lattice, LOOP_RANGE, flaps=[flap]).speed,
+        },
     ]
 
 

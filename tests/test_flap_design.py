@@ -61,12 +61,14 @@ def test_the_bisected_hinf_optimum_is_slycots_where_slycots_is_regular():
     assert optimum < achieved <= 1.1 * optimum * (1 + 1e-6)
 
 
+@pytest.mark.slow
 def test_an_hinf_design_on_the_flap_is_verified_and_well_posed(goland):
     d = design(goland, "hinf", modes=2, airspeed=130.0, flaps=[AILERON])  # refused if ill-posed
     assert d.gamma_optimal < d.gamma <= 1.1 * d.gamma_optimal * (1 + 1e-6)
     assert d.reduced_abscissa() < 0
 
 
+@pytest.mark.slow
 def test_a_tighter_rate_budget_costs_the_design_rate(goland):
     """The budgets weight the design: a quarter of the rate budget lowers the peak rate the LQG demands
     in the tuned gusts."""

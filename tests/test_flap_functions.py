@@ -87,7 +87,9 @@ def test_the_apparent_mass_is_the_potential_of_the_plate_in_normal_motion(c, a):
     assert -quad(lambda x: pitch(x) * (x - c), c, 1) == pytest.approx(-2 * t["T13"], rel=1e-8)
 
 
-@pytest.mark.parametrize("c", [-0.5, 0.2, 0.6])
+@pytest.mark.parametrize(
+    "c", [-0.5, pytest.param(0.2, marks=pytest.mark.slow), pytest.param(0.6, marks=pytest.mark.slow)]
+)
 def test_the_steady_hinge_moment_is_glauerts_series(c):
     """A steady flap: the camber slope −δ aft of θ_h gives A₀ = (π − θ_h)/π and Aₙ = 2 sin(nθ_h)/(nπ), so
     Δp/q = 4[A₀ cot(θ/2) + Σ Aₙ sin nθ]; the hinge moment −∫_c^1 Δp (x − c) b² dx, summed over 20 000

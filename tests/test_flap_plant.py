@@ -163,7 +163,7 @@ def test_a_bad_servo_or_limit_is_one_line(field, value, message):
 
 
 def test_flaps_need_strip_aerodynamics_of_a_constant_chord_over_them():
-    with pytest.raises(ParameterError, match="flaps with tabulated aerodynamics"):
+    with pytest.raises(ParameterError, match="flaps on strips tabulated along the span"):
         flap_plant(Model.build(preset("tapered"), 4), 100.0, flaps=[AILERON])
     with pytest.raises(ParameterError, match="the parameter set has none"):
         flap_plant(Model.build(preset("goland"), 4), 100.0)
@@ -239,3 +239,72 @@ def test_the_exact_edge_of_the_open_loop_is_the_pk_methods_flutter_point():
     assert found.exact_speed == pytest.approx(pk.speed, rel=1e-7)
     assert found.exact_windows[0].frequency == pytest.approx(pk.frequency, rel=1e-7)
     assert abs(found.speed - pk.speed) > 1e-4 * pk.speed  # Jones' lags do differ
+
+
+def test_the_lattices_flap_plant_is_its_fits_exactly_and_its_tables_within_the_fits_error():
+    """Under the doublet lattice the flap plant's responses to the aileron's command (tip deflection,
+    twist, hinge moment) and to the gust (hinge moment) are, at each frequency, the frequency-domain solve
+    with the same rational fits (round-off), and within 5 % of the solve with the tabulated forces
+    themselves (the fits' error; flutter-range k, which the lattice resolves)."""
+    from aeroflex.actuation.lattice_loads import lattice_fits
+    from aeroflex.aero.dlm import flap_forces, lattice_of
+    from aeroflex.aero.rational import interpolate
+
+    goland = preset("goland").replace(aerodynamics="dlm", panels_chordwise=4, panels_spanwise=8)
+    model, airspeed = Model.build(goland, 4), 120.0
+    plant, fits = flap_plant(model, airspeed, flaps=[AILERON]), lattice_fits(model, (AILERON,))
+    omega = np.array([5.0, 30.0, 60.0, 120.0])
+    channels = [("omega_tip", "aileron_command"), ("phi_tip", "aileron_command")]
+    channels += [("aileron_hinge_moment", "aileron_command"), ("aileron_hinge_moment", "w_gust")]
+    state_space = np.array(
+        [plant[o, i].frequency_response(omega, squeeze=False).complex[0, 0] for o, i in channels]
+    ).T
+    raw, b, n = model._raw, model.semichord, 2 * model.basis_size
+    q = 0.5 * goland.aero.air_density * airspeed**2
+    servo = servo_block(AILERON).frequency_response(omega, squeeze=False).complex[0, 0]
+    wing, ks = model.wing_forces, model.wing_forces.reduced_frequencies
+    table = flap_forces(
+        lattice_of(goland), model.assembly.basis, goland.aero.elastic_axis, [AILERON], ks, semichord=b
+    )
+
+    def forces(k: float, fitted: bool):
+        if fitted:
+            gust = model.gust_rational(k)[:n]
+            return (
+                model.rational(k),
+                fits.wing(k)[:, 0],
+                fits.hinge_motion(k)[0],
+                fits.hinge(k)[0, 0],
+                gust,
+                fits.hinge_gust(k)[0],
+            )
+        tab = [
+            interpolate(ks, t, k)
+            for t in (
+                wing.motion,
+                table.on_wing,
+                table.hinge_motion,
+                table.hinge,
+                wing.gust,
+                table.hinge_gust,
+            )
+        ]
+        return tab[0], tab[1][:, 0], tab[2][0], tab[3][0, 0], tab[4], tab[5][0]
+
+    def solve(fitted: bool) -> np.ndarray:
+        out = []
+        for w, delta in zip(omega, servo):
+            s = 1j * w
+            motion, turned, hinge_q, hinge_d, gust, hinge_g = forces(w * b / airspeed, fitted)
+            dynamic = s**2 * raw["mass"] + s * raw["kelvin_voigt"] + raw["stiffness"] - q * motion
+            x = np.linalg.solve(dynamic, q * turned * delta)
+            g = np.linalg.solve(dynamic, q * gust / airspeed)  # per m/s of gust
+            tip = raw["tip"].T @ x
+            out.append(
+                [tip[0], tip[1], q * (hinge_q @ x + hinge_d * delta), q * (hinge_q @ g + hinge_g / airspeed)]
+            )
+        return np.array(out)
+
+    scale = np.abs(state_space).max(axis=0)
+    assert np.all(np.abs(state_space - solve(True)).max(axis=0) <= 1e-10 * scale)
+    assert np.all(np.abs(state_space - solve(False)).max(axis=0) <= 0.05 * scale)

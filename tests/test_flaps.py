@@ -182,6 +182,7 @@ COARSE = dict(panels_chordwise=4, panels_spanwise=8)
 """A lattice coarse enough for the default run: the checks hold on any grid."""
 
 
+@pytest.mark.slow
 def test_the_lattices_loop_without_gains_flutters_where_the_p_k_method_says():
     """The lattice's loop through the aileron with the law's gains zero is the wing alone: its p-k
     flutter point is `pk_flutter`'s of the doublet lattice (which splits nothing: complex stiffness)."""

@@ -24,7 +24,7 @@ def allocation(model: Model, airspeed: float, flaps=None) -> np.ndarray:
     (its root shear and torque at dynamic pressure q, thin-aerofoil derivatives) make the 2 × F
     effectiveness G; the allocation is the least-squares inverse of G with the moment row divided by
     the mean chord, so that one flap meets force and moment in the same measure."""
-    flaps = flaps_of(model, flaps, lattice=True)
+    flaps = flaps_of(model, flaps)
     return allocation_from(model, steady_root(model, flaps), airspeed)
 
 

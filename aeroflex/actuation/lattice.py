@@ -126,7 +126,7 @@ def lattice_loop(
             f"aerodynamics = {p.aero.aerodynamics!r}: the lattice's loop needs aerodynamics = 'dlm' (with Theodorsen's "
             "strips the loop through flaps is a state space: flutter --through-flaps --method pk)"
         )
-    flaps = flaps_of(model, flaps, lattice=True)
+    flaps = flaps_of(model, flaps)
     blocks = tuple(servo_blocks(flaps, servos))
     wing = dlm_aerodynamics(model, modes=modes, progress=progress)
     grid, b = lattice_of(p), p.aero.reference_semichord

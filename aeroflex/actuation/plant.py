@@ -9,6 +9,7 @@ moment is an output. Under the paper's coefficient law the flap loads are the st
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import partial
 
 import control
 import numpy as np
@@ -29,6 +30,7 @@ from ..loads.plant import (
 )
 from ..model import INPUTS, OUTPUTS, Model
 from ..spanwise import Flap, check_flaps, lowest
+from .lattice_loads import lattice_fits, lattice_loads
 from .servo import kinematics, servo_blocks
 
 __all__ = ["flap_plant", "flaps_of", "FLAP_OUTPUTS", "command_name"]
@@ -42,20 +44,19 @@ def command_name(flap: Flap) -> str:
     return f"{flap.name}_command"
 
 
-def flaps_of(model: Model, flaps=None, *, lattice: bool = False) -> tuple[Flap, ...]:
-    """`flaps` (default the parameter set's), checked against the wing and its aerodynamics; with
-    `lattice` the doublet lattice's flaps (`aeroflex.actuation.lattice`) are allowed too."""
+def flaps_of(model: Model, flaps=None) -> tuple[Flap, ...]:
+    """`flaps` (default the parameter set's), checked against the wing and its aerodynamics: Theodorsen's
+    strips on a uniform chord, the coefficient law, or the doublet lattice (the flaps its panels)."""
     p = model.parameters
     flaps = check_flaps(p.aero.flaps if flaps is None else flaps, p.wing.l)
     if not flaps:
         raise ParameterError(
             "flaps: the parameter set has none; add [[flaps]] to the file or give --flap NAME:Y1:Y2:CF"
         )
-    if p.aero.tabulated and not (lattice and p.aero.doublet_lattice):
+    if p.aero.tabulated and not p.aero.doublet_lattice:
         raise ParameterError(
-            "flaps with tabulated aerodynamics (the doublet lattice, or a chord or elastic axis varying along the "
-            "span): the flap's plant is not in this version (under the doublet lattice, flutter --through-flaps "
-            "--method pk and reversal take its flaps); --set aerodynamics=theodorsen on a uniform chord gives Theodorsen's"
+            "flaps on strips tabulated along the span (a chord or elastic axis varying along it): not in this "
+            "version; a uniform chord gives Theodorsen's flap loads, aerodynamics = 'dlm' the lattice's"
         )
     if not (p.aero.air_density > 0 and lowest(p.aero.chord) > 0):
         raise ParameterError(
@@ -128,23 +129,25 @@ def flap_plant(
     flaps = flaps_of(model, flaps)
     airspeed = gust_airspeed(model, airspeed)
     blocks = servo_blocks(flaps, servos)
-    lag = model.lag
-    layout = _Layout(model, blocks, 0 if lag is None else lag.count)
+    lag, fits = (
+        model.lag,
+        lattice_fits(model, tuple(flaps)) if model.parameters.aero.doublet_lattice else None,
+    )
+    layout = _Layout(model, blocks, fits.count if fits else 0 if lag is None else lag.count)
     a0, b0 = open_dynamics(model, airspeed)
     a, b = np.zeros((layout.size, layout.size)), np.zeros((layout.size, layout.inputs))
     a[: layout.base, : layout.base], b[: layout.base, :3] = a0, b0
     v = slice(model.size, 2 * model.size)
     project = model.inertia_inverse @ model.modes.T
-    forces, hinges = [], []
-    for j, (flap, block) in enumerate(zip(flaps, blocks)):
-        galerkin, root = _strips(model, flap)
-        motion = _flap_motion(layout, j, block, airspeed, galerkin, lag, a, b)
-        force = [_loads(strip, motion, airspeed, unsteady=lag is not None) for strip in (galerkin, root)]
-        a[v] += project @ force[0][0]
-        b[v] += project @ force[0][1]
-        forces.append(force[1])
-        hinges.append((galerkin, motion))
-    c, d = _outputs(model, airspeed, a, b, layout, forces, hinges, route)
+    motions = [_servo_motion(layout, j, block, a, b) for j, block in enumerate(blocks)]
+    if fits is not None:
+        forces, hinges = lattice_loads(model, airspeed, layout, motions, fits, a)
+    else:
+        forces, hinges = _strip_loads(model, airspeed, layout, flaps, motions, a)
+    for wing, _ in forces:
+        a[v] += project @ wing[0]
+        b[v] += project @ wing[1]
+    c, d = _outputs(model, airspeed, a, b, layout, [root for _, root in forces], hinges, route)
     names = [f"{flap.name}_{output}" for flap in flaps for output in FLAP_OUTPUTS]
     states = list(model.state_names()) + [f"gust{i + 1}" for i in range(gust_lag_size(model))]
     states += [f"{flap.name}_lag{i + 1}" for flap in flaps for i in range(layout.lags)]
@@ -161,9 +164,9 @@ def flap_plant(
     )
 
 
-def _flap_motion(layout: _Layout, j: int, block, airspeed: float, strip: FlapStrip, lag, a, b) -> dict:
-    """Rows on the plant's state (and feedthrough of its inputs) of the flap's δ, δ̇, δ̈ and circulation
-    Γ; writes the servo's and the lags' own dynamics into ``a`` and ``b``."""
+def _servo_motion(layout: _Layout, j: int, block, a, b) -> dict:
+    """Rows on the plant's state (and the feedthrough of its inputs) of the flap's δ, δ̇ and δ̈; writes
+    the servo's dynamics into ``a`` and ``b``."""
     servo = layout.servo[j]
     a[servo, servo], b[servo, 3 + j] = block.A, block.B[:, 0]
     rows = {key: np.zeros(layout.size) for key in ("deflection", "rate", "acceleration")}
@@ -171,7 +174,27 @@ def _flap_motion(layout: _Layout, j: int, block, airspeed: float, strip: FlapStr
     rows["deflection"][servo], rows["rate"][servo], rows["acceleration"][servo] = c, ca, caa
     command = np.zeros(layout.inputs)
     command[3 + j] = 1.0
-    wash = airspeed * strip.t10 * rows["deflection"] + strip.semichord * strip.t11 * rows["rate"]
+    return rows | {"acceleration_input": cab * command}
+
+
+def _strip_loads(model: Model, airspeed: float, layout: _Layout, flaps, motions, a) -> tuple[list, list]:
+    """Theodorsen's flap loads: per flap its ``(wing, root)`` load rows and ``(motion, hinge)``, the
+    hinge a function of the finished dynamics."""
+    forces, hinges = [], []
+    for j, (flap, motion) in enumerate(zip(flaps, motions)):
+        galerkin, root = _strips(model, flap)
+        motion["circulation"] = _circulation(layout, j, airspeed, galerkin, model.lag, motion, a)
+        unsteady = model.lag is not None
+        forces.append(tuple(_loads(strip, motion, airspeed, unsteady=unsteady) for strip in (galerkin, root)))
+        hinges.append((motion, partial(_hinge, model, airspeed, strip=galerkin, motion=motion)))
+    return forces, hinges
+
+
+def _circulation(
+    layout: _Layout, j: int, airspeed: float, strip: FlapStrip, lag, motion: dict, a
+) -> np.ndarray:
+    """The flap's circulation Γ on the state, through the lags of C(k) (their dynamics into ``a``)."""
+    wash = airspeed * strip.t10 * motion["deflection"] + strip.semichord * strip.t11 * motion["rate"]
     circulation = wash.copy()
     if lag is not None:
         circulation *= lag.c_inf
@@ -181,7 +204,7 @@ def _flap_motion(layout: _Layout, j: int, block, airspeed: float, strip: FlapStr
             a[state] = rate * gain * wash
             a[state, state] -= rate * pole
             circulation[state] += 1.0
-    return rows | {"circulation": circulation, "acceleration_input": cab * command}
+    return circulation
 
 
 def _loads(
@@ -218,10 +241,10 @@ def _outputs(model: Model, airspeed, a, b, layout, forces, hinges, route) -> tup
         c[4:7], d[4:7] = root_c, root_d
     else:
         c[4:7] = mode_displacement(model, layout.size)
-    for j, (strip, motion) in enumerate(hinges):
+    for j, (motion, hinge) in enumerate(hinges):
         row = 9 + 3 * j
         c[row], c[row + 1] = motion["deflection"], motion["rate"]
-        c[row + 2], d[row + 2] = _hinge(model, airspeed, a, b, strip, motion)
+        c[row + 2], d[row + 2] = hinge(a, b)
     return c, d
 
 

@@ -250,7 +250,10 @@ def exact_edge(model: Model, airspeed: float, frequency: float, **options) -> tu
     by its residual (`EXACT_TOLERANCE`)."""
     lag, b = model.lag, model.semichord
     if lag is None:
-        raise ParameterError("exact C(k): the loop has no lag states (the coefficient law); use Theodorsen's")
+        raise ParameterError(
+            "exact C(k): the loop has no Theodorsen lag states (the coefficient law, or the doublet lattice, whose "
+            "flutter through flaps p-k gives: flutter --through-flaps --method pk)"
+        )
     if not frequency > 1e-9 * airspeed / b:
         return airspeed, frequency
 

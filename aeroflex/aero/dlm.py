@@ -502,6 +502,8 @@ class FlapForces:
         Hinge moments of the beam's motion, per Galerkin coefficient.
     hinge : ndarray of complex, shape (K, F, F)
         Hinge moments of the flaps' own rotations.
+    hinge_gust : ndarray of complex, shape (K, F)
+        Hinge moments of the gust per unit w_g/U (its front at x = 0 at t = 0, as `WingForces.gust`).
     hinges, spans : tuple
         Each flap as the lattice has it: its hinge (chord fraction of its panels' front edges) and the
         span its panels cover (m).
@@ -512,6 +514,7 @@ class FlapForces:
     on_root: np.ndarray
     hinge_motion: np.ndarray
     hinge: np.ndarray
+    hinge_gust: np.ndarray
     hinges: tuple[float, ...]
     spans: tuple[tuple[float, float], ...]
 
@@ -557,6 +560,9 @@ def flap_forces(
         np.array([root @ w for w in flap_wash]),
         np.array([hinge_work @ m for m in motion]),
         np.array([hinge_work @ w for w in flap_wash]),
+        np.array(
+            [hinge_work @ (q[right] @ np.exp(-1j * (k / semichord) * x_j)) for k, q in zip(ks, pressures)]
+        ),
         tuple(h for _, h, _ in found),
         tuple(s for _, _, s in found),
     )

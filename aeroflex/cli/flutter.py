@@ -81,7 +81,7 @@ def _through_flaps(args: argparse.Namespace, model, out: OutputFiles, csv) -> No
     from ..actuation.budgets import assumed_notes
 
     speed_range = args.speed_range or model.parameters.default_speed_range()
-    lattice = model.parameters.aero.doublet_lattice
+    lattice = model.parameters.aero.doublet_lattice and args.method == "pk"
     result = (_lattice if lattice else _stability)(args, model, speed_range)
     if csv is not None:
         out.write(csv, result.to_pandas().to_csv(index=False))
@@ -115,13 +115,10 @@ def _stability_lines(data: dict) -> list[str]:
 
 
 def _lattice(args: argparse.Namespace, model, speed_range):
-    """Under the doublet lattice: the p-k method on the loop (`aeroflex.actuation.lattice`)."""
+    """Under the doublet lattice with ``--method pk``: the p-k method on its tabulated forces
+    (`aeroflex.actuation.lattice`)."""
     from ..actuation.lattice import lattice_flutter
 
-    if args.method != "pk":
-        raise CLIError(
-            "--through-flaps with aerodynamics = 'dlm': the lattice's flaps take --method pk (p-k)"
-        )
     return lattice_flutter(model, speed_range, progress=not args.quiet)
 
 
