@@ -564,7 +564,7 @@ def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights, f
     if method in ("lqg", "hinf") and problem.kept.size > MAX_HINF_STATES:
         raise ParameterError(
             f"modes = {reduced.size}: a {method} design model has {problem.kept.size} states, more than "
-            f"{MAX_HINF_STATES}; design on fewer modes (spillover checks the full models)"
+            f"{MAX_HINF_STATES}; design on fewer modes, or a lower --order where aerodynamic lag states (not reduced) fill it; spillover checks the full models"
         )
     names, count = problem.names, problem.controls.size
     if method == "lqr":
