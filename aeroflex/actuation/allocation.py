@@ -6,13 +6,13 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from ..aero.dlm import flap_forces, lattice_of
 from ..aero.flaps import flap_loads
 from ..core.errors import ParameterError
 from ..loads.plant import GUST_INPUT, closed_loop_blocks, tip_law
 from ..model import INPUTS, Model
 from ..parameters import Controller
 from ..spanwise import along_span
+from .lattice_loads import lattice_table
 from .plant import command_name, flap_plant, flaps_of
 
 __all__ = ["allocation", "allocation_from", "steady_root", "flap_loop", "command_law", "command_plant"]
@@ -44,11 +44,7 @@ def steady_root(model: Model, flaps) -> np.ndarray:
     and radian: thin-aerofoil strips, or under the doublet lattice the vortex lattice's turned panels."""
     p = model.parameters
     if p.aero.doublet_lattice:
-        grid, b = lattice_of(p), p.aero.reference_semichord
-        turned = flap_forces(
-            grid, model.assembly.basis, p.aero.elastic_axis, flaps, [0.0], mach=p.aero.mach, semichord=b
-        )
-        return turned.on_root[0].real
+        return lattice_table(model, tuple(flaps)).on_root[0].real  # its first reduced frequency is k = 0
     options = dict(chord=p.aero.chord, elastic_axis=p.aero.elastic_axis, stations=model.assembly.breakpoints)
     return np.array([flap_loads(model.assembly.root, flap, **options) for flap in flaps]).T
 

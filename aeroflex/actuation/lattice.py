@@ -16,13 +16,13 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..aero.dlm import flap_forces, lattice_of, resolved_frequency
 from ..aero.rational import interpolate
-from ..analysis.pk import PkResult, TabulatedAerodynamics, dlm_aerodynamics, pk_flutter
+from ..analysis.pk import PkResult, TabulatedAerodynamics, lattice_aerodynamics, pk_flutter
 from ..core.errors import ParameterError
 from ..model import Model
 from ..parameters import Controller
 from .allocation import allocation_from, steady_root
+from .lattice_loads import lattice_table
 from .plant import flaps_of
 from .servo import kinematics, servo_blocks
 from .stability import law_name
@@ -128,17 +128,12 @@ def lattice_loop(
         )
     flaps = flaps_of(model, flaps)
     blocks = tuple(servo_blocks(flaps, servos))
-    wing = dlm_aerodynamics(model, modes=modes, progress=progress)
-    grid, b = lattice_of(p), p.aero.reference_semichord
-    ks = wing.reduced_frequencies
-    ks = ks[ks <= max(resolved_frequency(grid, b), ks[1])]
-    turned = flap_forces(
-        grid, model.assembly.basis, p.aero.elastic_axis, flaps, ks, mach=p.aero.mach, semichord=b
-    )
+    wing = lattice_aerodynamics(model, model.force_table(progress=progress), modes)
+    turned = lattice_table(model, flaps)
     phi = model.modes[:, : wing.stiffness.shape[0]]
     return LatticeLoop(
         **{name: getattr(wing, name) for name in wing.__dataclass_fields__},
-        flap_frequencies=ks,
+        flap_frequencies=turned.reduced_frequencies,
         flap_table=np.einsum("ai,kaf->kif", phi, turned.on_wing),
         tip=model._raw["tip"].T @ phi,
         servos=blocks,

@@ -16,12 +16,12 @@ from functools import lru_cache, partial
 
 import numpy as np
 
-from ..aero.dlm import flap_forces, lattice_of, resolved_frequency
+from ..aero.dlm import FlapForces, flap_forces, lattice_of, resolved_frequency
 from ..aero.rational import RationalForces, roger_fit
 from ..loads.plant import coefficient_rows, gust_lag_size
 from ..model import Model
 
-__all__ = ["LatticeFits", "lattice_fits", "lattice_loads"]
+__all__ = ["lattice_table", "LatticeFits", "lattice_fits", "lattice_loads"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,18 +44,25 @@ class LatticeFits:
 
 
 @lru_cache(maxsize=8)
-def lattice_fits(model: Model, flaps: tuple) -> LatticeFits:
-    """The fits of the flaps' lattice forces on the reduced frequencies of the wing's table that the
-    grid resolves (the wing's table goes on with strips above them; the flaps' fit takes its asymptote
-    from the highest resolved ones), with the wing's lag roots; kept per model and flaps, since they do
-    not depend on the airspeed (a sweep builds its plants from them)."""
-    p, table = model.parameters, model.wing_forces
+def lattice_table(model: Model, flaps: tuple) -> FlapForces:
+    """The flaps' lattice forces (`aeroflex.aero.dlm.flap_forces`) on the reduced frequencies of the
+    wing's table (`Model.force_table`) that the grid resolves, at least four: the wing's table goes on
+    with strips above them. Kept per model and flaps, for the fits, the p-k loop and the allocation."""
+    p = model.parameters
     grid, b = lattice_of(p), p.aero.reference_semichord
-    ks = table.reduced_frequencies
+    ks = model.wing_forces.reduced_frequencies
     ks = ks[ks <= max(resolved_frequency(grid, b), ks[3])]
-    turned = flap_forces(
-        grid, model.assembly.basis, p.aero.elastic_axis, flaps, ks, mach=p.aero.mach, semichord=b
-    )
+    basis, axis = model.assembly.basis, p.aero.elastic_axis
+    return flap_forces(grid, basis, axis, flaps, ks, mach=p.aero.mach, semichord=b)
+
+
+@lru_cache(maxsize=8)
+def lattice_fits(model: Model, flaps: tuple) -> LatticeFits:
+    """The fits of `lattice_table` with the wing's lag roots (the flaps' asymptote from the highest
+    resolved reduced frequencies); kept per model and flaps, since they do not depend on the airspeed (a
+    sweep builds its plants from them)."""
+    turned = lattice_table(model, flaps)
+    ks = turned.reduced_frequencies
     fit = partial(roger_fit, ks, poles=model.rational.poles)
     return LatticeFits(
         fit(turned.on_wing),

@@ -51,6 +51,7 @@ __all__ = [
     "TabulatedAerodynamics",
     "tabulated_aerodynamics",
     "dlm_aerodynamics",
+    "lattice_aerodynamics",
     "pk_sweep",
     "pk_flutter",
     "k_sweep",
@@ -240,12 +241,10 @@ def dlm_aerodynamics(
         executor=executor,
         progress=progress,
     )
-    return _lattice_aerodynamics(model, forces, modes)
+    return lattice_aerodynamics(model, forces, modes)
 
 
-def _lattice_aerodynamics(
-    model: Model, forces: WingForces, modes: int | None = None
-) -> TabulatedAerodynamics:
+def lattice_aerodynamics(model: Model, forces: WingForces, modes: int | None = None) -> TabulatedAerodynamics:
     """`tabulated_aerodynamics` of doublet-lattice `forces`, described by their settings."""
     return tabulated_aerodynamics(
         model, forces.reduced_frequencies, forces.motion, modes=modes, description=forces.description
@@ -408,7 +407,7 @@ def _modal(model: Model | FrequencyDomainModel, progress: bool = False) -> Frequ
     if isinstance(model, FrequencyDomainModel):
         return model
     if model.parameters.aero.tabulated:
-        return _lattice_aerodynamics(model, model.force_table(progress=progress))
+        return lattice_aerodynamics(model, model.force_table(progress=progress))
     return modal_aerodynamics(model)
 
 
