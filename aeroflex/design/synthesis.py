@@ -28,7 +28,8 @@ import json
 import math
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import control
 import numpy as np
@@ -241,18 +242,40 @@ class _Problem:
     regulator and the filter see the states `kept`: all but the gust's lags, which no control reaches.
     """
 
+    model: Model
     plant: control.StateSpace
     controls: np.ndarray
     control_scale: np.ndarray
-    penalized: np.ndarray
-    penalty_scale: np.ndarray
     kept: np.ndarray
-    structural: int
-    energy: float
-    y0: np.ndarray
     weights: Weights
     airspeed: float
-    span: float
+    penalized: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    penalty_scale: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @cached_property
+    def scales(self) -> tuple[float, np.ndarray]:
+        """E₀ and y₀ of the model and weights (`_scales`), computed once."""
+        return _scales(self.model, self.weights)
+
+    @property
+    def energy(self) -> float:
+        """E₀, J."""
+        return self.scales[0]
+
+    @property
+    def y0(self) -> np.ndarray:
+        """The tip response to (L₀, M₀) that scales the measurements."""
+        return self.scales[1]
+
+    @property
+    def structural(self) -> int:
+        """The structural states ``[w; v]`` at the head of the plant's state."""
+        return 2 * self.model.size
+
+    @property
+    def span(self) -> float:
+        """l, m."""
+        return self.model.parameters.wing.l
 
     @property
     def names(self) -> list[str]:
@@ -268,21 +291,9 @@ class _Problem:
 def _tip_problem(model: Model, airspeed: float, weights: Weights, gust: bool = True) -> _Problem:
     """The design on the tip force and moment; without `gust` (LQR and LQG, which need neither the
     gust nor the loads) on the wing's own plant, which still air admits."""
-    energy, y0 = _scales(model, weights)
-    return _Problem(
-        gust_plant(model, airspeed) if gust else model.plant(airspeed),
-        np.arange(2),
-        np.array([weights.force, weights.moment]),
-        np.zeros(0, int),
-        np.zeros(0),
-        np.arange(model.state_size),
-        2 * model.size,
-        energy,
-        y0,
-        weights,
-        airspeed,
-        model.parameters.wing.l,
-    )
+    plant = gust_plant(model, airspeed) if gust else model.plant(airspeed)
+    scale = np.array([weights.force, weights.moment])
+    return _Problem(model, plant, np.arange(2), scale, np.arange(model.state_size), weights, airspeed)
 
 
 def _flap_problem(model: Model, airspeed: float, weights: Weights, flaps, servos) -> _Problem:
@@ -292,21 +303,17 @@ def _flap_problem(model: Model, airspeed: float, weights: Weights, flaps, servos
     budgets = flap_budgets(flaps)
     outputs = list(plant.output_labels)
     penalized = [outputs.index(f"{f.name}_{q}") for f in flaps for q in ("deflection", "rate")]
-    energy, y0 = _scales(model, weights)
-    base = model.state_size + gust_lag_size(model)
+    base = model.state_size + gust_lag_size(model)  # the gust's lags, which no command reaches, left out
     return _Problem(
+        model,
         plant,
         3 + np.arange(len(flaps)),
         budgets["deflection"].to_numpy(),
-        np.array(penalized),
-        budgets[["deflection", "rate"]].to_numpy().ravel(),
         np.concatenate([np.arange(model.state_size), np.arange(base, plant.nstates)]),
-        2 * model.size,
-        energy,
-        y0,
         weights,
         airspeed,
-        model.parameters.wing.l,
+        np.array(penalized),
+        budgets[["deflection", "rate"]].to_numpy().ravel(),
     )
 
 
