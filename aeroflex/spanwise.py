@@ -26,6 +26,7 @@ __all__ = [
     "PointMass",
     "Flap",
     "parse_flap",
+    "flap_named",
     "check_flaps",
     "MAX_FLAPS",
     "CHORD_FRACTIONS",
@@ -297,6 +298,16 @@ class Flap:
             "max_rate": self.max_rate,
             "max_hinge_moment": self.max_hinge_moment,
         }
+
+
+def flap_named(flaps, name: str, label: str = "flap", hint: str = "") -> Flap:
+    """The flap of `flaps` called `name`, or one line naming `label`, the value, the flaps there are and
+    the `hint`."""
+    for flap in flaps:
+        if flap.name == name:
+            return flap
+    names = ", ".join(f.name for f in flaps) or "none"
+    raise ParameterError(f"{label} {name!r}: not a flap of the parameter set (its flaps: {names}){hint}")
 
 
 def parse_flap(text: str) -> Flap:

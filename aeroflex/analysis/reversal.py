@@ -26,7 +26,7 @@ from ..core.results import Result
 from ..model import Model
 from ..parameters import check_speed_range
 from ..plotting.flutter import effectiveness_plot
-from ..spanwise import Flap, check_flaps, lowest
+from ..spanwise import Flap, check_flaps, flap_named, lowest
 
 __all__ = ["Reversal", "reversal", "REVERSAL_POINTS"]
 
@@ -160,10 +160,7 @@ def _flap_of(model: Model, flap: Flap | str | None) -> Flap:
                 f"flap: name one of the parameter set's flaps ({names}) or give NAME:Y1:Y2:CHORD_FRACTION"
             )
         return flaps[0]
-    for candidate in flaps:
-        if candidate.name == flap:
-            return candidate
-    raise ParameterError(f"flap {flap!r}: not a flap of the parameter set (its flaps: {names})")
+    return flap_named(flaps, flap)
 
 
 def reversal(

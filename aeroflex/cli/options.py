@@ -171,21 +171,11 @@ def parameters_from(args: argparse.Namespace) -> Parameters:
 def flaps_given(items: Sequence[str], params: Parameters) -> tuple:
     """The flaps ``--flap`` names: each ``NAME:Y1:Y2:CHORD_FRACTION``, or the NAME of a flap of the
     parameter set."""
-    from ..spanwise import parse_flap
+    from ..spanwise import flap_named, parse_flap
 
-    own = {f.name: f for f in params.aero.flaps}
-    flaps = []
-    for item in items:
-        if ":" in item:
-            flaps.append(parse_flap(item))
-        elif item in own:
-            flaps.append(own[item])
-        else:
-            names = ", ".join(own) or "none"
-            raise CLIError(
-                f"--flap {item!r}: not a flap of the parameter set (its flaps: {names}); or give NAME:Y1:Y2:CHORD_FRACTION"
-            )
-    return tuple(flaps)
+    hint = "; or give NAME:Y1:Y2:CHORD_FRACTION"
+    own = params.aero.flaps
+    return tuple(parse_flap(i) if ":" in i else flap_named(own, i, "--flap", hint) for i in items)
 
 
 def airspeed_from(args: argparse.Namespace, params: Parameters) -> float:
