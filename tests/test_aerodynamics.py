@@ -71,8 +71,10 @@ def test_pk_counts_its_solves_and_converges_to_what_it_claims(goland_model, monk
     1e-6, and the Goland run costs the problem's price (at most 400 solves)."""
     tight = pk_flutter(goland_model, (0.0, 300.0), rtol=1e-11)
     calls = []
-    real = ModalAerodynamics.roots
-    monkeypatch.setattr(ModalAerodynamics, "roots", lambda self, u, k: calls.append(u) or real(self, u, k))
+    real = ModalAerodynamics.eigenpairs
+    monkeypatch.setattr(
+        ModalAerodynamics, "eigenpairs", lambda self, u, k: calls.append(u) or real(self, u, k)
+    )
     result = pk_flutter(goland_model, (0.0, 300.0))
     assert result.iterations == len(calls) and result.solves == len(calls) + 1
     assert result.solves <= 400

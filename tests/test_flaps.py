@@ -209,7 +209,7 @@ def test_the_lattices_flutter_point_through_the_aileron_is_a_root_of_the_frequen
     from aeroflex.actuation.allocation import allocation
     from aeroflex.actuation.lattice import lattice_loop
     from aeroflex.actuation.servo import servo_block
-    from aeroflex.aero.rational import interpolate
+    from aeroflex.aero.rational import tabulated
     from aeroflex.analysis.pk import pk_flutter
 
     goland = preset("goland").replace(aerodynamics="dlm", k1=3000.0, k2=3000.0, **COARSE)
@@ -225,7 +225,7 @@ def test_the_lattices_flutter_point_through_the_aileron_is_a_root_of_the_frequen
         command = -(
             allocation(model, speed, [aileron]) @ model.feedback_gain() @ np.vstack([loop.tip, s * loop.tip])
         )
-        turned = interpolate(loop.flap_frequencies, loop.flap_table, k)
+        turned = tabulated(loop.flap_frequencies, loop.flap_table, loop.interpolation, loop.breaks)(k)
         rows = np.diag(loop.stiffness) + w**2  # each mode's equation in its own scale
         values = np.linalg.svd((wing - q * servo * turned @ command) / rows[:, None], compute_uv=False)
         return values[-1] / values[0]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from aeroflex import Model, preset
-from aeroflex.aero.rational import interpolate, roger_fit
+from aeroflex.aero.rational import interpolate, roger_fit, tabulated
 from aeroflex.core.errors import ParameterError
 
 pytest.importorskip("panelaero")
@@ -125,6 +125,46 @@ def test_interpolation_is_linear_and_held_at_the_ends():
     ks = np.array([0.0, 1.0, 3.0])
     table = np.array([[0.0], [2.0], [6.0]])
     assert interpolate(ks, table, np.array([0.5, 2.0, 9.0])).ravel() == pytest.approx([1.0, 4.0, 6.0])
+
+
+def test_the_spline_reads_the_lattice_to_1e_5_in_the_flutter_speed(coarse):
+    """The p-k method reads Q(k) between the table's 32 reduced frequencies. Against the lattice solved at
+    the flutter point's own k (seven more frequencies within 0.3 % of it, where reading is exact to
+    1e-9), the cubic spline is within 1e-5 and the linear reading (NASTRAN's IMETH = L) is not
+    (1.1e-4 here; 4.3e-4 on 8 × 16 panels)."""
+    import dataclasses
+
+    from aeroflex.aero.dlm import DLM_REDUCED_FREQUENCIES, doublet_lattice
+    from aeroflex.analysis.pk import lattice_aerodynamics, pk_flutter
+
+    table = lattice_aerodynamics(coarse, coarse.force_table())
+    assert table.interpolation == "cubic"
+    cubic = pk_flutter(table, (0.0, 300.0), rtol=1e-9)
+    linear = pk_flutter(dataclasses.replace(table, interpolation="linear"), (0.0, 300.0), rtol=1e-9)
+    k = cubic.frequency * table.semichord / cubic.speed
+    ks = np.union1d(DLM_REDUCED_FREQUENCIES, k * (1 + np.linspace(-3e-3, 3e-3, 7)))
+    forces = doublet_lattice(coarse.parameters, coarse.assembly, ks)
+    at_k = pk_flutter(
+        dataclasses.replace(lattice_aerodynamics(coarse, forces), interpolation="linear"),
+        (0.0, 300.0),
+        rtol=1e-9,
+    )
+    assert cubic.speed == pytest.approx(at_k.speed, rel=1e-5)
+    assert abs(linear.speed / at_k.speed - 1) > 5e-5
+
+
+def test_the_spline_is_exact_on_cubics_and_does_not_cross_a_break():
+    ks = np.linspace(0.0, 2.0, 9)
+    cubic = lambda k: 1 - k + 0.5 * k**2 - 0.25 * k**3  # noqa: E731
+    read = tabulated(ks, cubic(ks)[:, None], "cubic")
+    probe = np.array([0.13, 0.77, 1.91, 5.0])
+    assert read(probe).ravel() == pytest.approx([*cubic(probe[:3]), cubic(2.0)], rel=1e-12)
+    # a kink at k = 1 (the lattice giving way to strips): each side is read as its own cubic
+    kinked = np.where(ks <= 1.0, cubic(ks), cubic(1.0) + 3 * (ks - 1.0))
+    read = tabulated(ks, kinked[:, None], "cubic", breaks=(1.0,))
+    assert read(np.array([0.6, 1.5])).ravel() == pytest.approx([cubic(0.6), cubic(1.0) + 1.5], rel=1e-12)
+    with pytest.raises(ParameterError, match="interpolation = 'spline'"):
+        tabulated(ks, kinked[:, None], "spline")
 
 
 @pytest.mark.parametrize(

@@ -12,11 +12,12 @@ exact: the flutter point is the one of the tabulated forces.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import control
 import numpy as np
 
-from ..aero.rational import interpolate
+from ..aero.rational import tabulated
 from ..analysis.pk import PkResult, TabulatedAerodynamics, lattice_aerodynamics, pk_flutter
 from ..core.errors import ParameterError
 from ..model import Model
@@ -59,6 +60,11 @@ class LatticeLoop(TabulatedAerodynamics):
             "closed_loop": True,
         }
 
+    @cached_property
+    def _flap_forces(self):
+        """The flaps' table read as the wing's is (`interpolation`)."""
+        return tabulated(self.flap_frequencies, self.flap_table, self.interpolation, self.breaks)
+
     def _controller(self, airspeed: float) -> control.StateSpace:
         """The law from the tip measurements to the commands, ``commands = −C(s) y``."""
         law = self.law
@@ -73,7 +79,7 @@ class LatticeLoop(TabulatedAerodynamics):
         n, q = self.stiffness.shape[0], 0.5 * self.air_density * airspeed**2
         scale = self.semichord / (max(k, 1e-9) * airspeed)  # 1/ω: the imaginary part over ω is a damping
         wing = self.force_at(k)
-        flaps = interpolate(self.flap_frequencies, self.flap_table, k)
+        flaps = self._flap_forces(k)
         law = self._controller(airspeed)
         sizes = [s.nstates for s in self.servos]
         m = 2 * n + sum(sizes) + law.nstates
@@ -101,10 +107,6 @@ class LatticeLoop(TabulatedAerodynamics):
             )
             start += size
         return a
-
-    def roots(self, airspeed: float, k: float) -> np.ndarray:
-        """The loop's eigenvalues at (U, k), 1/s."""
-        return np.linalg.eigvals(self.state_matrix(airspeed, k))
 
 
 def lattice_loop(

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from control import ControlPlot
+from scipy.interpolate import CubicSpline
 
 from ..core.errors import ParameterError
 from ..core.results import Result
@@ -53,6 +54,42 @@ def interpolate(reduced_frequencies: np.ndarray, table: np.ndarray, k) -> np.nda
     i = np.clip(np.searchsorted(ks, k, side="right") - 1, 0, ks.size - 2)
     t = ((k - ks[i]) / (ks[i + 1] - ks[i]))[(...,) + (None,) * (table.ndim - 1)]
     return (1 - t) * table[i] + t * table[i + 1]
+
+
+INTERPOLATIONS = ("cubic", "linear")
+"""How a table over k is read between its reduced frequencies: a cubic spline (not-a-knot), or linearly
+as NASTRAN's FLUTTER card's IMETH = L reads it."""
+
+
+def tabulated(reduced_frequencies: np.ndarray, table: np.ndarray, interpolation: str = "cubic", breaks=()):
+    """A table over ascending reduced frequencies as a function of k (scalar or array), read as
+    `interpolation` says between them and held at the ends beyond them; shape ``k.shape +
+    table.shape[1:]``. The cubic spline's error falls as the fourth power of the spacing, the linear
+    one's as its square (docs/aerodynamics.md, "Reading the table"). At each of `breaks` the table may
+    change its law (the lattice's forces give way to strips): a spline runs on each side, and the
+    gap between them is read linearly."""
+    if interpolation not in INTERPOLATIONS:
+        raise ParameterError(f"interpolation = {interpolation!r}: must be one of {', '.join(INTERPOLATIONS)}")
+    ks = np.asarray(reduced_frequencies, dtype=float)
+    if interpolation == "linear":
+        return lambda k: interpolate(ks, table, k)
+    pieces = np.searchsorted(np.sort(np.asarray(breaks, dtype=float)), ks, side="left")
+    splines = []
+    for piece in np.unique(pieces):
+        rows = np.flatnonzero(pieces == piece)
+        if rows.size >= 4:
+            splines.append((ks[rows[0]], ks[rows[-1]], CubicSpline(ks[rows], table[rows], axis=0)))
+
+    def read(k):
+        k = np.asarray(k, dtype=float)
+        out = interpolate(ks, table, k)
+        for lo, hi, spline in splines:
+            inside = (k >= lo) & (k <= hi)
+            if inside.any():
+                out[inside] = spline(k[inside])
+        return out
+
+    return read
 
 
 TAIL = 3

@@ -116,12 +116,21 @@ class Boundary(Result):
     method = "state-space"
     """How the boundary was found: eigenvalues of the state-space model with its lag states."""
 
+    @property
+    def first(self) -> dict | None:
+        """The first instability in range (the lowest crossing): ``kind``, ``speed`` (m/s),
+        ``frequency`` (rad/s) and ``mode``; None if there is none."""
+        if self.speed is None:
+            return None
+        return {"kind": self.kind, "speed": self.speed, "frequency": self.frequency, "mode": self.mode}
+
     def to_dict(self) -> dict:
-        """The fields as plain data for JSON, ``method``, and the `aerodynamics` keys."""
+        """The fields as plain data for JSON, ``first`` (the lowest crossing, as every flutter result
+        gives it), ``method``, and the `aerodynamics` keys."""
         out = asdict(self)
         aerodynamics = out.pop("aerodynamics")
         out["speed_range"] = list(self.speed_range)
-        return out | {"method": self.method} | aerodynamics
+        return out | {"first": self.first, "method": self.method} | aerodynamics
 
     def plot(self, ax=None) -> ControlPlot:
         """The unstable windows over airspeed (`aeroflex.plotting.flutter.boundary_plot`)."""

@@ -29,11 +29,12 @@ from functools import cached_property
 
 import numpy as np
 import pandas as pd
+import scipy.linalg
 from control import ControlPlot
-from scipy.optimize import brentq
+from scipy.optimize import brentq, linear_sum_assignment
 
 from ..aero.dlm import DLM_REDUCED_FREQUENCIES, WingForces, doublet_lattice
-from ..aero.rational import interpolate
+from ..aero.rational import tabulated
 from ..aero.theodorsen import theodorsen
 from ..core.errors import NumericalError, ParameterError
 from ..core.limits import check_integer
@@ -89,13 +90,36 @@ class FrequencyDomainModel:
         """Lowest airspeed (m/s) where the static stiffness with the aerodynamic forces is singular."""
         raise NotImplementedError
 
-    def roots(self, airspeed: float, k: float) -> np.ndarray:
-        """The 2n roots p (1/s) of the quadratic eigenproblem."""
+    def state_matrix(self, airspeed: float, k: float) -> np.ndarray:
+        """The real first-order matrix at airspeed U (m/s) and reduced frequency k, on the state
+        ``[z; ż]``: its eigenvalues are the roots p, the first n entries of its eigenvectors the modal
+        shape z. A loop with more states (servos, a controller) puts them after these."""
         m, d, stiff = self.quadratic(airspeed, k)
         n = m.shape[0]
-        inverse = np.linalg.inv(m)
-        companion = np.block([[np.zeros((n, n)), np.eye(n)], [-inverse @ stiff, -inverse @ d]])
-        return np.linalg.eigvals(companion)
+        return np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, stiff), -np.linalg.solve(m, d)]])
+
+    def roots(self, airspeed: float, k: float) -> np.ndarray:
+        """The roots p (1/s) at (U, k): the eigenvalues of `state_matrix`."""
+        return np.linalg.eigvals(self.state_matrix(airspeed, k))
+
+    def eigenpairs(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray]:
+        """The roots p (1/s) at (U, k) and their modal shapes z (columns, unit length)."""
+        values, vectors = np.linalg.eig(self.state_matrix(airspeed, k))
+        shapes = vectors[: self.stiffness.shape[0]]
+        return values, shapes / np.maximum(np.linalg.norm(shapes, axis=0), np.finfo(float).tiny)
+
+    @cached_property
+    def vacuum(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+        """The modes at rest, from the generalized eigenproblem ``K φ = ω² M φ`` (any mass, not only the
+        identity): frequencies ω (rad/s, ascending), unit shapes φ (columns), and the label of the
+        coordinate each mode lies most in (one each, by assignment)."""
+        values, vectors = scipy.linalg.eig(self.stiffness, self.mass.real)
+        order = np.argsort(values.real)
+        omega = np.sqrt(np.maximum(values.real[order], 0.0))
+        shapes = vectors[:, order] / np.linalg.norm(vectors[:, order], axis=0)
+        rows, cols = linear_sum_assignment(-np.abs(shapes))
+        labels = tuple(self.labels[r] for r in rows[np.argsort(cols)])
+        return omega, shapes.astype(complex), labels
 
     @cached_property
     def divergence(self) -> float:
@@ -148,25 +172,37 @@ class ModalAerodynamics(FrequencyDomainModel):
 @dataclass(frozen=True, eq=False)
 class TabulatedAerodynamics(FrequencyDomainModel):
     """Modal matrices with the aerodynamic forces tabulated over reduced frequency, as NASTRAN's SOL 145
-    takes them: ``[p² I + p D̃ + (Ω² − ½ρU² Q(k))] z = 0``, Q(k) interpolated linearly in k between
-    the tabulated values (the forces of the last k beyond it).
+    takes them: ``[p² M + p D̃ + (K − ½ρU² Q(k))] z = 0``, Q(k) read between the tabulated values by a
+    cubic spline in k (``interpolation = "cubic"``) or linearly as NASTRAN's IMETH = L
+    (``"linear"``), and held at the ends beyond them.
 
     Extra attributes: ``reduced_frequencies`` (K,), ``forces`` (K, n, n) complex per unit dynamic
-    pressure, ``air_density`` (kg/m³), ``description`` (what the forces are, for `describe`).
+    pressure, ``air_density`` (kg/m³), ``description`` (what the forces are, for `describe`),
+    ``interpolation``; ``breaks``, the k where the table changes its law (the lattice's resolved k,
+    past which strips go on), which the spline does not cross.
     """
 
     reduced_frequencies: np.ndarray
     forces: np.ndarray
     air_density: float
     description: dict
+    interpolation: str = dataclasses.field(default="cubic", kw_only=True)
+    breaks: tuple[float, ...] = dataclasses.field(default=(), kw_only=True)
 
     def describe(self) -> dict:
-        """`description`, with the ``reduced_frequencies`` list."""
-        return self.description | {"reduced_frequencies": self.reduced_frequencies.tolist()}
+        """`description`, with the ``reduced_frequencies`` list and the ``interpolation`` between them."""
+        return self.description | {
+            "reduced_frequencies": self.reduced_frequencies.tolist(),
+            "interpolation": self.interpolation,
+        }
+
+    @cached_property
+    def _table(self):
+        return tabulated(self.reduced_frequencies, self.forces, self.interpolation, self.breaks)
 
     def force_at(self, k: float) -> np.ndarray:
-        """Q at the reduced frequency k, interpolated linearly between the tabulated ones."""
-        return interpolate(self.reduced_frequencies, self.forces, k)
+        """Q at the reduced frequency k, read from the table as `interpolation` says."""
+        return self._table(k)
 
     def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M, D, K)`` of the quadratic eigenproblem at airspeed U (m/s) and reduced frequency k."""
@@ -246,9 +282,11 @@ def dlm_aerodynamics(
 
 def lattice_aerodynamics(model: Model, forces: WingForces, modes: int | None = None) -> TabulatedAerodynamics:
     """`tabulated_aerodynamics` of doublet-lattice `forces`, described by their settings."""
-    return tabulated_aerodynamics(
+    aero = tabulated_aerodynamics(
         model, forces.reduced_frequencies, forces.motion, modes=modes, description=forces.description
     )
+    resolved = forces.description.get("resolved_k")
+    return aero if resolved is None else dataclasses.replace(aero, breaks=(resolved,))
 
 
 def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynamics:
@@ -279,22 +317,52 @@ def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynam
 MAX_PK_ITERATIONS = 100
 """Most p-k iterations for one root; a root that does not converge in them is an error."""
 
+DISTINCT = 1e-6
+"""Two followed modes whose roots lie within this fraction of their size have merged: the step is refined."""
 
-def _pk_root(aero: FrequencyDomainModel, airspeed: float, guess: complex, tol: float) -> tuple[complex, int]:
-    """The p-k iteration from a guessed root: the converged root (successive roots within `tol`
-    relative) and the eigenvalue solves used, one per root update. The reduced frequency follows
-    the fixed point ``k = |Im p(k)| b / U``, accelerated by the secant step on its residual (the plain
-    iteration crawls where the fixed point's rate is near one, for modes near divergence)."""
-    p = guess
+MAX_HALVINGS = 10
+"""Most halvings of one airspeed step before the roots are recovered from the complete scan."""
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Where the followed modes are expected at the next airspeed: a root per mode (1/s, extrapolated
+    from the last airspeeds) and the modal shape z it had there (columns, unit length). A root of the
+    quadratic eigenproblem belongs to the mode an assignment on shape correlation (MAC) and distance
+    gives it, so two modes never take the same root."""
+
+    roots: np.ndarray
+    shapes: np.ndarray
+    floor: float
+
+    def pick(self, values: np.ndarray, shapes: np.ndarray, mode: int) -> int:
+        """Index of the root among `values` (with `shapes`) that belongs to `mode`."""
+        candidates = np.flatnonzero(values.imag >= -1e-12 * np.abs(values))
+        mac = np.abs(self.shapes.conj().T @ shapes[:, candidates]) ** 2
+        scale = np.maximum(np.abs(self.roots), self.floor)[:, None]
+        distance = np.abs(self.roots[:, None] - values[None, candidates]) / scale
+        rows, cols = linear_sum_assignment(1.0 - mac + distance)
+        return int(candidates[cols[rows == mode][0]])
+
+
+def _pk_root(
+    aero: FrequencyDomainModel, airspeed: float, reference: Reference, mode: int, tol: float
+) -> tuple[complex, np.ndarray, int]:
+    """The p-k iteration of one mode from its expected root: the converged root (successive roots within
+    `tol` relative), its modal shape, and the eigenvalue solves used, one per root update. The reduced
+    frequency follows the fixed point ``k = |Im p(k)| b / U``, accelerated by the secant step on its
+    residual (the plain iteration crawls where the fixed point's rate is near one, for modes near
+    divergence)."""
+    p = complex(reference.roots[mode])
     scale = aero.semichord / airspeed if airspeed > 0 else 0.0
     k = abs(p.imag) * scale
     previous: tuple[float, float] | None = None
     for solves in range(1, MAX_PK_ITERATIONS + 1):
-        roots = aero.roots(airspeed, k)
-        roots = roots[roots.imag >= 0] if p.imag >= 0 else roots
-        new = complex(roots[np.argmin(np.abs(roots - p))])
+        values, shapes = aero.eigenpairs(airspeed, k)
+        index = reference.pick(values, shapes, mode)
+        new = complex(values[index])
         if abs(new - p) <= tol * max(abs(new), 1.0):
-            return new, solves
+            return new, shapes[:, index], solves
         residual = abs(new.imag) * scale - k
         step = residual
         if previous is not None and residual != previous[1]:
@@ -302,8 +370,8 @@ def _pk_root(aero: FrequencyDomainModel, airspeed: float, guess: complex, tol: f
         previous = (k, residual)
         k, p = max(k + step, 0.0), new
     raise NumericalError(
-        f"p-k iteration at {airspeed:.6g} m/s: the root near {guess:.4g} 1/s did not converge in "
-        f"{MAX_PK_ITERATIONS} iterations"
+        f"p-k iteration at {airspeed:.6g} m/s: the root near {complex(reference.roots[mode]):.4g} 1/s did not "
+        f"converge in {MAX_PK_ITERATIONS} iterations"
     )
 
 
@@ -319,6 +387,112 @@ def _extrapolate(speeds: np.ndarray, roots: np.ndarray, airspeed: float) -> np.n
             if i != j:
                 weights[i] *= (airspeed - x[j]) / (x[i] - x[j])
     return (weights * np.asarray(roots[-count:])).sum(axis=0)
+
+
+def merged(roots: np.ndarray, floor: float) -> bool:
+    """Whether two of the followed roots (one per mode) coincide to `DISTINCT` relative."""
+    gap = np.abs(roots[:, None] - roots[None, :])
+    np.fill_diagonal(gap, np.inf)
+    return bool((gap <= DISTINCT * np.maximum(np.abs(roots), floor)[:, None]).any())
+
+
+@dataclass
+class _Path:
+    """The airspeeds solved so far (the stepping stones of refined steps too), their roots and shapes."""
+
+    speeds: list
+    roots: list
+    shapes: list
+    floor: float
+
+    def reference(self, airspeed: float) -> Reference:
+        guesses = _extrapolate(np.array(self.speeds), np.array(self.roots), airspeed)
+        return Reference(guesses, self.shapes[-1], self.floor)
+
+    def append(self, airspeed: float, roots: np.ndarray, shapes: np.ndarray) -> None:
+        self.speeds.append(airspeed)
+        self.roots.append(roots)
+        self.shapes.append(shapes)
+
+
+def _solve_modes(aero: FrequencyDomainModel, airspeed: float, reference: Reference, tol: float):
+    """Every followed mode at one airspeed: roots, shapes (columns) and the solves used."""
+    roots = np.empty(reference.roots.size, dtype=complex)
+    shapes = np.empty(reference.shapes.shape, dtype=complex)
+    used = 0
+    for j in range(roots.size):
+        roots[j], shapes[:, j], count = _pk_root(aero, airspeed, reference, j, tol)
+        used += count
+    return roots, shapes, used
+
+
+def _advance(aero: FrequencyDomainModel, path: _Path, airspeed: float, tol: float, depth: int = 0) -> int:
+    """Follow the modes from the last airspeed of `path` to `airspeed`; where they would merge (or a
+    root does not converge), halve the step, and past `MAX_HALVINGS` recover the roots from the
+    complete scan (`pk_solutions`). Returns the solves used."""
+    try:
+        roots, shapes, used = _solve_modes(aero, airspeed, path.reference(airspeed), tol)
+        if not merged(roots, path.floor):
+            path.append(airspeed, roots, shapes)
+            return used
+    except NumericalError:
+        used = 0
+    if depth >= MAX_HALVINGS:
+        return used + _recover(aero, path, airspeed, tol)
+    middle = 0.5 * (path.speeds[-1] + airspeed)
+    used += _advance(aero, path, middle, tol, depth + 1)
+    return used + _advance(aero, path, airspeed, tol, depth + 1)
+
+
+def _recover(aero: FrequencyDomainModel, path: _Path, airspeed: float, tol: float) -> int:
+    """The followed modes at `airspeed` taken from every p-k solution there, by assignment to the last
+    airspeed's roots and shapes."""
+    last = Reference(path.roots[-1], path.shapes[-1], path.floor)
+    top = np.abs(last.roots.imag).max()
+    found, shapes = pk_solutions(aero, airspeed, max_frequency=2.0 * top + path.floor, tol=tol)
+    if found.size < last.roots.size:
+        raise NumericalError(
+            f"p-k at {airspeed:.6g} m/s: {last.roots.size} modes are followed but only {found.size} p-k "
+            "solutions exist there: the modes cannot be told apart"
+        )
+    picks = [last.pick(found, shapes, j) for j in range(last.roots.size)]
+    path.append(airspeed, found[picks], shapes[:, picks])
+    return 0
+
+
+def pk_solutions(
+    aero: FrequencyDomainModel, airspeed: float, *, max_frequency: float, points: int = 400, tol: float = 1e-9
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every p-k solution at one airspeed with frequency up to `max_frequency` (rad/s), independently of
+    any mode followed: the roots p_i(k) of the quadratic eigenproblem on a dense grid of k, followed
+    along k by shape continuity (`aeroflex.analysis.tracking.track`), cross the line
+    ``Im p = k U / b`` at the solutions, and each crossing is converged by the p-k iteration. Returns
+    the roots (1/s, upper half plane, by frequency) and their shapes (columns)."""
+    from .tracking import track
+
+    u = max(airspeed, 1e-9)
+    n = aero.stiffness.shape[0]
+    k_top = max_frequency * aero.semichord / u
+    grid = np.linspace(0.0, k_top, points)
+    branches = track(lambda ks: np.stack([aero.state_matrix(u, k) for k in ks]), grid, max_points=8 * points)
+    ks, values = branches.parameter, branches.values
+    residual = values.imag * aero.semichord / u - ks[:, None]
+    found: list[complex] = []
+    shapes: list[np.ndarray] = []
+    crossing = ((residual[:-1] > 0) != (residual[1:] > 0)) & (values.imag[1:] > 0)
+    for i, b in zip(*np.nonzero(crossing)):
+        start = values[i, b]
+        vector = branches.vectors[i + 1, :n, b]
+        reference = Reference(np.array([start]), (vector / np.linalg.norm(vector))[:, None], abs(start))
+        try:
+            p, shape, _ = _pk_root(aero, u, reference, 0, tol)
+        except NumericalError:
+            continue
+        if p.imag > 0 and all(abs(p - q) > 1e3 * tol * abs(p) for q in found):
+            found.append(p)
+            shapes.append(shape)
+    order = np.argsort(np.imag(found))
+    return np.array(found)[order], np.array(shapes).T[:, order] if shapes else np.zeros((n, 0), complex)
 
 
 @dataclass(frozen=True, eq=False)
@@ -365,16 +539,23 @@ class PkResult(Result):
         with np.errstate(divide="ignore", invalid="ignore"):
             return 2 * self.roots.real / self.roots.imag
 
+    @property
+    def first(self) -> dict | None:
+        """The first instability in range, flutter or divergence, whichever comes at the lower airspeed:
+        ``kind``, ``speed`` (m/s), ``frequency`` (rad/s, 0 for divergence) and ``mode``; None if neither."""
+        return first_instability(self.speed, self.frequency, self.mode, self.divergence, self.speed_range)
+
     def to_dict(self) -> dict:
-        """``speed, frequency, kind`` (flutter, or None without a point), ``mode, divergence_speed,
-        solves, iterations, speed_range, closed_loop`` (False: the wing without its controller) and
-        ``method``."""
+        """``speed, frequency, kind`` (flutter, or None without a point), ``mode, divergence_speed``,
+        ``first`` (the lowest instability in range, flutter or divergence), ``solves, iterations,
+        speed_range, closed_loop`` (False: the wing without its controller) and ``method``."""
         return {
             "speed": self.speed,
             "frequency": self.frequency,
             "kind": None if self.speed is None else "flutter",
             "mode": self.mode,
             "divergence_speed": self.divergence,
+            "first": self.first,
             "solves": self.solves,
             "iterations": self.iterations,
             "speed_range": list(self.speed_range),
@@ -401,6 +582,19 @@ class PkResult(Result):
         )
 
 
+def first_instability(
+    speed: float | None, frequency: float | None, mode: str | None, divergence: float, speed_range
+) -> dict | None:
+    """The lower of a flutter point and a divergence speed within `speed_range` (m/s), as ``kind``,
+    ``speed``, ``frequency`` and ``mode``; None if neither lies in range."""
+    diverges = math.isfinite(divergence) and speed_range[0] <= divergence <= speed_range[1]
+    if diverges and (speed is None or divergence < speed):
+        return {"kind": "divergence", "speed": divergence, "frequency": 0.0, "mode": None}
+    if speed is None:
+        return None
+    return {"kind": "flutter", "speed": speed, "frequency": frequency, "mode": mode}
+
+
 def _modal(model: Model | FrequencyDomainModel, progress: bool = False) -> FrequencyDomainModel:
     """The frequency-domain matrices of a model: Theodorsen's strip theory, or the doublet lattice its
     parameters name (``aerodynamics = "dlm"``, with their Mach number and panels)."""
@@ -419,30 +613,35 @@ def pk_sweep(
     tol: float = 1e-7,
     progress: bool = False,
 ) -> tuple[np.ndarray, FrequencyDomainModel, int]:
-    """p-k roots of the `modes` lowest modes at ascending airspeeds (m/s), each mode followed from the
-    previous airspeeds by extrapolation, for a Theodorsen `Model` or given modal matrices. Returns the
-    roots, the modal matrices and the p-k iterations (root updates, one eigenvalue solve each); roots
-    are converged to `tol` relative. `progress` shows a bar over the airspeeds (on a terminal)."""
+    """p-k roots of the `modes` lowest modes at ascending airspeeds (m/s), for a Theodorsen `Model` or
+    given modal matrices. The modes start from the generalized eigenproblem at rest (`vacuum`: any
+    mass), and each root is followed from the previous airspeeds by extrapolation and an assignment on
+    shape correlation and distance; where two modes would take one root, the step is halved
+    (`MAX_HALVINGS` times at most, then the roots come from the complete scan `pk_solutions`). Returns
+    the roots, the modal matrices and the p-k iterations (root updates, one eigenvalue solve each);
+    roots are converged to `tol` relative. `progress` shows a bar over the airspeeds (on a terminal)."""
     aero = _modal(model)
-    modes = _check_modes(aero, modes)
-    speeds = np.asarray(airspeeds, dtype=float)
-    out = np.empty((speeds.size, modes), dtype=complex)
+    path, rows, iterations = _sweep(aero, airspeeds, _check_modes(aero, modes), tol, progress)
+    return np.array(path.roots)[rows], aero, iterations
+
+
+def _sweep(aero: FrequencyDomainModel, airspeeds, modes: int, tol: float, progress: bool):
+    """`pk_sweep`'s path (the airspeeds asked for and the stepping stones between them), the indices of
+    the asked-for airspeeds in it, and the iterations used."""
+    path = _start(aero, modes)
+    rows = []
     iterations = 0
-    for i, u in enumerate(progress_bar(speeds, "p-k airspeeds", progress)):
-        if i == 0:
-            guesses = 1j * np.sqrt(np.diag(aero.stiffness))[:modes].astype(complex)
-        else:
-            guesses = _extrapolate(speeds[:i], out[:i], u)
-        for j in range(modes):
-            try:
-                out[i, j], used = _pk_root(aero, max(u, 1e-9), guesses[j], tol)
-            except NumericalError:
-                if i == 0:
-                    raise
-                # an extrapolation that overshoots a fast-moving root: start again from the last airspeed's
-                out[i, j], used = _pk_root(aero, max(u, 1e-9), out[i - 1, j], tol)
-            iterations += used
-    return out, aero, iterations
+    for u in progress_bar(np.asarray(airspeeds, dtype=float), "p-k airspeeds", progress):
+        iterations += _advance(aero, path, max(u, 1e-9), tol)
+        rows.append(len(path.speeds) - 1)
+    return path, np.array(rows, dtype=int), iterations
+
+
+def _start(aero: FrequencyDomainModel, modes: int) -> _Path:
+    """The modes at rest as the path's first point (at zero airspeed, where p-k has no aerodynamics)."""
+    omega, shapes, _ = aero.vacuum
+    floor = float(omega[omega > 0].min()) if (omega > 0).any() else 1.0
+    return _Path([0.0], [1j * omega[:modes]], [shapes[:, :modes]], floor)
 
 
 def _check_speeds(model: Model | FrequencyDomainModel, speed_range) -> tuple[float, float]:
@@ -464,9 +663,7 @@ MAX_PK_POINTS = 2000
 def speed_scale(aero: FrequencyDomainModel) -> float:
     """A natural airspeed of the wing, m/s: its divergence speed, or where the lowest mode has k = 0.05."""
     divergence = aero.divergence
-    return (
-        divergence if math.isfinite(divergence) else aero.semichord * math.sqrt(aero.stiffness[0, 0]) / 0.05
-    )
+    return divergence if math.isfinite(divergence) else aero.semichord * float(aero.vacuum[0][0]) / 0.05
 
 
 def _pk_grid(aero: FrequencyDomainModel, speed_range: tuple[float, float], points: int) -> np.ndarray:
@@ -484,30 +681,30 @@ def _pk_grid(aero: FrequencyDomainModel, speed_range: tuple[float, float], point
 
 
 def _crossing(
-    aero: FrequencyDomainModel, lo: float, p_lo: complex, hi: float, p_hi: complex, rtol: float
+    aero: FrequencyDomainModel, path: _Path, lo: int, mode: int, rtol: float
 ) -> tuple[float, complex, int]:
-    """Brent's method on Re p(U) of one followed mode between a stable and an unstable airspeed, each
-    p-k iteration started from the root of the nearest airspeed solved; returns the airspeed, the root
-    there and the iterations used."""
-    known = {lo: p_lo, hi: p_hi}
+    """Brent's method on Re p(U) of one followed mode between the sweep's airspeeds ``path.speeds[lo]``
+    (stable) and the next (unstable), each p-k iteration started from the roots and shapes of the
+    nearest airspeed solved; returns the airspeed, the root there and the iterations used."""
+    known = {path.speeds[i]: (path.roots[i], path.shapes[i]) for i in (lo, lo + 1)}
     used = 0
 
     def real_part(u: float) -> float:
         nonlocal used
         if u in known:  # the bracket's ends as the sweep found them: their signs differ
-            return known[u].real
-        start = known[min(known, key=lambda v: abs(v - u))]
-        p, count = _pk_root(aero, u, start, 0.1 * rtol)
-        known[u] = p
+            return known[u][0][mode].real
+        roots, shapes = known[min(known, key=lambda v: abs(v - u))]
+        p, shape, count = _pk_root(aero, u, Reference(roots, shapes, path.floor), mode, 0.1 * rtol)
+        known[u] = (roots.copy(), shapes.copy())
+        known[u][0][mode], known[u][1][:, mode] = p, shape
         used += count
         return p.real
 
-    speed = brentq(real_part, lo, hi, xtol=rtol * hi, rtol=max(rtol, 4 * np.finfo(float).eps))
-    p = known.get(speed)
-    if p is None:
+    hi = path.speeds[lo + 1]
+    speed = brentq(real_part, path.speeds[lo], hi, xtol=rtol * hi, rtol=max(rtol, 4 * np.finfo(float).eps))
+    if speed not in known:
         real_part(speed)
-        p = known[speed]
-    return speed, p, used
+    return speed, known[speed][0][mode], used
 
 
 def pk_flutter(
@@ -527,25 +724,28 @@ def pk_flutter(
     aero = _modal(model, progress)
     modes = _check_modes(aero, modes)
     grid = _pk_grid(aero, speed_range, points)
-    roots, aero, iterations = pk_sweep(aero, grid, modes=modes, tol=0.1 * rtol, progress=progress)
-    real = roots.real
+    path, rows, iterations = _sweep(aero, grid, modes, 0.1 * rtol, progress)
+    everywhere = np.array(path.roots)
+    labels = aero.vacuum[2][:modes]
     best: tuple[float, complex, str] | None = None
     # a root that arrives real (k = 0) is divergence, which the closed form reports: not a flutter crossing
-    oscillatory = np.abs(roots.imag) > 1e-6 * np.abs(roots)
+    oscillatory = np.abs(everywhere.imag) > 1e-6 * np.abs(everywhere)
+    real = everywhere.real
+    first = rows[0]
     for j in range(modes):
         crossing = np.flatnonzero((real[:-1, j] <= 0) & (real[1:, j] > 0) & oscillatory[1:, j])
+        crossing = crossing[crossing >= first]
         if not crossing.size:
             continue
-        i = crossing[0]
-        speed, p, used = _crossing(aero, grid[i], roots[i, j], grid[i + 1], roots[i + 1, j], rtol)
+        speed, p, used = _crossing(aero, path, int(crossing[0]), j, rtol)
         iterations += used
         if best is None or speed < best[0]:
-            best = (speed, p, aero.labels[j])
+            best = (speed, p, labels[j])
     speed, p, mode = best if best else (None, None, None)
     return PkResult(
         grid,
-        roots,
-        aero.labels[:modes],
+        everywhere[rows],
+        labels,
         speed,
         None if p is None else abs(p.imag),
         mode,
@@ -564,10 +764,9 @@ def k_sweep(model: Model | FrequencyDomainModel, reduced_frequencies, *, modes: 
     aero = _modal(model)
     modes = _check_modes(aero, modes)
     b = aero.semichord
-    inverse_stiffness = np.diag(1.0 / np.diag(aero.stiffness))
     rows = []
     for k in np.asarray(reduced_frequencies, dtype=float):
-        values = np.linalg.eigvals(inverse_stiffness @ aero.k_matrix(k))
+        values = np.linalg.eigvals(np.linalg.solve(aero.stiffness, aero.k_matrix(k)))
         values = values[values.real > 0]
         omega = 1.0 / np.sqrt(values.real)
         order = np.argsort(omega)[:modes]
@@ -609,12 +808,14 @@ class KFlutter:
 
     def to_dict(self) -> dict:
         """``speed, frequency, kind`` (flutter, or None without a point), ``reduced_frequency``,
+        ``first`` (the flutter point as the first instability: the k method finds no divergence),
         ``speed_range``, ``closed_loop`` (False: the wing without its controller) and ``method``."""
         return {
             "speed": self.speed,
             "frequency": self.frequency,
             "kind": None if self.speed is None else "flutter",
             "reduced_frequency": self.reduced_frequency,
+            "first": first_instability(self.speed, self.frequency, None, math.inf, self.speed_range),
             "speed_range": list(self.speed_range),
             "closed_loop": False,
             "method": self.method,
@@ -639,7 +840,7 @@ def k_flutter(
     lo, hi = _check_speeds(model, speed_range)
     aero = _modal(model)
     modes = _check_modes(aero, modes)
-    omega = np.sqrt(np.diag(aero.stiffness))
+    omega = aero.vacuum[0]
     b = aero.semichord
     slowest = max(lo, 0.05 * min(hi, speed_scale(aero)))
     k_grid = np.geomspace(2 * omega[modes - 1] * b / slowest, 0.2 * omega[0] * b / hi, points)

@@ -170,19 +170,23 @@ def _span(start: float | None, end: float | None) -> str:
 
 
 def _print_frequency_domain(result) -> None:
-    """``flutter --method pk|k``: the wing without the controller, exact Theodorsen function."""
+    """``flutter --method pk|k``: the wing without the controller, exact Theodorsen function; the first
+    instability leads, flutter or divergence."""
     data = result.to_dict()
     lo, hi = data["speed_range"]
     name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[data["method"]]
-    if data["speed"] is None:
-        print(f"open loop, {lo:g} to {hi:g} m/s, {name}: no flutter in range")
-    else:
-        print(
-            f"open loop, {lo:g} to {hi:g} m/s, {name}: flutter at {data['speed']:.10g} m/s, "
-            f"frequency {data['frequency']:.6g} rad/s"
-        )
+    static = "static, C = 1" if data["aerodynamics"] == "theodorsen" else "static, k = 0"
+    flutter = "no flutter in range"
+    if data["speed"] is not None:
+        flutter = f"flutter at {data['speed']:.10g} m/s, frequency {data['frequency']:.6g} rad/s"
+    first = data["first"]
+    if first is not None and first["kind"] == "divergence":
+        print(f"open loop, {lo:g} to {hi:g} m/s, {name}: divergence ({static}) at {first['speed']:.10g} m/s")
+        print(f"  {flutter}")
+        return
+    print(f"open loop, {lo:g} to {hi:g} m/s, {name}: {flutter}")
     if data["method"] == "pk":
-        print(f"  divergence (static, C = 1) at {data['divergence_speed']:.10g} m/s")
+        print(f"  divergence ({static}) at {data['divergence_speed']:.10g} m/s")
 
 
 def add_parser(sub) -> None:
