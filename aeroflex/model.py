@@ -323,8 +323,12 @@ class AffineFamily:
 
     def structural(self, vectors: np.ndarray) -> np.ndarray:
         """Whether each eigenvector (column) lies mostly in the structural entries, not in the lags."""
-        structural = self._modal_energy(vectors).sum(axis=-2)
-        return structural >= 0.5 * np.sum(np.abs(vectors) ** 2, axis=-2)
+        return self.structural_fraction(vectors) >= 0.5
+
+    def structural_fraction(self, vectors: np.ndarray) -> np.ndarray:
+        """The share of each eigenvector's (column's) energy in the structural entries, 0 to 1."""
+        total = np.sum(np.abs(vectors) ** 2, axis=-2)
+        return self._modal_energy(vectors).sum(axis=-2) / np.maximum(total, np.finfo(float).tiny)
 
     def _modal_energy(self, vectors: np.ndarray) -> np.ndarray:
         n = len(self.labels)

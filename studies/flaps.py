@@ -73,6 +73,17 @@ def run(page: Page) -> None:
     _reversal(page, model)
 
 
+def _below(found) -> str:
+    """What the table says of the airspeeds below a loop's stable window."""
+    if found.stable_from is None:
+        return "unstable everywhere"
+    if found.stable_from == found.airspeeds[0]:
+        return "stable"
+    if found.lower_edge_resolved:
+        return "unstable"
+    return f"not resolved (a mode at k = {found.windows[0].reduced_frequency:.2g})"
+
+
 def _flutter(page: Page, model: Model, laws: dict) -> None:
     tip = flutter_analysis(model, SPEED_RANGE)
     rows = [
@@ -98,9 +109,10 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
             rows.append(
                 {
                     "loop": f"{name} through the aileron, servo {hertz:g} Hz",
-                    "stable from (m/s)": found.stable_from,
+                    "stable from (m/s)": found.stable_from if found.lower_edge_resolved else np.nan,
                     "state space (m/s)": found.speed,
                     "p-k (m/s)": found.exact_speed,
+                    "below": _below(found),
                 }
             )
         ax.set_yscale("symlog", linthresh=1.0)
@@ -110,7 +122,9 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
         "One aileron cannot make the tip force and the moment apart, so it realizes the paper's law only in part; "
         "the servo's lag costs more margin as its bandwidth falls towards the flutter frequency (about 11 Hz). The "
         "allocation grows as 1/q: at low airspeed the law, measured at the tip and acting inboard of it, "
-        "destabilizes a high mode (about 470 Hz). The LQG design, which has the 30 Hz servo in its model, "
+        "destabilizes a high mode (about 470 Hz at N = 8). That mode lies at k ≈ 90, far beyond where strip theory "
+        "holds (k ≤ 3), and its edge is not converged in N (70.4, 72.9 and 69.7 m/s at N = 8, 12 and 16, where the "
+        "unstable mode is at 416 000 rad/s): the table marks it not resolved and states no lower edge for it. The LQG design, which has the 30 Hz servo in its model, "
         "suppresses flutter far better; a faster servo than it was designed for passes that high mode, and at "
         "300 Hz either loop is unstable everywhere."
     )
@@ -118,7 +132,7 @@ def _flutter(page: Page, model: Model, laws: dict) -> None:
         pd.DataFrame(rows),
         "flutter",
         "Where each loop is stable: from the lowest stable airspeed (the aileron's searched from 30 m/s; NaN: "
-        "nowhere) to its flutter speed, in the state space (Jones' lags) and by p-k with Theodorsen's exact C(k) (for the loops "
+        "nowhere, or below it a mode the aerodynamics does not resolve, as the last column says) to its flutter speed, in the state space (Jones' lags) and by p-k with Theodorsen's exact C(k) (for the loops "
         "through the aileron each edge solved with the lag form made exact on the imaginary axis); under the "
         "doublet lattice, the aileron the rotation of its panels (p-k on the tabulated forces)",
         floatfmt=".5g",

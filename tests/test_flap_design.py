@@ -94,6 +94,24 @@ def test_each_unstable_window_edge_is_a_zero_of_the_spectral_abscissa(goland):
             assert (values.real.max() >= 0) == unstable
     assert found.stable_from == found.windows[0].end and found.speed == found.windows[1].start
     assert found.windows[0].frequency > 10 * found.windows[1].frequency  # a high mode, then flutter
+    # that high mode lies at k = ωb/U ≈ 90 at the scan's 30 m/s, far past strip theory: not a finding
+    low, flutter = found.windows
+    assert low.reduced_frequency == pytest.approx(low.frequency * model.semichord / 30.0, rel=1e-12)
+    assert not low.resolved and flutter.resolved and flutter.reduced_frequency < 1.0
+    assert not found.lower_edge_resolved and "not resolved" in found.status
+    assert found.to_dict()["lower_edge_resolved"] is False
+
+
+@pytest.mark.slow
+def test_the_high_modes_lower_edge_does_not_converge_in_the_order():
+    """The convergence study behind `resolved`: the lower edge moves by several m/s from N = 8 to 12 to 16
+    (and its mode's frequency by two orders at N = 16), while the flutter edge holds to 1e-7."""
+    p = preset("goland").replace(k1=3000.0, k2=3000.0)
+    found = [loop_stability(Model.build(p, n), (30.0, 200.0), flaps=[AILERON]) for n in (8, 12, 16)]
+    lower = np.array([f.stable_from for f in found])
+    assert np.abs(np.diff(lower)).min() > 1.0
+    flutter = np.array([f.speed for f in found])
+    assert np.ptp(flutter) < 1e-7 * flutter[0]
 
 
 def test_limits_out_of_reach_leave_the_gust_loads_linear():

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from control.pzmap import PoleZeroData
 
-from aeroflex import DEFAULT_ORDER, Model
+from aeroflex import DEFAULT_ORDER, Model, preset
 from aeroflex.analysis.locus import airspeed_locus, gain_locus, loop
 from aeroflex.analysis.tracking import track
 from aeroflex.model import AffineFamily
@@ -128,3 +128,30 @@ def test_default_gain_range_without_a_controller(goland):
     a, b, c, design = loop(model, "k1")
     assert design == 0.0
     assert data.gains[-1] == pytest.approx(10 * model.frequencies[0] / np.linalg.norm(b @ c, 2), rel=1e-12)
+
+
+def test_the_airspeed_locus_of_a_wing_with_lag_states_shows_its_modes_not_its_lags():
+    """On Goland under Theodorsen (Jones' lags) the lag states' branches are told apart and left out of
+    the table and the figure; the structural branches keep their own labels (each oscillating mode once),
+    and the real root that the divergence takes crosses zero at the closed form 252.278 m/s."""
+    model = Model.build(preset("goland"), 6)
+    locus = airspeed_locus(model, (0.0, 300.0), closed_loop=False, points=31)
+    assert locus.lag.sum() >= model.lag_size // 2 and {
+        locus.labels[b] for b in np.flatnonzero(locus.lag)
+    } == {"lag"}
+    frame = locus.to_frame()
+    assert "lag" not in set(frame["mode"])
+    oscillating = [label for b, label in enumerate(locus.labels) if locus.relevant[b] and "real" not in label]
+    assert len(oscillating) == len(set(oscillating)) == model.size
+    real = [
+        b
+        for b in np.flatnonzero(locus.relevant)
+        if locus.values[:, b].real.max() > 0 and "real" in locus.labels[b]
+    ]
+    assert len(real) == 1
+    branch = locus.values[:, real[0]].real
+    i = int(np.flatnonzero((branch[:-1] <= 0) & (branch[1:] > 0))[0])
+    assert locus.airspeed[i] <= 252.278 <= locus.airspeed[i + 1]
+    vg = locus.plot().axes.flat[1]
+    drawn = {line.get_label() for line in vg.get_lines()}
+    assert drawn >= {"bending 1", "torsion 1", "bending 1 (real)"} and "lag" not in drawn

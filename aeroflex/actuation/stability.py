@@ -8,6 +8,7 @@ every unstable window in the range, not only the first crossing.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import control
@@ -41,6 +42,11 @@ __all__ = [
 LOWEST_FRACTION = 1e-3
 """The scan starts at least at this fraction of the range's top: the allocation grows as 1/q."""
 
+STRIP_VALID_K = 3.0
+"""Highest reduced frequency k = ωb/U at which aeroflex states a finding of strip theory: the table of the
+lattice's forces puts its resolution up to k = 3, where wings flutter, and a mode of k ≈ 40 (a 470 Hz
+mode at 70 m/s) is a wavelength of a tenth of the chord."""
+
 SPEED_TOLERANCE = 1e-6
 """m/s: the edges of the unstable windows, by Brent's method."""
 
@@ -56,11 +62,18 @@ class LoopWindow:
     frequency : float
         Magnitude of the imaginary part of the rightmost eigenvalue at the window's start (at the range's lowest airspeed if it
         starts below), rad/s.
+    reduced_frequency : float or None
+        k = ω b / U of that eigenvalue there (None for the coefficient law, which has no chord).
+    resolved : bool
+        Whether that k lies where the aerodynamics holds (`valid_reduced_frequency`): a window of a mode
+        beyond it is the model's extrapolation, not a finding.
     """
 
     start: float | None
     end: float | None
     frequency: float
+    reduced_frequency: float | None = None
+    resolved: bool = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,9 +133,25 @@ class LoopStability(Result):
             return f"stable from {lo:g} to {hi:g} m/s"
         if self.stable_from is None:
             return f"unstable from {lo:g} to {hi:g} m/s"
-        begin = "" if self.stable_from == lo else f"unstable below {self.stable_from:.6g} m/s; "
+        begin = (
+            "" if self.stable_from == lo else f"unstable below {self.stable_from:.6g} m/s{self._lower_note}; "
+        )
         end = "no flutter in range" if self.speed is None else f"flutter at {self.speed:.10g} m/s"
         return f"{begin}{end}"
+
+    @property
+    def lower_edge_resolved(self) -> bool:
+        """Whether the window below `stable_from` (if any) is of a mode the aerodynamics resolves: where it is
+        not, `stable_from` is not a finding."""
+        first = self.windows[0] if self.windows else None
+        return first is None or first.start is not None or first.resolved
+
+    @property
+    def _lower_note(self) -> str:
+        if self.lower_edge_resolved:
+            return ""
+        k = self.windows[0].reduced_frequency
+        return f" (not resolved: a mode at k = {k:.3g}, beyond where the aerodynamics holds)"
 
     def to_frame(self) -> pd.DataFrame:
         """The scan: ``airspeed`` (m/s), ``abscissa`` (1/s), ``frequency`` (rad/s)."""
@@ -131,7 +160,8 @@ class LoopStability(Result):
         )
 
     def to_dict(self) -> dict:
-        """``speed, stable_from`` (m/s, null: none), ``status``, ``windows`` (``start, end, frequency``),
+        """``speed, stable_from`` (m/s, null: none), ``lower_edge_resolved``, ``status``, ``windows``
+        (``start, end, frequency, reduced_frequency, resolved``),
         ``exact_speed`` and ``exact_windows`` (null: not computed), ``speed_range``, ``law``, ``flaps`` and
         the scan (``airspeed``, ``abscissa``, ``frequency``)."""
         exact = None if self.exact_windows is None else [vars(w).copy() for w in self.exact_windows]
@@ -140,6 +170,7 @@ class LoopStability(Result):
             "exact_speed": self.exact_speed,
             "exact_windows": exact,
             "stable_from": self.stable_from,
+            "lower_edge_resolved": self.lower_edge_resolved,
             "status": self.status,
             "windows": [vars(w).copy() for w in self.windows],
             "speed_range": list(self.speed_range),
@@ -195,15 +226,23 @@ def loop_stability(
             lambda u: _rightmost(model, u, options).real, speeds[i - 1], speeds[i], xtol=SPEED_TOLERANCE
         )
 
+    valid, b = valid_reduced_frequency(model), model.semichord
+
+    def window(start: float | None, end: float | None, frequency: float) -> LoopWindow:
+        if b is None:  # the coefficient law has no chord: no k to judge it by
+            return LoopWindow(start, end, frequency)
+        k = frequency * b / (speeds[0] if start is None else start)
+        return LoopWindow(start, end, frequency, float(k), bool(k <= valid))
+
     windows, start, frequency = [], None, float(abs(roots[0].imag))
     for i in range(1, speeds.size):
         if unstable[i] and not unstable[i - 1]:
             start = edge(i)
             frequency = abs(_rightmost(model, start, options).imag)
         elif unstable[i - 1] and not unstable[i]:
-            windows.append(LoopWindow(start, edge(i), frequency))
+            windows.append(window(start, edge(i), frequency))
     if unstable[-1]:
-        windows.append(LoopWindow(start, None, frequency))
+        windows.append(window(start, None, frequency))
     exact_windows = tuple(_exact_window(model, w, options) for w in windows) if exact else None
     return LoopStability(
         speeds,
@@ -217,13 +256,25 @@ def loop_stability(
     )
 
 
+def valid_reduced_frequency(model: Model) -> float:
+    """The highest k = ωb/U at which the model's aerodynamics holds: the lattice's resolved k (past it the
+    table goes on with strips), `STRIP_VALID_K` for strip theory."""
+    table = model.force_table() if model.parameters.aero.doublet_lattice else None
+    return STRIP_VALID_K if table is None else float(table.description.get("resolved_k", STRIP_VALID_K))
+
+
 def _exact_window(model: Model, window: LoopWindow, options: dict) -> LoopWindow:
     edges = [
         None if u is None else exact_edge(model, u, abs(_rightmost(model, u, options).imag), **options)
         for u in (window.start, window.end)
     ]
     frequency = window.frequency if edges[0] is None else edges[0][1]
-    return LoopWindow(*(None if e is None else e[0] for e in edges), frequency)
+    return dataclasses.replace(
+        window,
+        start=None if edges[0] is None else edges[0][0],
+        end=None if edges[1] is None else edges[1][0],
+        frequency=frequency,
+    )
 
 
 def _loop_parts(model: Model, airspeed: float, options: dict) -> tuple[np.ndarray, np.ndarray]:

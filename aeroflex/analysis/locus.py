@@ -214,12 +214,16 @@ class AirspeedLocus(Result):
     values : ndarray of complex, shape (m, k)
         Branch b at each airspeed, 1/s.
     labels : tuple of str
-        Mode each branch starts from (most of its energy at the first airspeed).
+        Mode each structural branch starts from (most of its eigenvector's structural energy at the
+        first airspeed), ``"lag"`` for an aerodynamic lag state's branch.
     relevant : ndarray of bool, shape (k,)
-        Branches with non-negative imaginary part at the start that come right of the
+        Structural branches with non-negative imaginary part at the start that come right of the
         Kelvin–Voigt cutoff −1/(2η) somewhere in the range: the ones worth drawing.
     closed_loop : bool
     solves : int
+    lag : ndarray of bool, shape (k,)
+        Branches whose eigenvector lies mostly in the aerodynamic lag states (at most airspeeds): the
+        wake's memory, not a mode of the wing.
     """
 
     airspeed: np.ndarray
@@ -228,6 +232,7 @@ class AirspeedLocus(Result):
     relevant: np.ndarray
     closed_loop: bool
     solves: int
+    lag: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     def to_frame(self, relevant_only: bool = True) -> pd.DataFrame:
         """Long table: ``airspeed``, ``branch``, ``mode``, ``real``, ``imag``, ``frequency``
@@ -313,12 +318,29 @@ def airspeed_locus(
         progress=progress,
     )
     start = branches.values[0]
-    relevant = (start.imag >= 0) & (branches.values.real.max(axis=0) > cutoff)
+    lag = ~family.structural(branches.vectors).any(axis=0)
+    relevant = (start.imag >= 0) & (branches.values.real.max(axis=0) > cutoff) & ~lag
     return AirspeedLocus(
         branches.parameter * family.U_ref,
         branches.values,
-        branch_labels(family, branches.vectors[0]),
+        _structural_labels(family, branches, lag),
         relevant,
         closed_loop,
         branches.solves,
+        lag,
+    )
+
+
+def _structural_labels(family: AffineFamily, branches: Branches, lag: np.ndarray) -> tuple[str, ...]:
+    """Each branch's mode, from its eigenvector's structural part where that part is largest (a lag
+    state's root can turn into a structural one, as the divergence root does); ``"lag"`` for a branch
+    that is never structural, and ``" (real)"`` after the mode of a branch that never oscillates."""
+    fraction = family.structural_fraction(branches.vectors)
+    best = np.argmax(fraction, axis=0)
+    columns = np.arange(best.size)
+    modes = family.mode_of(branches.vectors[best, :, columns].T)
+    values = branches.values
+    real = (np.abs(values.imag) <= 1e-9 * np.maximum(np.abs(values), 1.0)).all(axis=0)
+    return tuple(
+        "lag" if lag[b] else family.labels[modes[b]] + (" (real)" if real[b] else "") for b in columns
     )

@@ -95,7 +95,8 @@ def airspeed_locus_plot(locus, *, modes: int = 6) -> ControlPlot:
         Or anything with its attributes ``airspeed``, ``values``, ``damping_ratio``, ``labels``,
         ``relevant`` and ``closed_loop``.
     modes : int
-        Draw the relevant branches of at most this many distinct starting modes (lowest first).
+        Draw the relevant oscillating branches of at most this many modes (lowest first), and every
+        real branch that turns unstable (divergence); lag states are left out.
 
     Returns
     -------
@@ -104,7 +105,16 @@ def airspeed_locus_plot(locus, *, modes: int = 6) -> ControlPlot:
     """
     fig, (ax_z, ax_g, ax_f) = plt.subplots(1, 3, figsize=(16, 5))
     columns = np.flatnonzero(locus.relevant)
-    columns = columns[np.argsort(np.abs(locus.values[0, columns]))][:modes]
+    values = locus.values[:, columns]
+    oscillating = (np.abs(values.imag) > 1e-9 * np.maximum(np.abs(values), 1.0)).any(axis=0)
+    unstable = values.real.max(axis=0) > 0
+    # the oscillating modes, lowest first, then the real roots that turn unstable (divergence)
+    columns = np.concatenate(
+        [
+            columns[oscillating][np.argsort(np.abs(values[0, oscillating]))][:modes],
+            columns[~oscillating & unstable],
+        ]
+    )
     u = locus.airspeed
     lines: list[list] = [[], [], []]
     for b in columns:
