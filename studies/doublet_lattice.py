@@ -59,6 +59,7 @@ def run(page: Page) -> None:
     _span_loads(page)
     _section_loads(page)
     _fit(page, models["goland"][1])
+    _fit_by_mach(page)
 
 
 def _flutter_rows(name: str, strip: Model, lattice: Model, speed_range) -> list[dict]:
@@ -106,7 +107,7 @@ def _density(page: Page, models: dict, quick: bool) -> None:
     page.text(
         "The Goland wing's flutter speed rises with the panels towards the three-dimensional answers and the "
         "state space of the fit follows p-k to 0.1 %. The HALE wing's lattice is far from converged on 32 "
-        "spanwise panels: refined (4 x 64: 30.41 m/s, 8 x 64: 31.48 m/s, docs/aerodynamics.md) it rises "
+        "spanwise panels: refined (4 x 64: 30.4 m/s, 8 x 64: 31.5 m/s, read linearly; docs/aerodynamics.md) it rises "
         "towards strip theory's 32.5 m/s, as a wing of aspect ratio 32 should."
     )
     page.table(
@@ -171,4 +172,44 @@ def _fit(page: Page, lattice: Model) -> None:
         "fit",
         "Error of the fit per term over the four lowest modes (weighted 1/max(k, 0.3)²)",
         floatfmt=".3g",
+    )
+
+
+FIT_MACH = (0.0, 0.5, 0.7)
+"""Mach numbers of the fit's flutter error (Goland at 1.02 kg/m³, 4 x 8 panels per half: the lattice's cost
+small)."""
+
+FIT_BOUND = {0.0: 0.01, 0.5: 0.01, 0.7: 0.02}
+"""The fit's flutter error, relative, that `tests/test_rational.py` holds at each Mach number."""
+
+
+def _fit_by_mach(page: Page) -> None:
+    rows = []
+    for mach in FIT_MACH:
+        params = preset("goland").replace(
+            aerodynamics="dlm", mach=mach, air_density=1.02, panels_chordwise=4, panels_spanwise=8
+        )
+        model = Model.build(params, page.config.order)
+        pk, state_space = (flutter_analysis(model, (0.0, 300.0), method=m) for m in ("pk", "state-space"))
+        rows.append(
+            {
+                "Mach": mach,
+                "p-k on the table (m/s)": pk.speed,
+                "state space on the fit (m/s)": state_space.speed,
+                "fit's flutter error": state_space.speed / pk.speed - 1,
+                "bound held by the tests": FIT_BOUND[mach],
+                "fit error of the forces": state_space.to_dict()["fit_error"],
+            }
+        )
+    page.text(
+        "The state space flies Roger's fit, p-k the table itself: their flutter speeds differ by the fit's own "
+        "error, which grows with the Mach number (the compressible forces have more lag than four roots follow). "
+        "Below, on 4 x 8 panels per half at 1.02 kg/m3; on 8 x 16 the errors are +0.03 %, +0.50 % and +1.37 % "
+        "(docs/aerodynamics.md)."
+    )
+    page.table(
+        pd.DataFrame(rows),
+        "fit_mach",
+        "The rational fit's flutter error against Mach (Goland)",
+        floatfmt=".4g",
     )

@@ -332,3 +332,28 @@ def test_a_bad_flap_in_a_file_is_one_line_and_exit_2(capsys, tmp_path, text, mes
     path.write_text('preset = "goland"\n' + text)
     status, out, err = run(capsys, "spectrum", "--params", str(path))
     assert status == 2 and out == "" and message in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_the_lattice_reversal_is_resolved_to_what_the_docs_say(capsys):
+    """The convergence study of docs/flaps.md: under the lattice's load lines the global basis moves the
+    aileron's reversal by less than 0.02 m/s from N = 8 to 32, but by more than 1e-3 m/s, so the docs state
+    it to 0.01 m/s and no finer."""
+    speeds = []
+    for order in ("8", "16", "32"):
+        status, out, _ = run(
+            capsys,
+            "reversal",
+            "--preset",
+            "goland",
+            "--set",
+            "aerodynamics=dlm",
+            "--flap",
+            "aileron:4.5:6.096:0.25",
+            "--order",
+            order,
+            "--json",
+        )
+        speeds.append(json.loads(out)["reversal_speed"])
+    assert np.ptp(speeds) < 0.02 and abs(speeds[2] - speeds[0]) > 1e-3
+    assert speeds[0] == pytest.approx(155.7, abs=0.05)

@@ -101,6 +101,19 @@ def test_the_state_space_meets_p_k_on_the_doublet_lattice_to_the_fit_error(coars
     assert state_space.to_dict()["aerodynamics"] == "dlm" and state_space.to_dict()["lags"] == 4
 
 
+@pytest.mark.parametrize("mach", [0.5, pytest.param(0.7, marks=pytest.mark.slow)])
+def test_the_fits_flutter_error_is_bounded_per_mach(coarse, mach):
+    """The state space (the fit) against p-k on the table at the same Mach number: within the bound the
+    report's page states (1 % to Mach 0.5, 2 % at 0.7; Mach 0 is the test above)."""
+    from aeroflex.analysis.flutter import flutter_analysis
+    from aeroflex.studies.doublet_lattice import FIT_BOUND
+
+    model = Model.build(coarse.parameters.replace(mach=mach), 8)
+    state_space = flutter_analysis(model, (0.0, 300.0))
+    pk = flutter_analysis(model, (0.0, 300.0), method="pk")
+    assert abs(state_space.speed / pk.speed - 1) < FIT_BOUND[mach]
+
+
 @pytest.mark.parametrize("lags", [1, 2, 3, 5, 8])
 def test_no_fit_makes_the_slow_wing_unstable(lags):
     """A rational fit can put spurious unstable roots in the state space; the asymptote taken from the
