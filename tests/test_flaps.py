@@ -233,18 +233,20 @@ def test_the_lattices_flutter_point_through_the_aileron_is_a_root_of_the_frequen
     assert 150.0 < u < 190.0 and singularity(u) < 1e-7 < 1e-4 < singularity(1.01 * u)
 
 
+LATTICE_AILERON = (
+    "reversal",
+    "--preset",
+    "goland",
+    "--set",
+    "aerodynamics=dlm",
+    "--flap",
+    "aileron:4.5:6.096:0.25",
+)
+"""The Goland aileron's reversal under the doublet lattice, on the command line."""
+
+
 def test_the_lattice_flap_reverses_the_goland_aileron_and_says_which_panels_turn(capsys):
-    status, out, err = run(
-        capsys,
-        "reversal",
-        "--preset",
-        "goland",
-        "--set",
-        "aerodynamics=dlm",
-        "--flap",
-        "aileron:4.5:6.096:0.25",
-        "--json",
-    )
+    status, out, err = run(capsys, *LATTICE_AILERON, "--json")
     assert status == 0, err
     data = strict(out)
     assert "y = 4.572 to 6.096 m, chord fraction 0.25" in data["method"]  # the panels' edges
@@ -341,19 +343,7 @@ def test_the_lattice_reversal_is_resolved_to_what_the_docs_say(capsys):
     it to 0.01 m/s and no finer."""
     speeds = []
     for order in ("8", "16", "32"):
-        status, out, _ = run(
-            capsys,
-            "reversal",
-            "--preset",
-            "goland",
-            "--set",
-            "aerodynamics=dlm",
-            "--flap",
-            "aileron:4.5:6.096:0.25",
-            "--order",
-            order,
-            "--json",
-        )
+        status, out, _ = run(capsys, *LATTICE_AILERON, "--order", order, "--json")
         speeds.append(json.loads(out)["reversal_speed"])
     assert np.ptp(speeds) < 0.02 and abs(speeds[2] - speeds[0]) > 1e-3
     assert speeds[0] == pytest.approx(155.7, abs=0.05)
