@@ -176,3 +176,50 @@ def test_random_wings_never_merge_modes(stiffness, torsion, offset, density):
     aero = modal_aerodynamics(Model.build(p, 4), modes=6)
     roots = pk_sweep(aero, np.linspace(1.0, 400.0, 21), modes=4)[0]
     assert rows_apart(roots) > DISTINCT
+
+
+def test_the_check_passes_on_the_followed_roots_and_fails_on_a_lost_mode():
+    """`check_roots` compares the followed roots at each airspeed with the complete set of solutions; a
+    sweep that had lost a mode (here: torsion 1's root replaced by bending 1's) fails it."""
+    from aeroflex.analysis.pk import check_roots
+
+    aero = modal_aerodynamics(Model.build(preset("tapered").span_averaged(), 4))
+    speeds = np.linspace(20.0, 300.0, 15)
+    roots = pk_sweep(aero, speeds, modes=4, tol=1e-10)[0][::3]
+    assert check_roots(aero, speeds[::3], roots) == {
+        "airspeeds": 5,
+        "unmatched": 0,
+        "missing": 0,
+        "passed": True,
+    }
+    lost = roots.copy()
+    lost[:, 1] = lost[:, 0]
+    verdict = check_roots(aero, speeds[::3], lost)
+    assert not verdict["passed"] and verdict["missing"] >= lost.shape[0] - 1
+
+
+@pytest.mark.slow
+def test_p_k_with_its_check_at_every_airspeed(capsys):
+    from aeroflex.cli import main
+
+    aero = modal_aerodynamics(Model.build(preset("tapered").span_averaged(), 4))
+    result = pk_flutter(aero, (0.0, 300.0), check=True)
+    assert result.check == {"airspeeds": result.airspeed.size, "unmatched": 0, "missing": 0, "passed": True}
+    assert (
+        main(
+            [
+                "flutter",
+                "--preset",
+                "goland",
+                "--speed-range",
+                "0:300",
+                "--method",
+                "pk",
+                "--check",
+                "--order",
+                "4",
+            ]
+        )
+        == 0
+    )
+    assert "check against every p-k solution at" in capsys.readouterr().out

@@ -398,9 +398,12 @@ def flutter_analysis(
     *,
     method: str = "state-space",
     closed_loop: bool = True,
+    check: bool = False,
     progress: bool = False,
 ) -> Boundary | PkResult | KFlutter:
-    """The lowest flutter point in a speed range (m/s; default 0 to 30 U_ref) by one of `METHODS`.
+    """The lowest flutter point in a speed range (m/s; default 0 to 30 U_ref) by one of `METHODS`;
+    with `check` and ``method="pk"``, the followed roots against every p-k solution at each airspeed
+    (`aeroflex.analysis.pk.check_roots`).
 
     The frequency-domain methods model the wing without its controller: with a controller in the
     parameter set they need ``closed_loop=False``. Every result has ``to_dict()`` with ``speed``,
@@ -418,7 +421,11 @@ def flutter_analysis(
         )
     speed_range = speed_range or model.parameters.default_speed_range()
     if method == "pk":
-        return pk_flutter(model, speed_range, progress=progress)
+        return pk_flutter(model, speed_range, check=check, progress=progress)
+    if check:
+        raise ParameterError(
+            f"check with method = {method!r}: the complete set of p-k solutions checks p-k only"
+        )
     return k_flutter(model, speed_range)
 
 

@@ -55,6 +55,8 @@ __all__ = [
     "lattice_aerodynamics",
     "pk_sweep",
     "pk_flutter",
+    "pk_solutions",
+    "check_roots",
     "k_sweep",
     "k_flutter",
     "PkResult",
@@ -460,30 +462,62 @@ def _recover(aero: FrequencyDomainModel, path: _Path, airspeed: float, tol: floa
     return 0
 
 
+LIGHTLY_DAMPED = 0.3
+"""Damping ratio −Re p / |p| below which a p-k solution counts as a mode that must be followed."""
+
+
+def check_roots(aero: FrequencyDomainModel, airspeeds, roots: np.ndarray, progress: bool = False) -> dict:
+    """The followed roots (airspeeds × modes) against the complete set of p-k solutions at each airspeed
+    (`pk_solutions`, up to 5 % above the highest followed frequency): ``airspeeds`` checked,
+    ``unmatched`` (followed roots that are no solution there, to 1e-6 relative), ``missing`` (lightly
+    damped solutions, damping ratio below `LIGHTLY_DAMPED`, below the highest followed frequency that
+    no mode follows), and ``passed``."""
+    unmatched = missing = 0
+    for u, followed in zip(progress_bar(airspeeds, "p-k check", progress), roots):
+        top = float(np.abs(followed.imag).max())
+        found, _ = pk_solutions(aero, max(float(u), 1e-9), max_frequency=1.05 * top + 1e-9)
+        scale = np.maximum(np.abs(followed), 1e-300)
+        if found.size:
+            unmatched += int((np.abs(followed[:, None] - found[None, :]).min(axis=1) > 1e-6 * scale).sum())
+        else:
+            unmatched += followed.size
+        light = found[(-found.real < LIGHTLY_DAMPED * np.abs(found)) & (found.imag <= top)]
+        for p in light:
+            missing += int(np.abs(followed - p).min() > 1e-6 * abs(p))
+    return {
+        "airspeeds": len(roots),
+        "unmatched": unmatched,
+        "missing": missing,
+        "passed": unmatched == 0 and missing == 0,
+    }
+
+
 def pk_solutions(
-    aero: FrequencyDomainModel, airspeed: float, *, max_frequency: float, points: int = 400, tol: float = 1e-9
+    aero: FrequencyDomainModel, airspeed: float, *, max_frequency: float, points: int = 120, tol: float = 1e-9
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every p-k solution at one airspeed with frequency up to `max_frequency` (rad/s), independently of
-    any mode followed: the roots p_i(k) of the quadratic eigenproblem on a dense grid of k, followed
-    along k by shape continuity (`aeroflex.analysis.tracking.track`), cross the line
-    ``Im p = k U / b`` at the solutions, and each crossing is converged by the p-k iteration. Returns
-    the roots (1/s, upper half plane, by frequency) and their shapes (columns)."""
-    from .tracking import track
-
+    any mode followed: the roots p_i(k) of the quadratic eigenproblem on a dense grid of k, ordered along
+    k by an assignment on distance from one k to the next, cross the line ``Im p = k U / b`` at the
+    solutions, and each crossing is converged by the p-k iteration. Returns the roots (1/s, upper half
+    plane, by frequency) and their shapes (columns)."""
     u = max(airspeed, 1e-9)
     n = aero.stiffness.shape[0]
-    k_top = max_frequency * aero.semichord / u
-    grid = np.linspace(0.0, k_top, points)
-    branches = track(lambda ks: np.stack([aero.state_matrix(u, k) for k in ks]), grid, max_points=8 * points)
-    ks, values = branches.parameter, branches.values
+    ks = np.linspace(0.0, max_frequency * aero.semichord / u, points)
+    values = np.linalg.eigvals(np.stack([aero.state_matrix(u, k) for k in ks]))
+    for i in range(1, points):  # each column one root followed along k
+        _, order = linear_sum_assignment(np.abs(values[i - 1][:, None] - values[i][None, :]))
+        values[i] = values[i][order]
     residual = values.imag * aero.semichord / u - ks[:, None]
+    crossing = ((residual[:-1] > 0) != (residual[1:] > 0)) & (values.imag[1:] > 0)
     found: list[complex] = []
     shapes: list[np.ndarray] = []
-    crossing = ((residual[:-1] > 0) != (residual[1:] > 0)) & (values.imag[1:] > 0)
     for i, b in zip(*np.nonzero(crossing)):
-        start = values[i, b]
-        vector = branches.vectors[i + 1, :n, b]
-        reference = Reference(np.array([start]), (vector / np.linalg.norm(vector))[:, None], abs(start))
+        t = residual[i, b] / (residual[i, b] - residual[i + 1, b])
+        start = (1 - t) * values[i, b] + t * values[i + 1, b]
+        k = start.imag * aero.semichord / u
+        roots, vectors = aero.eigenpairs(u, k)
+        j = int(np.argmin(np.abs(roots - start)))
+        reference = Reference(np.array([roots[j]]), vectors[:, [j]], abs(start))
         try:
             p, shape, _ = _pk_root(aero, u, reference, 0, tol)
         except NumericalError:
@@ -492,7 +526,9 @@ def pk_solutions(
             found.append(p)
             shapes.append(shape)
     order = np.argsort(np.imag(found))
-    return np.array(found)[order], np.array(shapes).T[:, order] if shapes else np.zeros((n, 0), complex)
+    return np.array(found, dtype=complex)[order], np.array(shapes).T[:, order] if shapes else np.zeros(
+        (n, 0), complex
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -518,6 +554,9 @@ class PkResult(Result):
     speed_range : (float, float)
         The range searched, m/s (the sweep starts just above a zero lower end, where p-k has no
         aerodynamics).
+    check : dict or None
+        With ``pk_flutter(..., check=True)``, the followed roots against the complete set of p-k
+        solutions at every airspeed of the sweep (`check_roots`); None if not asked for.
     """
 
     airspeed: np.ndarray
@@ -532,6 +571,7 @@ class PkResult(Result):
     method: str
     speed_range: tuple[float, float]
     aerodynamics: dict = dataclasses.field(default_factory=lambda: {"aerodynamics": "theodorsen"})
+    check: dict | None = None
 
     @property
     def damping(self) -> np.ndarray:
@@ -548,7 +588,8 @@ class PkResult(Result):
     def to_dict(self) -> dict:
         """``speed, frequency, kind`` (flutter, or None without a point), ``mode, divergence_speed``,
         ``first`` (the lowest instability in range, flutter or divergence), ``solves, iterations,
-        speed_range, closed_loop`` (False: the wing without its controller) and ``method``."""
+        speed_range, closed_loop`` (False: the wing without its controller), ``method`` and ``check``
+        (`check_roots`, or None)."""
         return {
             "speed": self.speed,
             "frequency": self.frequency,
@@ -561,6 +602,7 @@ class PkResult(Result):
             "speed_range": list(self.speed_range),
             "closed_loop": False,
             "method": self.method,
+            "check": self.check,
         } | self.aerodynamics
 
     def plot(self, ax=None, *, title: str | None = None) -> ControlPlot:
@@ -714,12 +756,16 @@ def pk_flutter(
     modes: int = 4,
     points: int = 31,
     rtol: float = 1e-6,
+    check: bool = False,
     progress: bool = False,
 ) -> PkResult:
     """Lowest flutter speed of the p-k method in a speed range (m/s), refined to `rtol` by Brent's
     method with the root followed from the nearest airspeed solved; the sweep's roots are converged
     to 0.1 `rtol`. `modes` (the lowest modes followed) is capped at the model's modes. A mode whose
-    root turns unstable real (k = 0) diverges: that is `PkResult.divergence`, not a flutter point."""
+    root turns unstable real (k = 0) diverges: that is `PkResult.divergence`, not a flutter point.
+    Two followed modes are kept apart at every airspeed (`merged`); with `check`, the followed roots
+    are also compared at every airspeed with the complete set of p-k solutions there (`check_roots`,
+    about half a second an airspeed)."""
     speed_range = _check_speeds(model, speed_range)
     aero = _modal(model, progress)
     modes = _check_modes(aero, modes)
@@ -755,6 +801,7 @@ def pk_flutter(
         "pk",
         speed_range,
         aero.describe(),
+        check_roots(aero, grid, everywhere[rows], progress) if check else None,
     )
 
 

@@ -42,11 +42,16 @@ def run(args: argparse.Namespace) -> None:
         if args.k1_grid is not None:
             _grid(args, model, out, csv)
             return
+        if args.check and args.method != "pk":
+            raise CLIError(
+                f"--check goes with --method pk (the p-k roots against every p-k solution), not {args.method}"
+            )
         result = flutter_analysis(
             model,
             args.speed_range,
             method=args.method,
             closed_loop=not args.open_loop,
+            check=args.check,
             progress=not args.quiet,
         )
         if csv is not None:
@@ -183,10 +188,22 @@ def _print_frequency_domain(result) -> None:
     if first is not None and first["kind"] == "divergence":
         print(f"open loop, {lo:g} to {hi:g} m/s, {name}: divergence ({static}) at {first['speed']:.10g} m/s")
         print(f"  {flutter}")
+    else:
+        print(f"open loop, {lo:g} to {hi:g} m/s, {name}: {flutter}")
+        if data["method"] == "pk":
+            print(f"  divergence ({static}) at {data['divergence_speed']:.10g} m/s")
+    _print_check(data.get("check"))
+
+
+def _print_check(check: dict | None) -> None:
+    """``--check``: the followed roots against every p-k solution."""
+    if check is None:
         return
-    print(f"open loop, {lo:g} to {hi:g} m/s, {name}: {flutter}")
-    if data["method"] == "pk":
-        print(f"  divergence ({static}) at {data['divergence_speed']:.10g} m/s")
+    verdict = "passed" if check["passed"] else "FAILED"
+    print(
+        f"  check against every p-k solution at {check['airspeeds']} airspeeds: {verdict} "
+        f"({check['unmatched']} followed roots no solution, {check['missing']} lightly damped solutions not followed)"
+    )
 
 
 def add_parser(sub) -> None:
@@ -210,5 +227,11 @@ def add_parser(sub) -> None:
         choices=FLUTTER_METHODS,
         default="state-space",
         help="state-space (lag states, default), pk (p-k with exact C(k)) or k (k method); pk and k need Theodorsen loads",
+    )
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="with --method pk: compare the followed roots at every airspeed with the complete set of p-k "
+        "solutions a dense scan of k finds (slower)",
     )
     add_flap_options(p)
