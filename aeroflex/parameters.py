@@ -977,6 +977,10 @@ def load_toml(path: str | Path) -> Parameters:
     """
     path = _file_path(path)
     data = _read_toml(path)
+    if isinstance(data.get("modal"), dict):
+        raise ParameterError(
+            f"parameter file {str(path)!r} is a modal parameter file ([modal]): read it with aeroflex.modal.load_modal"
+        )
     data.pop("uncertainty", None)  # read by `uncertainty_table` (aeroflex.design.robust)
     base_name = data.pop("preset", None)
     tables = _sections_table(data.pop("sections", None), path)

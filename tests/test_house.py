@@ -26,6 +26,7 @@ LAYERS = [
     "aero",
     "model",
     "analysis",
+    "modal",
     "loads",
     "actuation",
     "certify",

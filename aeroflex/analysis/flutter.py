@@ -412,14 +412,21 @@ def flutter_analysis(
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     if method == "state-space":
+        if not isinstance(model, Model):
+            raise ParameterError(
+                "method = 'state-space' for a modal model: its state space is not built yet (pk or k)"
+            )
         return flutter_boundary(model, speed_range, closed_loop=closed_loop, progress=progress)
-    c = model.parameters.controller
-    if closed_loop and (c.k1 or c.k2):
-        raise ParameterError(
-            f"method = {method!r} with the controller closed (k1 = {c.k1:g}, k2 = {c.k2:g}): the p-k and k methods "
-            "model the wing without its controller; analyse the open loop (closed_loop=False, --open-loop)"
-        )
-    speed_range = speed_range or model.parameters.default_speed_range()
+    if not isinstance(model, Model):  # a model from outside (aeroflex.modal): no controller
+        speed_range = speed_range or model.default_speed_range()
+    else:
+        c = model.parameters.controller
+        if closed_loop and (c.k1 or c.k2):
+            raise ParameterError(
+                f"method = {method!r} with the controller closed (k1 = {c.k1:g}, k2 = {c.k2:g}): the p-k and k "
+                "methods model the wing without its controller; analyse the open loop (closed_loop=False, --open-loop)"
+            )
+        speed_range = speed_range or model.parameters.default_speed_range()
     if method == "pk":
         return pk_flutter(model, speed_range, check=check, progress=progress)
     if check:

@@ -639,9 +639,12 @@ def first_instability(
 
 def _modal(model: Model | FrequencyDomainModel, progress: bool = False) -> FrequencyDomainModel:
     """The frequency-domain matrices of a model: Theodorsen's strip theory, or the doublet lattice its
-    parameters name (``aerodynamics = "dlm"``, with their Mach number and panels)."""
+    parameters name (``aerodynamics = "dlm"``, with their Mach number and panels); a model from outside
+    (`aeroflex.modal.ModalModel`) gives its own (``frequency_domain``)."""
     if isinstance(model, FrequencyDomainModel):
         return model
+    if not isinstance(model, Model):
+        return model.frequency_domain
     if model.parameters.aero.tabulated:
         return lattice_aerodynamics(model, model.force_table(progress=progress))
     return modal_aerodynamics(model)
@@ -690,7 +693,7 @@ def _check_speeds(model: Model | FrequencyDomainModel, speed_range) -> tuple[flo
     """An airspeed range (m/s) as the state-space methods take it (`check_speed_range`)."""
     if isinstance(model, Model):
         return check_speed_range(model.parameters, speed_range)
-    return check_range("speed_range", *speed_range, unit="m/s")
+    return check_range("speed_range", *speed_range, unit=getattr(model, "speed_unit", "m/s"))
 
 
 def _check_modes(aero: FrequencyDomainModel, modes: int) -> int:

@@ -8,22 +8,25 @@ import numpy as np
 
 from ..core.choices import FLUTTER_METHODS
 from ..core.io import OutputFiles
+from ..parameters import Parameters
 from .options import (
     CLIError,
     add_flap_options,
     format_table,
     interval,
     model_from,
-    parameters_from,
     print_json,
+    source_from,
     subcommand,
 )
 
 
 def run(args: argparse.Namespace) -> None:
-    params = parameters_from(args)  # bad input is refused before the analyses load
+    params = source_from(args)  # bad input is refused before the analyses load
+    if not isinstance(params, Parameters):
+        _modal(args, params)
+        return
     from ..analysis.flutter import Boundary, flutter_analysis
-    from ..analysis.pk import KFlutter
 
     if (args.k1_grid is None) != (args.k2_grid is None):
         raise CLIError("--k1-grid and --k2-grid go together")
@@ -33,6 +36,8 @@ def run(args: argparse.Namespace) -> None:
         raise CLIError(f"--method {args.method} does not apply to a (k1, k2) grid (closed loop: state-space)")
     if args.through_flaps:
         _check_through_flaps(args)
+    elif args.k1_grid is None:
+        _check_method_options(args)
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
         model = model_from(args, params)
@@ -42,10 +47,6 @@ def run(args: argparse.Namespace) -> None:
         if args.k1_grid is not None:
             _grid(args, model, out, csv)
             return
-        if args.check and args.method != "pk":
-            raise CLIError(
-                f"--check goes with --method pk (the p-k roots against every p-k solution), not {args.method}"
-            )
         result = flutter_analysis(
             model,
             args.speed_range,
@@ -55,10 +56,6 @@ def run(args: argparse.Namespace) -> None:
             progress=not args.quiet,
         )
         if csv is not None:
-            if isinstance(result, KFlutter):
-                raise CLIError(
-                    "--csv with --method k: the k method's table is not tracked by mode; use --method pk"
-                )
             out.write(csv, result.to_pandas().to_csv(index=False))
     if args.json:
         print_json(result.to_dict())
@@ -68,6 +65,49 @@ def run(args: argparse.Namespace) -> None:
         _print_frequency_domain(result)
     if not args.json:
         print(f"note: {params.note()}")
+
+
+def _modal(args: argparse.Namespace, model) -> None:
+    """``flutter --params MODAL.toml``: p-k or k on the file's modal matrices and tabulated forces."""
+    from ..analysis.flutter import flutter_analysis
+
+    if args.method == "state-space":
+        raise CLIError(
+            "--method state-space with a modal parameter file: its state space is not built yet; "
+            "use --method pk or --method k"
+        )
+    for given, option in ((args.k1_grid is not None, "--k1-grid"), (args.through_flaps, "--through-flaps")):
+        if given:
+            raise CLIError(f"{option} with a modal parameter file: the file has no controller or flaps")
+    _check_method_options(args)
+    with OutputFiles() as out:
+        csv = out.add(args.csv, "--csv") if args.csv is not None else None
+        speed_range = args.speed_range or model.default_speed_range()
+        result = flutter_analysis(
+            model,
+            speed_range,
+            method=args.method,
+            closed_loop=False,
+            check=args.check,
+            progress=not args.quiet,
+        )
+        if csv is not None:
+            out.write(csv, result.to_pandas().to_csv(index=False))
+    if args.json:
+        print_json(result.to_dict())
+        return
+    _print_frequency_domain(result)
+    print(f"note: {model.note()}")
+
+
+def _check_method_options(args: argparse.Namespace) -> None:
+    """``--check`` and ``--csv`` against the method, before any work."""
+    if args.check and args.method != "pk":
+        raise CLIError(
+            f"--check goes with --method pk (the p-k roots against every p-k solution), not {args.method}"
+        )
+    if args.csv is not None and args.method == "k":
+        raise CLIError("--csv with --method k: the k method's table is not tracked by mode; use --method pk")
 
 
 def _check_through_flaps(args: argparse.Namespace) -> None:
@@ -179,19 +219,21 @@ def _print_frequency_domain(result) -> None:
     instability leads, flutter or divergence."""
     data = result.to_dict()
     lo, hi = data["speed_range"]
+    unit = "m/s" if data.get("units", "SI") == "SI" else "(the file's speed units)"
     name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[data["method"]]
     static = "static, C = 1" if data["aerodynamics"] == "theodorsen" else "static, k = 0"
     flutter = "no flutter in range"
     if data["speed"] is not None:
-        flutter = f"flutter at {data['speed']:.10g} m/s, frequency {data['frequency']:.6g} rad/s"
+        flutter = f"flutter at {data['speed']:.10g} {unit}, frequency {data['frequency']:.6g} rad/s"
     first = data["first"]
+    where = f"open loop, {lo:g} to {hi:g} {unit}, {name}"
     if first is not None and first["kind"] == "divergence":
-        print(f"open loop, {lo:g} to {hi:g} m/s, {name}: divergence ({static}) at {first['speed']:.10g} m/s")
+        print(f"{where}: divergence ({static}) at {first['speed']:.10g} {unit}")
         print(f"  {flutter}")
     else:
-        print(f"open loop, {lo:g} to {hi:g} m/s, {name}: {flutter}")
+        print(f"{where}: {flutter}")
         if data["method"] == "pk":
-            print(f"  divergence ({static}) at {data['divergence_speed']:.10g} m/s")
+            print(f"  divergence ({static}) at {data['divergence_speed']:.10g} {unit}")
     _print_check(data.get("check"))
 
 

@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 
 from ..core.errors import ParameterError
 from ..core.io import strict_json
-from ..parameters import MAX_SPEED_RATIO, Parameters, check_range, load_toml, parse_value, preset
+from ..parameters import MAX_SPEED_RATIO, Parameters, check_range, parse_value, preset
 from ..structure.basis import DEFAULT_ORDER, MAX_ORDER
 
 
@@ -155,9 +155,35 @@ def add_airspeed_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+MODAL_SUBCOMMANDS = ("flutter",)
+"""What runs on a modal parameter file so far (`aeroflex.modal`)."""
+
+
 def parameters_from(args: argparse.Namespace) -> Parameters:
-    """The parameter set the options name, with the ``--set`` overrides applied."""
-    params = load_toml(args.params) if args.params is not None else preset(args.preset)
+    """The parameter set the options name, with the ``--set`` overrides applied; a modal parameter
+    file is refused in one line (`source_from` takes it)."""
+    source = source_from(args)
+    if not isinstance(source, Parameters):
+        raise CLIError(
+            f"{args.command} --params {args.params}: a modal parameter file runs "
+            f"{', '.join(MODAL_SUBCOMMANDS)} (--method pk or k) so far, not {args.command}"
+        )
+    return source
+
+
+def source_from(args: argparse.Namespace):
+    """The parameter set the options name, with the ``--set`` overrides applied, or the modal model of a
+    modal parameter file (`aeroflex.modal.ModalModel`, which takes no overrides)."""
+    from ..modal import ModalModel, load_source
+
+    params = load_source(args.params) if args.params is not None else preset(args.preset)
+    if isinstance(params, ModalModel):
+        for given, option in ((args.overrides, "--set"), (getattr(args, "flap", None), "--flap")):
+            if given:
+                raise CLIError(
+                    f"{option} with a modal parameter file: its model is the file's arrays, which it does not change"
+                )
+        return params
     overrides: dict[str, float] = {}
     for item in args.overrides:
         name, sep, text = item.partition("=")
@@ -236,5 +262,5 @@ def subcommand(
         add_airspeed_options(p)
     for flag in flags:
         p.add_argument(f"--{flag}", **FLAGS[flag])
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, command=name)
     return p

@@ -1,0 +1,183 @@
+"""A wing that someone else built: a modal structure and its tabulated aerodynamic forces, read from a
+modal parameter file (docs/parts.md).
+
+The file's contract, which other tools write::
+
+    title = "..."
+    units = "SI"                     # optional: without it, speeds are in the file's own units
+    [modal]
+    file = "wing_modes.npz"          # relative to this file (`aeroflex.structure.modal`)
+    [aerodynamics]
+    tabulated = "wing_qhh.npz"       # relative to this file (`aeroflex.aero.tabulated`)
+    semichord = 65.616               # b, with k = omega b / U
+    air_density = 1.1468e-7          # in the file's units
+
+Nothing converts the units: a run names its speeds without "m/s" unless the file says ``units = "SI"``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+from .aero.tabulated import TabulatedForces
+from .analysis.pk import TabulatedAerodynamics, speed_scale
+from .core.errors import ParameterError
+from .structure.modal import ModalStructure
+
+__all__ = ["ModalModel", "load_modal", "load_source", "is_modal_file", "modal_model_of"]
+
+_KEYS = {"title", "units", "modal", "aerodynamics"}
+_AERO_KEYS = {"tabulated", "semichord", "air_density"}
+
+
+@dataclass(frozen=True, eq=False)
+class ModalModel:
+    """A modal structure with its aerodynamic forces tabulated over k: what the p-k and k methods solve.
+
+    Attributes
+    ----------
+    structure : ModalStructure
+    forces : TabulatedForces
+    semichord : float
+        b, with k = ω b / U (the file's length unit).
+    air_density : float
+        In the file's units.
+    title : str
+    units : str or None
+        ``"SI"`` where the file says so; None: the file's own units.
+    source : str
+        The parameter file read.
+    """
+
+    structure: ModalStructure
+    forces: TabulatedForces
+    semichord: float
+    air_density: float
+    title: str = ""
+    units: str | None = None
+    source: str = ""
+
+    @property
+    def speed_unit(self) -> str:
+        """``m/s`` for an SI file; otherwise the words that say the speed is in the file's units."""
+        return "m/s" if self.units == "SI" else "(the file's speed units)"
+
+    @cached_property
+    def frequency_domain(self) -> TabulatedAerodynamics:
+        """The p-k and k methods' matrices: ``[p² M + p D + (K − ½ρU² Q(k))] z = 0``."""
+        s = self.structure
+        return TabulatedAerodynamics(
+            mass=s.mass,
+            structural_damping=s.damping,
+            stiffness=s.stiffness,
+            semichord=self.semichord,
+            labels=s.labels,
+            reduced_frequencies=self.forces.reduced_frequencies,
+            forces=self.forces.forces,
+            air_density=self.air_density,
+            description={"aerodynamics": "tabulated", "source": self.source, "units": self.units},
+        )
+
+    def default_speed_range(self) -> tuple[float, float]:
+        """0 to twice the wing's natural speed (`aeroflex.analysis.pk.speed_scale`: its divergence speed,
+        or where the lowest elastic mode has k = 0.05), in the file's units: from the wing's own
+        frequencies and air, not from a reference airspeed."""
+        return 0.0, 2.0 * speed_scale(self.frequency_domain)
+
+    def note(self) -> str:
+        """One line on what the model is and where it came from."""
+        units = "SI units" if self.units == "SI" else "the file's own units (not converted)"
+        title = f"{self.title}: " if self.title else ""
+        return (
+            f"modal model {self.source!r}: {title}{self.structure.size} generalized coordinates, forces tabulated "
+            f"at {self.forces.reduced_frequencies.size} reduced frequencies, in {units}"
+        )
+
+
+def is_modal_file(data: dict) -> bool:
+    """Whether parsed TOML data is a modal parameter file (it has a ``[modal]`` table)."""
+    return isinstance(data.get("modal"), dict)
+
+
+def _positive(value, name: str, where: str) -> float:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int | float)
+        or not math.isfinite(value)
+        or value <= 0
+    ):
+        raise ParameterError(f"{where}: [aerodynamics] {name} = {value!r}: must be a finite number > 0")
+    return float(value)
+
+
+def _relative(value, name: str, path: Path) -> Path:
+    if not isinstance(value, str) or not value:
+        raise ParameterError(f"parameter file {str(path)!r}: {name} = {value!r}: must be a file name")
+    return path.parent / value
+
+
+def modal_model_of(data: dict, path: str | Path) -> ModalModel:
+    """The `ModalModel` of a modal parameter file's parsed TOML `data` (its arrays read relative to `path`);
+    each fault is one line naming the file and what is wrong."""
+    path = Path(path)
+    where = f"parameter file {str(path)!r}"
+    unknown = set(data) - _KEYS
+    if unknown:
+        raise ParameterError(
+            f"{where}: unknown key(s) {', '.join(sorted(unknown))} in a modal file; known: {', '.join(sorted(_KEYS))}"
+        )
+    modal, aero = data["modal"], data.get("aerodynamics")
+    if set(modal) != {"file"}:
+        raise ParameterError(
+            f'{where}: [modal] takes one key, file = "MODES.npz"; found {", ".join(sorted(modal)) or "none"}'
+        )
+    if not isinstance(aero, dict) or set(aero) != _AERO_KEYS:
+        found = ", ".join(sorted(aero)) if isinstance(aero, dict) else "no [aerodynamics] table"
+        raise ParameterError(
+            f"{where}: [aerodynamics] needs tabulated, semichord and air_density; found {found}"
+        )
+    units = data.get("units")
+    if units not in (None, "SI"):
+        raise ParameterError(
+            f'{where}: units = {units!r}: the one value is "SI" (without it: the file\'s own units)'
+        )
+    title = data.get("title", "")
+    if not isinstance(title, str):
+        raise ParameterError(f"{where}: title = {title!r}: must be text")
+    structure = ModalStructure.from_file(_relative(modal["file"], "[modal] file", path))
+    forces = TabulatedForces.from_file(
+        _relative(aero["tabulated"], "[aerodynamics] tabulated", path), structure.size
+    )
+    return ModalModel(
+        structure,
+        forces,
+        _positive(aero["semichord"], "semichord", where),
+        _positive(aero["air_density"], "air_density", where),
+        title,
+        units,
+        str(path),
+    )
+
+
+def load_source(path: str | Path):
+    """A parameter file of either kind: the `ModalModel` of a modal file, or the `Parameters` of any other
+    (`aeroflex.parameters.load_toml`)."""
+    from .parameters import _file_path, _read_toml, load_toml
+
+    path = _file_path(path)
+    data = _read_toml(path)
+    return modal_model_of(data, path) if is_modal_file(data) else load_toml(path)
+
+
+def load_modal(path: str | Path) -> ModalModel:
+    """Read a modal parameter file (module docstring)."""
+    from .parameters import _file_path, _read_toml
+
+    path = _file_path(path)
+    data = _read_toml(path)
+    if not is_modal_file(data):
+        raise ParameterError(f"parameter file {str(path)!r}: not a modal file (no [modal] table)")
+    return modal_model_of(data, path)

@@ -1,0 +1,169 @@
+"""A structure given as modal matrices from outside (a finite-element code): `ModalStructure`.
+
+What every structural model gives the rest of aeroflex (docs/parts.md): the generalized mass,
+stiffness and damping (n × n, any symmetric positive definite mass, not only I), the in-vacuo modes
+of the generalized eigenproblem ``K φ = ω² M φ``, and, where the file has them, the displacement and
+rotation of its coordinates at the structure's grid points (six components each).
+
+The arrays come from an ``.npz`` file (the modal parameter file's ``[modal] file``): ``mass`` and
+``stiffness`` (n × n); optional ``damping`` (n × n), ``grids`` (g × 3), ``shapes`` (n × g × 6) and
+``labels`` (n names). Units are the file's own: nothing converts them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg
+
+from ..core.errors import ParameterError
+
+__all__ = ["ModalStructure", "load_arrays", "MAX_MODAL_SIZE"]
+
+MAX_MODAL_SIZE = 2000
+"""Most generalized coordinates of a modal structure (its dense eigenproblems grow as n³)."""
+
+SYMMETRY = 1e-8
+"""Largest asymmetry ``‖X − Xᵀ‖ / ‖X‖`` of a generalized mass, stiffness or damping."""
+
+
+def load_arrays(path: Path, what: str) -> dict[str, np.ndarray]:
+    """The arrays of an ``.npz`` file (no pickled objects), each refused in one line that names the file."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {name: data[name] for name in data.files}
+    except FileNotFoundError:
+        raise ParameterError(f"{what} {str(path)!r}: no such file") from None
+    except (OSError, ValueError, EOFError) as exc:
+        raise ParameterError(f"{what} {str(path)!r}: not a readable .npz file ({exc})") from None
+
+
+def _square(name: str, value, n: int | None, where: str) -> np.ndarray:
+    """A finite real square matrix (of size n if given), symmetric to `SYMMETRY`."""
+    array = np.asarray(value)
+    if array.dtype.kind not in "iuf" or array.ndim != 2 or array.shape[0] != array.shape[1]:
+        raise ParameterError(
+            f"{where}: array {name!r} must be a real square matrix, not {array.dtype} {array.shape}"
+        )
+    if n is not None and array.shape[0] != n:
+        raise ParameterError(f"{where}: array {name!r} is {array.shape}, the mass is {(n, n)}")
+    array = array.astype(float)
+    if not np.isfinite(array).all():
+        raise ParameterError(f"{where}: array {name!r} holds NaN or infinite values")
+    scale = np.abs(array).max()
+    if scale > 0 and np.abs(array - array.T).max() > SYMMETRY * scale:
+        raise ParameterError(f"{where}: array {name!r} is not symmetric")
+    return 0.5 * (array + array.T)
+
+
+@dataclass(frozen=True, eq=False)
+class ModalStructure:
+    """Generalized matrices of a structure and, optionally, its mode shapes at grid points.
+
+    Attributes
+    ----------
+    mass, stiffness, damping : ndarray, shape (n, n)
+        Generalized mass (symmetric positive definite), stiffness (symmetric, positive semi-definite)
+        and viscous damping, in the file's units.
+    grids : ndarray, shape (g, 3) or None
+        Grid point coordinates.
+    shapes : ndarray, shape (n, g, 6) or None
+        Each coordinate's displacement (three translations, three rotations) at each grid point.
+    labels : tuple of str
+        A name per coordinate (``mode 1``, ... by default).
+    """
+
+    mass: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    grids: np.ndarray | None
+    shapes: np.ndarray | None
+    labels: tuple[str, ...]
+
+    @classmethod
+    def from_arrays(cls, arrays: dict, where: str = "modal structure") -> ModalStructure:
+        """Check and take the arrays (`module docstring`); each fault is one line naming `where` and the array."""
+        unknown = set(arrays) - {"mass", "stiffness", "damping", "grids", "shapes", "labels"}
+        if unknown:
+            raise ParameterError(
+                f"{where}: unknown array(s) {', '.join(sorted(unknown))}; known: mass, stiffness, damping, grids, "
+                "shapes, labels"
+            )
+        for name in ("mass", "stiffness"):
+            if name not in arrays:
+                raise ParameterError(
+                    f"{where}: array {name!r} is missing (mass and stiffness, n x n, are required)"
+                )
+        mass = _square("mass", arrays["mass"], None, where)
+        n = mass.shape[0]
+        if not 1 <= n <= MAX_MODAL_SIZE:
+            raise ParameterError(f"{where}: {n} coordinates; a modal structure has 1 to {MAX_MODAL_SIZE}")
+        stiffness = _square("stiffness", arrays["stiffness"], n, where)
+        damping = _square("damping", arrays.get("damping", np.zeros((n, n))), n, where)
+        try:
+            lowest = scipy.linalg.eigvalsh(mass, subset_by_index=[0, 0])[0]
+        except np.linalg.LinAlgError:
+            lowest = np.nan
+        if not lowest > 1e-12 * np.abs(mass).max():
+            raise ParameterError(
+                f"{where}: array 'mass' is not positive definite (lowest eigenvalue {lowest:.3g})"
+            )
+        grids, shapes = arrays.get("grids"), arrays.get("shapes")
+        if (grids is None) != (shapes is None):
+            raise ParameterError(f"{where}: arrays 'grids' and 'shapes' go together")
+        if grids is not None:
+            grids, shapes = np.asarray(grids), np.asarray(shapes)
+            if grids.dtype.kind not in "iuf" or grids.ndim != 2 or grids.shape[1] != 3 or not grids.shape[0]:
+                raise ParameterError(f"{where}: array 'grids' must be g x 3 coordinates, not {grids.shape}")
+            if shapes.dtype.kind not in "iuf" or shapes.shape != (n, grids.shape[0], 6):
+                raise ParameterError(
+                    f"{where}: array 'shapes' must be {(n, grids.shape[0], 6)} (coordinates, grids, components), "
+                    f"not {shapes.shape}"
+                )
+            if not (np.isfinite(grids).all() and np.isfinite(shapes).all()):
+                raise ParameterError(f"{where}: arrays 'grids' and 'shapes' must be finite")
+            grids, shapes = grids.astype(float), shapes.astype(float)
+        labels = arrays.get("labels")
+        if labels is None:
+            labels = tuple(f"mode {i + 1}" for i in range(n))
+        else:
+            labels = np.asarray(labels)
+            if labels.dtype.kind != "U" or labels.shape != (n,):
+                raise ParameterError(
+                    f"{where}: array 'labels' must be {n} names, not {labels.dtype} {labels.shape}"
+                )
+            labels = tuple(str(name) for name in labels)
+        return cls(mass, stiffness, damping, grids, shapes, labels)
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> ModalStructure:
+        """Read an ``.npz`` file of the arrays (`module docstring`)."""
+        path = Path(path)
+        return cls.from_arrays(load_arrays(path, "modal file"), f"modal file {str(path)!r}")
+
+    @property
+    def size(self) -> int:
+        """Generalized coordinates n."""
+        return self.mass.shape[0]
+
+    @cached_property
+    def frequencies(self) -> np.ndarray:
+        """In-vacuo natural frequencies ω (rad/s in SI; the file's time unit otherwise), ascending: the
+        generalized eigenproblem ``K φ = ω² M φ`` (rigid-body modes at 0)."""
+        values = scipy.linalg.eigh(self.stiffness, self.mass, eigvals_only=True)
+        return np.sqrt(np.maximum(values, 0.0))
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """The arrays of the file format, for ``np.savez``."""
+        out = {
+            "mass": self.mass,
+            "stiffness": self.stiffness,
+            "damping": self.damping,
+            "labels": np.array(self.labels),
+        }
+        if self.grids is not None:
+            out |= {"grids": self.grids, "shapes": self.shapes}
+        return out

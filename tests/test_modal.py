@@ -1,0 +1,194 @@
+"""A wing from outside: the modal parameter file (a modal structure and tabulated forces) through p-k and k.
+
+Independent answers: the Galerkin Goland wing under exact Theodorsen strip theory (its p-k flutter
+speed), the same wing written out as a modal file in other coordinates (a non-unit, non-diagonal mass),
+and the file format's refusals, one line each.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from helpers import run, strict
+
+from aeroflex import Model, ParameterError, preset
+from aeroflex.aero.dlm import strip_forces
+from aeroflex.analysis.pk import k_flutter, pk_flutter, tabulated_aerodynamics
+from aeroflex.modal import ModalModel, load_modal
+
+K_TABLE = np.concatenate([[0.0], np.geomspace(0.005, 10.0, 120)])
+"""The table's reduced frequencies: dense near k = 0, where C(k) turns fastest."""
+
+
+@pytest.fixture(scope="module")
+def goland():
+    return Model.build(preset("goland"), 8)
+
+
+@pytest.fixture(scope="module")
+def tabulated(goland):
+    """Goland's modal matrices with Theodorsen's strip forces tabulated over k."""
+    return tabulated_aerodynamics(
+        goland, K_TABLE, strip_forces(goland.parameters, goland.assembly, K_TABLE).motion
+    )
+
+
+def write_modal(folder, aero, transform=None, *, units='units = "SI"\n', **extra) -> str:
+    """The modal parameter file of frequency-domain matrices `aero`, in coordinates q = T r if given."""
+    t = np.eye(aero.stiffness.shape[0]) if transform is None else transform
+    arrays = {
+        "mass": t.T @ aero.mass @ t,
+        "stiffness": t.T @ aero.stiffness @ t,
+        "damping": t.T @ aero.structural_damping @ t,
+    } | extra
+    np.savez(folder / "modes.npz", **arrays)
+    np.savez(folder / "qhh.npz", k=aero.reduced_frequencies, Q=np.einsum("ai,kab,bj->kij", t, aero.forces, t))
+    path = folder / "wing.toml"
+    path.write_text(
+        f'title = "Goland"\n{units}[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\n'
+        f"semichord = {aero.semichord!r}\nair_density = {aero.air_density!r}\n"
+    )
+    return str(path)
+
+
+def test_the_galerkin_wing_written_out_flutters_where_exact_strip_theory_does(tmp_path, goland, tabulated):
+    model = load_modal(write_modal(tmp_path, tabulated))
+    assert isinstance(model, ModalModel) and model.structure.size == 2 * goland.order
+    exact = pk_flutter(goland, (0.0, 300.0), rtol=1e-10)
+    from_file = pk_flutter(model, (0.0, 300.0), rtol=1e-10)
+    assert from_file.speed == pytest.approx(exact.speed, rel=1e-7)
+    assert from_file.frequency == pytest.approx(exact.frequency, rel=1e-7)
+    assert k_flutter(model, (0.0, 300.0)).speed == pytest.approx(exact.speed, rel=1e-7)
+    np.testing.assert_allclose(model.structure.frequencies, goland.frequencies, rtol=1e-10)
+
+
+def test_other_coordinates_in_the_file_give_the_same_flutter(tmp_path, tabulated):
+    """NASTRAN's MHH after MAX normalization: the modes scaled from 0.1 to 10 and mixed (a full mass)."""
+    n = tabulated.stiffness.shape[0]
+    rng = np.random.default_rng(3)
+    t = np.diag(np.geomspace(0.1, 10.0, n)) @ np.linalg.qr(rng.standard_normal((n, n)))[0]
+    plain = pk_flutter(load_modal(write_modal(tmp_path, tabulated)), (0.0, 300.0), rtol=1e-10)
+    (tmp_path / "other").mkdir()
+    other = load_modal(write_modal(tmp_path / "other", tabulated, t))
+    assert np.abs(other.structure.mass - np.diag(np.diag(other.structure.mass))).max() > 0.1
+    assert pk_flutter(other, (0.0, 300.0), rtol=1e-10).speed == pytest.approx(plain.speed, rel=1e-8)
+
+
+def test_the_command_line_runs_p_k_and_k_on_a_modal_file(tmp_path, capsys, tabulated):
+    path = write_modal(tmp_path, tabulated)
+    status, out, err = run(
+        capsys, "flutter", "--params", path, "--method", "pk", "--speed-range", "0:300", "--json"
+    )
+    assert status == 0, err
+    data = strict(out)
+    assert data["speed"] == pytest.approx(136.9504, rel=1e-5) and data["aerodynamics"] == "tabulated"
+    assert data["units"] == "SI" and data["first"]["kind"] == "flutter"
+    status, out, err = run(capsys, "flutter", "--params", path, "--method", "k", "--speed-range", "0:300")
+    assert status == 0 and "flutter at 136.950" in out and "m/s" in out and "modal model" in out
+
+
+def test_a_file_without_units_says_nothing_of_m_per_s(tmp_path, capsys, tabulated):
+    path = write_modal(tmp_path, tabulated, units="")
+    status, out, err = run(capsys, "flutter", "--params", path, "--method", "pk", "--speed-range", "0:300")
+    assert status == 0, err
+    assert "m/s" not in out and "(the file's speed units)" in out and "not converted" in out
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"mass": np.zeros((16, 16))}, "array 'mass' is not positive definite"),
+        ({"mass": np.eye(3)}, "array 'stiffness' is (16, 16), the mass is (3, 3)"),
+        ({"stiffness": np.full((16, 16), np.nan)}, "array 'stiffness' holds NaN"),
+        ({"damping": np.triu(np.ones((16, 16)))}, "array 'damping' is not symmetric"),
+        ({"grids": np.zeros((2, 3))}, "arrays 'grids' and 'shapes' go together"),
+        ({"grids": np.zeros((2, 3)), "shapes": np.zeros((16, 3, 6))}, "array 'shapes' must be (16, 2, 6)"),
+        ({"labels": np.array(["a"])}, "array 'labels' must be 16 names"),
+        ({"extra": np.zeros(2)}, "unknown array(s) extra"),
+    ],
+)
+def test_a_bad_modal_file_is_one_line_naming_the_file_and_array(tmp_path, capsys, tabulated, change, message):
+    path = write_modal(tmp_path, tabulated)
+    arrays = dict(np.load(tmp_path / "modes.npz")) | change
+    np.savez(tmp_path / "modes.npz", **arrays)
+    status, out, err = run(capsys, "flutter", "--params", path, "--method", "pk")
+    assert status == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert message in err and "modes.npz" in err
+
+
+@pytest.mark.parametrize(
+    "arrays, message",
+    [
+        ({"k": [0.0, 0.2, 0.1]}, "array 'k' must be finite, >= 0 and strictly increasing"),
+        ({"k": [np.nan, 0.1]}, "array 'k' must be finite"),
+        ({"Q": np.zeros((2, 3, 3))}, "array 'Q' must be"),
+        ({"Qg": np.zeros((5, 16))}, "array 'Qg' must be"),
+    ],
+)
+def test_a_bad_table_is_one_line_naming_the_file_and_array(tmp_path, capsys, tabulated, arrays, message):
+    path = write_modal(tmp_path, tabulated)
+    table = dict(np.load(tmp_path / "qhh.npz"))
+    if "k" in arrays:
+        table = {"k": np.asarray(arrays["k"]), "Q": np.zeros((len(arrays["k"]), 16, 16))}
+    else:
+        table |= arrays
+    np.savez(tmp_path / "qhh.npz", **table)
+    status, out, err = run(capsys, "flutter", "--params", path, "--method", "pk")
+    assert status == 2 and len(err.strip().splitlines()) == 1 and message in err and "qhh.npz" in err
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ('[modal]\nfile = "none.npz"\n', "[aerodynamics] needs tabulated, semichord and air_density"),
+        ('[modal]\nfile = "modes.npz"\nother = 1\n', "[modal] takes one key"),
+        (
+            'units = "inch"\n[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\nsemichord = 1.0\n'
+            "air_density = 1.0\n",
+            "units = 'inch'",
+        ),
+        (
+            '[modal]\nfile = "missing.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\nsemichord = 1.0\nair_density = 1.0\n',
+            "missing.npz': no such file",
+        ),
+        (
+            '[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\nsemichord = -1.0\nair_density = 1.0\n',
+            "semichord = -1.0: must be a finite number > 0",
+        ),
+        (
+            '[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\nsemichord = 1.0\nair_density = true\n',
+            "air_density = True: must be a finite number > 0",
+        ),
+    ],
+)
+def test_a_bad_modal_parameter_file_is_one_line(tmp_path, capsys, tabulated, text, message):
+    write_modal(tmp_path, tabulated)
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    status, out, err = run(capsys, "flutter", "--params", str(path), "--method", "pk")
+    assert status == 2 and len(err.strip().splitlines()) == 1 and message in err
+
+
+@pytest.mark.parametrize(
+    "command, message",
+    [
+        (["flutter"], "--method state-space with a modal parameter file"),
+        (["spectrum"], "a modal parameter file runs flutter (--method pk or k) so far, not spectrum"),
+        (["flutter", "--method", "pk", "--set", "rho=3"], "--set with a modal parameter file"),
+        (["flutter", "--method", "k", "--check"], "--check goes with --method pk"),
+    ],
+)
+def test_what_a_modal_file_does_not_run_is_one_line(tmp_path, capsys, tabulated, command, message):
+    path = write_modal(tmp_path, tabulated)
+    status, out, err = run(capsys, *command, "--params", path)
+    assert status == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_galerkin_parameter_reader_names_a_modal_file(tmp_path, tabulated):
+    from aeroflex.parameters import load_toml
+
+    with pytest.raises(ParameterError, match="is a modal parameter file"):
+        load_toml(write_modal(tmp_path, tabulated))
+    assert json.loads(json.dumps(load_modal(write_modal(tmp_path, tabulated)).frequency_domain.describe()))
