@@ -23,9 +23,9 @@ from .options import (
 
 def run(args: argparse.Namespace) -> None:
     params = source_from(args)  # bad input is refused before the analyses load
-    if not isinstance(params, Parameters):
-        _modal(args, params)
-        return
+    modal = not isinstance(params, Parameters)  # a wing from outside (aeroflex.modal)
+    if modal:
+        _check_modal(args)
     from ..analysis.flutter import Boundary, flutter_analysis
 
     if (args.k1_grid is None) != (args.k2_grid is None):
@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> None:
         _check_method_options(args)
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
-        model = model_from(args, params)
+        model = params if modal else model_from(args, params)
         if args.through_flaps:
             _through_flaps(args, model, out, csv)
             return
@@ -67,10 +67,8 @@ def run(args: argparse.Namespace) -> None:
         print(f"note: {params.note()}")
 
 
-def _modal(args: argparse.Namespace, model) -> None:
+def _check_modal(args: argparse.Namespace) -> None:
     """``flutter --params MODAL.toml``: p-k or k on the file's modal matrices and tabulated forces."""
-    from ..analysis.flutter import flutter_analysis
-
     if args.method == "state-space":
         raise CLIError(
             "--method state-space with a modal parameter file: its state space is not built yet; "
@@ -79,25 +77,6 @@ def _modal(args: argparse.Namespace, model) -> None:
     for given, option in ((args.k1_grid is not None, "--k1-grid"), (args.through_flaps, "--through-flaps")):
         if given:
             raise CLIError(f"{option} with a modal parameter file: the file has no controller or flaps")
-    _check_method_options(args)
-    with OutputFiles() as out:
-        csv = out.add(args.csv, "--csv") if args.csv is not None else None
-        speed_range = args.speed_range or model.default_speed_range()
-        result = flutter_analysis(
-            model,
-            speed_range,
-            method=args.method,
-            closed_loop=False,
-            check=args.check,
-            progress=not args.quiet,
-        )
-        if csv is not None:
-            out.write(csv, result.to_pandas().to_csv(index=False))
-    if args.json:
-        print_json(result.to_dict())
-        return
-    _print_frequency_domain(result)
-    print(f"note: {model.note()}")
 
 
 def _check_method_options(args: argparse.Namespace) -> None:
