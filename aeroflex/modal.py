@@ -22,9 +22,15 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
+import numpy as np
+import scipy.linalg
+from scipy.optimize import linear_sum_assignment
+
+from .aero.rational import DEFAULT_LAGS, RationalForces, roger_fit
 from .aero.tabulated import TabulatedForces
 from .analysis.pk import TabulatedAerodynamics, speed_scale
 from .core.errors import ParameterError
+from .model import AffineFamily
 from .structure.modal import ModalStructure
 
 __all__ = ["ModalModel", "load_modal", "load_source", "is_modal_file", "modal_model_of"]
@@ -80,6 +86,76 @@ class ModalModel:
             air_density=self.air_density,
             description={"aerodynamics": "tabulated", "source": self.source, "units": self.units},
         )
+
+    @cached_property
+    def vacuum_modes(self) -> tuple[np.ndarray, np.ndarray]:
+        """In-vacuo frequencies Ω (ascending) and mass-orthonormal modes Φ (``Φᵀ M Φ = I``, ``Φᵀ K Φ = Ω²``)."""
+        values, vectors = scipy.linalg.eigh(self.structure.stiffness, self.structure.mass)
+        return np.sqrt(np.maximum(values, 0.0)), vectors
+
+    @cached_property
+    def rational(self) -> RationalForces:
+        """Roger's fit of the forces on the in-vacuo modes (`aeroflex.aero.rational.roger_fit`, 4 lags):
+        the state space's aerodynamics. Needs the table to start at k = 0."""
+        ks = self.forces.reduced_frequencies
+        if ks[0] != 0:
+            raise ParameterError(
+                f"modal model {self.source!r}: its table starts at k = {ks[0]:g}; the state space's rational fit "
+                "needs Q at k = 0 (the steady forces); p-k and k run without it"
+            )
+        phi = self.vacuum_modes[1]
+        modal = np.einsum("ai,kab,bj->kij", phi, self.forces.forces, phi)
+        return roger_fit(ks, modal, lags=DEFAULT_LAGS)
+
+    def airspeed_family(self, *, closed_loop: bool = False, controller=None) -> AffineFamily:
+        """The state matrix ``A(U) = a0 + U a1 + U² a2`` on ``[w; v; lags]`` with ``w = Ω z``, ``v = ż``
+        (z the in-vacuo modal coordinates), the lag states of Roger's fit ``ẋⱼ = ż − (U/b) βⱼ xⱼ``; the
+        speed ratio is the airspeed itself (U_ref = 1 in the file's units). A modal model has no controller:
+        `closed_loop` and `controller` must not ask for one."""
+        if controller is not None:
+            raise ParameterError("controller for a modal model: the file has no controller inputs yet")
+        omega, phi = self.vacuum_modes
+        if not omega[0] > 0:
+            raise ParameterError(
+                f"modal model {self.source!r}: a rigid-body mode (frequency 0): the state space takes a restrained "
+                "structure; p-k and k run on it"
+            )
+        fit, n, b, half = self.rational, omega.size, self.semichord, 0.5 * self.air_density
+        size = n * (2 + fit.count)
+        a0, a1, a2 = (np.zeros((size, size)) for _ in range(3))
+        w, v = slice(0, n), slice(n, 2 * n)
+        inverse = np.linalg.inv(
+            np.eye(n) - half * b**2 * fit.acceleration
+        )  # the apparent mass joins the mass
+        a0[w, v] = np.diag(omega)
+        a0[v, w] = -inverse * omega[None, :]
+        a0[v, v] = -inverse @ (phi.T @ self.structure.damping @ phi)
+        a1[v, v] = inverse @ (half * b * fit.rate)
+        a2[v, w] = inverse @ (half * fit.constant) / omega[None, :]
+        for j, (pole, matrix) in enumerate(zip(fit.poles, fit.lags)):
+            rows = slice(2 * n + j * n, 2 * n + (j + 1) * n)
+            a0[rows, v] = np.eye(n)
+            a1[rows, rows] = -(pole / b) * np.eye(n)
+            a2[v, rows] = inverse @ (half * matrix)
+        return AffineFamily(a0, a1, a2, 1.0, self.mode_labels, False)
+
+    @cached_property
+    def mode_labels(self) -> tuple[str, ...]:
+        """The label of the coordinate each in-vacuo mode lies most in (one each), or ``mode k``."""
+        phi = self.vacuum_modes[1]
+        rows, cols = linear_sum_assignment(-np.abs(phi))
+        return tuple(self.structure.labels[r] for r in rows[np.argsort(cols)])
+
+    def describe_aerodynamics(self) -> dict:
+        """What the state space's aerodynamics are: the table, the fit's ``lags`` and ``fit_error``."""
+        return self.frequency_domain.describe() | {
+            "lags": self.rational.count,
+            "fit_error": self.rational.worst_error(),
+        }
+
+    def state_matrix(self, airspeed: float = 0.0, *, closed_loop: bool = False) -> np.ndarray:
+        """The state matrix at airspeed U (the file's units; `airspeed_family`)."""
+        return self.airspeed_family(closed_loop=closed_loop).at(airspeed)
 
     def default_speed_range(self) -> tuple[float, float]:
         """0 to twice the wing's natural speed (`aeroflex.analysis.pk.speed_scale`: its divergence speed,

@@ -174,7 +174,7 @@ def test_a_bad_modal_parameter_file_is_one_line(tmp_path, capsys, tabulated, tex
 @pytest.mark.parametrize(
     "command, message",
     [
-        (["flutter"], "--method state-space with a modal parameter file"),
+        (["flutter", "--k1-grid", "0:1:2", "--k2-grid", "0:1:2"], "--k1-grid with a modal parameter file"),
         (["spectrum"], "a modal parameter file runs flutter (--method pk or k) so far, not spectrum"),
         (["flutter", "--method", "pk", "--set", "rho=3"], "--set with a modal parameter file"),
         (["flutter", "--method", "k", "--check"], "--check goes with --method pk"),
@@ -192,3 +192,55 @@ def test_the_galerkin_parameter_reader_names_a_modal_file(tmp_path, tabulated):
     with pytest.raises(ParameterError, match="is a modal parameter file"):
         load_toml(write_modal(tmp_path, tabulated))
     assert json.loads(json.dumps(load_modal(write_modal(tmp_path, tabulated)).frequency_domain.describe()))
+
+
+def test_the_state_space_on_the_fit_flutters_where_p_k_on_the_fits_own_forces_does(tmp_path, tabulated):
+    """At the flutter point p = iω, so p-k on Roger's fit evaluated at ik and the eigenvalues of the
+    state space built from the same fit must meet: this checks the lag states, the apparent mass and the
+    airspeed scaling of the modal state space independently of the fit's quality; the fit's own error
+    moves the flutter speed from p-k on the table by less than 0.5 % here, and divergence (k = 0, where
+    the fit is exact) not at all."""
+    from aeroflex.analysis.flutter import flutter_analysis
+    from aeroflex.analysis.pk import TabulatedAerodynamics
+
+    model = load_modal(write_modal(tmp_path, tabulated))
+    state_space = flutter_analysis(model, (0.0, 300.0))
+    omega, phi = model.vacuum_modes
+    dense = np.concatenate([[0.0], np.geomspace(1e-3, 40.0, 800)])
+    on_fit = TabulatedAerodynamics(
+        mass=np.eye(omega.size),
+        structural_damping=phi.T @ model.structure.damping @ phi,
+        stiffness=np.diag(omega**2),
+        semichord=model.semichord,
+        labels=model.mode_labels,
+        reduced_frequencies=dense,
+        forces=model.rational(dense),
+        air_density=model.air_density,
+        description={},
+    )
+    assert state_space.speed == pytest.approx(pk_flutter(on_fit, (0.0, 300.0), rtol=1e-10).speed, rel=1e-6)
+    table = pk_flutter(model, (0.0, 300.0))
+    assert state_space.speed == pytest.approx(table.speed, rel=5e-3)
+    divergence = [w.start for w in state_space.windows if w.kind == "divergence"][0]
+    assert divergence == pytest.approx(table.divergence, rel=1e-9)
+    assert state_space.to_dict()["lags"] == 4 and 0 < state_space.to_dict()["fit_error"] < 0.05
+
+
+def test_the_command_line_runs_the_state_space_of_a_modal_file(tmp_path, capsys, tabulated):
+    path = write_modal(tmp_path, tabulated, units="")
+    status, out, err = run(capsys, "flutter", "--params", path, "--speed-range", "0:300")
+    assert status == 0, err
+    assert "open loop, 0 to 300 (the file's speed units): flutter at 137.1" in out and "m/s" not in out
+    status, out, err = run(capsys, "flutter", "--params", path, "--speed-range", "0:300", "--json")
+    assert strict(out)["first"]["kind"] == "flutter" and strict(out)["fit_error"] > 0
+
+
+def test_a_table_without_k_0_or_a_free_structure_has_no_state_space_but_p_k(tmp_path, tabulated):
+    from aeroflex.analysis.flutter import flutter_analysis
+
+    path = write_modal(tmp_path, tabulated)
+    np.savez(tmp_path / "qhh.npz", k=tabulated.reduced_frequencies[1:], Q=tabulated.forces[1:])
+    model = load_modal(path)
+    with pytest.raises(ParameterError, match="starts at k = 0.005"):
+        flutter_analysis(model, (0.0, 300.0))
+    assert flutter_analysis(model, (0.0, 300.0), method="pk").speed == pytest.approx(136.95, rel=1e-4)

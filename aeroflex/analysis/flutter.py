@@ -379,14 +379,15 @@ def flutter_boundary(
     `progress` shows a bar of the eigenvalue solves (on a terminal).
     """
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
+    galerkin = isinstance(model, Model)  # else a model from outside (aeroflex.modal): every mode resolved
     if speed_range is None:
-        speed_range = model.parameters.default_speed_range()
+        speed_range = model.parameters.default_speed_range() if galerkin else model.default_speed_range()
     boundary = family_boundary(
         family,
         speed_range,
         rtol=rtol,
-        right_of=kelvin_voigt_cutoff(model.parameters),
-        modes=model.basis_size,
+        right_of=kelvin_voigt_cutoff(model.parameters) if galerkin else -np.inf,
+        modes=model.basis_size if galerkin else None,
         progress=progress,
     )
     return dataclasses.replace(boundary, aerodynamics=model.describe_aerodynamics())
@@ -412,10 +413,7 @@ def flutter_analysis(
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     if method == "state-space":
-        if not isinstance(model, Model):
-            raise ParameterError(
-                "method = 'state-space' for a modal model: its state space is not built yet (pk or k)"
-            )
+        closed_loop = closed_loop and isinstance(model, Model)  # a modal model has no controller
         return flutter_boundary(model, speed_range, closed_loop=closed_loop, progress=progress)
     if not isinstance(model, Model):  # a model from outside (aeroflex.modal): no controller
         speed_range = speed_range or model.default_speed_range()

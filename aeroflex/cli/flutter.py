@@ -68,12 +68,7 @@ def run(args: argparse.Namespace) -> None:
 
 
 def _check_modal(args: argparse.Namespace) -> None:
-    """``flutter --params MODAL.toml``: p-k or k on the file's modal matrices and tabulated forces."""
-    if args.method == "state-space":
-        raise CLIError(
-            "--method state-space with a modal parameter file: its state space is not built yet; "
-            "use --method pk or --method k"
-        )
+    """``flutter --params MODAL.toml``: what a modal file (no controller, no flaps) does not take."""
     for given, option in ((args.k1_grid is not None, "--k1-grid"), (args.through_flaps, "--through-flaps")):
         if given:
             raise CLIError(f"{option} with a modal parameter file: the file has no controller or flaps")
@@ -173,22 +168,31 @@ def _grid(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:
 def _print_boundary(bnd) -> None:
     loop = "closed loop" if bnd.closed_loop else "open loop"
     lo, hi = bnd.speed_range
+    unit = _speed_unit(bnd.aerodynamics)
     if bnd.speed is None:
-        print(f"{loop}, {lo:g} to {hi:g} m/s: {bnd.status}")
+        print(f"{loop}, {lo:g} to {hi:g} {unit}: {bnd.status}")
     else:
+        ratio = (
+            "" if "source" in bnd.aerodynamics else f" (s = {bnd.speed_ratio:.10g})"
+        )  # a modal file has no U_ref
         print(
-            f"{loop}, {lo:g} to {hi:g} m/s: {bnd.kind} at {bnd.speed:.10g} m/s "
-            f"(s = {bnd.speed_ratio:.10g}), frequency {bnd.frequency:.6g} rad/s, mode {bnd.mode}"
+            f"{loop}, {lo:g} to {hi:g} {unit}: {bnd.kind} at {bnd.speed:.10g} {unit}{ratio}, "
+            f"frequency {bnd.frequency:.6g} rad/s, mode {bnd.mode}"
         )
     for w in bnd.windows:
-        print(f"  unstable window: {w.mode} ({w.kind}) {_span(w.start, w.end)}")
+        print(f"  unstable window: {w.mode} ({w.kind}) {_span(w.start, w.end, unit)}")
 
 
-def _span(start: float | None, end: float | None) -> str:
-    """``from A to B`` of a window, m/s (None: below or beyond the range)."""
+def _speed_unit(aerodynamics: dict) -> str:
+    """``m/s``, or for a modal file without ``units = "SI"`` the words for its own speed unit."""
+    return "m/s" if aerodynamics.get("units", "SI") == "SI" else "(the file's speed units)"
+
+
+def _span(start: float | None, end: float | None, unit: str = "m/s") -> str:
+    """``from A to B`` of a window (None: below or beyond the range)."""
     shown = [
-        "below range" if start is None else f"{start:.10g} m/s",
-        "beyond range" if end is None else f"{end:.10g} m/s",
+        "below range" if start is None else f"{start:.10g} {unit}",
+        "beyond range" if end is None else f"{end:.10g} {unit}",
     ]
     return f"from {shown[0]} to {shown[1]}"
 
@@ -198,7 +202,7 @@ def _print_frequency_domain(result) -> None:
     instability leads, flutter or divergence."""
     data = result.to_dict()
     lo, hi = data["speed_range"]
-    unit = "m/s" if data.get("units", "SI") == "SI" else "(the file's speed units)"
+    unit = _speed_unit(data)
     name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[data["method"]]
     static = "static, C = 1" if data["aerodynamics"] == "theodorsen" else "static, k = 0"
     flutter = "no flutter in range"
