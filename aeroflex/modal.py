@@ -31,6 +31,7 @@ from .aero.tabulated import TabulatedForces
 from .analysis.pk import TabulatedAerodynamics, speed_scale
 from .core.errors import ParameterError
 from .model import AffineFamily
+from .parameters import check_range
 from .structure.modal import ModalStructure
 
 __all__ = ["ModalModel", "load_modal", "load_source", "is_modal_file", "modal_model_of"]
@@ -156,6 +157,16 @@ class ModalModel:
     def state_matrix(self, airspeed: float = 0.0, *, closed_loop: bool = False) -> np.ndarray:
         """The state matrix at airspeed U (the file's units; `airspeed_family`)."""
         return self.airspeed_family(closed_loop=closed_loop).at(airspeed)
+
+    resolved_right_of = -math.inf
+    """Every eigenvalue of a modal model is resolved (its modes are what the file gives)."""
+
+    resolved_modes = None
+    """Every mode's branches are resolved."""
+
+    def check_speeds(self, speed_range) -> tuple[float, float]:
+        """An airspeed range in the file's units: ``0 <= A < B``, finite."""
+        return check_range("speed_range", *speed_range, unit=self.speed_unit)
 
     def default_speed_range(self) -> tuple[float, float]:
         """0 to twice the wing's natural speed (`aeroflex.analysis.pk.speed_scale`: its divergence speed,

@@ -28,7 +28,7 @@ from .aero.strip import StripMatrices, strip_matrices
 from .aero.theodorsen import RationalLag, lag_approximation
 from .core.errors import NumericalError, ParameterError
 from .core.limits import check_integer
-from .parameters import Controller, Parameters
+from .parameters import Controller, Parameters, check_speed_range
 from .spanwise import Section, along_span, highest
 from .structure.assembly import Assembly, Projection, assemble, weighted_gram
 from .structure.basis import DEFAULT_ORDER, MAX_BASIS_SIZE, ElementBasis, LegendreBasis, check_order
@@ -335,6 +335,15 @@ class AffineFamily:
         return np.abs(vectors[..., :n, :]) ** 2 + np.abs(vectors[..., n : 2 * n, :]) ** 2
 
 
+def kelvin_voigt_cutoff(parameters: Parameters) -> float:
+    """−1/(2η) with the larger of the two η, 1/s (−inf without Kelvin–Voigt damping).
+
+    Right of it the discrete eigenvalues converge one by one; left of it lies the accumulation.
+    """
+    eta = max(highest(parameters.wing.eta_w), highest(parameters.wing.eta_phi))
+    return -np.inf if eta == 0 else -1.0 / (2.0 * eta)
+
+
 DAMPING_RESOLUTION = 0.1
 """Largest round-off of the eigenvalues (double precision times the fastest Kelvin–Voigt rate
 η ω_max²) as a fraction of the slowest rate that decides stability (1/η, or the first frequency)."""
@@ -450,6 +459,28 @@ class Model:
         return cls(
             parameters, assembly, frequencies, (to_unit_stiffness @ vectors) * frequencies[None, :], raw
         )
+
+    # --- what every model gives the analyses (a modal model from outside too: aeroflex.modal) ---------
+
+    def default_speed_range(self) -> tuple[float, float]:
+        """The airspeeds an analysis scans when none are given, m/s (`Parameters.default_speed_range`)."""
+        return self.parameters.default_speed_range()
+
+    def check_speeds(self, speed_range) -> tuple[float, float]:
+        """An airspeed range (m/s) as the analyses take it (`check_speed_range`)."""
+        return check_speed_range(self.parameters, speed_range)
+
+    @property
+    def resolved_right_of(self) -> float:
+        """The real part (1/s) left of which the model's eigenvalues are not resolved: the Kelvin–Voigt
+        cutoff −1/(2η) (`kelvin_voigt_cutoff`)."""
+        return kelvin_voigt_cutoff(self.parameters)
+
+    @property
+    def resolved_modes(self) -> int | None:
+        """How many of the lowest modes' branches are resolved: N of the 2N modes of the Galerkin basis (the
+        highest modes of a basis are not converged)."""
+        return self.basis_size
 
     def with_controller(self, controller: Controller) -> Model:
         """The same reduced model with other gains and ε: nothing is re-assembled or re-factorized

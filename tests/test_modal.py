@@ -175,7 +175,10 @@ def test_a_bad_modal_parameter_file_is_one_line(tmp_path, capsys, tabulated, tex
     "command, message",
     [
         (["flutter", "--k1-grid", "0:1:2", "--k2-grid", "0:1:2"], "--k1-grid with a modal parameter file"),
-        (["spectrum"], "a modal parameter file runs flutter (--method pk or k) so far, not spectrum"),
+        (
+            ["margins", "--speeds", "0:100:3"],
+            "a modal parameter file runs flutter, spectrum, locus --vary airspeed so far, not margins",
+        ),
         (["flutter", "--method", "pk", "--set", "rho=3"], "--set with a modal parameter file"),
         (["flutter", "--method", "k", "--check"], "--check goes with --method pk"),
     ],
@@ -244,3 +247,50 @@ def test_a_table_without_k_0_or_a_free_structure_has_no_state_space_but_p_k(tmp_
     with pytest.raises(ParameterError, match="starts at k = 0.005"):
         flutter_analysis(model, (0.0, 300.0))
     assert flutter_analysis(model, (0.0, 300.0), method="pk").speed == pytest.approx(136.95, rel=1e-4)
+
+
+def test_the_spectrum_and_the_airspeed_locus_of_a_modal_file(tmp_path, capsys, tabulated):
+    """At rest the state space's structural eigenvalues are ±iω of Ω² φ = ω² (I − ½ρb² A₂) φ, the in-vacuo
+    modes with the fit's apparent mass (the lags at 0); the airspeed locus labels its oscillating branches
+    by the in-vacuo mode each starts from."""
+    from aeroflex.analysis.spectrum import spectrum_of
+
+    path = write_modal(tmp_path, tabulated, labels=np.array(tabulated.labels))
+    model = load_modal(path)
+    at_rest = spectrum_of(model, 0.0).eigenvalues
+    oscillating = np.sort(at_rest.imag[at_rest.imag > 1.0])
+    omega = model.vacuum_modes[0]
+    mass = np.eye(omega.size) - 0.5 * model.air_density * model.semichord**2 * model.rational.acceleration
+    expected = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(mass, np.diag(omega**2))).real))
+    np.testing.assert_allclose(oscillating, expected, rtol=1e-9)
+    assert oscillating[0] < model.structure.frequencies[0]  # the air's mass lowers them
+    status, out, err = run(capsys, "spectrum", "--params", path, "--airspeed", "100", "--json")
+    assert status == 0, err
+    assert strict(out)["airspeed"] == 100.0 and strict(out)["closed_loop"] is False
+    status, out, err = run(
+        capsys,
+        "locus",
+        "--params",
+        path,
+        "--vary",
+        "airspeed",
+        "--range",
+        "0:300",
+        "--out",
+        str(tmp_path / "l.png"),
+        "--csv",
+        str(tmp_path / "l.csv"),
+        "--quiet",
+    )
+    assert status == 0, err
+    import pandas as pd
+
+    table = pd.read_csv(tmp_path / "l.csv")
+    first = table.groupby("branch").first()
+    lowest = first[~first["mode"].str.endswith("(real)")].sort_values("imag").head(2)
+    assert list(lowest["mode"]) == ["bending 1", "torsion 1"]
+    assert "lag" not in set(table["mode"])
+    status, out, err = run(
+        capsys, "locus", "--params", path, "--vary", "k1", "--out", str(tmp_path / "k.png")
+    )
+    assert status == 2 and "--vary k1 with a modal parameter file" in err

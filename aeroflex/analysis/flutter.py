@@ -28,7 +28,6 @@ from ..parameters import MAX_SPEED_RATIO, Controller, check_range
 from ..plotting.flutter import boundary_plot
 from ..plotting.maps import boundary_map_plot
 from .pk import KFlutter, PkResult, k_flutter, pk_flutter
-from .spectrum import kelvin_voigt_cutoff
 from .tracking import track
 
 __all__ = [
@@ -379,15 +378,12 @@ def flutter_boundary(
     `progress` shows a bar of the eigenvalue solves (on a terminal).
     """
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
-    galerkin = isinstance(model, Model)  # else a model from outside (aeroflex.modal): every mode resolved
-    if speed_range is None:
-        speed_range = model.parameters.default_speed_range() if galerkin else model.default_speed_range()
     boundary = family_boundary(
         family,
-        speed_range,
+        speed_range or model.default_speed_range(),
         rtol=rtol,
-        right_of=kelvin_voigt_cutoff(model.parameters) if galerkin else -np.inf,
-        modes=model.basis_size if galerkin else None,
+        right_of=model.resolved_right_of,
+        modes=model.resolved_modes,
         progress=progress,
     )
     return dataclasses.replace(boundary, aerodynamics=model.describe_aerodynamics())
@@ -415,16 +411,14 @@ def flutter_analysis(
     if method == "state-space":
         closed_loop = closed_loop and isinstance(model, Model)  # a modal model has no controller
         return flutter_boundary(model, speed_range, closed_loop=closed_loop, progress=progress)
-    if not isinstance(model, Model):  # a model from outside (aeroflex.modal): no controller
-        speed_range = speed_range or model.default_speed_range()
-    else:
+    if isinstance(model, Model):  # a model from outside (aeroflex.modal) has no controller
         c = model.parameters.controller
         if closed_loop and (c.k1 or c.k2):
             raise ParameterError(
                 f"method = {method!r} with the controller closed (k1 = {c.k1:g}, k2 = {c.k2:g}): the p-k and k "
                 "methods model the wing without its controller; analyse the open loop (closed_loop=False, --open-loop)"
             )
-        speed_range = speed_range or model.parameters.default_speed_range()
+    speed_range = speed_range or model.default_speed_range()
     if method == "pk":
         return pk_flutter(model, speed_range, check=check, progress=progress)
     if check:

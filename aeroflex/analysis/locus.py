@@ -23,7 +23,7 @@ from ..core.choices import GAIN_VARIABLES as VARY
 from ..core.limits import check_memory
 from ..core.results import Result
 from ..model import AffineFamily, Model
-from ..parameters import Controller, ParameterError, check_range, check_speed_range
+from ..parameters import Controller, ParameterError, check_range
 from ..plotting.loci import airspeed_locus_plot, gain_locus_plot
 from .spectrum import damping_ratio, kelvin_voigt_cutoff
 from .tracking import Branches, track
@@ -305,10 +305,9 @@ def airspeed_locus(
         Initial airspeed points; more are inserted where branches come close.
     """
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
-    lo, hi = speed_range if speed_range is not None else model.parameters.default_speed_range()
-    lo, hi = check_speed_range(model.parameters, (lo, hi))
+    lo, hi = model.check_speeds(speed_range if speed_range is not None else model.default_speed_range())
     check_memory(MAX_LOCUS_POINTS * family.a0.shape[0] ** 2 * 16 * 2, "the airspeed locus")
-    cutoff = kelvin_voigt_cutoff(model.parameters)
+    cutoff = model.resolved_right_of
     branches = track(
         family.at,
         np.linspace(lo, hi, points) / family.U_ref,
@@ -332,11 +331,11 @@ def airspeed_locus(
 
 
 def _structural_labels(family: AffineFamily, branches: Branches, lag: np.ndarray) -> tuple[str, ...]:
-    """Each branch's mode, from its eigenvector's structural part where that part is largest (a lag
-    state's root can turn into a structural one, as the divergence root does); ``"lag"`` for a branch
-    that is never structural, and ``" (real)"`` after the mode of a branch that never oscillates."""
-    fraction = family.structural_fraction(branches.vectors)
-    best = np.argmax(fraction, axis=0)
+    """Each branch's mode, from its eigenvector's structural part at the first airspeed where the branch is
+    structural (a lag state's root can turn into a structural one, as the divergence root does);
+    ``"lag"`` for a branch that is never structural, and ``" (real)"`` after the mode of a branch that
+    never oscillates."""
+    best = np.argmax(family.structural(branches.vectors), axis=0)
     columns = np.arange(best.size)
     modes = family.mode_of(branches.vectors[best, :, columns].T)
     values = branches.values

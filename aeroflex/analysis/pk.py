@@ -42,7 +42,7 @@ from ..core.parallel import ExecutorSpec
 from ..core.progress import progress_bar
 from ..core.results import Result
 from ..model import Model
-from ..parameters import check_range, check_speed_range
+from ..parameters import check_range
 from ..plotting.flutter import pk_plot
 
 __all__ = [
@@ -690,10 +690,11 @@ def _start(aero: FrequencyDomainModel, modes: int) -> _Path:
 
 
 def _check_speeds(model: Model | FrequencyDomainModel, speed_range) -> tuple[float, float]:
-    """An airspeed range (m/s) as the state-space methods take it (`check_speed_range`)."""
-    if isinstance(model, Model):
-        return check_speed_range(model.parameters, speed_range)
-    return check_range("speed_range", *speed_range, unit=getattr(model, "speed_unit", "m/s"))
+    """An airspeed range as the state-space methods take it (the model's `check_speeds`; m/s for given
+    modal matrices)."""
+    if isinstance(model, FrequencyDomainModel):
+        return check_range("speed_range", *speed_range, unit="m/s")
+    return model.check_speeds(speed_range)
 
 
 def _check_modes(aero: FrequencyDomainModel, modes: int) -> int:

@@ -9,11 +9,11 @@ import numpy as np
 import pandas as pd
 from control import ControlPlot
 
+from ..core.errors import ParameterError
 from ..core.results import Result
-from ..model import Model
+from ..model import Model, kelvin_voigt_cutoff
 from ..parameters import Controller, Parameters
 from ..plotting.spectra import convergence_plot, spectrum_plot
-from ..spanwise import highest
 
 __all__ = [
     "Spectrum",
@@ -162,21 +162,20 @@ def spectrum_of(
     controller: Controller | None = None,
 ) -> Spectrum:
     """Sorted spectrum of the model at airspeed U (m/s, default U_ref), closed loop (the paper's
-    law, with the model's controller or `controller`) or open loop."""
+    law, with the model's controller or `controller`) or open loop. A modal model from outside
+    (`aeroflex.modal.ModalModel`: no controller) at U in its file's units (default 0); its `order` is
+    its count of generalized coordinates."""
+    if not isinstance(model, Model):
+        if controller is not None:
+            raise ParameterError("controller for a modal model: the file has no controller inputs yet")
+        u = 0.0 if airspeed is None else float(airspeed)
+        values = np.linalg.eigvals(model.state_matrix(u))
+        return Spectrum(sort_eigenvalues(values), model.structure.size, u, False)
     values = np.linalg.eigvals(model.state_matrix(airspeed, controller=controller, closed_loop=closed_loop))
     p = model.parameters
     return Spectrum(
         sort_eigenvalues(values), model.order, p.airspeed(airspeed), closed_loop, kelvin_voigt_cutoff(p), p
     )
-
-
-def kelvin_voigt_cutoff(parameters: Parameters) -> float:
-    """−1/(2η) with the larger of the two η, 1/s (−inf without Kelvin–Voigt damping).
-
-    Right of it the discrete eigenvalues converge one by one; left of it lies the accumulation.
-    """
-    eta = max(highest(parameters.wing.eta_w), highest(parameters.wing.eta_phi))
-    return -np.inf if eta == 0 else -1.0 / (2.0 * eta)
 
 
 @dataclass(frozen=True, eq=False)

@@ -6,18 +6,24 @@ import argparse
 
 from ..core.choices import GAIN_VARIABLES
 from ..core.io import OutputFiles
+from ..parameters import Parameters
 from .options import (
     CLIError,
     airspeed_from,
     interval,
     model_from,
-    parameters_from,
+    source_from,
     subcommand,
 )
 
 
 def run(args: argparse.Namespace) -> None:
-    params = parameters_from(args)  # bad input is refused before the analyses load
+    params = source_from(args)  # bad input is refused before the analyses load
+    modal = not isinstance(params, Parameters)  # a wing from outside (aeroflex.modal): no controller
+    if modal and args.vary != "airspeed":
+        raise CLIError(
+            f"--vary {args.vary} with a modal parameter file: it has no controller; use --vary airspeed"
+        )
     from ..analysis.locus import airspeed_locus, gain_locus
     from ..plotting.figures import figure_png
 
@@ -30,9 +36,10 @@ def run(args: argparse.Namespace) -> None:
     with OutputFiles() as out:
         png = out.add(args.out, "--out")
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
-        model = model_from(args, params)
+        model = params if modal else model_from(args, params)
         if args.vary == "airspeed":
-            data = airspeed_locus(model, args.range, closed_loop=not args.open_loop, progress=not args.quiet)
+            closed = not (args.open_loop or modal)
+            data = airspeed_locus(model, args.range, closed_loop=closed, progress=not args.quiet)
             figure = data.plot().figure
             summary = f"{data.to_frame()['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
         else:

@@ -155,7 +155,7 @@ def add_airspeed_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-MODAL_SUBCOMMANDS = ("flutter",)
+MODAL_SUBCOMMANDS = ("flutter", "spectrum", "locus --vary airspeed")
 """What runs on a modal parameter file so far (`aeroflex.modal`)."""
 
 
@@ -166,7 +166,7 @@ def parameters_from(args: argparse.Namespace) -> Parameters:
     if not isinstance(source, Parameters):
         raise CLIError(
             f"{args.command} --params {args.params}: a modal parameter file runs "
-            f"{', '.join(MODAL_SUBCOMMANDS)} (--method pk or k) so far, not {args.command}"
+            f"{', '.join(MODAL_SUBCOMMANDS)} so far, not {args.command}"
         )
     return source
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..parameters import Parameters
 from .options import (
     CLIError,
     add_flap_options,
@@ -12,14 +13,17 @@ from .options import (
     format_table,
     integer,
     model_from,
-    parameters_from,
     print_json,
+    source_from,
     subcommand,
 )
 
 
 def run(args: argparse.Namespace) -> None:
-    params = parameters_from(args)  # bad input is refused before the analyses load
+    params = source_from(args)  # bad input is refused before the analyses load
+    if not isinstance(params, Parameters):
+        _modal(args, params)
+        return
     from ..analysis.spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum_of
     from ..model import describe_basis
 
@@ -37,13 +41,11 @@ def run(args: argparse.Namespace) -> None:
     if args.json:
         print_json(spec.to_dict(count=args.count))
         return
-    shown = spec.to_frame().head(args.count)
     print(
         f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {params.speed_ratio(airspeed):g}), "
         f"{describe_basis(params, spec.order)} ({spec.eigenvalues.size} states)"
     )
-    headers = {"real": "Re (1/s)", "imag": "Im (1/s)", "frequency": "frequency (rad/s)"}
-    print(format_table(shown, index=True, **headers, damping_ratio="damping ratio"))
+    print(_table(spec, args.count))
     print(f"spectral abscissa: {spec.spectral_abscissa:.9g} 1/s")
     if math.isfinite(kelvin_voigt_cutoff(params)):
         print(f"note: {ACCUMULATION_NOTE} Here -1/(2 eta) = {kelvin_voigt_cutoff(params):g} 1/s.")
@@ -53,6 +55,37 @@ def run(args: argparse.Namespace) -> None:
         for note in assumed_notes(params.aero.flaps):
             print(f"note: {note}")
     print(f"note: {params.note()}")
+
+
+def _modal(args: argparse.Namespace, model) -> None:
+    """``spectrum --params MODAL.toml``: the eigenvalues of a modal model's state space (no controller)."""
+    from ..analysis.spectrum import spectrum_of
+
+    for given, option in (
+        (args.through_flaps, "--through-flaps"),
+        (args.speed_ratio is not None, "--speed-ratio"),
+    ):
+        if given:
+            raise CLIError(f"{option} with a modal parameter file: it has no flaps and no reference airspeed")
+    airspeed = 0.0 if args.airspeed is None else args.airspeed
+    spec = spectrum_of(model, airspeed)
+    if args.json:
+        print_json(spec.to_dict(count=args.count))
+        return
+    unit = model.speed_unit
+    print(
+        f"Spectrum, open loop, airspeed {airspeed:g} {unit}, modal model of {model.structure.size} coordinates "
+        f"({spec.eigenvalues.size} states: the structure and {model.rational.count} lags per mode)"
+    )
+    print(_table(spec, args.count))
+    print(f"spectral abscissa: {spec.spectral_abscissa:.9g} 1/s")
+    print(f"note: {model.note()}")
+
+
+def _table(spec, count: int) -> str:
+    """The first `count` eigenvalues as a table."""
+    headers = {"real": "Re (1/s)", "imag": "Im (1/s)", "frequency": "frequency (rad/s)"}
+    return format_table(spec.to_frame().head(count), index=True, **headers, damping_ratio="damping ratio")
 
 
 def add_parser(sub) -> None:
