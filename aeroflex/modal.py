@@ -30,13 +30,14 @@ from .aero.rational import DEFAULT_LAGS, RationalForces, roger_fit
 from .aero.tabulated import TabulatedForces
 from .analysis.pk import TabulatedAerodynamics, speed_scale
 from .core.errors import ParameterError
-from .model import AffineFamily
-from .parameters import check_range
+from .model import AffineFamily, tip_law
+from .parameters import Controller, check_range
 from .structure.modal import ModalStructure
 
 __all__ = ["ModalModel", "load_modal", "load_source", "is_modal_file", "modal_model_of"]
 
-_KEYS = {"title", "units", "modal", "aerodynamics"}
+_KEYS = {"title", "units", "modal", "aerodynamics", "controller"}
+_CONTROLLER_KEYS = ("k1", "k2", "eps1", "eps2")
 _AERO_KEYS = {"tabulated", "semichord", "air_density"}
 
 
@@ -57,6 +58,9 @@ class ModalModel:
         ``"SI"`` where the file says so; None: the file's own units.
     source : str
         The parameter file read.
+    controller : Controller
+        The paper's tip law on the tip grid's deflection and twist (the file's optional ``[controller]``;
+        none by default).
     """
 
     structure: ModalStructure
@@ -66,6 +70,7 @@ class ModalModel:
     title: str = ""
     units: str | None = None
     source: str = ""
+    controller: Controller = Controller(0.0, 0.0, 0.0, 0.0)
 
     @property
     def speed_unit(self) -> str:
@@ -108,13 +113,23 @@ class ModalModel:
         modal = np.einsum("ai,kab,bj->kij", phi, self.forces.forces, phi)
         return roger_fit(ks, modal, lags=DEFAULT_LAGS)
 
-    def airspeed_family(self, *, closed_loop: bool = False, controller=None) -> AffineFamily:
+    def airspeed_family(
+        self, *, closed_loop: bool = False, controller: Controller | None = None
+    ) -> AffineFamily:
         """The state matrix ``A(U) = a0 + U a1 + U² a2`` on ``[w; v; lags]`` with ``w = Ω z``, ``v = ż``
         (z the in-vacuo modal coordinates), the lag states of Roger's fit ``ẋⱼ = ż − (U/b) βⱼ xⱼ``; the
         speed ratio is the airspeed itself (U_ref = 1 in the file's units). A modal model has no controller:
         `closed_loop` and `controller` must not ask for one."""
-        if controller is not None:
-            raise ParameterError("controller for a modal model: the file has no controller inputs yet")
+        family = self._open_family
+        ctrl = controller or self.controller
+        if not closed_loop or not (ctrl.k1 or ctrl.k2):
+            return family
+        loop = self.state_input_matrix @ tip_law(ctrl) @ self.output_matrix
+        return AffineFamily(family.a0 - loop, family.a1, family.a2, 1.0, family.labels, True)
+
+    @cached_property
+    def _open_family(self) -> AffineFamily:
+        """`airspeed_family` without the tip law."""
         omega, phi = self.vacuum_modes
         if not omega[0] > 0:
             raise ParameterError(
@@ -147,6 +162,60 @@ class ModalModel:
         rows, cols = linear_sum_assignment(-np.abs(phi))
         return tuple(self.structure.labels[r] for r in rows[np.argsort(cols)])
 
+    @property
+    def frequencies(self) -> np.ndarray:
+        """In-vacuo natural frequencies, ascending."""
+        return self.vacuum_modes[0]
+
+    @cached_property
+    def tip_shapes(self) -> np.ndarray:
+        """The deflection (z, component 3) and the twist (rotation about y, component 5: nose up with x
+        aft and z up) of each coordinate at the tip, the grid farthest along y: shape (2, n). The tip
+        law's inputs act there and its measurements are taken there."""
+        s = self.structure
+        if s.shapes is None:
+            raise ParameterError(
+                f"modal model {self.source!r} has no grids and shapes: the tip's inputs and measurements (margins, "
+                "gain loci, the tip law) need them; flutter, spectrum and the airspeed locus run without"
+            )
+        tip = int(np.argmax(np.abs(s.grids[:, 1])))
+        return s.shapes[:, tip, [2, 4]].T
+
+    @cached_property
+    def _tip_maps(self) -> tuple[np.ndarray, np.ndarray]:
+        """B (state × 2, inputs L_tip and M_tip) and C (4 × state, ω, φ, ω_t, φ_t at the tip)."""
+        omega, phi = self.vacuum_modes
+        n, size = omega.size, self.airspeed_family().a0.shape[0]
+        modal = self.tip_shapes @ phi  # (2, n): the tip's motion per in-vacuo mode
+        half = 0.5 * self.air_density
+        inverse = np.linalg.inv(np.eye(n) - half * self.semichord**2 * self.rational.acceleration)
+        b, c = np.zeros((size, 2)), np.zeros((4, size))
+        b[n : 2 * n] = inverse @ modal.T
+        c[:2, :n] = modal / omega[None, :]
+        c[2:, n : 2 * n] = modal
+        return b, c
+
+    @property
+    def state_input_matrix(self) -> np.ndarray:
+        """B of the state space, inputs ``[L_tip, M_tip]`` at the tip (`tip_shapes`)."""
+        return self._tip_maps[0]
+
+    @property
+    def output_matrix(self) -> np.ndarray:
+        """C: ``[ω, φ, ω_t, φ_t]`` at the tip from a state."""
+        return self._tip_maps[1]
+
+    def feedback_gain(self, controller: Controller | None = None) -> np.ndarray:
+        """The paper's static law ``u = −K y`` as K, shape (2, 4) (`aeroflex.model.tip_law`)."""
+        return tip_law(controller or self.controller)
+
+    def speed_ratio(self, airspeed=None):
+        """The airspeed itself (a modal model's reference airspeed is 1 in its units), checked finite and >= 0."""
+        u = np.asarray(0.0 if airspeed is None else airspeed, dtype=float)
+        if not (np.isfinite(u).all() and (u >= 0).all()):
+            raise ParameterError(f"airspeed = {airspeed!r}: must be finite and >= 0 {self.speed_unit}")
+        return u
+
     def describe_aerodynamics(self) -> dict:
         """What the state space's aerodynamics are: the table, the fit's ``lags`` and ``fit_error``."""
         return self.frequency_domain.describe() | {
@@ -154,9 +223,17 @@ class ModalModel:
             "fit_error": self.rational.worst_error(),
         }
 
-    def state_matrix(self, airspeed: float = 0.0, *, closed_loop: bool = False) -> np.ndarray:
-        """The state matrix at airspeed U (the file's units; `airspeed_family`)."""
-        return self.airspeed_family(closed_loop=closed_loop).at(airspeed)
+    def state_matrix(
+        self, airspeed: float = 0.0, *, controller: Controller | None = None, closed_loop: bool = True
+    ) -> np.ndarray:
+        """The state matrix at airspeed U (the file's units; `airspeed_family`), with the tip law
+        (`controller`, default the file's) closed unless `closed_loop` is False; without a controller the
+        open loop."""
+        a = self.airspeed_family().at(self.speed_ratio(airspeed))
+        ctrl = controller or self.controller
+        if not closed_loop or not (ctrl.k1 or ctrl.k2):
+            return a
+        return a - self.state_input_matrix @ tip_law(ctrl) @ self.output_matrix
 
     resolved_right_of = -math.inf
     """Every eigenvalue of a modal model is resolved (its modes are what the file gives)."""
@@ -206,6 +283,26 @@ def _relative(value, name: str, path: Path) -> Path:
     return path.parent / value
 
 
+def _controller(table, where: str) -> Controller:
+    """The optional ``[controller]``: the paper's tip law, ``k1``, ``k2``, ``eps1``, ``eps2`` (each >= 0,
+    default 0), in the file's units."""
+    if not isinstance(table, dict) or set(table) - set(_CONTROLLER_KEYS):
+        found = ", ".join(sorted(table)) if isinstance(table, dict) else repr(table)
+        raise ParameterError(f"{where}: [controller] takes {', '.join(_CONTROLLER_KEYS)}; found {found}")
+    values = []
+    for name in _CONTROLLER_KEYS:
+        value = table.get(name, 0.0)
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
+            or value < 0
+        ):
+            raise ParameterError(f"{where}: [controller] {name} = {value!r}: must be a finite number >= 0")
+        values.append(float(value))
+    return Controller(*values)
+
+
 def modal_model_of(data: dict, path: str | Path) -> ModalModel:
     """The `ModalModel` of a modal parameter file's parsed TOML `data` (its arrays read relative to `path`);
     each fault is one line naming the file and what is wrong."""
@@ -234,6 +331,7 @@ def modal_model_of(data: dict, path: str | Path) -> ModalModel:
     title = data.get("title", "")
     if not isinstance(title, str):
         raise ParameterError(f"{where}: title = {title!r}: must be text")
+    controller = _controller(data.get("controller", {}), where)
     structure = ModalStructure.from_file(_relative(modal["file"], "[modal] file", path))
     forces = TabulatedForces.from_file(
         _relative(aero["tabulated"], "[aerodynamics] tabulated", path), structure.size
@@ -246,6 +344,7 @@ def modal_model_of(data: dict, path: str | Path) -> ModalModel:
         title,
         units,
         str(path),
+        controller,
     )
 
 

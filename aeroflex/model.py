@@ -344,6 +344,13 @@ def kelvin_voigt_cutoff(parameters: Parameters) -> float:
     return -np.inf if eta == 0 else -1.0 / (2.0 * eta)
 
 
+def tip_law(controller: Controller) -> np.ndarray:
+    """The paper's static law ``u = −K y`` on the tip measurements ``y = [ω, φ, ω_t, φ_t]`` as K, shape
+    (2, 4): ``L_tip = −k1 (ω_t + ε1 ω)``, ``M_tip = −k2 (φ_t + ε2 φ)``."""
+    c = controller
+    return np.array([[c.k1 * c.eps1, 0.0, c.k1, 0.0], [0.0, c.k2 * c.eps2, 0.0, c.k2]])
+
+
 DAMPING_RESOLUTION = 0.1
 """Largest round-off of the eigenvalues (double precision times the fastest Kelvin–Voigt rate
 η ω_max²) as a fraction of the slowest rate that decides stability (1/η, or the first frequency)."""
@@ -831,9 +838,13 @@ class Model:
         return self._open_parts[3]
 
     def feedback_gain(self, controller: Controller | None = None) -> np.ndarray:
-        """The paper's static law ``u = −K y`` as K, shape (2, 4)."""
-        ctrl = controller or self.parameters.controller
-        return np.array([[ctrl.k1 * ctrl.eps1, 0.0, ctrl.k1, 0.0], [0.0, ctrl.k2 * ctrl.eps2, 0.0, ctrl.k2]])
+        """The paper's static law ``u = −K y`` as K, shape (2, 4) (`tip_law`)."""
+        return tip_law(controller or self.parameters.controller)
+
+    @property
+    def controller(self) -> Controller:
+        """The parameter set's tip law."""
+        return self.parameters.controller
 
     def plant(self, airspeed: float | None = None) -> control.StateSpace:
         """Open-loop plant from the tip inputs to the tip measurements at airspeed U (m/s, default

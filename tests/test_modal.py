@@ -7,6 +7,7 @@ and the file format's refusals, one line each.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -176,8 +177,8 @@ def test_a_bad_modal_parameter_file_is_one_line(tmp_path, capsys, tabulated, tex
     [
         (["flutter", "--k1-grid", "0:1:2", "--k2-grid", "0:1:2"], "--k1-grid with a modal parameter file"),
         (
-            ["margins", "--speeds", "0:100:3"],
-            "a modal parameter file runs flutter, spectrum, locus --vary airspeed so far, not margins",
+            ["gust", "--airspeed", "100"],
+            "a modal parameter file runs flutter, spectrum, locus, margins so far, not gust",
         ),
         (["flutter", "--method", "pk", "--set", "rho=3"], "--set with a modal parameter file"),
         (["flutter", "--method", "k", "--check"], "--check goes with --method pk"),
@@ -293,4 +294,51 @@ def test_the_spectrum_and_the_airspeed_locus_of_a_modal_file(tmp_path, capsys, t
     status, out, err = run(
         capsys, "locus", "--params", path, "--vary", "k1", "--out", str(tmp_path / "k.png")
     )
-    assert status == 2 and "--vary k1 with a modal parameter file" in err
+    assert status == 2 and "has no grids and shapes" in err
+
+
+def test_the_tip_law_on_a_modal_file_with_shapes_is_the_galerkin_wings(tmp_path, capsys):
+    """The tip's inputs and measurements come from the shapes at the grid farthest along y (deflection z,
+    twist about y). At rest, where the coefficient law loads nothing, the Goland wing under the paper's
+    law written out with its tip shapes has the Galerkin model's plant and margins (the air's density in
+    the file made negligible, so that the table's forces vanish at any airspeed)."""
+    from aeroflex.analysis.margins import margins_table
+
+    params = preset("goland").replace(aerodynamics="quasi-steady", k1=3000.0, k2=3000.0, eps1=0.5, eps2=0.5)
+    galerkin = Model.build(params, 6)
+    n = galerkin.size
+    omega2 = np.diag(galerkin.frequencies**2)
+    aero = tabulated_aerodynamics(galerkin, [0.0, 0.5, 1.0, 2.0], np.zeros((4, 2 * 6, 2 * 6)))
+    tip = galerkin.input_map.T  # (2, n): the tip's deflection and twist per mode
+    shapes = np.zeros((n, 2, 6))
+    shapes[:, 1, 2], shapes[:, 1, 4] = tip[0], tip[1]
+    grids = np.array([[0.0, 0.0, 0.0], [0.0, 6.096, 0.0]])
+    path = write_modal(
+        tmp_path, dataclasses.replace(aero, air_density=1e-30, stiffness=omega2), grids=grids, shapes=shapes
+    )
+    with open(path, "a") as handle:
+        handle.write("[controller]\nk1 = 3000.0\nk2 = 3000.0\neps1 = 0.5\neps2 = 0.5\n")
+    modal = load_modal(path)
+    w = np.array([10.0, 60.0, 300.0])
+    ours = modal_plant(modal, w)
+    theirs = galerkin.plant(0.0)(1j * w)
+    np.testing.assert_allclose(ours, theirs, rtol=1e-8, atol=1e-12 * np.abs(theirs).max())
+    # at 2000 m/s the lag roots (−Uβ/b) lie left of the structure's, and ½ρU² is still 2e-24
+    mine = margins_table(modal, [2000.0], disk=False)
+    reference = margins_table(galerkin, [0.0], disk=False)
+    for column in ("spectral_abscissa", "L_phase_margin_deg", "M_phase_margin_deg", "L_wcg", "M_wcg"):
+        assert mine[column][0] == pytest.approx(reference[column][0], rel=1e-6), column
+    status, out, err = run(capsys, "margins", "--params", path, "--speeds", "1000:2000:2", "--no-disk")
+    assert status == 0 and "L_phase_margin_deg" in out and "modal model" in out
+
+
+def modal_plant(model, w):
+    """The tip plant's frequency response of a modal model at rest, from its state matrices."""
+    a, b, c = model.state_matrix(0.0, closed_loop=False), model.state_input_matrix, model.output_matrix
+    return np.stack([c @ np.linalg.solve(1j * x * np.eye(a.shape[0]) - a, b) for x in w], axis=-1)
+
+
+def test_a_modal_file_without_shapes_refuses_the_tip_in_one_line(tmp_path, capsys, tabulated):
+    path = write_modal(tmp_path, tabulated)
+    status, out, err = run(capsys, "margins", "--params", path, "--speeds", "0:100:3", "--no-disk")
+    assert status == 2 and "has no grids and shapes" in err and len(err.strip().splitlines()) == 1

@@ -62,7 +62,7 @@ def loop(
     """
     if vary not in VARY:
         raise ParameterError(f"vary = {vary!r}: must be one of {', '.join(VARY)}")
-    ctrl = controller or model.parameters.controller
+    ctrl = controller or model.controller
     plant_b, plant_c = model.state_input_matrix, model.output_matrix
     if vary == "ray":
         if ctrl.k1 == 0 and ctrl.k2 == 0:

@@ -248,7 +248,7 @@ def margins_table(
         Columns `MARGIN_COLUMNS`. Infinite margins stay ``inf``, undefined ones ``NaN`` (the disk
         margin where the closed loop is not asymptotically stable).
     """
-    ctrl = controller or model.parameters.controller
+    ctrl = controller or model.controller
     speeds = np.atleast_1d(np.asarray(airspeeds, dtype=float)).ravel()
     model.speed_ratio(speeds)  # admissible airspeeds, checked before the work
     check_points("airspeeds", speeds.size, MAX_SWEEP_POINTS)

@@ -20,9 +20,9 @@ from .options import (
 def run(args: argparse.Namespace) -> None:
     params = source_from(args)  # bad input is refused before the analyses load
     modal = not isinstance(params, Parameters)  # a wing from outside (aeroflex.modal): no controller
-    if modal and args.vary != "airspeed":
+    if modal and args.speed_ratio is not None:
         raise CLIError(
-            f"--vary {args.vary} with a modal parameter file: it has no controller; use --vary airspeed"
+            "--speed-ratio with a modal parameter file: it has no reference airspeed; give --airspeed"
         )
     from ..analysis.locus import airspeed_locus, gain_locus
     from ..plotting.figures import figure_png
@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> None:
                 model,
                 args.vary,
                 gain_range=args.range,
-                airspeed=airspeed_from(args, params),
+                airspeed=(args.airspeed or 0.0) if modal else airspeed_from(args, params),
                 progress=not args.quiet,
             )
             figure = data.plot().figure

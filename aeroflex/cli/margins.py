@@ -7,29 +7,35 @@ import argparse
 import numpy as np
 
 from ..core.io import OutputFiles
+from ..parameters import Parameters
 from .options import (
+    CLIError,
     format_table,
     interval,
     model_from,
-    parameters_from,
+    source_from,
     subcommand,
 )
 
 
 def run(args: argparse.Namespace) -> None:
-    params = parameters_from(args)  # bad input is refused before the analyses load
+    params = source_from(args)  # bad input is refused before the analyses load
+    modal = not isinstance(params, Parameters)  # a wing from outside (aeroflex.modal): no U_ref
     from ..analysis.margins import margins_table
 
     if args.speeds is not None:
         airspeeds = np.linspace(*args.speeds)
+    elif modal:
+        raise CLIError(
+            "--speed-ratios with a modal parameter file: it has no reference airspeed; give --speeds"
+        )
     else:
         lo, hi, n = args.speed_ratios
         airspeeds = np.linspace(lo, hi, n) * params.aero.U_ref
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
-        table = margins_table(
-            model_from(args, params), airspeeds, disk=not args.no_disk, progress=not args.quiet
-        )
+        model = params if modal else model_from(args, params)
+        table = margins_table(model, airspeeds, disk=not args.no_disk, progress=not args.quiet)
         if csv is not None:
             out.write(csv, table.to_csv(index=False))
     if args.markdown:

@@ -155,7 +155,7 @@ def add_airspeed_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-MODAL_SUBCOMMANDS = ("flutter", "spectrum", "locus --vary airspeed")
+MODAL_SUBCOMMANDS = ("flutter", "spectrum", "locus", "margins")
 """What runs on a modal parameter file so far (`aeroflex.modal`)."""
 
 
