@@ -32,7 +32,7 @@ from .analysis.pk import TabulatedAerodynamics, speed_scale
 from .core.errors import ParameterError
 from .model import AffineFamily, tip_law
 from .parameters import Controller, check_range
-from .structure.modal import ModalStructure
+from .structure.modal import DAMPING_KINDS, ModalStructure
 
 __all__ = ["ModalModel", "load_modal", "load_source", "is_modal_file", "modal_model_of"]
 
@@ -283,6 +283,31 @@ def _relative(value, name: str, path: Path) -> Path:
     return path.parent / value
 
 
+def _damped(structure: ModalStructure, table, where: str) -> ModalStructure:
+    """``[modal] damping_table = { frequency_hz = [...], g = [...] }`` (or ``critical`` or ``q`` in place
+    of ``g``): NASTRAN's TABDMP1 (`ModalStructure.with_modal_damping`)."""
+    kinds = set(table) & set(DAMPING_KINDS) if isinstance(table, dict) else set()
+    if not isinstance(table, dict) or "frequency_hz" not in table or len(kinds) != 1 or len(table) != 2:
+        raise ParameterError(
+            f"{where}: [modal] damping_table takes frequency_hz and one of {', '.join(DAMPING_KINDS)} (lists)"
+        )
+    kind = kinds.pop()
+    lists = [table["frequency_hz"], table[kind]]
+    numbers = all(isinstance(x, list) and all(_is_number(v) for v in x) for x in lists)
+    if not numbers:
+        raise ParameterError(
+            f"{where}: [modal] damping_table: frequency_hz and {kind} must be lists of numbers"
+        )
+    try:
+        return structure.with_modal_damping(*lists, kind=kind)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
 def _controller(table, where: str) -> Controller:
     """The optional ``[controller]``: the paper's tip law, ``k1``, ``k2``, ``eps1``, ``eps2`` (each >= 0,
     default 0), in the file's units."""
@@ -314,9 +339,10 @@ def modal_model_of(data: dict, path: str | Path) -> ModalModel:
             f"{where}: unknown key(s) {', '.join(sorted(unknown))} in a modal file; known: {', '.join(sorted(_KEYS))}"
         )
     modal, aero = data["modal"], data.get("aerodynamics")
-    if set(modal) != {"file"}:
+    if "file" not in modal or set(modal) - {"file", "damping_table"}:
         raise ParameterError(
-            f'{where}: [modal] takes one key, file = "MODES.npz"; found {", ".join(sorted(modal)) or "none"}'
+            f'{where}: [modal] takes file = "MODES.npz" and optionally damping_table; found '
+            f"{', '.join(sorted(modal)) or 'none'}"
         )
     if not isinstance(aero, dict) or set(aero) != _AERO_KEYS:
         found = ", ".join(sorted(aero)) if isinstance(aero, dict) else "no [aerodynamics] table"
@@ -333,6 +359,8 @@ def modal_model_of(data: dict, path: str | Path) -> ModalModel:
         raise ParameterError(f"{where}: title = {title!r}: must be text")
     controller = _controller(data.get("controller", {}), where)
     structure = ModalStructure.from_file(_relative(modal["file"], "[modal] file", path))
+    if "damping_table" in modal:
+        structure = _damped(structure, modal["damping_table"], where)
     forces = TabulatedForces.from_file(
         _relative(aero["tabulated"], "[aerodynamics] tabulated", path), structure.size
     )

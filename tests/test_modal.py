@@ -144,7 +144,10 @@ def test_a_bad_table_is_one_line_naming_the_file_and_array(tmp_path, capsys, tab
     "text, message",
     [
         ('[modal]\nfile = "none.npz"\n', "[aerodynamics] needs tabulated, semichord and air_density"),
-        ('[modal]\nfile = "modes.npz"\nother = 1\n', "[modal] takes one key"),
+        (
+            '[modal]\nfile = "modes.npz"\nother = 1\n',
+            '[modal] takes file = "MODES.npz" and optionally damping_table',
+        ),
         (
             'units = "inch"\n[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\nsemichord = 1.0\n'
             "air_density = 1.0\n",
@@ -342,3 +345,30 @@ def test_a_modal_file_without_shapes_refuses_the_tip_in_one_line(tmp_path, capsy
     path = write_modal(tmp_path, tabulated)
     status, out, err = run(capsys, "margins", "--params", path, "--speeds", "0:100:3", "--no-disk")
     assert status == 2 and "has no grids and shapes" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "kind, table", [("g", [0.02, 0.06]), ("critical", [0.01, 0.03]), ("q", [50.0, 50.0 / 3])]
+)
+def test_a_modal_damping_table_damps_each_mode_as_nastrans_tabdmp1(tmp_path, tabulated, kind, table):
+    """Each in-vacuo mode decays at ζω with the table read linearly in frequency (Hz) (g = 2ζ, Q = 1/(2ζ)),
+    also in coordinates where the mass is full; the file's [modal] damping_table says so."""
+    n = tabulated.stiffness.shape[0]
+    t = np.diag(np.geomspace(0.2, 5.0, n)) @ np.linalg.qr(np.random.default_rng(5).standard_normal((n, n)))[0]
+    still = dataclasses.replace(tabulated, structural_damping=np.zeros((n, n)))
+    path = write_modal(tmp_path, still, t)
+    with open(path) as handle:
+        text = handle.read()
+    lists = f"{{ frequency_hz = [0.0, 100.0], {kind} = [{table[0]!r}, {table[1]!r}] }}"
+    with open(path, "w") as handle:
+        handle.write(text.replace('file = "modes.npz"\n', f'file = "modes.npz"\ndamping_table = {lists}\n'))
+    s = load_modal(path).structure
+    m, d, k = s.mass, s.damping, s.stiffness
+    companion = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
+    roots = np.linalg.eigvals(companion)
+    roots = roots[roots.imag > 0]
+    omega = np.abs(roots)
+    read = np.interp(omega / (2 * np.pi), [0.0, 100.0], table)  # linear in the table's own quantity
+    zeta = {"g": read / 2, "critical": read, "q": 1 / (2 * read)}[kind]
+    np.testing.assert_allclose(-roots.real / omega, zeta, rtol=1e-8)
+    np.testing.assert_allclose(np.sort(omega), np.sqrt(np.diag(tabulated.stiffness)), rtol=1e-9)

@@ -21,10 +21,14 @@ import scipy.linalg
 
 from ..core.errors import ParameterError
 
-__all__ = ["ModalStructure", "load_arrays", "MAX_MODAL_SIZE"]
+__all__ = ["ModalStructure", "load_arrays", "MAX_MODAL_SIZE", "DAMPING_KINDS"]
 
 MAX_MODAL_SIZE = 2000
 """Most generalized coordinates of a modal structure (its dense eigenproblems grow as n³)."""
+
+DAMPING_KINDS = ("g", "critical", "q")
+"""What a modal damping table gives, as NASTRAN's TABDMP1 TYPE: structural damping g, the critical damping
+ratio ζ, or the quality factor Q."""
 
 SYMMETRY = 1e-8
 """Largest asymmetry ``‖X − Xᵀ‖ / ‖X‖`` of a generalized mass, stiffness or damping."""
@@ -155,6 +159,45 @@ class ModalStructure:
         generalized eigenproblem ``K φ = ω² M φ`` (rigid-body modes at 0)."""
         values = scipy.linalg.eigh(self.stiffness, self.mass, eigvals_only=True)
         return np.sqrt(np.maximum(values, 0.0))
+
+    def with_modal_damping(self, frequencies_hz, values, kind: str = "g") -> ModalStructure:
+        """The structure with modal damping added as NASTRAN's TABDMP1 with SDAMP gives it: `values` of
+        structural damping g (``kind="g"``, viscous equivalent ζ = g/2, as PARAM KDAMP = 1), critical
+        damping ratio ζ (``"critical"``) or quality factor Q = 1/(2ζ) (``"q"``) at `frequencies_hz`
+        (ascending, Hz), read linearly in frequency and held beyond the ends. Each in-vacuo mode i gets
+        the viscous damping 2 ζ(f_i) ω_i in mass-normalized coordinates, added to `damping`:
+        ``D += M Φ diag(2 ζ ω) Φᵀ M`` with ``Φᵀ M Φ = I``."""
+        if kind not in DAMPING_KINDS:
+            raise ParameterError(f"kind = {kind!r}: must be one of {', '.join(DAMPING_KINDS)}")
+        f, v = np.asarray(frequencies_hz, dtype=float), np.asarray(values, dtype=float)
+        if (
+            f.ndim != 1
+            or f.shape != v.shape
+            or not f.size
+            or not (np.isfinite(f).all() and np.isfinite(v).all())
+        ):
+            raise ParameterError(
+                "modal damping table: frequencies and values must be equal, finite, 1-D lists"
+            )
+        if np.any(np.diff(f) <= 0) or (f < 0).any():
+            raise ParameterError("modal damping table: frequencies must be >= 0 and strictly increasing (Hz)")
+        if (v < 0).any() or (kind == "q" and (v <= 0).any()):
+            raise ParameterError(
+                f"modal damping table: {kind} values must be {'> 0' if kind == 'q' else '>= 0'}"
+            )
+        values, phi = scipy.linalg.eigh(self.stiffness, self.mass)
+        omega = np.sqrt(np.maximum(values, 0.0))
+        read = np.interp(omega / (2 * np.pi), f, v)
+        zeta = {"g": read / 2, "critical": read, "q": 0.5 / np.where(read > 0, read, np.inf)}[kind]
+        added = self.mass @ phi @ np.diag(2 * zeta * omega) @ phi.T @ self.mass
+        return ModalStructure(
+            self.mass,
+            self.stiffness,
+            self.damping + 0.5 * (added + added.T),
+            self.grids,
+            self.shapes,
+            self.labels,
+        )
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The arrays of the file format, for ``np.savez``."""
