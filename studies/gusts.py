@@ -79,7 +79,7 @@ def _turbulence(page: Page, model: Model) -> None:
     plot.figure.suptitle(f"Von Kármán turbulence, U_σ = 27.43 m/s, U = {GOLAND_SPEED:g} m/s")
     page.figure(plot.figure, "psd", "PSD of the root bending moment and torque in von Kármán turbulence")
     frames = [
-        r.to_frame().assign(loop=loop, A_bar_exact=e.a_bar)
+        r.to_pandas().assign(loop=loop, A_bar_exact=e.a_bar)
         for loop, r, e in zip(("open", "closed"), runs, exact)
     ]
     table = pd.concat(frames)[["loop", "output", "A_bar", "N0", "design_load", "A_bar_exact"]]

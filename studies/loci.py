@@ -40,7 +40,7 @@ def run(page: Page) -> None:
             f"airspeed_{loop}",
             f"{loop.capitalize()} loop against airspeed, 0 to {top:g} m/s: branches and V-g-f",
         )
-        frame = locus.to_frame()
+        frame = locus.to_pandas()
         page.table(
             frame,
             f"airspeed_{loop}",

@@ -26,7 +26,7 @@ def run(page: Page) -> None:
     page.figure(
         fig, "eigenvalues", "Open- and closed-loop eigenvalues; grey: a finer basis shows the accumulation"
     )
-    shown = pd.concat([opened.to_frame().assign(loop="open"), closed.to_frame().assign(loop="closed")])
+    shown = pd.concat([opened.to_pandas().assign(loop="open"), closed.to_pandas().assign(loop="closed")])
     shown = shown[shown["real"] > cutoff]
     page.table(
         shown[["loop", "real", "imag", "frequency", "damping_ratio"]],

@@ -14,6 +14,7 @@ import pytest
 
 import aeroflex
 from aeroflex import Model, preset, spectrum_of
+from aeroflex.core.results import Result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -262,7 +263,7 @@ POINT_RESULTS = {
 
 
 def result_classes() -> dict[str, type]:
-    """Every public class of aeroflex that has a table (``to_frame``, ``to_pandas``) or ``to_dict``."""
+    """Every public class of aeroflex that has a table (``to_pandas``) or ``to_dict``."""
     import inspect
 
     found = {}
@@ -272,7 +273,7 @@ def result_classes() -> dict[str, type]:
         module = importlib.import_module(name)
         for cls_name, cls in inspect.getmembers(module, inspect.isclass):
             mine = cls.__module__ == module.__name__ and not cls_name.startswith("_")
-            if mine and cls_name != "Result" and {"to_frame", "to_pandas", "to_dict"} & set(dir(cls)):
+            if mine and cls_name != "Result" and {"to_pandas", "to_dict"} & set(dir(cls)):
                 found[cls_name] = cls
     return found
 
@@ -283,12 +284,18 @@ def test_every_result_follows_the_result_protocol():
     classes = result_classes()
     assert len(classes) >= 29
     for name, cls in classes.items():
-        assert hasattr(cls, "to_pandas") and hasattr(cls, "to_dict"), name
+        # each defines its own table (the base's raises), and the one name for it: no ``to_frame``
+        assert getattr(cls, "to_pandas", Result.to_pandas) is not Result.to_pandas, name
+        assert hasattr(cls, "to_dict") and not hasattr(cls, "to_frame"), name
+        assert issubclass(cls, Result), name
         assert hasattr(cls, "plot") or name in POINT_RESULTS, name
         if name not in POINT_RESULTS:
             assert hasattr(cls, "_repr_html_"), name
     spec = spectrum_of(Model.build(preset("paper"), 3))
-    assert spec.to_pandas().equals(spec.to_frame()) and "<table" in spec._repr_html_()
+    assert list(spec.to_pandas().columns) == ["real", "imag", "frequency", "damping_ratio"]
+    assert "<table" in spec._repr_html_()
+    with pytest.raises(NotImplementedError):
+        Result().to_pandas()
 
 
 def test_results_give_strict_json_and_control_plots(paper):

@@ -110,7 +110,7 @@ def test_tracking_keeps_branches_through_a_crossing():
 def test_airspeed_locus_labels_and_vgf(paper, goland_qs):
     goland = goland_qs
     locus = airspeed_locus(Model.build(paper), (0.0, 4000.0), closed_loop=False)
-    frame = locus.to_frame()
+    frame = locus.to_pandas()
     assert {"bending 1", "torsion 1"} <= set(frame["mode"])
     assert list(frame.columns) == ["airspeed", "branch", "mode", "real", "imag", "frequency", "damping_ratio"]
     # the bending branch loses its damping with airspeed and crosses into flutter near 3095 m/s
@@ -139,7 +139,7 @@ def test_the_airspeed_locus_of_a_wing_with_lag_states_shows_its_modes_not_its_la
     assert locus.lag.sum() >= model.lag_size // 2 and {
         locus.labels[b] for b in np.flatnonzero(locus.lag)
     } == {"lag"}
-    frame = locus.to_frame()
+    frame = locus.to_pandas()
     assert "lag" not in set(frame["mode"])
     oscillating = [label for b, label in enumerate(locus.labels) if locus.relevant[b] and "real" not in label]
     assert len(oscillating) == len(set(oscillating)) == model.size

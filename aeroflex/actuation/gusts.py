@@ -78,7 +78,7 @@ class FlapGust(Result):
     law: str
     parameters: Parameters
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """One row per output (the root loads, then each flap's): the largest peak over the gusts of the
         ``open``, ``linear`` and ``limited`` loop (NaN without saturation) and, for the loads, the
         alleviation of the linear and the limited loop, % of the open loop's."""
@@ -97,10 +97,10 @@ class FlapGust(Result):
     def to_dict(self) -> dict:
         """``profile, airspeed, gradient`` (m, the critical gust's; null for the step), ``amplitude``
         (m/s), ``gradients``, ``saturation``, ``time_step, duration`` (s), ``law``, ``flaps``, ``outputs``
-        (the records of `to_frame`, NaN as null), ``activity`` (the critical history's
+        (the records of `to_pandas`, NaN as null), ``activity`` (the critical history's
         `LimitedResponse.activity`), ``parameters`` and ``assumed``."""
         worst = self._worst()
-        table = self.to_frame()
+        table = self.to_pandas()
         times = self.critical.times
         p = self.parameters
         return {
@@ -125,8 +125,8 @@ class FlapGust(Result):
         return int(np.argmax(linear["root_bending_moment"].to_numpy()))
 
     def series(self) -> pd.DataFrame:
-        """The critical history: ``time`` (s) and the loop's outputs (`LimitedResponse.to_frame`)."""
-        return self.critical.to_frame()
+        """The critical history: ``time`` (s) and the loop's outputs (`LimitedResponse.to_pandas`)."""
+        return self.critical.to_pandas()
 
     def describe(self) -> str:
         """One line: the gusts, the airspeed, the law and whether the limits act."""

@@ -53,7 +53,7 @@ class LimitedResponse(Result):
     limited: bool
     clipped: np.ndarray
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """``time`` (s), then the outputs."""
         return pd.concat([pd.DataFrame({"time": self.times}), self.outputs], axis=1)
 

@@ -153,7 +153,7 @@ class LoopStability(Result):
         k = self.windows[0].reduced_frequency
         return f" (not resolved: a mode at k = {k:.3g}, beyond where the aerodynamics holds)"
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """The scan: ``airspeed`` (m/s), ``abscissa`` (1/s), ``frequency`` (rad/s)."""
         return pd.DataFrame(
             {"airspeed": self.airspeeds, "abscissa": self.abscissa, "frequency": self.frequency}

@@ -194,7 +194,7 @@ class RationalForces(Result):
         error, peak = self.errors()
         return float(error.max() / peak.max())
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """One row per term (entry) of the fit: ``row, column, peak`` (the largest ``|Q|`` over k),
         ``error`` (the largest ``|Q_fit − Q|``) and ``relative`` (the error over the largest peak of its row:
         the scale of the equation the term enters, so that a nearly zero term is not judged alone)."""

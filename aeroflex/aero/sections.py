@@ -51,7 +51,7 @@ class SpanLoad(Result):
     strip_slope: float
     span: float
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """``y`` (m) and ``section_lift_slope`` (1/rad)."""
         return pd.DataFrame({"y": self.y, "section_lift_slope": self.section_lift_slope})
 
@@ -119,7 +119,7 @@ class SectionLoads(Result):
         scale = np.abs(self.theodorsen).max(axis=2, keepdims=True)
         return np.abs(self.lattice - self.theodorsen) / scale
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """One row per k and term: ``term``, ``k``, ``lattice`` and ``theodorsen`` (complex), their
         ``magnitude_ratio`` and ``phase_difference`` (deg), and the relative ``error``."""
         count = self.reduced_frequencies.size

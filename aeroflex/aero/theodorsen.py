@@ -182,7 +182,7 @@ class LagErrors(Result):
     lags: tuple[int, ...]
     errors: np.ndarray
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """One row per approximation: ``approximation, lags, max_error`` (over `k`)."""
         return pd.DataFrame(
             {"approximation": self.names, "lags": self.lags, "max_error": self.errors.max(axis=1)}
@@ -190,7 +190,7 @@ class LagErrors(Result):
 
     def to_dict(self) -> dict:
         """``k_range`` and per approximation its ``lags`` and ``max_error``."""
-        rows = self.to_frame().set_index("approximation")
+        rows = self.to_pandas().set_index("approximation")
         return {"k_range": [float(self.k.min()), float(self.k.max())]} | {
             name: {"lags": int(row.lags), "max_error": float(row.max_error)} for name, row in rows.iterrows()
         }

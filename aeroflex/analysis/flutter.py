@@ -135,7 +135,7 @@ class Boundary(Result):
         """The unstable windows over airspeed (`aeroflex.plotting.flutter.boundary_plot`)."""
         return boundary_plot(self, ax)
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """One row per unstable window (one row with empty window columns where there is none):
         ``speed``, ``speed_ratio``, ``kind``, ``frequency``, ``mode``, ``closed_loop``, ``status``
         of the lowest crossing, then ``window_mode``, ``window_kind``, ``window_start``,
@@ -468,7 +468,7 @@ class BoundaryMap(Result):
         """First crossing speed on the grid, shape (k1, k2), m/s (NaN where none in range)."""
         return self.table["speed"].to_numpy(dtype=float).reshape(self.k1.size, self.k2.size)
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """`table`."""
         return self.table
 

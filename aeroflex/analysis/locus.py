@@ -116,7 +116,7 @@ class GainLocus(PoleZeroData, Result):
         self.solves = branches.solves
         self.cutoff = cutoff
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Long table: ``gain``, ``branch``, ``real``, ``imag`` (1/s)."""
         m, k = self.loci.shape
         return pd.DataFrame(
@@ -234,7 +234,7 @@ class AirspeedLocus(Result):
     solves: int
     lag: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, dtype=bool))
 
-    def to_frame(self, relevant_only: bool = True) -> pd.DataFrame:
+    def to_pandas(self, relevant_only: bool = True) -> pd.DataFrame:
         """Long table: ``airspeed``, ``branch``, ``mode``, ``real``, ``imag``, ``frequency``
         (rad/s), ``damping_ratio``."""
         columns = np.flatnonzero(self.relevant) if relevant_only else np.arange(self.values.shape[1])

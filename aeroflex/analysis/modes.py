@@ -49,7 +49,7 @@ class ModeShape(Result):
     semichord: float
     elastic_axis: float
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Columns ``y, bending_amplitude, twist_amplitude, phase_deg`` (twist against bending)."""
         with np.errstate(divide="ignore", invalid="ignore"):
             phase = np.degrees(np.angle(self.twist / self.bending))
@@ -64,7 +64,7 @@ class ModeShape(Result):
 
     def to_dict(self) -> dict:
         """``airspeed, frequency, eigenvalue`` (real, imag) and the table's columns as lists."""
-        columns = {name: column.tolist() for name, column in self.to_frame().items()}
+        columns = {name: column.tolist() for name, column in self.to_pandas().items()}
         value = {"real": float(self.eigenvalue.real), "imag": float(self.eigenvalue.imag)}
         return {"airspeed": self.airspeed, "frequency": self.frequency, "eigenvalue": value} | columns
 

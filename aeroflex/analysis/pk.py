@@ -609,7 +609,7 @@ class PkResult(Result):
         """The V-g-f diagram with the flutter point (`aeroflex.plotting.flutter.pk_plot`)."""
         return pk_plot(self, ax, title=title)
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (rad/s), ``damping_g``."""
         m, k = self.roots.shape
         return pd.DataFrame(
@@ -835,7 +835,7 @@ def k_sweep(model: Model | FrequencyDomainModel, reduced_frequencies, *, modes: 
 
 
 @dataclass(frozen=True)
-class KFlutter:
+class KFlutter(Result):
     """The lowest flutter point of the k method (`k_flutter`), or none in range.
 
     Attributes

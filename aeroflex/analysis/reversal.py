@@ -64,7 +64,7 @@ class Reversal(Result):
     air_density: float
     method: str = STRIP_METHOD
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """``airspeed`` (m/s), ``dynamic_pressure`` (Pa) and ``effectiveness``."""
         return pd.DataFrame(
             {

@@ -122,7 +122,7 @@ class Spectrum(Result):
         """Damping ratio ``−Re λ / |λ|`` of each eigenvalue (NaN for λ = 0)."""
         return damping_ratio(self.eigenvalues)
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Table with columns ``real``, ``imag`` (1/s), ``frequency`` (rad/s), ``damping_ratio``."""
         ev = self.eigenvalues
         return pd.DataFrame(
@@ -197,7 +197,7 @@ class Convergence(Result):
     sizes: np.ndarray
     errors: np.ndarray
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Columns ``size, max_relative_error``."""
         return pd.DataFrame({"size": self.sizes, "max_relative_error": self.errors})
 

@@ -62,7 +62,7 @@ class AbscissaMap(Result):
         """Names of the grid variables that take more than one value."""
         return tuple(name for name in GRID_NAMES if np.ptp(getattr(self, name)) > 0)
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Long table: one row per grid point, columns ``airspeed, k1, k2, eps1, eps2, abscissa``."""
         return pd.DataFrame({name: getattr(self, name).ravel() for name in (*GRID_NAMES, "abscissa")})
 

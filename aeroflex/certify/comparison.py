@@ -98,7 +98,7 @@ class CertifiedRates(Result):
     certified_rate: np.ndarray
     decay_rate: np.ndarray
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Columns ``airspeed, certified_rate, decay_rate, conservatism`` (their ratio)."""
         data = {
             "airspeed": self.airspeed,
@@ -108,8 +108,8 @@ class CertifiedRates(Result):
         return pd.DataFrame(data).assign(conservatism=self.decay_rate / self.certified_rate)
 
     def to_dict(self) -> dict:
-        """The columns of `to_frame` as lists."""
-        return {name: column.tolist() for name, column in self.to_frame().items()}
+        """The columns of `to_pandas` as lists."""
+        return {name: column.tolist() for name, column in self.to_pandas().items()}
 
     def plot(self, ax=None, *, title: str | None = None) -> ControlPlot:
         """Both rates against airspeed (`aeroflex.plotting.spectra.rates_plot`)."""
@@ -219,7 +219,7 @@ class Comparison(Result):
             "assumed": sorted(self.parameters.assumed),
         }
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """The headline numbers as a table with columns ``quantity``, ``value``, ``unit``."""
         rows = [
             ("certified rate Λ", self.certificate.rate, "1/s"),
@@ -296,8 +296,8 @@ class Certification(Result):
         return paper | (self.computed.to_dict() if self.computed else {})
 
     def to_pandas(self) -> pd.DataFrame:
-        """The headline numbers (`Comparison.to_frame`, or the computed certificate's)."""
-        return self.comparison.to_frame() if self.comparison else self.computed.to_pandas()
+        """The headline numbers (`Comparison.to_pandas`, or the computed certificate's)."""
+        return self.comparison.to_pandas() if self.comparison else self.computed.to_pandas()
 
 
 def certify(

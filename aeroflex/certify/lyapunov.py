@@ -51,7 +51,7 @@ __all__ = [
 
 
 @dataclass(frozen=True, eq=False)
-class QuadraticCertificate:
+class QuadraticCertificate(Result):
     """``E(t) ≤ K E(0) e^{−Λt}`` proved by ``V = xᵀPx`` for the state matrix it was made for.
 
     Attributes
@@ -377,7 +377,7 @@ class ComputedCertificate(Result):
         """Best certified rate Λ at K, 1/s (0 where none is positive)."""
         return 0.0 if self.certificate is None else self.certificate.rate
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """The (Λ, K) front: ``target_rate, rate, K, lyapunov_K``."""
         return self.front
 

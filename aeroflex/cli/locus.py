@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> None:
             closed = not (args.open_loop or modal)
             data = airspeed_locus(model, args.range, closed_loop=closed, progress=not args.quiet)
             figure = data.plot().figure
-            summary = f"{data.to_frame()['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
+            summary = f"{data.to_pandas()['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
         else:
             data = gain_locus(
                 model,
@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> None:
             summary = f"{data.loci.shape[1]} branches over {data.gains.size} gains"
         out.write(png, figure_png(figure))
         if csv is not None:
-            out.write(csv, data.to_frame().to_csv(index=False))
+            out.write(csv, data.to_pandas().to_csv(index=False))
     print(f"wrote {args.out}" + (f" and {args.csv}" if args.csv else "") + f" ({summary})")
     print(f"note: {params.note()}")
 

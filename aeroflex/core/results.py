@@ -13,12 +13,12 @@ __all__ = ["Result"]
 
 
 class Result:
-    """Base of the results: a subclass defines ``to_frame()`` (its table, which ``to_pandas()`` then
-    gives) or ``to_pandas()`` itself; the notebook view comes from it."""
+    """Base of the results: a subclass defines ``to_pandas()`` (its table, the one name for it, as
+    python-control has it) and ``to_dict()``; the notebook view comes from the table."""
 
     def to_pandas(self) -> pd.DataFrame:
-        """The result as a DataFrame (`to_frame`)."""
-        return self.to_frame()
+        """The result as a DataFrame with named columns (each result defines its own)."""
+        raise NotImplementedError(f"{type(self).__name__} defines no table")
 
     def _repr_html_(self) -> str:
         return self.to_pandas()._repr_html_()

@@ -66,7 +66,7 @@ def full_models(model: Model) -> dict[str, Model]:
 
 
 @dataclass(frozen=True)
-class Spillover:
+class Spillover(Result):
     """A design closed on one full model at the design airspeed.
 
     Attributes

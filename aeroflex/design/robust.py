@@ -150,7 +150,7 @@ class RobustFlutter(Result):
         """Histograms of the first crossing speed (`aeroflex.plotting.designs.robust_flutter_plot`)."""
         return robust_flutter_plot(self, ax, title=title)
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """One row per sample: ``replicate``, the parameter values, ``open_loop``, ``closed_loop``, ``solves``."""
         r, m, _ = self.samples.shape
         data = {"replicate": np.repeat(np.arange(r), m)}
@@ -357,7 +357,7 @@ def sensitivities(
 
 
 @dataclass(frozen=True)
-class WorstCase:
+class WorstCase(Result):
     """The least first-crossing speed in the uncertainty box (`worst_case`).
 
     Attributes

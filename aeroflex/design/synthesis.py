@@ -42,6 +42,7 @@ from ..actuation.servo import servo_blocks
 from ..analysis.simulate import static_state
 from ..core.choices import SYNTHESIS_METHODS as METHODS
 from ..core.errors import NumericalError, one_line
+from ..core.results import Result
 from ..loads.plant import closed_loop_blocks, gust_lag_size, gust_plant
 from ..model import INPUTS, OUTPUTS, AffineFamily, Model
 from ..parameters import ParameterError
@@ -90,7 +91,7 @@ class Weights:
 
 
 @dataclass(frozen=True, eq=False)
-class Design:
+class Design(Result):
     """A controller designed on a reduced model.
 
     Attributes

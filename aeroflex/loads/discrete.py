@@ -92,7 +92,7 @@ class GustHistory(Result):
     amplitude: float
     closed_loop: bool
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Columns ``time, gust_velocity`` and `OUTPUT_COLUMNS` (SI)."""
         data = {"time": self.times, "gust_velocity": self.gust}
         return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.outputs)))
@@ -318,7 +318,7 @@ class TunedGust(Result):
         tuned = {name: {"gradient": row.gradient, "peak": row.peak} for name, row in critical.iterrows()}
         return self.history.to_dict() | {"tuned": tuned}
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Columns ``gradient, gust_velocity`` and the peak of each of `OUTPUT_COLUMNS`."""
         data = {"gradient": self.gradients, "gust_velocity": self.velocities}
         return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.peaks.T)))

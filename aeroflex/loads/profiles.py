@@ -69,7 +69,7 @@ class GustResponse(Result):
             "assumed": sorted(p.assumed),
         }
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """One row per output: ``A_bar (per m/s), N0 (Hz), design load U_sigma A_bar`` in turbulence,
         ``tuned gradient (m), peak`` for the tuned search, else ``peak |value|``."""
         data = self.response.to_dict()
@@ -97,8 +97,8 @@ class GustResponse(Result):
         if isinstance(self.response, Turbulence):
             return self.response.psd_frame()
         if isinstance(self.response, TunedGust):
-            return self.response.history.to_frame()
-        return self.response.to_frame()
+            return self.response.history.to_pandas()
+        return self.response.to_pandas()
 
     def describe(self) -> str:
         """One line: the gust, its size, the airspeed, altitude and loop."""

@@ -118,7 +118,7 @@ class Turbulence(Result):
     def to_dict(self) -> dict:
         """``profile, airspeed, closed_loop, spectrum, method, intensity`` and per output ``A_bar``, ``N0``,
         ``design_load``; ``peaks`` are the design loads (and U_σ for the gust velocity)."""
-        frame = self.to_frame().set_index("output")
+        frame = self.to_pandas().set_index("output")
         design = frame["design_load"].to_dict()
         return {
             "profile": "turbulence",
@@ -133,7 +133,7 @@ class Turbulence(Result):
             "peaks": {"gust_velocity": self.intensity} | design,
         }
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """Columns ``output, A_bar, N0, design_load``."""
         return pd.DataFrame(
             {
@@ -326,7 +326,7 @@ class TurbulenceRecord(Result):
         data = {"gust_velocity": self.gust} | dict(zip(OUTPUT_COLUMNS, np.moveaxis(self.outputs, 1, 0)))
         return {name: float(np.sqrt(np.mean(np.square(values)))) for name, values in data.items()}
 
-    def to_frame(self) -> pd.DataFrame:
+    def to_pandas(self) -> pd.DataFrame:
         """The first record: columns ``time, gust_velocity`` and `OUTPUT_COLUMNS` (SI)."""
         data = {"time": self.times, "gust_velocity": self.gust[0]}
         return pd.DataFrame(data | dict(zip(OUTPUT_COLUMNS, self.outputs[0])))

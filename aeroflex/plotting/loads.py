@@ -22,7 +22,7 @@ def gust_history_plot(histories: Sequence, ax: plt.Axes | None = None, *, labels
     Parameters
     ----------
     histories : sequence of GustHistory
-        Or any objects with ``to_frame()`` (columns ``time``, ``gust_velocity``, ``root_bending_moment``,
+        Or any objects with ``to_pandas()`` (columns ``time``, ``gust_velocity``, ``root_bending_moment``,
         ``root_torque``) and ``closed_loop``.
     ax : matplotlib Axes, optional
         Three axes (gust, bending moment, torque); default a new figure.
@@ -33,7 +33,7 @@ def gust_history_plot(histories: Sequence, ax: plt.Axes | None = None, *, labels
     labels = labels or [("closed" if h.closed_loop else "open") + " loop" for h in histories]
     lines: list[list] = [[], [], []]
     for history, label in zip(histories, labels):
-        frame = history.to_frame()
+        frame = history.to_pandas()
         lines[0] += axes[0].plot(frame.time, frame.gust_velocity, label=label)
         for axis, group, (column, _) in zip(axes[1:], lines[1:], _LOAD_PANELS):
             group += axis.plot(frame.time, frame[column], label=label)
