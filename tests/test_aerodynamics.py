@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -92,11 +93,31 @@ def test_frequency_domain_methods_on_a_one_function_basis(method, capsys):
     assert 100 < data["speed"] < 200
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class JonesAerodynamics(ModalAerodynamics):
+    """The frequency-domain model with Jones' two-lag C(ik) in place of Theodorsen's function: what the
+    state space on Jones' lags solves, in the frequency domain."""
+
+    def quadratic(self, airspeed, k):
+        m, d, stiff = ModalAerodynamics.quadratic(self, airspeed, k)
+        c, exact = complex(JONES(k)), complex(theodorsen(k))
+        d = d + airspeed * (exact - c) * self.circulation_rate
+        return m, d, stiff + airspeed**2 * (exact - c) * self.circulation_displacement
+
+
 def test_goland_state_space_jones_shift_and_fitted_lags(goland_model):
     reference = pk_flutter(goland_model, (0.0, 300.0))
     jones = flutter_boundary(goland_model, (0.0, 300.0), closed_loop=False)
-    # Jones' approximation shifts the flutter point: measured +0.28 % in speed, -0.96 % in frequency
-    assert jones.speed == pytest.approx(137.3, rel=1e-3) and jones.frequency == pytest.approx(69.3, rel=2e-3)
+    # at the flutter point p = iω, so p-k with Jones' C(ik) meets the state space on Jones' lags (an
+    # independent route: no lag state, Jones' C in the frequency domain)
+    fields = {
+        f.name: getattr(modal_aerodynamics(goland_model), f.name)
+        for f in dataclasses.fields(ModalAerodynamics)
+    }
+    on_jones = pk_flutter(JonesAerodynamics(**fields), (0.0, 300.0), rtol=1e-10)
+    assert jones.speed == pytest.approx(on_jones.speed, rel=1e-6)
+    assert jones.frequency == pytest.approx(on_jones.frequency, rel=1e-6)
+    # Jones' approximation shifts the flutter point: +0.28 % in speed, -0.96 % in frequency
     assert 0.002 < jones.speed / reference.speed - 1 < 0.004
     assert -0.011 < jones.frequency / reference.frequency - 1 < -0.008
     fitted = flutter_boundary(

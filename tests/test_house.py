@@ -321,7 +321,8 @@ def test_results_give_strict_json_and_control_plots(paper):
         flutter_boundary(model, (0.0, 4000.0)),
     ]
     for result in results:
-        assert json.loads(strict_json(result.to_dict())) is not None
+        data = json.loads(strict_json(result.to_dict()))
+        assert isinstance(data, dict) and data
         assert isinstance(result.to_pandas(), pd.DataFrame) and len(result.to_pandas().columns)
         assert isinstance(result.plot(), control.ControlPlot)
         plt.close("all")
@@ -333,7 +334,8 @@ def test_results_give_strict_json_and_control_plots(paper):
         check.spillover[0],
         flutter_analysis(model, (0.0, 4000.0), method="state-space"),
     ):
-        assert json.loads(strict_json(point.to_dict())) is not None
+        data = json.loads(strict_json(point.to_dict()))
+        assert isinstance(data, dict) and data
         assert len(point.to_pandas()) >= 1
     assert isinstance(check.plot(), control.ControlPlot)
     from aeroflex.analysis.simulate import response, static_state

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from aeroflex import Model, preset
+from aeroflex.analysis.pk import pk_flutter
 from aeroflex.cli import main
 from aeroflex.core.errors import ParameterError
 from aeroflex.design.robust import robust_flutter, sensitivities, worst_case
@@ -63,7 +64,8 @@ def test_sensitivities_match_finite_differences(goland):
     found = sensitivities(
         goland, ["EI", "GJ", "x_c", "air_density", "chord"], closed_loop=False, speed_range=(0.0, 300.0)
     )
-    assert found.speed == pytest.approx(137.3, rel=0.01)
+    # the state space's flutter speed (Jones' lags): within Jones' shift of exact strip theory's p-k
+    assert found.speed == pytest.approx(pk_flutter(goland, (0.0, 300.0)).speed, rel=0.005)
     table = found.to_pandas()
     assert list(table.name) == ["EI", "GJ", "x_c", "air_density", "chord"]
     assert found.to_dict()["GJ"]["exact"] == table.exact[1] and found.to_dict()["speed"] == found.speed
