@@ -12,9 +12,11 @@ from ..parameters import Parameters
 from .options import (
     CLIError,
     add_flap_options,
+    at_altitude,
     format_table,
     interval,
     model_from,
+    number_in,
     print_json,
     source_from,
     subcommand,
@@ -22,7 +24,7 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    params = source_from(args)  # bad input is refused before the analyses load
+    params = at_altitude(source_from(args), args.altitude)  # bad input is refused before the analyses load
     modal = not isinstance(params, Parameters)  # a wing from outside (aeroflex.modal)
     if modal:
         _check_modal(args)
@@ -58,13 +60,40 @@ def run(args: argparse.Namespace) -> None:
         if csv is not None:
             out.write(csv, result.to_pandas().to_csv(index=False))
     if args.json:
-        print_json(result.to_dict())
+        print_json(result.to_dict() | _flight(args.altitude, result.to_dict()["first"]))
     elif isinstance(result, Boundary):
         _print_boundary(result)
     else:
         _print_frequency_domain(result)
     if not args.json:
+        for line in _flight_lines(_flight(args.altitude, result.to_dict()["first"])):
+            print(line)
         print(f"note: {params.note()}")
+
+
+def _flight(altitude: float | None, first: dict | None) -> dict:
+    """``--altitude``: the ISA air there and the first instability's speed as an equivalent airspeed (the
+    speeds of the result are true airspeeds)."""
+    if altitude is None:
+        return {}
+    from ..core.atmosphere import eas_from_tas, isa
+
+    air = isa(altitude)
+    eas = None if first is None else float(eas_from_tas(first["speed"], air))
+    return {
+        "flight": {"altitude": altitude, "density": float(air.density), "airspeeds": "TAS", "speed_eas": eas}
+    }
+
+
+def _flight_lines(data: dict) -> list[str]:
+    if not data:
+        return []
+    f = data["flight"]
+    line = f"at {f['altitude']:g} m (ISA, air density {f['density']:.6g} kg/m3) the speeds above are true airspeeds"
+    return [
+        line
+        + ("" if f["speed_eas"] is None else f"; the first instability is at {f['speed_eas']:.6g} m/s EAS")
+    ]
 
 
 def _check_modal(args: argparse.Namespace) -> None:
@@ -252,6 +281,13 @@ def add_parser(sub) -> None:
         choices=FLUTTER_METHODS,
         default="state-space",
         help="state-space (lag states, default), pk (p-k with exact C(k)) or k (k method); pk and k need Theodorsen loads",
+    )
+    p.add_argument(
+        "--altitude",
+        type=number_in("--altitude", 0.0, 20000.0, "m"),
+        metavar="H",
+        help="fly at ISA geopotential altitude H, 0 to 20000 m: the air density there (speeds are TAS; the "
+        "flutter speed also as EAS)",
     )
     p.add_argument(
         "--check",

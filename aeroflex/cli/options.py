@@ -194,6 +194,30 @@ def source_from(args: argparse.Namespace):
     return params if not getattr(args, "flap", None) else params.replace(flaps=flaps_given(args.flap, params))
 
 
+def at_altitude(source, altitude: float | None, option: str = "--altitude"):
+    """The parameter set (or modal model) with the ISA density at `altitude` (m), or as it is without one;
+    refused in one line where the air's density is not what its loads take."""
+    if altitude is None:
+        return source
+    from ..core.atmosphere import isa
+
+    density = float(isa(altitude).density)
+    if not isinstance(source, Parameters):  # a modal model: its density is in the file's units
+        if source.units != "SI":
+            raise CLIError(
+                f'{option} with a modal file in its own units: the ISA density is in kg/m3 (say units = "SI")'
+            )
+        import dataclasses
+
+        return dataclasses.replace(source, air_density=density)
+    if not source.aero.air_density > 0:
+        raise CLIError(
+            f"{option} {altitude:g}: the coefficient law takes its coefficients at U_ref, not an air density; "
+            "give a parameter set with strips (air_density, chord, ...)"
+        )
+    return source.replace(air_density=density)
+
+
 def flaps_given(items: Sequence[str], params: Parameters) -> tuple:
     """The flaps ``--flap`` names: each ``NAME:Y1:Y2:CHORD_FRACTION``, or the NAME of a flap of the
     parameter set."""

@@ -1,0 +1,98 @@
+"""The standard atmosphere against the ICAO table, and the airspeeds of flight against their definitions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aeroflex import ParameterError
+from aeroflex.core.atmosphere import (
+    KNOT,
+    cas_from_tas,
+    eas_from_tas,
+    isa,
+    tas_from_cas,
+    tas_from_eas,
+)
+
+ICAO = {
+    # geopotential altitude (m): temperature (K), pressure (Pa), density (kg/m³), speed of sound (m/s)
+    0.0: (288.15, 101325.0, 1.2250, 340.294),
+    5000.0: (255.65, 54019.9, 0.73612, 320.529),
+    11000.0: (216.65, 22632.1, 0.36392, 295.070),
+    20000.0: (216.65, 5474.89, 0.088035, 295.070),
+}
+"""ICAO Doc 7488 (the standard atmosphere, 1993) at four altitudes, to its printed digits."""
+
+
+@pytest.mark.parametrize("altitude", list(ICAO))
+def test_isa_is_the_icao_table(altitude):
+    temperature, pressure, density, sound = ICAO[altitude]
+    air = isa(altitude)
+    assert float(air.temperature) == pytest.approx(temperature, abs=0.005)
+    assert float(air.pressure) == pytest.approx(pressure, rel=5e-6)
+    assert float(air.density) == pytest.approx(density, rel=2e-5)
+    assert float(air.speed_of_sound) == pytest.approx(sound, abs=0.001)
+
+
+def test_the_atmosphere_takes_arrays_and_an_offset():
+    air = isa(np.array([0.0, 11000.0]))
+    assert air.density.shape == (2,)
+    hot = isa(np.array([0.0, 11000.0]), delta_isa=15.0)
+    # at the same pressure the density falls as T / (T + ΔISA) and the sound speed grows as √T
+    np.testing.assert_allclose(hot.pressure, air.pressure)
+    np.testing.assert_allclose(hot.density, air.density * air.temperature / (air.temperature + 15.0))
+    np.testing.assert_allclose(
+        hot.speed_of_sound, air.speed_of_sound * np.sqrt(hot.temperature / air.temperature)
+    )
+
+
+def test_the_airspeeds_of_flight():
+    sea, high = isa(0.0), isa(11000.0)
+    tas = np.array([50.0, 150.0, 250.0])
+    # EAS = TAS √(ρ/ρ₀) exactly, and CAS = EAS = TAS at sea level
+    np.testing.assert_allclose(eas_from_tas(tas, high), tas * np.sqrt(0.3639176 / 1.225), rtol=1e-6)
+    np.testing.assert_allclose(cas_from_tas(tas, sea), tas, rtol=1e-5)
+    np.testing.assert_allclose(tas_from_eas(eas_from_tas(tas, high), high), tas, rtol=1e-12)
+    np.testing.assert_allclose(tas_from_cas(cas_from_tas(tas, high), high), tas, rtol=1e-10)
+    # aloft CAS lies above EAS (the compressibility of the pitot's air), and Mach is TAS over a
+    assert (cas_from_tas(tas, high) > eas_from_tas(tas, high)).all()
+    assert float(high.mach(295.07)) == pytest.approx(1.0, rel=1e-5)
+    assert abs(KNOT / 0.514444 - 1) < 1e-6
+
+
+@pytest.mark.parametrize(
+    "altitude, message",
+    [
+        (-1.0, "from 0 to 20000 m"),
+        (20001.0, "from 0 to 20000 m"),
+        (float("nan"), "altitude = nan"),
+        (1e308, "altitude"),
+    ],
+)
+def test_an_altitude_out_of_the_atmosphere_is_one_line(altitude, message):
+    with pytest.raises(ParameterError, match=message):
+        isa(altitude)
+    with pytest.raises(ParameterError, match="delta_isa"):
+        isa(0.0, delta_isa=float("inf"))
+
+
+def test_flutter_at_an_altitude_is_the_run_at_its_isa_density(capsys):
+    """``flutter --altitude 11000`` equals ``--set air_density=`` the ISA density at 11 km, says that its
+    speeds are TAS and gives the first instability's EAS."""
+    import json
+
+    from aeroflex.cli import main
+
+    base = ["flutter", "--preset", "goland", "--method", "pk", "--speed-range", "0:400", "--json"]
+    assert main([*base, "--altitude", "11000"]) == 0
+    aloft = json.loads(capsys.readouterr().out)
+    density = float(isa(11000.0).density)
+    assert main([*base, "--set", f"air_density={density!r}"]) == 0
+    same = json.loads(capsys.readouterr().out)
+    assert aloft["speed"] == same["speed"] and aloft["divergence_speed"] == same["divergence_speed"]
+    flight = aloft["flight"]
+    assert flight["airspeeds"] == "TAS" and flight["density"] == pytest.approx(0.363918, rel=1e-5)
+    assert flight["speed_eas"] == pytest.approx(aloft["first"]["speed"] * np.sqrt(density / 1.225), rel=1e-12)
+    assert main(["flutter", "--altitude", "3000"]) == 2  # the paper's coefficient law takes no density
+    assert "the coefficient law takes its coefficients at U_ref" in capsys.readouterr().err
