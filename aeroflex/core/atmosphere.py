@@ -13,8 +13,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 from .errors import ParameterError
+from .results import Result
 
 __all__ = [
     "Atmosphere",
@@ -63,7 +65,7 @@ def check_altitude(altitude, name: str = "altitude") -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class Atmosphere:
+class Atmosphere(Result):
     """The air at one or more altitudes.
 
     Attributes
@@ -92,6 +94,12 @@ class Atmosphere:
     def mach(self, tas) -> np.ndarray:
         """The Mach number of a true airspeed (m/s)."""
         return np.asarray(tas, dtype=float) / self.speed_of_sound
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per altitude: ``altitude`` (m), ``temperature`` (K), ``pressure`` (Pa), ``density``
+        (kg/m³), ``speed_of_sound`` (m/s)."""
+        names = ("altitude", "temperature", "pressure", "density", "speed_of_sound")
+        return pd.DataFrame({name: np.atleast_1d(getattr(self, name)) for name in names})
 
     def to_dict(self) -> dict:
         """Each quantity as a float (one altitude) or a list."""
