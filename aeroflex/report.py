@@ -10,7 +10,9 @@ import contextlib
 import multiprocessing
 import os
 import shutil
+import signal
 import tempfile
+import threading
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -177,13 +179,47 @@ def _single_threaded_children() -> Iterator[None]:
                 os.environ[name] = value
 
 
+POLL_SECONDS = 0.2
+"""How often the main process wakes while it waits for the studies: a signal that another thread of it
+received runs its handler (Ctrl-C, SIGTERM) only when the main thread runs."""
+
+
+def _finished(results, count: int) -> Iterator[str]:
+    """The names of the studies as they finish, waiting in short steps (`POLL_SECONDS`), so that an
+    interrupt is handled at once and not when the next study ends."""
+    for _ in range(count):
+        while True:
+            try:
+                yield results.next(timeout=POLL_SECONDS)
+                break
+            except multiprocessing.TimeoutError:
+                continue
+
+
+@contextlib.contextmanager
+def _interrupts_ignored() -> Iterator[None]:
+    """Processes started in the block ignore Ctrl-C from their start (an ignored signal stays ignored
+    across exec): SIGINT, which a terminal sends to the whole process group, is for the main process,
+    which then terminates the pool. A worker that died of it would leave the pool waiting for its task
+    for good, and print a traceback."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _run_in_processes(jobs: list, workers: int, progress: bool) -> None:
     """The studies on a pool of fresh processes (spawned: nothing of this process's state is shared);
     the pool is terminated if a study fails or the run is interrupted."""
-    with _single_threaded_children():
+    with _single_threaded_children(), _interrupts_ignored():
         pool = multiprocessing.get_context("spawn").Pool(workers)
     try:
-        for _ in progress_bar(pool.imap_unordered(_run_study, jobs), "report", progress, total=len(jobs)):
+        results = _finished(pool.imap_unordered(_run_study, jobs), len(jobs))
+        for _ in progress_bar(results, "report", progress, total=len(jobs)):
             pass
     except BaseException:
         pool.terminate()

@@ -1,0 +1,74 @@
+"""Ctrl-C on the full report: exit 130 within seconds, the old report untouched, no staging folder and no
+process left behind, whenever it comes (the studies run on spawned workers)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+
+def _default_interrupts() -> None:
+    """The child starts with Ctrl-C as a terminal gives it (a test runner may have it ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _children(pid: int) -> list[int]:
+    """Processes whose parent is `pid` (from /proc)."""
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as handle:
+                    fields = handle.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.append(int(entry))
+    return found
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="reads /proc")
+@pytest.mark.parametrize(
+    "after", [2.0, pytest.param(5.0, marks=pytest.mark.slow), pytest.param(12.0, marks=pytest.mark.slow)]
+)
+def test_ctrl_c_on_the_report_leaves_the_old_one(tmp_path, after):
+    out = tmp_path / "report"
+    out.mkdir()
+    (out / "index.md").write_text("# aeroflex report\nthe old one\n")
+    command = [sys.executable, "-m", "aeroflex", "report", "--quiet", "--out", str(out)]
+    process = subprocess.Popen(
+        command,
+        preexec_fn=_default_interrupts,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(after)
+    workers = _children(process.pid)
+    os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
+    start = time.monotonic()
+    try:
+        _, err = process.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        pytest.fail(f"the report did not stop within 30 s of Ctrl-C at {after} s")
+    assert process.returncode == 130 and time.monotonic() - start < 10
+    assert "interrupted; no output file was changed" in err and "Traceback" not in err
+    assert (out / "index.md").read_text() == "# aeroflex report\nthe old one\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no staging folder
+    time.sleep(0.5)
+    assert not [pid for pid in workers if os.path.exists(f"/proc/{pid}") and _alive(pid)]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as handle:
+            return handle.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
