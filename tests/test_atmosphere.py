@@ -96,3 +96,35 @@ def test_flutter_at_an_altitude_is_the_run_at_its_isa_density(capsys):
     assert flight["speed_eas"] == pytest.approx(aloft["first"]["speed"] * np.sqrt(density / 1.225), rel=1e-12)
     assert main(["flutter", "--altitude", "3000"]) == 2  # the paper's coefficient law takes no density
     assert "the coefficient law takes its coefficients at U_ref" in capsys.readouterr().err
+
+
+def test_matched_point_flutter_matches_the_lattices_mach_to_the_flight_mach():
+    """Under the doublet lattice the Mach number follows V_f / a(h) to a fixed point: the lattice's Mach and
+    the flight Mach agree to 1e-6, and a p-k run at that Mach gives that Mach back (an independent run)."""
+    from aeroflex import Model, pk_flutter, preset
+    from aeroflex.analysis.matched import matched_flutter
+
+    params = preset("goland").replace(aerodynamics="dlm", panels_chordwise=4, panels_spanwise=8)
+    found = matched_flutter(params, 5000.0, (0.0, 400.0), order=6)
+    assert found.matched and found.kind == "flutter"
+    lattice, flight = found.iterations[-1]
+    assert abs(lattice - flight) <= 1e-6 and found.mach == flight
+    again = pk_flutter(
+        Model.build(params.replace(air_density=found.density, mach=found.mach), 6), (0.0, 400.0)
+    )
+    assert again.speed / found.speed_of_sound == pytest.approx(found.mach, abs=2e-6)
+    assert found.speed_eas == pytest.approx(found.speed_tas * np.sqrt(found.density / 1.225), rel=1e-12)
+    # Mach moves the flutter speed: the point at Mach 0 is a different one
+    assert abs(found.iterations[0][1] - found.mach) > 1e-3
+
+
+def test_strip_theory_needs_no_matching():
+    """Strip theory is Mach-free: the matched point is the one run at the altitude's ISA density."""
+    from aeroflex import Model, pk_flutter, preset
+    from aeroflex.analysis.matched import matched_flutter
+
+    found = matched_flutter(preset("goland"), 11000.0, (0.0, 500.0))
+    density = float(isa(11000.0).density)
+    run = pk_flutter(Model.build(preset("goland").replace(air_density=density), 8), (0.0, 500.0))
+    assert not found.matched and found.iterations.shape == (0, 2)
+    assert found.speed_tas == run.speed and found.mach == pytest.approx(run.speed / 295.0695, rel=1e-6)
