@@ -266,14 +266,17 @@ def is_modal_file(data: dict) -> bool:
     return isinstance(data.get("modal"), dict)
 
 
+SCALE_RANGE = (1e-30, 1e30)
+"""Where a modal file's semichord and air density may lie, in any unit system: beyond it p-k's k = ωb/U
+and the dynamic pressure overflow double precision."""
+
+
 def _positive(value, name: str, where: str) -> float:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, int | float)
-        or not math.isfinite(value)
-        or value <= 0
-    ):
-        raise ParameterError(f"{where}: [aerodynamics] {name} = {value!r}: must be a finite number > 0")
+    lo, hi = SCALE_RANGE
+    if isinstance(value, bool) or not isinstance(value, int | float) or not (lo <= value <= hi):
+        raise ParameterError(
+            f"{where}: [aerodynamics] {name} = {value!r}: must be a number from {lo:g} to {hi:g}"
+        )
     return float(value)
 
 

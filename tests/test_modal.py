@@ -159,11 +159,11 @@ def test_a_bad_table_is_one_line_naming_the_file_and_array(tmp_path, capsys, tab
         ),
         (
             '[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\nsemichord = -1.0\nair_density = 1.0\n',
-            "semichord = -1.0: must be a finite number > 0",
+            "semichord = -1.0: must be a number from 1e-30 to 1e+30",
         ),
         (
             '[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\nsemichord = 1.0\nair_density = true\n',
-            "air_density = True: must be a finite number > 0",
+            "air_density = True: must be a number from 1e-30 to 1e+30",
         ),
     ],
 )
