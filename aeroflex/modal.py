@@ -23,12 +23,10 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-import scipy.linalg
-from scipy.optimize import linear_sum_assignment
 
 from .aero.rational import DEFAULT_LAGS, RationalForces, roger_fit
 from .aero.tabulated import TabulatedForces
-from .analysis.pk import TabulatedAerodynamics, speed_scale
+from .analysis.pk import TabulatedAerodynamics, coordinate_labels, speed_scale
 from .core.errors import ParameterError
 from .model import AffineFamily, tip_law
 from .parameters import Controller, check_range
@@ -93,11 +91,19 @@ class ModalModel:
             description={"aerodynamics": "tabulated", "source": self.source, "units": self.units},
         )
 
-    @cached_property
+    @property
     def vacuum_modes(self) -> tuple[np.ndarray, np.ndarray]:
-        """In-vacuo frequencies Ω (ascending) and mass-orthonormal modes Φ (``Φᵀ M Φ = I``, ``Φᵀ K Φ = Ω²``)."""
-        values, vectors = scipy.linalg.eigh(self.structure.stiffness, self.structure.mass)
-        return np.sqrt(np.maximum(values, 0.0)), vectors
+        """In-vacuo frequencies Ω (ascending) and mass-orthonormal modes Φ (`ModalStructure.modes`)."""
+        return self.structure.modes
+
+    @cached_property
+    def _inertia_inverse(self) -> np.ndarray:
+        """``(I − ½ρb² A₂)⁻¹`` on the in-vacuo modes: the fit's apparent mass joins the structure's and
+        premultiplies the velocity rows and the inputs."""
+        n = self.structure.size
+        return np.linalg.inv(
+            np.eye(n) - 0.5 * self.air_density * self.semichord**2 * self.rational.acceleration
+        )
 
     @cached_property
     def rational(self) -> RationalForces:
@@ -118,8 +124,8 @@ class ModalModel:
     ) -> AffineFamily:
         """The state matrix ``A(U) = a0 + U a1 + U² a2`` on ``[w; v; lags]`` with ``w = Ω z``, ``v = ż``
         (z the in-vacuo modal coordinates), the lag states of Roger's fit ``ẋⱼ = ż − (U/b) βⱼ xⱼ``; the
-        speed ratio is the airspeed itself (U_ref = 1 in the file's units). A modal model has no controller:
-        `closed_loop` and `controller` must not ask for one."""
+        speed ratio is the airspeed itself (U_ref = 1 in the file's units). With `closed_loop`, the tip law
+        (`controller`, default the file's) is closed on it; without gains it is the open loop."""
         family = self._open_family
         ctrl = controller or self.controller
         if not closed_loop or not (ctrl.k1 or ctrl.k2):
@@ -140,9 +146,7 @@ class ModalModel:
         size = n * (2 + fit.count)
         a0, a1, a2 = (np.zeros((size, size)) for _ in range(3))
         w, v = slice(0, n), slice(n, 2 * n)
-        inverse = np.linalg.inv(
-            np.eye(n) - half * b**2 * fit.acceleration
-        )  # the apparent mass joins the mass
+        inverse = self._inertia_inverse
         a0[w, v] = np.diag(omega)
         a0[v, w] = -inverse * omega[None, :]
         a0[v, v] = -inverse @ (phi.T @ self.structure.damping @ phi)
@@ -158,9 +162,7 @@ class ModalModel:
     @cached_property
     def mode_labels(self) -> tuple[str, ...]:
         """The label of the coordinate each in-vacuo mode lies most in (one each), or ``mode k``."""
-        phi = self.vacuum_modes[1]
-        rows, cols = linear_sum_assignment(-np.abs(phi))
-        return tuple(self.structure.labels[r] for r in rows[np.argsort(cols)])
+        return coordinate_labels(self.vacuum_modes[1], self.structure.labels)
 
     @property
     def frequencies(self) -> np.ndarray:
@@ -185,12 +187,10 @@ class ModalModel:
     def _tip_maps(self) -> tuple[np.ndarray, np.ndarray]:
         """B (state × 2, inputs L_tip and M_tip) and C (4 × state, ω, φ, ω_t, φ_t at the tip)."""
         omega, phi = self.vacuum_modes
-        n, size = omega.size, self.airspeed_family().a0.shape[0]
+        n, size = omega.size, self._open_family.a0.shape[0]
         modal = self.tip_shapes @ phi  # (2, n): the tip's motion per in-vacuo mode
-        half = 0.5 * self.air_density
-        inverse = np.linalg.inv(np.eye(n) - half * self.semichord**2 * self.rational.acceleration)
         b, c = np.zeros((size, 2)), np.zeros((4, size))
-        b[n : 2 * n] = inverse @ modal.T
+        b[n : 2 * n] = self._inertia_inverse @ modal.T
         c[:2, :n] = modal / omega[None, :]
         c[2:, n : 2 * n] = modal
         return b, c
@@ -229,11 +229,8 @@ class ModalModel:
         """The state matrix at airspeed U (the file's units; `airspeed_family`), with the tip law
         (`controller`, default the file's) closed unless `closed_loop` is False; without a controller the
         open loop."""
-        a = self.airspeed_family().at(self.speed_ratio(airspeed))
-        ctrl = controller or self.controller
-        if not closed_loop or not (ctrl.k1 or ctrl.k2):
-            return a
-        return a - self.state_input_matrix @ tip_law(ctrl) @ self.output_matrix
+        family = self.airspeed_family(closed_loop=closed_loop, controller=controller)
+        return family.at(self.speed_ratio(airspeed))
 
     resolved_right_of = -math.inf
     """Every eigenvalue of a modal model is resolved (its modes are what the file gives)."""

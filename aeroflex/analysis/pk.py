@@ -64,6 +64,14 @@ __all__ = [
 ]
 
 
+def coordinate_labels(shapes: np.ndarray, labels) -> tuple[str, ...]:
+    """The label of the coordinate each mode (a column of `shapes`) lies most in, one each by assignment
+    on the unit-normalized shapes."""
+    unit = np.abs(shapes) / np.linalg.norm(shapes, axis=0)
+    rows, cols = linear_sum_assignment(-unit)
+    return tuple(labels[r] for r in rows[np.argsort(cols)])
+
+
 @dataclass(frozen=True, eq=False)
 class FrequencyDomainModel:
     """What the p-k and k methods solve on: the modal structure of one wing and its aerodynamic forces in
@@ -119,9 +127,7 @@ class FrequencyDomainModel:
         order = np.argsort(values.real)
         omega = np.sqrt(np.maximum(values.real[order], 0.0))
         shapes = vectors[:, order] / np.linalg.norm(vectors[:, order], axis=0)
-        rows, cols = linear_sum_assignment(-np.abs(shapes))
-        labels = tuple(self.labels[r] for r in rows[np.argsort(cols)])
-        return omega, shapes.astype(complex), labels
+        return omega, shapes.astype(complex), coordinate_labels(shapes, self.labels)
 
     @cached_property
     def divergence(self) -> float:

@@ -154,11 +154,17 @@ class ModalStructure:
         return self.mass.shape[0]
 
     @cached_property
+    def modes(self) -> tuple[np.ndarray, np.ndarray]:
+        """In-vacuo natural frequencies ω (rad/s in SI; the file's time unit otherwise), ascending, and
+        mass-orthonormal modes Φ (``Φᵀ M Φ = I``, ``Φᵀ K Φ = Ω²``): the generalized eigenproblem
+        ``K φ = ω² M φ`` (rigid-body modes at 0)."""
+        values, vectors = scipy.linalg.eigh(self.stiffness, self.mass)
+        return np.sqrt(np.maximum(values, 0.0)), vectors
+
+    @property
     def frequencies(self) -> np.ndarray:
-        """In-vacuo natural frequencies ω (rad/s in SI; the file's time unit otherwise), ascending: the
-        generalized eigenproblem ``K φ = ω² M φ`` (rigid-body modes at 0)."""
-        values = scipy.linalg.eigh(self.stiffness, self.mass, eigvals_only=True)
-        return np.sqrt(np.maximum(values, 0.0))
+        """In-vacuo natural frequencies, ascending (`modes`)."""
+        return self.modes[0]
 
     def with_modal_damping(self, frequencies_hz, values, kind: str = "g") -> ModalStructure:
         """The structure with modal damping added as NASTRAN's TABDMP1 with SDAMP gives it: `values` of
@@ -185,8 +191,7 @@ class ModalStructure:
             raise ParameterError(
                 f"modal damping table: {kind} values must be {'> 0' if kind == 'q' else '>= 0'}"
             )
-        values, phi = scipy.linalg.eigh(self.stiffness, self.mass)
-        omega = np.sqrt(np.maximum(values, 0.0))
+        omega, phi = self.modes
         read = np.interp(omega / (2 * np.pi), f, v)
         zeta = {"g": read / 2, "critical": read, "q": 0.5 / np.where(read > 0, read, np.inf)}[kind]
         added = self.mass @ phi @ np.diag(2 * zeta * omega) @ phi.T @ self.mass
