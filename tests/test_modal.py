@@ -333,6 +333,22 @@ def test_the_tip_law_on_a_modal_file_with_shapes_is_the_galerkin_wings(tmp_path,
         assert mine[column][0] == pytest.approx(reference[column][0], rel=1e-6), column
     status, out, err = run(capsys, "margins", "--params", path, "--speeds", "1000:2000:2", "--no-disk")
     assert status == 0 and "L_phase_margin_deg" in out and "modal model" in out
+    # the file's law is closed where an analysis closes the loop, and only there, as on a parameter set
+    closed = np.sort_complex(np.linalg.eigvals(galerkin.state_matrix(0.0)))
+    status, out, err = run(capsys, "spectrum", "--params", path, "--json", "--count", "1000")
+    data = strict(out)
+    assert data["closed_loop"] is True
+    found = np.array([z["real"] + 1j * z["imag"] for z in data["eigenvalues"]])
+    for value in closed:
+        assert np.abs(found - value).min() <= 1e-8 * abs(value)
+    status, out, err = run(capsys, "spectrum", "--params", path, "--open-loop", "--json")
+    assert strict(out)["closed_loop"] is False
+    status, out, err = run(capsys, "flutter", "--params", path, "--method", "pk")
+    assert status == 2 and "with the controller closed" in err
+    status, out, err = run(
+        capsys, "flutter", "--params", path, "--method", "pk", "--open-loop", "--speed-range", "0:300"
+    )
+    assert status == 0, err
 
 
 def modal_plant(model, w):

@@ -409,15 +409,13 @@ def flutter_analysis(
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     if method == "state-space":
-        closed_loop = closed_loop and isinstance(model, Model)  # a modal model has no controller
         return flutter_boundary(model, speed_range, closed_loop=closed_loop, progress=progress)
-    if isinstance(model, Model):  # a model from outside (aeroflex.modal) has no controller
-        c = model.parameters.controller
-        if closed_loop and (c.k1 or c.k2):
-            raise ParameterError(
-                f"method = {method!r} with the controller closed (k1 = {c.k1:g}, k2 = {c.k2:g}): the p-k and k "
-                "methods model the wing without its controller; analyse the open loop (closed_loop=False, --open-loop)"
-            )
+    c = model.controller
+    if closed_loop and (c.k1 or c.k2):
+        raise ParameterError(
+            f"method = {method!r} with the controller closed (k1 = {c.k1:g}, k2 = {c.k2:g}): the p-k and k "
+            "methods model the wing without its controller; analyse the open loop (closed_loop=False, --open-loop)"
+        )
     speed_range = speed_range or model.default_speed_range()
     if method == "pk":
         return pk_flutter(model, speed_range, check=check, progress=progress)

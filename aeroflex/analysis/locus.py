@@ -324,7 +324,7 @@ def airspeed_locus(
         branches.values,
         _structural_labels(family, branches, lag),
         relevant,
-        closed_loop,
+        family.closed_loop,
         branches.solves,
         lag,
     )

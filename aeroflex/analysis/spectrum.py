@@ -9,7 +9,6 @@ import numpy as np
 import pandas as pd
 from control import ControlPlot
 
-from ..core.errors import ParameterError
 from ..core.results import Result
 from ..model import Model, kelvin_voigt_cutoff
 from ..parameters import Controller, Parameters
@@ -163,14 +162,13 @@ def spectrum_of(
 ) -> Spectrum:
     """Sorted spectrum of the model at airspeed U (m/s, default U_ref), closed loop (the paper's
     law, with the model's controller or `controller`) or open loop. A modal model from outside
-    (`aeroflex.modal.ModalModel`: no controller) at U in its file's units (default 0); its `order` is
-    its count of generalized coordinates."""
+    (`aeroflex.modal.ModalModel`, closed loop only where its file has a tip law) at U in its file's units
+    (default 0); its `order` is its count of generalized coordinates."""
     if not isinstance(model, Model):
-        if controller is not None:
-            raise ParameterError("controller for a modal model: the file has no controller inputs yet")
         u = 0.0 if airspeed is None else float(airspeed)
-        values = np.linalg.eigvals(model.state_matrix(u))
-        return Spectrum(sort_eigenvalues(values), model.structure.size, u, False)
+        family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
+        values = np.linalg.eigvals(family.at(model.speed_ratio(u)))
+        return Spectrum(sort_eigenvalues(values), model.structure.size, u, family.closed_loop)
     values = np.linalg.eigvals(model.state_matrix(airspeed, controller=controller, closed_loop=closed_loop))
     p = model.parameters
     return Spectrum(

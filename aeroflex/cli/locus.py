@@ -19,7 +19,7 @@ from .options import (
 
 def run(args: argparse.Namespace) -> None:
     params = source_from(args)  # bad input is refused before the analyses load
-    modal = not isinstance(params, Parameters)  # a wing from outside (aeroflex.modal): no controller
+    modal = not isinstance(params, Parameters)  # a wing from outside (aeroflex.modal): no U_ref
     if modal and args.speed_ratio is not None:
         raise CLIError(
             "--speed-ratio with a modal parameter file: it has no reference airspeed; give --airspeed"
@@ -38,8 +38,7 @@ def run(args: argparse.Namespace) -> None:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
         model = params if modal else model_from(args, params)
         if args.vary == "airspeed":
-            closed = not (args.open_loop or modal)
-            data = airspeed_locus(model, args.range, closed_loop=closed, progress=not args.quiet)
+            data = airspeed_locus(model, args.range, closed_loop=not args.open_loop, progress=not args.quiet)
             figure = data.plot().figure
             summary = f"{data.to_pandas()['branch'].nunique()} branches over {data.airspeed.size} airspeeds"
         else:

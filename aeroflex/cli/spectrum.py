@@ -58,7 +58,8 @@ def run(args: argparse.Namespace) -> None:
 
 
 def _modal(args: argparse.Namespace, model) -> None:
-    """``spectrum --params MODAL.toml``: the eigenvalues of a modal model's state space (no controller)."""
+    """``spectrum --params MODAL.toml``: the eigenvalues of a modal model's state space (closed on the
+    file's tip law, if it has one, unless ``--open-loop``)."""
     from ..analysis.spectrum import spectrum_of
 
     for given, option in (
@@ -68,13 +69,13 @@ def _modal(args: argparse.Namespace, model) -> None:
         if given:
             raise CLIError(f"{option} with a modal parameter file: it has no flaps and no reference airspeed")
     airspeed = 0.0 if args.airspeed is None else args.airspeed
-    spec = spectrum_of(model, airspeed)
+    spec = spectrum_of(model, airspeed, closed_loop=not args.open_loop)
     if args.json:
         print_json(spec.to_dict(count=args.count))
         return
-    unit = model.speed_unit
+    unit, loop = model.speed_unit, "closed loop (the file's tip law)" if spec.closed_loop else "open loop"
     print(
-        f"Spectrum, open loop, airspeed {airspeed:g} {unit}, modal model of {model.structure.size} coordinates "
+        f"Spectrum, {loop}, airspeed {airspeed:g} {unit}, modal model of {model.structure.size} coordinates "
         f"({spec.eigenvalues.size} states: the structure and {model.rational.count} lags per mode)"
     )
     print(_table(spec, args.count))
