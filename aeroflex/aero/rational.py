@@ -82,6 +82,9 @@ def tabulated(reduced_frequencies: np.ndarray, table: np.ndarray, interpolation:
 
     def read(k):
         k = np.asarray(k, dtype=float)
+        for lo, hi, spline in splines:
+            if k.ndim == 0 and lo <= k <= hi:  # one k, as the p-k iteration asks: its spline alone
+                return spline(k)
         out = interpolate(ks, table, k)
         for lo, hi, spline in splines:
             inside = (k >= lo) & (k <= hi)
