@@ -127,30 +127,18 @@ def matched_flutter(
         raise NumericalError(
             f"matched-point flutter at {altitude:g} m: the Mach number did not settle in {MAX_MATCH_ITERATIONS} updates"
         )
-    if first is None:
-        return MatchedFlutter(
-            altitude,
-            density,
-            sound,
-            None,
-            None,
-            None,
-            None,
-            None,
-            None,
-            lattice,
-            np.array(history).reshape(-1, 2),
-        )
+    point = first or {"speed": None, "kind": None, "frequency": None, "mode": None}
+    speed = point["speed"]
     return MatchedFlutter(
         altitude,
         density,
         sound,
-        first["speed"],
-        float(eas_from_tas(first["speed"], air)),
-        first["kind"],
+        speed,
+        None if speed is None else float(eas_from_tas(speed, air)),
+        point["kind"],
         flight,
-        float(first["frequency"]),
-        first["mode"],
+        None if point["frequency"] is None else float(point["frequency"]),
+        point["mode"],
         lattice,
         np.array(history, dtype=float).reshape(-1, 2),
     )

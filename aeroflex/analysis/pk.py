@@ -775,7 +775,7 @@ def pk_flutter(
     root turns unstable real (k = 0) diverges: that is `PkResult.divergence`, not a flutter point.
     Two followed modes are kept apart at every airspeed (`merged`); with `check`, the followed roots
     are also compared at every airspeed with the complete set of p-k solutions there (`check_roots`,
-    about half a second an airspeed)."""
+    about 0.2 s an airspeed on the Goland wing at N = 4)."""
     speed_range = _check_speeds(model, speed_range)
     aero = _modal(model, progress)
     modes = _check_modes(aero, modes)

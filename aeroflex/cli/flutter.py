@@ -59,16 +59,18 @@ def run(args: argparse.Namespace) -> None:
         )
         if csv is not None:
             out.write(csv, result.to_pandas().to_csv(index=False))
+    data = result.to_dict()
+    flight = _flight(args.altitude, data["first"])
     if args.json:
-        print_json(result.to_dict() | _flight(args.altitude, result.to_dict()["first"]))
-    elif isinstance(result, Boundary):
+        print_json(data | flight)
+        return
+    if isinstance(result, Boundary):
         _print_boundary(result)
     else:
-        _print_frequency_domain(result)
-    if not args.json:
-        for line in _flight_lines(_flight(args.altitude, result.to_dict()["first"])):
-            print(line)
-        print(f"note: {params.note()}")
+        _print_frequency_domain(data)
+    for line in _flight_lines(flight):
+        print(line)
+    print(f"note: {params.note()}")
 
 
 def _flight(altitude: float | None, first: dict | None) -> dict:
@@ -226,10 +228,9 @@ def _span(start: float | None, end: float | None, unit: str = "m/s") -> str:
     return f"from {shown[0]} to {shown[1]}"
 
 
-def _print_frequency_domain(result) -> None:
-    """``flutter --method pk|k``: the wing without the controller, exact Theodorsen function; the first
+def _print_frequency_domain(data: dict) -> None:
+    """``flutter --method pk|k`` from its result's `to_dict`: the wing without the controller; the first
     instability leads, flutter or divergence."""
-    data = result.to_dict()
     lo, hi = data["speed_range"]
     unit = _speed_unit(data)
     name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[data["method"]]
