@@ -26,7 +26,7 @@ import numpy as np
 
 from .aero.rational import DEFAULT_LAGS, RationalForces, roger_fit
 from .aero.tabulated import TabulatedForces
-from .analysis.pk import TabulatedAerodynamics, coordinate_labels, speed_scale
+from .analysis.pk import TabulatedAerodynamics, coordinate_labels, speed_scale, speed_unit
 from .core.errors import ParameterError
 from .model import AffineFamily, tip_law
 from .parameters import Controller, check_range
@@ -73,7 +73,7 @@ class ModalModel:
     @property
     def speed_unit(self) -> str:
         """``m/s`` for an SI file; otherwise the words that say the speed is in the file's units."""
-        return "m/s" if self.units == "SI" else "(the file's speed units)"
+        return speed_unit({"units": self.units})
 
     @cached_property
     def frequency_domain(self) -> TabulatedAerodynamics:

@@ -311,7 +311,10 @@ class AffineFamily:
     def at(self, speed_ratio) -> np.ndarray:
         """A(s), stacked along the leading axes of `speed_ratio`."""
         s = np.asarray(speed_ratio, dtype=float)[..., None, None]
-        return self.a0 + s * self.a1 + s**2 * self.a2
+        with np.errstate(
+            over="ignore", invalid="ignore"
+        ):  # an overflow is the solvers' to refuse, in one line
+            return self.a0 + s * self.a1 + s**2 * self.a2
 
     def derivative(self, speed_ratio: float) -> np.ndarray:
         """dA/ds at one speed ratio."""
@@ -468,6 +471,9 @@ class Model:
         )
 
     # --- what every model gives the analyses (a modal model from outside too: aeroflex.modal) ---------
+
+    speed_unit = "m/s"
+    """The unit of its airspeeds (a model from outside may have its file's own)."""
 
     def default_speed_range(self) -> tuple[float, float]:
         """The airspeeds an analysis scans when none are given, m/s (`Parameters.default_speed_range`)."""

@@ -388,3 +388,13 @@ def test_a_modal_damping_table_damps_each_mode_as_nastrans_tabdmp1(tmp_path, tab
     zeta = {"g": read / 2, "critical": read, "q": 1 / (2 * read)}[kind]
     np.testing.assert_allclose(-roots.real / omega, zeta, rtol=1e-8)
     np.testing.assert_allclose(np.sort(omega), np.sqrt(np.diag(tabulated.stiffness)), rtol=1e-9)
+
+
+@pytest.mark.parametrize("method", ["state-space", "pk"])
+def test_a_refusal_of_a_file_in_its_own_units_names_no_m_per_s(tmp_path, capsys, tabulated, method):
+    path = write_modal(tmp_path, tabulated, units="")
+    status, out, err = run(
+        capsys, "flutter", "--params", path, "--method", method, "--speed-range", "1e-300:1e308"
+    )
+    assert status == 2 and len(err.strip().splitlines()) == 1
+    assert "(the file's speed units)" in err and "m/s" not in err

@@ -273,9 +273,10 @@ def family_boundary(
     points: int = 17,
     right_of: float = -np.inf,
     modes: int | None = None,
+    unit: str = "m/s",
     progress: bool = False,
 ) -> Boundary:
-    """Lowest crossing and unstable windows of an `AffineFamily` in a speed range (m/s).
+    """Lowest crossing and unstable windows of an `AffineFamily` in a speed range (m/s, or `unit`).
 
     Parameters
     ----------
@@ -291,6 +292,8 @@ def family_boundary(
     modes : int, optional
         Only branches that start from the `modes` lowest modes are resolved and reported
         (default all): the highest modes of a Galerkin basis are not converged.
+    unit : str
+        What the airspeeds are in, for messages: m/s, or a modal file's own units.
     progress : bool
         A progress bar of the eigenvalue solves (on a terminal).
 
@@ -302,7 +305,7 @@ def family_boundary(
     """
     u_ref = family.U_ref
     lo, hi = check_range(
-        "speed_range", *speed_range, upper=MAX_SPEED_RATIO * u_ref, min_width=1e-6 * u_ref, unit="m/s"
+        "speed_range", *speed_range, upper=MAX_SPEED_RATIO * u_ref, min_width=1e-6 * u_ref, unit=unit
     )
     grid = np.linspace(lo, hi, points) / family.U_ref
     resolution = (grid[-1] - grid[0]) * 1e-3
@@ -314,7 +317,7 @@ def family_boundary(
     try:
         branches = _scan(family, grid, right_of, resolution, watch, progress)
     except NumericalError as exc:
-        raise NumericalError(f"speed_range = {lo:g}:{hi:g} m/s: {exc}") from None
+        raise NumericalError(f"speed_range = {lo:g}:{hi:g} {unit}: {exc}") from None
     s, values, vectors = branches.parameter, branches.values, branches.vectors
     start_modes = family.mode_of(vectors[0])
     labels = [family.labels[j] for j in start_modes]
@@ -384,6 +387,7 @@ def flutter_boundary(
         rtol=rtol,
         right_of=model.resolved_right_of,
         modes=model.resolved_modes,
+        unit=model.speed_unit,
         progress=progress,
     )
     return dataclasses.replace(boundary, aerodynamics=model.describe_aerodynamics())

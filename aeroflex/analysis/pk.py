@@ -57,11 +57,22 @@ __all__ = [
     "pk_flutter",
     "pk_solutions",
     "check_roots",
+    "speed_unit",
     "k_sweep",
     "k_flutter",
     "PkResult",
     "KFlutter",
 ]
+
+
+OWN_SPEED_UNIT = "(the file's speed units)"
+"""What a model from outside calls its speeds when its file does not say SI: never m/s."""
+
+
+def speed_unit(description: dict) -> str:
+    """``m/s``, or `OWN_SPEED_UNIT` for forces whose `description` says they are in a file's own units
+    (``units`` other than ``"SI"``; no ``units`` key: aeroflex's own, SI)."""
+    return "m/s" if description.get("units", "SI") == "SI" else OWN_SPEED_UNIT
 
 
 def coordinate_labels(shapes: np.ndarray, labels) -> tuple[str, ...]:
@@ -128,6 +139,11 @@ class FrequencyDomainModel:
         omega = np.sqrt(np.maximum(values.real[order], 0.0))
         shapes = vectors[:, order] / np.linalg.norm(vectors[:, order], axis=0)
         return omega, shapes.astype(complex), coordinate_labels(shapes, self.labels)
+
+    @property
+    def speed_unit(self) -> str:
+        """The unit of its airspeeds in messages (`speed_unit` of `describe`)."""
+        return speed_unit(self.describe())
 
     @cached_property
     def divergence(self) -> float:
@@ -378,7 +394,7 @@ def _pk_root(
         previous = (k, residual)
         k, p = max(k + step, 0.0), new
     raise NumericalError(
-        f"p-k iteration at {airspeed:.6g} m/s: the root near {complex(reference.roots[mode]):.4g} 1/s did not "
+        f"p-k iteration at {airspeed:.6g} {aero.speed_unit}: the root near {complex(reference.roots[mode]):.4g} 1/s did not "
         f"converge in {MAX_PK_ITERATIONS} iterations"
     )
 
@@ -460,7 +476,7 @@ def _recover(aero: FrequencyDomainModel, path: _Path, airspeed: float, tol: floa
     found, shapes = pk_solutions(aero, airspeed, max_frequency=2.0 * top + path.floor, tol=tol)
     if found.size < last.roots.size:
         raise NumericalError(
-            f"p-k at {airspeed:.6g} m/s: {last.roots.size} modes are followed but only {found.size} p-k "
+            f"p-k at {airspeed:.6g} {aero.speed_unit}: {last.roots.size} modes are followed but only {found.size} p-k "
             "solutions exist there: the modes cannot be told apart"
         )
     picks = [last.pick(found, shapes, j) for j in range(last.roots.size)]
@@ -726,8 +742,8 @@ def _pk_grid(aero: FrequencyDomainModel, speed_range: tuple[float, float], point
     count = max(points, math.ceil((hi - lo) / step) + 1)
     if count > MAX_PK_POINTS:
         raise ParameterError(
-            f"speed_range = {lo:g}:{hi:g} m/s: the p-k sweep would need {count} airspeeds (steps of 5 % of "
-            f"{speed_scale(aero):.4g} m/s), more than {MAX_PK_POINTS}; give a narrower range"
+            f"speed_range = {lo:g}:{hi:g} {aero.speed_unit}: the p-k sweep would need {count:.3g} airspeeds (steps "
+            f"of 5 % of {speed_scale(aero):.4g} {aero.speed_unit}), more than {MAX_PK_POINTS}; give a narrower range"
         )
     return np.linspace(max(lo, 1e-6 * hi), hi, count)
 

@@ -197,9 +197,11 @@ def _grid(args: argparse.Namespace, model, out: OutputFiles, csv) -> None:
 
 
 def _print_boundary(bnd) -> None:
+    from ..analysis.pk import speed_unit
+
     loop = "closed loop" if bnd.closed_loop else "open loop"
     lo, hi = bnd.speed_range
-    unit = _speed_unit(bnd.aerodynamics)
+    unit = speed_unit(bnd.aerodynamics)
     if bnd.speed is None:
         print(f"{loop}, {lo:g} to {hi:g} {unit}: {bnd.status}")
     else:
@@ -214,11 +216,6 @@ def _print_boundary(bnd) -> None:
         print(f"  unstable window: {w.mode} ({w.kind}) {_span(w.start, w.end, unit)}")
 
 
-def _speed_unit(aerodynamics: dict) -> str:
-    """``m/s``, or for a modal file without ``units = "SI"`` the words for its own speed unit."""
-    return "m/s" if aerodynamics.get("units", "SI") == "SI" else "(the file's speed units)"
-
-
 def _span(start: float | None, end: float | None, unit: str = "m/s") -> str:
     """``from A to B`` of a window (None: below or beyond the range)."""
     shown = [
@@ -231,8 +228,10 @@ def _span(start: float | None, end: float | None, unit: str = "m/s") -> str:
 def _print_frequency_domain(data: dict) -> None:
     """``flutter --method pk|k`` from its result's `to_dict`: the wing without the controller; the first
     instability leads, flutter or divergence."""
+    from ..analysis.pk import speed_unit
+
     lo, hi = data["speed_range"]
-    unit = _speed_unit(data)
+    unit = speed_unit(data)
     name = {"pk": "p-k method", "k": "k method (damping physical only where it crosses zero)"}[data["method"]]
     static = "static, C = 1" if data["aerodynamics"] == "theodorsen" else "static, k = 0"
     flutter = "no flutter in range"
