@@ -54,6 +54,7 @@ __all__ = [
     "strip_theory",
     "write_toml",
     "uncertainty_table",
+    "file_table",
     "check_range",
     "check_speed_range",
     "MAX_MAGNITUDE",
@@ -981,7 +982,11 @@ def load_toml(path: str | Path) -> Parameters:
         raise ParameterError(
             f"parameter file {str(path)!r} is a modal parameter file ([modal]): read it with aeroflex.modal.load_modal"
         )
-    data.pop("uncertainty", None)  # read by `uncertainty_table` (aeroflex.design.robust)
+    for key in (
+        "uncertainty",
+        "failures",
+    ):  # read by `file_table` (aeroflex.design.robust, .certify.envelope)
+        data.pop(key, None)
     base_name = data.pop("preset", None)
     tables = _sections_table(data.pop("sections", None), path)
     values: dict[str, Any] = {key: data.pop(key) for key in ("masses", "flaps") if key in data}
@@ -1045,9 +1050,15 @@ def _toml_value(value: Any) -> str:
     return repr(value)
 
 
+def file_table(path: str | Path, key: str):
+    """What a parameter file holds under `key` besides the parameter set (``[uncertainty]``,
+    ``[[failures]]``), as TOML gives it; None without it."""
+    return _read_toml(_file_path(path)).get(key)
+
+
 def uncertainty_table(path: str | Path) -> dict | None:
     """The ``[uncertainty]`` table of a parameter file (None without one); see `aeroflex.design.robust`."""
-    table = _read_toml(_file_path(path)).get("uncertainty")
+    table = file_table(path, "uncertainty")
     if table is not None and not isinstance(table, dict):
         raise ParameterError(f"parameter file {str(path)!r}: uncertainty must be a table [uncertainty]")
     return table

@@ -7,6 +7,7 @@ or one with ``python -m aeroflex.studies NAME [report options]``.
 
 from . import (
     certificate,
+    clearance,
     doublet_lattice,
     flaps,
     flutter,
@@ -37,5 +38,6 @@ STUDIES = {
     "gusts": gusts,
     "synthesis": synthesis,
     "flaps": flaps,
+    "clearance": clearance,
 }
 """Study modules of the default report by name, in page order."""

@@ -71,3 +71,21 @@ CERTIFY_KEYS = {
     "absolute_values_used",
 }
 """Keys of ``aeroflex certify --json`` that the README promises."""
+
+
+def write_modal(folder, aero, transform=None, *, units='units = "SI"\n', **extra) -> str:
+    """The modal parameter file of frequency-domain matrices `aero`, in coordinates q = T r if given."""
+    t = np.eye(aero.stiffness.shape[0]) if transform is None else transform
+    arrays = {
+        "mass": t.T @ aero.mass @ t,
+        "stiffness": t.T @ aero.stiffness @ t,
+        "damping": t.T @ aero.structural_damping @ t,
+    } | extra
+    np.savez(folder / "modes.npz", **arrays)
+    np.savez(folder / "qhh.npz", k=aero.reduced_frequencies, Q=np.einsum("ai,kab,bj->kij", t, aero.forces, t))
+    path = folder / "wing.toml"
+    path.write_text(
+        f'title = "Goland"\n{units}[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\n'
+        f"semichord = {aero.semichord!r}\nair_density = {aero.air_density!r}\n"
+    )
+    return str(path)

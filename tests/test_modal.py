@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 import pytest
-from helpers import run, strict
+from helpers import run, strict, write_modal
 
 from aeroflex import Model, ParameterError, preset
 from aeroflex.aero.dlm import strip_forces
@@ -34,24 +34,6 @@ def tabulated(goland):
     return tabulated_aerodynamics(
         goland, K_TABLE, strip_forces(goland.parameters, goland.assembly, K_TABLE).motion
     )
-
-
-def write_modal(folder, aero, transform=None, *, units='units = "SI"\n', **extra) -> str:
-    """The modal parameter file of frequency-domain matrices `aero`, in coordinates q = T r if given."""
-    t = np.eye(aero.stiffness.shape[0]) if transform is None else transform
-    arrays = {
-        "mass": t.T @ aero.mass @ t,
-        "stiffness": t.T @ aero.stiffness @ t,
-        "damping": t.T @ aero.structural_damping @ t,
-    } | extra
-    np.savez(folder / "modes.npz", **arrays)
-    np.savez(folder / "qhh.npz", k=aero.reduced_frequencies, Q=np.einsum("ai,kab,bj->kij", t, aero.forces, t))
-    path = folder / "wing.toml"
-    path.write_text(
-        f'title = "Goland"\n{units}[modal]\nfile = "modes.npz"\n[aerodynamics]\ntabulated = "qhh.npz"\n'
-        f"semichord = {aero.semichord!r}\nair_density = {aero.air_density!r}\n"
-    )
-    return str(path)
 
 
 def test_the_galerkin_wing_written_out_flutters_where_exact_strip_theory_does(tmp_path, goland, tabulated):
@@ -181,7 +163,7 @@ def test_a_bad_modal_parameter_file_is_one_line(tmp_path, capsys, tabulated, tex
         (["flutter", "--k1-grid", "0:1:2", "--k2-grid", "0:1:2"], "--k1-grid with a modal parameter file"),
         (
             ["gust", "--airspeed", "100"],
-            "a modal parameter file runs flutter, spectrum, locus, margins so far, not gust",
+            "a modal parameter file runs flutter, envelope, spectrum, locus, margins so far, not gust",
         ),
         (["flutter", "--method", "pk", "--set", "rho=3"], "--set with a modal parameter file"),
         (["flutter", "--method", "k", "--check"], "--check goes with --method pk"),

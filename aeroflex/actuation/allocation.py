@@ -28,10 +28,14 @@ def allocation(model: Model, airspeed: float, flaps=None) -> np.ndarray:
     return allocation_from(model, steady_root(model, flaps), airspeed)
 
 
-def allocation_from(model: Model, root: np.ndarray, airspeed: float) -> np.ndarray:
-    """`allocation` from the flaps' steady root loads per unit dynamic pressure (`steady_root`)."""
+def allocation_from(
+    model: Model, root: np.ndarray, airspeed: float, density: float | None = None
+) -> np.ndarray:
+    """`allocation` from the flaps' steady root loads per unit dynamic pressure (`steady_root`), in air of
+    `density` (kg/m³; default the parameter set's)."""
     p = model.parameters
-    effectiveness = 0.5 * p.aero.air_density * airspeed**2 * root[[0, 2]]
+    rho = p.aero.air_density if density is None else density
+    effectiveness = 0.5 * rho * airspeed**2 * root[[0, 2]]
     if not np.abs(effectiveness).max() > 0:
         raise ParameterError(f"airspeed = {airspeed:g} m/s: the flaps make no load to allocate")
     chord = float(np.mean(along_span(p.aero.chord, p.stations)))

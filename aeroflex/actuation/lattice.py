@@ -66,12 +66,22 @@ class LatticeLoop(TabulatedAerodynamics):
         return tabulated(self.flap_frequencies, self.flap_table, self.interpolation, self.breaks)
 
     def _controller(self, airspeed: float) -> control.StateSpace:
-        """The law from the tip measurements to the commands, ``commands = −C(s) y``."""
+        """The law from the tip measurements to the commands, ``commands = −C(s) y``; the last airspeed's
+        kept, as the p-k iteration asks at one airspeed for many k."""
         law = self.law
         if isinstance(law, control.StateSpace):
             return law
-        gain = allocation_from(self.model, self.root, airspeed) @ self.model.feedback_gain(law)
-        return control.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((gain.shape[0], 0)), gain)
+        last = self.__dict__.get("_law_at")
+        if last is None or last[0] != airspeed:
+            gain = allocation_from(
+                self.model, self.root, airspeed, self.air_density
+            ) @ self.model.feedback_gain(law)
+            last = (
+                airspeed,
+                control.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((gain.shape[0], 0)), gain),
+            )
+            self.__dict__["_law_at"] = last
+        return last[1]
 
     def state_matrix(self, airspeed: float, k: float) -> np.ndarray:
         """The loop's real state matrix at airspeed U (m/s) and reduced frequency k: modal z and ż, each

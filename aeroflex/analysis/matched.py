@@ -6,29 +6,176 @@ the Mach number of the doublet lattice follows the flutter speed over the speed 
 altitude, ``M ← V_f(M) / a(h)``, until it moves less than `tol`; each Mach number's lattice is solved
 anew (and kept in the disk cache), nothing is interpolated between Mach numbers. Strip theory is
 Mach-free: one run at the altitude's density is the answer, and the result says so.
+
+`MatchedAerodynamics` does the matching inside one p-k sweep instead, for the envelope's many points: the
+forces are tabulated at Mach nodes (`mach_nodes`, each node's lattice solved once and cached), and at
+airspeed U the sweep reads them at the flight Mach U/a by cubic interpolation across the nodes, so that every
+root of the sweep, the flutter crossing's too, is at its own Mach number. docs/clearance.md states the
+interpolation's error, as measured against the lattice solved at the matched Mach.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import brentq
 
 from ..core.atmosphere import eas_from_tas, isa
 from ..core.errors import NumericalError, ParameterError
 from ..core.results import Result
 from ..model import Model
 from ..parameters import Parameters
-from .pk import pk_flutter
+from .pk import FrequencyDomainModel, TabulatedAerodynamics, pk_flutter
 
-__all__ = ["MatchedFlutter", "matched_flutter", "MAX_MATCH_ITERATIONS", "MACH_LIMIT"]
+__all__ = [
+    "MatchedFlutter",
+    "matched_flutter",
+    "MatchedAerodynamics",
+    "mach_nodes",
+    "MAX_MATCH_ITERATIONS",
+    "MACH_LIMIT",
+    "MACH_STEP",
+    "TABLE_MACH_LIMIT",
+]
 
 MAX_MATCH_ITERATIONS = 20
 """Most Mach updates of one matched point."""
 
 MACH_LIMIT = 0.95
 """Highest Mach number the match follows the flutter speed to (the lattice is subsonic)."""
+
+MACH_STEP = 0.05
+"""Spacing of the Mach nodes of `MatchedAerodynamics`."""
+
+LAGRANGE_NODES = 6
+"""Nodes of the Lagrange interpolation across Mach numbers (a quintic: its error falls as the sixth power
+of the spacing)."""
+
+TABLE_MACH_LIMIT = 0.9
+"""Highest Mach node: above it the lattice's forces grow as 1/√(1 − M²) too fast for a spline over nodes
+0.05 apart (docs/clearance.md); the sweep of `MatchedAerodynamics` stops there."""
+
+
+def mach_nodes(highest: float) -> np.ndarray:
+    """The Mach nodes 0, 0.05, ... that cover 0 … `highest` (at least four, for the cubic spline), up to
+    `TABLE_MACH_LIMIT`."""
+    count = max(4, math.ceil(min(highest, TABLE_MACH_LIMIT) / MACH_STEP - 1e-9) + 1)
+    return np.round(np.arange(min(count, round(TABLE_MACH_LIMIT / MACH_STEP) + 1)) * MACH_STEP, 12)
+
+
+@dataclass(frozen=True, eq=False)
+class MatchedAerodynamics(FrequencyDomainModel):
+    """Tabulated forces whose Mach number is the flight Mach U/a at every airspeed U of a p-k sweep.
+
+    `nodes` are one wing's `TabulatedAerodynamics` (or loops built on them, such as
+    `aeroflex.actuation.lattice.LatticeLoop`) at the Mach numbers `machs`, alike but for their forces; a
+    loop's real state matrix is affine in the forces, so the interpolation's weights across the nodes read
+    the state matrix at Mach U/a exactly as they would read the forces. The sweep's airspeeds stay below
+    ``machs[-1] · speed_of_sound`` (`speed_limit`).
+    """
+
+    nodes: tuple[TabulatedAerodynamics, ...]
+    machs: np.ndarray
+    speed_of_sound: float
+
+    @classmethod
+    def of(cls, nodes, machs, speed_of_sound: float) -> MatchedAerodynamics:
+        """The matched forces of `nodes` at ascending `machs`, at an air with `speed_of_sound` (m/s)."""
+        first = nodes[0]
+        return cls(
+            first.mass,
+            first.structural_damping,
+            first.stiffness,
+            first.semichord,
+            first.labels,
+            tuple(nodes),
+            np.asarray(machs, dtype=float),
+            float(speed_of_sound),
+        )
+
+    @property
+    def speed_limit(self) -> float:
+        """The highest airspeed the nodes cover, m/s: the last node's Mach number at `speed_of_sound`."""
+        return float(self.machs[-1]) * self.speed_of_sound
+
+    def check_speeds(self, speed_range) -> tuple[float, float]:
+        """An airspeed range (m/s) within `speed_limit`, checked."""
+        lo, hi = super().check_speeds(speed_range)
+        if hi > self.speed_limit:
+            raise ParameterError(
+                f"speed_range = {lo:g}:{hi:g} m/s: above {self.speed_limit:.6g} m/s, Mach {self.machs[-1]:g} at "
+                f"{self.speed_of_sound:.6g} m/s, where the matched tables end"
+            )
+        return lo, hi
+
+    def weights(self, mach: float) -> np.ndarray:
+        """The weights of the nodes at a Mach number: Lagrange interpolation on the `LAGRANGE_NODES`
+        nodes around it (shifted inwards at the ends), which sum to one."""
+        machs, width = self.machs, min(LAGRANGE_NODES, self.machs.size)
+        if not machs[0] <= mach <= machs[-1] * (1 + 1e-12):
+            raise ParameterError(
+                f"Mach {mach:.6g}: outside the matched tables' {machs[0]:g} to {machs[-1]:g}"
+            )
+        start = int(np.clip(np.searchsorted(machs, mach) - width // 2, 0, machs.size - width))
+        near = machs[start : start + width]
+        w = np.zeros(machs.size)
+        for i, node in enumerate(near):
+            others = np.delete(near, i)
+            w[start + i] = np.prod((mach - others) / (node - others))
+        return w
+
+    def _combined(self, airspeed: float, read) -> np.ndarray:
+        w = self.weights(airspeed / self.speed_of_sound)
+        used = np.flatnonzero(np.abs(w) > 1e-14)
+        return sum(w[j] * read(self.nodes[j]) for j in used)
+
+    def state_matrix(self, airspeed: float, k: float) -> np.ndarray:
+        """The nodes' state matrices at (U, k) weighted at the flight Mach U/a."""
+        return self._combined(airspeed, lambda node: node.state_matrix(airspeed, k))
+
+    def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M, D, K)`` at (U, k), the forces read at the flight Mach U/a."""
+        stiffness = self._combined(airspeed, lambda node: node.quadratic(airspeed, k)[2])
+        return self.mass, self.structural_damping, stiffness
+
+    def k_matrix(self, k: float) -> np.ndarray:
+        raise ParameterError("the k method has no airspeed to match the Mach number to: use p-k")
+
+    def describe(self) -> dict:
+        """The first node's description, with ``mach = "matched"``, the ``mach_nodes`` and the
+        ``speed_of_sound`` (m/s)."""
+        return self.nodes[0].describe() | {
+            "mach": "matched",
+            "mach_nodes": self.machs.tolist(),
+            "speed_of_sound": self.speed_of_sound,
+        }
+
+    def divergence_speed(self) -> float:
+        """Lowest airspeed (m/s) where the static stiffness is singular with the forces at k = 0 read at
+        the flight Mach: the first zero of ``½ρU² λ(U/a) − 1`` (λ the largest static root of the forces at
+        Mach U/a), bracketed on 200 airspeeds to `speed_limit` and refined by Brent's method; inf if none."""
+        density = self.nodes[0].air_density
+
+        def excess(speed: float) -> float:
+            root = self._static_root(self._combined(speed, lambda node: node.forces[0]))
+            return -1.0 if root is None else 0.5 * density * speed**2 * root - 1.0
+
+        speeds = np.linspace(0.0, self.speed_limit, 201)
+        values = np.array([excess(u) for u in speeds])
+        above = np.flatnonzero(values >= 0)
+        if not above.size:
+            return math.inf
+        hi = int(above[0])
+        return float(brentq(excess, speeds[hi - 1], speeds[hi], xtol=1e-12 * speeds[hi], rtol=1e-14))
+
+    def at_density(self, density: float, speed_of_sound: float) -> MatchedAerodynamics:
+        """The same nodes in another air: `density` (kg/m³) and `speed_of_sound` (m/s)."""
+        nodes = tuple(dataclasses.replace(node, air_density=density) for node in self.nodes)
+        return MatchedAerodynamics.of(nodes, self.machs, speed_of_sound)
 
 
 @dataclass(frozen=True, eq=False)

@@ -59,6 +59,7 @@ __all__ = [
     "check_roots",
     "speed_unit",
     "k_sweep",
+    "k_table",
     "k_flutter",
     "PkResult",
     "KFlutter",
@@ -139,6 +140,22 @@ class FrequencyDomainModel:
         omega = np.sqrt(np.maximum(values.real[order], 0.0))
         shapes = vectors[:, order] / np.linalg.norm(vectors[:, order], axis=0)
         return omega, shapes.astype(complex), coordinate_labels(shapes, self.labels)
+
+    def check_speeds(self, speed_range) -> tuple[float, float]:
+        """An airspeed range (m/s) as p-k takes it, checked."""
+        return check_range("speed_range", *speed_range, unit="m/s")
+
+    def with_tip_law(self, tip: np.ndarray, gain: np.ndarray) -> FrequencyDomainModel:
+        """The same wing under a static tip law ``u = −G y`` on ``y = [w, φ, ẇ, φ̇]`` at the tip: the
+        generalized forces ``tipᵀ u`` add ``tipᵀ G_p tip`` to the stiffness and ``tipᵀ G_d tip`` to the
+        damping. `tip` (2, n) is the tip's deflection (m) and twist (rad) per coordinate, `gain` (2, 4) the
+        law (`aeroflex.model.tip_law`)."""
+        tip, gain = np.asarray(tip, dtype=float), np.asarray(gain, dtype=float)
+        return dataclasses.replace(
+            self,
+            structural_damping=self.structural_damping + tip.T @ gain[:, 2:] @ tip,
+            stiffness=self.stiffness + tip.T @ gain[:, :2] @ tip,
+        )
 
     @property
     def speed_unit(self) -> str:
@@ -714,8 +731,6 @@ def _start(aero: FrequencyDomainModel, modes: int) -> _Path:
 def _check_speeds(model: Model | FrequencyDomainModel, speed_range) -> tuple[float, float]:
     """An airspeed range as the state-space methods take it (the model's `check_speeds`; m/s for given
     modal matrices)."""
-    if isinstance(model, FrequencyDomainModel):
-        return check_range("speed_range", *speed_range, unit="m/s")
     return model.check_speeds(speed_range)
 
 
@@ -900,6 +915,25 @@ class KFlutter(Result):
         return pd.DataFrame([{k: v for k, v in self.to_dict().items() if k in point}])
 
 
+def k_table(
+    model: Model | FrequencyDomainModel,
+    speed_range: tuple[float, float],
+    *,
+    modes: int = 4,
+    points: int = 200,
+) -> tuple[tuple[float, float], FrequencyDomainModel, pd.DataFrame]:
+    """The k method's table (`k_sweep`) on `points` reduced frequencies that span a speed range (m/s):
+    the range checked, the frequency-domain matrices and the table."""
+    lo, hi = _check_speeds(model, speed_range)
+    aero = _modal(model)
+    modes = _check_modes(aero, modes)
+    omega = aero.vacuum[0]
+    b = aero.semichord
+    slowest = max(lo, 0.05 * min(hi, speed_scale(aero)))
+    k_grid = np.geomspace(2 * omega[modes - 1] * b / slowest, 0.2 * omega[0] * b / hi, points)
+    return (lo, hi), aero, k_sweep(aero, k_grid, modes=modes)
+
+
 def k_flutter(
     model: Model | FrequencyDomainModel,
     speed_range: tuple[float, float],
@@ -910,14 +944,8 @@ def k_flutter(
     """Lowest flutter point of the k method in a speed range: where a mode's g crosses zero as k
     falls (U grows), interpolated linearly in k between the two bracketing k, then refined by Brent's
     method on g(k) of that mode's eigenvalue."""
-    lo, hi = _check_speeds(model, speed_range)
-    aero = _modal(model)
+    (lo, hi), aero, table = k_table(model, speed_range, modes=modes, points=points)
     modes = _check_modes(aero, modes)
-    omega = aero.vacuum[0]
-    b = aero.semichord
-    slowest = max(lo, 0.05 * min(hi, speed_scale(aero)))
-    k_grid = np.geomspace(2 * omega[modes - 1] * b / slowest, 0.2 * omega[0] * b / hi, points)
-    table = k_sweep(aero, k_grid, modes=modes)
     best = None
     for j in range(modes):
         rows = table[table["mode"] == j].reset_index(drop=True)

@@ -24,13 +24,39 @@ import numpy as np
 
 from .. import __version__
 from ..core.errors import ParameterError, one_line
-from . import certify, design, explore, flutter, gust, locus, margins, report, reversal, robust, spectrum
+from . import (
+    certify,
+    design,
+    envelope,
+    explore,
+    flutter,
+    gust,
+    locus,
+    margins,
+    report,
+    reversal,
+    robust,
+    spectrum,
+)
 from .options import CLIError, OneLineParser
 from .report import STUDY_NAMES
 
 __all__ = ["main", "CLIError", "OneLineParser", "build_parser", "STUDY_NAMES"]
 
-COMMANDS = (spectrum, locus, flutter, reversal, margins, certify, gust, design, robust, report, explore)
+COMMANDS = (
+    spectrum,
+    locus,
+    flutter,
+    envelope,
+    reversal,
+    margins,
+    certify,
+    gust,
+    design,
+    robust,
+    report,
+    explore,
+)
 """The subcommand modules, in the order of ``aeroflex --help``."""
 
 DRAWING_COMMANDS = ("explore",)

@@ -30,16 +30,7 @@ def run(args: argparse.Namespace) -> None:
         _check_modal(args)
     from ..analysis.flutter import Boundary, flutter_analysis
 
-    if (args.k1_grid is None) != (args.k2_grid is None):
-        raise CLIError("--k1-grid and --k2-grid go together")
-    if args.k1_grid is not None and args.open_loop:
-        raise CLIError("--open-loop does not apply to a (k1, k2) grid")
-    if args.k1_grid is not None and args.method != "state-space":
-        raise CLIError(f"--method {args.method} does not apply to a (k1, k2) grid (closed loop: state-space)")
-    if args.through_flaps:
-        _check_through_flaps(args)
-    elif args.k1_grid is None:
-        _check_method_options(args)
+    _check_options(args)
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
         model = params if modal else model_from(args, params)
@@ -59,10 +50,11 @@ def run(args: argparse.Namespace) -> None:
         )
         if csv is not None:
             out.write(csv, result.to_pandas().to_csv(index=False))
+        summary = _summary(args, model, result)
     data = result.to_dict()
     flight = _flight(args.altitude, data["first"])
     if args.json:
-        print_json(data | flight)
+        print_json(data | flight | ({} if summary is None else {"summary": summary.to_dict()}))
         return
     if isinstance(result, Boundary):
         _print_boundary(result)
@@ -70,7 +62,18 @@ def run(args: argparse.Namespace) -> None:
         _print_frequency_domain(data)
     for line in _flight_lines(flight):
         print(line)
+    if summary is not None:
+        print(summary.text())
     print(f"note: {params.note()}")
+
+
+def _summary(args: argparse.Namespace, model, result):
+    """``--summary``: NASTRAN's flutter summary of the result (`aeroflex.analysis.summary`)."""
+    if not args.summary:
+        return None
+    from ..analysis.summary import flutter_summary
+
+    return flutter_summary(model, result)
 
 
 def _flight(altitude: float | None, first: dict | None) -> dict:
@@ -98,6 +101,22 @@ def _flight_lines(data: dict) -> list[str]:
     ]
 
 
+def _check_options(args: argparse.Namespace) -> None:
+    """The options that go together, before any work."""
+    if (args.k1_grid is None) != (args.k2_grid is None):
+        raise CLIError("--k1-grid and --k2-grid go together")
+    if args.k1_grid is not None and (args.open_loop or args.summary):
+        raise CLIError(
+            f"{'--open-loop' if args.open_loop else '--summary'} does not apply to a (k1, k2) grid"
+        )
+    if args.k1_grid is not None and args.method != "state-space":
+        raise CLIError(f"--method {args.method} does not apply to a (k1, k2) grid (closed loop: state-space)")
+    if args.through_flaps:
+        _check_through_flaps(args)
+    elif args.k1_grid is None:
+        _check_method_options(args)
+
+
 def _check_modal(args: argparse.Namespace) -> None:
     """``flutter --params MODAL.toml``: what a modal file (no controller, no flaps) does not take."""
     for given, option in ((args.k1_grid is not None, "--k1-grid"), (args.through_flaps, "--through-flaps")):
@@ -116,7 +135,11 @@ def _check_method_options(args: argparse.Namespace) -> None:
 
 
 def _check_through_flaps(args: argparse.Namespace) -> None:
-    for given, option in ((args.k1_grid is not None, "--k1-grid"), (args.open_loop, "--open-loop")):
+    for given, option in (
+        (args.k1_grid is not None, "--k1-grid"),
+        (args.open_loop, "--open-loop"),
+        (args.summary, "--summary"),
+    ):
         if given:
             raise CLIError(f"{option} does not apply with --through-flaps (the law flown through the flaps)")
     if args.method == "k":
@@ -288,6 +311,12 @@ def add_parser(sub) -> None:
         metavar="H",
         help="fly at ISA geopotential altitude H, 0 to 20000 m: the air density there (speeds are TAS; the "
         "flutter speed also as EAS)",
+    )
+    p.add_argument(
+        "--summary",
+        action="store_true",
+        help="also print NASTRAN's flutter summary: per mode KFREQ, velocity, damping g, frequency and the complex "
+        "eigenvalue, and the g = 0 crossings with their slopes (the JSON's summary)",
     )
     p.add_argument(
         "--check",

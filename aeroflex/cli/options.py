@@ -35,6 +35,11 @@ def number(name: str, text: str) -> float:
     return value
 
 
+def finite(name: str) -> Callable[[str], float]:
+    """Parser of any finite number (the library checks its range and names it)."""
+    return lambda text: number(name, text)
+
+
 def integer(name: str, upper: int | None = None, lower: int = 1) -> Callable[[str], int]:
     """Parser of an integer from `lower` (default 1) to `upper` (default unbounded)."""
     allowed = f"an integer from {lower} to {upper}" if upper else f"an integer >= {lower}"
@@ -155,7 +160,7 @@ def add_airspeed_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-MODAL_SUBCOMMANDS = ("flutter", "spectrum", "locus", "margins")
+MODAL_SUBCOMMANDS = ("flutter", "envelope", "spectrum", "locus", "margins")
 """What runs on a modal parameter file so far (`aeroflex.modal`)."""
 
 

@@ -34,6 +34,7 @@ STUDY_NAMES = (
     "gusts",
     "synthesis",
     "flaps",
+    "clearance",
 )
 """The studies of `aeroflex.studies` (a test checks that the two lists agree; the parser names them
 without importing the studies, which import matplotlib)."""

@@ -13,6 +13,8 @@ import numpy as np
 from .errors import ParameterError
 
 __all__ = [
+    "REQUIRED_DAMPING",
+    "MAX_ALTITUDES",
     "MAX_SWEEP_POINTS",
     "MAX_BOUNDARY_POINTS",
     "MAX_QMC_SAMPLES",
@@ -22,6 +24,13 @@ __all__ = [
     "check_points",
     "check_integer",
 ]
+
+REQUIRED_DAMPING = 0.03
+"""The damping g every mode keeps up to V_D in flutter clearance (MIL-A-8870, and common practice under
+AMC 25.629): in NASTRAN's sign, g ≤ −0.03, the 3 % line of the V-g diagrams."""
+
+MAX_ALTITUDES = 200
+"""Most altitudes of one flutter-clearance envelope (each is a p-k sweep per case)."""
 
 MAX_SWEEP_POINTS = 10_000
 """Most airspeeds or gains of one margins table or locus grid (each point costs a few solves)."""

@@ -8,9 +8,17 @@ import matplotlib.pyplot as plt
 import numpy as np
 from control import ControlPlot
 
+from ..core.limits import REQUIRED_DAMPING
 from .figures import control_plot
 
-__all__ = ["vgf_lines", "pk_plot", "boundary_plot", "effectiveness_plot", "loop_stability_plot"]
+__all__ = [
+    "vgf_lines",
+    "pk_plot",
+    "summary_plot",
+    "boundary_plot",
+    "effectiveness_plot",
+    "loop_stability_plot",
+]
 
 
 def vgf_lines(axes: Sequence[plt.Axes], airspeed, roots, labels=None, **style) -> list[list]:
@@ -54,6 +62,9 @@ def pk_plot(data, ax: Sequence[plt.Axes] | None = None, *, title: str | None = N
         ax_g.plot([data.speed], [0.0], "r*", ms=11, label=f"flutter, {data.speed:.5g} m/s")
         ax_f.plot([data.speed], [data.frequency], "r*", ms=11)
     ax_g.axhline(0.0, color="grey", lw=0.8)
+    ax_g.axhline(
+        -REQUIRED_DAMPING, color="tab:red", lw=0.8, ls=":", label=f"g = -{REQUIRED_DAMPING:g} (3 % line)"
+    )
     ax_g.set(
         xlabel="airspeed U (m/s)", ylabel="damping g = 2 Re p / Im p", title=title or "V-g", ylim=(-0.6, 0.3)
     )
@@ -62,6 +73,50 @@ def pk_plot(data, ax: Sequence[plt.Axes] | None = None, *, title: str | None = N
         axis.grid(True, alpha=0.3)
     legend = ax_g.legend(fontsize=8)
     return control_plot(lines, axes, legend)
+
+
+def summary_plot(data, ax: Sequence[plt.Axes] | None = None, *, title: str | None = None) -> ControlPlot:
+    """The V-g-f diagram of a flutter summary: each mode's damping g and frequency (Hz) against its
+    velocities, the g = 0 crossings (★ to unstable, ◆ back to stable) and the 3 % line.
+
+    Parameters
+    ----------
+    data : FlutterSummary
+        Or anything with ``labels``, ``velocity`` and ``roots`` (one column per mode), ``damping``,
+        ``crossings()``, ``method`` and ``speed_unit``.
+    ax : two matplotlib Axes, optional
+        V-g and V-f; default a new figure.
+    """
+    axes = (
+        list(ax) if ax is not None else list(plt.subplots(1, 2, figsize=(13, 4.5), layout="constrained")[1])
+    )
+    ax_g, ax_f = axes
+    lines: list[list] = [[], []]
+    for j, label in enumerate(data.labels):
+        (line,) = ax_g.plot(data.velocity[:, j], data.damping[:, j], label=label)
+        lines[0].append(line)
+        lines[1] += ax_f.plot(
+            data.velocity[:, j], np.abs(data.roots[:, j].imag) / (2 * np.pi), color=line.get_color()
+        )
+    for c in data.crossings():
+        marker = "r*" if c["direction"] == "unstable" else "kD"
+        ax_g.plot([c["velocity"]], [0.0], marker, ms=9 if marker == "r*" else 5)
+        ax_f.plot([c["velocity"]], [c["frequency_hz"]], marker, ms=9 if marker == "r*" else 5)
+    ax_g.axhline(0.0, color="grey", lw=0.8)
+    ax_g.axhline(
+        -REQUIRED_DAMPING, color="tab:red", lw=0.8, ls=":", label=f"g = -{REQUIRED_DAMPING:g} (3 % line)"
+    )
+    unit = data.speed_unit
+    ax_g.set(
+        xlabel=f"velocity ({unit})",
+        ylabel="damping g",
+        title=title or f"V-g, {data.method}",
+        ylim=(-0.6, 0.3),
+    )
+    ax_f.set(xlabel=f"velocity ({unit})", ylabel="frequency (Hz)", title="V-f", ylim=(0, None))
+    for axis in axes:
+        axis.grid(True, alpha=0.3)
+    return control_plot(lines, axes, ax_g.legend(fontsize=8))
 
 
 def boundary_plot(data, ax: plt.Axes | None = None) -> ControlPlot:

@@ -6,6 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from control import ControlPlot
 
+from ..core.limits import REQUIRED_DAMPING
 from .figures import control_plot
 
 __all__ = ["gain_locus_plot", "airspeed_locus_plot"]
@@ -135,7 +136,12 @@ def airspeed_locus_plot(locus, *, modes: int = 6) -> ControlPlot:
         title=f"Eigenvalues against airspeed, {loop} (○ start, ▷ end)",
     )
     ax_g.axhline(0.0, color="grey", lw=0.8)
-    ax_g.set(xlabel="airspeed U (m/s)", ylabel="damping ratio ζ", title="V-g: damping ratio")
+    ax_g.axhline(REQUIRED_DAMPING / 2, color="tab:red", lw=0.8, ls=":")  # ζ = g/2: the 3 % line
+    ax_g.set(
+        xlabel="airspeed U (m/s)",
+        ylabel="damping ratio ζ (dotted: g = 2ζ = 0.03)",
+        title="V-g: damping ratio",
+    )
     ax_f.set(
         xlabel="airspeed U (m/s)", ylabel="frequency Im λ (rad/s)", title="V-f: frequency", ylim=(0, None)
     )
