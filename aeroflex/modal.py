@@ -17,6 +17,7 @@ Nothing converts the units: a run names its speeds without "m/s" unless the file
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -74,6 +75,17 @@ class ModalModel:
     def speed_unit(self) -> str:
         """``m/s`` for an SI file; otherwise the words that say the speed is in the file's units."""
         return speed_unit({"units": self.units})
+
+    def in_air(self, air, mach: float | None = None) -> ModalModel:
+        """The model in the air of an `aeroflex.core.atmosphere.Atmosphere` (one altitude): its ISA density.
+        A file in its own units is refused (the ISA density is in kg/m³), and its table keeps its one Mach
+        number (`mach` is not used)."""
+        if self.units != "SI":
+            raise ParameterError(
+                f"altitude = {float(air.altitude):g}: the modal file {self.source!r} is in its own units; the ISA "
+                'density is in kg/m3 (say units = "SI")'
+            )
+        return dataclasses.replace(self, air_density=float(air.density))
 
     @cached_property
     def frequency_domain(self) -> TabulatedAerodynamics:

@@ -653,6 +653,18 @@ class Parameters:
         values = self.values()
         return not values["masses"] and not any(isinstance(values[n], Section) for n in SECTION_NAMES)
 
+    def in_air(self, air, mach: float | None = None) -> Parameters:
+        """The parameter set in the air of an `aeroflex.core.atmosphere.Atmosphere` (one altitude): its
+        density, and under the doublet lattice the Mach number `mach` if given. The coefficient law takes
+        its coefficients at U_ref, not an air density: refused in one line."""
+        if not self.aero.air_density > 0:
+            raise ParameterError(
+                f"altitude = {float(air.altitude):g}: the coefficient law takes its coefficients at U_ref, not an air "
+                "density; give a parameter set with strips (air_density, chord, ...)"
+            )
+        lattice = {"mach": float(mach)} if mach is not None and self.aero.doublet_lattice else {}
+        return self.replace(air_density=float(air.density), **lattice)
+
     def replace(self, **overrides: float) -> Parameters:
         """A copy with some values changed by name; changed values are no longer 'assumed'."""
         if not overrides:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import run, strict
 
-from aeroflex import ParameterError
+from aeroflex import Model, ParameterError, preset
 from aeroflex.core.atmosphere import (
     KNOT,
     cas_from_tas,
@@ -128,3 +129,74 @@ def test_strip_theory_needs_no_matching():
     run = pk_flutter(Model.build(preset("goland").replace(air_density=density), 8), (0.0, 500.0))
     assert not found.matched and found.iterations.shape == (0, 2)
     assert found.speed_tas == run.speed and found.mach == pytest.approx(run.speed / 295.0695, rel=1e-6)
+
+
+def test_a_flight_condition_converts_its_airspeed_and_refuses_in_one_line():
+    from aeroflex.core.atmosphere import flight
+
+    aloft = flight(7000.0, eas=130.0)
+    assert aloft.eas == pytest.approx(130.0, rel=1e-12)
+    assert aloft.tas == pytest.approx(130.0 / np.sqrt(aloft.density / 1.225), rel=1e-12)
+    assert flight(7000.0, mach=0.6).tas == pytest.approx(0.6 * float(isa(7000.0).speed_of_sound), rel=1e-14)
+    assert flight(7000.0, cas=aloft.cas).tas == pytest.approx(aloft.tas, rel=1e-9)
+    low = flight(0.0, tas=150.0)
+    assert low.cas == pytest.approx(low.eas, rel=1e-4) and low.given == "tas"
+    for kwargs, message in [
+        (dict(eas=1.0, mach=0.1), "give one airspeed"),
+        (dict(), "give one airspeed"),
+        (dict(mach=0.99), "above Mach 0.95"),
+        (dict(eas=-1.0), "eas = -1.0: must be a finite airspeed"),
+        (dict(tas=float("nan")), "must be a finite airspeed"),
+    ]:
+        with pytest.raises(ParameterError, match=message):
+            flight(1000.0, **kwargs)
+
+
+def test_a_flight_on_the_command_line_is_the_run_at_its_density_and_tas(capsys):
+    """``--altitude H --eas E`` is ``--set air_density=ρ(H) --airspeed TAS``; under the lattice ``--mach``
+    also sets the lattice's Mach number; gust's altitude sets the density too."""
+    from aeroflex.core.atmosphere import flight
+
+    aloft = flight(5000.0, eas=120.0)
+    status, out, _ = run(
+        capsys,
+        "spectrum",
+        "--preset",
+        "goland",
+        "--order",
+        "4",
+        "--altitude",
+        "5000",
+        "--eas",
+        "120",
+        "--json",
+    )
+    ours = strict(out)
+    assert ours["flight"]["tas"] == pytest.approx(aloft.tas, rel=1e-12)
+    status, out, _ = run(
+        capsys, "spectrum", "--preset", "goland", "--order", "4", "--set", f"air_density={aloft.density!r}",
+        "--airspeed", repr(aloft.tas), "--json",
+    )  # fmt: skip
+    assert ours["eigenvalues"] == strict(out)["eigenvalues"]
+    lattice = ["--preset", "goland", "--order", "4", "--set", "aerodynamics=dlm"]
+    lattice += ["--set", "panels_chordwise=4", "--set", "panels_spanwise=8"]
+    fast = flight(3000.0, mach=0.5)
+    status, out, err = run(capsys, "spectrum", *lattice, "--altitude", "3000", "--mach", "0.5", "--json")
+    assert status == 0, err
+    matched = strict(out)
+    status, out, _ = run(
+        capsys, "spectrum", *lattice, "--set", f"air_density={fast.density!r}", "--set", "mach=0.5",
+        "--airspeed", repr(fast.tas), "--json",
+    )  # fmt: skip
+    assert matched["eigenvalues"] == strict(out)["eigenvalues"]
+    status, out, _ = run(
+        capsys, "gust", "--preset", "goland", "--order", "4", "--altitude", "8000", "--eas", "100", "--json"
+    )
+    from aeroflex.loads.profiles import gust_response
+
+    at_8000 = flight(8000.0, eas=100.0)
+    model = Model.build(preset("goland").replace(air_density=at_8000.density), 4)
+    direct = gust_response(model, "tuned", airspeed=at_8000.tas, altitude=8000.0)
+    assert strict(out)["peaks"] == pytest.approx(direct.to_dict()["peaks"], rel=1e-12)
+    status, out, err = run(capsys, "spectrum", "--preset", "goland", "--mach", "2")
+    assert status == 2 and "--mach = 2: above Mach 0.95" in err

@@ -255,3 +255,10 @@ def test_a_modal_file_in_si_runs_at_its_tables_mach_and_one_in_its_own_units_is_
     own = write_modal(tmp_path, dataclasses.replace(aero), units="")
     status, out, err = run(capsys, "envelope", "--params", own, "--vd", "120", "--md", "0.5")
     assert status == 2 and "in its own units" in err and "m/s" not in err.split("SI")[0]
+
+
+def test_the_points_on_a_process_pool_are_the_serial_ones():
+    params = preset("goland")
+    serial = envelope(params, vd=120.0, md=0.5, altitudes=[0.0, 9000.0], order=4)
+    pooled = envelope(params, vd=120.0, md=0.5, altitudes=[0.0, 9000.0], order=4, executor="processes")
+    assert pooled.cases[0].rows == serial.cases[0].rows

@@ -253,6 +253,7 @@ def test_the_command_line_reference_names_every_subcommand_and_option():
 POINT_RESULTS = {
     "KFlutter",
     "Atmosphere",
+    "Flight",
     "MatchedFlutter",
     "WorstCase",
     "Comparison",

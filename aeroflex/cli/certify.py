@@ -8,10 +8,13 @@ import math
 from .options import (
     airspeed_from,
     at_least,
+    flight_data,
+    flight_of,
     interval,
     model_from,
     non_negative,
     parameters_from,
+    print_end_notes,
     print_json,
     subcommand,
 )
@@ -19,6 +22,7 @@ from .options import (
 
 def run(args: argparse.Namespace) -> None:
     params = parameters_from(args)  # bad input is refused before the analyses load
+    condition = flight_of(args, params)
     from ..certify.comparison import certify
 
     found = certify(
@@ -33,18 +37,18 @@ def run(args: argparse.Namespace) -> None:
         progress=not args.quiet,
     )
     if args.json:
-        print_json(found.to_dict())
+        print_json(found.to_dict() | flight_data(condition))
         return
     if found.comparison is None:
         _print_computed(found.computed, args.speed_range or params.default_speed_range())
-        print(f"note: {params.note()}")
+        print_end_notes(condition, params)
         return
     _print_comparison(found.comparison)
     if found.computed is not None:
         _print_computed(found.computed, found.comparison.flutter.speed_range)
     if found.comparison.certificate.absolute_values_used:
         print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
-    print(f"note: {params.note()}")
+    print_end_notes(condition, params)
 
 
 def _print_comparison(result) -> None:

@@ -10,11 +10,14 @@ from ..structure.basis import MAX_ORDER
 from .options import (
     add_flap_options,
     airspeed_from,
+    flight_data,
+    flight_of,
     format_table,
     integer,
     model_from,
     number_in,
     parameters_from,
+    print_end_notes,
     print_json,
     subcommand,
 )
@@ -22,6 +25,7 @@ from .options import (
 
 def run(args: argparse.Namespace) -> None:
     params = parameters_from(args)  # bad input is refused before the analyses load
+    condition = flight_of(args, params)
     from ..actuation.budgets import assumed_notes
     from ..design.checks import verify_design
     from ..design.synthesis import Weights, check_controller_file, design
@@ -45,7 +49,7 @@ def run(args: argparse.Namespace) -> None:
         if target is not None:
             out.write(target, result.file_content(args.out))
     if args.json:
-        print_json(check.to_dict())
+        print_json(check.to_dict() | flight_data(condition))
         return
     print(check.describe())
     table = check.to_pandas().replace({"residual_losing_damping": {"": "-"}})
@@ -65,7 +69,7 @@ def run(args: argparse.Namespace) -> None:
             print(f"note: {note}")
     if target is not None:
         print(f"wrote {args.out}")
-    print(f"note: {params.note()}")
+    print_end_notes(condition, params)
 
 
 def add_parser(sub) -> None:

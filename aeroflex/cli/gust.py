@@ -7,11 +7,14 @@ import math
 
 from ..core.choices import GUST_PROFILES, TURBULENCE_SPECTRA
 from ..core.io import OutputFiles
-from ..loads.cs25 import GRADIENT_RANGE, MAX_ALTITUDE
+from ..loads.cs25 import GRADIENT_RANGE
 from .options import (
     CLIError,
     add_flap_options,
     airspeed_from,
+    flight_data,
+    flight_lines,
+    flight_of,
     format_table,
     model_from,
     number_in,
@@ -31,15 +34,16 @@ def run(args: argparse.Namespace) -> None:
         result = (_flap_gust if through else _gust)(args, params)
         if csv is not None:
             out.write(csv, result.series().to_csv(index=False))
+    condition = flight_of(args, params)
     if args.json:
-        print_json(result.to_dict())
+        print_json(result.to_dict() | flight_data(condition))
         return
     print(result.describe())
     print(format_table(result.to_pandas(), floatfmt=".5g"))
     if through and result.saturation:
         print("limit activity in the critical gust (s):")
         print(format_table(result.critical.activity(), floatfmt=".5g"))
-    for note in [*result.notes(), params.note()]:
+    for note in [*result.notes(), *flight_lines(condition), params.note()]:
         print(f"note: {note}")
 
 
@@ -47,7 +51,7 @@ def _definition(args: argparse.Namespace, params) -> dict:
     """The gust, the airspeed and the time grid, as every profile takes them."""
     return dict(
         airspeed=airspeed_from(args, params),
-        altitude=args.altitude,
+        altitude=0.0 if args.altitude is None else args.altitude,  # the gust definitions' too (0 to 18 288 m)
         flight_profile_factor=args.flight_profile_factor,
         amplitude=args.amplitude,
         gradient=args.gradient,
@@ -167,13 +171,6 @@ def _add_gust_options(p: argparse.ArgumentParser) -> None:
         type=number_in("--amplitude", -1e12, 1e12, "m/s"),
         metavar="W",
         help="peak gust velocity, m/s TAS (turbulence: U_sigma); default the CS-25 design value",
-    )
-    p.add_argument(
-        "--altitude",
-        type=number_in("--altitude", 0.0, MAX_ALTITUDE, "m"),
-        default=0.0,
-        metavar="h",
-        help=f"altitude of the gust definitions, 0 to {MAX_ALTITUDE:g} m (default 0)",
     )
     p.add_argument(
         "--flight-profile-factor",

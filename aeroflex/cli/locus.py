@@ -10,8 +10,11 @@ from ..parameters import Parameters
 from .options import (
     CLIError,
     airspeed_from,
+    flight_of,
+    in_flight,
     interval,
     model_from,
+    print_end_notes,
     source_from,
     subcommand,
 )
@@ -27,9 +30,14 @@ def run(args: argparse.Namespace) -> None:
     from ..analysis.locus import airspeed_locus, gain_locus
     from ..plotting.figures import figure_png
 
-    if args.vary == "airspeed" and (args.airspeed is not None or args.speed_ratio is not None):
+    condition = None if modal else flight_of(args, params)
+    params = params if modal else in_flight(args, params)
+
+    if args.vary == "airspeed" and any(
+        getattr(args, n) is not None for n in ("airspeed", "speed_ratio", "eas", "cas", "mach")
+    ):
         raise CLIError(
-            "--airspeed and --speed-ratio apply to gain loci (--vary k1, k2 or ray); give --range A:B"
+            "--airspeed, --speed-ratio, --eas, --cas and --mach apply to gain loci (--vary k1, k2 or ray); give --range A:B"
         )
     if args.vary != "airspeed" and args.open_loop:
         raise CLIError("--open-loop applies to --vary airspeed only")
@@ -55,7 +63,7 @@ def run(args: argparse.Namespace) -> None:
         if csv is not None:
             out.write(csv, data.to_pandas().to_csv(index=False))
     print(f"wrote {args.out}" + (f" and {args.csv}" if args.csv else "") + f" ({summary})")
-    print(f"note: {params.note()}")
+    print_end_notes(condition, params)
 
 
 def add_parser(sub) -> None:

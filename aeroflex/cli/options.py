@@ -150,14 +150,76 @@ def add_flap_options(parser: argparse.ArgumentParser, through: bool = True) -> N
 
 
 def add_airspeed_options(parser: argparse.ArgumentParser) -> None:
-    """``--airspeed U`` or ``--speed-ratio S`` (default: the reference airspeed)."""
+    """``--airspeed U`` (TAS), ``--speed-ratio S``, ``--eas``, ``--cas`` or ``--mach`` (default: the reference
+    airspeed), and the flight's ``--altitude``."""
     group = parser.add_mutually_exclusive_group()
     group.add_argument(
-        "--airspeed", type=non_negative("--airspeed"), metavar="U", help="airspeed, m/s (default U_ref)"
+        "--airspeed", type=non_negative("--airspeed"), metavar="U", help="true airspeed, m/s (default U_ref)"
     )
     group.add_argument(
         "--speed-ratio", type=non_negative("--speed-ratio"), metavar="S", help="airspeed as a ratio of U_ref"
     )
+    for name, what in (
+        ("eas", "equivalent airspeed, m/s"),
+        ("cas", "calibrated airspeed, m/s"),
+        ("mach", "Mach number"),
+    ):
+        group.add_argument(
+            f"--{name}", type=finite(f"--{name}"), metavar=name.upper(), help=f"the {what} at --altitude"
+        )
+    parser.add_argument(
+        "--altitude",
+        type=finite("--altitude"),
+        metavar="H",
+        help="fly at ISA geopotential altitude H, 0 to 20000 m (default 0): the air density there and, under the "
+        "doublet lattice, the flight Mach number",
+    )
+
+
+FLIGHT_OPTIONS = ("altitude", "eas", "cas", "mach")
+"""The options that make a flight condition (`aeroflex.core.atmosphere.flight`)."""
+
+
+def flight_of(args: argparse.Namespace, params: Parameters):
+    """The flight condition the options give (`aeroflex.core.atmosphere.Flight`), or None without any of
+    ``--altitude``, ``--eas``, ``--cas`` and ``--mach``."""
+    if all(getattr(args, name, None) is None for name in FLIGHT_OPTIONS):
+        return None
+    from ..core.atmosphere import flight
+
+    altitude = 0.0 if args.altitude is None else args.altitude
+    for name in ("eas", "cas", "mach"):
+        if getattr(args, name) is not None:
+            return flight(altitude, **{name: getattr(args, name)})
+    return flight(altitude, tas=airspeed_from(args, params))
+
+
+def flight_data(condition) -> dict:
+    """``{"flight": ...}`` of a flight condition for a command's JSON (nothing without one)."""
+    return {} if condition is None else {"flight": condition.to_dict()}
+
+
+def flight_lines(condition) -> list[str]:
+    """The flight condition's line for a command's notes (none without one)."""
+    return [] if condition is None else [condition.describe() + "; the airspeeds printed are TAS"]
+
+
+def print_end_notes(condition, params) -> None:
+    """The last notes of a command: its flight condition (if any) and the parameter set's."""
+    for line in flight_lines(condition):
+        print(f"note: {line}")
+    print(f"note: {params.note()}")
+
+
+def in_flight(args: argparse.Namespace, params: Parameters) -> Parameters:
+    """The parameter set in the flight condition of the options: the ISA density at ``--altitude`` and,
+    under the doublet lattice, the flight Mach number; as it is without one."""
+    condition = flight_of(args, params)
+    if condition is None:
+        return params
+    if args.altitude is not None:
+        return params.in_air(condition.air, mach=condition.mach)
+    return params.replace(mach=condition.mach) if params.aero.doublet_lattice else params
 
 
 MODAL_SUBCOMMANDS = ("flutter", "envelope", "spectrum", "locus", "margins")
@@ -173,7 +235,7 @@ def parameters_from(args: argparse.Namespace) -> Parameters:
             f"{args.command} --params {args.params}: a modal parameter file runs "
             f"{', '.join(MODAL_SUBCOMMANDS)} so far, not {args.command}"
         )
-    return source
+    return in_flight(args, source)
 
 
 def source_from(args: argparse.Namespace):
@@ -188,6 +250,11 @@ def source_from(args: argparse.Namespace):
                 raise CLIError(
                     f"{option} with a modal parameter file: its model is the file's arrays, which it does not change"
                 )
+        for name in FLIGHT_OPTIONS[1:]:
+            if getattr(args, name, None) is not None:
+                raise CLIError(
+                    f"--{name} with a modal parameter file: give --airspeed, in the file's speed units"
+                )
         return params
     overrides: dict[str, float] = {}
     for item in args.overrides:
@@ -199,28 +266,14 @@ def source_from(args: argparse.Namespace):
     return params if not getattr(args, "flap", None) else params.replace(flaps=flaps_given(args.flap, params))
 
 
-def at_altitude(source, altitude: float | None, option: str = "--altitude"):
-    """The parameter set (or modal model) with the ISA density at `altitude` (m), or as it is without one;
-    refused in one line where the air's density is not what its loads take."""
+def at_altitude(source, altitude: float | None):
+    """The parameter set (or modal model) in the ISA air at `altitude` (m: its density), or as it is
+    without one (`Parameters.in_air`, `ModalModel.in_air`)."""
     if altitude is None:
         return source
     from ..core.atmosphere import isa
 
-    density = float(isa(altitude).density)
-    if not isinstance(source, Parameters):  # a modal model: its density is in the file's units
-        if source.units != "SI":
-            raise CLIError(
-                f'{option} with a modal file in its own units: the ISA density is in kg/m3 (say units = "SI")'
-            )
-        import dataclasses
-
-        return dataclasses.replace(source, air_density=density)
-    if not source.aero.air_density > 0:
-        raise CLIError(
-            f"{option} {altitude:g}: the coefficient law takes its coefficients at U_ref, not an air density; "
-            "give a parameter set with strips (air_density, chord, ...)"
-        )
-    return source.replace(air_density=density)
+    return source.in_air(isa(altitude))
 
 
 def flaps_given(items: Sequence[str], params: Parameters) -> tuple:
@@ -234,7 +287,10 @@ def flaps_given(items: Sequence[str], params: Parameters) -> tuple:
 
 
 def airspeed_from(args: argparse.Namespace, params: Parameters) -> float:
-    """Airspeed in m/s from ``--airspeed`` or ``--speed-ratio`` (default U_ref), checked."""
+    """True airspeed in m/s from ``--airspeed``, ``--speed-ratio``, ``--eas``, ``--cas`` or ``--mach`` (at
+    ``--altitude``; default U_ref), checked."""
+    if any(getattr(args, name, None) is not None for name in FLIGHT_OPTIONS[1:]):
+        return flight_of(args, params).tas
     u_ref = params.aero.U_ref
     if args.speed_ratio is not None:
         if args.speed_ratio > MAX_SPEED_RATIO:

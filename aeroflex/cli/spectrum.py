@@ -10,9 +10,13 @@ from .options import (
     CLIError,
     add_flap_options,
     airspeed_from,
+    flight_data,
+    flight_of,
     format_table,
+    in_flight,
     integer,
     model_from,
+    print_end_notes,
     print_json,
     source_from,
     subcommand,
@@ -27,6 +31,8 @@ def run(args: argparse.Namespace) -> None:
     from ..analysis.spectrum import ACCUMULATION_NOTE, kelvin_voigt_cutoff, spectrum_of
     from ..model import describe_basis
 
+    condition = flight_of(args, params)
+    params = in_flight(args, params)
     airspeed = airspeed_from(args, params)
     if args.through_flaps and args.open_loop:
         raise CLIError("--open-loop does not apply with --through-flaps (the law flown through the flaps)")
@@ -39,7 +45,7 @@ def run(args: argparse.Namespace) -> None:
         spec = spectrum_of(model, airspeed, closed_loop=not args.open_loop)
         loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
     if args.json:
-        print_json(spec.to_dict(count=args.count))
+        print_json(spec.to_dict(count=args.count) | flight_data(condition))
         return
     print(
         f"Spectrum, {loop}, airspeed {airspeed:g} m/s (s = {params.speed_ratio(airspeed):g}), "
@@ -54,7 +60,7 @@ def run(args: argparse.Namespace) -> None:
 
         for note in assumed_notes(params.aero.flaps):
             print(f"note: {note}")
-    print(f"note: {params.note()}")
+    print_end_notes(condition, params)
 
 
 def _modal(args: argparse.Namespace, model) -> None:

@@ -31,6 +31,9 @@ __all__ = [
     "cas_from_tas",
     "tas_from_cas",
     "check_altitude",
+    "Flight",
+    "flight",
+    "AIRSPEEDS",
 ]
 
 KNOT = 1852.0 / 3600.0
@@ -160,3 +163,107 @@ def tas_from_cas(cas, air: Atmosphere) -> np.ndarray:
     )
     mach = np.sqrt(5 * ((impact / air.pressure + 1) ** (2 / 7) - 1))
     return mach * air.speed_of_sound
+
+
+AIRSPEEDS = ("tas", "eas", "cas", "mach")
+"""How a flight condition's airspeed may be given: true, equivalent or calibrated airspeed (m/s), or Mach."""
+
+MAX_FLIGHT_MACH = 0.95
+"""Highest Mach number of a flight condition: the airspeed conversions here are subsonic."""
+
+
+@dataclass(frozen=True)
+class Flight(Result):
+    """A flight condition: an altitude in the standard atmosphere and a true airspeed.
+
+    Attributes
+    ----------
+    air : Atmosphere
+        The ISA air at the altitude (one altitude).
+    tas : float
+        True airspeed, m/s.
+    given : str
+        How the airspeed was given (`AIRSPEEDS`).
+    """
+
+    air: Atmosphere
+    tas: float
+    given: str = "tas"
+
+    @property
+    def altitude(self) -> float:
+        """m, geopotential."""
+        return float(self.air.altitude)
+
+    @property
+    def density(self) -> float:
+        """kg/m³."""
+        return float(self.air.density)
+
+    @property
+    def eas(self) -> float:
+        """Equivalent airspeed, m/s."""
+        return float(eas_from_tas(self.tas, self.air))
+
+    @property
+    def cas(self) -> float:
+        """Calibrated airspeed, m/s."""
+        return float(cas_from_tas(self.tas, self.air))
+
+    @property
+    def mach(self) -> float:
+        """Flight Mach number."""
+        return float(self.air.mach(self.tas))
+
+    def to_dict(self) -> dict:
+        """``altitude`` (m), ``density`` (kg/m³), ``speed_of_sound``, ``tas``, ``eas``, ``cas`` (m/s), ``mach``
+        and ``given``."""
+        return {
+            "altitude": self.altitude,
+            "density": self.density,
+            "speed_of_sound": float(self.air.speed_of_sound),
+            "tas": self.tas,
+            "eas": self.eas,
+            "cas": self.cas,
+            "mach": self.mach,
+            "given": self.given,
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row of `to_dict`."""
+        return pd.DataFrame([self.to_dict()])
+
+    def describe(self) -> str:
+        """One line: where, and the airspeed as TAS, EAS, CAS and Mach."""
+        return (
+            f"flight at {self.altitude:g} m (ISA, air density {self.density:.6g} kg/m3): {self.tas:.6g} m/s TAS = "
+            f"{self.eas:.6g} m/s EAS = {self.cas:.6g} m/s CAS, Mach {self.mach:.4g}"
+        )
+
+
+def flight(altitude: float = 0.0, *, delta_isa: float = 0.0, **airspeed: float) -> Flight:
+    """The flight condition at a geopotential `altitude` (m) with one airspeed given as ``tas``, ``eas`` or
+    ``cas`` (m/s) or ``mach``; subsonic (Mach at most 0.95)."""
+    if len(airspeed) != 1 or next(iter(airspeed)) not in AIRSPEEDS:
+        raise ParameterError(
+            f"flight: give one airspeed as {', '.join(AIRSPEEDS)}, not {', '.join(airspeed) or 'none'}"
+        )
+    ((given, value),) = airspeed.items()
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ParameterError(f"{given} = {value!r}: must be a finite airspeed >= 0")
+    air = isa(altitude, delta_isa)
+    limit = {"mach": MAX_FLIGHT_MACH, "tas": MAX_FLIGHT_MACH * float(air.speed_of_sound)}
+    limit["eas"] = float(eas_from_tas(limit["tas"], air))
+    limit["cas"] = float(cas_from_tas(limit["tas"], air))
+    if value > limit[given]:
+        unit = "" if given == "mach" else " m/s"
+        raise ParameterError(
+            f"{given} = {value:g}: above Mach {MAX_FLIGHT_MACH:g} at {float(air.altitude):g} m ({limit[given]:.5g}{unit})"
+        )
+    convert = {
+        "tas": lambda v: v,
+        "eas": lambda v: float(tas_from_eas(v, air)),
+        "cas": lambda v: float(tas_from_cas(v, air)),
+        "mach": lambda v: v * float(air.speed_of_sound),
+    }
+    return Flight(air, float(convert[given](float(value))), given)
