@@ -67,6 +67,7 @@ SERVO_DAMPING = 0.7
 SERVO_FIELDS = {
     "servo_bandwidth": ("rad/s", 1e-2, 1e5),
     "servo_damping": ("", 1e-3, 10.0),
+    "servo_gain": ("", 0.0, 10.0),
     "max_deflection": ("rad", 1e-9, math.pi / 2),
     "max_rate": ("rad/s", 1e-9, 1e4),
     "max_hinge_moment": ("N m", 1e-9, 1e12),
@@ -198,6 +199,9 @@ class Flap:
     servo_bandwidth, servo_damping : float, optional
         The natural frequency (rad/s) and damping ratio of its second-order servo; default
         `SERVO_BANDWIDTH` and `SERVO_DAMPING`, assumed values.
+    servo_gain : float, optional
+        The servo's static gain, deflection per command (default 1; 0: a servo that no longer moves the
+        flap, a failure case).
     max_deflection, max_rate, max_hinge_moment : float, optional
         Its limits: rad, rad/s and N·m (None: none).
     """
@@ -208,6 +212,7 @@ class Flap:
     chord_fraction: float
     servo_bandwidth: float | None = None
     servo_damping: float | None = None
+    servo_gain: float | None = None
     max_deflection: float | None = None
     max_rate: float | None = None
     max_hinge_moment: float | None = None
@@ -281,7 +286,7 @@ class Flap:
 
     def json_data(self) -> dict:
         """``name``, ``y1``, ``y2``, ``chord_fraction``, the steady ``lift_derivative`` and
-        ``moment_derivative`` (per rad), the ``servo_bandwidth`` (rad/s) and ``servo_damping`` with
+        ``moment_derivative`` (per rad), the ``servo_bandwidth`` (rad/s), ``servo_damping`` and ``servo_gain`` with
         ``servo_assumed``, and ``max_deflection``, ``max_rate``, ``max_hinge_moment`` (null: none)."""
         bandwidth, damping, assumed = self.servo
         return {
@@ -293,6 +298,7 @@ class Flap:
             "moment_derivative": self.moment_derivative,
             "servo_bandwidth": bandwidth,
             "servo_damping": damping,
+            "servo_gain": 1.0 if self.servo_gain is None else float(self.servo_gain),
             "servo_assumed": assumed,
             "max_deflection": self.max_deflection,
             "max_rate": self.max_rate,

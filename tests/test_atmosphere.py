@@ -200,3 +200,21 @@ def test_a_flight_on_the_command_line_is_the_run_at_its_density_and_tas(capsys):
     assert strict(out)["peaks"] == pytest.approx(direct.to_dict()["peaks"], rel=1e-12)
     status, out, err = run(capsys, "spectrum", "--preset", "goland", "--mach", "2")
     assert status == 2 and "--mach = 2: above Mach 0.95" in err
+
+
+def test_a_static_speed_at_an_altitude_is_the_sea_level_one_in_eas(capsys):
+    """Reversal is static: ½ρU² alone sets it, so at an altitude its TAS is the sea-level one times
+    √(ρ₀/ρ), exactly as the EAS definition says."""
+    base = ["reversal", "--preset", "goland", "--order", "4", "--flap", "a:4.5:6.096:0.25", "--json"]
+    status, out, _ = run(capsys, *base)
+    sea = strict(out)["reversal_speed"]
+    status, out, _ = run(capsys, *base, "--altitude", "6000")
+    aloft = strict(out)
+    assert aloft["flight"] == {
+        "altitude": 6000.0,
+        "density": pytest.approx(0.659697, rel=1e-5),
+        "airspeeds": "TAS",
+    }
+    assert aloft["reversal_speed"] == pytest.approx(
+        sea * np.sqrt(1.225 / aloft["flight"]["density"]), rel=1e-9
+    )

@@ -262,3 +262,33 @@ def test_the_points_on_a_process_pool_are_the_serial_ones():
     serial = envelope(params, vd=120.0, md=0.5, altitudes=[0.0, 9000.0], order=4)
     pooled = envelope(params, vd=120.0, md=0.5, altitudes=[0.0, 9000.0], order=4, executor="processes")
     assert pooled.cases[0].rows == serial.cases[0].rows
+
+
+@pytest.mark.slow
+def test_a_servo_that_no_longer_moves_its_flap_is_the_law_off_under_the_lattice():
+    """Through the aileron under the lattice: a servo gain of 0 leaves the flap at rest, so the wing flutters
+    as with the law off (to the p-k tolerance: the loop splits the forces into stiffness and damping, exact
+    on the imaginary axis), and a law that works moves the flutter EAS."""
+    from aeroflex.spanwise import Flap
+
+    aileron = Flap("aileron", 4.572, 6.096, 0.25)
+    params = preset("goland").replace(**COARSE, flaps=[aileron], k1=3000.0, k2=3000.0)
+    stuck = Failure("servo gain lost", flap="aileron", servo_gain=0.0)
+    off = Failure("law off", law_off=True)
+    found = envelope(
+        params, vd=120.0, md=0.5, altitudes=[3000.0], order=4, lowest=60.0, failures=[stuck, off]
+    )
+    nominal, lost, law_off = found.cases
+    assert found.mach == "matched" and nominal.closed_loop and not law_off.closed_loop
+    for key in ("flutter_eas", "flutter_mach", "frequency_hz"):
+        assert lost.rows[0][key] == pytest.approx(law_off.rows[0][key], rel=1e-6), key
+    assert lost.rows[0]["mode"] == law_off.rows[0]["mode"]
+    assert abs(nominal.rows[0]["flutter_eas"] - law_off.rows[0]["flutter_eas"]) > 5.0
+    row = nominal.rows[0]
+    assert row["flutter_mach"] == pytest.approx(
+        row["flutter_tas"] / float(isa(3000.0).speed_of_sound), rel=1e-12
+    )
+    with pytest.raises(ParameterError, match="under the doublet lattice"):
+        envelope(
+            preset("goland").replace(flaps=[aileron], k1=3000.0), vd=120.0, md=0.5, altitudes=[0.0], order=4
+        )

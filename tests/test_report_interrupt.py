@@ -49,6 +49,7 @@ def test_ctrl_c_on_the_report_leaves_the_old_one(tmp_path, after):
         stderr=subprocess.PIPE,
         text=True,
     )
+    _wait_for_staging(tmp_path, process)  # the interpreter has started and the report begun, even under load
     time.sleep(after)
     workers = _children(process.pid)
     os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
@@ -64,6 +65,15 @@ def test_ctrl_c_on_the_report_leaves_the_old_one(tmp_path, after):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no staging folder
     time.sleep(0.5)
     assert not [pid for pid in workers if os.path.exists(f"/proc/{pid}") and _alive(pid)]
+
+
+def _wait_for_staging(folder, process, limit: float = 60.0) -> None:
+    """Until the report's staging folder appears beside its target (or the process ends, or `limit` s)."""
+    start = time.monotonic()
+    while time.monotonic() - start < limit and process.poll() is None:
+        if any(p.name != "report" for p in folder.iterdir()):
+            return
+        time.sleep(0.05)
 
 
 def _alive(pid: int) -> bool:

@@ -20,12 +20,13 @@ __all__ = ["servo_block", "servo_blocks", "kinematics"]
 
 def servo_block(flap: Flap, servo: control.StateSpace | None = None) -> control.StateSpace:
     """The servo of `flap`: `servo` (a single-input, single-output `control.StateSpace` from the command
-    to the deflection, both rad) or the second-order block ``ω²/(s² + 2ζωs + ω²)`` of the flap's
-    `Flap.servo` bandwidth ω and damping ζ."""
+    to the deflection, both rad) or the second-order block ``g ω²/(s² + 2ζωs + ω²)`` of the flap's
+    `Flap.servo` bandwidth ω and damping ζ and its `Flap.servo_gain` g (default 1)."""
     if servo is None:
         bandwidth, damping, _ = flap.servo
+        gain = 1.0 if flap.servo_gain is None else float(flap.servo_gain)
         a = np.array([[0.0, 1.0], [-(bandwidth**2), -2.0 * damping * bandwidth]])
-        return control.ss(a, [[0.0], [bandwidth**2]], [[1.0, 0.0]], [[0.0]], name=f"servo_{flap.name}")
+        return control.ss(a, [[0.0], [gain * bandwidth**2]], [[1.0, 0.0]], [[0.0]], name=f"servo_{flap.name}")
     if not isinstance(servo, control.StateSpace) or servo.ninputs != 1 or servo.noutputs != 1:
         raise ParameterError(
             f"servo of flap {flap.name}: need a control.StateSpace with one input and one output"

@@ -78,7 +78,10 @@ ROW_KEYS = (
 )
 """The keys of one row of an envelope case (docs/cli.md, ``envelope --json``)."""
 
-FAILURE_KEYS = ("name", "law", "flap", "servo_bandwidth", "servo_damping", "remove_mass", "set")
+SERVO_KEYS = ("servo_bandwidth", "servo_damping", "servo_gain")
+"""What a failed servo changes (`aeroflex.spanwise.Flap`)."""
+
+FAILURE_KEYS = ("name", "law", "flap", *SERVO_KEYS, "remove_mass", "set")
 
 
 @dataclass(frozen=True)
@@ -91,7 +94,8 @@ class Failure:
     law_off : bool
         The control law off (its gains zero; the servos hold the flaps at zero).
     flap : str, optional
-        The flap whose servo fails, to `servo_bandwidth` (rad/s) and `servo_damping`.
+        The flap whose servo fails, to `servo_bandwidth` (rad/s), `servo_damping` and `servo_gain` (its
+        static gain; 0: the flap no longer moves).
     remove_mass : int, optional
         The point mass lost, counted from 1 in the parameter set's ``masses``.
     overrides : mapping
@@ -103,6 +107,7 @@ class Failure:
     flap: str | None = None
     servo_bandwidth: float | None = None
     servo_damping: float | None = None
+    servo_gain: float | None = None
     remove_mass: int | None = None
     overrides: Mapping[str, object] = field(default_factory=dict)
 
@@ -131,14 +136,7 @@ class Failure:
                 f"failure {self.name!r}: flap = {self.flap!r}; the parameter set's flaps are "
                 f"{', '.join(names) or 'none'}"
             )
-        changes = {
-            key: value
-            for key, value in (
-                ("servo_bandwidth", self.servo_bandwidth),
-                ("servo_damping", self.servo_damping),
-            )
-            if value is not None
-        }
+        changes = {key: getattr(self, key) for key in SERVO_KEYS if getattr(self, key) is not None}
         return tuple(dataclasses.replace(f, **changes) if f.name == self.flap else f for f in flaps)
 
     @classmethod
@@ -155,9 +153,9 @@ class Failure:
         law = table.get("law")
         if law not in (None, "off"):
             raise ParameterError(f'{where}: law = {law!r}; the one failure of the law is law = "off"')
-        servo = {key: table.get(key) for key in ("servo_bandwidth", "servo_damping")}
+        servo = {key: table.get(key) for key in SERVO_KEYS}
         if any(v is not None for v in servo.values()) and "flap" not in table:
-            raise ParameterError(f"{where}: servo_bandwidth and servo_damping need flap = the flap's name")
+            raise ParameterError(f"{where}: {', '.join(SERVO_KEYS)} need flap = the flap's name")
         if "flap" in table and not isinstance(table["flap"], str):
             raise ParameterError(f"{where}: flap = {table['flap']!r}; must be a flap's name")
         mass = table.get("remove_mass")
@@ -463,6 +461,11 @@ def _built(source, order: int, closed_loop: bool):
         return (lambda density, sound: dataclasses.replace(base, air_density=density)), closed
     closed = closed_loop and _has_law(source.controller)
     if not source.aero.doublet_lattice:
+        if closed and source.aero.flaps:
+            raise ParameterError(
+                "flaps: the law flies through them in the envelope under the doublet lattice (aerodynamics = dlm); "
+                "under strip theory give no flaps (the tip law) or the open loop"
+            )
         return (lambda density, sound: _strip_model(source, order, closed, density)), closed
     root = _design_root(source, order) if closed and source.aero.flaps else None
     machs = mach_nodes(1.0)

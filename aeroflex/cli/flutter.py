@@ -12,11 +12,12 @@ from ..parameters import Parameters
 from .options import (
     CLIError,
     add_flap_options,
+    altitude_data,
+    altitude_lines,
     at_altitude,
     format_table,
     interval,
     model_from,
-    number_in,
     print_json,
     source_from,
     subcommand,
@@ -77,28 +78,22 @@ def _summary(args: argparse.Namespace, model, result):
 
 
 def _flight(altitude: float | None, first: dict | None) -> dict:
-    """``--altitude``: the ISA air there and the first instability's speed as an equivalent airspeed (the
+    """``--altitude``: `altitude_data`, with the first instability's speed as an equivalent airspeed (the
     speeds of the result are true airspeeds)."""
-    if altitude is None:
-        return {}
-    from ..core.atmosphere import eas_from_tas, isa
+    data = altitude_data(altitude)
+    if data:
+        from ..core.atmosphere import eas_from_tas, isa
 
-    air = isa(altitude)
-    eas = None if first is None else float(eas_from_tas(first["speed"], air))
-    return {
-        "flight": {"altitude": altitude, "density": float(air.density), "airspeeds": "TAS", "speed_eas": eas}
-    }
+        eas = None if first is None else float(eas_from_tas(first["speed"], isa(altitude)))
+        data["flight"]["speed_eas"] = eas
+    return data
 
 
 def _flight_lines(data: dict) -> list[str]:
-    if not data:
-        return []
-    f = data["flight"]
-    line = f"at {f['altitude']:g} m (ISA, air density {f['density']:.6g} kg/m3) the speeds above are true airspeeds"
-    return [
-        line
-        + ("" if f["speed_eas"] is None else f"; the first instability is at {f['speed_eas']:.6g} m/s EAS")
-    ]
+    lines = altitude_lines(data)
+    if lines and data["flight"]["speed_eas"] is not None:
+        lines[0] += f"; the first instability is at {data['flight']['speed_eas']:.6g} m/s EAS"
+    return lines
 
 
 def _check_options(args: argparse.Namespace) -> None:
@@ -290,7 +285,7 @@ def add_parser(sub) -> None:
         "flutter",
         "lowest flutter or divergence speed in a speed range",
         run,
-        flags=("open-loop", "json", "csv", "quiet", "speed-range"),
+        flags=("open-loop", "json", "csv", "quiet", "speed-range", "altitude"),
     )
     p.add_argument(
         "--k1-grid",
@@ -304,13 +299,6 @@ def add_parser(sub) -> None:
         choices=FLUTTER_METHODS,
         default="state-space",
         help="state-space (lag states, default), pk (p-k with exact C(k)) or k (k method); pk and k need Theodorsen loads",
-    )
-    p.add_argument(
-        "--altitude",
-        type=number_in("--altitude", 0.0, 20000.0, "m"),
-        metavar="H",
-        help="fly at ISA geopotential altitude H, 0 to 20000 m: the air density there (speeds are TAS; the "
-        "flutter speed also as EAS)",
     )
     p.add_argument(
         "--summary",

@@ -10,6 +10,9 @@ from ..core.io import OutputFiles
 from ..parameters import Parameters
 from .options import (
     CLIError,
+    altitude_data,
+    altitude_lines,
+    at_altitude,
     format_table,
     interval,
     model_from,
@@ -19,7 +22,7 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    params = source_from(args)  # bad input is refused before the analyses load
+    params = at_altitude(source_from(args), args.altitude)  # bad input is refused before the analyses load
     modal = not isinstance(params, Parameters)  # a wing from outside (aeroflex.modal): no U_ref
     from ..analysis.margins import margins_table
 
@@ -46,6 +49,8 @@ def run(args: argparse.Namespace) -> None:
         "note: *_wcg is the gain-crossover frequency (phase margin), *_wcp the phase-crossover "
         "frequency (gain margin), rad/s; each loop is broken at the plant input with the other closed."
     )
+    for line in altitude_lines(altitude_data(args.altitude)):
+        print(f"note: {line}")
     print(f"note: {params.note()}")
 
 
@@ -56,7 +61,7 @@ def add_parser(sub) -> None:
         "margins",
         "gain, phase and disk margins against airspeed",
         run,
-        flags=("csv", "quiet"),
+        flags=("csv", "quiet", "altitude"),
     )
     speeds = p.add_mutually_exclusive_group(required=True)
     speeds.add_argument(

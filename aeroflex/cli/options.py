@@ -183,8 +183,8 @@ FLIGHT_OPTIONS = ("altitude", "eas", "cas", "mach")
 def flight_of(args: argparse.Namespace, params: Parameters):
     """The flight condition the options give (`aeroflex.core.atmosphere.Flight`), or None without any of
     ``--altitude``, ``--eas``, ``--cas`` and ``--mach``."""
-    if all(getattr(args, name, None) is None for name in FLIGHT_OPTIONS):
-        return None
+    if not hasattr(args, "eas") or all(getattr(args, name) is None for name in FLIGHT_OPTIONS):
+        return None  # a subcommand without the airspeed options, or none of them given
     from ..core.atmosphere import flight
 
     altitude = 0.0 if args.altitude is None else args.altitude
@@ -276,6 +276,26 @@ def at_altitude(source, altitude: float | None):
     return source.in_air(isa(altitude))
 
 
+def altitude_data(altitude: float | None) -> dict:
+    """``{"flight": {altitude, density, airspeeds}}`` of ``--altitude`` for a command's JSON (nothing without
+    it): the ISA density there, and that the speeds are true airspeeds."""
+    if altitude is None:
+        return {}
+    from ..core.atmosphere import isa
+
+    return {"flight": {"altitude": altitude, "density": float(isa(altitude).density), "airspeeds": "TAS"}}
+
+
+def altitude_lines(data: dict) -> list[str]:
+    """The note of `altitude_data` (none without it)."""
+    if not data:
+        return []
+    f = data["flight"]
+    return [
+        f"at {f['altitude']:g} m (ISA, air density {f['density']:.6g} kg/m3) the speeds are true airspeeds"
+    ]
+
+
 def flaps_given(items: Sequence[str], params: Parameters) -> tuple:
     """The flaps ``--flap`` names: each ``NAME:Y1:Y2:CHORD_FRACTION``, or the NAME of a flap of the
     parameter set."""
@@ -325,6 +345,11 @@ FLAGS = {
     "json": dict(action="store_true", help="print one strict JSON object (null: infinite or undefined)"),
     "csv": dict(metavar="FILE", help="also write the result as CSV"),
     "quiet": dict(action="store_true", help="no progress bar"),
+    "altitude": dict(
+        type=number_in("--altitude", 0.0, 20000.0, "m"),
+        metavar="H",
+        help="fly at ISA geopotential altitude H, 0 to 20000 m: the air density there (its speeds are TAS)",
+    ),
     "speed-range": dict(
         type=interval("--speed-range", False), metavar="A:B", help="airspeeds in m/s (default 0 to 30 U_ref)"
     ),

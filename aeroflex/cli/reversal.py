@@ -8,6 +8,9 @@ from ..core.io import OutputFiles
 from .options import (
     CLIError,
     add_flap_options,
+    altitude_data,
+    altitude_lines,
+    at_altitude,
     format_table,
     model_from,
     parameters_from,
@@ -17,7 +20,9 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    params = parameters_from(args)  # bad input is refused before the analyses load
+    params = at_altitude(
+        parameters_from(args), args.altitude
+    )  # bad input is refused before the analyses load
     from ..analysis.reversal import reversal
     from ..plotting.figures import figure_png
 
@@ -33,7 +38,7 @@ def run(args: argparse.Namespace) -> None:
         if csv is not None:
             out.write(csv, result.to_pandas().to_csv(index=False))
     if args.json:
-        print_json(result.to_dict())
+        print_json(result.to_dict() | altitude_data(args.altitude))
         return
     data = result.to_dict()
     lo, hi = data["speed_range"]
@@ -48,6 +53,8 @@ def run(args: argparse.Namespace) -> None:
     print(f"  {lo:g} to {hi:g} m/s: reversal {reversed_at}; divergence {diverges}")
     shown = result.to_pandas().iloc[:: max(1, len(result.airspeed) // 10)]
     print(format_table(shown, index=False))
+    for line in altitude_lines(altitude_data(args.altitude)):
+        print(f"note: {line}")
     print(f"note: {params.note()}")
 
 
@@ -58,7 +65,7 @@ def add_parser(sub) -> None:
         "reversal",
         "static flap effectiveness against airspeed and the control-reversal speed",
         run,
-        flags=("json", "csv", "speed-range"),
+        flags=("json", "csv", "speed-range", "altitude"),
     )
     add_flap_options(p, through=False)  # one flap; default the parameter file's only one
     p.add_argument("--out", metavar="FILE.png", help="also draw the effectiveness against airspeed")

@@ -7,6 +7,9 @@ import argparse
 from ..core.limits import MAX_QMC_SAMPLES, MAX_REPLICATES
 from ..parameters import Parameters
 from .options import (
+    altitude_data,
+    altitude_lines,
+    at_altitude,
     format_table,
     integer,
     model_from,
@@ -17,7 +20,9 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    params = parameters_from(args)  # bad input is refused before the analyses load
+    params = at_altitude(
+        parameters_from(args), args.altitude
+    )  # bad input is refused before the analyses load
     from ..core.parallel import executor_from
     from ..design.robust import robustness
     from ..design.uncertainty import load_uncertainty
@@ -35,7 +40,7 @@ def run(args: argparse.Namespace) -> None:
             seed=args.seed,
             progress=not args.quiet,
         )
-    data = result.to_dict()
+    data = result.to_dict() | altitude_data(args.altitude)
     if args.json:
         print_json(data)
         return
@@ -80,6 +85,8 @@ def _print_robust(data: dict, params: Parameters) -> None:
     print(
         f"note: mean with its 95 % confidence interval over the replicates; solves per sample {data['solves_per_sample']:.1f}."
     )
+    for line in altitude_lines(data):
+        print(f"note: {line}")
     print(f"note: {params.note()}")
 
 
@@ -90,7 +97,7 @@ def add_parser(sub) -> None:
         "robust",
         "flutter speed under parameter uncertainty: quasi-Monte Carlo, sensitivities, worst case",
         run,
-        flags=("open-loop", "json", "quiet", "speed-range"),
+        flags=("open-loop", "json", "quiet", "speed-range", "altitude"),
     )
     p.add_argument(
         "--samples",
