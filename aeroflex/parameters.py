@@ -94,10 +94,10 @@ class Wing:
     x_c : float or Section
         Offset of the centre of mass from the elastic axis, m.
     eta_w, eta_phi : float or Section
-        Kelvin–Voigt damping coefficients of bending and twist, s.
+        Kelvin–Voigt damping coefficients of bending and twist, s; default 0 (no damping unless given).
     m_s, J_s : float
         Store mass, kg, and its moment of inertia about its centre of mass, kg·m² (at the tip, offset
-        x_c(l)).
+        x_c(l)); default 0 (no tip store unless given).
     masses : tuple of PointMass
         Masses along the span (engines, pods, stores); default none.
     basis : {"legendre", "elements"}
@@ -113,10 +113,10 @@ class Wing:
     EI: float | Section
     GJ: float | Section
     x_c: float | Section
-    eta_w: float | Section
-    eta_phi: float | Section
-    m_s: float
-    J_s: float
+    eta_w: float | Section = 0.0
+    eta_phi: float | Section = 0.0
+    m_s: float = 0.0
+    J_s: float = 0.0
     masses: tuple[PointMass, ...] = ()
     basis: str = "legendre"
 
@@ -239,6 +239,11 @@ class Controller:
     k2: float
     eps1: float
     eps2: float
+
+    @property
+    def active(self) -> bool:
+        """Whether the law does anything: a gain other than zero (k1 = k2 = 0 is the open loop)."""
+        return self.k1 != 0 or self.k2 != 0
 
     def scales(self) -> Controller:
         """Each value, or where it is zero the paper's (k1 = 5000, k2 = 2500, ε = 1e-3): the scales of
@@ -683,16 +688,36 @@ class Parameters:
             changed=frozenset(self.changed | changed),
         )
 
+    @property
+    def unused(self) -> frozenset[str]:
+        """The names its aerodynamics does not read: the lattice's settings under strip theory, the
+        strips' under the coefficient law (the chord stays where flaps need it), the coefficient law
+        under Theodorsen's strips and the lattice (docs/model.md, "What a parameter set uses")."""
+        aero = self.aero
+        lattice = {"mach", "panels_chordwise", "panels_spanwise"}
+        if aero.aerodynamics == "quasi-steady":
+            strips = {"air_density", "elastic_axis", "lift_slope", "lags"} | (
+                set() if aero.flaps else {"chord"}
+            )
+            return frozenset(lattice | strips)
+        law = set(COEFFICIENT_NAMES)
+        return frozenset(law | (set() if aero.doublet_lattice else lattice))
+
     def note(self) -> str:
-        """Provenance line for printed outputs, naming the assumed values."""
+        """Provenance line for printed outputs: the values set since, the values its aerodynamics does
+        not use among them, and the assumed values it uses."""
         text = f"parameters: {self.name}. {self.provenance}".strip()
+        unused = self.unused
         if self.changed:
             values = self.values()
             shown = ", ".join(f"{n} = {_noted(values[n])}" for n in NAMES if n in self.changed)
             text += f" Set since: {shown}."
-        if self.assumed:
-            shown = ", ".join(n for n in NAMES if n in self.assumed)
-            text += f" Assumed values (not from a source): {shown}."
+            ignored = [n for n in NAMES if n in self.changed and n in unused]
+            if ignored:
+                text += f" Not used by aerodynamics = {self.aero.aerodynamics!r}: {', '.join(ignored)}."
+        assumed = [n for n in NAMES if n in self.assumed and n not in unused]
+        if assumed:
+            text += f" Assumed values (not from a source): {', '.join(assumed)}."
         return text
 
 

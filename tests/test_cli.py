@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import CERTIFY_KEYS
+from helpers import CERTIFY_KEYS, run, strict
 
 from aeroflex import Model, spectrum_of
 from aeroflex.cli import main
@@ -49,7 +49,7 @@ def test_spectrum_json_ordering_of_an_undamped_model(capsys):
     imag = [e["imag"] for e in ev]
     assert imag[0] > 0 and imag[1] == -imag[0]  # conjugates adjacent, positive first
     assert 0 < imag[0] < imag[2] < imag[4]  # lowest modes first
-    assert out["closed_loop"] is True and out["airspeed"] == 0.0
+    assert out["closed_loop"] is False and out["airspeed"] == 0.0  # no gains: the open loop, said so
 
 
 def test_spectrum_options(capsys, paper):
@@ -144,7 +144,7 @@ def test_locus_writes_figure_and_csv(tmp_path, capsys):
     assert (
         (tmp_path / "air.csv")
         .read_text()
-        .startswith("airspeed,branch,mode,real,imag,frequency,damping_ratio")
+        .startswith("airspeed,branch,mode,real,imag,frequency,frequency_hz,damping_ratio")
     )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["air.csv", "air.png", "k1.csv", "k1.png"]
 
@@ -282,3 +282,33 @@ def test_studies_module_help_and_errors(capsys):
 
     assert run(["--help"]) == 0 and "spectrum" in capsys.readouterr().out
     assert run(["bogus"]) == 2 and len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_zero_gains_are_the_open_loop_said_so_and_quiet_is_everywhere(capsys):
+    status, out, err = run(
+        capsys, "spectrum", "--preset", "goland", "--order", "4", "--count", "1", "--quiet"
+    )
+    assert status == 0 and "open loop (no control law: k1 = k2 = 0)" in out
+    status, out, err = run(capsys, "spectrum", "--preset", "goland", "--order", "4", "--json")
+    assert strict(out)["closed_loop"] is False
+    for command in (
+        ["gust", "--preset", "goland", "--profile", "1-cos"],
+        ["reversal", "--preset", "goland", "--flap", "a:4.5:6.096:0.25"],
+        ["design", "--method", "pd"],
+    ):
+        status, out, err = run(capsys, *command, "--order", "4", "--quiet")
+        assert status == 0, (command, err)
+
+
+def test_the_locus_frequency_is_the_damped_one_as_p_ks(tmp_path, capsys):
+    import pandas as pd
+
+    csv = tmp_path / "air.csv"
+    status, out, err = run(
+        capsys, "locus", "--preset", "goland", "--order", "4", "--vary", "airspeed", "--range", "0:200",
+        "--open-loop", "--out", str(tmp_path / "air.png"), "--csv", str(csv), "--quiet",
+    )  # fmt: skip
+    assert status == 0, err
+    table = pd.read_csv(csv)
+    np.testing.assert_allclose(table["frequency"], table["imag"].abs(), rtol=1e-12)
+    np.testing.assert_allclose(table["frequency_hz"], table["frequency"] / (2 * np.pi), rtol=1e-12)

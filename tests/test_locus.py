@@ -112,7 +112,16 @@ def test_airspeed_locus_labels_and_vgf(paper, goland_qs):
     locus = airspeed_locus(Model.build(paper), (0.0, 4000.0), closed_loop=False)
     frame = locus.to_pandas()
     assert {"bending 1", "torsion 1"} <= set(frame["mode"])
-    assert list(frame.columns) == ["airspeed", "branch", "mode", "real", "imag", "frequency", "damping_ratio"]
+    assert list(frame.columns) == [
+        "airspeed",
+        "branch",
+        "mode",
+        "real",
+        "imag",
+        "frequency",
+        "frequency_hz",
+        "damping_ratio",
+    ]
     # the bending branch loses its damping with airspeed and crosses into flutter near 3095 m/s
     bending = frame[frame["mode"] == "bending 1"]
     assert bending["damping_ratio"].iloc[0] > 0 > bending["damping_ratio"].iloc[-1]

@@ -248,3 +248,32 @@ def test_a_theodorsen_set_without_chord_names_the_chord(tmp_path):
     path.write_text(_standalone(preset("goland"), (*WING_NAMES, "aerodynamics", "air_density")))
     with pytest.raises(ParameterError, match="chord"):
         load_toml(path)
+
+
+def _own_goland(folder):
+    """The Goland wing as a file of its own: no preset, no store, no damping, Theodorsen's strips."""
+    w, a = preset("goland").wing, preset("goland").aero
+    path = folder / "wing.toml"
+    path.write_text(
+        f"[wing]\nl = {w.l!r}\nrho = {w.rho!r}\nI_w = {w.I_w!r}\nEI = {w.EI!r}\nGJ = {w.GJ!r}\nx_c = {w.x_c!r}\n"
+        f'[aerodynamics]\naerodynamics = "theodorsen"\nair_density = {a.air_density!r}\nchord = {a.chord!r}\n'
+        f"elastic_axis = {a.elastic_axis!r}\nlift_slope = {a.lift_slope!r}\nU_ref = {a.U_ref!r}\n"
+    )
+    return load_toml(path)
+
+
+def test_a_wing_of_ones_own_needs_no_store_and_no_damping(tmp_path):
+    """m_s, J_s, eta_w and eta_phi default to 0: the Goland wing given without them is the preset."""
+    own = _own_goland(tmp_path)
+    assert (own.wing.m_s, own.wing.J_s, own.wing.eta_w, own.wing.eta_phi) == (0.0, 0.0, 0.0, 0.0)
+    np.testing.assert_array_equal(
+        Model.build(own, 4).frequencies, Model.build(preset("goland"), 4).frequencies
+    )
+
+
+def test_the_note_names_what_the_aerodynamics_does_not_use(tmp_path):
+    note = preset("goland").replace(mach=0.8).note()
+    assert "Not used by aerodynamics = 'theodorsen': mach." in note
+    assert "Not used" not in preset("goland").replace(aerodynamics="dlm", mach=0.5).note()
+    own = _own_goland(tmp_path)  # its coefficient law is derived from its strips, and not read by them
+    assert {"alpha_w", "gamma_phi"} <= own.assumed and "Assumed values" not in own.note()

@@ -235,8 +235,8 @@ class AirspeedLocus(Result):
     lag: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     def to_pandas(self, relevant_only: bool = True) -> pd.DataFrame:
-        """Long table: ``airspeed``, ``branch``, ``mode``, ``real``, ``imag``, ``frequency``
-        (rad/s), ``damping_ratio``."""
+        """Long table: ``airspeed``, ``branch``, ``mode``, ``real``, ``imag``, ``frequency`` (the damped
+        frequency |Im λ|, rad/s, as p-k's), ``frequency_hz``, ``damping_ratio``."""
         columns = np.flatnonzero(self.relevant) if relevant_only else np.arange(self.values.shape[1])
         values = self.values[:, columns]
         m = self.airspeed.size
@@ -247,7 +247,8 @@ class AirspeedLocus(Result):
                 "mode": np.tile(np.array(self.labels, dtype=object)[columns], m),
                 "real": values.real.ravel(),
                 "imag": values.imag.ravel(),
-                "frequency": np.abs(values).ravel(),
+                "frequency": np.abs(values.imag).ravel(),
+                "frequency_hz": np.abs(values.imag).ravel() / (2 * np.pi),
                 "damping_ratio": damping_ratio(values).ravel(),
             }
         )

@@ -649,7 +649,8 @@ class PkResult(Result):
         return pk_plot(self, ax, title=title)
 
     def to_pandas(self) -> pd.DataFrame:
-        """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (rad/s), ``damping_g``."""
+        """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (|Im p|, rad/s),
+        ``frequency_hz``, ``damping_g``."""
         m, k = self.roots.shape
         return pd.DataFrame(
             {
@@ -658,6 +659,7 @@ class PkResult(Result):
                 "real": self.roots.real.ravel(),
                 "imag": self.roots.imag.ravel(),
                 "frequency": np.abs(self.roots.imag).ravel(),
+                "frequency_hz": np.abs(self.roots.imag).ravel() / (2 * np.pi),
                 "damping_g": self.damping.ravel(),
             }
         )

@@ -171,8 +171,9 @@ def spectrum_of(
         return Spectrum(sort_eigenvalues(values), model.structure.size, u, family.closed_loop)
     values = np.linalg.eigvals(model.state_matrix(airspeed, controller=controller, closed_loop=closed_loop))
     p = model.parameters
+    closed = closed_loop and (controller or p.controller).active  # zero gains: the open loop, said so
     return Spectrum(
-        sort_eigenvalues(values), model.order, p.airspeed(airspeed), closed_loop, kelvin_voigt_cutoff(p), p
+        sort_eigenvalues(values), model.order, p.airspeed(airspeed), closed, kelvin_voigt_cutoff(p), p
     )
 
 

@@ -31,7 +31,7 @@ from ..core.limits import MAX_ALTITUDES, REQUIRED_DAMPING
 from ..core.parallel import ExecutorSpec, map_points
 from ..core.results import Result
 from ..model import Model
-from ..parameters import Controller, Parameters
+from ..parameters import Parameters
 from ..plotting.envelope import envelope_plot
 
 __all__ = [
@@ -448,18 +448,14 @@ def _case_aerodynamics(source, order: int, closed_loop: bool):
     return _AERO_CACHE[key]
 
 
-def _has_law(controller: Controller) -> bool:
-    return any(v != 0 for v in dataclasses.astuple(controller))
-
-
 def _built(source, order: int, closed_loop: bool):
     if not isinstance(source, Parameters):  # a modal model in SI: its table at its one Mach number
-        closed = closed_loop and _has_law(source.controller)
+        closed = closed_loop and source.controller.active
         base = source.frequency_domain
         if closed:
             base = base.with_tip_law(source.tip_shapes, source.feedback_gain())
         return (lambda density, sound: dataclasses.replace(base, air_density=density)), closed
-    closed = closed_loop and _has_law(source.controller)
+    closed = closed_loop and source.controller.active
     if not source.aero.doublet_lattice:
         if closed and source.aero.flaps:
             raise ParameterError(

@@ -80,7 +80,7 @@ def add_parser(sub) -> None:
         "controller synthesis on a modal reduction, with its spillover on full models",
         run,
         airspeed=True,
-        flags=("json",),
+        flags=("json", "quiet"),
     )
     p.add_argument("--method", choices=SYNTHESIS_METHODS, required=True, help="synthesis method")
     p.add_argument(

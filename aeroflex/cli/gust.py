@@ -131,7 +131,7 @@ def add_parser(sub) -> None:
         "loads in certification gusts and turbulence (CS-25.341)",
         run,
         airspeed=True,
-        flags=("open-loop", "json", "csv"),
+        flags=("open-loop", "json", "csv", "quiet"),
     )
     p.add_argument(
         "--profile",

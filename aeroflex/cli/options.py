@@ -325,9 +325,14 @@ def airspeed_from(args: argparse.Namespace, params: Parameters) -> float:
 
 
 def model_from(args: argparse.Namespace, params: Parameters):
+    """The model of the options; its tabulated forces (the lattice's, the long part when its matrices are
+    not yet on disk) built now with a progress bar unless ``--quiet``."""
     from ..model import Model
 
-    return Model.build(params, args.order)
+    model = Model.build(params, args.order)
+    if not getattr(args, "quiet", True):
+        model.force_table(progress=True)
+    return model
 
 
 def print_json(data) -> None:

@@ -65,7 +65,7 @@ def add_parser(sub) -> None:
         "reversal",
         "static flap effectiveness against airspeed and the control-reversal speed",
         run,
-        flags=("json", "csv", "speed-range", "altitude"),
+        flags=("json", "csv", "quiet", "speed-range", "altitude"),
     )
     add_flap_options(p, through=False)  # one flap; default the parameter file's only one
     p.add_argument("--out", metavar="FILE.png", help="also draw the effectiveness against airspeed")

@@ -44,6 +44,8 @@ def run(args: argparse.Namespace) -> None:
     else:
         spec = spectrum_of(model, airspeed, closed_loop=not args.open_loop)
         loop = "closed loop (paper's PD law)" if spec.closed_loop else "open loop"
+        if not spec.closed_loop and not args.open_loop:
+            loop += " (no control law: k1 = k2 = 0)"
     if args.json:
         print_json(spec.to_dict(count=args.count) | flight_data(condition))
         return
@@ -103,7 +105,7 @@ def add_parser(sub) -> None:
         "eigenvalues of the reduced model",
         run,
         airspeed=True,
-        flags=("open-loop", "json"),
+        flags=("open-loop", "json", "quiet"),
     )
     p.add_argument("--count", type=integer("--count"), default=10, help="eigenvalues shown (default 10)")
     add_flap_options(p)
