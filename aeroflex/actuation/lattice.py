@@ -83,13 +83,20 @@ class LatticeLoop(TabulatedAerodynamics):
             self.__dict__["_law_at"] = last
         return last[1]
 
-    def state_matrix(self, airspeed: float, k: float) -> np.ndarray:
-        """The loop's real state matrix at airspeed U (m/s) and reduced frequency k: modal z and ż, each
-        servo's state, the controller's."""
+    def read(self, k: float) -> dict[str, np.ndarray]:
+        """The wing's table (``wing``) and the flaps' (``flaps``, n × F) at the reduced frequency k."""
+        return {"wing": self.force_at(k), "flaps": self._flap_forces(k)}
+
+    def tables(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """The wing's and the flaps' tables, as `read` reads them."""
+        return super().tables() | {"flaps": (self.flap_frequencies, self.flap_table)}
+
+    def state_matrix_from(self, airspeed: float, k: float, tables: dict[str, np.ndarray]) -> np.ndarray:
+        """The loop's real state matrix at airspeed U (m/s) and reduced frequency k with the tables given
+        (`read`'s): modal z and ż, each servo's state, the controller's."""
         n, q = self.stiffness.shape[0], 0.5 * self.air_density * airspeed**2
         scale = self.semichord / (max(k, 1e-9) * airspeed)  # 1/ω: the imaginary part over ω is a damping
-        wing = self.force_at(k)
-        flaps = self._flap_forces(k)
+        wing, flaps = tables["wing"], tables["flaps"]
         law = self._controller(airspeed)
         sizes = [s.nstates for s in self.servos]
         m = 2 * n + sum(sizes) + law.nstates

@@ -19,11 +19,13 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
+from ..aero.rational import tabulated
 from ..core.atmosphere import eas_from_tas, isa
 from ..core.errors import NumericalError, ParameterError
 from ..core.results import Result
@@ -72,10 +74,10 @@ class MatchedAerodynamics(FrequencyDomainModel):
     """Tabulated forces whose Mach number is the flight Mach U/a at every airspeed U of a p-k sweep.
 
     `nodes` are one wing's `TabulatedAerodynamics` (or loops built on them, such as
-    `aeroflex.actuation.lattice.LatticeLoop`) at the Mach numbers `machs`, alike but for their forces; a
-    loop's real state matrix is affine in the forces, so the interpolation's weights across the nodes read
-    the state matrix at Mach U/a exactly as they would read the forces. The sweep's airspeeds stay below
-    ``machs[-1] · speed_of_sound`` (`speed_limit`).
+    `aeroflex.actuation.lattice.LatticeLoop`) at the Mach numbers `machs`, alike but for their forces: at
+    (U, k) their tables (`read`) are interpolated to the flight Mach U/a and the first node builds the
+    state matrix of them (`state_matrix_from`). The sweep's airspeeds stay below ``machs[-1] ·
+    speed_of_sound`` (`speed_limit`).
     """
 
     nodes: tuple[TabulatedAerodynamics, ...]
@@ -114,7 +116,16 @@ class MatchedAerodynamics(FrequencyDomainModel):
 
     def weights(self, mach: float) -> np.ndarray:
         """The weights of the nodes at a Mach number: Lagrange interpolation on the `LAGRANGE_NODES`
-        nodes around it (shifted inwards at the ends), which sum to one."""
+        nodes around it (shifted inwards at the ends), which sum to one; the last Mach number's kept, as
+        the p-k iteration asks at one airspeed for many k."""
+        last = self.__dict__.get("_weights_at")
+        if last is not None and last[0] == mach:
+            return last[1]
+        w = self._lagrange(mach)
+        self.__dict__["_weights_at"] = (mach, w)
+        return w
+
+    def _lagrange(self, mach: float) -> np.ndarray:
         machs, width = self.machs, min(LAGRANGE_NODES, self.machs.size)
         if not machs[0] <= mach <= machs[-1] * (1 + 1e-12):
             raise ParameterError(
@@ -134,8 +145,22 @@ class MatchedAerodynamics(FrequencyDomainModel):
         return sum(w[j] * read(self.nodes[j]) for j in used)
 
     def state_matrix(self, airspeed: float, k: float) -> np.ndarray:
-        """The nodes' state matrices at (U, k) weighted at the flight Mach U/a."""
-        return self._combined(airspeed, lambda node: node.state_matrix(airspeed, k))
+        """The state matrix at (U, k) of the nodes' tables weighted at the flight Mach U/a: one matrix
+        built, from the first node, whose loop the others share."""
+        w = self.weights(airspeed / self.speed_of_sound)
+        combined = {name: np.tensordot(w, read(k), axes=1) for name, read in self._stacked.items()}
+        return self.nodes[0].state_matrix_from(airspeed, k, combined)
+
+    @cached_property
+    def _stacked(self) -> dict:
+        """Each table of the nodes stacked along a Mach axis and read as one (the nodes share their
+        reduced frequencies and their reading), so that one spline evaluation reads every node."""
+        first = self.nodes[0]
+        stacked = {}
+        for name, (ks, _) in first.tables().items():
+            values = np.stack([node.tables()[name][1] for node in self.nodes], axis=1)
+            stacked[name] = tabulated(ks, values, first.interpolation, first.breaks)
+        return stacked
 
     def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M, D, K)`` at (U, k), the forces read at the flight Mach U/a."""

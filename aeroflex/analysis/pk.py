@@ -116,7 +116,11 @@ class FrequencyDomainModel:
         """The real first-order matrix at airspeed U (m/s) and reduced frequency k, on the state
         ``[z; ż]``: its eigenvalues are the roots p, the first n entries of its eigenvectors the modal
         shape z. A loop with more states (servos, a controller) puts them after these."""
-        m, d, stiff = self.quadratic(airspeed, k)
+        return self._first_order(*self.quadratic(airspeed, k))
+
+    @staticmethod
+    def _first_order(m: np.ndarray, d: np.ndarray, stiff: np.ndarray) -> np.ndarray:
+        """``[[0, I], [−M⁻¹K, −M⁻¹D]]`` of a quadratic eigenproblem."""
         n = m.shape[0]
         return np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, stiff), -np.linalg.solve(m, d)]])
 
@@ -244,6 +248,25 @@ class TabulatedAerodynamics(FrequencyDomainModel):
     def force_at(self, k: float) -> np.ndarray:
         """Q at the reduced frequency k, read from the table as `interpolation` says."""
         return self._table(k)
+
+    def read(self, k: float) -> dict[str, np.ndarray]:
+        """Every table at the reduced frequency k, by name (``wing``: Q): what `state_matrix_from` takes,
+        and what a loop on these forces adds its own tables to."""
+        return {"wing": self.force_at(k)}
+
+    def tables(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """The tables `read` reads, by name: their reduced frequencies and values (``wing``: k and Q)."""
+        return {"wing": (self.reduced_frequencies, self.forces)}
+
+    def state_matrix_from(self, airspeed: float, k: float, tables: dict[str, np.ndarray]) -> np.ndarray:
+        """`state_matrix` at (U, k) with the tables given (`read`'s, or a combination of them)."""
+        q = 0.5 * self.air_density * airspeed**2
+        return self._first_order(self.mass, self.structural_damping, self.stiffness - q * tables["wing"])
+
+    def state_matrix(self, airspeed: float, k: float) -> np.ndarray:
+        """The real first-order matrix at airspeed U (m/s) and reduced frequency k (`state_matrix_from`
+        of `read`)."""
+        return self.state_matrix_from(airspeed, k, self.read(k))
 
     def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M, D, K)`` of the quadratic eigenproblem at airspeed U (m/s) and reduced frequency k."""
