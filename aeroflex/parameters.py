@@ -872,7 +872,7 @@ def _goland() -> Parameters:
         provenance=(
             "Goland wing benchmark (cantilever, no store, no Kelvin-Voigt damping, no controller) with "
             "Theodorsen strip theory at sea level: rho_a = 1.225 kg/m3, chord 1.8288 m, a = -0.34, a_W = 2 pi, "
-            "C(k) by R. T. Jones' two lags in the time domain (lags = 0). The coefficient law "
+            "in the state space C(k) by R. T. Jones' two lags (lags = 0; p-k and k read the exact C(k)). The coefficient law "
             "(aerodynamics = quasi-steady) is quasi-steady strip theory at the same density, e = 0.08, "
             f"M_thetadot = -1.2; U_ref = {GOLAND_U_REF:g} m/s is a scaling convention only."
         ),

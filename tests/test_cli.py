@@ -312,3 +312,8 @@ def test_the_locus_frequency_is_the_damped_one_as_p_ks(tmp_path, capsys):
     table = pd.read_csv(csv)
     np.testing.assert_allclose(table["frequency"], table["imag"].abs(), rtol=1e-12)
     np.testing.assert_allclose(table["frequency_hz"], table["frequency"] / (2 * np.pi), rtol=1e-12)
+
+
+def test_an_unknown_option_is_named_by_its_subcommand(capsys):
+    status, out, err = run(capsys, "gust", "--bogus")
+    assert status == 2 and err.startswith("aeroflex gust: error: unrecognized arguments: --bogus")

@@ -347,3 +347,12 @@ def test_the_lattice_reversal_is_resolved_to_what_the_docs_say(capsys):
         speeds.append(json.loads(out)["reversal_speed"])
     assert np.ptp(speeds) < 0.02 and abs(speeds[2] - speeds[0]) > 1e-3
     assert speeds[0] == pytest.approx(155.7, abs=0.05)
+
+
+def test_reversal_refuses_too_few_points():
+    from aeroflex.analysis.reversal import reversal
+    from aeroflex.spanwise import Flap
+
+    model = Model.build(preset("goland"), 4)
+    with pytest.raises(ParameterError, match="points = 0: must be an integer from 2"):
+        reversal(model, Flap("a", 4.5, 6.096, 0.25), points=0)

@@ -22,6 +22,7 @@ from control import ControlPlot
 from ..aero.dlm import flap_forces, lattice_of, strip_forces, wing_forces
 from ..aero.flaps import flap_loads
 from ..core.errors import ParameterError
+from ..core.limits import MAX_SWEEP_POINTS, check_integer
 from ..core.results import Result
 from ..model import Model
 from ..parameters import check_speed_range
@@ -174,6 +175,7 @@ def reversal(
     None for its only one) on a table of airspeeds in `speed_range` (m/s, default the parameter set's),
     its reversal speed (the effectiveness's zero below divergence, refined by Brent's method to 1e-12
     in q) and the divergence speed (the generalized eigenvalue of K_s and Q₀)."""
+    points = check_integer("points", points, 2, MAX_SWEEP_POINTS)
     flap = _flap_of(model, flap)
     _check_strips(model, flap)
     p = model.parameters

@@ -119,10 +119,18 @@ def _sigterm_discards() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+def _parse(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
+    """The arguments; an unknown one is named by the subcommand's parser (``aeroflex gust: error: ...``)."""
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        args.parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    return args
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (2 for bad input)."""
     try:
-        args = build_parser().parse_args(argv)
+        args = _parse(build_parser(), argv)
     except SystemExit as exc:  # argparse has printed its one-line error, or --help / --version
         return int(exc.code or 0)
     try:
@@ -160,7 +168,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _as_option(message: str, args: argparse.Namespace) -> str:
     """A library message names the keywords the command line spells as options by their options
     (``samples = 10: …`` becomes ``--samples = 10: …``)."""
-    options = set(vars(args)) - {"command", "run"}
+    options = set(vars(args)) - {"command", "run", "parser"}
 
     def option(match: re.Match) -> str:
         name = match.group(1)

@@ -298,7 +298,8 @@ def add_parser(sub) -> None:
         "--method",
         choices=FLUTTER_METHODS,
         default="state-space",
-        help="state-space (lag states, default), pk (p-k with exact C(k)) or k (k method); pk and k need Theodorsen loads",
+        help="state-space (lag states or the rational fit, default), pk (p-k on the exact C(k) or the lattice's "
+        "tables) or k (k method); pk and k take Theodorsen's strips, the lattice or a modal file's table",
     )
     p.add_argument(
         "--summary",

@@ -377,5 +377,5 @@ def subcommand(
         add_airspeed_options(p)
     for flag in flags:
         p.add_argument(f"--{flag}", **FLAGS[flag])
-    p.set_defaults(run=run, command=name)
+    p.set_defaults(run=run, command=name, parser=p)
     return p
