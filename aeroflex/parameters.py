@@ -707,14 +707,17 @@ class Parameters:
         """Provenance line for printed outputs: the values set since, the values its aerodynamics does
         not use among them, and the assumed values it uses."""
         text = f"parameters: {self.name}. {self.provenance}".strip()
-        unused = self.unused
+        unused, values = self.unused, self.values()
         if self.changed:
-            values = self.values()
             shown = ", ".join(f"{n} = {_noted(values[n])}" for n in NAMES if n in self.changed)
             text += f" Set since: {shown}."
-            ignored = [n for n in NAMES if n in self.changed and n in unused]
-            if ignored:
-                text += f" Not used by aerodynamics = {self.aero.aerodynamics!r}: {', '.join(ignored)}."
+        given = [  # set since, or given other than its default (a file's lattice settings under strips)
+            n
+            for n in NAMES
+            if n in unused and (n in self.changed or (n in _DEFAULTS and not _same(values[n], _DEFAULTS[n])))
+        ]
+        if given:
+            text += f" Not used by aerodynamics = {self.aero.aerodynamics!r}: {', '.join(given)}."
         assumed = [n for n in NAMES if n in self.assumed and n not in unused]
         if assumed:
             text += f" Assumed values (not from a source): {', '.join(assumed)}."

@@ -277,3 +277,11 @@ def test_the_note_names_what_the_aerodynamics_does_not_use(tmp_path):
     assert "Not used" not in preset("goland").replace(aerodynamics="dlm", mach=0.5).note()
     own = _own_goland(tmp_path)  # its coefficient law is derived from its strips, and not read by them
     assert {"alpha_w", "gamma_phi"} <= own.assumed and "Assumed values" not in own.note()
+
+
+def test_a_files_lattice_settings_under_strips_are_named_as_unused(tmp_path):
+    own = _own_goland(tmp_path)
+    path = tmp_path / "with_lattice.toml"
+    path.write_text((tmp_path / "wing.toml").read_text() + "mach = 0.5\npanels_chordwise = 6\n")
+    assert "Not used by aerodynamics = 'theodorsen': mach, panels_chordwise." in load_toml(path).note()
+    assert "Not used" not in own.note()
