@@ -30,7 +30,7 @@ from .aero.tabulated import TabulatedForces
 from .analysis.pk import TabulatedAerodynamics, coordinate_labels, speed_scale, speed_unit
 from .core.errors import ParameterError
 from .model import AffineFamily, tip_law
-from .parameters import Controller, check_range
+from .parameters import Controller, check_range, range_pair
 from .structure.modal import DAMPING_KINDS, ModalStructure
 
 __all__ = ["ModalModel", "load_modal", "load_source", "is_modal_file", "modal_model_of"]
@@ -252,7 +252,7 @@ class ModalModel:
 
     def check_speeds(self, speed_range) -> tuple[float, float]:
         """An airspeed range in the file's units: ``0 <= A < B``, finite."""
-        return check_range("speed_range", *speed_range, unit=self.speed_unit)
+        return check_range("speed_range", *range_pair("speed_range", speed_range), unit=self.speed_unit)
 
     def default_speed_range(self) -> tuple[float, float]:
         """0 to twice the wing's natural speed (`aeroflex.analysis.pk.speed_scale`: its divergence speed,

@@ -443,6 +443,10 @@ class Model:
         assembly : Assembly, optional
             Reuse integrals already computed for this order and span.
         """
+        if not isinstance(parameters, Parameters):
+            raise ParameterError(
+                f"parameters = {parameters!r}: must be a Parameters (aeroflex.preset or aeroflex.load_toml)"
+            )
         order = check_order(order)
         assembly = assembly_of(parameters, order, assembly)
         with np.errstate(all="ignore"):

@@ -336,12 +336,18 @@ def _shown(value: Any) -> str:
     return f"{text[:12]}... ({len(text)} digits)" if isinstance(value, int) and len(text) > 20 else text
 
 
+MAX_MACH = 0.95
+"""Highest Mach number of the doublet-lattice method here: its subsonic kernel loses its accuracy as the
+flow approaches Mach 1, where the forces grow as 1/√(1 − M²)."""
+
+
 def check_mach(mach: float) -> float:
-    """The Mach number of the doublet-lattice method as a float, or one line: it is subsonic."""
+    """The Mach number of the doublet-lattice method as a float, or one line: it is subsonic, at most
+    `MAX_MACH`."""
     value = float(mach)
-    if not (math.isfinite(value) and 0 <= value < 1):
+    if not (math.isfinite(value) and 0 <= value <= MAX_MACH):
         raise ParameterError(
-            f"parameter mach = {mach!r}: the doublet-lattice method is subsonic, 0 <= mach < 1"
+            f"parameter mach = {mach!r}: the doublet-lattice method is subsonic here, 0 <= mach <= {MAX_MACH:g}"
         )
     return value
 
@@ -411,10 +417,23 @@ def check_range(
     return float(lo), float(hi)
 
 
+def range_pair(name: str, value) -> tuple[float, float]:
+    """A range given as two numbers ``(A, B)``, or one line naming it (a string such as ``"0:300"`` is
+    the command line's spelling, not Python's)."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ParameterError(f"{name} = {value!r}: must be two numbers (A, B)")
+    if not all(
+        isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) for v in value
+    ):
+        raise ParameterError(f"{name} = {value!r}: must be two numbers (A, B)")
+    return float(value[0]), float(value[1])
+
+
 def check_speed_range(parameters: Parameters, speed_range: tuple[float, float], name: str = "speed_range"):
     """An airspeed range (m/s) within ``[0, MAX_SPEED_RATIO · U_ref]``, at least ``1e-6 U_ref`` wide."""
     u_ref = parameters.aero.U_ref
-    return check_range(name, *speed_range, upper=MAX_SPEED_RATIO * u_ref, min_width=1e-6 * u_ref, unit="m/s")
+    lo, hi = range_pair(name, speed_range)
+    return check_range(name, lo, hi, upper=MAX_SPEED_RATIO * u_ref, min_width=1e-6 * u_ref, unit="m/s")
 
 
 COEFFICIENT_NAMES = ("alpha_w", "beta_w", "gamma_w", "alpha_phi", "beta_phi", "gamma_phi")
@@ -1041,7 +1060,8 @@ def load_toml(path: str | Path) -> Parameters:
         else:
             values[key] = value
     for name, value in values.items():
-        if isinstance(value, dict):  # a table of one property: {y = [...], values = [...]}
+        # one property as {y = [...], values = [...]}; masses and flaps are lists of their own
+        if isinstance(value, dict) and name not in ("masses", "flaps"):
             values[name] = _inline_section(name, value, path)
     for name, table in tables.items():
         if name in values:

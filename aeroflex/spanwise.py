@@ -101,9 +101,11 @@ class Section:
         for key in ("y", "values"):  # arrays where they are numbers; `check_section` says what is wrong
             data = getattr(self, key)
             try:  # complex values stay complex (complex-step derivatives)
+                if _has_booleans(data):
+                    raise TypeError
                 array = np.asarray(data, dtype=complex if np.iscomplexobj(data) else float)
             except (TypeError, ValueError, OverflowError):
-                array = np.asarray(data)  # not numbers: `check_section` says so
+                array = np.asarray(data, dtype=object)  # not numbers: `check_section` says so
             object.__setattr__(self, key, array)
 
     def __call__(self, y) -> np.ndarray:
@@ -218,7 +220,7 @@ class Flap:
     max_hinge_moment: float | None = None
 
     def __post_init__(self):
-        if not re.fullmatch(r"[A-Za-z][\w-]{0,31}", str(self.name)):
+        if not re.fullmatch(r"[^\W\d_][\w-]{0,31}", str(self.name)):
             raise ParameterError(
                 f"flap name {self.name!r}: a letter, then up to 31 letters, digits, '_' or '-'"
             )
@@ -240,7 +242,7 @@ class Flap:
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:
                 raise ParameterError(
-                    f"flap {self.name}: {key} = {value!r}; must be a number from {low:g} to {high:g} {unit}".rstrip()
+                    f"flap {self.name}: {key} = {value!r}; must be a number from {low:.10g} to {high:.10g} {unit}".rstrip()
                 )
 
     @property
@@ -333,6 +335,8 @@ def _listed(value, name: str, single: type, most: int, what: str) -> list:
     line naming the parameter `name`."""
     if isinstance(value, (single, dict)):
         value = [value]
+    if isinstance(value, (str, bytes)):  # a word is not a list of its letters
+        raise ParameterError(f"parameter {name} = {value!r}: must be a list of {what}")
     try:
         entries = list(value)
     except TypeError:
@@ -411,7 +415,14 @@ def breakpoints(values: Sequence, span: float) -> np.ndarray:
     return np.unique(np.concatenate(stations))
 
 
+def _has_booleans(data) -> bool:
+    """Whether a table holds true or false, which NumPy would read as 1 and 0."""
+    return any(isinstance(v, (bool, np.bool_)) for v in np.asarray(data, dtype=object).ravel())
+
+
 def _array(name: str, key: str, data) -> np.ndarray:
+    if _has_booleans(data):
+        raise ParameterError(f"parameter {name}: the table's {key} must be numbers, not true or false")
     try:
         array = np.array(data, dtype=float)  # a copy: the checked table owns its arrays
     except (TypeError, ValueError, OverflowError):
@@ -441,7 +452,7 @@ def check_section(
     if not 2 <= y.size <= MAX_STATIONS:
         raise ParameterError(f"parameter {name}: {y.size} stations; a table has 2 to {MAX_STATIONS}")
     if not np.isfinite(y).all():
-        raise ParameterError(f"parameter {name}: station y = {y[~np.isfinite(y)][0]!r} is not finite")
+        raise ParameterError(f"parameter {name}: station y = {float(y[~np.isfinite(y)][0])!r} is not finite")
     if y[0] != 0 or not math.isclose(y[-1], span, rel_tol=1e-12, abs_tol=0.0):
         raise ParameterError(
             f"parameter {name}: stations from y = {y[0]:g} to {y[-1]:g} m; they must run from 0 to l = {span:g} m"

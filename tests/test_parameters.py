@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 
 from aeroflex import Model, ParameterError, load_toml, preset
+from aeroflex.analysis.flutter import flutter_analysis
+from aeroflex.analysis.pk import pk_flutter
 from aeroflex.parameters import NAMES, strip_theory, write_toml
+from aeroflex.spanwise import Section
 
 
 def test_paper_preset_values(paper):
@@ -98,7 +101,7 @@ def test_every_value_finite(paper, name, value):
         ("lags", math.inf, "must be an integer from 0"),
         ("panels_chordwise", 0, "must be an integer from 1 to 100"),
         ("panels_spanwise", 2.5, "must be an integer from 1 to 100"),
-        ("mach", 1.0, "the doublet-lattice method is subsonic, 0 <= mach < 1"),
+        ("mach", 1.0, "the doublet-lattice method is subsonic here, 0 <= mach <= 0.95"),
         ("lags", 2.5, "must be an integer from 0"),
         ("lags", 9, "must be an integer from 0"),
         ("elastic_axis", 1.0, "|a| < 1"),
@@ -285,3 +288,46 @@ def test_a_files_lattice_settings_under_strips_are_named_as_unused(tmp_path):
     path.write_text((tmp_path / "wing.toml").read_text() + "mach = 0.5\npanels_chordwise = 6\n")
     assert "Not used by aerodynamics = 'theodorsen': mach, panels_chordwise." in load_toml(path).note()
     assert "Not used" not in own.note()
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (
+            lambda: preset("goland").replace(masses="engine"),
+            "masses = 'engine': must be a list of point masses",
+        ),
+        (
+            lambda: preset("goland").replace(rho=Section([0, 6.096], [True, True])),
+            "must be numbers, not true",
+        ),
+        (lambda: Model.build(None, 8), "parameters = None: must be a Parameters"),
+        (lambda: preset("goland").replace(aerodynamics="dlm", mach=0.999), "0 <= mach <= 0.95"),
+        (
+            lambda: flutter_analysis(Model.build(preset("goland"), 2), "0:300"),
+            "speed_range = '0:300': must be two",
+        ),
+        (lambda: pk_flutter(Model.build(preset("goland"), 2), (0, True)), "must be two numbers"),
+    ],
+)
+def test_what_a_hostile_caller_passes_is_one_line(call, message):
+    with pytest.raises(ParameterError, match=re.escape(message)):
+        call()
+
+
+def test_messages_print_what_was_given_and_accept_any_letter(tmp_path, capsys):
+    from helpers import run
+
+    from aeroflex.spanwise import Flap
+
+    assert Flap("élevon", 4.5, 6.096, 0.25).name == "élevon"  # the file took ailerón already
+    with pytest.raises(ParameterError, match=r"station y = inf is not finite"):
+        preset("goland").replace(rho=Section([0.0, np.inf], [1.0, 1.0]))
+    path = tmp_path / "m.toml"
+    path.write_text('preset = "goland"\n[masses]\ny = 3.0\nweight = 10.0\n')
+    status, out, err = run(capsys, "spectrum", "--params", str(path))
+    assert status == 2 and "masses[0]: keys weight, y; a mass has y and mass" in err
+    status, out, err = run(
+        capsys, "gust", "--preset", "goland", "--flap", "a:4.5:6.096:0.25", "--saturation", "1.5708:1"
+    )
+    assert status == 2 and "must lie from 1e-09 to 1.570796327 rad" in err

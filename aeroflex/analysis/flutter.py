@@ -24,7 +24,7 @@ from ..core.limits import MAX_BOUNDARY_POINTS, check_points
 from ..core.parallel import ExecutorSpec, map_points
 from ..core.results import Result
 from ..model import AffineFamily, Model
-from ..parameters import MAX_SPEED_RATIO, Controller, check_range
+from ..parameters import MAX_SPEED_RATIO, Controller, check_range, range_pair
 from ..plotting.flutter import boundary_plot
 from ..plotting.maps import boundary_map_plot
 from .pk import KFlutter, PkResult, k_flutter, pk_flutter
@@ -305,7 +305,11 @@ def family_boundary(
     """
     u_ref = family.U_ref
     lo, hi = check_range(
-        "speed_range", *speed_range, upper=MAX_SPEED_RATIO * u_ref, min_width=1e-6 * u_ref, unit=unit
+        "speed_range",
+        *range_pair("speed_range", speed_range),
+        upper=MAX_SPEED_RATIO * u_ref,
+        min_width=1e-6 * u_ref,
+        unit=unit,
     )
     grid = np.linspace(lo, hi, points) / family.U_ref
     resolution = (grid[-1] - grid[0]) * 1e-3

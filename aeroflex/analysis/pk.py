@@ -42,7 +42,7 @@ from ..core.parallel import ExecutorSpec
 from ..core.progress import progress_bar
 from ..core.results import Result
 from ..model import Model
-from ..parameters import check_range
+from ..parameters import check_range, range_pair
 from ..plotting.flutter import pk_plot
 
 __all__ = [
@@ -147,7 +147,7 @@ class FrequencyDomainModel:
 
     def check_speeds(self, speed_range) -> tuple[float, float]:
         """An airspeed range (m/s) as p-k takes it, checked."""
-        return check_range("speed_range", *speed_range, unit="m/s")
+        return check_range("speed_range", *range_pair("speed_range", speed_range), unit="m/s")
 
     def with_tip_law(self, tip: np.ndarray, gain: np.ndarray) -> FrequencyDomainModel:
         """The same wing under a static tip law ``u = −G y`` on ``y = [w, φ, ẇ, φ̇]`` at the tip: the

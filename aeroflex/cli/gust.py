@@ -118,7 +118,7 @@ def _limits(text: str) -> tuple[float, float] | tuple[()]:
         unit, lo, hi = SERVO_FIELDS[field]
         if not (math.isfinite(value) and lo <= value <= hi):
             raise argparse.ArgumentTypeError(
-                f"--saturation {name} = {value:g}: must lie from {lo:g} to {hi:g} {unit}"
+                f"--saturation {name} = {value!r}: must lie from {lo:.10g} to {hi:.10g} {unit}"
             )
     return values
 
