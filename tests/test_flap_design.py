@@ -203,7 +203,7 @@ def test_flutter_through_the_flaps_prints_the_librarys_windows(capsys, flap_file
         (["gust", "--saturation", "--profile", "turbulence"], "--profile turbulence does not apply"),
         (
             ["gust", "--saturation", "0:1"],
-            "--saturation MAX_DEFLECTION = 0: must lie from 1e-09 to 1.5708 rad",
+            "--saturation MAX_DEFLECTION = 0.0: must lie from 1e-09 to 1.570796327 rad",
         ),
         (
             ["gust", "--saturation", "0.1:1e308"],

@@ -153,7 +153,7 @@ def test_a_servo_that_cannot_give_the_flaps_rate_and_acceleration_is_one_line(se
     [
         ("max_rate", -1.0, r"flap aileron: max_rate = -1.0; must be a number from 1e-09 to 10000 rad/s"),
         ("servo_bandwidth", 1e308, r"servo_bandwidth = 1e\+308; must be a number from 0.01 to 100000 rad/s"),
-        ("max_deflection", 2.0, r"max_deflection = 2.0; must be a number from 1e-09 to 1.5708 rad"),
+        ("max_deflection", 2.0, r"max_deflection = 2.0; must be a number from 1e-09 to 1.570796327 rad"),
         ("servo_damping", float("nan"), r"servo_damping = nan"),
     ],
 )

@@ -356,3 +356,13 @@ def test_reversal_refuses_too_few_points():
     model = Model.build(preset("goland"), 4)
     with pytest.raises(ParameterError, match="points = 0: must be an integer from 2"):
         reversal(model, Flap("a", 4.5, 6.096, 0.25), points=0)
+
+
+def test_the_effectiveness_past_divergence_is_marked():
+    from aeroflex.analysis.reversal import reversal
+    from aeroflex.spanwise import Flap
+
+    found = reversal(Model.build(preset("goland"), 4), Flap("a", 4.5, 6.096, 0.25), (0.0, 300.0))
+    table = found.to_pandas()
+    assert found.divergence_speed is not None and table["past_divergence"].any()
+    np.testing.assert_array_equal(table["past_divergence"], table["airspeed"] > found.divergence_speed)

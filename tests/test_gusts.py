@@ -262,3 +262,15 @@ def test_default_time_step_resolves_what_the_gust_excites(stiff, gradient):
 def test_tuned_search_takes_a_time_step(capsys):
     assert main(["gust", "--preset", "goland", "--profile", "tuned", "--time-step", "0.002", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["time_step"] == pytest.approx(0.002)
+
+
+def test_an_unbounded_zero_crossing_rate_is_explained(capsys):
+    status, out, err = run(
+        capsys, "--preset", "tapered", "--profile", "turbulence", "--airspeed", "120", "--order", "4"
+    )
+    assert status == 0, err
+    assert "note: N0 = inf for root_bending_moment, root_shear, root_torque: these loads take the gust" in out
+    status, out, err = run(
+        capsys, "--preset", "goland", "--profile", "turbulence", "--airspeed", "120", "--order", "4"
+    )
+    assert status == 0 and "N0 = inf" not in out

@@ -66,12 +66,18 @@ class Reversal(Result):
     method: str = STRIP_METHOD
 
     def to_pandas(self) -> pd.DataFrame:
-        """``airspeed`` (m/s), ``dynamic_pressure`` (Pa) and ``effectiveness``."""
+        """``airspeed`` (m/s), ``dynamic_pressure`` (Pa), ``effectiveness`` and ``past_divergence`` (the
+        static solution beyond the divergence speed, where the wing is not in equilibrium: no
+        effectiveness a flight would see)."""
+        past = np.zeros(self.airspeed.size, dtype=bool)
+        if self.divergence_speed is not None:
+            past = self.airspeed > self.divergence_speed
         return pd.DataFrame(
             {
                 "airspeed": self.airspeed,
                 "dynamic_pressure": 0.5 * self.air_density * self.airspeed**2,
                 "effectiveness": self.effectiveness,
+                "past_divergence": past,
             }
         )
 

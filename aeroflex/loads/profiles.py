@@ -8,6 +8,7 @@ figure all come from one object.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import pandas as pd
@@ -137,6 +138,13 @@ class GustResponse(Result):
                 f"time step {data['time_step']:.4g} s, {SAMPLES_PER_PERIOD} samples per period up to "
                 f"{data['resolved_frequency']:.4g} rad/s; faster modes follow the gust quasi-statically "
                 "(exact for inputs linear between samples)."
+            )
+        endless = [name for name, n0 in data.get("N0", {}).items() if n0 is not None and math.isinf(n0)]
+        if endless:
+            notes.append(
+                f"N0 = inf for {', '.join(endless)}: these loads take the gust velocity directly (the fitted forces' "
+                "feed-through), and the gust's own rate has no finite variance (its spectrum falls as ω^-5/3 or "
+                "ω^-2), so their zero-crossing rate is unbounded."
             )
         if self.parameters.aero.air_density <= 0 and self.profile != "turbulence":
             notes.append("the coefficient law has no air density; the gust velocity in EAS is taken as TAS.")
