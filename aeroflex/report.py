@@ -20,7 +20,7 @@ from . import __version__
 from .core.errors import ParameterError
 from .core.io import folder_mode, write_text
 from .core.limits import check_integer
-from .core.progress import progress_bar
+from .core.progress import progress_bar, progress_lines
 from .reporting.page import Page, ReportConfig
 from .studies import STUDIES
 
@@ -128,8 +128,9 @@ def run_report(
                 old.unlink()
         jobs = [(name, staging, config) for name in sorted(names, key=_slowest_first)]
         if workers == 1:
-            for job in progress_bar(jobs, "report", progress):
-                _run_study(job)
+            done = (_run_study(job) for job in progress_bar(jobs, "report", progress))
+            for _ in progress_lines(done, "report", progress, len(jobs)):
+                pass
         else:
             _run_in_processes(jobs, workers, progress)
         _index(staging, config)
@@ -218,7 +219,9 @@ def _run_in_processes(jobs: list, workers: int, progress: bool) -> None:
     with _single_threaded_children(), _interrupts_ignored():
         pool = multiprocessing.get_context("spawn").Pool(workers)
     try:
-        results = _finished(pool.imap_unordered(_run_study, jobs), len(jobs))
+        results = progress_lines(
+            _finished(pool.imap_unordered(_run_study, jobs), len(jobs)), "report", progress, len(jobs)
+        )
         for _ in progress_bar(results, "report", progress, total=len(jobs)):
             pass
     except BaseException:

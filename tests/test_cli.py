@@ -317,3 +317,28 @@ def test_the_locus_frequency_is_the_damped_one_as_p_ks(tmp_path, capsys):
 def test_an_unknown_option_is_named_by_its_subcommand(capsys):
     status, out, err = run(capsys, "gust", "--bogus")
     assert status == 2 and err.startswith("aeroflex gust: error: unrecognized arguments: --bogus")
+
+
+def test_an_interrupt_after_the_outputs_are_written_says_so(tmp_path, capsys, monkeypatch):
+    """Ctrl-C (or SIGTERM) once the files are renamed into place: the message names them, it does not say
+    that nothing changed."""
+    from aeroflex.cli import spectrum as spectrum_command
+    from aeroflex.core.io import write_text
+
+    target = tmp_path / "out.csv"
+
+    def interrupted(args):
+        write_text(target, "new")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(spectrum_command, "run", interrupted)
+    status, out, err = run(capsys, "spectrum")
+    assert status == 130 and f"interrupted; its output files were already written ({target})" in err
+    monkeypatch.setattr(spectrum_command, "run", lambda args: (_ for _ in ()).throw(KeyboardInterrupt))
+    status, out, err = run(capsys, "spectrum")
+    assert status == 130 and "interrupted; no output file was changed" in err
+
+
+def test_a_too_fine_time_step_names_the_step(capsys):
+    status, out, err = run(capsys, "gust", "--preset", "goland", "--profile", "step", "--time-step", "1e-6")
+    assert status == 2 and "--time-step = 1e-06 s over a duration of" in err and "(the default)" in err

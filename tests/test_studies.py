@@ -179,3 +179,12 @@ def test_a_table_shown_in_part_is_written_whole(tmp_path, paper):
     page.table(frame, "rows", "all rows in the CSV, a sample shown", every=10)
     assert len(pd.read_csv(tmp_path / "demo_rows.csv")) == 100
     assert page.blocks[-1].count("\n|") == 2 + 10  # header, rule and ten rows
+
+
+def test_the_report_logs_each_study_where_no_bar_shows(tmp_path, capsys):
+    from aeroflex import preset
+    from aeroflex.report import run_report
+    from aeroflex.reporting.page import ReportConfig
+
+    run_report(ReportConfig(preset("paper"), 3, quick=True), tmp_path / "r", only=["margins"], workers=1)
+    assert "report: margins done (1/1)" in capsys.readouterr().err

@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import __version__
 from ..core.errors import ParameterError, one_line
+from ..core.io import COMMITTED
 from . import (
     certify,
     design,
@@ -133,6 +134,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = _parse(build_parser(), argv)
     except SystemExit as exc:  # argparse has printed its one-line error, or --help / --version
         return int(exc.code or 0)
+    COMMITTED.clear()
     try:
         with _sigterm_discards():
             _check_backend(args.command)
@@ -154,15 +156,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
     except _Terminated:
-        _fail(args.command, "terminated; no output file was changed")
+        _fail(args.command, f"terminated; {_written()}")
         return 143
     except KeyboardInterrupt:
-        _fail(args.command, "interrupted; no output file was changed")
+        _fail(args.command, f"interrupted; {_written()}")
         return 130
     except OSError as exc:  # the output device: a full disk, a closed stream
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return _fail(args.command, f"cannot write the output ({exc.strerror or one_line(exc)})")
     return 0
+
+
+def _written() -> str:
+    """What an interrupted command says of its outputs: none changed, or those already in place."""
+    if not COMMITTED:
+        return "no output file was changed"
+    return f"its output files were already written ({', '.join(COMMITTED)})"
 
 
 def _as_option(message: str, args: argparse.Namespace) -> str:

@@ -24,6 +24,7 @@ from .errors import ParameterError
 
 __all__ = [
     "OutputFiles",
+    "COMMITTED",
     "check_output",
     "file_mode",
     "folder_mode",
@@ -98,6 +99,10 @@ def _shown(text: str, limit: int = 80) -> str:
     return repr(text) if len(text) <= limit else repr(f"{text[: limit // 2]}...{text[-limit // 2 :]}")
 
 
+COMMITTED: list[str] = []
+"""The output files this process has renamed into place, in order (the command line empties it at its start)."""
+
+
 class OutputFiles:
     """The files one command writes: checked first, staged beside their targets, renamed at the end.
 
@@ -137,11 +142,13 @@ class OutputFiles:
         self._staged[target].write_bytes(raw)
 
     def commit(self) -> None:
-        """Rename every staged file over its target, with the mode a plain write would give."""
+        """Rename every staged file over its target, with the mode a plain write would give; the targets
+        are counted in `COMMITTED` (what an interrupt after this says was written)."""
         with _signals_deferred():
             for target, tmp in self._staged.items():
                 os.chmod(tmp, file_mode(target))
                 os.replace(tmp, target)
+                COMMITTED.append(str(target))
             self._staged.clear()
 
     def discard(self) -> None:

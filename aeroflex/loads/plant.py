@@ -82,7 +82,7 @@ def gust_airspeed(model: Model, airspeed: float | None) -> float:
     airspeed = model.parameters.airspeed(airspeed)
     if not airspeed >= MIN_GUST_SPEED_RATIO * u_ref:
         raise ParameterError(
-            f"airspeed = {airspeed:g} m/s: a gust needs an airspeed of at least {MIN_GUST_SPEED_RATIO:g} U_ref "
+            f"airspeed = {airspeed:g} m/s: the loads of the air (a gust, a flap's) need an airspeed of at least {MIN_GUST_SPEED_RATIO:g} U_ref "
             f"= {MIN_GUST_SPEED_RATIO * u_ref:g} m/s"
         )
     return airspeed

@@ -77,7 +77,7 @@ def time_grid(
     """Sample times of a history: `duration` and `step` (s), each defaulting to `default`'s. A grid
     over `MAX_SAMPLES` names what set it: the options given, or else the airspeed whose time scales
     set the defaults."""
-    given = duration is not None or step is not None
+    given = [name for name, value in (("duration", duration), ("time_step", step)) if value is not None]
     duration = default[0] if duration is None else duration
     step = default[1] if step is None else step
     if not (math.isfinite(duration) and duration > 0):
@@ -86,9 +86,17 @@ def time_grid(
         raise ParameterError(f"time_step = {step!r} s: must be a finite number > 0")
     count = math.floor(duration / step + 1e-9) + 1
     if count > MAX_SAMPLES and given:
+        what = {"duration": f"duration = {duration:g} s", "time_step": f"time_step = {step:.3g} s"}
+        other = {
+            "duration": f"at a time step of {step:.3g} s",
+            "time_step": f"over a duration of {duration:g} s",
+        }
+        shown = " and ".join(what[n] for n in given) + (
+            "" if len(given) == 2 else f" {other[given[0]]} (the default)"
+        )
         raise ParameterError(
-            f"duration = {duration:g} s at a time step of {step:.3g} s (airspeed {airspeed:g} m/s) is {count:.3g} "
-            f"samples, more than the {MAX_SAMPLES} one response takes; shorten the duration or lengthen the step"
+            f"{shown} (airspeed {airspeed:g} m/s) is {count:.3g} samples, more than the {MAX_SAMPLES} one response "
+            "takes; shorten the duration or lengthen the step"
         )
     if count > MAX_SAMPLES:
         raise ParameterError(
