@@ -50,9 +50,7 @@ def test_the_flutter_eas_tends_to_a_constant_as_the_mass_ratio_grows():
     eas = []
     for j in range(9):
         density = 1.225 / 4**j
-        found = pk_flutter(
-            Model.build(params.replace(air_density=density), 6), (0.0, 1000.0 * 2**j), points=60
-        )
+        found = pk_flutter(Model.build(params.replace(air_density=density), 4), (0.0, 1000.0 * 2**j))
         eas.append(found.speed * math.sqrt(density / 1.225))
     early, late = np.array(eas[:4]), np.array(eas[-4:])
     assert np.ptp(early) > 0.3 * early.mean()  # sea level to 1/64 of its density: 147 to 102 m/s
