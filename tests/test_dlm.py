@@ -3,6 +3,7 @@ Prandtl–Glauert trend, continuity to the vortex lattice at k = 0, symmetry, an
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -181,6 +182,59 @@ def test_pressure_matrices_are_kept_on_disk_keyed_by_what_they_depend_on(tmp_pat
         dlm.pressure_matrices(grid, [0.3], mach=0.2)  # another Mach number is another matrix
     with pytest.raises(AssertionError, match="computed again"):
         dlm.pressure_matrices(panel_grid(rectangular(4.0), 2, 5), [0.3])  # other panels too
+
+
+def test_a_changed_emptied_or_misshapen_entry_is_computed_anew(tmp_path, monkeypatch):
+    """The hostile probe's cases: an entry scaled by 2 moved Goland's flutter from 137.8 to 129.5 m/s; an
+    emptied or wrong-shaped one raised EOFError or IndexError. Each is found out, removed and recomputed."""
+    import aeroflex.aero.dlm as dlm
+
+    grid = panel_grid(rectangular(4.0), 2, 4)
+    expected = dlm.pressure_matrices(grid, [0.3], cache=False)[0]
+    monkeypatch.setenv("AEROFLEX_CACHE", str(tmp_path / "cache"))
+    dlm.pressure_matrices(grid, [0.3])
+    (entry,) = (tmp_path / "cache").glob("*.npy")
+    for how in ("scaled", "emptied", "misshapen"):
+        _damage(entry, how, expected)
+        np.testing.assert_array_equal(dlm.pressure_matrices(grid, [0.3])[0], expected)
+        (entry,) = (tmp_path / "cache").glob("*.npy")  # the damaged one removed, a whole one in its place
+    legacy = entry.with_name(entry.name.split(".")[0] + ".npy")  # aeroflex 0.2's entries: migrated
+    entry.rename(legacy)
+    np.testing.assert_array_equal(dlm.pressure_matrices(grid, [0.3])[0], expected)
+    assert not legacy.exists() and len(list((tmp_path / "cache").glob("*.*.npy"))) == 1
+
+
+def _damage(entry, how: str, matrix) -> None:
+    """Change a cache entry as the probe did: its values scaled by 2, emptied, or cut to three rows."""
+    if how == "emptied":
+        entry.write_bytes(b"")
+    else:
+        np.save(entry, 2 * matrix if how == "scaled" else matrix[:3])
+
+
+def test_the_cache_is_bounded_and_cleared(tmp_path, monkeypatch, capsys):
+    """Least recently used first: with a bound of 1 MB, the newest entries stay and the total fits."""
+    import aeroflex.aero.dlm as dlm
+    from aeroflex.aero.cache import cache_usage
+    from aeroflex.cli import main
+
+    monkeypatch.setenv("AEROFLEX_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setenv("AEROFLEX_CACHE_LIMIT_MB", "1")
+    grid = panel_grid(rectangular(4.0), 4, 8)  # 64 panels: 64 kB a matrix
+    ks = np.linspace(0.05, 1.0, 20)
+    dlm.pressure_matrices(grid, ks)  # 1.3 MB in all
+    usage = cache_usage()
+    assert 10 <= usage.entries < 20 and usage.size <= 1 << 20
+    newest = dlm._cache_key(
+        grid, 0.0, float(ks[-1]), 0.5 * grid.planform.root_chord, dlm._panelaero_release()
+    )
+    assert list((tmp_path / "cache").glob(f"{newest}.*.npy"))
+    assert main(["cache", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == usage.to_dict() | {"cleared": False}
+    assert main(["cache", "--clear"]) == 0 and cache_usage().entries == 0
+    assert "cleared" in capsys.readouterr().out
+    monkeypatch.setenv("AEROFLEX_CACHE_LIMIT_MB", "0")
+    assert main(["cache"]) == 2 and "AEROFLEX_CACHE_LIMIT_MB = '0'" in capsys.readouterr().err
 
 
 def test_a_broken_cache_is_passed_by(tmp_path, monkeypatch):

@@ -254,6 +254,7 @@ POINT_RESULTS = {
     "KFlutter",
     "Atmosphere",
     "Flight",
+    "CacheUsage",
     "MatchedFlutter",
     "WorstCase",
     "Comparison",

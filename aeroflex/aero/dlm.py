@@ -13,10 +13,8 @@ strip theory. `panel_frequency` converts, and nothing else does.
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import math
-import os
 from dataclasses import asdict, dataclass
 from functools import partial
 from pathlib import Path
@@ -24,11 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import ParameterError
-from ..core.io import write_bytes
 from ..core.limits import check_integer, check_memory
 from ..core.parallel import ExecutorSpec, map_points
 from ..parameters import Parameters, check_mach
 from ..spanwise import Section, along_span, breakpoints, lowest
+from .cache import cache_folder, read_entry, write_entry
 from .strip import harmonic_strip_loads
 
 __all__ = [
@@ -260,14 +258,6 @@ def pressure_matrix(
         return dlm.calc_Qjj(_copy(grid.aerogrid), mach, panel_frequency(k, b))
 
 
-def cache_folder() -> Path:
-    """Where the pressure matrices are kept between runs: ``$AEROFLEX_CACHE``, else
-    ``$XDG_CACHE_HOME/aeroflex/dlm`` (``~/.cache/aeroflex/dlm``)."""
-    if os.environ.get("AEROFLEX_CACHE"):
-        return Path(os.environ["AEROFLEX_CACHE"])
-    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "aeroflex" / "dlm"
-
-
 def _panelaero_release() -> str:
     """panelaero's version, or where it is importable but not installed as a distribution the time
     stamp of its files: what a cached matrix was built with."""
@@ -295,24 +285,15 @@ def _cache_key(grid: PanelGrid, mach: float, k: float, semichord: float, release
 def _cached_pressure_matrix(
     grid: PanelGrid, mach: float, semichord: float, release: str | None, k: float
 ) -> np.ndarray:
-    """`pressure_matrix`, read from the cache when it holds it and written there when it does not (no
-    cache without a panelaero `release`); a cache that cannot be read or written is passed by (the
-    matrix is computed)."""
-    path = cache_folder() / f"{_cache_key(grid, mach, k, semichord, release)}.npy" if release else None
-    if path is not None and path.is_file():
-        try:
-            return np.load(path, allow_pickle=False)
-        except (OSError, ValueError):
-            pass
-    matrix = pressure_matrix(grid, mach=mach, k=k, semichord=semichord)
-    if path is not None:
-        buffer = io.BytesIO()
-        np.save(buffer, matrix, allow_pickle=False)
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_bytes(path, buffer.getvalue())
-        except (OSError, ParameterError):
-            pass
+    """`pressure_matrix`, read from the cache when it holds it whole and written there when it does not
+    (no cache without a panelaero `release`; `aeroflex.aero.cache`: entries checked, the size bounded)."""
+    key = _cache_key(grid, mach, k, semichord, release) if release else None
+    panels = len(grid.aerogrid["offset_j"])
+    matrix = None if key is None else read_entry(key, (panels, panels))
+    if matrix is None:
+        matrix = pressure_matrix(grid, mach=mach, k=k, semichord=semichord)
+        if key is not None:
+            write_entry(key, matrix)
     return matrix
 
 

@@ -26,6 +26,7 @@ from .. import __version__
 from ..core.errors import ParameterError, one_line
 from ..core.io import COMMITTED
 from . import (
+    cache,
     certify,
     design,
     envelope,
@@ -57,6 +58,7 @@ COMMANDS = (
     robust,
     report,
     explore,
+    cache,
 )
 """The subcommand modules, in the order of ``aeroflex --help``."""
 
