@@ -118,6 +118,11 @@ def test_the_tip_law_in_p_k_is_the_galerkin_closed_loop():
     shift_ss = flutter_analysis(model, (0, 400), closed_loop=True).speed
     shift_ss -= flutter_analysis(model, (0, 400), closed_loop=False).speed
     assert shift_pk > 40.0 and shift_pk == pytest.approx(shift_ss, rel=0.03)
+    closed = flutter_analysis(model, (0, 400), method="pk")  # p-k closes the law the same way
+    assert closed.closed_loop and closed.to_dict()["closed_loop"] is True
+    assert closed.speed == pytest.approx(shift_pk + pk_flutter(aero, (0, 400)).speed, rel=1e-12)
+    with pytest.raises(ParameterError, match="no viscous damping"):
+        flutter_analysis(model, (0, 400), method="k")
 
 
 def test_a_failure_that_changes_nothing_is_the_nominal_envelope_exactly():

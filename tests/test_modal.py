@@ -325,8 +325,10 @@ def test_the_tip_law_on_a_modal_file_with_shapes_is_the_galerkin_wings(tmp_path,
         assert np.abs(found - value).min() <= 1e-8 * abs(value)
     status, out, err = run(capsys, "spectrum", "--params", path, "--open-loop", "--json")
     assert strict(out)["closed_loop"] is False
-    status, out, err = run(capsys, "flutter", "--params", path, "--method", "pk")
-    assert status == 2 and "with the controller closed" in err
+    status, out, err = run(
+        capsys, "flutter", "--params", path, "--method", "pk", "--speed-range", "0:300", "--json"
+    )
+    assert status == 0 and strict(out)["closed_loop"] is True  # the file's law, as stiffness and damping
     status, out, err = run(
         capsys, "flutter", "--params", path, "--method", "pk", "--open-loop", "--speed-range", "0:300"
     )

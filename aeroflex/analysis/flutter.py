@@ -27,7 +27,7 @@ from ..model import AffineFamily, Model
 from ..parameters import MAX_SPEED_RATIO, Controller, check_range, range_pair
 from ..plotting.flutter import boundary_plot
 from ..plotting.maps import boundary_map_plot
-from .pk import KFlutter, PkResult, k_flutter, pk_flutter
+from .pk import KFlutter, PkResult, k_flutter, pk_flutter, with_controller
 from .tracking import track
 
 __all__ = [
@@ -410,28 +410,32 @@ def flutter_analysis(
     with `check` and ``method="pk"``, the followed roots against every p-k solution at each airspeed
     (`aeroflex.analysis.pk.check_roots`).
 
-    The frequency-domain methods model the wing without its controller: with a controller in the
-    parameter set they need ``closed_loop=False``. Every result has ``to_dict()`` with ``speed``,
+    p-k closes the static tip law by its stiffness and damping at the tip
+    (`aeroflex.analysis.pk.with_controller`); the k method, which has no viscous damping, is refused it. Every result has ``to_dict()`` with ``speed``,
     ``frequency``, ``kind``, ``speed_range``, ``closed_loop`` and ``method``.
     """
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     if method == "state-space":
         return flutter_boundary(model, speed_range, closed_loop=closed_loop, progress=progress)
-    c = model.controller
-    if closed_loop and (c.k1 or c.k2):
-        raise ParameterError(
-            f"method = {method!r} with the controller closed (k1 = {c.k1:g}, k2 = {c.k2:g}): the p-k and k "
-            "methods model the wing without its controller; analyse the open loop (closed_loop=False, --open-loop)"
-        )
-    speed_range = speed_range or model.default_speed_range()
-    if method == "pk":
-        return pk_flutter(model, speed_range, check=check, progress=progress)
-    if check:
+    speed_range = model.check_speeds(speed_range or model.default_speed_range())
+    if check and method != "pk":
         raise ParameterError(
             f"check with method = {method!r}: the complete set of p-k solutions checks p-k only"
         )
-    return k_flutter(model, speed_range)
+    closed = closed_loop and model.controller.active
+    if closed and method == "k":
+        raise ParameterError(
+            "method = 'k' with the tip law closed: the k method's eigenproblem has no viscous damping, which the "
+            "law's rate feedback is; use pk or state-space, or the open loop (closed_loop=False, --open-loop)"
+        )
+    aero = with_controller(model) if closed else model
+    found = (
+        pk_flutter(aero, speed_range, check=check, progress=progress)
+        if method == "pk"
+        else k_flutter(aero, speed_range)
+    )
+    return dataclasses.replace(found, closed_loop=closed) if closed else found
 
 
 def _boundary_row(model: Model, speed_range, gains: tuple[float, float]) -> dict:

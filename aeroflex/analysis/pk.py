@@ -54,6 +54,8 @@ __all__ = [
     "dlm_aerodynamics",
     "lattice_aerodynamics",
     "pk_sweep",
+    "with_controller",
+    "frequency_domain",
     "pk_flutter",
     "pk_solutions",
     "check_roots",
@@ -634,6 +636,7 @@ class PkResult(Result):
     speed_range: tuple[float, float]
     aerodynamics: dict = dataclasses.field(default_factory=lambda: {"aerodynamics": "theodorsen"})
     check: dict | None = None
+    closed_loop: bool = False
 
     @property
     def damping(self) -> np.ndarray:
@@ -662,7 +665,7 @@ class PkResult(Result):
             "solves": self.solves,
             "iterations": self.iterations,
             "speed_range": list(self.speed_range),
-            "closed_loop": False,
+            "closed_loop": self.closed_loop,
             "method": self.method,
             "check": self.check,
         } | self.aerodynamics
@@ -701,7 +704,7 @@ def first_instability(
     return {"kind": "flutter", "speed": speed, "frequency": frequency, "mode": mode}
 
 
-def _modal(model: Model | FrequencyDomainModel, progress: bool = False) -> FrequencyDomainModel:
+def frequency_domain(model: Model | FrequencyDomainModel, progress: bool = False) -> FrequencyDomainModel:
     """The frequency-domain matrices of a model: Theodorsen's strip theory, or the doublet lattice its
     parameters name (``aerodynamics = "dlm"``, with their Mach number and panels); a model from outside
     (`aeroflex.modal.ModalModel`) gives its own (``frequency_domain``)."""
@@ -712,6 +715,13 @@ def _modal(model: Model | FrequencyDomainModel, progress: bool = False) -> Frequ
     if model.parameters.aero.tabulated:
         return lattice_aerodynamics(model, model.force_table(progress=progress))
     return modal_aerodynamics(model)
+
+
+def with_controller(model) -> FrequencyDomainModel:
+    """The frequency-domain matrices of a model (`aeroflex.model.Model` or `aeroflex.modal.ModalModel`)
+    under its static tip law (`FrequencyDomainModel.with_tip_law`), measured and applied at its tip."""
+    tip = model.tip_shapes if hasattr(model, "tip_shapes") else model.input_map.T
+    return frequency_domain(model).with_tip_law(tip, model.feedback_gain())
 
 
 def pk_sweep(
@@ -729,7 +739,7 @@ def pk_sweep(
     (`MAX_HALVINGS` times at most, then the roots come from the complete scan `pk_solutions`). Returns
     the roots, the modal matrices and the p-k iterations (root updates, one eigenvalue solve each);
     roots are converged to `tol` relative. `progress` shows a bar over the airspeeds (on a terminal)."""
-    aero = _modal(model)
+    aero = frequency_domain(model)
     path, rows, iterations = _sweep(aero, airspeeds, _check_modes(aero, modes), tol, progress)
     return np.array(path.roots)[rows], aero, iterations
 
@@ -833,7 +843,7 @@ def pk_flutter(
     are also compared at every airspeed with the complete set of p-k solutions there (`check_roots`,
     about 0.2 s an airspeed on the Goland wing at N = 4)."""
     speed_range = _check_speeds(model, speed_range)
-    aero = _modal(model, progress)
+    aero = frequency_domain(model, progress)
     modes = _check_modes(aero, modes)
     grid = _pk_grid(aero, speed_range, points)
     path, rows, iterations = _sweep(aero, grid, modes, 0.1 * rtol, progress)
@@ -874,7 +884,7 @@ def pk_flutter(
 def k_sweep(model: Model | FrequencyDomainModel, reduced_frequencies, *, modes: int = 4) -> pd.DataFrame:
     """The k method at reduced frequencies k > 0: per mode, airspeed (m/s), frequency (rad/s) and
     artificial damping g. Mode j is the j-th eigenvalue by ω at each k (no tracking across k)."""
-    aero = _modal(model)
+    aero = frequency_domain(model)
     modes = _check_modes(aero, modes)
     b = aero.semichord
     rows = []
@@ -918,6 +928,7 @@ class KFlutter(Result):
     speed_range: tuple[float, float]
     method: str = "k"
     aerodynamics: dict = dataclasses.field(default_factory=lambda: {"aerodynamics": "theodorsen"})
+    closed_loop: bool = False
 
     def to_dict(self) -> dict:
         """``speed, frequency, kind`` (flutter, or None without a point), ``reduced_frequency``,
@@ -930,7 +941,7 @@ class KFlutter(Result):
             "reduced_frequency": self.reduced_frequency,
             "first": first_instability(self.speed, self.frequency, None, math.inf, self.speed_range),
             "speed_range": list(self.speed_range),
-            "closed_loop": False,
+            "closed_loop": self.closed_loop,
             "method": self.method,
         } | self.aerodynamics
 
@@ -950,7 +961,7 @@ def k_table(
     """The k method's table (`k_sweep`) on `points` reduced frequencies that span a speed range (m/s):
     the range checked, the frequency-domain matrices and the table."""
     lo, hi = _check_speeds(model, speed_range)
-    aero = _modal(model)
+    aero = frequency_domain(model)
     modes = _check_modes(aero, modes)
     omega = aero.vacuum[0]
     b = aero.semichord

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.matched import TABLE_MACH_LIMIT, MatchedAerodynamics, mach_nodes
-from ..analysis.pk import FrequencyDomainModel, PkResult, lattice_aerodynamics, modal_aerodynamics, pk_flutter
+from ..analysis.pk import FrequencyDomainModel, PkResult, frequency_domain, pk_flutter, with_controller
 from ..core.atmosphere import check_altitude, eas_from_tas, isa, tas_from_eas
 from ..core.errors import ParameterError
 from ..core.limits import MAX_ALTITUDES, REQUIRED_DAMPING
@@ -451,9 +451,7 @@ def _case_aerodynamics(source, order: int, closed_loop: bool):
 def _built(source, order: int, closed_loop: bool):
     if not isinstance(source, Parameters):  # a modal model in SI: its table at its one Mach number
         closed = closed_loop and source.controller.active
-        base = source.frequency_domain
-        if closed:
-            base = base.with_tip_law(source.tip_shapes, source.feedback_gain())
+        base = with_controller(source) if closed else source.frequency_domain
         return (lambda density, sound: dataclasses.replace(base, air_density=density)), closed
     closed = closed_loop and source.controller.active
     if not source.aero.doublet_lattice:
@@ -473,12 +471,7 @@ def _built(source, order: int, closed_loop: bool):
 def _strip_model(parameters: Parameters, order: int, closed: bool, density: float) -> FrequencyDomainModel:
     """Strip theory (Mach-free) at an air density, closed by the tip law if `closed`."""
     model = Model.build(parameters.replace(air_density=density), order)
-    aero = (
-        lattice_aerodynamics(model, model.force_table())
-        if parameters.aero.tabulated
-        else modal_aerodynamics(model)
-    )
-    return aero.with_tip_law(model.input_map.T, model.feedback_gain()) if closed else aero
+    return with_controller(model) if closed else frequency_domain(model)
 
 
 def _design_root(parameters: Parameters, order: int) -> np.ndarray:
@@ -499,8 +492,7 @@ def _lattice_node(
         from ..actuation.lattice import lattice_loop
 
         return dataclasses.replace(lattice_loop(model), root=root)
-    aero = lattice_aerodynamics(model, model.force_table())
-    return aero.with_tip_law(model.input_map.T, model.feedback_gain()) if closed else aero
+    return with_controller(model) if closed else frequency_domain(model)
 
 
 def _damping_at(sweep: PkResult, speed: float, mode: str | None) -> tuple[float, str]:

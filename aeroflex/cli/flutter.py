@@ -256,7 +256,8 @@ def _print_frequency_domain(data: dict) -> None:
     if data["speed"] is not None:
         flutter = f"flutter at {data['speed']:.10g} {unit}, frequency {data['frequency']:.6g} rad/s"
     first = data["first"]
-    where = f"open loop, {lo:g} to {hi:g} {unit}, {name}"
+    loop = "closed loop (the tip law as stiffness and damping)" if data["closed_loop"] else "open loop"
+    where = f"{loop}, {lo:g} to {hi:g} {unit}, {name}"
     if first is not None and first["kind"] == "divergence":
         print(f"{where}: divergence ({static}) at {first['speed']:.10g} {unit}")
         print(f"  {flutter}")
