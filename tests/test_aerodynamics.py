@@ -295,3 +295,21 @@ def test_lag_errors_measure_each_fit_against_the_exact_function():
     assert list(table.lags) == [2, 2, 6]
     assert table.max_error[2] < min(table.max_error[0], table.max_error[1])  # six lags are closer than two
     assert errors.to_dict()["k_range"] == [0.0, 2.0]
+
+
+def test_the_lag_eigenvalues_come_last_in_a_spectrum():
+    """At rest under Theodorsen's lags the 2N lag eigenvalues are 0 (−Uβ/b): listed after the structure's
+    ±iΩ (with the air's apparent mass), so that the first of a spectrum are the wing's modes."""
+    from aeroflex import spectrum_of
+    from aeroflex.analysis.pk import frequency_domain
+
+    model = Model.build(preset("goland"), 4)
+    spec = spectrum_of(model, 0.0, closed_loop=False)
+    n = 2 * model.size
+    assert spec.lags == n and spec.to_dict()["lags"] == n and spec.to_pandas()["lag"].sum() == n
+    structure = spec.eigenvalues[:n]
+    at_rest = frequency_domain(model).vacuum[
+        0
+    ]  # the structure with the air's apparent mass, by p-k's matrices
+    np.testing.assert_allclose(np.sort(np.abs(structure.imag))[::2], at_rest, rtol=1e-9)
+    assert np.abs(spec.eigenvalues[n:]).max() <= 1e-9 * model.frequencies.max()

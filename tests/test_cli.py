@@ -28,10 +28,12 @@ def test_spectrum_json_keys_and_values(capsys, paper):
         "order",
         "airspeed",
         "closed_loop",
+        "lags",
         "parameters",
         "assumed",
     }
     assert out["order"] == 8 and out["airspeed"] == 240.0 and out["closed_loop"] is True
+    assert out["lags"] == 0  # the coefficient law has no lag states
     assert list(out["parameters"]) == list(NAMES)
     assert set(out["assumed"]) == set(paper.assumed)
     assert len(out["eigenvalues"]) == 10

@@ -296,7 +296,7 @@ def test_every_result_follows_the_result_protocol():
         if name not in POINT_RESULTS:
             assert hasattr(cls, "_repr_html_"), name
     spec = spectrum_of(Model.build(preset("paper"), 3))
-    assert list(spec.to_pandas().columns) == ["real", "imag", "frequency", "damping_ratio"]
+    assert list(spec.to_pandas().columns) == ["real", "imag", "frequency", "damping_ratio", "lag"]
     assert "<table" in spec._repr_html_()
     with pytest.raises(NotImplementedError):
         Result().to_pandas()

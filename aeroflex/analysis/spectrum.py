@@ -97,6 +97,9 @@ class Spectrum(Result):
         eigenvalues accumulate and are not resolved.
     parameters : Parameters or None
         The parameter set, named in `to_dict`.
+    lags : int
+        How many eigenvalues, listed last, belong to the aerodynamic lag states (their eigenvectors lie
+        mostly there: the wake's memory, not a mode of the wing).
     """
 
     eigenvalues: np.ndarray
@@ -105,6 +108,7 @@ class Spectrum(Result):
     closed_loop: bool
     cutoff: float = -np.inf
     parameters: Parameters | None = field(default=None, repr=False)
+    lags: int = 0
 
     @property
     def spectral_abscissa(self) -> float:
@@ -122,7 +126,8 @@ class Spectrum(Result):
         return damping_ratio(self.eigenvalues)
 
     def to_pandas(self) -> pd.DataFrame:
-        """Table with columns ``real``, ``imag`` (1/s), ``frequency`` (rad/s), ``damping_ratio``."""
+        """Table with columns ``real``, ``imag`` (1/s), ``frequency`` (the natural frequency |λ|, rad/s),
+        ``damping_ratio`` and ``lag`` (an eigenvalue of the lag states)."""
         ev = self.eigenvalues
         return pd.DataFrame(
             {
@@ -130,12 +135,14 @@ class Spectrum(Result):
                 "imag": ev.imag,
                 "frequency": self.frequency,
                 "damping_ratio": self.damping_ratio,
+                "lag": np.arange(ev.size) >= ev.size - self.lags,
             }
         )
 
     def to_dict(self, count: int | None = None) -> dict:
-        """``eigenvalues`` (the first `count`, default all, as ``real``, ``imag``), ``spectral_abscissa``,
-        ``order``, ``airspeed``, ``closed_loop`` and, with a parameter set, ``parameters`` and ``assumed``."""
+        """``eigenvalues`` (the first `count`, default all, as ``real``, ``imag``: the structure's first, then the
+        lag states'), ``spectral_abscissa``, ``order``, ``airspeed``, ``closed_loop``, ``lags`` (how many of them
+        are the lag states', listed last) and, with a parameter set, ``parameters`` and ``assumed``."""
         shown = self.eigenvalues[:count]
         data = {
             "eigenvalues": [{"real": float(z.real) + 0.0, "imag": float(z.imag) + 0.0} for z in shown],
@@ -143,6 +150,7 @@ class Spectrum(Result):
             "order": self.order,
             "airspeed": self.airspeed,
             "closed_loop": self.closed_loop,
+            "lags": self.lags,
         }
         if self.parameters is not None:
             data |= {"parameters": self.parameters.json_values(), "assumed": sorted(self.parameters.assumed)}
@@ -164,17 +172,27 @@ def spectrum_of(
     law, with the model's controller or `controller`) or open loop. A modal model from outside
     (`aeroflex.modal.ModalModel`, closed loop only where its file has a tip law) at U in its file's units
     (default 0); its `order` is its count of generalized coordinates."""
+    family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
     if not isinstance(model, Model):
         u = 0.0 if airspeed is None else float(airspeed)
-        family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
-        values = np.linalg.eigvals(family.at(model.speed_ratio(u)))
-        return Spectrum(sort_eigenvalues(values), model.structure.size, u, family.closed_loop)
-    values = np.linalg.eigvals(model.state_matrix(airspeed, controller=controller, closed_loop=closed_loop))
+        values, lags = _structural_first(family, family.at(model.speed_ratio(u)))
+        return Spectrum(values, model.structure.size, u, family.closed_loop, lags=lags)
+    a = model.state_matrix(airspeed, controller=controller, closed_loop=closed_loop)
+    values, lags = _structural_first(family, a)
     p = model.parameters
     closed = closed_loop and (controller or p.controller).active  # zero gains: the open loop, said so
-    return Spectrum(
-        sort_eigenvalues(values), model.order, p.airspeed(airspeed), closed, kelvin_voigt_cutoff(p), p
-    )
+    return Spectrum(values, model.order, p.airspeed(airspeed), closed, kelvin_voigt_cutoff(p), p, lags)
+
+
+def _structural_first(family, a: np.ndarray) -> tuple[np.ndarray, int]:
+    """The eigenvalues of `a`, those of the structure first and then those of the lag states (each part
+    sorted by `sort_eigenvalues`), and how many of the latter."""
+    if a.shape[0] == 2 * len(family.labels):  # no lag states
+        return sort_eigenvalues(np.linalg.eigvals(a)), 0
+    values, vectors = np.linalg.eig(a)
+    structural = family.structural(vectors)
+    lags = int(np.count_nonzero(~structural))
+    return np.concatenate([sort_eigenvalues(values[structural]), sort_eigenvalues(values[~structural])]), lags
 
 
 @dataclass(frozen=True, eq=False)

@@ -94,7 +94,10 @@ def _modal(args: argparse.Namespace, model) -> None:
 def _table(spec, count: int) -> str:
     """The first `count` eigenvalues as a table."""
     headers = {"real": "Re (1/s)", "imag": "Im (1/s)", "frequency": "frequency (rad/s)"}
-    return format_table(spec.to_pandas().head(count), index=True, **headers, damping_ratio="damping ratio")
+    table = spec.to_pandas().head(count)
+    if not spec.lags:  # no lag states: nothing to mark
+        table = table.drop(columns="lag")
+    return format_table(table, index=True, **headers, damping_ratio="damping ratio")
 
 
 def add_parser(sub) -> None:
