@@ -116,3 +116,18 @@ def test_disk_margin_is_refined_to_a_dense_search(method, modes):
     reference = control.disk_margins(loop, dense, returnall=True)[0].min()
     assert margin <= coarse.min()
     assert margin == pytest.approx(reference, rel=1e-6)
+
+
+def test_the_frequency_response_in_blocks_is_the_one_in_a_stack(monkeypatch):
+    import aeroflex.analysis.margins as margins
+
+    rng = np.random.default_rng(3)
+    a = rng.standard_normal((12, 12)) - 6 * np.eye(12)
+    b, c = rng.standard_normal((12, 2)), rng.standard_normal((3, 12))
+    omega = np.geomspace(0.1, 100.0, 50).reshape(5, 10)
+    whole = margins.state_space_response(a, b, c, omega)
+    monkeypatch.setattr(margins, "RESPONSE_BLOCK_BYTES", 16 * 12 * 12 * 7)  # blocks of 7 frequencies
+    np.testing.assert_array_equal(margins.state_space_response(a, b, c, omega), whole)
+    assert whole.shape == (5, 10, 3, 2)
+    direct = c @ np.linalg.solve(1j * omega[2, 3] * np.eye(12) - a, b)
+    np.testing.assert_allclose(whole[2, 3], direct, rtol=1e-12)

@@ -53,6 +53,11 @@ MARGIN_COLUMNS = [
 read), ``*_wcp`` the phase-crossover frequency (where the gain margin is read), rad/s."""
 
 
+RESPONSE_BLOCK_BYTES = 1 << 27
+"""Most memory (bytes) of the stack of shifted state matrices one batched solve of a frequency response
+takes: 128 MB (the tapered wing's 3 000 frequencies of 192 states took 3.6 GB in one stack)."""
+
+
 def state_space_response(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """``C (jωI − A)⁻¹ B`` at each frequency, by batched linear solves.
 
@@ -62,8 +67,16 @@ def state_space_response(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.
     """
     omega = np.asarray(omega, dtype=float)
     n = a.shape[0]
-    shifted = 1j * omega[..., None, None] * np.eye(n) - a
-    return c @ np.linalg.solve(shifted, np.broadcast_to(b, omega.shape + b.shape).astype(complex))
+    flat = omega.ravel()
+    block = max(1, RESPONSE_BLOCK_BYTES // (16 * n * n))  # the stack of shifted matrices stays bounded
+    out = np.empty(flat.shape + (c.shape[0], b.shape[1]), dtype=complex)
+    for start in range(0, flat.size, block):
+        w = flat[start : start + block]
+        shifted = 1j * w[:, None, None] * np.eye(n) - a
+        out[start : start + block] = c @ np.linalg.solve(
+            shifted, np.broadcast_to(b, w.shape + b.shape).astype(complex)
+        )
+    return out.reshape(omega.shape + out.shape[1:])
 
 
 def frequency_grid(a: np.ndarray, points: int = 3000) -> np.ndarray:
