@@ -344,3 +344,14 @@ def test_an_interrupt_after_the_outputs_are_written_says_so(tmp_path, capsys, mo
 def test_a_too_fine_time_step_names_the_step(capsys):
     status, out, err = run(capsys, "gust", "--preset", "goland", "--profile", "step", "--time-step", "1e-6")
     assert status == 2 and "--time-step = 1e-06 s over a duration of" in err and "(the default)" in err
+
+
+def test_flutter_keeps_the_modes_it_is_told(capsys):
+    """``--modes M``: a modal reduction of the Galerkin model; all of them is the model itself, six of
+    Goland's sixteen move p-k's flutter by 2.5e-6."""
+    base = ["flutter", "--preset", "goland", "--method", "pk", "--speed-range", "0:300", "--json", "--quiet"]
+    full = strict(run(capsys, *base)[1])["speed"]
+    assert strict(run(capsys, *base, "--modes", "16")[1])["speed"] == pytest.approx(full, rel=1e-10)
+    assert strict(run(capsys, *base, "--modes", "6")[1])["speed"] == pytest.approx(full, rel=1e-5)
+    status, out, err = run(capsys, *base, "--modes", "40")
+    assert status == 2 and "--modes = 40: must be an integer from 1 to 16 (2 x order)" in err

@@ -16,6 +16,7 @@ from .options import (
     altitude_lines,
     at_altitude,
     format_table,
+    integer,
     interval,
     model_from,
     print_json,
@@ -34,7 +35,7 @@ def run(args: argparse.Namespace) -> None:
     _check_options(args)
     with OutputFiles() as out:
         csv = out.add(args.csv, "--csv") if args.csv is not None else None
-        model = params if modal else model_from(args, params)
+        model = params if modal else model_from(args, params, modes=args.modes)
         if args.through_flaps:
             _through_flaps(args, model, out, csv)
             return
@@ -117,6 +118,10 @@ def _check_modal(args: argparse.Namespace) -> None:
     for given, option in ((args.k1_grid is not None, "--k1-grid"), (args.through_flaps, "--through-flaps")):
         if given:
             raise CLIError(f"{option} with a modal parameter file: the file has no controller or flaps")
+    if args.modes is not None:
+        raise CLIError(
+            "--modes with a modal parameter file: its coordinates are the file's, kept as they are"
+        )
 
 
 def _check_method_options(args: argparse.Namespace) -> None:
@@ -307,6 +312,13 @@ def add_parser(sub) -> None:
         action="store_true",
         help="also print NASTRAN's flutter summary: per mode KFREQ, velocity, damping g, frequency and the complex "
         "eigenvalue, and the g = 0 crossings with their slopes (the JSON's summary)",
+    )
+    p.add_argument(
+        "--modes",
+        type=integer("--modes"),
+        metavar="M",
+        help="keep the M lowest in-vacuo modes of the Galerkin model (a modal reduction, as NASTRAN's p-k takes "
+        "its modes; default all 2 x order)",
     )
     p.add_argument(
         "--check",

@@ -287,8 +287,8 @@ def altitude_data(altitude: float | None) -> dict:
 
 
 def altitude_lines(data: dict) -> list[str]:
-    """The note of `altitude_data` (none without it)."""
-    if not data:
+    """The note of `altitude_data`'s ``flight`` in `data` (none without it)."""
+    if "flight" not in data:
         return []
     f = data["flight"]
     return [
@@ -324,12 +324,13 @@ def airspeed_from(args: argparse.Namespace, params: Parameters) -> float:
     return u_ref if args.airspeed is None else args.airspeed
 
 
-def model_from(args: argparse.Namespace, params: Parameters):
-    """The model of the options; its tabulated forces (the lattice's, the long part when its matrices are
-    not yet on disk) built now with a progress bar unless ``--quiet``."""
+def model_from(args: argparse.Namespace, params: Parameters, modes: int | None = None):
+    """The model of the options (its `modes` lowest in-vacuo modes if given); its tabulated forces (the
+    lattice's, the long part when its matrices are not yet on disk) built now with a progress bar unless
+    ``--quiet``."""
     from ..model import Model
 
-    model = Model.build(params, args.order)
+    model = Model.build(params, args.order, modes=modes)
     if not getattr(args, "quiet", True):
         model.force_table(progress=True)
     return model
