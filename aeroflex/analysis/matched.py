@@ -198,9 +198,12 @@ class MatchedAerodynamics(FrequencyDomainModel):
         return float(brentq(excess, speeds[hi - 1], speeds[hi], xtol=1e-12 * speeds[hi], rtol=1e-14))
 
     def at_density(self, density: float, speed_of_sound: float) -> MatchedAerodynamics:
-        """The same nodes in another air: `density` (kg/m³) and `speed_of_sound` (m/s)."""
+        """The same nodes in another air: `density` (kg/m³) and `speed_of_sound` (m/s); the stacked tables,
+        which the air does not change, are shared, not built again."""
         nodes = tuple(dataclasses.replace(node, air_density=density) for node in self.nodes)
-        return MatchedAerodynamics.of(nodes, self.machs, speed_of_sound)
+        moved = MatchedAerodynamics.of(nodes, self.machs, speed_of_sound)
+        moved.__dict__["_stacked"] = self._stacked
+        return moved
 
 
 @dataclass(frozen=True, eq=False)

@@ -40,6 +40,7 @@ __all__ = [
     "EnvelopeCase",
     "Envelope",
     "envelope",
+    "design_eas",
     "ENVELOPE_FACTOR",
     "DEFAULT_ALTITUDES",
     "SEARCH_FACTOR",
@@ -284,10 +285,8 @@ class Envelope(Result):
         return all(case.cleared for case in self.cases)
 
     def design_eas(self, altitudes) -> np.ndarray:
-        """The envelope V_D / M_D as an equivalent airspeed at `altitudes` (m), m/s: the lower of V_D and
-        M_D a(h)."""
-        air = isa(altitudes)
-        return np.minimum(self.vd, eas_from_tas(self.md * air.speed_of_sound, air))
+        """The envelope V_D / M_D as an equivalent airspeed at `altitudes` (m), m/s (`design_eas`)."""
+        return design_eas(self.vd, self.md, isa(altitudes))
 
     @property
     def limiting(self) -> dict | None:
@@ -325,6 +324,12 @@ class Envelope(Result):
         """The V–h diagram: the envelope, its 1.15 boundary and each case's flutter EAS against altitude,
         the altitudes where a mode's damping falls short marked (`aeroflex.plotting.envelope`)."""
         return envelope_plot(self, ax, title=title)
+
+
+def design_eas(vd: float, md: float, air) -> np.ndarray:
+    """The envelope V_D / M_D in an `aeroflex.core.atmosphere.Atmosphere`, EAS in m/s: the lower of V_D
+    (EAS) and M_D a(h) as an equivalent airspeed."""
+    return np.minimum(vd, eas_from_tas(md * air.speed_of_sound, air))
 
 
 def envelope(
@@ -428,7 +433,7 @@ def _solve(task: _Task) -> tuple[dict, PkResult, bool]:
     density, sound = float(air.density), float(air.speed_of_sound)
     build, closed = _case_aerodynamics(task.source, task.order, task.closed_loop)
     aero = build(density, sound)
-    design_tas = float(tas_from_eas(min(task.vd, float(eas_from_tas(task.md * sound, air))), air))
+    design_tas = float(tas_from_eas(design_eas(task.vd, task.md, air), air))
     boundary_tas = ENVELOPE_FACTOR * design_tas
     top = SEARCH_FACTOR * boundary_tas
     if isinstance(aero, MatchedAerodynamics):
@@ -449,11 +454,10 @@ def _case_aerodynamics(source, order: int, closed_loop: bool):
 
 
 def _built(source, order: int, closed_loop: bool):
+    closed = closed_loop and source.controller.active
     if not isinstance(source, Parameters):  # a modal model in SI: its table at its one Mach number
-        closed = closed_loop and source.controller.active
         base = with_controller(source) if closed else source.frequency_domain
         return (lambda density, sound: dataclasses.replace(base, air_density=density)), closed
-    closed = closed_loop and source.controller.active
     if not source.aero.doublet_lattice:
         if closed and source.aero.flaps:
             raise ParameterError(
