@@ -9,6 +9,7 @@ from .options import (
     airspeed_from,
     at_least,
     flight_data,
+    flight_lines,
     flight_of,
     interval,
     model_from,
@@ -41,14 +42,14 @@ def run(args: argparse.Namespace) -> None:
         return
     if found.comparison is None:
         _print_computed(found.computed, args.speed_range or params.default_speed_range())
-        print_end_notes(condition, params)
+        print_end_notes(params, flight_lines(condition))
         return
     _print_comparison(found.comparison)
     if found.computed is not None:
         _print_computed(found.computed, found.comparison.flutter.speed_range)
     if found.comparison.certificate.absolute_values_used:
         print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
-    print_end_notes(condition, params)
+    print_end_notes(params, flight_lines(condition))
 
 
 def _print_comparison(result) -> None:

@@ -11,6 +11,7 @@ from .options import (
     add_flap_options,
     airspeed_from,
     flight_data,
+    flight_lines,
     flight_of,
     format_table,
     integer,
@@ -69,7 +70,7 @@ def run(args: argparse.Namespace) -> None:
             print(f"note: {note}")
     if target is not None:
         print(f"wrote {args.out}")
-    print_end_notes(condition, params)
+    print_end_notes(params, flight_lines(condition))
 
 
 def add_parser(sub) -> None:

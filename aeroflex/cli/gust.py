@@ -19,6 +19,7 @@ from .options import (
     model_from,
     number_in,
     parameters_from,
+    print_end_notes,
     print_json,
     subcommand,
 )
@@ -43,8 +44,7 @@ def run(args: argparse.Namespace) -> None:
     if through and result.saturation:
         print("limit activity in the critical gust (s):")
         print(format_table(result.critical.activity(), floatfmt=".5g"))
-    for note in [*result.notes(), *flight_lines(condition), params.note()]:
-        print(f"note: {note}")
+    print_end_notes(params, [*result.notes(), *flight_lines(condition)])
 
 
 def _definition(args: argparse.Namespace, params) -> dict:

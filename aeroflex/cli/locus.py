@@ -10,6 +10,7 @@ from ..parameters import Parameters
 from .options import (
     CLIError,
     airspeed_from,
+    flight_lines,
     flight_of,
     in_flight,
     interval,
@@ -63,7 +64,7 @@ def run(args: argparse.Namespace) -> None:
         if csv is not None:
             out.write(csv, data.to_pandas().to_csv(index=False))
     print(f"wrote {args.out}" + (f" and {args.csv}" if args.csv else "") + f" ({summary})")
-    print_end_notes(condition, params)
+    print_end_notes(params, flight_lines(condition))
 
 
 def add_parser(sub) -> None:

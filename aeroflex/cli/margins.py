@@ -16,6 +16,7 @@ from .options import (
     format_table,
     interval,
     model_from,
+    print_end_notes,
     source_from,
     subcommand,
 )
@@ -49,9 +50,7 @@ def run(args: argparse.Namespace) -> None:
         "note: *_wcg is the gain-crossover frequency (phase margin), *_wcp the phase-crossover "
         "frequency (gain margin), rad/s; each loop is broken at the plant input with the other closed."
     )
-    for line in altitude_lines(altitude_data(args.altitude)):
-        print(f"note: {line}")
-    print(f"note: {params.note()}")
+    print_end_notes(params, altitude_lines(altitude_data(args.altitude)))
 
 
 def add_parser(sub) -> None:

@@ -204,11 +204,11 @@ def flight_lines(condition) -> list[str]:
     return [] if condition is None else [condition.describe() + "; the airspeeds printed are TAS"]
 
 
-def print_end_notes(condition, params) -> None:
-    """The last notes of a command: its flight condition (if any) and the parameter set's."""
-    for line in flight_lines(condition):
+def print_end_notes(params, lines: Sequence[str] = ()) -> None:
+    """The last notes of a command: `lines` (its flight condition's, its result's), then the parameter
+    set's."""
+    for line in [*lines, params.note()]:
         print(f"note: {line}")
-    print(f"note: {params.note()}")
 
 
 def in_flight(args: argparse.Namespace, params: Parameters) -> Parameters:

@@ -14,6 +14,7 @@ from .options import (
     format_table,
     model_from,
     parameters_from,
+    print_end_notes,
     print_json,
     subcommand,
 )
@@ -53,9 +54,7 @@ def run(args: argparse.Namespace) -> None:
     print(f"  {lo:g} to {hi:g} m/s: reversal {reversed_at}; divergence {diverges}")
     shown = result.to_pandas().iloc[:: max(1, len(result.airspeed) // 10)]
     print(format_table(shown, index=False))
-    for line in altitude_lines(altitude_data(args.altitude)):
-        print(f"note: {line}")
-    print(f"note: {params.note()}")
+    print_end_notes(params, altitude_lines(altitude_data(args.altitude)))
 
 
 def add_parser(sub) -> None:

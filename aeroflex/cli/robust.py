@@ -14,6 +14,7 @@ from .options import (
     integer,
     model_from,
     parameters_from,
+    print_end_notes,
     print_json,
     subcommand,
 )
@@ -85,9 +86,7 @@ def _print_robust(data: dict, params: Parameters) -> None:
     print(
         f"note: mean with its 95 % confidence interval over the replicates; solves per sample {data['solves_per_sample']:.1f}."
     )
-    for line in altitude_lines(data):
-        print(f"note: {line}")
-    print(f"note: {params.note()}")
+    print_end_notes(params, altitude_lines(data))
 
 
 def add_parser(sub) -> None:

@@ -11,6 +11,7 @@ from .options import (
     add_flap_options,
     airspeed_from,
     flight_data,
+    flight_lines,
     flight_of,
     format_table,
     in_flight,
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace) -> None:
 
         for note in assumed_notes(params.aero.flaps):
             print(f"note: {note}")
-    print_end_notes(condition, params)
+    print_end_notes(params, flight_lines(condition))
 
 
 def _modal(args: argparse.Namespace, model) -> None:
