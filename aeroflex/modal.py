@@ -140,7 +140,7 @@ class ModalModel:
         (`controller`, default the file's) is closed on it; without gains it is the open loop."""
         family = self._open_family
         ctrl = controller or self.controller
-        if not closed_loop or not (ctrl.k1 or ctrl.k2):
+        if not closed_loop or not ctrl.active:
             return family
         loop = self.state_input_matrix @ tip_law(ctrl) @ self.output_matrix
         return AffineFamily(family.a0 - loop, family.a1, family.a2, 1.0, family.labels, True)

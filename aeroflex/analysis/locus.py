@@ -65,7 +65,7 @@ def loop(
     ctrl = controller or model.controller
     plant_b, plant_c = model.state_input_matrix, model.output_matrix
     if vary == "ray":
-        if ctrl.k1 == 0 and ctrl.k2 == 0:
+        if not ctrl.active:
             raise ParameterError(
                 "vary = 'ray': the design gains are k1 = k2 = 0, which give no ray; set k1 or k2"
             )

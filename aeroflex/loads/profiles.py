@@ -106,7 +106,7 @@ class GustResponse(Result):
         data, c = self.response.to_dict(), self.parameters.controller
         if not data["closed_loop"]:
             loop = "open loop"
-        elif c.k1 or c.k2:
+        elif c.active:
             loop = f"closed loop (PD law k1 = {c.k1:g}, k2 = {c.k2:g})"
         else:
             loop = "no controller in this parameter set (k1 = k2 = 0): open loop"
