@@ -139,17 +139,15 @@ class MatchedAerodynamics(FrequencyDomainModel):
             w[start + i] = np.prod((mach - others) / (node - others))
         return w
 
-    def _combined(self, airspeed: float, read) -> np.ndarray:
+    def read_at(self, airspeed: float, k: float) -> dict[str, np.ndarray]:
+        """The nodes' tables at the reduced frequency k, weighted at the flight Mach U/a."""
         w = self.weights(airspeed / self.speed_of_sound)
-        used = np.flatnonzero(np.abs(w) > 1e-14)
-        return sum(w[j] * read(self.nodes[j]) for j in used)
+        return {name: np.tensordot(w, read(k), axes=1) for name, read in self._stacked.items()}
 
     def state_matrix(self, airspeed: float, k: float) -> np.ndarray:
-        """The state matrix at (U, k) of the nodes' tables weighted at the flight Mach U/a: one matrix
-        built, from the first node, whose loop the others share."""
-        w = self.weights(airspeed / self.speed_of_sound)
-        combined = {name: np.tensordot(w, read(k), axes=1) for name, read in self._stacked.items()}
-        return self.nodes[0].state_matrix_from(airspeed, k, combined)
+        """The state matrix at (U, k) of the tables at the flight Mach U/a (`read_at`): one matrix built,
+        from the first node, whose loop the others share."""
+        return self.nodes[0].state_matrix_from(airspeed, k, self.read_at(airspeed, k))
 
     @cached_property
     def _stacked(self) -> dict:
@@ -164,8 +162,8 @@ class MatchedAerodynamics(FrequencyDomainModel):
 
     def quadratic(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M, D, K)`` at (U, k), the forces read at the flight Mach U/a."""
-        stiffness = self._combined(airspeed, lambda node: node.quadratic(airspeed, k)[2])
-        return self.mass, self.structural_damping, stiffness
+        q = 0.5 * self.nodes[0].air_density * airspeed**2
+        return self.mass, self.structural_damping, self.stiffness - q * self.read_at(airspeed, k)["wing"]
 
     def k_matrix(self, k: float) -> np.ndarray:
         raise ParameterError("the k method has no airspeed to match the Mach number to: use p-k")
@@ -186,7 +184,7 @@ class MatchedAerodynamics(FrequencyDomainModel):
         density = self.nodes[0].air_density
 
         def excess(speed: float) -> float:
-            root = self._static_root(self._combined(speed, lambda node: node.forces[0]))
+            root = self._static_root(self.read_at(speed, 0.0)["wing"])
             return -1.0 if root is None else 0.5 * density * speed**2 * root - 1.0
 
         speeds = np.linspace(0.0, self.speed_limit, 201)
