@@ -178,12 +178,10 @@ def _semichord(model) -> float:
 
 def _k_summary(model, speed_range, modes: int) -> FlutterSummary:
     (lo, hi), aero, table = k_table(model, speed_range, modes=modes)
-    modes = sorted(table["mode"].unique())
-    velocity = np.column_stack([table[table["mode"] == j]["airspeed"].to_numpy() for j in modes])
-    omega = np.column_stack([table[table["mode"] == j]["frequency"].to_numpy() for j in modes])
-    g = np.column_stack([table[table["mode"] == j]["damping_g"].to_numpy() for j in modes])
+    wide = table.pivot(index="k", columns="mode")  # one row per k, one column per mode and quantity
+    velocity, omega, g = (wide[name].to_numpy() for name in ("airspeed", "frequency", "damping_g"))
     order = np.argsort(velocity[:, 0])  # k falls as the velocity grows
-    labels = aero.vacuum[2][: len(modes)]
+    labels = aero.vacuum[2][: velocity.shape[1]]
     roots = omega * (g / 2 + 1j)
     outside = (velocity < lo) | (velocity > hi)  # the k grid reaches past the range: its points are left out
     velocity, roots = np.where(outside, np.nan, velocity), np.where(outside, np.nan, roots)
