@@ -147,7 +147,10 @@ def test_failures_of_a_parameter_file_and_their_refusals():
     with pytest.raises(ParameterError, match="remove_mass = 2; the parameter set has 1 masses"):
         Failure("x", remove_mass=2).apply(tapered)
     for table, message in [
-        ([{"name": "a", "flap_free": "aileron"}], "unknown key 'flap_free'"),
+        ([{"name": "a", "flap_lost": "aileron"}], "unknown key 'flap_lost'"),
+        ([{"name": "a", "flap": "aileron", "free": 1}], "free = 1; must be true or false"),
+        ([{"name": "a", "free": True}], "free = true needs flap"),
+        ([{"name": "a", "flap": "f", "free": True, "servo_gain": 0.0}], "no servo"),
         ([{"law": "off"}], "needs name"),
         ([{"name": "a", "law": "on"}], 'law = "off"'),
         ([{"name": "a", "servo_bandwidth": 3.0}], "need flap"),
@@ -158,6 +161,66 @@ def test_failures_of_a_parameter_file_and_their_refusals():
             failures_of(table)
     with pytest.raises(ParameterError, match="flap = 'aileron'; the parameter set's flaps are none"):
         Failure("slow servo", flap="aileron", servo_bandwidth=30.0).apply(tapered)
+    with pytest.raises(ParameterError, match="free = true needs aerodynamics = 'dlm'"):
+        Failure("aileron free", flap="aileron", free=True).apply(preset("goland"))
+
+
+def _with_flap_dof(wing, turned, phi, inertia: float, hinge_stiffness: float):
+    """The wing's p-k matrices with the flap as one more degree of freedom: its rotation δ (rad), its
+    inertia and hinge spring, and the lattice's forces of and on it (held beyond its table, as the loop
+    holds them). Built from the lattice's raw tables, not from `free_flaps`."""
+    from aeroflex.analysis.pk import TabulatedAerodynamics
+
+    n, ks = wing.stiffness.shape[0], wing.reduced_frequencies
+    at = np.minimum(np.arange(ks.size), turned.reduced_frequencies.size - 1)
+    forces = np.zeros((ks.size, n + 1, n + 1), complex)
+    forces[:, :n, :n] = wing.forces
+    forces[:, :n, n] = np.einsum("ai,ka->ki", phi, turned.on_wing[:, :, 0])[at]
+    forces[:, n, :n] = (turned.hinge_motion[:, 0] @ phi)[at]
+    forces[:, n, n] = turned.hinge[at, 0, 0]
+    return TabulatedAerodynamics(
+        mass=np.diag([*np.diag(wing.mass), inertia]),
+        structural_damping=np.zeros((n + 1, n + 1)),
+        stiffness=np.diag([*np.diag(wing.stiffness), hinge_stiffness]),
+        semichord=wing.semichord,
+        labels=(*wing.labels, "flap"),
+        reduced_frequencies=ks,
+        forces=forces,
+        air_density=wing.air_density,
+        description={},
+        breaks=wing.breaks,
+    )
+
+
+def test_a_free_flap_is_the_limit_of_a_light_soft_hinge_and_a_stiff_one_is_the_held_flap():
+    """The condensed free flap (`free_flaps`: δ = −H_ff⁻¹ H_fq z at each k) against the flap as a degree of
+    freedom of its own: with inertia and hinge spring going to zero the flutter point tends to the free
+    flap's, with a stiff spring to the held flap's. Floating, the flap unloads the wing: the steady lift of
+    the twist mode on the bending mode shrinks, with its sign kept; its steady hinge moment is restoring."""
+    from aeroflex.actuation.lattice import free_flaps
+    from aeroflex.actuation.lattice_loads import lattice_table
+    from aeroflex.analysis.pk import frequency_domain
+    from aeroflex.spanwise import Flap
+
+    params = preset("goland").replace(**COARSE, flaps=[Flap("aileron", 4.572, 6.096, 0.25)])
+    model = Model.build(params, 4)
+    wing = frequency_domain(model)
+    free = free_flaps(model, wing, ("aileron",))
+    turned = lattice_table(model, params.aero.flaps)
+    phi = model.modes[:, : wing.stiffness.shape[0]]
+    held, floating = pk_flutter(wing, (50.0, 300.0)), pk_flutter(free, (50.0, 300.0))
+    assert floating.speed < held.speed - 3.0  # the free aileron costs flutter speed
+    light = pk_flutter(_with_flap_dof(wing, turned, phi, 1e-10, 1e-6), (50.0, 300.0))
+    stiff = pk_flutter(_with_flap_dof(wing, turned, phi, 1e-3, 1e9), (50.0, 300.0))
+    assert light.speed == pytest.approx(floating.speed, rel=1e-6)
+    assert light.frequency == pytest.approx(floating.frequency, rel=1e-6)
+    assert stiff.speed == pytest.approx(held.speed, rel=1e-6)
+    bending, torsion = wing.labels.index("bending 1"), wing.labels.index("torsion 1")
+    lift, floated = wing.forces[0, bending, torsion].real, free.forces[0, bending, torsion].real
+    assert 0 < floated / lift < 0.99 and turned.hinge[0, 0, 0].real < 0
+    assert free.describe()["free_flaps"] == ["aileron"]
+    with pytest.raises(ParameterError, match="free flap = 'rudder': not a flap"):
+        free_flaps(model, wing, ("rudder",))
 
 
 def test_the_command_writes_the_contract_json_and_reads_failures(tmp_path, capsys):
@@ -278,11 +341,14 @@ def test_a_servo_that_no_longer_moves_its_flap_is_the_law_off_under_the_lattice(
     params = preset("goland").replace(**COARSE, flaps=[aileron], k1=3000.0, k2=3000.0)
     stuck = Failure("servo gain lost", flap="aileron", servo_gain=0.0)
     off = Failure("law off", law_off=True)
+    free = Failure("aileron free", flap="aileron", free=True)
     found = envelope(
-        params, vd=120.0, md=0.5, altitudes=[3000.0], order=4, lowest=60.0, failures=[stuck, off]
+        params, vd=120.0, md=0.5, altitudes=[3000.0], order=4, lowest=60.0, failures=[stuck, off, free]
     )
-    nominal, lost, law_off = found.cases
+    nominal, lost, law_off, floating = found.cases
     assert found.mach == "matched" and nominal.closed_loop and not law_off.closed_loop
+    assert not floating.closed_loop  # the law has no flap left to move
+    assert floating.rows[0]["flutter_eas"] < law_off.rows[0]["flutter_eas"] - 3.0
     for key in ("flutter_eas", "flutter_mach", "frequency_hz"):
         assert lost.rows[0][key] == pytest.approx(law_off.rows[0][key], rel=1e-6), key
     assert lost.rows[0]["mode"] == law_off.rows[0]["mode"]

@@ -11,6 +11,7 @@ exact: the flutter point is the one of the tabulated forces.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -28,7 +29,7 @@ from .plant import flaps_of
 from .servo import kinematics, servo_blocks
 from .stability import law_name
 
-__all__ = ["LatticeLoop", "lattice_loop", "lattice_flutter"]
+__all__ = ["LatticeLoop", "lattice_loop", "lattice_flutter", "free_flaps"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -177,3 +178,53 @@ def lattice_flutter(
     the doublet lattice, its `modes` lowest structural modes followed."""
     loop = lattice_loop(model, controller=controller, flaps=flaps, servos=servos, progress=progress)
     return pk_flutter(loop, speed_range, modes=modes, progress=progress)
+
+
+def free_flaps(model: Model, aero: TabulatedAerodynamics, names: tuple[str, ...]) -> TabulatedAerodynamics:
+    """`aero`, the doublet-lattice forces of `model` (its wing's table, or its `LatticeLoop`), with the
+    flaps `names` free: massless, without hinge stiffness or servo, each floats where the aerodynamic
+    moment on its hinge vanishes (docs/flaps.md, "A free flap").
+
+    At each reduced frequency the hinge moments ``H_fq z + H_ff δ_f = 0`` give ``δ_f = −H_ff⁻¹ H_fq z``:
+    the wing's forces become ``Q − Q_f H_ff⁻¹ H_fq`` and a held flap's column ``Q_h − Q_f H_ff⁻¹ H_fh``.
+    Beyond the k that the lattice's flap tables resolve the floating correction is held, as the loop holds
+    the flaps' forces. A loop left without a held flap is the wing's table alone (the law has nothing to
+    move)."""
+    flaps = model.parameters.aero.flaps
+    free = [i for i, f in enumerate(flaps) if f.name in names]
+    unknown = sorted(set(names) - {f.name for f in flaps})
+    if unknown or not free:
+        raise ParameterError(
+            f"free flap = {(unknown or list(names))[0]!r}: not a flap of the parameter set "
+            f"(its flaps: {', '.join(f.name for f in flaps) or 'none'})"
+        )
+    held = [i for i in range(len(flaps)) if i not in free]
+    turned = lattice_table(model, flaps)
+    n = aero.stiffness.shape[0]
+    phi = model.modes[:, :n]
+    on_modes = np.einsum("ai,kaf->kif", phi, turned.on_wing)
+    hinge = turned.hinge[:, free]
+    moment = np.concatenate([turned.hinge_motion[:, free] @ phi, hinge[:, :, held]], axis=2)
+    floated = -np.linalg.solve(hinge[:, :, free], moment)  # (K_f, F_free, n + F_held): δ_f per column
+    residual = np.abs(hinge[:, :, free] @ floated + moment).max()
+    if not np.isfinite(residual) or residual > 1e-8 * max(np.abs(moment).max(), 1e-300):
+        raise ParameterError(f"free flap = {names[0]!r}: its aerodynamic hinge moments are singular")
+    extra = on_modes[:, :, free] @ floated
+    ks, count = aero.reduced_frequencies, turned.reduced_frequencies.size
+    if not np.array_equal(ks[:count], turned.reduced_frequencies):
+        raise ParameterError("free flap: the flaps' table is not on the wing's reduced frequencies")
+    held_on = extra[:, :, n:]
+    extra = np.concatenate([extra[:, :, :n], np.repeat(extra[-1:, :, :n], ks.size - count, axis=0)])
+    description = aero.description | {"free_flaps": [flaps[i].name for i in free]}
+    wing = {name: getattr(aero, name) for name in TabulatedAerodynamics.__dataclass_fields__}
+    wing |= {"forces": aero.forces + extra, "description": description}
+    if not isinstance(aero, LatticeLoop) or not held:
+        return TabulatedAerodynamics(**wing)
+    return dataclasses.replace(
+        aero,
+        **wing,
+        flap_table=aero.flap_table[:, :, held] + held_on,
+        servos=tuple(aero.servos[i] for i in held),
+        flaps=tuple(flaps[i] for i in held),
+        root=aero.root[:, held],
+    )

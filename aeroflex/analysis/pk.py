@@ -717,11 +717,12 @@ def frequency_domain(model: Model | FrequencyDomainModel, progress: bool = False
     return modal_aerodynamics(model)
 
 
-def with_controller(model) -> FrequencyDomainModel:
-    """The frequency-domain matrices of a model (`aeroflex.model.Model` or `aeroflex.modal.ModalModel`)
-    under its static tip law (`FrequencyDomainModel.with_tip_law`), measured and applied at its tip."""
+def with_controller(model, aero: FrequencyDomainModel | None = None) -> FrequencyDomainModel:
+    """The frequency-domain matrices of a model (`aeroflex.model.Model` or `aeroflex.modal.ModalModel`),
+    or `aero` on its modes, under its static tip law (`FrequencyDomainModel.with_tip_law`), measured and
+    applied at its tip."""
     tip = model.tip_shapes if hasattr(model, "tip_shapes") else model.input_map.T
-    return frequency_domain(model).with_tip_law(tip, model.feedback_gain())
+    return (frequency_domain(model) if aero is None else aero).with_tip_law(tip, model.feedback_gain())
 
 
 def pk_sweep(

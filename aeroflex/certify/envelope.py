@@ -82,7 +82,7 @@ ROW_KEYS = (
 SERVO_KEYS = ("servo_bandwidth", "servo_damping", "servo_gain")
 """What a failed servo changes (`aeroflex.spanwise.Flap`)."""
 
-FAILURE_KEYS = ("name", "law", "flap", *SERVO_KEYS, "remove_mass", "set")
+FAILURE_KEYS = ("name", "law", "flap", *SERVO_KEYS, "free", "remove_mass", "set")
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,10 @@ class Failure:
         The control law off (its gains zero; the servos hold the flaps at zero).
     flap : str, optional
         The flap whose servo fails, to `servo_bandwidth` (rad/s), `servo_damping` and `servo_gain` (its
-        static gain; 0: the flap no longer moves).
+        static gain; 0: the flap no longer moves), or that is `free`.
+    free : bool
+        The flap `flap` free: without hinge stiffness or servo, it floats where its aerodynamic hinge
+        moment vanishes (massless; the doublet lattice's hinge moments, `aeroflex.actuation.lattice.free_flaps`).
     remove_mass : int, optional
         The point mass lost, counted from 1 in the parameter set's ``masses``.
     overrides : mapping
@@ -109,6 +112,7 @@ class Failure:
     servo_bandwidth: float | None = None
     servo_damping: float | None = None
     servo_gain: float | None = None
+    free: bool = False
     remove_mass: int | None = None
     overrides: Mapping[str, object] = field(default_factory=dict)
 
@@ -117,6 +121,11 @@ class Failure:
         values: dict = dict(self.overrides)
         if self.law_off:
             values |= dict(k1=0.0, k2=0.0, eps1=0.0, eps2=0.0)
+        if self.free and not parameters.aero.doublet_lattice:
+            raise ParameterError(
+                f"failure {self.name!r}: free = true needs aerodynamics = 'dlm' (a free flap floats on the lattice's "
+                "hinge moments)"
+            )
         if self.flap is not None:
             values["flaps"] = self._servo_failed(parameters)
         if self.remove_mass is not None:
@@ -128,6 +137,11 @@ class Failure:
                 )
             values["masses"] = masses[: self.remove_mass - 1] + masses[self.remove_mass :]
         return parameters.replace(**values) if values else parameters
+
+    @property
+    def free_flaps(self) -> tuple[str, ...]:
+        """The names of the flaps that this failure frees."""
+        return (self.flap,) if self.free else ()
 
     def _servo_failed(self, parameters: Parameters) -> tuple:
         flaps = parameters.aero.flaps
@@ -157,6 +171,14 @@ class Failure:
         servo = {key: table.get(key) for key in SERVO_KEYS}
         if any(v is not None for v in servo.values()) and "flap" not in table:
             raise ParameterError(f"{where}: {', '.join(SERVO_KEYS)} need flap = the flap's name")
+        free = table.get("free", False)
+        if not isinstance(free, bool):
+            raise ParameterError(f"{where}: free = {free!r}; must be true or false")
+        if free and ("flap" not in table or any(v is not None for v in servo.values())):
+            raise ParameterError(
+                f"{where}: free = true needs flap = the flap's name, and no {', '.join(SERVO_KEYS)} (a free flap has "
+                "no servo)"
+            )
         if "flap" in table and not isinstance(table["flap"], str):
             raise ParameterError(f"{where}: flap = {table['flap']!r}; must be a flap's name")
         mass = table.get("remove_mass")
@@ -171,6 +193,7 @@ class Failure:
             name.strip(),
             law == "off",
             table.get("flap"),
+            free=free,
             remove_mass=mass,
             overrides=dict(overrides),
             **servo,
@@ -360,16 +383,16 @@ def envelope(
         )
     if not isinstance(source, Parameters):
         _check_modal(source, failures)
-    cases = [(NOMINAL, source)] + [(f.name, f.apply(source)) for f in failures]
+    cases = [(NOMINAL, source, ())] + [(f.name, f.apply(source), f.free_flaps) for f in failures]
     tasks = [
-        _Task(name, params, order, closed_loop, float(h), vd, md, damping, float(lowest))
-        for name, params in cases
+        _Task(name, params, order, closed_loop, float(h), vd, md, damping, float(lowest), free)
+        for name, params, free in cases
         for h in altitudes
     ]
     points = map_points(_solve, tasks, executor=executor, progress=progress, desc="envelope points")
     count = len(altitudes)
     built = []
-    for i, (name, _) in enumerate(cases):
+    for i, (name, *_) in enumerate(cases):
         chunk = points[i * count : (i + 1) * count]
         built.append(EnvelopeCase(name, chunk[0][2], tuple(p[0] for p in chunk), tuple(p[1] for p in chunk)))
     return Envelope(vd, md, ENVELOPE_FACTOR, damping, tuple(built), _mach_kind(source), closed_loop, assumed)
@@ -421,6 +444,7 @@ class _Task:
     md: float
     damping: float
     lowest: float
+    free: tuple[str, ...] = ()
 
 
 _AERO_CACHE: dict[str, tuple] = {}
@@ -431,7 +455,7 @@ def _solve(task: _Task) -> tuple[dict, PkResult, bool]:
     """One (case, altitude): the row, the sweep and whether a law closed the loop."""
     air = isa(task.altitude)
     density, sound = float(air.density), float(air.speed_of_sound)
-    build, closed = _case_aerodynamics(task.source, task.order, task.closed_loop)
+    build, closed = _case_aerodynamics(task.source, task.order, task.closed_loop, task.free)
     aero = build(density, sound)
     design_tas = float(tas_from_eas(design_eas(task.vd, task.md, air), air))
     boundary_tas = ENVELOPE_FACTOR * design_tas
@@ -442,18 +466,19 @@ def _solve(task: _Task) -> tuple[dict, PkResult, bool]:
     return _row(task, air, sweep, design_tas, boundary_tas, top), sweep, closed
 
 
-def _case_aerodynamics(source, order: int, closed_loop: bool):
-    """``(build, closed)``: ``build(density, sound)`` gives the case's frequency-domain model in that air;
-    `closed` says whether a law closes the loop. Built once per process and case."""
-    key = hashlib.sha256(pickle.dumps((source, order, closed_loop))).hexdigest()
+def _case_aerodynamics(source, order: int, closed_loop: bool, free: tuple[str, ...] = ()):
+    """``(build, closed)``: ``build(density, sound)`` gives the case's frequency-domain model in that air,
+    with the flaps `free` floating; `closed` says whether a law closes the loop. Built once per process
+    and case."""
+    key = hashlib.sha256(pickle.dumps((source, order, closed_loop, free))).hexdigest()
     if key not in _AERO_CACHE:
         if len(_AERO_CACHE) >= 8:
             _AERO_CACHE.pop(next(iter(_AERO_CACHE)))
-        _AERO_CACHE[key] = _built(source, order, closed_loop)
+        _AERO_CACHE[key] = _built(source, order, closed_loop, free)
     return _AERO_CACHE[key]
 
 
-def _built(source, order: int, closed_loop: bool):
+def _built(source, order: int, closed_loop: bool, free: tuple[str, ...]):
     closed = closed_loop and source.controller.active
     if not isinstance(source, Parameters):  # a modal model in SI: its table at its one Mach number
         base = with_controller(source) if closed else source.frequency_domain
@@ -467,7 +492,9 @@ def _built(source, order: int, closed_loop: bool):
         return (lambda density, sound: _strip_model(source, order, closed, density)), closed
     root = _design_root(source, order) if closed and source.aero.flaps else None
     machs = mach_nodes(1.0)
-    nodes = tuple(_lattice_node(source, order, float(m), closed, root) for m in machs)
+    nodes = tuple(_lattice_node(source, order, float(m), closed, root, free) for m in machs)
+    if root is not None and set(free) >= {f.name for f in source.aero.flaps}:
+        closed = False  # the law has no flap left to move
     matched = MatchedAerodynamics.of(nodes, machs, 1.0)
     return (lambda density, sound: matched.at_density(density, sound)), closed
 
@@ -487,16 +514,18 @@ def _design_root(parameters: Parameters, order: int) -> np.ndarray:
 
 
 def _lattice_node(
-    parameters: Parameters, order: int, mach: float, closed: bool, root
+    parameters: Parameters, order: int, mach: float, closed: bool, root, free: tuple[str, ...] = ()
 ) -> FrequencyDomainModel:
     """The lattice at one Mach node: the wing closed through its flaps (allocation from `root`), or by
-    the tip law where it has no flaps, or open."""
+    the tip law where it has no flaps, or open; the flaps `free` floating."""
+    from ..actuation.lattice import free_flaps, lattice_loop
+
     model = Model.build(parameters.replace(mach=mach), order)
     if root is not None:
-        from ..actuation.lattice import lattice_loop
-
-        return dataclasses.replace(lattice_loop(model), root=root)
-    return with_controller(model) if closed else frequency_domain(model)
+        node = dataclasses.replace(lattice_loop(model), root=root)
+        return free_flaps(model, node, free) if free else node
+    node = free_flaps(model, frequency_domain(model), free) if free else frequency_domain(model)
+    return with_controller(model, node) if closed else node
 
 
 def _damping_at(sweep: PkResult, speed: float, mode: str | None) -> tuple[float, str]:
