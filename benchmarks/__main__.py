@@ -205,7 +205,7 @@ def growth() -> dict:
 def computed_certificate_cost(model: Model) -> dict:
     """Wall time of what ``certify --computed`` adds at the default order, and one SDP against N."""
     p = model.parameters
-    K = optimise(p, restarts=2).K_E
+    K = optimise(p).K_E
     start = time.perf_counter()
     result = computed_certificate(model, K)
     elapsed = time.perf_counter() - start

@@ -3,57 +3,37 @@ the closed-loop flutter speed."""
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pandas as pd
 
 from aeroflex import Model
 from aeroflex.analysis.simulate import static_state
-from aeroflex.analysis.spectrum import spectral_abscissa
 from aeroflex.certify.comparison import against_spectrum, certified_rates, compare, trajectory_check
 from aeroflex.certify.lyapunov import computed_certificate, front
-from aeroflex.certify.paper import CertificateError, optimise
+from aeroflex.certify.paper import CertificateError
 from aeroflex.reporting.page import Page
 from aeroflex.studies.simulation import TIP_FORCE, TIP_MOMENT
 
 TITLE = "The paper's Lyapunov certificate against the spectrum"
 
-SEARCH = dict(restarts=3, speed_restarts=3, speed_rtol=1e-4)
-"""Nelder–Mead restarts of the certificates and of each feasibility search, and the bisection of the
-certified speed."""
-QUICK_SEARCH = dict(restarts=1, speed_restarts=1, speed_rtol=1e-2)
-"""The same for the quick configuration, a first look."""
+SPEED_RTOL = {False: 1e-4, True: 1e-2}
+"""The bisection of the certified speed, full and quick configuration."""
 
 
 def run(page: Page) -> None:
     cfg = page.config
     p = cfg.parameters
     model = Model.build(p, cfg.order)
-    search = QUICK_SEARCH if cfg.quick else SEARCH
+    rtol = SPEED_RTOL[cfg.quick]
     try:
-        paper = compare(model, **search | {"restarts": 6 if not cfg.quick else 2})
+        paper = compare(model, speed_rtol=rtol)
     except CertificateError as exc:
         page.text(f"The certificate does not apply to this parameter set: {exc}.")
         return
-    free = None if cfg.quick else compare(model, free_eps=True, restarts=3, speed_restarts=3)
-    free_cert = free.certificate if free else optimise(p, free_eps=True, restarts=search["restarts"])
+    free = compare(model, free_eps=True, speed_rtol=rtol)
     rows = []
-    for label, cert, comparison in (
-        ("paper's ε", paper.certificate, paper),
-        ("ε free within its bounds", free_cert, free),
-    ):
-        sa = (
-            comparison.spectral_abscissa
-            if comparison
-            else float(
-                spectral_abscissa(
-                    model.state_matrix(
-                        controller=dataclasses.replace(p.controller, eps1=cert.eps1, eps2=cert.eps2)
-                    )
-                )
-            )
-        )
+    for label, comparison in (("paper's ε", paper), ("ε free within its bounds", free)):
+        cert, sa = comparison.certificate, comparison.spectral_abscissa
         rows.append(
             {
                 "choice": label,
@@ -68,7 +48,7 @@ def run(page: Page) -> None:
         )
     page.text(
         "Λ is the best certified energy decay rate over the free multipliers r1…r8 and the splits λ3*, λ6* "
-        "(optimised by restarted Nelder–Mead; the multipliers are in the CSV so the result can be re-checked); "
+        "(a geometric program, so the optimum is global; the multipliers are in the CSV so the result can be re-checked); "
         "−2·s(A_N) is the true decay rate of the energy of the model; their ratio is the conservatism."
         + (
             " Some aerodynamic coefficients are negative: the bounds use their absolute values."
@@ -86,10 +66,10 @@ def run(page: Page) -> None:
     airspeeds = u_ref * np.array([1.0] if cfg.quick else [0.5, 1.0, 1.5])
     k1 = p.controller.k1 * np.array([0.2, 1.0, 5.0])
     k2 = p.controller.k2 * np.array([0.2, 1.0, 5.0])
-    table = against_spectrum(model, k1, k2, airspeeds, restarts=2 if cfg.quick else 6)
+    table = against_spectrum(model, k1, k2, airspeeds)
     page.table(table, "gains", "Λ does not depend on the gains, the spectrum does")
     u = u_ref * np.linspace(0.0, 1.6, 3 if cfg.quick else 9)
-    fig = certified_rates(model, u, restarts=search["restarts"]).plot().figure
+    fig = certified_rates(model, u).plot().figure
     page.figure(fig, "rates", "Certified rate Λ and true energy decay rate against airspeed")
     times = np.linspace(0.0, 10.0, 201)
     check = trajectory_check(
@@ -108,15 +88,14 @@ def run(page: Page) -> None:
             [
                 {
                     "certified speed, paper's ε (m/s)": paper.certified_speed,
-                    "certified speed, ε free (m/s)": free.certified_speed if free else np.nan,
+                    "certified speed, ε free (m/s)": free.certified_speed,
                     "closed-loop flutter speed (m/s)": paper.flutter.speed,
                     "flutter search": f"{paper.flutter.status}, {lo:g} to {hi:g} m/s",
                 }
             ]
         ),
         "speeds",
-        "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed"
-        + (" (ε free: not computed in the quick configuration)" if cfg.quick else ""),
+        "Certified speed (Assumption 1 feasible) against the closed-loop flutter speed",
     )
     if cfg.quick:
         page.text(

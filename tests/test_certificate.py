@@ -160,10 +160,70 @@ def test_paper_case_is_feasible_at_the_papers_eps(paper):
     assert 0 < cert.rate < decay
 
 
-@pytest.mark.slow
+def _rate_at(parameters, cert, log_r, eps=None, airspeed=None):
+    """The paper's rate (`evaluate`, plain arithmetic) at multipliers 10**log_r; 0 where it fails."""
+    e1, e2 = (cert.eps1, cert.eps2) if eps is None else eps
+    found = evaluate(parameters, eps1=e1, eps2=e2, multipliers=10.0**log_r, airspeed=airspeed)
+    return found.rate if found.holds else 0.0
+
+
+@pytest.mark.parametrize("ratio", [0.5, 1.0, 1.6])
+def test_the_geometric_programs_rate_is_not_beaten_near_it_or_anywhere_sampled(paper, ratio):
+    """The optimum is checked with the paper's arithmetic, not the solver's: no step of 0.1 % or 10 % in
+    any multiplier certifies a rate higher by 1e-8 (the solver's tolerance), and none of 2000 multipliers
+    drawn log-uniformly over six decades around it a higher one at all."""
+    airspeed = ratio * paper.aero.U_ref
+    cert = optimise(paper, airspeed=airspeed)
+    assert cert.holds
+    best = np.log10([cert.multipliers[f"r{i}"] for i in range(1, 9)])
+    for step in (4.3e-4, 0.041):  # 0.1 % and 10 %
+        for i in range(8):
+            for sign in (-1.0, 1.0):
+                moved = best.copy()
+                moved[i] += sign * step
+                assert _rate_at(paper, cert, moved, airspeed=airspeed) <= cert.rate * (1 + 1e-8)
+    draws = best + np.random.default_rng(1).uniform(-3.0, 3.0, (2000, 8))
+    assert max(_rate_at(paper, cert, z, airspeed=airspeed) for z in draws) <= cert.rate
+
+
+def test_the_rate_is_concave_in_the_logarithms_of_the_multipliers(paper):
+    """What makes the search a convex program (docs/certificate.md): along segments in log r between
+    certifying multipliers, μ_m at the midpoint is at least the mean of its ends."""
+    cert = optimise(paper)
+    best = np.log10([cert.multipliers[f"r{i}"] for i in range(1, 9)])
+    rng = np.random.default_rng(2)
+    checked = 0
+    for _ in range(3000):
+        a, b = best + rng.uniform(-0.01, 0.01, (2, 8))
+        ends = [evaluate(paper, multipliers=10.0**z) for z in (a, b)]
+        if not all(e.holds for e in ends):
+            continue
+        middle = evaluate(paper, multipliers=10.0 ** ((a + b) / 2))
+        assert middle.holds and middle.mu_m >= (ends[0].mu_m + ends[1].mu_m) / 2 * (1 - 1e-12)
+        checked += 1
+    assert checked > 150
+
+
+def test_free_eps_is_not_beaten_by_a_step_in_eps_or_the_multipliers(paper):
+    """With ε free the program's ε and multipliers are a local, hence (convex) global, optimum: a step of
+    1 % in either ε (within its bound) or in any multiplier certifies no rate higher by 1e-8."""
+    free = optimise(paper, free_eps=True)
+    const = constants(paper)
+    best = np.log10([free.multipliers[f"r{i}"] for i in range(1, 9)])
+    for i in range(8):
+        for sign in (-1.0, 1.0):
+            moved = best.copy()
+            moved[i] += sign * 4.3e-3
+            assert _rate_at(paper, free, moved) <= free.rate * (1 + 1e-8)
+    for factor in (0.99, 1.01):
+        for eps in ((free.eps1 * factor, free.eps2), (free.eps1, free.eps2 * factor)):
+            if eps[0] < const.eps1_max and eps[1] < const.eps2_max:
+                assert _rate_at(paper, free, best, eps=eps) <= free.rate * (1 + 1e-8)
+
+
 def test_free_eps_certifies_at_least_the_papers_rate(paper):
     cert = optimise(paper)
-    free = optimise(paper, free_eps=True, restarts=3)
+    free = optimise(paper, free_eps=True)
     assert free.holds and free.rate >= cert.rate
 
 
@@ -217,7 +277,7 @@ def never_beats_the_model(data):
     """Theorem 3 and Corollary 3 on a random wing: the certified rate never beats the model, and its
     trajectories obey the bounds."""
     p = random_parameters(data.draw)
-    cert = optimise(p, restarts=2)
+    cert = optimise(p)
     assume(cert.holds)
     model = Model.build(p, 8)
     abscissa = float(np.linalg.eigvals(model.state_matrix(eps1=cert.eps1, eps2=cert.eps2)).real.max())
@@ -247,7 +307,7 @@ test_certificate_never_beats_the_model_on_more_wings = pytest.mark.slow(
 
 def test_trajectory_check_by_hand(paper):
     """The ratio columns against a direct computation at one time."""
-    cert = optimise(paper, restarts=2)
+    cert = optimise(paper)
     model = Model.build(paper, 6)
     x0 = np.zeros(2 * model.size)
     x0[0] = 1.0
@@ -269,11 +329,11 @@ def test_certified_speed_limits(paper):
     (the paper's remark after Assumption 1): the certified speed is unbounded. With them, the
     speed found is feasible and a slightly higher one is not found feasible."""
     quiet = paper.replace(alpha_w=0.0, beta_w=0.0, gamma_w=0.0, alpha_phi=0.0, beta_phi=0.0, gamma_phi=0.0)
-    assert certified_speed(quiet, restarts=2, max_ratio=64) == math.inf
-    speed = certified_speed(paper, restarts=3, rtol=1e-3)
+    assert certified_speed(quiet, max_ratio=64) == math.inf
+    speed = certified_speed(paper, rtol=1e-3)
     s = speed / paper.aero.U_ref
-    assert optimise(paper, airspeed=s * paper.aero.U_ref, restarts=3).holds
-    assert not optimise(paper, airspeed=s * 1.01 * paper.aero.U_ref, restarts=3).holds
+    assert optimise(paper, airspeed=s * paper.aero.U_ref).holds
+    assert not optimise(paper, airspeed=s * 1.01 * paper.aero.U_ref).holds
 
 
 def test_certified_rates_are_the_optimised_rate_beside_the_spectrum(paper):
@@ -281,8 +341,8 @@ def test_certified_rates_are_the_optimised_rate_beside_the_spectrum(paper):
 
     model = Model.build(paper, 4)
     u = [0.0, 240.0]
-    rates = certified_rates(model, u, restarts=1)
-    assert rates.certified_rate[1] == optimise(paper, airspeed=240.0, restarts=1).rate
+    rates = certified_rates(model, u)
+    assert rates.certified_rate[1] == optimise(paper, airspeed=240.0).rate
     np.testing.assert_allclose(
         rates.decay_rate, -2 * np.linalg.eigvals(model.state_matrix(u)).real.max(axis=-1)
     )

@@ -73,14 +73,14 @@ def test_rate_at_unit_constant_is_minus_twice_the_numerical_abscissa():
 @pytest.fixture(scope="module")
 def paper_case(paper):
     model = Model.build(paper)
-    return model, computed_certificate(model, optimise(paper, restarts=2).K_E, speed_range=(0.0, 1200.0))
+    return model, computed_certificate(model, optimise(paper).K_E, speed_range=(0.0, 1200.0))
 
 
 def test_paper_certificate_is_valid_and_between_the_bounds(paper, paper_case):
     model, result = paper_case
     small = Model.build(paper, result.order)
     check_by_hand(small.state_matrix(), result.certificate)
-    paper_rate = optimise(paper, restarts=2).rate
+    paper_rate = optimise(paper).rate
     assert paper_rate <= result.rate < result.spectral_energy_rate
     assert result.numerical_abscissa > 0  # energy can grow for a moment: no rate at K = 1
     assert result.front["lyapunov_K"].ge(result.front["K"] * (1 - 1e-9)).all()

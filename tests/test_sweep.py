@@ -42,7 +42,7 @@ def run_all(model, grid, executor, *, speeds=(120.0, 240.0), k2=(0.0, 2500.0)):
         abscissa_map(model, k1=k1_grid, k2=k2_grid, executor=executor, chunk_size=64).abscissa,
         margins_table(model, [0.0, 240.0, 480.0], disk=False, executor=executor),
         boundary_map(model, [0.0, 5000.0], list(k2), (0.0, 7200.0), executor=executor).to_pandas(),
-        against_spectrum(model, [1000.0, 5000.0], [2500.0], list(speeds), restarts=1, executor=executor),
+        against_spectrum(model, [1000.0, 5000.0], [2500.0], list(speeds), executor=executor),
     )
 
 

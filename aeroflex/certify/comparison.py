@@ -40,12 +40,10 @@ __all__ = [
 ]
 
 
-def _rows_at_speed(
-    model: Model, k1: np.ndarray, k2: np.ndarray, restarts: int, airspeed: float
-) -> list[dict]:
+def _rows_at_speed(model: Model, k1: np.ndarray, k2: np.ndarray, airspeed: float) -> list[dict]:
     """Rows of `against_spectrum` at one airspeed, m/s."""
     p = model.parameters
-    rate = optimise(p, airspeed=airspeed, restarts=restarts).rate
+    rate = optimise(p, airspeed=airspeed).rate
     g1, g2 = np.meshgrid(k1, k2, indexing="ij")
     abscissa = spectral_abscissa(model.state_matrix(airspeed, k1=g1, k2=g2))
     return [
@@ -63,19 +61,16 @@ def _rows_at_speed(
     ]
 
 
-def against_spectrum(
-    model: Model, k1, k2, airspeeds, *, restarts: int = 6, executor: ExecutorSpec = None
-) -> pd.DataFrame:
+def against_spectrum(model: Model, k1, k2, airspeeds, *, executor: ExecutorSpec = None) -> pd.DataFrame:
     """Certified rate Λ beside the true energy decay rate −2·s(A_N) over gains and airspeeds (m/s).
 
     Λ is optimised once per airspeed (it does not involve k1, k2); the spectrum is computed for
-    every (k1, k2, U), with `restarts` Nelder–Mead starts of each optimisation. The airspeeds run on
-    `executor` if given. Returns a DataFrame with columns
+    every (k1, k2, U). The airspeeds run on `executor` if given. Returns a DataFrame with columns
     ``k1``, ``k2``, ``airspeed`` (m/s), ``speed_ratio``, ``rate`` (Λ, 1/s, NaN where not certified),
     ``spectral_abscissa``, ``spectral_energy_rate`` (−2 s, 1/s) and ``conservatism`` (their ratio).
     """
     speeds = [float(u) for u in np.atleast_1d(airspeeds)]
-    work = partial(_rows_at_speed, model, np.atleast_1d(k1), np.atleast_1d(k2), restarts)
+    work = partial(_rows_at_speed, model, np.atleast_1d(k1), np.atleast_1d(k2))
     return pd.DataFrame([row for rows in map_points(work, speeds, executor=executor) for row in rows])
 
 
@@ -116,11 +111,10 @@ class CertifiedRates(Result):
         return rates_plot(self, ax, title=title)
 
 
-def certified_rates(model: Model, airspeeds, *, restarts: int = 3) -> CertifiedRates:
-    """Λ at the parameter set's ε (`optimise`, `restarts` Nelder–Mead starts) and −2·s(A_N) of the
-    closed loop at each airspeed (m/s)."""
+def certified_rates(model: Model, airspeeds) -> CertifiedRates:
+    """Λ at the parameter set's ε (`optimise`) and −2·s(A_N) of the closed loop at each airspeed (m/s)."""
     u = np.atleast_1d(np.asarray(airspeeds, dtype=float))
-    rates = np.array([optimise(model.parameters, airspeed=speed, restarts=restarts).rate for speed in u])
+    rates = np.array([optimise(model.parameters, airspeed=speed).rate for speed in u])
     return CertifiedRates(u, rates, -2 * spectral_abscissa(model.state_matrix(u)))
 
 
@@ -244,33 +238,22 @@ def compare(
     eps2: float | None = None,
     free_eps: bool = False,
     speed_range: tuple[float, float] | None = None,
-    restarts: int = 6,
-    speed_restarts: int = 4,
     speed_rtol: float = 1e-4,
     progress: bool = False,
 ) -> Comparison:
     """The best certificate at an airspeed (m/s) beside the model's decay rate, the certified speed
     beside the closed-loop flutter speed (searched in `speed_range`, default 0 to 30 U_ref).
 
-    ε is the parameter set's, or `eps1`, `eps2` given together, or free within its bounds.
-    `restarts` and `speed_restarts` are the Nelder–Mead restarts of the certificate and of each
-    feasibility search of the certified speed, which is bisected to `speed_rtol` relative.
+    ε is the parameter set's, or `eps1`, `eps2` given together, or free within its bounds. The
+    certified speed is bisected to `speed_rtol` relative.
     """
     if (eps1 is None) != (eps2 is None):
         raise ParameterError(f"eps1 = {eps1!r}, eps2 = {eps2!r}: give both or neither")
     p = model.parameters
-    cert = optimise(p, airspeed=airspeed, free_eps=free_eps, eps1=eps1, eps2=eps2, restarts=restarts)
+    cert = optimise(p, airspeed=airspeed, free_eps=free_eps, eps1=eps1, eps2=eps2)
     controller = dataclasses.replace(p.controller, eps1=cert.eps1, eps2=cert.eps2)
     abscissa = float(spectral_abscissa(model.state_matrix(airspeed, controller=controller)))
-    speed = certified_speed(
-        p,
-        free_eps=free_eps,
-        eps1=eps1,
-        eps2=eps2,
-        rtol=speed_rtol,
-        restarts=speed_restarts,
-        progress=progress,
-    )
+    speed = certified_speed(p, free_eps=free_eps, eps1=eps1, eps2=eps2, rtol=speed_rtol, progress=progress)
     flutter = flutter_boundary(model, speed_range, controller=controller)
     return Comparison(cert, abscissa, speed, flutter, p)
 

@@ -15,11 +15,11 @@ their derivations in docs/certificate.md.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..core.progress import progress_counter
 from ..parameters import COEFFICIENT_NAMES, ParameterError, Parameters
@@ -33,7 +33,6 @@ __all__ = [
     "optimise",
     "certified_speed",
     "INEQUALITIES",
-    "STALL_ITERATIONS",
 ]
 
 
@@ -332,29 +331,6 @@ class _Problem:
         )
         return lam1, lam2, lam3, lam4, lam5, lam6
 
-    def score(self, const: Constants, eps1: float, eps2: float, r) -> float:
-        """Λ where Assumption 1 holds (best split); otherwise minus the normalised violations."""
-        if not (0 < eps1 < const.eps1_max and 0 < eps2 < const.eps2_max):
-            return -2.0  # outside the ε bounds of Assumption 1: no multipliers can help
-        lam1, lam2, lam3, lam4, lam5, lam6 = self.lambdas(eps1, eps2, r)
-        l = self.l
-        mu3 = PI**4 * lam3 / (16 * l**4) - lam2
-        mu6 = PI**2 * lam6 / (4 * l**2) - lam5
-        scale3, scale6 = self.eta_w * self.rho * self.c_w_sq, self.eta_phi * self.I_w * self.c_phi_sq
-        margins = (
-            lam1 / eps1,
-            lam4 / eps2,
-            lam3 / scale3,
-            lam6 / scale6,
-            mu3 * 16 * l**4 / (PI**4 * scale3),
-            mu6 * 4 * l**2 / (PI**2 * scale6),
-        )
-        if min(margins) <= 0:
-            return -sum(max(0.0, -m) for m in margins) - 1.0
-        return _mu_m(self, const, lam1, lam2, lam3, lam4, lam5, lam6, None)[0] / (
-            1 + max(eps1 / const.K_m1, eps2 / const.K_m2)
-        )
-
 
 def _mu_m(problem: _Problem, const: Constants, lam1, lam2, lam3, lam4, lam5, lam6, split):
     """μ_m of Theorem 3 and the split (λ3*, λ6*) used; by default the one that maximises μ_m."""
@@ -458,96 +434,167 @@ def optimise(
     free_eps: bool = False,
     eps1: float | None = None,
     eps2: float | None = None,
-    restarts: int = 6,
-    seed: int = 0,
-    stop_when_feasible: bool = False,
 ) -> Certificate:
-    """The best certified rate Λ over r1…r8 (and over ε within its bounds when `free_eps`).
+    """The best certified rate Λ over r1…r8 and the splits λ3*, λ6* (and over ε within its bounds when
+    `free_eps`), at airspeed U in m/s (default U_ref).
 
-    The splits λ3*, λ6* are set in closed form (they balance the two terms of μ_m they enter).
-    Nelder–Mead in log r (and logit of ε / its bound) from `restarts` starting points; the best
-    multipliers are returned in the certificate so the result can be re-checked with `evaluate`.
-    Free ε stays below 0.99995 of its bound, so that K_E = (1 + α)/(1 − α) stays finite.
-    With `stop_when_feasible` the search ends at the first point where Assumption 1 holds.
-    Airspeed U in m/s (default U_ref).
+    With r, ε, the splits and Λ as positive unknowns every inequality of Assumption 1 and every term of
+    μ_m is a posynomial bounded by a monomial, so the search is a geometric program: convex in the
+    logarithms, its optimum global and its infeasibility a proof (cvxpy, Clarabel; docs/certificate.md).
+    The certificate returned is `evaluate` at the solver's r and ε, so that nothing of the solver is
+    trusted unchecked; the multipliers are in it to be re-checked. Free ε stays below 0.99995 of its
+    bound, so that K_E = (1 + α)/(1 − α) stays finite. Where Assumption 1 cannot hold, the certificate is
+    `evaluate` at the point of least relative violation, and its ``failed`` says which inequalities fail.
     """
-    return _optimise(
-        parameters, parameters.speed_ratio(airspeed), free_eps, eps1, eps2, restarts, seed, stop_when_feasible
-    )
+    e1 = parameters.controller.eps1 if eps1 is None else float(eps1)
+    e2 = parameters.controller.eps2 if eps2 is None else float(eps2)
+    return _optimise(parameters, parameters.speed_ratio(airspeed), free_eps, e1, e2)
+
+
+FREE_EPS_MARGIN = 0.99995
+"""Free ε stays below this fraction of its bound (K_E finite)."""
+
+SOLVER_TOLERANCES = dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+"""Clarabel's tolerances for the geometric program: its default 1e-8 leaves the rate up to 1e-6 below the
+optimum near the certified speed; these leave it within 1e-8 (a test steps the multipliers)."""
+
+RATE_FLOOR = 1e-300
+"""The least μ_m/2 the least-violation problem allows (1/s): it keeps that problem's optimum attained."""
 
 
 def _optimise(
-    parameters, speed_ratio, free_eps, eps1, eps2, restarts, seed=0, stop_when_feasible=False
+    parameters: Parameters, speed_ratio: float, free_eps: bool, eps1: float, eps2: float
 ) -> Certificate:
-    """`optimise` at a speed ratio s = U / U_ref."""
+    """`optimise` at a speed ratio s = U / U_ref, ε fixed at (eps1, eps2) unless `free_eps`."""
+    airspeed = speed_ratio * parameters.aero.U_ref
     const = constants(parameters)
-    e1 = parameters.controller.eps1 if eps1 is None else eps1
-    e2 = parameters.controller.eps2 if eps2 is None else eps2
-
-    def unpack(z: np.ndarray) -> tuple[list[float], float, float]:
-        z = z.tolist()  # Python floats: the same IEEE arithmetic as NumPy scalars, three times faster
-        r = [10.0 ** min(max(v, -12.0), 12.0) for v in z[:8]]
-        if not free_eps:
-            return r, e1, e2
-        u = [1 / (1 + math.exp(-min(max(v, -10.0), 10.0))) for v in z[8:]]
-        return r, u[0] * const.eps1_max, u[1] * const.eps2_max
-
-    problem = _Problem.of(parameters, speed_ratio)
-
-    def objective(z: np.ndarray) -> float:
-        r, a1, a2 = unpack(z)
-        return -problem.score(const, a1, a2, r)
-
-    rng = np.random.default_rng(seed)
-    dim = 10 if free_eps else 8
-    starts = [np.zeros(dim)] + [rng.uniform(-3, 3, dim) for _ in range(restarts - 1)]
-
-    best = None
-    for z0 in starts:
-        stop = _Stop(stop_when_feasible, STALL_ITERATIONS * dim)
-        res = minimize(
-            objective,
-            z0,
-            method="Nelder-Mead",
-            callback=stop,
-            options=dict(maxiter=2000 * dim, xatol=1e-6, fatol=1e-12, adaptive=True),
-        )
-        if best is None or res.fun < best.fun:
-            best = res
-        if stop_when_feasible and best.fun < 0:
-            break
-    r, a1, a2 = unpack(best.x)
-    return evaluate(parameters, eps1=a1, eps2=a2, multipliers=r, airspeed=speed_ratio * parameters.aero.U_ref)
+    if not free_eps and not (0 < eps1 < const.eps1_max and 0 < eps2 < const.eps2_max):
+        return evaluate(parameters, eps1=eps1, eps2=eps2, airspeed=airspeed)  # no multipliers can help
+    program = _Program(_Problem.of(parameters, speed_ratio), const, None if free_eps else (eps1, eps2))
+    point = program.best() or program.least_violation()
+    if point is None:
+        return evaluate(parameters, eps1=eps1, eps2=eps2, airspeed=airspeed)
+    r, a1, a2 = point
+    return evaluate(parameters, eps1=a1, eps2=a2, multipliers=r, airspeed=airspeed)
 
 
-STALL_ITERATIONS = 1000
-"""A feasibility search gives up a start after this many iterations per dimension without a relative
-improvement of `STALL_IMPROVEMENT`: an infeasible airspeed would otherwise cost the whole budget."""
+def _posynomial(*terms):
+    """The sum of ``coefficient · monomial`` over the terms whose coefficient is not zero (a geometric
+    program takes positive coefficients only; a zero one is a term that is not there)."""
+    kept = [c * m for c, m in terms if c != 0]
+    return sum(kept[1:], kept[0])
 
 
-STALL_IMPROVEMENT = 1e-6
+class _Program:
+    """Assumption 1 and μ_m as a geometric program on one `_Problem` (docs/certificate.md): unknowns r1…r8,
+    the splits λ3*, λ6*, τ = μ_m/2 and, with ε free, ε1, ε2 and σ ≥ 1 + α."""
 
+    def __init__(self, problem: _Problem, const: Constants, eps: tuple[float, float] | None):
+        import cvxpy as cp
 
-class _Stop:
-    """Nelder–Mead callback of a feasibility search: stop at the first feasible point, or when the
-    search has stalled (the full search, ``feasible_only=False``, only stops at its own tolerances)."""
-
-    def __init__(self, feasible_only: bool, patience: int):
-        self.feasible_only, self.patience = feasible_only, patience
-        self.best, self.since = math.inf, 0
-
-    def __call__(self, intermediate_result) -> None:
-        if not self.feasible_only:
-            return
-        fun = intermediate_result.fun
-        if fun < 0:
-            raise StopIteration
-        if fun < self.best - STALL_IMPROVEMENT * abs(self.best):
-            self.best, self.since = fun, 0
+        self.cp, self.eps = cp, eps
+        self.r = cp.Variable(8, pos=True)
+        self.rate, self.l3, self.l6 = (cp.Variable(pos=True) for _ in range(3))
+        if eps is None:
+            self.e1, self.e2, self.sigma = (cp.Variable(pos=True) for _ in range(3))
+            self.bounds = [
+                self.e1 <= FREE_EPS_MARGIN * const.eps1_max,
+                self.e2 <= FREE_EPS_MARGIN * const.eps2_max,
+                1 + self.e1 / const.K_m1 <= self.sigma,
+                1 + self.e2 / const.K_m2 <= self.sigma,
+            ]
         else:
-            self.since += 1
-            if self.since >= self.patience:
-                raise StopIteration
+            self.e1, self.e2 = eps
+            self.sigma = 1 + max(eps[0] / const.K_m1, eps[1] / const.K_m2)
+            self.bounds = []
+        self.sides = self._sides(problem, const)
+
+    def _sides(self, k: _Problem, const: Constants) -> list[tuple]:
+        """Each inequality as ``(posynomial, monomial)``, the first at most the second: λ1 ≥ τ, λ4 ≥ τ,
+        (p3 λ3* − λ2)/λ_M ≥ τ, (p6 λ6* − λ5)/λ_M ≥ τ, b3(λ3 − λ3*) ≥ τ and b6(λ6 − λ6*) ≥ τ."""
+        r1, r2, r3, r4, r5, r6, r7, r8 = (self.r[i] for i in range(8))
+        e1, e2, t, l3, l6 = self.e1, self.e2, self.rate, self.l3, self.l6
+        l, rho, I_w, x = k.l, k.rho, k.I_w, k.x
+        aw, bw, gw, ap, bp, gp = k.alpha_w, k.beta_w, k.gamma_w, k.alpha_phi, k.beta_phi, k.gamma_phi
+        a, ms_max = const.lambda_max_M, const.lambda_max_Ms
+        c1 = 8 * l**4 / (PI**4 * rho * k.c_w_sq)
+        c4 = 4 * l**2 / (PI**2 * I_w * k.c_phi_sq)
+        top3, top6 = rho * k.eta_w * k.c_w_sq, I_w * k.eta_phi * k.c_phi_sq
+        lam2 = [(gw, 1.0), (aw / 2, 1 / r6), (gp / 2, e2 / r6), (gw / 2, e1 * r3), ((bw + gp) / 2, 1 / r7)]
+        lam5 = [(bp, 1.0), ((bw + gp) / 2, r7), (ap / 2, r8), (bp / 2, e2 * r8), (bw / 2, e1 * r5)]
+        p = _posynomial
+        return [
+            (
+                p((1, t), (k.eta_w / 2, e1 / r1), (c1 * aw, e1 / r4), (c1 * bw, e1 / r5), (c1 * gw, e1 / r3)),
+                e1,
+            ),
+            (
+                p(
+                    (1, t),
+                    (k.eta_phi / 2, e2 / r2),
+                    (c4 * aw / 2, r6),
+                    (c4 * gp / 2, e2 * r6),
+                    (c4 * ap / 2, 1 / r8),
+                    (c4 * bp / 2, e2 / r8),
+                    (c4 * aw / 2, e1 * r4),
+                    (c4 * ap, e2),
+                ),
+                e2,
+            ),
+            (p((a, t), *lam2), PI**4 / (16 * l**4) * l3),
+            (p((a, t), *lam5), PI**2 / (4 * l**2) * l6),
+            (
+                p(
+                    (4 * l**3 * ms_max / PI**2, t),
+                    (1, l3),
+                    (rho * 2 * l**3 * x / PI**2 * (4 * l / PI**2 + k.m_s / rho), e2),
+                    (rho * (8 * l**4 * (2 + x) / PI**4 + 2 * l**3 * (2 + x) * k.m_s / (PI**2 * rho)), e1),
+                    (top3 / 2, e1 * r1),
+                ),
+                top3,
+            ),
+            (
+                p(
+                    (l * ms_max, t),
+                    (1, l6),
+                    (l * x * (2 * l * rho / PI**2 + k.m_s / 2), e1),
+                    (
+                        2 * l**2 * (2 * k.I_w_star + x * rho) / PI**2 + l * (2 * k.J_s_star + x * k.m_s) / 2,
+                        e2,
+                    ),
+                    (top6 / 2, e2 * r2),
+                ),
+                top6,
+            ),
+        ]
+
+    def _solve(self, objective, constraints) -> tuple[np.ndarray, float, float] | None:
+        """``(r, ε1, ε2)`` at the program's optimum, or None where the solver finds none."""
+        cp = self.cp
+        problem = cp.Problem(objective, constraints + self.bounds)
+        try:
+            with warnings.catch_warnings():  # an inaccurate optimum is still a point: `evaluate` checks it
+                warnings.filterwarnings("ignore", "Solution may be inaccurate", UserWarning)
+                problem.solve(gp=True, solver="CLARABEL", **SOLVER_TOLERANCES)
+        except cp.SolverError:
+            return None
+        if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or self.r.value is None:
+            return None
+        r = np.where(np.isfinite(self.r.value) & (self.r.value > 0), self.r.value, 1.0)
+        if self.eps is not None:
+            return r, *self.eps
+        return r, float(self.e1.value), float(self.e2.value)
+
+    def best(self) -> tuple[np.ndarray, float, float] | None:
+        """The point of the best rate 2τ/σ, or None where Assumption 1 cannot hold."""
+        return self._solve(self.cp.Maximize(self.rate / self.sigma), [lhs <= rhs for lhs, rhs in self.sides])
+
+    def least_violation(self) -> tuple[np.ndarray, float, float] | None:
+        """The point where the largest ratio of an inequality's two sides is least (≥ 1 where they
+        cannot all hold), τ kept above `RATE_FLOOR`."""
+        worst = self.cp.Variable(pos=True)
+        constraints = [lhs <= worst * rhs for lhs, rhs in self.sides] + [self.rate >= RATE_FLOOR]
+        return self._solve(self.cp.Minimize(worst), constraints)
 
 
 def certified_speed(
@@ -557,22 +604,23 @@ def certified_speed(
     eps1: float | None = None,
     eps2: float | None = None,
     rtol: float = 1e-4,
-    restarts: int = 4,
     max_ratio: float = 1e4,
     progress: bool = False,
 ) -> float:
     """Largest airspeed (m/s) at which the optimiser finds Assumption 1 feasible.
 
     With ε fixed (`eps1`, `eps2`, default the parameter set's) or free within its bounds.
-    Feasibility is found by search, not proved impossible beyond: the speed is a lower bound of the
-    true certified speed of the paper's conditions. Returns 0 if not feasible even at U = 0.
+    Each airspeed's feasibility is `optimise`'s geometric program, so the bisection brackets the speed
+    where Assumption 1 stops being feasible to `rtol`. Returns 0 if not feasible even at U = 0.
     With `progress`, a bar counts the feasibility searches (on a terminal).
     """
     bar = progress_counter("certified speed: feasibility searches", None, progress)
+    e1 = parameters.controller.eps1 if eps1 is None else float(eps1)
+    e2 = parameters.controller.eps2 if eps2 is None else float(eps2)
 
     def feasible(s: float) -> bool:
         bar.update()
-        return _optimise(parameters, s, free_eps, eps1, eps2, restarts, stop_when_feasible=True).holds
+        return _optimise(parameters, s, free_eps, e1, e2).holds
 
     with bar:
         if not feasible(0.0):

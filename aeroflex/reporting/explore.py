@@ -87,7 +87,7 @@ class Explorer:
         locus = gain_locus(model, "k1", airspeed=u, points=30)
         flutter = flutter_boundary(model)
         try:
-            rate = optimise(p, airspeed=u, restarts=1).rate
+            rate = optimise(p, airspeed=u).rate
         except CertificateError:
             rate = math.nan
         self._state = {
