@@ -21,10 +21,29 @@ from .core.errors import ParameterError
 from .core.io import folder_mode, write_text
 from .core.limits import check_integer
 from .core.progress import progress_bar, progress_lines
-from .reporting.page import Page, ReportConfig
-from .studies import STUDIES
+from .reporting.config import ReportConfig
 
-__all__ = ["run_report", "check_report_folder"]
+__all__ = ["run_report", "check_report_folder", "STUDY_NAMES"]
+
+STUDY_NAMES = (
+    "simulation",
+    "spectrum",
+    "loci",
+    "flutter",
+    "margins",
+    "certificate",
+    "gain_design",
+    "unsteady",
+    "doublet_lattice",
+    "spanwise",
+    "gusts",
+    "synthesis",
+    "flaps",
+    "clearance",
+)
+"""The studies of `aeroflex.studies`, in page order (a test checks that the two lists agree). The process
+that runs a report names them without importing the studies and the analyses under them: only the
+processes that run the studies import those, so they start at once."""
 
 REPORT_HEADING = "# aeroflex report"
 """First line of every report's index.md: what marks a folder as one `run_report` may replace."""
@@ -76,9 +95,18 @@ def _index(folder: Path, config: ReportConfig) -> None:
         "",
     ]
     lines += [
-        f"- [{study.TITLE}]({name}.md)" for name, study in STUDIES.items() if (folder / f"{name}.md").exists()
+        f"- [{_title(folder / f'{name}.md')}]({name}.md)"
+        for name in STUDY_NAMES
+        if (folder / f"{name}.md").exists()
     ]
     write_text(folder / "index.md", "\n".join(lines) + "\n")
+
+
+def _title(page: Path) -> str:
+    """A page's title: its first line without the heading's ``# `` (every page starts with its study's
+    ``TITLE``)."""
+    with page.open(encoding="utf-8") as text:
+        return text.readline().removeprefix("# ").strip()
 
 
 def run_report(
@@ -97,7 +125,7 @@ def run_report(
     out : path
         Report folder; replaced as a whole when every study has succeeded.
     only : sequence of str, optional
-        Run just these studies (names of `aeroflex.studies.STUDIES`); the other pages of an existing report
+        Run just these studies (`STUDY_NAMES`); the other pages of an existing report
         are kept.
     progress : bool
         Show a progress bar on a terminal.
@@ -111,10 +139,10 @@ def run_report(
     Path of the report folder.
     """
     out = check_report_folder(out)
-    names = list(only or STUDIES)
+    names = list(only or STUDY_NAMES)
     for name in names:
-        if name not in STUDIES:
-            raise ParameterError(f"study = {name!r}: known studies: {', '.join(STUDIES)}")
+        if name not in STUDY_NAMES:
+            raise ParameterError(f"study = {name!r}: known studies: {', '.join(STUDY_NAMES)}")
     count = (os.cpu_count() or 1) if workers is None else check_integer("workers", workers)
     workers = min(count, len(names))
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -146,12 +174,25 @@ def _slowest_first(name: str) -> int:
     return SLOWEST.index(name) if name in SLOWEST else len(SLOWEST)
 
 
-SLOWEST = ("certificate", "doublet_lattice", "synthesis", "unsteady", "margins", "gusts")
+SLOWEST = (
+    "synthesis",
+    "clearance",
+    "certificate",
+    "unsteady",
+    "flaps",
+    "doublet_lattice",
+    "spanwise",
+    "margins",
+    "gusts",
+)
 """The studies that take longest, started first so that the workers finish together."""
 
 
 def _run_study(job: tuple[str, Path, ReportConfig]) -> str:
     """Run one study into the staging folder and write its page; returns its name."""
+    from .reporting.page import Page
+    from .studies import STUDIES
+
     name, folder, config = job
     study = STUDIES[name]
     page = Page(name, study.TITLE, folder, config)

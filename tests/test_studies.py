@@ -188,3 +188,28 @@ def test_the_report_logs_each_study_where_no_bar_shows(tmp_path, capsys):
 
     run_report(ReportConfig(preset("paper"), 3, quick=True), tmp_path / "r", only=["margins"], workers=1)
     assert "report: margins done (1/1)" in capsys.readouterr().err
+
+
+def test_the_report_animation_has_the_frames_that_matplotlib_writes(tmp_path):
+    """The page's GIF draws the still parts once and then only what moves: its frames are those of
+    matplotlib's own PillowWriter, which draws the whole figure each frame (but for a few pixels of the
+    GIF palette)."""
+    from matplotlib.animation import PillowWriter
+    from PIL import Image
+
+    from aeroflex import preset
+    from aeroflex.analysis.modes import mode_shape
+    from aeroflex.reporting.page import Page
+
+    model = Model.build(preset("goland"), 4)
+    mode = mode_shape(model, 100.0, near=70j, closed_loop=False)
+    mode.animate(6).save(tmp_path / "plain.gif", writer=PillowWriter(fps=3), dpi=80)
+    page = Page("p", "P", tmp_path, ReportConfig(preset("goland")))
+    page.animation(mode.animate(6), "mode", "the mode", fps=3)
+    plain, blitted = Image.open(tmp_path / "plain.gif"), Image.open(tmp_path / "p_mode.gif")
+    assert plain.n_frames == blitted.n_frames == 6 and plain.size == blitted.size
+    for i in range(6):
+        plain.seek(i)
+        blitted.seek(i)
+        difference = np.abs(np.asarray(plain.convert("RGB"), int) - np.asarray(blitted.convert("RGB"), int))
+        assert (difference.sum(axis=2) > 60).mean() < 1e-3

@@ -70,6 +70,23 @@ def _entries(folder: Path) -> list[Path]:
         return []
 
 
+_INDEX: dict[str, dict[str, list[str]]] = {}
+"""Per cache folder, the entries' file names by key, as this process last listed them: a sweep reads
+thousands of entries, and listing the folder for each costs more than reading it."""
+
+
+def _candidates(folder: Path, key: str) -> list[Path]:
+    """The files that may hold `key`'s entry; the folder is listed again when the key is not in the last
+    listing (another process may have written it since)."""
+    index = _INDEX.get(str(folder))
+    if index is None or key not in index:
+        index = {}
+        for path in _entries(folder):
+            index.setdefault(path.name.split(".", 1)[0], []).append(path.name)
+        _INDEX[str(folder)] = index
+    return [folder / name for name in index.pop(key, ())]
+
+
 def read_entry(key: str, shape: tuple[int, ...]) -> np.ndarray | None:
     """The cached matrix of `key` if an entry holds it whole and unchanged, of `shape` and finite; None
     otherwise (a damaged entry is removed)."""
@@ -82,13 +99,14 @@ def read_entry(key: str, shape: tuple[int, ...]) -> np.ndarray | None:
         except (OSError, ValueError, EOFError):
             pass
         legacy.unlink(missing_ok=True)
-    for path in cache_folder().glob(f"{key}.*.npy"):
+    for path in _candidates(cache_folder(), key):
         try:
             data = path.read_bytes()
             matrix = np.load(io.BytesIO(data), allow_pickle=False)
             whole = path.name == f"{key}.{_digest(data)}.npy"
             if whole and matrix.shape == shape and np.isfinite(matrix).all():
                 os.utime(path)  # used now: the last to be evicted
+                _INDEX[str(path.parent)].setdefault(key, []).append(path.name)
                 return matrix
         except (OSError, ValueError, EOFError):
             pass
@@ -103,11 +121,14 @@ def write_entry(key: str, matrix: np.ndarray) -> None:
     np.save(buffer, matrix, allow_pickle=False)
     data = buffer.getvalue()
     folder = cache_folder()
+    name = f"{key}.{_digest(data)}.npy"
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        write_bytes(folder / f"{key}.{_digest(data)}.npy", data)
+        write_bytes(folder / name, data)
     except (OSError, ParameterError):
         return
+    if str(folder) in _INDEX:
+        _INDEX[str(folder)][key] = [name]
     _evict(folder, cache_limit())
 
 

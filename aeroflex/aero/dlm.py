@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from collections import OrderedDict
 from dataclasses import asdict, dataclass
 from functools import partial
 from pathlib import Path
@@ -402,13 +403,20 @@ def wing_forces(
     `pressure_matrices` (cached, on `executor`).
     """
     check_mach(mach)
+    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
+    key = _memo_key("wing", grid, basis, elastic_axis, ks, mach, semichord)
+    build = partial(_wing_forces, grid, basis, elastic_axis, ks, mach, semichord, cache, executor, progress)
+    return _remembered(key, build)
+
+
+def _wing_forces(grid, basis, elastic_axis, ks, mach, semichord, cache, executor, progress) -> WingForces:
+    """`wing_forces`, computed."""
     planform, g = grid.planform, grid.aerogrid
     right = g["offset_l"][:, 1] > 0
 
     y_j = np.abs(g["offset_j"][:, 1])
     z_j, slope_j = surface_motion(basis.bending(y_j), basis.twist(y_j), planform, elastic_axis, g["offset_j"])
     beam, root = _beam_work(grid, basis, elastic_axis)
-    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
     pressures = pressure_matrices(
         grid, ks, mach=mach, semichord=semichord, cache=cache, executor=executor, progress=progress
     )
@@ -429,6 +437,47 @@ def wing_forces(
             "panels_spanwise": grid.spanwise,
         },
     )
+
+
+FORCE_MEMORY = 64
+"""How many force tables (`wing_forces`, `flap_forces`) a process keeps: small next to the pressure
+matrices they come from, and asked again by every case of an envelope that shares the wing."""
+
+_FORCES: OrderedDict[str, object] = OrderedDict()
+
+
+def _memo_key(
+    kind: str, grid: PanelGrid, basis, elastic_axis, ks: np.ndarray, mach: float, semichord: float, *extra
+) -> str:
+    """A digest of everything a force table depends on (the basis and the axis by their exact reprs)."""
+    data = {
+        "kind": kind,
+        "planform": asdict(grid.planform),
+        "panels": [grid.chordwise, grid.spanwise, grid.full_span],
+        "basis": repr(basis),
+        "axis": repr(elastic_axis),
+        "k": ks.tolist(),
+        "mach": float(mach),
+        "semichord": float(semichord),
+        "extra": [repr(e) for e in extra],
+    }
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def _remembered(key: str, build):
+    """The table of `key`, built once per process (at most `FORCE_MEMORY` kept, the least recently used
+    dropped); its arrays are read-only, since every caller shares them."""
+    if key in _FORCES:
+        _FORCES.move_to_end(key)
+        return _FORCES[key]
+    table = build()
+    for value in vars(table).values():
+        if isinstance(value, np.ndarray):
+            value.flags.writeable = False
+    _FORCES[key] = table
+    while len(_FORCES) > FORCE_MEMORY:
+        _FORCES.popitem(last=False)
+    return table
 
 
 def _beam_work(grid: PanelGrid, basis, elastic_axis) -> tuple[np.ndarray, np.ndarray]:
@@ -516,9 +565,27 @@ def flap_forces(
     k = ωb/U, from the same cached pressure matrices as `wing_forces`: a flap's panels move as
     ``z = −(x − x_h) δ``, so their wash is ``δ (1 + i (k/b)(x − x_h))``, and its hinge moment is the
     virtual work of the panel forces on that motion."""
+    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
+    found = [lattice_flap(grid, f) for f in flaps]
+    key = _memo_key(
+        "flaps",
+        grid,
+        basis,
+        elastic_axis,
+        ks,
+        mach,
+        semichord,
+        [f[1:] for f in found],
+        [f[0].tolist() for f in found],
+    )
+    build = partial(_flap_forces, grid, basis, elastic_axis, found, ks, mach, semichord, cache, executor)
+    return _remembered(key, build)
+
+
+def _flap_forces(grid, basis, elastic_axis, found, ks, mach, semichord, cache, executor) -> FlapForces:
+    """`flap_forces` of the flaps' panels `found` (`lattice_flap`), computed."""
     g, planform = grid.aerogrid, grid.planform
     right = g["offset_l"][:, 1] > 0
-    found = [lattice_flap(grid, f) for f in flaps]
     x_j, y_j = g["offset_j"][:, 0], np.abs(g["offset_j"][:, 1])
     x_l, y_l = g["offset_l"][right, 0], np.abs(g["offset_l"][right, 1])
     arm_j = np.stack(
@@ -531,7 +598,6 @@ def flap_forces(
     hinge_work = (-arm_l * g["A"][right, None]).T  # z = −(x − x_h) per radian, times the panel areas
     beam, root = _beam_work(grid, basis, elastic_axis)
     z_j, slope_j = surface_motion(basis.bending(y_j), basis.twist(y_j), planform, elastic_axis, g["offset_j"])
-    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
     pressures = pressure_matrices(grid, ks, mach=mach, semichord=semichord, cache=cache, executor=executor)
     flap_wash = [q[right] @ (on + 1j * (k / semichord) * arm_j) for k, q in zip(ks, pressures)]
     motion = [q[right] @ -(slope_j + 1j * (k / semichord) * z_j) for k, q in zip(ks, pressures)]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..report import STUDY_NAMES, check_report_folder, run_report
+from ..reporting.config import ReportConfig
 from .options import (
     parameters_from,
     subcommand,
@@ -11,33 +13,10 @@ from .options import (
 
 
 def run(args: argparse.Namespace) -> None:
-    params = parameters_from(args)  # bad input is refused before the analyses load
-    from ..report import check_report_folder, run_report
-    from ..reporting.page import ReportConfig
-
+    params = parameters_from(args)
     folder = check_report_folder(args.out, "--out")
     run_report(ReportConfig(params, args.order, args.quick), folder, only=args.only, progress=not args.quiet)
     print(f"wrote {folder / 'index.md'}")
-
-
-STUDY_NAMES = (
-    "simulation",
-    "spectrum",
-    "loci",
-    "flutter",
-    "margins",
-    "certificate",
-    "gain_design",
-    "unsteady",
-    "doublet_lattice",
-    "spanwise",
-    "gusts",
-    "synthesis",
-    "flaps",
-    "clearance",
-)
-"""The studies of `aeroflex.studies` (a test checks that the two lists agree; the parser names them
-without importing the studies, which import matplotlib)."""
 
 
 def add_parser(sub) -> None:

@@ -9,6 +9,7 @@ conditions at the root are built in and the tip conditions come out of the weak 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import legendre
@@ -45,6 +46,16 @@ def integrated_legendre(k: int, integrations: int) -> np.ndarray:
     if integrations > 0:
         return legendre.legint(c, m=integrations, lbnd=-1.0)
     return legendre.legder(c, m=-integrations) if integrations < 0 else c
+
+
+@lru_cache(maxsize=256)
+def _series(order: int, integrations: int) -> tuple[np.ndarray, ...]:
+    """`integrated_legendre` of P_0 … P_(order−1) (in ξ = 2y/l − 1), kept: a sweep evaluates the same basis
+    thousands of times."""
+    series = tuple(integrated_legendre(k, integrations) for k in range(order))
+    for c in series:
+        c.flags.writeable = False
+    return series
 
 
 def check_order(order) -> int:
@@ -91,11 +102,6 @@ class LegendreBasis:
         """Functions per field: the order."""
         return self.order
 
-    def _coefficients(self, integrations: int) -> list[np.ndarray]:
-        """Legendre-series coefficients (in ξ = 2y/l − 1) of the integrals of each P_k."""
-        scale = (0.5 * self.length) ** integrations
-        return [scale * integrated_legendre(k, integrations) for k in range(self.order)]
-
     def bending(self, y: np.ndarray, derivative: int = 0) -> np.ndarray:
         """Values of ``f_k`` or their derivatives at points ``y``.
 
@@ -127,7 +133,8 @@ class LegendreBasis:
         if integrations < -1:
             raise ValueError(f"derivative too high for this basis: {integrations} integrations left")
         xi = 2.0 * np.asarray(y, dtype=float) / self.length - 1.0
-        return np.stack([legendre.legval(xi, c) for c in self._coefficients(integrations)], axis=-1)
+        scale = (0.5 * self.length) ** integrations
+        return np.stack([legendre.legval(xi, scale * c) for c in _series(self.order, integrations)], axis=-1)
 
 
 MAX_BASIS_SIZE = 128
