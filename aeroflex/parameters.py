@@ -1125,10 +1125,15 @@ def uncertainty_table(path: str | Path) -> dict | None:
 
 
 def write_toml(parameters: Parameters, path: str | Path) -> None:
-    """Write every value to a parameter file that `load_toml` reads back exactly.
+    """Write every value to a parameter file that `load_toml` reads back exactly (`toml_text`).
 
     The file is written under a temporary name and renamed, so a reader never sees half a file.
     """
+    write_text(path, toml_text(parameters))
+
+
+def toml_text(parameters: Parameters) -> str:
+    """Every value as the text of a parameter file that `load_toml` reads back exactly."""
     values = parameters.values()
     lines = [f"# aeroflex parameters, from {parameters.name}"]
     for key, cls in _GROUPS.items():
@@ -1146,4 +1151,4 @@ def write_toml(parameters: Parameters, path: str | Path) -> None:
         lines += [
             f"{key} = {value!r}" for key, value in dataclasses.asdict(flap).items() if value is not None
         ]
-    write_text(path, "\n".join(lines) + "\n")
+    return "\n".join(lines) + "\n"

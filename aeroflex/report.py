@@ -40,6 +40,7 @@ STUDY_NAMES = (
     "synthesis",
     "flaps",
     "clearance",
+    "optimization",
 )
 """The studies of `aeroflex.studies`, in page order (a test checks that the two lists agree). The process
 that runs a report names them without importing the studies and the analyses under them: only the

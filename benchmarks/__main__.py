@@ -312,6 +312,44 @@ def robust_cost() -> dict:
     }
 
 
+def component_cost() -> dict:
+    """One evaluation of the OpenMDAO flutter component (the p-k damping of four modes at seven airspeeds
+    on the tapered wing, N = 3 per element) with its exact derivatives against 20 design values, over one
+    without: the ratio of the times (best of three, each from a fresh input)."""
+    import openmdao.api as om
+
+    from aeroflex.openmdao import FlutterComponent
+    from aeroflex.studies.optimization import wing
+
+    params = wing()
+    prob = om.Problem(reports=False)
+    component = FlutterComponent(
+        parameters=params,
+        tables=("EI", "GJ", "rho", "I_w", "x_c"),
+        airspeeds=np.linspace(57.5, 172.5, 7),
+        order=3,
+    )
+    prob.model.add_subsystem("wing", component, promotes=["*"])
+    prob.setup()
+    values = params.wing.EI.values
+
+    def evaluate(with_derivatives: bool):
+        def run():
+            prob.set_val("EI", values * (1 + 1e-3 * np.random.default_rng().random()))
+            prob.run_model()
+            if with_derivatives:
+                prob.compute_totals(["damping", "damping_ks"], ["EI", "GJ", "rho", "I_w", "x_c"])
+
+        return run
+
+    plain, full = best_of(evaluate(False)), best_of(evaluate(True))
+    return {
+        "component_s": plain,
+        "component_with_derivatives_s": full,
+        "component_derivative_ratio": full / plain,
+    }
+
+
 def dlm_cost() -> dict:
     """The Goland wing at 1.02 kg/m³ under the doublet lattice, 8 × 16 panels per half at the default
     reduced frequencies: the matrices built cold (into an empty cache) and again from the cache, the p-k
@@ -374,11 +412,14 @@ TARGETS = {
     "robust_efficiency": (">=", 0.8),
     "dlm_cache_ratio": ("<=", 0.1),
     "spanwise_sweep_cost_ratio": ("<=", 1.2),
+    "component_derivative_ratio": ("<=", 3.0),
 }
 
 
 DETAIL_KEYS = (
     "order",
+    "component_s",
+    "component_with_derivatives_s",
     "naive_route_ratio",
     "scan_solves",
     "growth",
@@ -433,6 +474,7 @@ def main() -> None:
     result |= gust_cost()
     result |= robust_cost()
     result |= dlm_cost()
+    result |= component_cost()
     result["targets_met"] = {
         key: (result[key] <= bound if op == "<=" else result[key] >= bound)
         for key, (op, bound) in TARGETS.items()
@@ -515,6 +557,11 @@ def main() -> None:
             f"(build {result['spanwise_build_s'] * 1e3:.1f} ms against {result['uniform_build_s'] * 1e3:.1f} ms)",
             f"{result['spanwise_sweep_cost_ratio']:.3f}",
             "<= 1.2",
+        ),
+        (
+            f"OpenMDAO component with derivatives / without ({result['component_s']:.2f} s, tapered, 20 inputs)",
+            f"{result['component_derivative_ratio']:.2f}",
+            "<= 3",
         ),
         (
             "sweep peak memory, 10^4 / 10^3 points",

@@ -15,6 +15,7 @@ from . import (
     gusts,
     loci,
     margins,
+    optimization,
     simulation,
     spanwise,
     spectrum,
@@ -39,5 +40,6 @@ STUDIES = {
     "synthesis": synthesis,
     "flaps": flaps,
     "clearance": clearance,
+    "optimization": optimization,
 }
 """Study modules of the default report by name, in page order."""

@@ -32,6 +32,7 @@ LAYERS = [
     "actuation",
     "certify",
     "design",
+    "openmdao",
     "reporting",
     "studies",
     "report",

@@ -10,7 +10,7 @@ from control import ControlPlot
 
 from .figures import control_plot
 
-__all__ = ["spillover_plot", "sensitivity_plot", "robust_flutter_plot", "envelope_plot"]
+__all__ = ["spillover_plot", "sensitivity_plot", "robust_flutter_plot", "envelope_plot", "sizing_plot"]
 
 
 def spillover_plot(items: Sequence, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
@@ -104,3 +104,37 @@ def envelope_plot(table, ax: plt.Axes | None = None, *, title: str | None = None
     ax.grid(True, alpha=0.3)
     legend = ax.legend(fontsize=8)
     return control_plot([lines], [ax], legend)
+
+
+def sizing_plot(data, axes: Sequence[plt.Axes] | None = None, *, title: str | None = None) -> ControlPlot:
+    """The wing's mass and the damping's KS aggregate against the driver's iterations, and the skin
+    thickness along the span at the start and at the optimum.
+
+    Parameters
+    ----------
+    data : Sizing
+        Or anything with a ``history`` table (``iteration``, ``mass``, ``damping_ks``), ``stations`` (m),
+        ``thickness_start`` and ``thickness_optimum`` (m).
+    """
+    if axes is None:
+        axes = plt.subplots(1, 2, figsize=(12, 4), layout="constrained")[1]
+    ax_h, ax_t = axes
+    h = data.history
+    lines = [ax_h.plot(h["iteration"], h["mass"], "o-", color="tab:blue", label="mass (kg)")]
+    twin = ax_h.twinx()
+    lines[0] += twin.plot(
+        h["iteration"], h["damping_ks"], "s--", color="tab:red", label="KS of the damping g"
+    )
+    twin.axhline(0.0, color="tab:red", lw=0.8)
+    ax_h.set(xlabel="driver iteration", ylabel="mass along the span (kg)", title=title or "Sizing history")
+    twin.set_ylabel("KS of g (≤ 0 allowed)")
+    ax_h.legend(handles=lines[0], fontsize=8, loc="upper right")
+    lines.append(
+        ax_t.plot(data.stations, 1e3 * data.thickness_start, "o--", color="0.5", label="start")
+        + ax_t.plot(data.stations, 1e3 * data.thickness_optimum, "o-", color="tab:green", label="optimum")
+    )
+    ax_t.set(xlabel="span y (m)", ylabel="skin thickness (mm)", title="Skin thickness along the span")
+    ax_t.legend(fontsize=8)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    return control_plot(lines, list(axes))

@@ -121,6 +121,15 @@ class Page:
         shown = frame.iloc[::every].to_markdown(index=False, floatfmt=floatfmt)
         self.blocks.append(f"*{caption}* ([CSV]({filename}))\n\n{shown}")
 
+    def attach(self, filename: str, text: str, caption: str) -> None:
+        """Write a data file of the page (its name starts with the page's: ``<page>.json``,
+        ``<page>_<stem>.toml``) and link it."""
+        if filename != self.name and not filename.startswith((f"{self.name}.", f"{self.name}_")):
+            raise ValueError(f"filename = {filename!r}: a page's files start with its name {self.name!r}")
+        write_text(self.folder / filename, text)
+        self.files.append(filename)
+        self.blocks.append(f"*{caption}*: [{filename}]({filename})")
+
     def write(self) -> str:
         """Write ``<name>.md`` with the common header; returns its file name."""
         p, cfg = self.config.parameters, self.config
