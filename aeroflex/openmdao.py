@@ -25,10 +25,11 @@ from .design.gradients import (
     flutter_derivative,
     ks,
     ks_derivative,
+    state_space_damping,
     variables_of,
 )
 from .model import Model
-from .parameters import Parameters, Section
+from .parameters import MAX_SPEED_RATIO, Parameters, Section, check_range, range_pair
 from .plotting.designs import sizing_plot
 
 try:
@@ -60,6 +61,10 @@ class FlutterComponent(om.ExplicitComponent):
         The speed grid of the damping output, m/s.
     modes : int
         Modes followed (the lowest).
+    method : {"pk", "state-space"}
+        What the damping output is: the p-k roots' (default), or the state space's eigenvalues on the
+        forces' rational fit (one eigenvalue problem an airspeed, no iteration; its derivatives by the
+        left and right eigenvectors of the pencil). The flutter speed is always the p-k method's.
     envelope : float or array
         The allowed damping g at each airspeed (NASTRAN's sign: negative is damped), for the KS output.
     ks_weight : float
@@ -80,6 +85,7 @@ class FlutterComponent(om.ExplicitComponent):
         self.options.declare("gains", default=())
         self.options.declare("airspeeds")
         self.options.declare("modes", default=4, types=int)
+        self.options.declare("method", default="pk", values=("pk", "state-space"))
         self.options.declare("envelope", default=0.0)
         self.options.declare("ks_weight", default=KS_WEIGHT, types=float)
         self.options.declare("speed_range", default=None)
@@ -99,8 +105,9 @@ class FlutterComponent(om.ExplicitComponent):
             masses=self.options["masses"],
             gains=tuple(self.options["gains"]),
         )
-        self._forces = Model.build(base, self.options["order"]).force_table()
-        self._speeds = np.asarray(self.options["airspeeds"], dtype=float)
+        model = Model.build(base, self.options["order"])
+        self._forces, self._rational = model.force_table(), model.rational
+        self._speeds = _check_airspeeds(base, self.options["airspeeds"])
         modes = self.options["modes"]
         for name in self.options["tables"]:
             self.add_input(
@@ -141,7 +148,10 @@ class FlutterComponent(om.ExplicitComponent):
             return self._last
         p = self._parameters(inputs)
         point = design_point(p, (), order=self.options["order"], forces=self._forces)
-        roots, _, _ = pk_sweep(point.aero, self._speeds, modes=self.options["modes"], tol=1e-12)
+        if self.options["method"] == "pk":
+            roots, _, _ = pk_sweep(point.aero, self._speeds, modes=self.options["modes"], tol=1e-12)
+        else:
+            roots, _ = self._state_space(p, ())
         damping = 2 * roots.real / roots.imag
         excess = damping - np.broadcast_to(np.asarray(self.options["envelope"], dtype=float), damping.shape)
         solved = {"key": key, "parameters": p, "roots": roots, "damping": damping, "excess": excess}
@@ -152,6 +162,16 @@ class FlutterComponent(om.ExplicitComponent):
             solved["flutter"] = flutter
         self._last = solved
         return solved
+
+    def _state_space(self, parameters: Parameters, variables) -> tuple[np.ndarray, np.ndarray]:
+        return state_space_damping(
+            parameters,
+            variables,
+            self._speeds,
+            order=self.options["order"],
+            rational=self._rational,
+            modes=self.options["modes"],
+        )
 
     def _input_names(self) -> list[str]:
         return (
@@ -175,7 +195,10 @@ class FlutterComponent(om.ExplicitComponent):
         point: DesignPoint = design_point(
             solved["parameters"], self._variables, order=self.options["order"], forces=self._forces
         )
-        d_damping = damping_derivatives(point, self._speeds, solved["roots"])  # (S, modes, V)
+        if self.options["method"] == "pk":
+            d_damping = damping_derivatives(point, self._speeds, solved["roots"])  # (S, modes, V)
+        else:
+            d_damping = self._state_space(solved["parameters"], self._variables)[1]
         weights = ks_derivative(solved["excess"], self.options["ks_weight"])
         d_ks = np.einsum("sm,smv->v", weights, d_damping)
         flutter = solved.get("flutter")
@@ -276,6 +299,34 @@ class ThinWalledBox(om.ExplicitComponent):
         for name, values in self.tables_at(inputs["thickness"]).items():
             outputs[name] = values
         outputs["mass"] = float(self._weights @ outputs["rho"])
+
+
+def _check_airspeeds(parameters: Parameters, airspeeds) -> np.ndarray:
+    """Ascending airspeeds above 0 (m/s) within the parameter set's speed limit, or one line."""
+    try:
+        speeds = np.atleast_1d(np.asarray(airspeeds, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(f"airspeeds = {airspeeds!r}: must be numbers (m/s)") from None
+    if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_AIRSPEEDS:
+        raise ParameterError(f"airspeeds: {speeds.size} given; must be from 1 to {MAX_AIRSPEEDS} numbers")
+    if not (np.all(np.isfinite(speeds)) and speeds[0] > 0 and np.all(np.diff(speeds) > 0)):
+        raise ParameterError(f"airspeeds = {speeds.tolist()}: must ascend from above 0 m/s, finite")
+    _check_speed(parameters, float(speeds[-1]), "airspeeds")
+    return speeds
+
+
+def _check_speed(parameters: Parameters, value, name: str) -> float:
+    """An airspeed above 0 and at most `MAX_SPEED_RATIO` U_ref (m/s), or one line naming `name`."""
+    top = MAX_SPEED_RATIO * parameters.aero.U_ref
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{name} = {value!r}: must be an airspeed in m/s")
+    if not (math.isfinite(value) and 0 < value <= top):
+        raise ParameterError(f"{name} = {value!r}: must be an airspeed above 0 and at most {top:g} m/s")
+    return float(value)
+
+
+MAX_AIRSPEEDS = 200
+"""Most airspeeds of the damping output: each is a p-k solve per mode at every evaluation."""
 
 
 def _trapezoid_weights(y: np.ndarray) -> np.ndarray:
@@ -381,7 +432,13 @@ def size_for_flutter(
     third of `constraint_speed` to it, m/s): SLSQP on the exact derivatives of `FlutterComponent` at
     `order`. The start and the optimum are then checked by `pk_flutter` on their in-vacuo modes at
     `check_order`, a different discretization."""
-    airspeeds = np.linspace(constraint_speed / 3, constraint_speed, 7) if airspeeds is None else airspeeds
+    speed = _check_speed(parameters, constraint_speed, "constraint_speed")
+    lo, hi = check_range("bounds", *range_pair("bounds", bounds), upper=1.0, unit="m")
+    if not (lo > 0 and lo <= t0 <= hi):
+        raise ParameterError(f"t0 = {t0!r}: must lie within bounds = {lo:g}:{hi:g} m, and the bounds above 0")
+    airspeeds = (
+        np.linspace(speed / 3, speed, 7) if airspeeds is None else _check_airspeeds(parameters, airspeeds)
+    )
     prob = om.Problem(reports=False)
     box = ThinWalledBox(parameters=parameters, t0=t0)
     prob.model.add_subsystem("box", box, promotes=["*"])

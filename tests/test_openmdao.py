@@ -205,3 +205,86 @@ def test_the_sized_wing_written_out_flutters_where_the_constraint_asks(tmp_path,
     speed = json.loads(out)["speed"]
     assert speed >= figures["constraint_speed"] * (1 - 1e-4)
     assert speed == pytest.approx(figures["flutter_speed"], rel=1e-5)
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        (dict(constraint_speed=-1.0), "constraint_speed = -1.0: must be an airspeed above 0"),
+        (dict(constraint_speed=float("nan")), "constraint_speed = nan"),
+        (dict(constraint_speed=1e308), "must be an airspeed above 0 and at most"),
+        (dict(constraint_speed=150.0, bounds=(0.0, 0.01)), "the bounds above 0"),
+        (dict(constraint_speed=150.0, t0=0.5), "t0 = 0.5: must lie within bounds"),
+        (dict(constraint_speed=150.0, airspeeds=[100.0, 50.0]), "must ascend from above 0"),
+        (dict(constraint_speed=150.0, airspeeds="fast"), "airspeeds = 'fast': must be numbers"),
+    ],
+)
+def test_bad_sizing_input_is_one_line_before_any_work(options, message):
+    from aeroflex import ParameterError
+    from aeroflex.openmdao import size_for_flutter
+
+    with pytest.raises(ParameterError, match=message):
+        size_for_flutter(preset("tapered"), **options)
+
+
+def test_a_wing_without_a_force_table_and_unknown_design_names_are_refused():
+    from aeroflex import ParameterError
+    from aeroflex.openmdao import FlutterComponent
+
+    for options, message in [
+        (dict(parameters=preset("goland")), "the forces must be a table"),
+        (dict(parameters=preset("tapered"), tables=("chord",)), "design table 'chord'"),
+        (dict(parameters=preset("tapered"), gains=("k3",)), "design gain 'k3'"),
+    ]:
+        prob = om.Problem(reports=False)
+        prob.model.add_subsystem("c", FlutterComponent(airspeeds=[100.0], **options))
+        with pytest.raises(ParameterError, match=message):
+            prob.setup()
+
+
+def test_the_state_spaces_damping_derivatives_are_its_eigenvalues_moved():
+    """``method="state-space"``: the pencil's eigenvalues followed on the grid, their derivatives by the
+    left and right eigenvectors, against central differences extrapolated (Richardson, steps 1e-3 and
+    5e-4 relative: a generalized eigenproblem of 48 states loses more than 1e-5 to round-off below
+    them), every input to 1e-5; and OpenMDAO's check_partials at its best step (3e-4) to 3e-5."""
+    from aeroflex.design.gradients import state_space_damping
+
+    p = preset("tapered").replace(k1=500.0, k2=200.0)
+    model = Model.build(p, 2)
+    variables = variables_of(p, masses=True, gains=("k1", "k2"))
+    speeds = [80.0, 140.0, 190.0]
+    roots, exact = state_space_damping(p, variables, speeds, order=2, rational=model.rational)
+
+    def damping(q):
+        r, _ = state_space_damping(q, (), speeds, order=2, rational=model.rational)
+        return 2 * r.real / r.imag
+
+    for i, variable in enumerate(variables):
+        h = 1e-3 * abs(variable.value(p))
+        wide, narrow = (
+            (damping(variable.moved(p, step)) - damping(variable.moved(p, -step))) / (2 * step)
+            for step in (h, h / 2)
+        )
+        extrapolated = (4 * narrow - wide) / 3
+        error = np.linalg.norm(extrapolated - exact[:, :, i]) / np.linalg.norm(exact[:, :, i])
+        assert error < 1e-5, variable.label
+    from aeroflex.openmdao import FlutterComponent
+
+    component = FlutterComponent(
+        parameters=p,
+        tables=("EI", "GJ", "rho", "I_w", "x_c"),
+        masses=True,
+        gains=("k1", "k2"),
+        airspeeds=speeds,
+        order=2,
+        method="state-space",
+    )
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("c", component, promotes=["*"])
+    prob.setup()
+    prob.run_model()
+    np.testing.assert_allclose(prob.get_val("damping"), 2 * roots.real / roots.imag, rtol=1e-12)
+    data = prob.check_partials(
+        method="fd", form="central", step=3e-4, step_calc="rel_element", out_stream=None
+    )
+    assert max(v["rel error"].forward for item in data.values() for v in item.values()) < 3e-5

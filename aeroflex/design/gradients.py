@@ -19,10 +19,12 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
+from scipy.optimize import linear_sum_assignment
 
 from ..analysis.pk import TabulatedAerodynamics
 from ..core.errors import ParameterError
-from ..model import Model, _structural_matrices, tip_law
+from ..model import Model, _structural_matrices, raw_pencil, tip_law
 from ..parameters import Parameters, Section
 
 __all__ = [
@@ -32,6 +34,7 @@ __all__ = [
     "design_point",
     "damping_derivatives",
     "flutter_derivative",
+    "state_space_damping",
     "ks",
     "ks_derivative",
     "TABLES",
@@ -224,6 +227,85 @@ def flutter_derivative(point: DesignPoint, speed: float, frequency: float) -> np
     system = np.array([[gamma.real, beta.real], [gamma.imag, beta.imag - 1.0]])
     d_speed, _ = np.linalg.solve(system, -np.array([alpha.real, alpha.imag]))
     return d_speed
+
+
+def _pencil_at(pencil, speed_ratio: float, gain: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(F, E)`` of a pencil at a speed ratio, the tip law's `gain` closed in (``F − G K H``)."""
+    f = pencil.f0 + speed_ratio * pencil.f1 + speed_ratio**2 * pencil.f2 - pencil.g @ gain @ pencil.h
+    return f, pencil.e
+
+
+TRACKING_STEPS = 3
+"""Pencils solved per step of the airspeed grid when following the state space's modes (the grid's own
+points and those between): enough that a root moves little from one to the next."""
+
+
+def state_space_damping(
+    parameters: Parameters,
+    variables: tuple[Variable, ...],
+    airspeeds,
+    *,
+    order: int,
+    rational,
+    modes: int = 4,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The state space's roots of the `modes` lowest structural modes at `airspeeds` (m/s), shape
+    (S, modes), and the derivatives of their damping g = 2 Re λ / Im λ against `variables`, shape
+    (S, modes, V): on the raw pencil ``F(s) x = λ E x`` of the model with the forces' rational fit
+    `rational` (held: the design does not change the forces), ``δλ = yᴴ (δF − λ δE) x / yᴴ E x`` with
+    the left and right eigenvectors, δF and δE by the complex step. The modes start at the in-vacuo
+    frequencies and are followed by an assignment on distance and eigenvector overlap."""
+    assembly = Model.build(parameters, order).assembly
+    base = raw_pencil(parameters, assembly, rational=rational)
+    gain = tip_law(parameters.controller)
+    parts = []
+    for variable in variables:
+        h = STEP * max(abs(variable.value(parameters)), 1e-3)
+        shifted = variable.moved(parameters, 1j * h)
+        pencil = raw_pencil(shifted, assembly, rational=rational)
+        loop = pencil.g @ tip_law(shifted.controller) @ pencil.h
+        parts.append([m.imag / h for m in (pencil.f0, pencil.f1, pencil.f2, loop, pencil.e)])
+    d0, d1, d2, d_loop, d_e = (np.array([p[k] for p in parts]) for k in range(5)) if parts else [None] * 5
+    ratios = np.asarray(airspeeds, dtype=float) / parameters.aero.U_ref
+    raw = _structural_matrices(parameters, assembly)
+    roots = 1j * np.sqrt(np.abs(scipy.linalg.eigvalsh(raw["stiffness"], raw["mass"])))[:modes]
+    vectors = None
+    out_roots = np.zeros((ratios.size, modes), complex)
+    out = np.zeros((ratios.size, modes, len(variables)))
+    for i, s in enumerate(ratios):
+        steps = np.linspace(ratios[i - 1], s, TRACKING_STEPS + 1)[1:-1] if i else []
+        for step in steps:  # between grid points: the roots followed, right vectors only
+            values, right = scipy.linalg.eig(*_pencil_at(base, step, gain))
+            index = _follow(roots, vectors, values, right)
+            roots, vectors = values[index], right[:, index]
+        f, e = _pencil_at(base, s, gain)
+        values, left, right = scipy.linalg.eig(f, e, left=True, right=True)
+        index = _follow(roots, vectors, values, right)
+        roots, vectors = values[index], right[:, index]
+        out_roots[i] = roots
+        if not parts:
+            continue
+        d_f = d0 + s * d1 + s**2 * d2 - d_loop
+        for j, k in enumerate(index):
+            lam, x, y = values[k], right[:, k], left[:, k]
+            d_lam = np.einsum("i,vik,k->v", y.conj(), d_f - lam * d_e, x) / np.vdot(y, e @ x)
+            out[i, j] = 2 * (d_lam.real * lam.imag - lam.real * d_lam.imag) / lam.imag**2
+    return out_roots, out
+
+
+def _follow(
+    roots: np.ndarray, vectors: np.ndarray | None, values: np.ndarray, right: np.ndarray
+) -> np.ndarray:
+    """Indices of `values` that continue `roots` (upper half-plane only): an assignment on the relative
+    distance and, once there are vectors, on the eigenvectors' overlap."""
+    candidates = np.flatnonzero(values.imag > 0)
+    scale = np.maximum(np.abs(roots), 1e-9)[:, None]
+    cost = np.abs(roots[:, None] - values[None, candidates]) / scale
+    if vectors is not None:
+        unit = right[:, candidates] / np.linalg.norm(right[:, candidates], axis=0)
+        cost = cost + 1.0 - np.abs(vectors.conj().T @ unit) / np.linalg.norm(vectors, axis=0)[:, None]
+    rows, cols = linear_sum_assignment(cost)
+    return candidates[cols[np.argsort(rows)]]
 
 
 def ks(values, weight: float) -> float:
