@@ -59,6 +59,20 @@ def test_other_coordinates_in_the_file_give_the_same_flutter(tmp_path, tabulated
     assert pk_flutter(other, (0.0, 300.0), rtol=1e-10).speed == pytest.approx(plain.speed, rel=1e-8)
 
 
+@pytest.mark.parametrize("seed", [3, 4])
+def test_a_tolerance_below_the_round_off_of_ill_scaled_coordinates_still_converges(tmp_path, tabulated, seed):
+    """In coordinates scaled over two decades and mixed, the p-k roots wander at 1e-9 from solve to solve:
+    asked for 1e-11, the iteration settles at its round-off (`ROUND_OFF`) instead of failing, and the
+    flutter speed is the plain coordinates' to 1e-8."""
+    n = tabulated.stiffness.shape[0]
+    rng = np.random.default_rng(seed)
+    t = np.diag(np.geomspace(0.1, 10.0, n)) @ np.linalg.qr(rng.standard_normal((n, n)))[0]
+    plain = pk_flutter(load_modal(write_modal(tmp_path, tabulated)), (0.0, 300.0), rtol=1e-11)
+    (tmp_path / "other").mkdir()
+    other = load_modal(write_modal(tmp_path / "other", tabulated, t))
+    assert pk_flutter(other, (0.0, 300.0), rtol=1e-11).speed == pytest.approx(plain.speed, rel=1e-8)
+
+
 def test_the_command_line_runs_p_k_and_k_on_a_modal_file(tmp_path, capsys, tabulated):
     path = write_modal(tmp_path, tabulated)
     status, out, err = run(

@@ -380,6 +380,13 @@ def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynam
     )
 
 
+ROUND_OFF = 1e-8
+"""Successive p-k roots that agree to this (relative) for `SETTLED_ITERATIONS` iterations but not to
+the tolerance asked for are at the round-off of the eigenvalue solves (ill-scaled coordinates of a modal
+file reach it near 1e-9): the closest of them is the root."""
+
+SETTLED_ITERATIONS = 6
+
 MAX_PK_ITERATIONS = 100
 """Most p-k iterations for one root; a root that does not converge in them is an error."""
 
@@ -423,12 +430,19 @@ def _pk_root(
     scale = aero.semichord / airspeed if airspeed > 0 else 0.0
     k = abs(p.imag) * scale
     previous: tuple[float, float] | None = None
+    best, settled = None, 0
     for solves in range(1, MAX_PK_ITERATIONS + 1):
         values, shapes = aero.eigenpairs(airspeed, k)
         index = reference.pick(values, shapes, mode)
         new = complex(values[index])
-        if abs(new - p) <= tol * max(abs(new), 1.0):
+        change = abs(new - p) / max(abs(new), 1.0)
+        if change <= tol:
             return new, shapes[:, index], solves
+        settled = settled + 1 if change <= ROUND_OFF else 0
+        if best is None or change < best[0]:
+            best = (change, new, shapes[:, index])
+        if settled >= SETTLED_ITERATIONS:  # at the round-off of the eigenvalue solves: no closer
+            return best[1], best[2], solves
         residual = abs(new.imag) * scale - k
         step = residual
         if previous is not None and residual != previous[1]:
