@@ -82,3 +82,24 @@ def _alive(pid: int) -> bool:
             return handle.read().rsplit(")", 1)[1].split()[0] != "Z"
     except OSError:
         return False
+
+
+@pytest.mark.parametrize("after", [0.1, 0.2, 0.35])
+def test_ctrl_c_while_the_command_line_loads_is_one_line(tmp_path, after):
+    """A Ctrl-C in the first tenths of a second, while numpy and the subcommands load (or the arguments
+    are parsed): one line on stderr, exit 130, no traceback, nothing written."""
+    out = tmp_path / "s.csv"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "aeroflex", "spectrum", "--csv", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(after)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    if process.returncode == 0:  # the machine ran the whole command first
+        return
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "interrupted" in err and not out.exists()

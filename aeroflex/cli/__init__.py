@@ -136,6 +136,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = _parse(build_parser(), argv)
     except SystemExit as exc:  # argparse has printed its one-line error, or --help / --version
         return int(exc.code or 0)
+    except KeyboardInterrupt:
+        print("aeroflex: interrupted; no output file was changed", file=sys.stderr)
+        return 130
     COMMITTED.clear()
     try:
         with _sigterm_discards():
