@@ -366,3 +366,37 @@ def test_the_effectiveness_past_divergence_is_marked():
     table = found.to_pandas()
     assert found.divergence_speed is not None and table["past_divergence"].any()
     np.testing.assert_array_equal(table["past_divergence"], table["airspeed"] > found.divergence_speed)
+
+
+def test_the_lattice_reports_the_flap_its_panels_make(capsys):
+    """Under the doublet lattice a flap is what its panels make of it (the span of their edges, the
+    hinge on a panel edge): that is the flap every result computes with, reports, and the note names
+    beside the flap given."""
+    from helpers import run
+
+    from aeroflex.actuation.plant import as_built, flaps_of
+
+    params = preset("goland").replace(aerodynamics="dlm", **COARSE, flaps=[Flap("aileron", 4.0, 4.5, 0.3)])
+    built = flaps_of(Model.build(params, 4))[0]
+    width = params.wing.l / 8
+    assert (built.y1, built.y2) == pytest.approx((5 * width, 6 * width)) and built.chord_fraction == 0.25
+    assert as_built(params, (built,)) == (built,)  # the panels make it again as it is
+    code, out, err = run(
+        capsys,
+        "flutter",
+        "--preset",
+        "goland",
+        "--set",
+        "aerodynamics=dlm",
+        "--set",
+        "panels_chordwise=4",
+        "--set",
+        "panels_spanwise=8",
+        "--flap",
+        "aileron:4.0:4.5:0.3",
+        "--through-flaps",
+        "--speed-range",
+        "30:200",
+    )
+    assert code == 0, err
+    assert "the lattice's panels make it y = 3.81 to 4.572 m at 0.25 chord (given 4 to 4.5 m at 0.3)" in out

@@ -31,10 +31,21 @@ def flap_budgets(flaps) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["flap", "deflection", "rate", "assumed"])
 
 
-def assumed_notes(flaps, budgets: bool = False) -> list[str]:
+def assumed_notes(flaps, budgets: bool = False, parameters=None) -> list[str]:
     """What is assumed about the flaps, one sentence each: the default servo and, with `budgets`, the
-    default deflection and rate budgets."""
+    default deflection and rate budgets; given the `parameters` under the doublet lattice, what its
+    panels make of each flap where that differs from the flap given."""
     notes = []
+    if parameters is not None and parameters.aero.doublet_lattice:
+        from .plant import as_built
+
+        for given, built in zip(flaps, as_built(parameters, flaps)):
+            if built != given:
+                notes.append(
+                    f"flap {given.name}: the lattice's panels make it y = {built.y1:g} to {built.y2:g} m at "
+                    f"{built.chord_fraction:g} chord (given {given.y1:g} to {given.y2:g} m at {given.chord_fraction:g}); "
+                    "the results are for the flap as the panels make it."
+                )
     for f in flaps:
         bandwidth, damping, assumed = f.servo
         if assumed:

@@ -8,12 +8,14 @@ moment is an output. Under the paper's coefficient law the flap loads are the st
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from functools import partial
 
 import control
 import numpy as np
 
+from ..aero.dlm import lattice_flap, lattice_of
 from ..aero.flaps import FlapStrip, flap_strip
 from ..aero.strip import strip_matrices
 from ..core.errors import ParameterError
@@ -46,7 +48,8 @@ def command_name(flap: Flap) -> str:
 
 def flaps_of(model: Model, flaps=None) -> tuple[Flap, ...]:
     """`flaps` (default the parameter set's), checked against the wing and its aerodynamics: Theodorsen's
-    strips on a uniform chord, the coefficient law, or the doublet lattice (the flaps its panels)."""
+    strips on a uniform chord, the coefficient law, or the doublet lattice, where each flap is what its
+    panels make of it (`as_built`): what every result computes and reports."""
     p = model.parameters
     flaps = check_flaps(p.aero.flaps if flaps is None else flaps, p.wing.l)
     if not flaps:
@@ -63,7 +66,19 @@ def flaps_of(model: Model, flaps=None) -> tuple[Flap, ...]:
             f"flaps: their loads need the air density and the chord (air_density = {p.aero.air_density:g}, "
             f"chord = {lowest(p.aero.chord):g}); set them, as the goland preset does"
         )
-    return flaps
+    return as_built(p, flaps) if p.aero.doublet_lattice else flaps
+
+
+def as_built(parameters, flaps) -> tuple[Flap, ...]:
+    """The flaps as the lattice's panels make them (`aeroflex.aero.dlm.lattice_flap`): the span their
+    panels cover and the hinge on the nearest chordwise panel edge, the rest of each flap unchanged."""
+    grid = lattice_of(parameters)
+    built = []
+    for flap in flaps:
+        _, hinge, (y1, y2) = lattice_flap(grid, flap)
+        span = parameters.wing.l
+        built.append(dataclasses.replace(flap, y1=max(y1, 0.0), y2=min(y2, span), chord_fraction=1.0 - hinge))
+    return tuple(built)
 
 
 def _strips(model: Model, flap: Flap) -> tuple[FlapStrip, FlapStrip]:

@@ -66,7 +66,8 @@ def run(args: argparse.Namespace) -> None:
             "budget in the tuned 1-cosine gusts at the design airspeed, full model, linear (rad, rad/s, N·m):"
         )
         print(format_table(check.budget.fillna({"within": "-"}), floatfmt=".5g"))
-        for note in assumed_notes(check.design.flaps, budgets=True):
+        given = params.aero.flaps if check.design.flaps else ()
+        for note in assumed_notes(given, budgets=True, parameters=params):
             print(f"note: {note}")
     if target is not None:
         print(f"wrote {args.out}")

@@ -163,7 +163,7 @@ def _through_flaps(args: argparse.Namespace, model, out: OutputFiles, csv) -> No
         return
     for line in (_lattice_lines if lattice else _stability_lines)(result.to_dict()):
         print(line)
-    for note in assumed_notes(model.parameters.aero.flaps):
+    for note in assumed_notes(model.parameters.aero.flaps, parameters=model.parameters):
         print(f"note: {note}")
     print(f"note: {model.parameters.note()}")
 

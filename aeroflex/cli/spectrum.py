@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> None:
     if args.through_flaps:
         from ..actuation.budgets import assumed_notes
 
-        for note in assumed_notes(params.aero.flaps):
+        for note in assumed_notes(params.aero.flaps, parameters=params):
             print(f"note: {note}")
     print_end_notes(params, flight_lines(condition))
 
