@@ -178,6 +178,7 @@ def _slowest_first(name: str) -> int:
 SLOWEST = (
     "synthesis",
     "clearance",
+    "optimization",
     "certificate",
     "unsteady",
     "flaps",
