@@ -400,3 +400,18 @@ def test_the_lattice_reports_the_flap_its_panels_make(capsys):
     )
     assert code == 0, err
     assert "the lattice's panels make it y = 3.81 to 4.572 m at 0.25 chord (given 4 to 4.5 m at 0.3)" in out
+
+
+def test_a_stable_window_between_two_modes_is_found_on_any_range():
+    """Through the aileron (k1 = k2 = 3000), the loop is stable from 69.84 to 145.29 m/s. On 0:10000 the
+    41-point scan steps 250 m/s, from the unresolved high mode at 10 m/s straight to the flutter mode:
+    the scan halves the steps where the leading mode changes, and finds the window 0:4000 finds."""
+    from aeroflex.actuation.stability import loop_stability
+
+    model = Model.build(preset("goland").replace(k1=3000.0, k2=3000.0), 4)
+    aileron = [Flap("aileron", 4.572, 6.096, 0.25)]
+    wide, narrow = (loop_stability(model, (0.0, top), flaps=aileron) for top in (10000.0, 4000.0))
+    assert len(wide.windows) == len(narrow.windows) == 2
+    assert wide.windows[0].end == pytest.approx(narrow.windows[0].end, abs=1e-5)
+    assert wide.windows[1].start == pytest.approx(narrow.windows[1].start, abs=1e-5)
+    assert wide.airspeeds.size > 41  # refined where the mode changed

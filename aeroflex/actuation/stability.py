@@ -207,18 +207,17 @@ def loop_stability(
     exact: bool = False,
 ) -> LoopStability:
     """The loop `flap_loop` (the law `controller` through the flaps and servos) on `points` airspeeds of
-    `speed_range` (m/s, from at least `LOWEST_FRACTION` of its top), its unstable windows with edges by
-    Brent's method to `SPEED_TOLERANCE`; with `exact`, each edge again with Theodorsen's exact C(k)
-    (`exact_edge`).
+    `speed_range` (m/s, from at least `LOWEST_FRACTION` of its top), refined where the rightmost root
+    changes mode (`_scan`), its unstable windows with edges by Brent's method to `SPEED_TOLERANCE`; with
+    `exact`, each edge again with Theodorsen's exact C(k) (`exact_edge`).
 
-    A window narrower than the scan's spacing can be missed; the scan is in the result."""
+    A window narrower than the scan's spacing within one mode can be missed; the scan is in the result."""
     lo, hi = check_speed_range(model.parameters, speed_range)
     if not 2 <= points <= 10_000:
         raise ParameterError(f"points = {points}: must be from 2 to 10000")
     flaps = flaps_of(model, flaps)
     options = dict(controller=controller, flaps=flaps, servos=servos)
-    speeds = np.linspace(max(lo, LOWEST_FRACTION * hi), hi, points)
-    roots = np.array([_rightmost(model, u, options) for u in speeds])
+    speeds, roots = _scan(model, np.linspace(max(lo, LOWEST_FRACTION * hi), hi, points), options)
     unstable = roots.real >= 0
 
     def edge(i: int) -> float:
@@ -254,6 +253,34 @@ def loop_stability(
         law_name(model, controller),
         exact_windows,
     )
+
+
+MODE_CHANGE = 0.2
+"""Neighbouring airspeeds of the scan whose rightmost roots differ in frequency by more than this
+(relative) are a change of the mode that leads: the step between them is halved, since a stable window
+may lie where one mode hands over to the other."""
+
+MAX_HALVINGS = 8
+"""How often a step is halved at most (1/256 of the scan's spacing)."""
+
+
+def _scan(model: Model, speeds: np.ndarray, options: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The rightmost root at `speeds` (m/s) and between them where the leading mode changes (`MODE_CHANGE`),
+    each such step halved up to `MAX_HALVINGS` times."""
+    roots = np.array([_rightmost(model, u, options) for u in speeds])
+    for _ in range(MAX_HALVINGS):
+        frequency = np.abs(roots.imag)
+        jump = np.abs(np.diff(frequency)) > MODE_CHANGE * np.maximum(
+            np.maximum(frequency[:-1], frequency[1:]), 1e-9
+        )
+        if not jump.any():
+            break
+        middle = 0.5 * (speeds[:-1][jump] + speeds[1:][jump])
+        speeds = np.concatenate([speeds, middle])
+        roots = np.concatenate([roots, [_rightmost(model, u, options) for u in middle]])
+        order = np.argsort(speeds)
+        speeds, roots = speeds[order], roots[order]
+    return speeds, roots
 
 
 def valid_reduced_frequency(model: Model) -> float:
