@@ -54,7 +54,7 @@ def _point_masses(p: Parameters, a: Assembly, test: Projection) -> np.ndarray:
     masses = p.wing.store + p.wing.masses
     if not masses:
         return np.zeros((test.v.shape[1] + test.u.shape[1], 2 * a.size))
-    y = np.array([m.y for m in masses], dtype=float)
+    y = np.array([m.y for m in masses])  # complex in a complex-step derivative of a position
     mass, offset = (np.array([getattr(m, key) for m in masses]) for key in ("mass", "offset"))
     inertia = np.array([m.inertia_about_axis for m in masses])
     v, u, f, h = test.v_at(y), test.u_at(y), a.basis.bending(y), a.basis.twist(y)

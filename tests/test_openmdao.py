@@ -288,3 +288,30 @@ def test_the_state_spaces_damping_derivatives_are_its_eigenvalues_moved():
         method="fd", form="central", step=3e-4, step_calc="rel_element", out_stream=None
     )
     assert max(v["rel error"].forward for item in data.values() for v in item.values()) < 3e-5
+
+
+def test_a_point_masss_station_is_a_design_variable_on_the_global_basis():
+    """The engine's station (the global Legendre basis, evaluated at a complex station in the complex
+    step) against central differences of the p-k flutter search (1e-6); the element basis, which joins
+    at the masses, refuses it in one line."""
+    from aeroflex import ParameterError
+
+    p = preset("tapered").replace(basis="legendre")
+    forces = Model.build(p, 6).force_table()
+    variables = variables_of(p, (), masses=True, positions=True)
+    assert [v.label for v in variables] == ["mass[0]", "position[0]"]
+    point = design_point(p, variables, order=6, forces=forces)
+    flutter = pk_flutter(point.aero, (10.0, 300.0), rtol=1e-10)
+    d_speed = flutter_derivative(point, flutter.speed, flutter.frequency)
+    h = 1e-5 * p.wing.masses[0].y
+    speeds = [
+        pk_flutter(
+            design_point(variables[1].moved(p, s * h), (), order=6, forces=forces).aero,
+            (10.0, 300.0),
+            rtol=1e-12,
+        ).speed
+        for s in (1, -1)
+    ]
+    assert d_speed[1] == pytest.approx((speeds[0] - speeds[1]) / (2 * h), rel=1e-6)
+    with pytest.raises(ParameterError, match="basis = 'elements' joins its elements at them"):
+        variables_of(preset("tapered"), (), positions=True)

@@ -43,6 +43,9 @@ __all__ = [
 TABLES = ("EI", "GJ", "rho", "I_w", "x_c")
 """The spanwise tables whose station values may be design variables."""
 
+POINT_MASS_KEYS = {"mass": "mass", "position": "y"}
+"""The design variables of a point mass and the `aeroflex.spanwise.PointMass` field each moves."""
+
 STEP = 1e-30
 """The complex step, relative to a value's size."""
 
@@ -53,8 +56,8 @@ K_STEP = 1e-6
 @dataclass(frozen=True)
 class Variable:
     """One design variable: a station value of a spanwise table (``EI``, ``GJ``, ``rho``, ``I_w``,
-    ``x_c``; `index` the station), the mass of a point mass (``mass``, `index` in ``masses``), or a gain
-    of the tip law (``k1``, ``k2``)."""
+    ``x_c``; `index` the station), the mass or the station of a point mass (``mass``, ``position``;
+    `index` in ``masses``), or a gain of the tip law (``k1``, ``k2``)."""
 
     name: str
     index: int = 0
@@ -68,8 +71,8 @@ class Variable:
         """Its value in a parameter set, SI."""
         if self.name in ("k1", "k2"):
             return float(getattr(parameters.controller, self.name))
-        if self.name == "mass":
-            return float(parameters.wing.masses[self.index].mass)
+        if self.name in POINT_MASS_KEYS:
+            return float(np.real(getattr(parameters.wing.masses[self.index], POINT_MASS_KEYS[self.name])))
         return float(np.real(getattr(parameters.wing, self.name).values[self.index]))
 
     def moved(self, parameters: Parameters, step: complex) -> Parameters:
@@ -80,9 +83,10 @@ class Variable:
             )
             return dataclasses.replace(parameters, controller=controller)
         wing = parameters.wing
-        if self.name == "mass":
-            masses = list(wing.masses)
-            masses[self.index] = dataclasses.replace(masses[self.index], mass=masses[self.index].mass + step)
+        if self.name in POINT_MASS_KEYS:
+            key, masses = POINT_MASS_KEYS[self.name], list(wing.masses)
+            moved = dataclasses.replace(masses[self.index], **{key: getattr(masses[self.index], key) + step})
+            masses[self.index] = moved
             return dataclasses.replace(parameters, wing=dataclasses.replace(wing, masses=tuple(masses)))
         table = getattr(wing, self.name)
         values = np.array(table.values, dtype=complex if np.iscomplexobj(step) else float)
@@ -92,10 +96,12 @@ class Variable:
 
 
 def variables_of(
-    parameters: Parameters, tables=TABLES, *, masses: bool = False, gains=()
+    parameters: Parameters, tables=TABLES, *, masses: bool = False, positions: bool = False, gains=()
 ) -> tuple[Variable, ...]:
     """Every station value of `tables` (each must be a spanwise table of the parameter set), the point
-    masses' masses if `masses`, and the tip-law gains `gains` (``"k1"``, ``"k2"``)."""
+    masses' masses if `masses` and their stations if `positions` (with the global basis only: the
+    element basis joins at the masses, so moving one moves the basis), and the tip-law gains `gains`
+    (``"k1"``, ``"k2"``)."""
     out = []
     for name in tables:
         if name not in TABLES:
@@ -108,6 +114,13 @@ def variables_of(
         out += [Variable(name, i) for i in range(len(table.values))]
     if masses:
         out += [Variable("mass", i) for i in range(len(parameters.wing.masses))]
+    if positions:
+        if parameters.wing.basis != "legendre":
+            raise ParameterError(
+                f"design positions of the masses: basis = {parameters.wing.basis!r} joins its elements at them; "
+                "use basis = 'legendre'"
+            )
+        out += [Variable("position", i) for i in range(len(parameters.wing.masses))]
     for gain in gains:
         if gain not in ("k1", "k2"):
             raise ParameterError(f"design gain {gain!r}: must be k1 or k2")

@@ -132,7 +132,10 @@ class LegendreBasis:
     def _evaluate(self, y: np.ndarray, integrations: int) -> np.ndarray:
         if integrations < -1:
             raise ValueError(f"derivative too high for this basis: {integrations} integrations left")
-        xi = 2.0 * np.asarray(y, dtype=float) / self.length - 1.0
+        y = np.asarray(y)
+        xi = (
+            2.0 * y.astype(complex if np.iscomplexobj(y) else float) / self.length - 1.0
+        )  # complex: a complex step
         scale = (0.5 * self.length) ** integrations
         return np.stack([legendre.legval(xi, scale * c) for c in _series(self.order, integrations)], axis=-1)
 
