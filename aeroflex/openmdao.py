@@ -47,8 +47,8 @@ a hundred values)."""
 class FlutterComponent(om.ExplicitComponent):
     """The p-k method on a wing whose spanwise tables (and point masses, tip-law gains) are inputs.
 
-    Options
-    -------
+    Parameters
+    ----------
     parameters : Parameters
         The wing; its tables named in `tables` give the stations and the starting values.
     tables : tuple of str

@@ -236,7 +236,7 @@ class AirspeedLocus(Result):
 
     def to_pandas(self, relevant_only: bool = True) -> pd.DataFrame:
         """Long table: ``airspeed``, ``branch``, ``mode``, ``real``, ``imag``, ``frequency`` (the damped
-        frequency |Im λ|, rad/s, as p-k's), ``frequency_hz``, ``damping_ratio``."""
+        frequency ``|Im λ|``, rad/s, as p-k's), ``frequency_hz``, ``damping_ratio``."""
         columns = np.flatnonzero(self.relevant) if relevant_only else np.arange(self.values.shape[1])
         values = self.values[:, columns]
         m = self.airspeed.size

@@ -541,7 +541,7 @@ def _recover(aero: FrequencyDomainModel, path: _Path, airspeed: float, tol: floa
 
 
 LIGHTLY_DAMPED = 0.3
-"""Damping ratio −Re p / |p| below which a p-k solution counts as a mode that must be followed."""
+"""Damping ratio −Re p / ``|p|`` below which a p-k solution counts as a mode that must be followed."""
 
 
 def check_roots(aero: FrequencyDomainModel, airspeeds, roots: np.ndarray, progress: bool = False) -> dict:
@@ -689,7 +689,7 @@ class PkResult(Result):
         return pk_plot(self, ax, title=title)
 
     def to_pandas(self) -> pd.DataFrame:
-        """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (|Im p|, rad/s),
+        """Long table: ``airspeed``, ``mode``, ``real``, ``imag``, ``frequency`` (``|Im p|``, rad/s),
         ``frequency_hz``, ``damping_g``."""
         m, k = self.roots.shape
         return pd.DataFrame(

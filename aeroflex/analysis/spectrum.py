@@ -126,7 +126,7 @@ class Spectrum(Result):
         return damping_ratio(self.eigenvalues)
 
     def to_pandas(self) -> pd.DataFrame:
-        """Table with columns ``real``, ``imag`` (1/s), ``frequency`` (the natural frequency |λ|, rad/s),
+        """Table with columns ``real``, ``imag`` (1/s), ``frequency`` (the natural frequency ``|λ|``, rad/s),
         ``damping_ratio`` and ``lag`` (an eigenvalue of the lag states)."""
         ev = self.eigenvalues
         return pd.DataFrame(

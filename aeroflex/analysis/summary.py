@@ -26,7 +26,7 @@ from .pk import KFlutter, PkResult, k_table, speed_unit
 __all__ = ["FlutterSummary", "flutter_summary", "ZERO_DAMPING"]
 
 ZERO_DAMPING = 1e-9
-"""|g| below which a point is on neither side of zero (an undamped structure at rest)."""
+"""``|g|`` below which a point is on neither side of zero (an undamped structure at rest)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,13 +57,13 @@ class FlutterSummary(Result):
 
     @property
     def damping(self) -> np.ndarray:
-        """g = 2 Re p / |Im p|."""
+        """g = 2 Re p / ``|Im p|``."""
         with np.errstate(divide="ignore", invalid="ignore"):
             return 2 * self.roots.real / np.abs(self.roots.imag)
 
     @property
     def kfreq(self) -> np.ndarray:
-        """KFREQ = |Im p| b / V."""
+        """KFREQ = ``|Im p|`` b / V."""
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.abs(self.roots.imag) * self.semichord / self.velocity
 
