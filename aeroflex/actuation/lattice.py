@@ -25,7 +25,7 @@ from ..model import Model
 from ..parameters import Controller
 from .allocation import allocation_from, steady_root
 from .lattice_loads import lattice_table
-from .plant import flaps_of
+from .plant import as_built, flaps_of
 from .servo import kinematics, servo_blocks
 from .stability import law_name
 
@@ -190,7 +190,8 @@ def free_flaps(model: Model, aero: TabulatedAerodynamics, names: tuple[str, ...]
     Beyond the k that the lattice's flap tables resolve the floating correction is held, as the loop holds
     the flaps' forces. A loop left without a held flap is the wing's table alone (the law has nothing to
     move)."""
-    flaps = model.parameters.aero.flaps
+    given = model.parameters.aero.flaps
+    flaps = aero.flaps if isinstance(aero, LatticeLoop) else as_built(model.parameters, given)
     free = [i for i, f in enumerate(flaps) if f.name in names]
     unknown = sorted(set(names) - {f.name for f in flaps})
     if unknown or not free:
