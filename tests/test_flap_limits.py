@@ -77,3 +77,24 @@ def test_saturation_cuts_the_gust_alleviation_and_is_reported_in_strict_json(mod
         "rate",
         "hinge_moment",
     }
+
+
+def test_a_limit_near_zero_overshoots_by_the_square_of_the_step_and_says_so(model):
+    """The limits hold on the command at the samples; between them the loop moves on, so the deflection
+    passes a limit near zero by O(Δt²): halving the step quarters the excess (within 10 %), and the note
+    names it, while limits the servo merely overshoots (9 % here, at damping 0.7) get none."""
+    tiny = [Flap("aileron", 4.5, 6.096, 0.25, max_deflection=1e-9, max_rate=1e-9)]
+    loop = flap_loop(model, 120.0, flaps=tiny)
+    peaks = []
+    for step in (2e-4, 1e-4):
+        times = np.arange(0.0, 0.3, step)
+        gust = 2.5 * (1 - np.cos(2 * np.pi * times / 0.3))
+        response = limited_response(loop, tiny, gust, times)
+        peaks.append(float(np.abs(response.outputs["aileron_deflection"]).max()))
+    assert peaks[0] / peaks[1] == pytest.approx(4.0, rel=0.1)
+    assert any("the limited deflection peaks at" in note for note in response.overshoot_notes())
+    real = [Flap("aileron", 4.5, 6.096, 0.25, max_deflection=0.0349, max_rate=0.349)]
+    plain = limited_response(flap_loop(model, 120.0, flaps=real), real, 4 * GUST, TIMES)
+    assert plain.clipped.any(axis=0).all()  # both limits act
+    assert plain.activity().set_index("quantity").loc["rate", "peak"] > 0.349 * 1.05  # the servo overshoots
+    assert plain.overshoot_notes() == []

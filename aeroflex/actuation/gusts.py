@@ -144,10 +144,12 @@ class FlapGust(Result):
         )
 
     def notes(self) -> list[str]:
-        """What is assumed about the servos, and what the hinge-moment limit does."""
+        """What is assumed about the servos, what the hinge-moment limit does, and where the limited
+        critical history overshoots a limit (`LimitedResponse.overshoot_notes`)."""
         return [
             *assumed_notes(self.flaps),
             "the hinge-moment limit is a check only: the servo does not stall; the activity table gives the time above it.",
+            *self.critical.overshoot_notes(),
         ]
 
     def plot(self, ax=None, *, flap: str | None = None) -> ControlPlot:

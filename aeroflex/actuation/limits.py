@@ -83,6 +83,28 @@ class LimitedResponse(Result):
                 )
         return pd.DataFrame(rows)
 
+    def overshoot_notes(self) -> list[str]:
+        """Where a flap's deflection or rate (the servo's output) passes its limit by more than `OVERSHOOT`
+        of it, more than a servo's own overshoot of a limited command: the limits hold on the command at
+        the samples, and between them the loop moves on by O(Δt²), which a limit near zero makes large
+        against it."""
+        if not self.limited:
+            return []
+        notes = []
+        for row in self.activity().itertuples():
+            if (
+                row.quantity != "hinge_moment"
+                and np.isfinite(row.limit)
+                and row.peak > (1 + OVERSHOOT) * row.limit
+            ):
+                notes.append(
+                    f"flap {row.flap}: the limited {row.quantity} peaks at {row.peak:.4g}, {row.peak / row.limit:.3g} "
+                    f"times its limit {row.limit:.4g}, more than a servo overshoots a limited command: the limits "
+                    "hold on the command at the samples, and between them the loop moves on by O(time step²); a "
+                    "smaller time step brings it down (halving the step quarters it)."
+                )
+        return notes
+
     def to_dict(self) -> dict:
         """``limited``, ``activity`` (records of `activity`, NaN as null) and the ``peaks`` of the outputs."""
         table = self.activity()
@@ -107,6 +129,11 @@ def _limiter(flaps) -> tuple[np.ndarray, np.ndarray]:
 
 
 MAX_ITERATIONS = 100
+
+OVERSHOOT = 0.25
+"""A limited deflection or rate more than this fraction above its limit is named (`overshoot_notes`): a
+servo's own overshoot of a limited command stays below it (under 10 % at damping 0.7 in the gusts of
+the tests)."""
 
 
 def limited_response(
