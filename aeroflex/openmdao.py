@@ -6,6 +6,7 @@ Needs the ``openmdao`` extra (``pip install "aeroflex[openmdao]"``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tempfile
 from dataclasses import dataclass
@@ -55,6 +56,8 @@ class FlutterComponent(om.ExplicitComponent):
         Design tables among ``EI, GJ, rho, I_w, x_c``: one input each, its values at the stations (SI).
     masses : bool
         An input ``mass`` with the point masses' masses (kg).
+    positions : bool
+        An input ``position`` with the point masses' stations (m; with ``basis = "legendre"``).
     gains : tuple of str
         Inputs ``k1``, ``k2``: the tip law's gains (its loop closed).
     airspeeds : array
@@ -82,6 +85,7 @@ class FlutterComponent(om.ExplicitComponent):
         self.options.declare("parameters", types=Parameters)
         self.options.declare("tables", default=("EI", "GJ", "rho", "I_w"))
         self.options.declare("masses", default=False, types=bool)
+        self.options.declare("positions", default=False, types=bool)
         self.options.declare("gains", default=())
         self.options.declare("airspeeds")
         self.options.declare("modes", default=4, types=int)
@@ -103,6 +107,7 @@ class FlutterComponent(om.ExplicitComponent):
             base,
             tuple(self.options["tables"]),
             masses=self.options["masses"],
+            positions=self.options["positions"],
             gains=tuple(self.options["gains"]),
         )
         model = Model.build(base, self.options["order"])
@@ -115,6 +120,8 @@ class FlutterComponent(om.ExplicitComponent):
             )
         if self.options["masses"]:
             self.add_input("mass", val=[m.mass for m in base.wing.masses], units="kg")
+        if self.options["positions"]:
+            self.add_input("position", val=[m.y for m in base.wing.masses], units="m")
         for gain in self.options["gains"]:
             self.add_input(gain, val=getattr(base.controller, gain))
         self.add_output("damping", shape=(self._speeds.size, modes), desc="g of each mode at each airspeed")
@@ -132,10 +139,12 @@ class FlutterComponent(om.ExplicitComponent):
             p = p.replace(
                 **{name: Section(table.y, np.array(inputs[name], dtype=float), table.interpolation)}
             )
+        masses = p.wing.masses
         if self.options["masses"]:
-            masses = tuple(
-                m.__class__(m.y, float(v), m.inertia, m.offset) for m, v in zip(p.wing.masses, inputs["mass"])
-            )
+            masses = tuple(dataclasses.replace(m, mass=float(v)) for m, v in zip(masses, inputs["mass"]))
+        if self.options["positions"]:
+            masses = tuple(dataclasses.replace(m, y=float(v)) for m, v in zip(masses, inputs["position"]))
+        if masses != p.wing.masses:
             p = p.replace(masses=masses)
         for gain in self.options["gains"]:
             p = p.replace(**{gain: float(inputs[gain][0])})
@@ -177,6 +186,7 @@ class FlutterComponent(om.ExplicitComponent):
         return (
             list(self.options["tables"])
             + (["mass"] if self.options["masses"] else [])
+            + (["position"] if self.options["positions"] else [])
             + list(self.options["gains"])
         )
 

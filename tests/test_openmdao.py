@@ -315,3 +315,9 @@ def test_a_point_masss_station_is_a_design_variable_on_the_global_basis():
     assert d_speed[1] == pytest.approx((speeds[0] - speeds[1]) / (2 * h), rel=1e-6)
     with pytest.raises(ParameterError, match="basis = 'elements' joins its elements at them"):
         variables_of(preset("tapered"), (), positions=True)
+    from aeroflex.openmdao import FlutterComponent
+
+    component = FlutterComponent(
+        parameters=p, tables=(), masses=True, positions=True, airspeeds=[100.0, 190.0], order=3
+    )
+    _partials_agree(component)
