@@ -184,6 +184,12 @@ class Pencil:
     g: np.ndarray
     h: np.ndarray
 
+    def at(self, speed_ratio: float, gain: np.ndarray | None = None) -> np.ndarray:
+        """``F(s) = F0 + s F1 + s² F2`` at a speed ratio, with the static law ``u = −K y`` of `gain`
+        (K, shape (2, 4)) closed in if given: ``F − G K H``."""
+        f = self.f0 + speed_ratio * self.f1 + speed_ratio**2 * self.f2
+        return f if gain is None else f - self.g @ gain @ self.h
+
 
 def _strip(aero, test: Projection) -> StripMatrices | None:
     """Theodorsen's strip loads of an aerodynamic model tested with `test` (None for the coefficient law)."""
@@ -345,6 +351,13 @@ def kelvin_voigt_cutoff(parameters: Parameters) -> float:
     """
     eta = max(highest(parameters.wing.eta_w), highest(parameters.wing.eta_phi))
     return -np.inf if eta == 0 else -1.0 / (2.0 * eta)
+
+
+def tip_law_terms(tip: np.ndarray, gain: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """What a static tip law ``u = −K y`` on ``y = [w, φ, ẇ, φ̇]`` at the tip adds to the damping and to
+    the stiffness of the coordinates: ``tipᵀ K_d tip`` and ``tipᵀ K_p tip``, `tip` (2, n) the tip's
+    deflection (m) and twist (rad) per coordinate, `gain` K (2, 4; `tip_law`). Real or complex."""
+    return tip.T @ gain[:, 2:] @ tip, tip.T @ gain[:, :2] @ tip
 
 
 def tip_law(controller: Controller) -> np.ndarray:

@@ -20,13 +20,13 @@ from .analysis.pk import PkResult, pk_flutter, pk_sweep
 from .core.errors import ParameterError
 from .core.results import Result
 from .design.gradients import (
-    DesignPoint,
     damping_derivatives,
     design_point,
     flutter_derivative,
     ks,
     ks_derivative,
-    state_space_damping,
+    state_space_derivatives,
+    state_space_modes,
     variables_of,
 )
 from .model import Model
@@ -156,31 +156,26 @@ class FlutterComponent(om.ExplicitComponent):
         if self._last is not None and self._last["key"] == key:
             return self._last
         p = self._parameters(inputs)
-        point = design_point(p, (), order=self.options["order"], forces=self._forces)
-        if self.options["method"] == "pk":
-            roots, _, _ = pk_sweep(point.aero, self._speeds, modes=self.options["modes"], tol=1e-12)
+        order, modes = self.options["order"], self.options["modes"]
+        pk, flutter = self.options["method"] == "pk", self.options["speed_range"] is not None
+        point = design_point(p, (), order=order, forces=self._forces) if pk or flutter else None
+        solved = {"key": key, "parameters": p}
+        if pk:
+            solved["roots"], _, _ = pk_sweep(point.aero, self._speeds, modes=modes, tol=1e-12)
         else:
-            roots, _ = self._state_space(p, ())
-        damping = 2 * roots.real / roots.imag
-        excess = damping - np.broadcast_to(np.asarray(self.options["envelope"], dtype=float), damping.shape)
-        solved = {"key": key, "parameters": p, "roots": roots, "damping": damping, "excess": excess}
-        if self.options["speed_range"] is not None:
-            flutter = pk_flutter(
-                point.aero, self.options["speed_range"], modes=self.options["modes"], rtol=1e-10
+            solved["tracked"] = state_space_modes(
+                p, self._speeds, order=order, rational=self._rational, modes=modes
             )
-            solved["flutter"] = flutter
+            solved["roots"] = solved["tracked"].roots
+        roots = solved["roots"]
+        solved["damping"] = damping = 2 * roots.real / roots.imag
+        solved["excess"] = damping - np.broadcast_to(
+            np.asarray(self.options["envelope"], dtype=float), damping.shape
+        )
+        if flutter:
+            solved["flutter"] = pk_flutter(point.aero, self.options["speed_range"], modes=modes, rtol=1e-10)
         self._last = solved
         return solved
-
-    def _state_space(self, parameters: Parameters, variables) -> tuple[np.ndarray, np.ndarray]:
-        return state_space_damping(
-            parameters,
-            variables,
-            self._speeds,
-            order=self.options["order"],
-            rational=self._rational,
-            modes=self.options["modes"],
-        )
 
     def _input_names(self) -> list[str]:
         return (
@@ -202,16 +197,16 @@ class FlutterComponent(om.ExplicitComponent):
 
     def compute_partials(self, inputs, partials):
         solved = self._solve(inputs)
-        point: DesignPoint = design_point(
-            solved["parameters"], self._variables, order=self.options["order"], forces=self._forces
-        )
-        if self.options["method"] == "pk":
-            d_damping = damping_derivatives(point, self._speeds, solved["roots"])  # (S, modes, V)
+        p, flutter = solved["parameters"], solved.get("flutter")
+        point = None
+        if "tracked" not in solved or flutter is not None:
+            point = design_point(p, self._variables, order=self.options["order"], forces=self._forces)
+        if "tracked" in solved:
+            d_damping = state_space_derivatives(p, self._variables, solved["tracked"])  # (S, modes, V)
         else:
-            d_damping = self._state_space(solved["parameters"], self._variables)[1]
+            d_damping = damping_derivatives(point, self._speeds, solved["roots"])
         weights = ks_derivative(solved["excess"], self.options["ks_weight"])
         d_ks = np.einsum("sm,smv->v", weights, d_damping)
-        flutter = solved.get("flutter")
         d_speed = None
         if flutter is not None:
             d_speed = (

@@ -41,7 +41,7 @@ from ..core.limits import check_integer
 from ..core.parallel import ExecutorSpec
 from ..core.progress import progress_bar
 from ..core.results import Result
-from ..model import Model
+from ..model import Model, tip_law_terms
 from ..parameters import check_range, range_pair
 from ..plotting.flutter import pk_plot
 
@@ -156,11 +156,9 @@ class FrequencyDomainModel:
         generalized forces ``tipᵀ u`` add ``tipᵀ G_p tip`` to the stiffness and ``tipᵀ G_d tip`` to the
         damping. `tip` (2, n) is the tip's deflection (m) and twist (rad) per coordinate, `gain` (2, 4) the
         law (`aeroflex.model.tip_law`)."""
-        tip, gain = np.asarray(tip, dtype=float), np.asarray(gain, dtype=float)
+        damping, stiffness = tip_law_terms(np.asarray(tip, dtype=float), np.asarray(gain, dtype=float))
         return dataclasses.replace(
-            self,
-            structural_damping=self.structural_damping + tip.T @ gain[:, 2:] @ tip,
-            stiffness=self.stiffness + tip.T @ gain[:, :2] @ tip,
+            self, structural_damping=self.structural_damping + damping, stiffness=self.stiffness + stiffness
         )
 
     @property

@@ -24,7 +24,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..analysis.pk import TabulatedAerodynamics
 from ..core.errors import ParameterError
-from ..model import Model, _structural_matrices, raw_pencil, tip_law
+from ..model import Model, _structural_matrices, raw_pencil, tip_law, tip_law_terms
 from ..parameters import Parameters, Section
 
 __all__ = [
@@ -34,6 +34,9 @@ __all__ = [
     "design_point",
     "damping_derivatives",
     "flutter_derivative",
+    "TrackedModes",
+    "state_space_modes",
+    "state_space_derivatives",
     "state_space_damping",
     "ks",
     "ks_derivative",
@@ -144,12 +147,8 @@ class DesignPoint:
 def _matrices(parameters: Parameters, assembly) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(M, D, K)`` of a parameter set on an assembly, its tip law closed in (any complex values)."""
     raw = _structural_matrices(parameters, assembly)
-    tip, gain = raw["tip"], tip_law(parameters.controller)
-    return (
-        raw["mass"],
-        raw["kelvin_voigt"] + tip @ gain[:, 2:] @ tip.T,
-        raw["stiffness"] + tip @ gain[:, :2] @ tip.T,
-    )
+    damping, stiffness = tip_law_terms(raw["tip"].T, tip_law(parameters.controller))
+    return raw["mass"], raw["kelvin_voigt"] + damping, raw["stiffness"] + stiffness
 
 
 def design_point(
@@ -226,8 +225,7 @@ def damping_derivatives(point: DesignPoint, airspeeds, roots: np.ndarray) -> np.
         for j, p in enumerate(roots[s]):
             alpha, beta, _ = _root_terms(point, float(u), complex(p))
             d_imag = alpha.imag / (1 - beta.imag)
-            d_real = alpha.real + beta.real * d_imag
-            out[s, j] = 2 * (d_real * p.imag - p.real * d_imag) / p.imag**2
+            out[s, j] = _damping_slope(complex(p), alpha.real + beta.real * d_imag + 1j * d_imag)
     return out
 
 
@@ -242,15 +240,80 @@ def flutter_derivative(point: DesignPoint, speed: float, frequency: float) -> np
     return d_speed
 
 
-def _pencil_at(pencil, speed_ratio: float, gain: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(F, E)`` of a pencil at a speed ratio, the tip law's `gain` closed in (``F − G K H``)."""
-    f = pencil.f0 + speed_ratio * pencil.f1 + speed_ratio**2 * pencil.f2 - pencil.g @ gain @ pencil.h
-    return f, pencil.e
-
-
 TRACKING_STEPS = 3
 """Pencils solved per step of the airspeed grid when following the state space's modes (the grid's own
 points and those between): enough that a root moves little from one to the next."""
+
+
+@dataclass(frozen=True, eq=False)
+class TrackedModes:
+    """The state space's followed modes at the airspeeds of a grid (`state_space_modes`): their `roots`
+    (S, modes), right and left eigenvectors (S, m, modes) on the raw pencil, its `e`, the speed `ratios`
+    (S,), and the `assembly` and forces' `rational` fit it stands on."""
+
+    roots: np.ndarray
+    right: np.ndarray
+    left: np.ndarray
+    e: np.ndarray
+    ratios: np.ndarray
+    assembly: object
+    rational: object
+
+
+def state_space_modes(
+    parameters: Parameters, airspeeds, *, order: int, rational, modes: int = 4
+) -> TrackedModes:
+    """The `modes` lowest structural modes of the state space at `airspeeds` (m/s), on the raw pencil
+    ``F(s) x = λ E x`` of the model with the forces' rational fit `rational` (held: the design does not
+    change the forces). The modes start at the in-vacuo frequencies and are followed, `TRACKING_STEPS`
+    pencils a step of the grid, by an assignment on distance and eigenvector overlap."""
+    assembly = Model.build(parameters, order).assembly
+    base = raw_pencil(parameters, assembly, rational=rational)
+    gain = tip_law(parameters.controller)
+    ratios = np.asarray(airspeeds, dtype=float) / parameters.aero.U_ref
+    raw = _structural_matrices(parameters, assembly)
+    roots = 1j * np.sqrt(np.abs(scipy.linalg.eigvalsh(raw["stiffness"], raw["mass"])))[:modes]
+    vectors = None
+    found, rights, lefts = [], [], []
+    for i, s in enumerate(ratios):
+        steps = np.linspace(ratios[i - 1], s, TRACKING_STEPS + 1)[1:-1] if i else []
+        for step in steps:  # between grid points: the roots followed, right vectors only
+            values, right = scipy.linalg.eig(base.at(step, gain), base.e)
+            index = _follow(roots, vectors, values, right)
+            roots, vectors = values[index], right[:, index]
+        values, left, right = scipy.linalg.eig(base.at(s, gain), base.e, left=True, right=True)
+        index = _follow(roots, vectors, values, right)
+        roots, vectors = values[index], right[:, index]
+        found.append(roots)
+        rights.append(vectors)
+        lefts.append(left[:, index])
+    return TrackedModes(
+        np.array(found), np.array(rights), np.array(lefts), base.e, ratios, assembly, rational
+    )
+
+
+def state_space_derivatives(
+    parameters: Parameters, variables: tuple[Variable, ...], modes: TrackedModes
+) -> np.ndarray:
+    """The derivatives of the damping g = 2 Re λ / Im λ of the followed `modes` against `variables`,
+    shape (S, modes, V): ``δλ = yᴴ (δF − λ δE) x / yᴴ E x`` with the left and right eigenvectors, δF and
+    δE by the complex step through the raw pencil."""
+    moved = []
+    for variable in variables:
+        h = STEP * max(abs(variable.value(parameters)), 1e-3)
+        shifted = variable.moved(parameters, 1j * h)
+        moved.append(
+            (raw_pencil(shifted, modes.assembly, rational=modes.rational), tip_law(shifted.controller), h)
+        )
+    d_e = np.array([pencil.e.imag / h for pencil, _, h in moved]).reshape(len(moved), *modes.e.shape)
+    out = np.zeros((*modes.roots.shape, len(variables)))
+    for i, s in enumerate(modes.ratios):
+        d_f = np.array([pencil.at(s, gain).imag / h for pencil, gain, h in moved]).reshape(d_e.shape)
+        for j, lam in enumerate(modes.roots[i]):
+            x, y = modes.right[i, :, j], modes.left[i, :, j]
+            d_lam = np.einsum("i,vik,k->v", y.conj(), d_f - lam * d_e, x) / np.vdot(y, modes.e @ x)
+            out[i, j] = _damping_slope(lam, d_lam)
+    return out
 
 
 def state_space_damping(
@@ -263,47 +326,15 @@ def state_space_damping(
     modes: int = 4,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The state space's roots of the `modes` lowest structural modes at `airspeeds` (m/s), shape
-    (S, modes), and the derivatives of their damping g = 2 Re λ / Im λ against `variables`, shape
-    (S, modes, V): on the raw pencil ``F(s) x = λ E x`` of the model with the forces' rational fit
-    `rational` (held: the design does not change the forces), ``δλ = yᴴ (δF − λ δE) x / yᴴ E x`` with
-    the left and right eigenvectors, δF and δE by the complex step. The modes start at the in-vacuo
-    frequencies and are followed by an assignment on distance and eigenvector overlap."""
-    assembly = Model.build(parameters, order).assembly
-    base = raw_pencil(parameters, assembly, rational=rational)
-    gain = tip_law(parameters.controller)
-    parts = []
-    for variable in variables:
-        h = STEP * max(abs(variable.value(parameters)), 1e-3)
-        shifted = variable.moved(parameters, 1j * h)
-        pencil = raw_pencil(shifted, assembly, rational=rational)
-        loop = pencil.g @ tip_law(shifted.controller) @ pencil.h
-        parts.append([m.imag / h for m in (pencil.f0, pencil.f1, pencil.f2, loop, pencil.e)])
-    d0, d1, d2, d_loop, d_e = (np.array([p[k] for p in parts]) for k in range(5)) if parts else [None] * 5
-    ratios = np.asarray(airspeeds, dtype=float) / parameters.aero.U_ref
-    raw = _structural_matrices(parameters, assembly)
-    roots = 1j * np.sqrt(np.abs(scipy.linalg.eigvalsh(raw["stiffness"], raw["mass"])))[:modes]
-    vectors = None
-    out_roots = np.zeros((ratios.size, modes), complex)
-    out = np.zeros((ratios.size, modes, len(variables)))
-    for i, s in enumerate(ratios):
-        steps = np.linspace(ratios[i - 1], s, TRACKING_STEPS + 1)[1:-1] if i else []
-        for step in steps:  # between grid points: the roots followed, right vectors only
-            values, right = scipy.linalg.eig(*_pencil_at(base, step, gain))
-            index = _follow(roots, vectors, values, right)
-            roots, vectors = values[index], right[:, index]
-        f, e = _pencil_at(base, s, gain)
-        values, left, right = scipy.linalg.eig(f, e, left=True, right=True)
-        index = _follow(roots, vectors, values, right)
-        roots, vectors = values[index], right[:, index]
-        out_roots[i] = roots
-        if not parts:
-            continue
-        d_f = d0 + s * d1 + s**2 * d2 - d_loop
-        for j, k in enumerate(index):
-            lam, x, y = values[k], right[:, k], left[:, k]
-            d_lam = np.einsum("i,vik,k->v", y.conj(), d_f - lam * d_e, x) / np.vdot(y, e @ x)
-            out[i, j] = 2 * (d_lam.real * lam.imag - lam.real * d_lam.imag) / lam.imag**2
-    return out_roots, out
+    (S, modes, `state_space_modes`), and the derivatives of their damping against `variables`, shape
+    (S, modes, V, `state_space_derivatives`)."""
+    tracked = state_space_modes(parameters, airspeeds, order=order, rational=rational, modes=modes)
+    return tracked.roots, state_space_derivatives(parameters, variables, tracked)
+
+
+def _damping_slope(root: complex, d_root: np.ndarray) -> np.ndarray:
+    """δg of g = 2 Re p / Im p for the root's change δp (complex, one per design variable)."""
+    return 2 * (d_root.real * root.imag - root.real * d_root.imag) / root.imag**2
 
 
 def _follow(

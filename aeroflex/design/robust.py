@@ -228,9 +228,7 @@ def _pencil_derivative(
     step = 1e-30 * max(abs(model.parameters.number(name)), 1e-3)
     moved = _complex_parameters(model.parameters, name, 1j * step)
     pencil = raw_pencil(moved, model.assembly, rational=model.rational)
-    f = pencil.f0 + speed_ratio * pencil.f1 + speed_ratio**2 * pencil.f2
-    if closed:
-        f = f - pencil.g @ model.feedback_gain(moved.controller) @ pencil.h
+    f = pencil.at(speed_ratio, model.feedback_gain(moved.controller) if closed else None)
     return f.imag / step, pencil.e.imag / step
 
 
