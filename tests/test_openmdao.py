@@ -44,9 +44,7 @@ def test_an_eigenvalue_of_a_two_by_two_model_moves_as_its_closed_form():
         description={},
     )
     d_stiffness = np.array([[[1.0, 0.0], [0.0, 0.0]]])
-    point = DesignPoint(
-        preset("goland"), (Variable("k1"),), aero, np.zeros((1, 2, 2)), np.zeros((1, 2, 2)), d_stiffness
-    )
+    point = DesignPoint((Variable("k1"),), aero, np.zeros((1, 2, 2)), np.zeros((1, 2, 2)), d_stiffness)
     a, d = k1 / m1, k2 / m2
     root = math.sqrt(((a - d) / 2) ** 2 + c**2 / (m1 * m2))
     for sign in (-1.0, 1.0):

@@ -136,7 +136,6 @@ class DesignPoint:
     """One design's p-k matrices in the Galerkin coordinates (``aero``, its tip law closed in), and their
     derivatives against each of `variables`: ``d_mass``, ``d_damping``, ``d_stiffness``, shape (V, n, n)."""
 
-    parameters: Parameters
     variables: tuple[Variable, ...]
     aero: TabulatedAerodynamics
     d_mass: np.ndarray
@@ -152,15 +151,11 @@ def _matrices(parameters: Parameters, assembly) -> tuple[np.ndarray, np.ndarray,
 
 
 def design_point(
-    parameters: Parameters, variables: tuple[Variable, ...], *, order: int, forces, closed_loop: bool = True
+    parameters: Parameters, variables: tuple[Variable, ...], *, order: int, forces
 ) -> DesignPoint:
-    """The p-k matrices of a design (`forces`: the wing's `aeroflex.aero.dlm.WingForces` table, which
-    the design does not change) and their derivatives by the complex step. With `closed_loop` False the
-    tip law is left open (its gains then are no design variables)."""
-    if not closed_loop:
-        parameters = parameters.replace(k1=0.0, k2=0.0, eps1=0.0, eps2=0.0)
-        if any(v.name in ("k1", "k2") for v in variables):
-            raise ParameterError("design gains k1, k2: the loop is open; close it or drop them")
+    """The p-k matrices of a design, its tip law closed in (`forces`: the wing's
+    `aeroflex.aero.dlm.WingForces` table, which the design does not change), and their derivatives by
+    the complex step."""
     assembly = Model.build(parameters, order).assembly
     mass, damping, stiffness = _matrices(parameters, assembly)
     derivatives = []
@@ -181,7 +176,7 @@ def design_point(
         description=dict(forces.description) | {"coordinates": "galerkin"},
         breaks=(forces.description["resolved_k"],) if "resolved_k" in forces.description else (),
     )
-    return DesignPoint(parameters, tuple(variables), aero, d[:, 0], d[:, 1], d[:, 2])
+    return DesignPoint(tuple(variables), aero, d[:, 0], d[:, 1], d[:, 2])
 
 
 def _null_vectors(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
