@@ -1,4 +1,5 @@
-"""What every plot shares: python-control's `ControlPlot` for a row of axes, and PNG bytes of a figure."""
+"""What every plot shares: python-control's `ControlPlot` for a row of axes, PNG bytes of a figure, and a
+GIF writer for animations that blit."""
 
 from __future__ import annotations
 
@@ -7,8 +8,10 @@ import io
 import matplotlib.pyplot as plt
 import numpy as np
 from control import ControlPlot
+from matplotlib.animation import AbstractMovieWriter
+from PIL import Image
 
-__all__ = ["figure_png", "control_plot"]
+__all__ = ["figure_png", "control_plot", "BlittingGifWriter"]
 
 
 def figure_png(fig: plt.Figure, dpi: int = 120) -> bytes:
@@ -25,3 +28,40 @@ def control_plot(lines: list[list], axes: list[plt.Axes], legend=None) -> Contro
     for j, group in enumerate(lines):
         array[0, j] = group
     return ControlPlot(array, np.array([axes], dtype=object), axes[0].figure, legend)
+
+
+class BlittingGifWriter(AbstractMovieWriter):
+    """A GIF writer (Pillow) for an animation that blits: it draws the still parts of the figure once, and
+    each frame restores them and draws the animated artists alone, where `PillowWriter` draws the whole
+    figure, tick labels and legend included, for every frame. While it writes, the figure's canvas does
+    not redraw itself when the animation asks (``draw_idle``)."""
+
+    def setup(self, fig, outfile, dpi=None):
+        super().setup(fig, outfile, dpi=dpi)
+        self._frames, self._still, self._dpi = [], None, fig.dpi
+        fig.set_dpi(self.dpi)
+        fig.canvas.draw_idle = lambda *args, **kwargs: None
+
+    def grab_frame(self, **savefig_kwargs):
+        canvas = self.fig.canvas
+        moving = [a for a in self.fig.findobj() if a.get_animated() and a.get_visible()]
+        if self._still is None:
+            for artist in moving:
+                artist.set_visible(False)
+            canvas.draw()
+            for artist in moving:
+                artist.set_visible(True)
+            self._still = canvas.copy_from_bbox(self.fig.bbox)
+        canvas.restore_region(self._still)
+        for artist in moving:
+            artist.axes.draw_artist(artist)
+        self._frames.append(Image.fromarray(np.asarray(canvas.buffer_rgba())).convert("RGB"))
+
+    def finish(self):
+        del self.fig.canvas.draw_idle
+        self.fig.set_dpi(self._dpi)
+        if self._frames:
+            duration = int(1000 / self.fps)
+            self._frames[0].save(
+                self.outfile, save_all=True, append_images=self._frames[1:], duration=duration, loop=0
+            )

@@ -18,7 +18,7 @@ from ..analysis.spectrum import kelvin_voigt_cutoff
 from ..core.io import write_bytes, write_text
 from ..model import basis_of, describe_basis
 from ..parameters import Flap, Parameters, Section
-from ..plotting.figures import figure_png
+from ..plotting.figures import BlittingGifWriter, figure_png
 from .config import ReportConfig
 
 __all__ = ["Page", "ReportConfig", "parameter_table"]
@@ -89,17 +89,12 @@ class Page:
         self.blocks.append(f"![{caption}]({filename})\n\n*{caption}*")
 
     def animation(self, anim, stem: str, caption: str, fps: int = 20) -> None:
-        """Save a matplotlib animation as ``<page>_<stem>.gif`` (Pillow writer) and show it on the page."""
+        """Save a matplotlib animation that blits as ``<page>_<stem>.gif`` (`BlittingGifWriter`) and show
+        it on the page."""
         import matplotlib.pyplot as plt
 
         filename = f"{self.name}_{stem}.gif"
-        canvas = anim._fig.canvas
-        # the writer draws what moves: no full redraw per frame
-        canvas.draw_idle = lambda *args, **kwargs: None
-        try:
-            anim.save(self.folder / filename, writer=_blitting_gif_writer(fps), dpi=80)
-        finally:
-            del canvas.draw_idle
+        anim.save(self.folder / filename, writer=BlittingGifWriter(fps=fps), dpi=80)
         plt.close(anim._fig)
         self.files.append(filename)
         self.blocks.append(f"![{caption}]({filename})\n\n*{caption}*")
@@ -149,42 +144,3 @@ class Page:
         filename = f"{self.name}.md"
         write_text(self.folder / filename, "\n\n".join(header + self.blocks + footer) + "\n")
         return filename
-
-
-def _blitting_gif_writer(fps: int):
-    """A GIF writer (Pillow) that draws the still parts of the figure once: each frame restores them and
-    draws the animated artists alone (those a blitting animation marks), where `PillowWriter` draws the
-    whole figure, tick labels and legend included, for every frame."""
-    import numpy as np
-    from matplotlib.animation import AbstractMovieWriter
-    from PIL import Image
-
-    class Writer(AbstractMovieWriter):
-        def setup(self, fig, outfile, dpi=None):
-            super().setup(fig, outfile, dpi=dpi)
-            self._frames, self._still, self._dpi = [], None, fig.dpi
-            fig.set_dpi(self.dpi)
-
-        def grab_frame(self, **savefig_kwargs):
-            canvas = self.fig.canvas
-            moving = [a for a in self.fig.findobj() if a.get_animated() and a.get_visible()]
-            if self._still is None:
-                for artist in moving:
-                    artist.set_visible(False)
-                canvas.draw()
-                for artist in moving:
-                    artist.set_visible(True)
-                self._still = canvas.copy_from_bbox(self.fig.bbox)
-            canvas.restore_region(self._still)
-            for artist in moving:
-                artist.axes.draw_artist(artist)
-            self._frames.append(Image.fromarray(np.asarray(canvas.buffer_rgba())).convert("RGB"))
-
-        def finish(self):
-            self.fig.set_dpi(self._dpi)
-            duration = int(1000 / self.fps)
-            self._frames[0].save(
-                self.outfile, save_all=True, append_images=self._frames[1:], duration=duration, loop=0
-            )
-
-    return Writer(fps=fps)
