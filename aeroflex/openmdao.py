@@ -18,6 +18,7 @@ from control import ControlPlot
 
 from .analysis.pk import PkResult, pk_flutter, pk_sweep
 from .core.errors import ParameterError
+from .core.limits import MAX_DAMPING_AIRSPEEDS
 from .core.results import Result
 from .design.gradients import (
     damping_derivatives,
@@ -111,7 +112,8 @@ class FlutterComponent(om.ExplicitComponent):
             gains=tuple(self.options["gains"]),
         )
         model = Model.build(base, self.options["order"])
-        self._forces, self._rational = model.force_table(), model.rational
+        self._forces = model.force_table()
+        self._rational = model.rational if self.options["method"] == "state-space" else None
         self._speeds = _check_airspeeds(base, self.options["airspeeds"])
         modes = self.options["modes"]
         for name in self.options["tables"]:
@@ -312,8 +314,10 @@ def _check_airspeeds(parameters: Parameters, airspeeds) -> np.ndarray:
         speeds = np.atleast_1d(np.asarray(airspeeds, dtype=float))
     except (TypeError, ValueError):
         raise ParameterError(f"airspeeds = {airspeeds!r}: must be numbers (m/s)") from None
-    if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_AIRSPEEDS:
-        raise ParameterError(f"airspeeds: {speeds.size} given; must be from 1 to {MAX_AIRSPEEDS} numbers")
+    if speeds.ndim != 1 or not 1 <= speeds.size <= MAX_DAMPING_AIRSPEEDS:
+        raise ParameterError(
+            f"airspeeds: {speeds.size} given; must be from 1 to {MAX_DAMPING_AIRSPEEDS} numbers"
+        )
     if not (np.all(np.isfinite(speeds)) and speeds[0] > 0 and np.all(np.diff(speeds) > 0)):
         raise ParameterError(f"airspeeds = {speeds.tolist()}: must ascend from above 0 m/s, finite")
     _check_speed(parameters, float(speeds[-1]), "airspeeds")
@@ -328,10 +332,6 @@ def _check_speed(parameters: Parameters, value, name: str) -> float:
     if not (math.isfinite(value) and 0 < value <= top):
         raise ParameterError(f"{name} = {value!r}: must be an airspeed above 0 and at most {top:g} m/s")
     return float(value)
-
-
-MAX_AIRSPEEDS = 200
-"""Most airspeeds of the damping output: each is a p-k solve per mode at every evaluation."""
 
 
 def _trapezoid_weights(y: np.ndarray) -> np.ndarray:

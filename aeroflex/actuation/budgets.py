@@ -7,6 +7,8 @@ import math
 
 import pandas as pd
 
+from .plant import as_built
+
 __all__ = ["DEFLECTION_BUDGET", "RATE_BUDGET", "flap_budgets", "assumed_notes"]
 
 DEFLECTION_BUDGET = math.radians(10.0)
@@ -37,8 +39,6 @@ def assumed_notes(flaps, budgets: bool = False, parameters=None) -> list[str]:
     panels make of each flap where that differs from the flap given."""
     notes = []
     if parameters is not None and parameters.aero.doublet_lattice:
-        from .plant import as_built
-
         for given, built in zip(flaps, as_built(parameters, flaps)):
             if built != given:
                 notes.append(

@@ -15,6 +15,7 @@ from .errors import ParameterError
 __all__ = [
     "REQUIRED_DAMPING",
     "MAX_ALTITUDES",
+    "MAX_DAMPING_AIRSPEEDS",
     "MAX_SWEEP_POINTS",
     "MAX_BOUNDARY_POINTS",
     "MAX_QMC_SAMPLES",
@@ -28,6 +29,10 @@ __all__ = [
 REQUIRED_DAMPING = 0.03
 """The damping g every mode keeps up to V_D in flutter clearance (MIL-A-8870, and common practice under
 AMC 25.629): in NASTRAN's sign, g ≤ −0.03, the 3 % line of the V-g diagrams."""
+
+MAX_DAMPING_AIRSPEEDS = 200
+"""Most airspeeds of an optimizer's damping output (`aeroflex.openmdao.FlutterComponent`): each is a
+p-k solve per mode at every evaluation."""
 
 MAX_ALTITUDES = 200
 """Most altitudes of one flutter-clearance envelope (each is a p-k sweep per case)."""
