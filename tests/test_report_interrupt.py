@@ -84,17 +84,26 @@ def _alive(pid: int) -> bool:
         return False
 
 
+# The interpreter's own start and the import of aeroflex's entry module come before any handler of ours
+# can exist: the child does what the console script does, and says when it is about to call `run()`.
+_CONSOLE_SCRIPT = (
+    "import sys; from aeroflex.__main__ import run; print('started', flush=True); "
+    "sys.argv[0] = 'aeroflex'; sys.exit(run())"
+)
+
+
 @pytest.mark.parametrize("after", [0.1, 0.2, 0.35])
 def test_ctrl_c_while_the_command_line_loads_is_one_line(tmp_path, after):
     """A Ctrl-C in the first tenths of a second, while numpy and the subcommands load (or the arguments
     are parsed): one line on stderr, exit 130, no traceback, nothing written."""
-    out = tmp_path / "s.csv"
+    out = tmp_path / "locus.png"
     process = subprocess.Popen(
-        [sys.executable, "-m", "aeroflex", "spectrum", "--csv", str(out)],
+        [sys.executable, "-c", _CONSOLE_SCRIPT, "locus", "--vary", "k1", "--out", str(out)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
+    assert process.stdout.readline() == "started\n"
     time.sleep(after)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=60)
