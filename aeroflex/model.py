@@ -50,18 +50,36 @@ OUTPUTS = ("omega_tip", "phi_tip", "omega_t_tip", "phi_t_tip")
 
 def _point_masses(p: Parameters, a: Assembly, test: Projection) -> np.ndarray:
     """The inertia of the tip store and the masses along the span tested with `test`: rows the tests,
-    columns q = [a; b] (docs/model.md, "Real wings")."""
+    columns q = [a; b] (docs/model.md, "Real wings").
+
+    A mass moves with its section: its centre by ω + s ω' + x φ (s its span offset, x its chordwise
+    offset), and it turns by φ in pitch and by ω' in roll, so its kinetic energy is
+    ``m (ω_t + s ω'_t + x φ_t)² + J_p φ_t² + J_r ω'_t² + 2 P ω'_t φ_t`` over two, with J_p and J_r about
+    the axes through the station (`PointMass.inertia_about_axis`, `PointMass.roll_inertia_about_axis`)
+    and P the inertia product."""
     masses = p.wing.store + p.wing.masses
     if not masses:
         return np.zeros((test.v.shape[1] + test.u.shape[1], 2 * a.size))
     y = np.array([m.y for m in masses])  # complex in a complex-step derivative of a position
-    mass, offset = (np.array([getattr(m, key) for m in masses]) for key in ("mass", "offset"))
-    inertia = np.array([m.inertia_about_axis for m in masses])
+    mass, offset, span_offset, product = (
+        np.array([getattr(m, key) for m in masses])
+        for key in ("mass", "offset", "span_offset", "inertia_product")
+    )
+    pitch = np.array([m.inertia_about_axis for m in masses])
+    roll = np.array([m.roll_inertia_about_axis for m in masses])
     v, u, f, h = test.v_at(y), test.u_at(y), a.basis.bending(y), a.basis.twist(y)
+    v_slope, f_slope = test.v_slope_at(y), a.basis.bending(y, 1)
+    v_moved, f_moved = v + span_offset[:, None] * v_slope, f + span_offset[:, None] * f_slope
     return np.block(
         [
-            [weighted_gram(v, f, mass), weighted_gram(v, h, mass * offset)],
-            [weighted_gram(u, f, mass * offset), weighted_gram(u, h, inertia)],
+            [
+                weighted_gram(v_moved, f_moved, mass) + weighted_gram(v_slope, f_slope, roll),
+                weighted_gram(v_moved, h, mass * offset) + weighted_gram(v_slope, h, product),
+            ],
+            [
+                weighted_gram(u, f_moved, mass * offset) + weighted_gram(u, f_slope, product),
+                weighted_gram(u, h, pitch),
+            ],
         ]
     )
 

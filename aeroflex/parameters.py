@@ -641,7 +641,7 @@ class Parameters:
 
     def json_values(self) -> dict[str, Any]:
         """`values` as strict-JSON-ready data: a table as its ``y``, ``values`` and ``interpolation``,
-        the masses as a list of their ``y``, ``mass``, ``inertia`` and ``offset``."""
+        the masses and flaps as lists of their fields."""
         out = {}
         for name, value in self.values().items():
             if isinstance(value, Section):

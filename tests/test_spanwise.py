@@ -14,7 +14,7 @@ import pytest
 import scipy.integrate
 import scipy.optimize
 import scipy.special
-from helpers import run, strict
+from helpers import roots, run, strict
 
 from aeroflex import Model, ParameterError, preset
 from aeroflex.aero.dlm import panel_grid, planform_of
@@ -25,6 +25,7 @@ from aeroflex.analysis.spectrum import spectrum_of
 from aeroflex.certify.comparison import certify
 from aeroflex.certify.paper import CertificateError
 from aeroflex.loads.plant import LOADS, gust_plant
+from aeroflex.model import tested_matrices as weak_form
 from aeroflex.spanwise import PointMass, Section, along_span
 
 STRUCTURE = ("rho", "I_w", "EI", "GJ", "x_c", "eta_w", "eta_phi")
@@ -86,6 +87,77 @@ def test_a_massless_point_changes_nothing_and_a_mass_inboard_lowers_the_frequenc
     engine = Model.build(paper.replace(masses=[PointMass(5.0, 2000.0, 300.0, 0.5)]), 8).frequencies
     np.testing.assert_allclose(empty, free, rtol=1e-12)
     assert np.all(engine[:4] < free[:4])
+
+
+def tip_body_bending(p, mass: float, span_offset: float, roll_inertia: float, count: int) -> np.ndarray:
+    """Bending frequencies (rad/s) of a uniform clamped beam carrying at its tip a rigid body whose centre
+    is `span_offset` beyond the tip: the roots of the 2 × 2 determinant of w = A (cos − cosh) βy +
+    B (sin − sinh) βy under EI w‴ = −ω² M W and EI w″ = ω² (M s W + J w′) at y = l, W = w + s w′."""
+    w = p.wing
+    l, ei, s = w.l, w.EI, span_offset
+
+    def determinant(beta_l):
+        b = beta_l / l
+        omega2 = b**4 * ei / w.rho
+        c, ch, sn, sh = np.cos(beta_l), np.cosh(beta_l), np.sin(beta_l), np.sinh(beta_l)
+        shapes = np.array(  # rows w, w', w'', w''' at the tip; columns A, B
+            [
+                [c - ch, sn - sh],
+                [b * (-sn - sh), b * (c - ch)],
+                [b**2 * (-c - ch), b**2 * (-sn - sh)],
+                [b**3 * (sn - sh), b**3 * (-c - ch)],
+            ]
+        )
+        tip = shapes[0] + s * shapes[1]
+        shear = ei * shapes[3] + omega2 * mass * tip
+        moment = ei * shapes[2] - omega2 * (mass * s * tip + roll_inertia * shapes[1])
+        return (shear[0] * moment[1] - shear[1] * moment[0]) / ch**2
+
+    return (roots(np.vectorize(determinant), 20.0, count) / l) ** 2 * np.sqrt(ei / w.rho)
+
+
+def test_a_body_beyond_the_tip_with_roll_inertia_meets_the_exact_beam():
+    """The span offset's lever and the roll inertia against the exact clamped beam with a tip body."""
+    p = preset("paper").replace(
+        **dict.fromkeys(("m_s", "J_s", "eta_w", "eta_phi", "x_c", "k1", "k2", "eps1", "eps2") + LAW, 0.0)
+    )
+    mass, s, roll = 0.3 * p.wing.rho * p.wing.l, 0.8, 40.0
+    body = p.replace(masses=[PointMass(p.wing.l, mass, span_offset=s, roll_inertia=roll)])
+    torsion = (np.arange(1, 6) - 0.5) * np.pi / p.wing.l * np.sqrt(p.wing.GJ / p.wing.I_w)
+    exact = np.sort(np.concatenate([tip_body_bending(p, mass, s, roll, 5), torsion]))
+    found = Model.build(body, 20).frequencies
+    np.testing.assert_allclose(found[:7], exact[:7], rtol=1e-9)
+    plain = tip_body_bending(p, mass, 0.0, 0.0, 2)  # and the lever and the inertia do matter
+    assert exact[0] < 0.97 * plain[0]
+
+
+def test_a_rigid_body_is_the_point_masses_it_is_made_of():
+    """Three point masses bolted to one station, each off the axis in all three directions, against the
+    one body of their total mass at their centre with their inertias about it (the parallel-axis
+    theorem): the same inertia in the Galerkin equations and in the root loads."""
+    rng = np.random.default_rng(3)
+    station, masses = 7.0, rng.uniform(50.0, 200.0, 3)
+    x, s, z = (rng.uniform(-1.0, 1.0, 3) for _ in range(3))
+    parts = [PointMass(station, m, offset=a, span_offset=b, height=c) for m, a, b, c in zip(masses, x, s, z)]
+    total = masses.sum()
+    cx, cs, cz = (np.dot(masses, q) / total for q in (x, s, z))
+    dx, ds, dz = x - cx, s - cs, z - cz
+    body = PointMass(
+        station,
+        total,
+        inertia=np.dot(masses, dx**2 + dz**2),
+        offset=cx,
+        span_offset=cs,
+        height=cz,
+        roll_inertia=np.dot(masses, ds**2 + dz**2),
+        inertia_product=np.dot(masses, dx * ds),
+    )
+    paper = preset("paper").replace(m_s=0.0, J_s=0.0)
+    built = [Model.build(paper.replace(masses=m), 8) for m in (parts, [body])]
+    for projection in ("galerkin", "root"):
+        found = [weak_form(b.parameters, b.assembly, getattr(b.assembly, projection))["mass"] for b in built]
+        np.testing.assert_allclose(found[1], found[0], rtol=1e-12, atol=1e-12 * np.abs(found[0]).max())
+    np.testing.assert_allclose(built[1].frequencies, built[0].frequencies, rtol=1e-10)
 
 
 def tapered_beam(delta: float, stiffness_power: int, mass_power: int, stations: int = 3200):
@@ -240,6 +312,13 @@ def test_a_bad_table_is_one_line_naming_the_property_and_the_station(table, mess
         ([PointMass(5.0, 1.0, math.inf)], r"parameter masses\[0\].inertia = inf: must be finite"),
         ([{"y": 5.0}], r"parameter masses\[0\]: keys y; a mass has y and mass"),
         ([{"y": 5.0, "mass": 1.0, "mas": 2.0}], r"parameter masses\[0\]: keys mas, mass, y"),
+        ([PointMass(5.0, 1.0, roll_inertia=-1.0)], r"parameter masses\[0\].roll_inertia = -1: must be >= 0"),
+        (
+            [PointMass(5.0, 1.0, inertia=1.0, roll_inertia=4.0, inertia_product=-2.5)],
+            r"parameter masses\[0\].inertia_product = -2.5 kg m2: a body's lies within ±sqrt\(inertia · "
+            r"roll_inertia\) = ±2 kg m2",
+        ),
+        ([PointMass(5.0, 1.0, height=math.nan)], r"parameter masses\[0\].height = nan: must be finite"),
         (["engine"], r"parameter masses\[0\] = 'engine': must be a PointMass"),
         ([PointMass(5.0, 1.0)] * 1001, r"parameter masses: 1001 point masses; at most 1000"),
     ],
@@ -443,8 +522,9 @@ def run_on_tapered_file(capsys, tmp_path, runs):
             data = strict(out)
             if args[0] == "spectrum":
                 assert data["parameters"]["EI"]["y"] == [0.0, 2.5, 6.096]
+                zero = dict.fromkeys(["span_offset", "height", "roll_inertia", "inertia_product"], 0.0)
                 assert data["parameters"]["masses"] == [
-                    {"y": 2.1, "mass": 40.0, "inertia": 3.0, "offset": 0.1}
+                    {"y": 2.1, "mass": 40.0, "inertia": 3.0, "offset": 0.1, **zero}
                 ]
     status, _, err = run(capsys, "certify", *common, "--set", "aerodynamics=quasi-steady")
     assert status == 2 and "proved for constant coefficients" in err and len(err.strip().splitlines()) == 1

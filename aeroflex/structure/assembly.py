@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, partial
 
 import numpy as np
 
@@ -43,6 +43,8 @@ class Projection:
         The basis at the points.
     v_at, u_at : callable
         The tests at any stations ``y`` (m): arrays (len(y), n_v) and (len(y), n_u).
+    v_slope_at : callable
+        The bending tests' slopes v' at any stations ``y`` (1/m times the tests' unit): (len(y), n_v).
     length : float
         Span l, m.
     """
@@ -55,6 +57,7 @@ class Projection:
     h: np.ndarray
     v_at: Callable[[np.ndarray], np.ndarray]
     u_at: Callable[[np.ndarray], np.ndarray]
+    v_slope_at: Callable[[np.ndarray], np.ndarray]
     length: float
 
     def gram(self, test: str, trial: str, weight=None) -> np.ndarray:
@@ -164,6 +167,11 @@ def rigid_bending(y) -> np.ndarray:
     return np.stack([np.ones_like(y), y], axis=1)
 
 
+def rigid_bending_slope(y) -> np.ndarray:
+    """The slopes of the rigid bending tests, v' = 0 and v' = 1, at stations `y` (m), shape (len(y), 2)."""
+    return np.stack([np.zeros(np.size(y)), np.ones(np.size(y))], axis=1)
+
+
 def rigid_twist(y) -> np.ndarray:
     """The rigid twist test u = 1 at stations `y` (m), shape (len(y), 1)."""
     return np.ones((np.size(y), 1))
@@ -204,8 +212,21 @@ def assemble(order: int, length: float, breakpoints=None, elements=None) -> Asse
     return Assembly(
         basis=basis,
         breakpoints=stations,
-        galerkin=Projection(y, w, f, h, f, h, basis.bending, basis.twist, length),
-        root=Projection(y, w, rigid_bending(y), rigid_twist(y), f, h, rigid_bending, rigid_twist, length),
+        galerkin=Projection(
+            y, w, f, h, f, h, basis.bending, basis.twist, partial(basis.bending, derivative=1), length
+        ),
+        root=Projection(
+            y,
+            w,
+            rigid_bending(y),
+            rigid_twist(y),
+            f,
+            h,
+            rigid_bending,
+            rigid_twist,
+            rigid_bending_slope,
+            length,
+        ),
         curvature=basis.bending(y, 2),
         slope=basis.twist(y, 1),
     )
