@@ -27,7 +27,7 @@ import numpy as np
 
 from .aero.rational import DEFAULT_LAGS, RationalForces, roger_fit
 from .aero.tabulated import TabulatedForces
-from .analysis.pk import TabulatedAerodynamics, coordinate_labels, speed_scale, speed_unit
+from .analysis.pk import TabulatedAerodynamics, coordinate_labels, speed_unit
 from .core.errors import ParameterError
 from .model import AffineFamily, tip_law
 from .parameters import Controller, check_range, range_pair
@@ -253,12 +253,6 @@ class ModalModel:
     def check_speeds(self, speed_range) -> tuple[float, float]:
         """An airspeed range in the file's units: ``0 <= A < B``, finite."""
         return check_range("speed_range", *range_pair("speed_range", speed_range), unit=self.speed_unit)
-
-    def default_speed_range(self) -> tuple[float, float]:
-        """0 to twice the wing's natural speed (`aeroflex.analysis.pk.speed_scale`: its divergence speed,
-        or where the lowest elastic mode has k = 0.05), in the file's units: from the wing's own
-        frequencies and air, not from a reference airspeed."""
-        return 0.0, 2.0 * speed_scale(self.frequency_domain)
 
     def note(self) -> str:
         """One line on what the model is and where it came from."""

@@ -510,10 +510,6 @@ class Model:
     speed_unit = "m/s"
     """The unit of its airspeeds (a model from outside may have its file's own)."""
 
-    def default_speed_range(self) -> tuple[float, float]:
-        """The airspeeds an analysis scans when none are given, m/s (`Parameters.default_speed_range`)."""
-        return self.parameters.default_speed_range()
-
     def check_speeds(self, speed_range) -> tuple[float, float]:
         """An airspeed range (m/s) as the analyses take it (`check_speed_range`)."""
         return check_speed_range(self.parameters, speed_range)

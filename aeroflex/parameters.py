@@ -609,7 +609,9 @@ class Parameters:
         return float(u) / u_ref if u.ndim == 0 else u / u_ref
 
     def default_speed_range(self) -> tuple[float, float]:
-        """``(0, SPEED_RANGE_FACTOR · U_ref)``, m/s: where flutter searches and sweeps look by default."""
+        """``(0, SPEED_RANGE_FACTOR · U_ref)``, m/s: where flutter searches and sweeps look by default
+        under the coefficient law, whose loads exist only as scaled from U_ref (any other aerodynamics:
+        `aeroflex.analysis.pk.default_speed_range`, from the wing's frequencies and air)."""
         return (0.0, SPEED_RANGE_FACTOR * self.aero.U_ref)
 
     def values(self) -> dict[str, Any]:

@@ -13,7 +13,13 @@ from scipy.optimize import brentq
 from aeroflex import Model, preset
 from aeroflex.aero.theodorsen import JONES, fit_lags, theodorsen
 from aeroflex.analysis.flutter import flutter_boundary
-from aeroflex.analysis.pk import ModalAerodynamics, k_flutter, modal_aerodynamics, pk_flutter
+from aeroflex.analysis.pk import (
+    ModalAerodynamics,
+    default_speed_range,
+    k_flutter,
+    modal_aerodynamics,
+    pk_flutter,
+)
 from aeroflex.cli import main
 
 GOLAND_FLUTTER, GOLAND_FREQUENCY = 136.98, 70.03
@@ -256,7 +262,7 @@ def test_every_subcommand_runs_on_a_theodorsen_parameter_file(capsys, tmp_path):
     "args, message",
     [
         (["--speed-range", "0:1e8", "--method", "pk"], "more than 2000"),
-        (["--set", "air_density=1e12", "--method", "pk"], "give a narrower range"),
+        (["--set", "air_density=1e12", "--speed-range", "0:3000", "--method", "pk"], "give a narrower range"),
         (["--method", "k", "--csv", "k.csv"], "use --method pk"),
         (["--method", "pk", "--k1-grid", "0:1:2", "--k2-grid", "0:1:2"], "does not apply to a (k1, k2) grid"),
     ],
@@ -267,6 +273,22 @@ def test_frequency_domain_methods_refuse_what_they_cannot_do(capsys, tmp_path, m
     err = capsys.readouterr().err
     assert message in err and len(err.splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_default_speed_range_follows_the_wing_and_its_air_not_u_ref():
+    """Twice the divergence speed, which scales as 1/sqrt(rho): at 1e12 kg/m3 the range shrinks by the
+    same factor and still holds the first instability; U_ref, a scaling convention here, moves nothing;
+    the coefficient law keeps 30 U_ref, where its loads are defined."""
+    goland = preset("goland")
+    ranges = [default_speed_range(Model.build(goland.replace(**c), 6)) for c in ({}, {"U_ref": 7.0})]
+    assert ranges[0] == ranges[1]
+    dense = goland.replace(air_density=1e12)
+    found = flutter_boundary(Model.build(dense, 6))
+    top = default_speed_range(Model.build(dense, 6))[1]
+    assert top == pytest.approx(ranges[0][1] * np.sqrt(goland.aero.air_density / 1e12), rel=1e-9)
+    assert found.speed == pytest.approx(top / 2, rel=1e-6)  # Goland diverges before it flutters in such air
+    paper = preset("paper")
+    assert default_speed_range(Model.build(paper, 6)) == (0.0, 30.0 * paper.aero.U_ref)
 
 
 def test_k_method_finds_the_flutter_point_in_a_wide_range(goland_model):

@@ -27,7 +27,7 @@ from ..model import AffineFamily, Model
 from ..parameters import MAX_SPEED_RATIO, Controller, check_range, range_pair
 from ..plotting.flutter import boundary_plot
 from ..plotting.maps import boundary_map_plot
-from .pk import KFlutter, PkResult, k_flutter, pk_flutter, with_controller
+from .pk import KFlutter, PkResult, default_speed_range, k_flutter, pk_flutter, with_controller
 from .tracking import track
 
 __all__ = [
@@ -378,7 +378,7 @@ def flutter_boundary(
     progress: bool = False,
 ) -> Boundary:
     """Lowest flutter or divergence speed of the model in a speed range (m/s; default
-    `Parameters.default_speed_range`, 0 to 30 U_ref).
+    `aeroflex.analysis.pk.default_speed_range`).
 
     See `family_boundary`. Branches left of the Kelvin–Voigt cutoff −1/(2η), and branches starting
     from the upper half of the in-vacuo modes (not converged in the basis), are not resolved.
@@ -387,7 +387,7 @@ def flutter_boundary(
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
     boundary = family_boundary(
         family,
-        speed_range or model.default_speed_range(),
+        speed_range or default_speed_range(model),
         rtol=rtol,
         right_of=model.resolved_right_of,
         modes=model.resolved_modes,
@@ -406,7 +406,7 @@ def flutter_analysis(
     check: bool = False,
     progress: bool = False,
 ) -> Boundary | PkResult | KFlutter:
-    """The lowest flutter point in a speed range (m/s; default 0 to 30 U_ref) by one of `METHODS`;
+    """The lowest flutter point in a speed range (m/s; default `aeroflex.analysis.pk.default_speed_range`) by one of `METHODS`;
     with `check` and ``method="pk"``, the followed roots against every p-k solution at each airspeed
     (`aeroflex.analysis.pk.check_roots`).
 
@@ -418,7 +418,7 @@ def flutter_analysis(
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     if method == "state-space":
         return flutter_boundary(model, speed_range, closed_loop=closed_loop, progress=progress)
-    speed_range = model.check_speeds(speed_range or model.default_speed_range())
+    speed_range = model.check_speeds(speed_range or default_speed_range(model))
     if check and method != "pk":
         raise ParameterError(
             f"check with method = {method!r}: the complete set of p-k solutions checks p-k only"
@@ -516,5 +516,5 @@ def boundary_map(
         progress=progress,
         desc="flutter boundary over (k1, k2)",
     )
-    speeds = speed_range or model.parameters.default_speed_range()
+    speeds = speed_range or default_speed_range(model)
     return BoundaryMap(k1.astype(float), k2.astype(float), pd.DataFrame(rows), tuple(map(float, speeds)))

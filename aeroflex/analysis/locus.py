@@ -25,6 +25,7 @@ from ..core.results import Result
 from ..model import AffineFamily, Model
 from ..parameters import Controller, ParameterError, check_range
 from ..plotting.loci import airspeed_locus_plot, gain_locus_plot
+from .pk import default_speed_range
 from .spectrum import damping_ratio, kelvin_voigt_cutoff
 from .tracking import Branches, track
 
@@ -301,12 +302,12 @@ def airspeed_locus(
     Parameters
     ----------
     speed_range : (float, float), optional
-        Airspeeds from, to, m/s (default `Parameters.default_speed_range`, 0 to 30 U_ref).
+        Airspeeds from, to, m/s (default `aeroflex.analysis.pk.default_speed_range`).
     points : int
         Initial airspeed points; more are inserted where branches come close.
     """
     family = model.airspeed_family(closed_loop=closed_loop, controller=controller)
-    lo, hi = model.check_speeds(speed_range if speed_range is not None else model.default_speed_range())
+    lo, hi = model.check_speeds(speed_range if speed_range is not None else default_speed_range(model))
     check_memory(MAX_LOCUS_POINTS * family.a0.shape[0] ** 2 * 16 * 2, "the airspeed locus")
     cutoff = model.resolved_right_of
     branches = track(

@@ -55,6 +55,7 @@ __all__ = [
     "lattice_aerodynamics",
     "pk_sweep",
     "with_controller",
+    "default_speed_range",
     "frequency_domain",
     "pk_flutter",
     "pk_solutions",
@@ -795,6 +796,17 @@ def speed_scale(aero: FrequencyDomainModel) -> float:
     """A natural airspeed of the wing, m/s: its divergence speed, or where the lowest mode has k = 0.05."""
     divergence = aero.divergence
     return divergence if math.isfinite(divergence) else aero.semichord * float(aero.vacuum[0][0]) / 0.05
+
+
+def default_speed_range(model) -> tuple[float, float]:
+    """The airspeeds an analysis scans when none are given: 0 to twice the wing's natural speed
+    (`speed_scale`: its divergence speed, or where its lowest mode has k = 0.05), from the wing's own
+    frequencies and air, for strip theory, the doublet lattice and a model from outside (in its
+    units). The coefficient law exists only as scaled from its U_ref: 0 to
+    `aeroflex.parameters.SPEED_RANGE_FACTOR` U_ref (`Parameters.default_speed_range`)."""
+    if isinstance(model, Model) and model.semichord is None:
+        return model.parameters.default_speed_range()
+    return 0.0, 2.0 * speed_scale(frequency_domain(model))
 
 
 def _pk_grid(aero: FrequencyDomainModel, speed_range: tuple[float, float], points: int) -> np.ndarray:

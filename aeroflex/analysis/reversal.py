@@ -28,6 +28,7 @@ from ..model import Model
 from ..parameters import check_speed_range
 from ..plotting.flutter import effectiveness_plot
 from ..spanwise import Flap, check_flaps, flap_named, lowest
+from .pk import default_speed_range
 
 __all__ = ["Reversal", "reversal", "REVERSAL_POINTS"]
 
@@ -185,7 +186,7 @@ def reversal(
     flap = _flap_of(model, flap)
     _check_strips(model, flap)
     p = model.parameters
-    lo, hi = check_speed_range(p, speed_range or p.default_speed_range())
+    lo, hi = check_speed_range(p, speed_range or default_speed_range(model))
     stiffness, steady, lift_row, g, rigid, method = _steady_parts(model, flap)
     if rigid == 0:
         raise ParameterError(f"flap {flap.name}: it makes no lift (a span of zero chord)")

@@ -242,7 +242,7 @@ def compare(
     progress: bool = False,
 ) -> Comparison:
     """The best certificate at an airspeed (m/s) beside the model's decay rate, the certified speed
-    beside the closed-loop flutter speed (searched in `speed_range`, default 0 to 30 U_ref).
+    beside the closed-loop flutter speed (searched in `speed_range`, default `aeroflex.analysis.pk.default_speed_range`).
 
     ε is the parameter set's, or `eps1`, `eps2` given together, or free within its bounds. The
     certified speed is bisected to `speed_rtol` relative.

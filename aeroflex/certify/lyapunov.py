@@ -27,6 +27,7 @@ import pandas as pd
 import scipy.linalg
 from control import ControlPlot
 
+from ..analysis.pk import default_speed_range
 from ..analysis.spectrum import spectral_abscissa
 from ..core.errors import ParameterError
 from ..core.results import Result
@@ -360,7 +361,9 @@ class ComputedCertificate(Result):
     spectral_energy_rate : float
         −2 s(A) of the model at the order asked for, 1/s.
     certified_speed : float
-        `computed_certified_speed` at K in the flutter search range, m/s.
+        `computed_certified_speed` at K in `speed_range`, m/s.
+    speed_range : tuple of float
+        Where the certified speed was looked for, m/s.
     """
 
     K: float
@@ -371,6 +374,7 @@ class ComputedCertificate(Result):
     numerical_abscissa: float
     spectral_energy_rate: float
     certified_speed: float
+    speed_range: tuple[float, float]
 
     @property
     def rate(self) -> float:
@@ -406,12 +410,13 @@ def computed_certificate(
 ) -> ComputedCertificate:
     """The best quadratic certificate with constant K at an airspeed (m/s), computed at the order where
     the front has converged, with the front there, the model's numerical and spectral abscissae, and
-    the computed certified speed at K in `speed_range` (m/s, default 0 to 30 U_ref)."""
+    the computed certified speed at K in `speed_range` (m/s, default
+    `aeroflex.analysis.pk.default_speed_range`)."""
     if not (math.isfinite(K) and K >= 1):
         raise ParameterError(f"K = {K:g}: must be a finite number >= 1")
     p = model.parameters
     a = model.state_matrix(airspeed)
-    speeds = p.default_speed_range() if speed_range is None else speed_range
+    speeds = tuple(map(float, default_speed_range(model) if speed_range is None else speed_range))
     energy_rate = -2.0 * float(spectral_abscissa(a))
     if energy_rate <= 0:  # not asymptotically stable here: no quadratic certificate has a positive rate
         empty = pd.DataFrame(columns=["target_rate", "rate", "K", "lyapunov_K"])
@@ -425,6 +430,7 @@ def computed_certificate(
             numerical_abscissa(a),
             energy_rate,
             computed_certified_speed(p, K, order=order, speed_range=speeds),
+            speeds,
         )
     order, rows = converged_front_order(p, airspeed=airspeed)
     converged = Model.build(p, order).state_matrix(airspeed)
@@ -437,4 +443,5 @@ def computed_certificate(
         numerical_abscissa(a),
         energy_rate,
         computed_certified_speed(p, K, order=order, speed_range=speeds),
+        speeds,
     )

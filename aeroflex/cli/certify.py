@@ -41,12 +41,12 @@ def run(args: argparse.Namespace) -> None:
         print_json(found.to_dict() | flight_data(condition))
         return
     if found.comparison is None:
-        _print_computed(found.computed, args.speed_range or params.default_speed_range())
+        _print_computed(found.computed)
         print_end_notes(params, flight_lines(condition))
         return
     _print_comparison(found.comparison)
     if found.computed is not None:
-        _print_computed(found.computed, found.comparison.flutter.speed_range)
+        _print_computed(found.computed)
     if found.comparison.certificate.absolute_values_used:
         print("note: some aerodynamic coefficients are negative; the bounds use their absolute values.")
     print_end_notes(params, flight_lines(condition))
@@ -78,8 +78,8 @@ def _print_comparison(result) -> None:
     )
 
 
-def _print_computed(computed, speed_range: tuple[float, float]) -> None:
-    lo, hi = speed_range
+def _print_computed(computed) -> None:
+    lo, hi = computed.speed_range
     if computed.spectral_energy_rate <= 0:
         print("  best quadratic certificate: none, the model is not asymptotically stable at this airspeed")
     else:
@@ -112,7 +112,7 @@ def add_parser(sub) -> None:
         "--speed-range",
         type=interval("--speed-range", False),
         metavar="A:B",
-        help="where to look for the closed-loop flutter speed, m/s (default 0 to 30 U_ref)",
+        help="where to look for the closed-loop flutter speed, m/s (default 0 to twice the wing's divergence speed, or where its lowest mode has k = 0.05; under the coefficient law 0 to 30 U_ref)",
     )
     p.add_argument(
         "--computed",

@@ -152,8 +152,9 @@ def _through_flaps(args: argparse.Namespace, model, out: OutputFiles, csv) -> No
     """``flutter --through-flaps``: where the law flown through the flaps is stable; under the doublet
     lattice, its p-k flutter point."""
     from ..actuation.budgets import assumed_notes
+    from ..analysis.pk import default_speed_range
 
-    speed_range = args.speed_range or model.parameters.default_speed_range()
+    speed_range = args.speed_range or default_speed_range(model)
     lattice = model.parameters.aero.doublet_lattice and args.method == "pk"
     result = (_lattice if lattice else _stability)(args, model, speed_range)
     if csv is not None:

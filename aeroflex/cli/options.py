@@ -357,7 +357,9 @@ FLAGS = {
         help="fly at ISA geopotential altitude H, 0 to 20000 m: the air density there (its speeds are TAS)",
     ),
     "speed-range": dict(
-        type=interval("--speed-range", False), metavar="A:B", help="airspeeds in m/s (default 0 to 30 U_ref)"
+        type=interval("--speed-range", False),
+        metavar="A:B",
+        help="airspeeds in m/s (default 0 to twice the wing's divergence speed, or where its lowest mode has k = 0.05; under the coefficient law 0 to 30 U_ref)",
     ),
 }
 

@@ -25,6 +25,7 @@ from ..actuation.limits import LIMIT_NAMES
 from ..analysis.flutter import family_boundary
 from ..analysis.margins import disk_margin as refined_disk_margin
 from ..analysis.margins import frequency_grid
+from ..analysis.pk import default_speed_range
 from ..analysis.simulate import propagate, static_state
 from ..analysis.spectrum import damping_ratio, kelvin_voigt_cutoff
 from ..core.choices import SYNTHESIS_METHODS as METHODS
@@ -284,7 +285,7 @@ def comparison_table(
     parameters = model.parameters
     models = full_models(model)
     full = models[f"N = {model.order}"]
-    speed_range = speed_range or parameters.default_speed_range()
+    speed_range = speed_range or default_speed_range(model)
     rows = []
     for method in methods:
         d = design(model, method, modes=modes, airspeed=airspeed, weights=weights)

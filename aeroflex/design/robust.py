@@ -29,6 +29,7 @@ import scipy.stats
 from control import ControlPlot
 
 from ..analysis.flutter import flutter_boundary
+from ..analysis.pk import default_speed_range
 from ..core.parallel import ExecutorSpec, map_chunks
 from ..core.results import Result
 from ..model import Model, assembly_of, raw_pencil
@@ -178,7 +179,7 @@ def robust_flutter(
 ) -> RobustFlutter:
     """The open- (and closed-) loop flutter speed of `samples` QMC samples of the uncertainty."""
     parameters, order = model.parameters, model.order
-    speed_range = speed_range or parameters.default_speed_range()
+    speed_range = speed_range or default_speed_range(model)
     values = qmc_samples(uncertain, samples, replicates, seed)
     r, m, d = values.shape
     names = tuple(u.name for u in uncertain)
@@ -410,7 +411,7 @@ def worst_case(
     names = [u.name for u in uncertain]
     lo, hi = np.array([u.box for u in uncertain]).T
     base = model.parameters
-    speed_range = speed_range or base.default_speed_range()
+    speed_range = speed_range or default_speed_range(model)
 
     def speed_and_gradient(x: np.ndarray) -> tuple[float, np.ndarray]:
         values = lo + x * (hi - lo)
@@ -520,7 +521,7 @@ def robustness(
     loop (and the closed loop with `closed_loop`) in the same speed range (m/s). `sampling` holds the
     other keywords of `robust_flutter` (``samples, replicates, executor, seed, progress``)."""
     parameters = model.parameters
-    speed_range = speed_range or parameters.default_speed_range()
+    speed_range = speed_range or default_speed_range(model)
     flutter = robust_flutter(model, uncertain, speed_range=speed_range, closed_loop=closed_loop, **sampling)
     names = [u.name for u in uncertain]
     sens, worst = {}, {}
