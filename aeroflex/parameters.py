@@ -444,7 +444,7 @@ THEODORSEN_U_REF = 100.0
 
 
 def _coefficient_law_of_strips(values: dict[str, Any]) -> tuple[dict[str, Any], set[str]]:
-    """A Theodorsen set needs no coefficient law: where it gives none (and no U_ref), U_ref is
+    """A Theodorsen or lattice set needs no coefficient law: where it gives none (and no U_ref), U_ref is
     `THEODORSEN_U_REF` and the law, used only if the set is switched to ``quasi-steady``, is
     quasi-steady strip theory of its own strips (e = (½ + a)/2, M_θ̇ = 0), marked as assumed.
     Returns the completed values and the names filled in."""
@@ -558,7 +558,7 @@ class Parameters:
                 raise _unknown(name)
         values = dict(_DEFAULTS) | dict(values)
         derived: set[str] = set()
-        if values.get("aerodynamics") == "theodorsen":
+        if values.get("aerodynamics") in ("theodorsen", "dlm"):  # physical loads: no coefficient law needed
             values, derived = _coefficient_law_of_strips(values)
         for name in CONTROLLER_NAMES:  # no controller given: the wing without one
             values.setdefault(name, 0.0)
@@ -567,12 +567,16 @@ class Parameters:
             raise ParameterError(f"missing parameters: {', '.join(missing)}")
         span = _check_value("l", values["l"], None)
         checked = {n: _check_value(n, values[n], span) for n in NAMES}
+        physical = {"theodorsen": ("air_density", "chord", "lift_slope"), "dlm": ("air_density", "chord")}
+        for name in physical.get(checked["aerodynamics"], ()):
+            if lowest(checked[name]) < MIN_POSITIVE:
+                law = (
+                    "Theodorsen strip theory"
+                    if checked["aerodynamics"] == "theodorsen"
+                    else "the doublet lattice"
+                )
+                raise ParameterError(f"parameter {name} = {lowest(checked[name]):g}: {law} needs {name} > 0")
         if checked["aerodynamics"] == "theodorsen":
-            for name in ("air_density", "chord", "lift_slope"):
-                if lowest(checked[name]) < MIN_POSITIVE:
-                    raise ParameterError(
-                        f"parameter {name} = {lowest(checked[name]):g}: Theodorsen strip theory needs {name} > 0"
-                    )
             _check_apparent_mass(checked)
         groups = {
             key: cls_(**{f.name: checked[f.name] for f in fields(cls_)})

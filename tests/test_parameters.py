@@ -274,6 +274,24 @@ def test_a_wing_of_ones_own_needs_no_store_and_no_damping(tmp_path):
     )
 
 
+def test_a_lattice_file_of_ones_own_stands_alone(tmp_path):
+    """``aerodynamics = "dlm"`` in the file itself needs no coefficient law and no U_ref: the same wing
+    as the Theodorsen file switched to the lattice on the command line, with nothing unused called
+    assumed; a lattice without air is refused naming it."""
+    own = _own_goland(tmp_path)
+    path = tmp_path / "lattice.toml"
+    text = (tmp_path / "wing.toml").read_text().replace('"theodorsen"', '"dlm"')
+    path.write_text(re.sub(r"U_ref = .*\n", "", text))
+    lattice = load_toml(path)
+    assert lattice.values() == own.replace(aerodynamics="dlm").values()
+    assert "Assumed values (not from a source): U_ref." in lattice.note()  # the default airspeed, and only it
+    path.write_text(text.replace("air_density = 1.225", "air_density = 0.0"))
+    with pytest.raises(
+        ParameterError, match=r"^parameter air_density = 0: the doublet lattice needs air_density > 0$"
+    ):
+        load_toml(path)
+
+
 def test_the_note_names_what_the_aerodynamics_does_not_use(tmp_path):
     note = preset("goland").replace(mach=0.8).note()
     assert "Not used by aerodynamics = 'theodorsen': mach." in note
