@@ -16,7 +16,15 @@ from aeroflex.actuation.allocation import flap_loop
 from aeroflex.actuation.gusts import flap_gust
 from aeroflex.actuation.stability import loop_stability
 from aeroflex.design.checks import budget_check
-from aeroflex.design.synthesis import Weights, _flap_problem, _generalized_plant, _hinf, _tip_problem, design
+from aeroflex.design.synthesis import (
+    Weights,
+    _flap_problem,
+    _generalized_plant,
+    _hinf,
+    _regulator,
+    _tip_problem,
+    design,
+)
 from aeroflex.loads.plant import gust_lag_size
 from aeroflex.spanwise import Flap
 
@@ -45,6 +53,31 @@ def test_an_lqg_design_on_the_flap_obeys_the_separation_principle(goland):
     distance = max(np.min(np.abs(closed - e)) / max(abs(e), 1.0) for e in expected)
     assert distance < 1e-6
     assert list(d.controller.output_labels) == ["aileron_command"] and d.to_dict()["flaps"] == ["aileron"]
+
+
+@pytest.mark.parametrize("airspeed", [20.0, 150.0, 250.0])
+def test_an_lqr_design_on_the_flap_has_the_regulators_poles(goland, airspeed):
+    """The LQR through the flap reads the modal state from the tip measurements and carries the states
+    they miss (lags, servo) as their own model: closed through the flap plant, its eigenvalues are
+    the full-state regulator's, the carried states' own and the gust lags', at every airspeed (the
+    static law had been unstable on its design model above 20 m/s)."""
+    d = design(goland, "lqr", modes=2, airspeed=airspeed, flaps=[AILERON])
+    problem = _flap_problem(d.reduced, airspeed, Weights(), (AILERON,), None)
+    a, b, _ = problem.reduced()
+    carried = np.arange(problem.structural, a.shape[0])
+    n = d.reduced.state_size
+    lags = problem.plant.A[n : n + gust_lag_size(d.reduced), n : n + gust_lag_size(d.reduced)]
+    expected = np.concatenate(
+        [
+            np.linalg.eigvals(a - b @ _regulator(problem)),
+            np.linalg.eigvals(a[np.ix_(carried, carried)]),
+            np.linalg.eigvals(lags),
+        ]
+    )
+    closed = np.linalg.eigvals(flap_loop(d.reduced, airspeed, controller=d.controller, flaps=[AILERON]).A)
+    assert closed.size == expected.size and d.controller.nstates == carried.size
+    distance = max(np.min(np.abs(closed - e)) / max(abs(e), 1.0) for e in expected)
+    assert distance < 1e-6 and closed.real.max() < 0
 
 
 def test_the_bisected_hinf_optimum_is_slycots_where_slycots_is_regular():
@@ -215,10 +248,6 @@ def test_flutter_through_the_flaps_prints_the_librarys_windows(capsys, flap_file
         (["reversal", "--flap", "aileron", "--flap", "a:0:1:0.2"], "reversal takes one flap; got 2"),
         (["design", "--method", "lqg", "--through-flaps", "--flap", "a:0:7:0.2"], "leaves the wing"),
         (["flutter", "--through-flaps", "--flap", "a:0:3:0.2", "--flap", "b:2:4:0.2"], "overlap"),
-        (
-            ["design", "--method", "lqr", "--through-flaps", "--airspeed", "150"],
-            "miss the flaps' and servos' states",
-        ),
     ],
 )
 def test_bad_flap_options_are_one_line(capsys, flap_file, args, message):

@@ -8,7 +8,8 @@ aeroflex plant with ``control.feedback(plant, controller)``:
 * ``pd``: the paper's law, the static gain `Model.feedback_gain`;
 * ``lqr``: the LQR state feedback of ``J = ∫ E/E₀ + (L_tip/L₀)² + (M_tip/M₀)² dt`` on the reduced state,
   read from the measurements by least squares (exact for r ≤ 2, where the four measurements determine
-  the 2r modal states), a static gain;
+  the 2r modal states), a static gain; through flaps the states the measurements miss (lags, servos)
+  are carried by the controller as their own model;
 * ``lqg``: the same regulator behind a Kalman filter of the tip measurements (process noise at the tip
   actuators, sensor noise per measurement), a dynamic controller of the reduced order;
 * ``hinf``: the central H∞ controller (slycot) at `HINF_MARGIN` times the optimum γ of a scaled
@@ -576,9 +577,7 @@ def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights, f
         )
     names, count = problem.names, problem.controls.size
     if method == "lqr":
-        # the state read from the tip measurements by least squares (exact where they determine it)
-        _, _, c = problem.reduced()
-        controller = _static(_regulator(problem) @ np.linalg.pinv(c), "lqr", names)
+        controller = (_carried_lqr if flaps else _static_lqr)(problem)
     elif method == "lqg":
         a, b, c = problem.reduced()
         k, ell = _regulator(problem), _estimator(problem)
@@ -588,17 +587,34 @@ def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights, f
     return Design(method, reduced.size, airspeed, controller, reduced, gamma, optimum, flaps, servos)
 
 
+def _static_lqr(problem: _Problem) -> control.StateSpace:
+    """The LQR gain on the state read from the tip measurements by least squares (exact where they
+    determine it: the 2r modal states of r ≤ 2 modes, no lag states)."""
+    _, _, c = problem.reduced()
+    return _static(_regulator(problem) @ np.linalg.pinv(c), "lqr", problem.names)
+
+
+def _carried_lqr(problem: _Problem) -> control.StateSpace:
+    """The LQR gain through flaps: the modal state read from the tip measurements by least squares, and
+    the states they miss (the wing's and flaps' lags, the servos) carried by the controller as their
+    own model, driven by that modal state and its own commands. Where the measurements determine the
+    modal state the closed loop on the design model has the LQR's poles and those of the carried
+    states' own dynamics, which decay (docs/synthesis.md, "On the flaps")."""
+    a, b, c = problem.reduced()
+    gain = _regulator(problem)
+    m, u = np.arange(problem.structural), np.arange(problem.structural, a.shape[0])
+    read = np.linalg.pinv(c[:, m])  # the tip measurements see the structure only (c[:, u] = 0)
+    carried = a[np.ix_(u, u)] - b[u] @ gain[:, u]
+    driven = (a[np.ix_(u, m)] - b[u] @ gain[:, m]) @ read
+    return _controller(carried, driven, gain[:, u], gain[:, m] @ read, "lqr", problem.names)
+
+
 def _check_stabilizes(design: Design) -> None:
     """Refuse a synthesis whose closed loop on its own design model is unstable (the static LQR where
     the tip measurements do not determine the state)."""
     abscissa = design.reduced_abscissa()
     if design.method != "pd" and not abscissa < 0:
-        hint = (
-            "the static law reads the state from the tip measurements, which miss the flaps' and servos' "
-            "states: use lqg"
-            if design.flaps and design.method == "lqr"
-            else "design on fewer modes or use lqg"
-        )
+        hint = "design on fewer modes or use lqg"
         raise NumericalError(
             f"{design.method} design at {design.airspeed:g} m/s on {design.modes} mode(s): its closed loop on "
             f"the design model is unstable (spectral abscissa {abscissa:.4g} 1/s); {hint}"
