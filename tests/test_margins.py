@@ -131,3 +131,23 @@ def test_the_frequency_response_in_blocks_is_the_one_in_a_stack(monkeypatch):
     assert whole.shape == (5, 10, 3, 2)
     direct = c @ np.linalg.solve(1j * omega[2, 3] * np.eye(12) - a, b)
     np.testing.assert_allclose(whole[2, 3], direct, rtol=1e-12)
+
+
+def test_the_modal_response_meets_direct_solves_or_gives_way_to_them():
+    """`response_function` in the eigenvector basis of A, against direct solves on a grid it did not
+    check; a nearly defective A (a Jordan block perturbed at 1e-14), whose eigenvectors cannot carry
+    the response, falls back to the solves themselves."""
+    import aeroflex.analysis.margins as margins
+
+    rng = np.random.default_rng(5)
+    a = rng.standard_normal((20, 20)) - 8 * np.eye(20)
+    b, c = rng.standard_normal((20, 2)), rng.standard_normal((3, 20))
+    omega = np.geomspace(0.05, 500.0, 301)
+    found = margins.response_function(a, b, c, (0.01, 1000.0))(omega)
+    np.testing.assert_allclose(found, margins.state_space_response(a, b, c, omega), rtol=1e-9, atol=0)
+    jordan = -np.eye(12) + np.diag(np.ones(11), 1)
+    jordan[-1, 0] = 1e-14
+    b, c = np.ones((12, 1)), np.ones((1, 12))
+    transfer = margins.response_function(jordan, b, c, (0.01, 100.0))
+    assert transfer.func is margins.state_space_response
+    np.testing.assert_array_equal(transfer(omega), margins.state_space_response(jordan, b, c, omega))

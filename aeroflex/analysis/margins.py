@@ -10,6 +10,7 @@ and the result is python-control's margins tuple ``(gm, pm, sm, wpc, wgc, wms)``
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from functools import partial
 
 import control
@@ -26,6 +27,7 @@ from .spectrum import damping_ratio
 
 __all__ = [
     "state_space_response",
+    "response_function",
     "loop_margins",
     "disk_margin",
     "margins_table",
@@ -56,6 +58,49 @@ read), ``*_wcp`` the phase-crossover frequency (where the gain margin is read), 
 RESPONSE_BLOCK_BYTES = 1 << 27
 """Most memory (bytes) of the stack of shifted state matrices one batched solve of a frequency response
 takes: 128 MB (the tapered wing's 3 000 frequencies of 192 states took 3.6 GB in one stack)."""
+
+
+MODAL_RESPONSE_RTOL = 1e-9
+"""Largest relative difference, at the checked frequencies, between the modal form of a frequency
+response and direct solves that `response_function` accepts; beyond it (eigenvectors too ill-conditioned)
+it solves at every frequency."""
+
+CHECKED_FREQUENCIES = 9
+"""Frequencies, log-spaced across the grid, at which `response_function` checks its modal form."""
+
+
+def response_function(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, span: tuple[float, float]
+) -> Callable[[np.ndarray], np.ndarray]:
+    """``ω ↦ C (jωI − A)⁻¹ B`` (rad/s) for frequencies in `span`, decomposed once: in the eigenvector
+    basis of A, ``(C V) diag(1/(jω − λ)) (V⁻¹ B)``, O(n) per frequency, where that form meets direct
+    solves at each of `CHECKED_FREQUENCIES` across `span` to `MODAL_RESPONSE_RTOL` of its own size;
+    else (eigenvectors too ill-conditioned) by batched direct solves (`state_space_response`).
+
+    Returns
+    -------
+    callable
+        Frequencies ω (any shape) to a complex array of shape ``ω.shape + (p, m)``.
+    """
+    direct = partial(state_space_response, a, b, c)
+    values, vectors = np.linalg.eig(a)
+    try:
+        left, right = c @ vectors, np.linalg.solve(vectors, b.astype(complex))
+    except np.linalg.LinAlgError:  # defective: no eigenvector basis
+        return direct
+
+    def modal(omega) -> np.ndarray:
+        omega = np.asarray(omega, dtype=float)
+        poles = 1.0 / (1j * omega.ravel()[:, None] - values[None, :])
+        out = np.einsum("pn,fn,nm->fpm", left, poles, right)
+        return out.reshape(omega.shape + out.shape[1:])
+
+    check = np.geomspace(*span, CHECKED_FREQUENCIES)
+    expected, found = direct(check), modal(check)
+    size = np.abs(expected).max(axis=(1, 2), keepdims=True)
+    if np.all(np.abs(found - expected) <= MODAL_RESPONSE_RTOL * np.maximum(size, 1e-300)):
+        return modal
+    return direct
 
 
 def state_space_response(a: np.ndarray, b: np.ndarray, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
@@ -109,8 +154,10 @@ def loop_margins(
     """
     omega = frequency_grid(a) if omega is None else np.asarray(omega, dtype=float)
 
+    transfer = response_function(a, b, c, (float(omega.min()), float(omega.max())))
+
     def response(w):
-        return state_space_response(a, b, c, np.asarray(w, dtype=float))[..., 0, 0]
+        return transfer(np.asarray(w, dtype=float))[..., 0, 0]
 
     grid = response(omega)
     # phase crossovers: Im L = 0 with Re L < 0; gain crossovers: |L| = 1
