@@ -253,6 +253,74 @@ def test_a_broken_cache_is_passed_by(tmp_path, monkeypatch):
     np.testing.assert_array_equal(dlm.pressure_matrices(grid, [0.3]), expected)
 
 
+_CACHE_USER = """
+import sys
+import numpy as np
+from aeroflex.aero.cache import read_entry, write_entry
+rng, hits = np.random.default_rng(int(sys.argv[1])), 0
+for _ in range(300):
+    i = int(rng.integers(10))
+    expected = np.arange(40000.0).reshape(200, 200) + i
+    found = read_entry(f"k{i}", (200, 200))
+    if found is None:
+        write_entry(f"k{i}", expected)
+    else:
+        assert np.array_equal(found, expected), i
+        hits += 1
+print("ok", hits)
+"""
+
+
+def test_a_cache_shared_by_concurrent_runs_gives_whole_entries(tmp_path, monkeypatch):
+    """Two processes reading, writing and evicting the same keys in a cache that holds three of ten:
+    every entry read is the one written, nothing fails, and the cache ends within its bound."""
+    import os
+    import subprocess
+    import sys
+
+    from aeroflex.aero.cache import cache_usage
+
+    env = os.environ | {"AEROFLEX_CACHE": str(tmp_path / "cache"), "AEROFLEX_CACHE_LIMIT_MB": "1"}
+    runs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _CACHE_USER, str(seed)],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for seed in (1, 2)
+    ]
+    for run_ in runs:
+        out, err = run_.communicate(timeout=120)
+        assert run_.returncode == 0 and out.startswith("ok") and err == "", err
+        assert int(out.split()[1]) > 0  # the runs did read entries, their own and each other's
+    monkeypatch.setenv("AEROFLEX_CACHE", str(tmp_path / "cache"))
+    assert 0 < cache_usage().size <= 1 << 20
+
+
+def test_a_read_only_cache_is_read_and_clearing_it_is_one_line(tmp_path, monkeypatch):
+    """Where entries can be neither touched nor removed (a shared, read-only cache), a whole entry is
+    still read, a damaged one is passed by, and clearing names the folder."""
+    import pathlib
+
+    import aeroflex.aero.cache as cache
+
+    monkeypatch.setenv("AEROFLEX_CACHE", str(tmp_path / "cache"))
+    matrix = np.arange(6.0).reshape(2, 3)
+    cache.write_entry("key", matrix)
+
+    def refused(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(cache.os, "utime", refused)
+    monkeypatch.setattr(pathlib.Path, "unlink", refused)
+    np.testing.assert_array_equal(cache.read_entry("key", (2, 3)), matrix)
+    assert cache.read_entry("key", (3, 2)) is None  # not of the shape asked: passed by, kept
+    with pytest.raises(ParameterError, match=r"^cache folder '.*': 1 of 1 entries could not be removed"):
+        cache.clear_cache()
+
+
 def test_pressure_matrices_on_an_executor_are_the_serial_ones():
     from concurrent.futures import ThreadPoolExecutor
 

@@ -9,6 +9,7 @@ recently used until the cache fits `cache_limit`.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import os
@@ -59,6 +60,16 @@ def cache_limit() -> int:
     return megabytes << 20
 
 
+def _remove(path: Path) -> bool:
+    """Remove one entry if this process may; another process may have removed it first, and a
+    read-only cache keeps it. Whether it is gone."""
+    try:
+        path.unlink(missing_ok=True)
+    except OSError:
+        return False
+    return True
+
+
 def _digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()[:16]
 
@@ -98,20 +109,26 @@ def read_entry(key: str, shape: tuple[int, ...]) -> np.ndarray | None:
                 write_entry(key, matrix)
         except (OSError, ValueError, EOFError):
             pass
-        legacy.unlink(missing_ok=True)
+        _remove(legacy)
     for path in _candidates(cache_folder(), key):
         try:
             data = path.read_bytes()
             matrix = np.load(io.BytesIO(data), allow_pickle=False)
             whole = path.name == f"{key}.{_digest(data)}.npy"
             if whole and matrix.shape == shape and np.isfinite(matrix).all():
-                os.utime(path)  # used now: the last to be evicted
+                _mark_used(path)
                 _INDEX[str(path.parent)].setdefault(key, []).append(path.name)
                 return matrix
         except (OSError, ValueError, EOFError):
             pass
-        path.unlink(missing_ok=True)
+        _remove(path)
     return None
+
+
+def _mark_used(path: Path) -> None:
+    """Used now: the last to be evicted (a read-only cache is read all the same)."""
+    with contextlib.suppress(OSError):
+        os.utime(path)
 
 
 def write_entry(key: str, matrix: np.ndarray) -> None:
@@ -145,8 +162,8 @@ def _evict(folder: Path, limit: int) -> None:
     for _, size, path in sorted(entries):
         if total <= limit:
             break
-        path.unlink(missing_ok=True)
-        total -= size
+        if _remove(path):
+            total -= size
 
 
 @dataclass(frozen=True)
@@ -182,8 +199,13 @@ def cache_usage() -> CacheUsage:
 
 
 def clear_cache() -> CacheUsage:
-    """Remove every entry; returns what the cache held before."""
+    """Remove every entry; returns what the cache held before, or one line naming the folder if this
+    process may not remove its entries."""
     before = cache_usage()
-    for path in _entries(Path(before.folder)):
-        path.unlink(missing_ok=True)
+    kept = [path for path in _entries(Path(before.folder)) if not _remove(path)]
+    if kept:
+        raise ParameterError(
+            f"cache folder {before.folder!r}: {len(kept)} of {before.entries} entries could not be removed "
+            "(no permission to change the folder)"
+        )
     return before
