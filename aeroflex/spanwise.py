@@ -183,9 +183,11 @@ class PointMass:
     offset : float
         Its centre of mass ahead of the elastic axis, m, signed as x_c.
     span_offset : float
-        Its centre of mass outboard of the station, m (negative: inboard); it may reach past the tip.
+        Its centre of mass outboard of the station, m (negative: inboard); it may reach past the tip,
+        within one span l of the station.
     height : float
-        Its centre of mass above the elastic axis, m (negative: below, as an underwing engine).
+        Its centre of mass above the elastic axis, m (negative: below, as an underwing engine), within
+        one span l.
     roll_inertia : float
         Moment of inertia about its chordwise axis (roll), kg·m².
     inertia_product : float
@@ -532,6 +534,12 @@ def check_masses(masses, span: float, check_value: Callable[[str, float], float]
         for key in ("mass", "inertia", "roll_inertia"):
             if numbers[key] < 0:
                 raise ParameterError(f"parameter {label}.{key} = {numbers[key]:g}: must be >= 0")
+        for key in ("span_offset", "height"):
+            if abs(numbers[key]) > span:
+                raise ParameterError(
+                    f"parameter {label}.{key} = {numbers[key]:g} m: a body's centre lies within one span "
+                    f"(l = {span:g} m) of its station"
+                )
         bound = math.sqrt(numbers["inertia"] * numbers["roll_inertia"])
         if abs(numbers["inertia_product"]) > bound:
             raise ParameterError(

@@ -319,6 +319,10 @@ def test_a_bad_table_is_one_line_naming_the_property_and_the_station(table, mess
             r"roll_inertia\) = ±2 kg m2",
         ),
         ([PointMass(5.0, 1.0, height=math.nan)], r"parameter masses\[0\].height = nan: must be finite"),
+        (
+            [PointMass(5.0, 1.0, span_offset=-1e5)],
+            r"parameter masses\[0\].span_offset = -100000 m: a body's centre lies within one span \(l = 16.2 m\)",
+        ),
         (["engine"], r"parameter masses\[0\] = 'engine': must be a PointMass"),
         ([PointMass(5.0, 1.0)] * 1001, r"parameter masses: 1001 point masses; at most 1000"),
     ],
