@@ -335,3 +335,44 @@ def test_the_lag_eigenvalues_come_last_in_a_spectrum():
     ]  # the structure with the air's apparent mass, by p-k's matrices
     np.testing.assert_allclose(np.sort(np.abs(structure.imag))[::2], at_rest, rtol=1e-9)
     assert np.abs(spec.eigenvalues[n:]).max() <= 1e-9 * model.frequencies.max()
+
+
+def test_the_frequency_domain_methods_keep_the_modes_that_follow_the_wing():
+    """p-k and k keep every mode of a small model, and of a larger one those up to 100 times the lowest
+    frequency (at least 32): on Goland at N = 17 (34 modes, the top ones unresolved by the basis) the 32
+    kept give the flutter point of all 34 to 1e-8."""
+    from aeroflex.analysis.flutter import flutter_analysis
+    from aeroflex.analysis.pk import frequency_domain_modes
+
+    assert frequency_domain_modes(np.arange(1.0, 33.0)) == 32
+    assert frequency_domain_modes(np.geomspace(1.0, 1e20, 232)) == 32  # at least 32
+    assert frequency_domain_modes(np.geomspace(1.0, 1e3, 232)) == 155  # those up to 100 times the lowest
+    model = Model.build(preset("goland"), 17)
+    kept = flutter_analysis(model, (120.0, 150.0), method="pk")
+    whole = flutter_analysis(model, (120.0, 150.0), method="pk", modes=model.size)
+    assert (kept.modes, whole.modes) == (32, 34)
+    assert kept.speed == pytest.approx(whole.speed, rel=1e-8)
+    assert kept.to_dict()["modes"] == 32
+
+
+@pytest.mark.slow
+def test_a_wing_of_232_modes_runs_p_k_on_the_modes_that_matter():
+    """The probe's 29-station wing on elements of order 4: 232 modes, of which p-k keeps 41 by default
+    (it had carried all, for minutes), with the flutter point of 64 to 1e-8."""
+    from aeroflex.analysis.flutter import flutter_analysis
+    from aeroflex.spanwise import Section
+
+    goland = preset("goland")
+    l = goland.wing.l
+    y = np.linspace(0.0, l, 30)
+    wing = goland.replace(
+        EI=Section(y, 9.77e6 * (1 - 0.5 * y / l)),
+        GJ=Section(y, 0.987e6 * (1 - 0.5 * y / l)),
+        rho=Section(y, 35.71 * (1 - 0.3 * y / l)),
+        basis="elements",
+    )
+    model = Model.build(wing, 4)
+    kept = flutter_analysis(model, (0.0, 400.0), method="pk")
+    more = flutter_analysis(model, (0.0, 400.0), method="pk", modes=64)
+    assert model.size == 232 and kept.modes == 41
+    assert kept.speed == pytest.approx(more.speed, rel=1e-8)

@@ -27,7 +27,15 @@ from ..model import AffineFamily, Model
 from ..parameters import MAX_SPEED_RATIO, Controller, check_range, range_pair
 from ..plotting.flutter import boundary_plot
 from ..plotting.maps import boundary_map_plot
-from .pk import KFlutter, PkResult, default_speed_range, k_flutter, pk_flutter, with_controller
+from .pk import (
+    KFlutter,
+    PkResult,
+    default_speed_range,
+    frequency_domain_modes,
+    k_flutter,
+    pk_flutter,
+    with_controller,
+)
 from .tracking import track
 
 __all__ = [
@@ -404,6 +412,7 @@ def flutter_analysis(
     method: str = "state-space",
     closed_loop: bool = True,
     check: bool = False,
+    modes: int | None = None,
     progress: bool = False,
 ) -> Boundary | PkResult | KFlutter:
     """The lowest flutter point in a speed range (m/s; default `aeroflex.analysis.pk.default_speed_range`) by one of `METHODS`;
@@ -413,9 +422,14 @@ def flutter_analysis(
     p-k closes the static tip law by its stiffness and damping at the tip
     (`aeroflex.analysis.pk.with_controller`); the k method, which has no viscous damping, is refused it. Every result has ``to_dict()`` with ``speed``,
     ``frequency``, ``kind``, ``speed_range``, ``closed_loop`` and ``method``.
+
+    `modes` keeps that many of a Galerkin model's lowest in-vacuo modes (a modal reduction); by
+    default the state space keeps all, and p-k and k those of
+    `aeroflex.analysis.pk.frequency_domain_modes`, which follow the wing's frequencies.
     """
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+    model = _with_modes(model, modes, method)
     if method == "state-space":
         return flutter_boundary(model, speed_range, closed_loop=closed_loop, progress=progress)
     speed_range = model.check_speeds(speed_range or default_speed_range(model))
@@ -436,6 +450,22 @@ def flutter_analysis(
         else k_flutter(aero, speed_range)
     )
     return dataclasses.replace(found, closed_loop=closed) if closed else found
+
+
+def _with_modes(model, modes: int | None, method: str):
+    """The Galerkin `model` on its `modes` lowest in-vacuo modes (default: all for the state space,
+    `frequency_domain_modes` for p-k and k); a model from outside keeps its coordinates."""
+    if not isinstance(model, Model):
+        if modes is not None:
+            raise ParameterError(
+                "modes with a model from outside: its coordinates are its file's, kept as they are"
+            )
+        return model
+    if modes is None:
+        modes = model.size if method == "state-space" else frequency_domain_modes(model.frequencies)
+    if modes == model.size:
+        return model
+    return Model.build(model.parameters, model.order, modes=modes, assembly=model.assembly)
 
 
 def _boundary_row(model: Model, speed_range, gains: tuple[float, float]) -> dict:

@@ -56,6 +56,7 @@ __all__ = [
     "pk_sweep",
     "with_controller",
     "default_speed_range",
+    "frequency_domain_modes",
     "frequency_domain",
     "pk_flutter",
     "pk_solutions",
@@ -634,6 +635,8 @@ class PkResult(Result):
     check : dict or None
         With ``pk_flutter(..., check=True)``, the followed roots against the complete set of p-k
         solutions at every airspeed of the sweep (`check_roots`); None if not asked for.
+    modes : int
+        The in-vacuo modes (generalized coordinates) the model carried.
     """
 
     airspeed: np.ndarray
@@ -650,6 +653,7 @@ class PkResult(Result):
     aerodynamics: dict = dataclasses.field(default_factory=lambda: {"aerodynamics": "theodorsen"})
     check: dict | None = None
     closed_loop: bool = False
+    modes: int | None = None
 
     @property
     def damping(self) -> np.ndarray:
@@ -680,6 +684,7 @@ class PkResult(Result):
             "speed_range": list(self.speed_range),
             "closed_loop": self.closed_loop,
             "method": self.method,
+            "modes": self.modes,
             "check": self.check,
         } | self.aerodynamics
 
@@ -798,6 +803,27 @@ def speed_scale(aero: FrequencyDomainModel) -> float:
     return divergence if math.isfinite(divergence) else aero.semichord * float(aero.vacuum[0][0]) / 0.05
 
 
+WHOLE_MODES = 32
+"""A Galerkin model of at most this many modes goes to the frequency-domain methods whole."""
+
+MODE_FREQUENCY_FACTOR = 100.0
+"""Beyond `WHOLE_MODES`, the frequency-domain methods keep the in-vacuo modes up to this multiple of
+the lowest in-vacuo frequency (and at least `WHOLE_MODES`)."""
+
+
+def frequency_domain_modes(frequencies) -> int:
+    """How many of a Galerkin model's in-vacuo modes (their frequencies ascending, rad/s) the p-k and k
+    methods keep by default: all of at most `WHOLE_MODES`; of more, those up to `MODE_FREQUENCY_FACTOR`
+    times the lowest, and at least `WHOLE_MODES`. The count follows the wing's frequencies, not its
+    basis size: a 29-station wing on elements of order 4 has 232 modes, most of them far above any
+    flutter (docs/aerodynamics.md, "Which modes p-k carries")."""
+    frequencies = np.asarray(frequencies, dtype=float)
+    if frequencies.size <= WHOLE_MODES:
+        return int(frequencies.size)
+    below = int(np.count_nonzero(frequencies <= MODE_FREQUENCY_FACTOR * frequencies[0]))
+    return max(WHOLE_MODES, below)
+
+
 def default_speed_range(model) -> tuple[float, float]:
     """The airspeeds an analysis scans when none are given: 0 to twice the wing's natural speed
     (`speed_scale`: its divergence speed, or where its lowest mode has k = 0.05), from the wing's own
@@ -903,6 +929,7 @@ def pk_flutter(
         speed_range,
         aero.describe(),
         check_roots(aero, grid, everywhere[rows], progress) if check else None,
+        modes=aero.stiffness.shape[0],
     )
 
 
@@ -945,6 +972,8 @@ class KFlutter(Result):
         Where it was searched, m/s.
     method : str
         ``"k"``.
+    modes : int
+        The in-vacuo modes (generalized coordinates) the model carried.
     """
 
     speed: float | None
@@ -954,6 +983,7 @@ class KFlutter(Result):
     method: str = "k"
     aerodynamics: dict = dataclasses.field(default_factory=lambda: {"aerodynamics": "theodorsen"})
     closed_loop: bool = False
+    modes: int | None = None
 
     def to_dict(self) -> dict:
         """``speed, frequency, kind`` (flutter, or None without a point), ``reduced_frequency``,
@@ -968,6 +998,7 @@ class KFlutter(Result):
             "speed_range": list(self.speed_range),
             "closed_loop": self.closed_loop,
             "method": self.method,
+            "modes": self.modes,
         } | self.aerodynamics
 
     def to_pandas(self) -> pd.DataFrame:
@@ -1025,5 +1056,14 @@ def k_flutter(
                     "k": float(k),
                 }
     if best is None:
-        return KFlutter(None, None, None, (lo, hi), aerodynamics=aero.describe())
-    return KFlutter(best["speed"], best["frequency"], best["k"], (lo, hi), aerodynamics=aero.describe())
+        return KFlutter(
+            None, None, None, (lo, hi), aerodynamics=aero.describe(), modes=aero.stiffness.shape[0]
+        )
+    return KFlutter(
+        best["speed"],
+        best["frequency"],
+        best["k"],
+        (lo, hi),
+        aerodynamics=aero.describe(),
+        modes=aero.stiffness.shape[0],
+    )

@@ -48,6 +48,7 @@ def run(args: argparse.Namespace) -> None:
             method=args.method,
             closed_loop=not args.open_loop,
             check=args.check,
+            modes=args.modes,
             progress=not args.quiet,
         )
         if csv is not None:
@@ -62,6 +63,7 @@ def run(args: argparse.Namespace) -> None:
         _print_boundary(result)
     else:
         _print_frequency_domain(data)
+        _print_kept_modes(data["modes"], None if modal else model.size, args.modes)
     for line in _flight_lines(flight):
         print(line)
     if summary is not None:
@@ -274,6 +276,17 @@ def _print_frequency_domain(data: dict) -> None:
     _print_check(data.get("check"))
 
 
+def _print_kept_modes(kept: int, size: int | None, asked: int | None) -> None:
+    """The note of a Galerkin model that p-k or k carried on fewer modes than it has, by default."""
+    from ..analysis.pk import MODE_FREQUENCY_FACTOR
+
+    if asked is None and size is not None and kept < size:
+        print(
+            f"note: the {kept} lowest of the model's {size} in-vacuo modes carried, those up to "
+            f"{MODE_FREQUENCY_FACTOR:g} times the lowest frequency (--modes M to choose)"
+        )
+
+
 def _print_check(check: dict | None) -> None:
     """``--check``: the followed roots against every p-k solution."""
     if check is None:
@@ -319,7 +332,8 @@ def add_parser(sub) -> None:
         type=integer("--modes"),
         metavar="M",
         help="keep the M lowest in-vacuo modes of the Galerkin model (a modal reduction, as NASTRAN's p-k takes "
-        "its modes; default all 2 x order)",
+        "its modes; default all 2 x order in the state space; for pk and k all up to 32, of more those up to "
+        "100 times the lowest frequency)",
     )
     p.add_argument(
         "--check",
