@@ -320,16 +320,6 @@ INTEGER_RANGES = {
 """The parameters that are whole numbers: lowest, highest, and how a message names the lowest."""
 
 
-def parse_value(name: str, text: str) -> Any:
-    """The value of ``--set NAME=TEXT``: the text itself for `TEXT_NAMES`, else a number."""
-    if name in TEXT_NAMES:
-        return text.strip()
-    try:
-        return float(text)
-    except ValueError:
-        raise ParameterError(f"--set {name}={text}: value {text!r} is not a number") from None
-
-
 def _shown(value: Any) -> str:
     """A value as a message shows it: a long integer by its first digits and its length."""
     text = repr(value)

@@ -25,7 +25,6 @@ __all__ = [
     "Section",
     "PointMass",
     "Flap",
-    "parse_flap",
     "flap_named",
     "check_flaps",
     "MAX_FLAPS",
@@ -346,18 +345,6 @@ def flap_named(flaps, name: str, label: str = "flap", hint: str = "") -> Flap:
             return flap
     names = ", ".join(f.name for f in flaps) or "none"
     raise ParameterError(f"{label} {name!r}: not a flap of the parameter set (its flaps: {names}){hint}")
-
-
-def parse_flap(text: str) -> Flap:
-    """A flap from ``NAME:Y1:Y2:CHORD_FRACTION`` (m, m, fraction), or one line saying what is wrong."""
-    parts = str(text).split(":")
-    if len(parts) != 4:
-        raise ParameterError(f"--flap {text}: expected NAME:Y1:Y2:CHORD_FRACTION, e.g. aileron:4.5:6.1:0.25")
-    try:
-        y1, y2, fraction = (float(p) for p in parts[1:])
-    except ValueError:
-        raise ParameterError(f"--flap {text}: Y1, Y2 and CHORD_FRACTION must be numbers") from None
-    return Flap(parts[0], y1, y2, fraction)
 
 
 def _listed(value, name: str, single: type, most: int, what: str) -> list:

@@ -511,8 +511,8 @@ class deadline:
             ],
             "degenerate",
         ),
-        (["design", "--method", "hinf", "--effort-force", "1e-9"], "--effort-force 1e-09"),
-        (["design", "--method", "hinf", "--sensor-noise", "1e-9"], "--sensor-noise 1e-09"),
+        (["design", "--method", "hinf", "--effort-force", "1e-9"], "effort force 1e-09"),
+        (["design", "--method", "hinf", "--sensor-noise", "1e-9"], "sensor noise 1e-09"),
         (["design", "--method", "hinf", "--order", "64", "--modes", "64"], "modes = 64"),
     ],
 )

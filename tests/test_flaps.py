@@ -16,7 +16,8 @@ from helpers import run, strict
 from aeroflex import Model, ParameterError, preset
 from aeroflex.aero.flaps import flap_loads
 from aeroflex.analysis.reversal import reversal
-from aeroflex.spanwise import Flap, check_flaps, parse_flap
+from aeroflex.cli.options import flap_spec
+from aeroflex.spanwise import Flap, check_flaps
 
 
 @pytest.mark.parametrize("fraction", [0.1, 0.25, 0.5, 0.9])
@@ -78,8 +79,8 @@ def test_a_flap_of_the_whole_chord_tends_to_the_flat_plates_incidence():
             lambda: check_flaps([Flap("a", 0.0, 1.0, 0.2), Flap("a", 2.0, 4.0, 0.2)], 6.0),
             r"the name 'a' is given twice",
         ),
-        (lambda: parse_flap("a:1:x:0.2"), r"--flap a:1:x:0.2: Y1, Y2 and CHORD_FRACTION must be numbers"),
-        (lambda: parse_flap("a:1:2"), r"--flap a:1:2: expected NAME:Y1:Y2:CHORD_FRACTION"),
+        (lambda: flap_spec("a:1:x:0.2"), r"--flap a:1:x:0.2: Y1, Y2 and CHORD_FRACTION must be numbers"),
+        (lambda: flap_spec("a:1:2"), r"--flap a:1:2: expected NAME:Y1:Y2:CHORD_FRACTION"),
     ],
 )
 def test_a_bad_flap_is_one_line(make, message):
@@ -141,9 +142,7 @@ def test_the_reversal_command_prints_and_writes_the_librarys_result(capsys, tmp_
     status, out, err = run(capsys, *args, "--json")
     assert status == 0, err
     data = strict(out)
-    expected = reversal(
-        Model.build(preset("goland"), 8), parse_flap("aileron:4.572:6.096:0.25"), (0.0, 300.0)
-    )
+    expected = reversal(Model.build(preset("goland"), 8), flap_spec("aileron:4.572:6.096:0.25"), (0.0, 300.0))
     assert data["reversal_speed"] == expected.speed and data["flap"]["chord_fraction"] == 0.25
     status, out, err = run(capsys, *args, "--out", str(tmp_path / "e.png"), "--csv", str(tmp_path / "e.csv"))
     assert status == 0 and f"reversal {expected.speed:.10g} m/s" in out

@@ -117,6 +117,36 @@ def test_imports_are_layered_and_acyclic():
             visit(name, [])
 
 
+OPTION = re.compile(r"(?<![\w-])--[a-z][a-z-]*")
+"""A command-line option in a text: ``--speed-range``."""
+
+
+def _message_texts(tree: ast.AST):
+    """The string constants of a module that are not docstrings (messages, labels), with their lines."""
+    documented = {  # a bare string is a docstring: of a module, class or function, or of what precedes it
+        id(node.value)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)
+    }
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in documented:
+            yield node.lineno, node.value
+
+
+def test_the_library_speaks_of_parameters_not_of_options():
+    """Outside `aeroflex.cli` no message names a command-line option: the library's words are its
+    parameters' (``aerodynamics = 'theodorsen'``, ``closed_loop=False``), the same for Python, files and
+    the command line, which names its own options."""
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if path.is_relative_to(PACKAGE / "cli"):
+            continue
+        for line, text in _message_texts(ast.parse(path.read_text())):
+            if OPTION.search(text):
+                found.append(f"{path.relative_to(ROOT)}:{line}: {text!r}")
+    assert not found, "\n".join(found)
+
+
 def test_every_room_is_known():
     rooms = {room(name) for name in all_modules()} - {"__init__"}
     assert rooms == set(LAYERS)

@@ -144,7 +144,7 @@ def lattice_loop(
     if not p.aero.doublet_lattice:
         raise ParameterError(
             f"aerodynamics = {p.aero.aerodynamics!r}: the lattice's loop needs aerodynamics = 'dlm' (with Theodorsen's "
-            "strips the loop through flaps is a state space: flutter --through-flaps --method pk)"
+            "strips the loop through flaps is a state space: aeroflex.actuation.stability.loop_stability)"
         )
     flaps = flaps_of(model, flaps)
     blocks = tuple(servo_blocks(flaps, servos))

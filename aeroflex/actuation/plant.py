@@ -54,7 +54,7 @@ def flaps_of(model: Model, flaps=None) -> tuple[Flap, ...]:
     flaps = check_flaps(p.aero.flaps if flaps is None else flaps, p.wing.l)
     if not flaps:
         raise ParameterError(
-            "flaps: the parameter set has none; add [[flaps]] to the file or give --flap NAME:Y1:Y2:CF"
+            "flaps: the parameter set has none; give it flaps (a parameter file's [[flaps]])"
         )
     if p.aero.tabulated and not p.aero.doublet_lattice:
         raise ParameterError(

@@ -330,7 +330,7 @@ def exact_edge(model: Model, airspeed: float, frequency: float, **options) -> tu
     if lag is None:
         raise ParameterError(
             "exact C(k): the loop has no Theodorsen lag states (the coefficient law, or the doublet lattice, whose "
-            "flutter through flaps p-k gives: flutter --through-flaps --method pk)"
+            "flutter through flaps p-k gives: aeroflex.actuation.lattice.lattice_flutter)"
         )
     if not frequency > 1e-9 * airspeed / b:
         return airspeed, frequency

@@ -441,7 +441,7 @@ def flutter_analysis(
     if closed and method == "k":
         raise ParameterError(
             "method = 'k' with the tip law closed: the k method's eigenproblem has no viscous damping, which the "
-            "law's rate feedback is; use pk or state-space, or the open loop (closed_loop=False, --open-loop)"
+            "law's rate feedback is; use pk or state-space, or the open loop (closed_loop=False)"
         )
     aero = with_controller(model) if closed else model
     found = (

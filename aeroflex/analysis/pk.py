@@ -361,7 +361,7 @@ def modal_aerodynamics(model: Model, modes: int | None = None) -> ModalAerodynam
     if not aero.unsteady:
         raise ParameterError(
             f"aerodynamics = {aero.aerodynamics!r}: the p-k and k methods need Theodorsen strip theory "
-            "(--set aerodynamics=theodorsen)"
+            "(aerodynamics = 'theodorsen')"
         )
     strip = model.strip
     keep = slice(0, model.size if modes is None else modes)

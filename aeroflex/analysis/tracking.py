@@ -68,11 +68,16 @@ def _check_memory(points: int, size: int) -> None:
 
 
 def _match(prev_values, prev_vectors, values, vectors) -> np.ndarray:
-    """Permutation of the new eigenpairs that follows the old ones."""
+    """Permutation of the new eigenpairs that follows the old ones: the assignment of least cost
+    ``1 − overlap + 1e-3 · distance``. Where every old pair's cheapest new one is a different one, that
+    is the assignment (no other reaches the sum of the rows' minima); else the Hungarian method's."""
     overlap = np.abs(prev_vectors.conj().T @ vectors)
     scale = np.maximum(np.abs(prev_values), 1.0)[:, None]
-    distance = np.abs(prev_values[:, None] - values[None, :]) / scale
-    rows, cols = linear_sum_assignment(1.0 - overlap + 1e-3 * distance)
+    cost = 1.0 - overlap + 1e-3 * np.abs(prev_values[:, None] - values[None, :]) / scale
+    cheapest = cost.argmin(axis=1)
+    if np.unique(cheapest).size == cheapest.size:
+        return cheapest
+    rows, cols = linear_sum_assignment(cost)
     return cols[np.argsort(rows)]
 
 

@@ -271,9 +271,9 @@ def _check_sdp_size(model: Model, why: str) -> None:
     """One line, before any SDP, where a model is too large for one."""
     if model.state_size > MAX_SDP_STATES:
         raise ParameterError(
-            f"certify --computed: {why}, and at N = {model.order} the model has {model.state_size} states, more "
+            f"the computed certificate: {why}, and at N = {model.order} the model has {model.state_size} states, more "
             f"than the {MAX_SDP_STATES} an SDP solves in reasonable time (its cost grows like the sixth power of "
-            "the states); fewer lag states (--set lags=1) make it smaller"
+            "the states); fewer lag states (lags = 1) make it smaller"
         )
 
 

@@ -94,12 +94,12 @@ def _require_hypotheses(parameters: Parameters) -> None:
     if parameters.aero.aerodynamics != "quasi-steady":
         raise CertificateError(
             f"parameter aerodynamics = {parameters.aero.aerodynamics!r}: the paper's certificate is for its "
-            "coefficient law; use --set aerodynamics=quasi-steady for the quasi-steady strip-theory equivalent"
+            "coefficient law; set aerodynamics = 'quasi-steady' for the quasi-steady strip-theory equivalent"
         )
     if not parameters.uniform:
         raise CertificateError(
             "the wing varies along the span (a table in [sections] or masses along it): the paper's certificate "
-            "is proved for constant coefficients; certify --computed --K VALUE works on any wing"
+            "is proved for constant coefficients; the computed certificate with a given K works on any wing"
         )
     w = parameters.wing
     for name, value in (("m_s", w.m_s), ("J_s", w.J_s), ("eta_w", w.eta_w), ("eta_phi", w.eta_phi)):

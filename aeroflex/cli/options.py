@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 
 from ..core.errors import ParameterError
 from ..core.io import strict_json
-from ..parameters import MAX_SPEED_RATIO, Parameters, check_range, parse_value, preset
+from ..parameters import MAX_SPEED_RATIO, TEXT_NAMES, Parameters, check_range, preset
 from ..structure.basis import DEFAULT_ORDER, MAX_ORDER
 
 
@@ -261,7 +261,7 @@ def source_from(args: argparse.Namespace):
         name, sep, text = item.partition("=")
         if not sep:
             raise CLIError(f"--set {item!r}: expected NAME=VALUE")
-        overrides[name.strip()] = parse_value(name.strip(), text)
+        overrides[name.strip()] = set_value(name.strip(), text)
     params = params.replace(**overrides)
     return params if not getattr(args, "flap", None) else params.replace(flaps=flaps_given(args.flap, params))
 
@@ -296,14 +296,40 @@ def altitude_lines(data: dict) -> list[str]:
     ]
 
 
+def set_value(name: str, text: str):
+    """The value of ``--set NAME=TEXT``: the text itself for the parameters that are words, else a
+    number."""
+    if name in TEXT_NAMES:
+        return text.strip()
+    try:
+        return float(text)
+    except ValueError:
+        raise CLIError(f"--set {name}={text}: value {text!r} is not a number") from None
+
+
+def flap_spec(text: str):
+    """A `aeroflex.spanwise.Flap` from ``--flap NAME:Y1:Y2:CHORD_FRACTION`` (m, m, fraction), or one
+    line saying what is wrong."""
+    from ..spanwise import Flap
+
+    parts = str(text).split(":")
+    if len(parts) != 4:
+        raise CLIError(f"--flap {text}: expected NAME:Y1:Y2:CHORD_FRACTION, e.g. aileron:4.5:6.1:0.25")
+    try:
+        y1, y2, fraction = (float(p) for p in parts[1:])
+    except ValueError:
+        raise CLIError(f"--flap {text}: Y1, Y2 and CHORD_FRACTION must be numbers") from None
+    return Flap(parts[0], y1, y2, fraction)
+
+
 def flaps_given(items: Sequence[str], params: Parameters) -> tuple:
     """The flaps ``--flap`` names: each ``NAME:Y1:Y2:CHORD_FRACTION``, or the NAME of a flap of the
     parameter set."""
-    from ..spanwise import flap_named, parse_flap
+    from ..spanwise import flap_named
 
     hint = "; or give NAME:Y1:Y2:CHORD_FRACTION"
     own = params.aero.flaps
-    return tuple(parse_flap(i) if ":" in i else flap_named(own, i, "--flap", hint) for i in items)
+    return tuple(flap_spec(i) if ":" in i else flap_named(own, i, "--flap", hint) for i in items)
 
 
 def airspeed_from(args: argparse.Namespace, params: Parameters) -> float:

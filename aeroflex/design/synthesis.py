@@ -87,8 +87,8 @@ class Weights:
                 raise ParameterError(f"{name} = {value!r}: must be a finite number from 1e-9 to 1e12")
 
     def describe(self) -> str:
-        """The weights as the command line names them."""
-        return f"--effort-force {self.force:g} N, --effort-moment {self.moment:g} N·m, --sensor-noise {self.sensor_noise:g}"
+        """The weights in words."""
+        return f"effort force {self.force:g} N, effort moment {self.moment:g} N·m, sensor noise {self.sensor_noise:g}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -573,7 +573,7 @@ def _design_on(reduced: Model, method: str, airspeed: float, weights: Weights, f
     if method in ("lqg", "hinf") and problem.kept.size > MAX_HINF_STATES:
         raise ParameterError(
             f"modes = {reduced.size}: a {method} design model has {problem.kept.size} states, more than "
-            f"{MAX_HINF_STATES}; design on fewer modes, or a lower --order where aerodynamic lag states (not reduced) fill it; spillover checks the full models"
+            f"{MAX_HINF_STATES}; design on fewer modes, or a lower order where aerodynamic lag states (not reduced) fill it; spillover checks the full models"
         )
     names, count = problem.names, problem.controls.size
     if method == "lqr":

@@ -102,7 +102,7 @@ def time_grid(
         raise ParameterError(
             f"airspeed = {airspeed:g} m/s: its gust history ({duration:.3g} s of the slowest mode at steps of "
             f"{step:.3g} s for the fastest the gust excites) is {count:.3g} samples, more than the {MAX_SAMPLES} "
-            "one response takes; give --duration and --time-step, or a lower airspeed (or U_ref)"
+            "one response takes; give its duration and time step, or a lower airspeed (or U_ref)"
         )
     return np.arange(max(count, 2)) * step
 
