@@ -28,6 +28,7 @@ LAYERS = [
     "model",
     "analysis",
     "modal",
+    "nastran",
     "loads",
     "actuation",
     "certify",

@@ -1,0 +1,1 @@
+"""NASTRAN input: bulk-data decks read as cards (`aeroflex.nastran.bulk`) (docs/nastran.md)."""
