@@ -1,0 +1,384 @@
+"""A deck's finite-element structure: stiffness and mass of its bars, springs and masses on the grids'
+six degrees of freedom, its single-point constraints, and its normal modes (docs/nastran.md, "The
+structure").
+
+Every matrix is on the grids' displacement (CD) components, six per grid in id order (three
+translations, three rotations), in the deck's own units. Bars are Euler–Bernoulli beams in 3-D: axial,
+torsion (G J / L) and bending in their two planes (E I1 in plane 1, the plane of the orientation vector,
+E I2 in plane 2), no shear flexibility. Their mass is lumped (half at each end, translations only), or
+coupled (the consistent matrix of axial and transverse motion) where ``PARAM,COUPMASS`` is positive,
+as NASTRAN's are; ``PARAM,WTMASS`` scales every mass.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..core.errors import NumericalError, ParameterError
+from .bulk import Card, Deck
+from .geometry import Geometry
+
+__all__ = ["FiniteElements", "structure_of", "normal_modes", "DOF_PER_GRID"]
+
+DOF_PER_GRID = 6
+"""Displacement components of a grid: x, y, z, and the rotations about them."""
+
+SINGULAR = 1e-10
+"""A lowest ω² below this fraction of the highest one asked for is a zero: a rigid-body motion or a
+mechanism, not a mode of the constrained structure."""
+
+
+@dataclass(frozen=True, eq=False)
+class FiniteElements:
+    """The assembled structure of a deck.
+
+    Attributes
+    ----------
+    geometry : Geometry
+        Its grids.
+    stiffness, mass : scipy.sparse.csr_matrix, shape (6g, 6g)
+        On every grid's six CD components, the deck's units (force/length, mass).
+    free : ndarray of int
+        The components not constrained by the selected SPC set.
+    spc : int or None
+        The SPC set applied (None: none).
+    """
+
+    geometry: Geometry
+    stiffness: sp.csr_matrix
+    mass: sp.csr_matrix
+    free: np.ndarray
+    spc: int | None
+
+    def dof(self, grid: int, component: int) -> int:
+        """The row of `component` (1 to 6) of GRID `grid`."""
+        return DOF_PER_GRID * self.geometry.index(grid) + component - 1
+
+
+def structure_of(deck: Deck, geometry: Geometry) -> FiniteElements:
+    """Assemble the deck's CBAR (PBAR, MAT1), CELAS2, CMASS2 and CONM2 cards on its grids, and find the
+    free components under the SPC set its case control selects (or its only one)."""
+    size = DOF_PER_GRID * geometry.ids.size
+    params = _params(deck)
+    stiffness, mass = _Triplets(size), _Triplets(size)
+    materials = _by_id(deck, "MAT1")
+    properties = _by_id(deck, "PBAR")
+    coupled = params.get("COUPMASS", -1.0) > 0
+    for card in deck.named("CBAR"):
+        _bar(card, geometry, properties, materials, coupled, stiffness, mass)
+    for card in deck.named("CONM2"):
+        _conm2(card, geometry, mass)
+    for name, target in (("CELAS2", stiffness), ("CMASS2", mass)):
+        for card in deck.named(name):
+            _scalar(card, geometry, target)
+    weight = params.get("WTMASS", 1.0)
+    spc = _selected_spc(deck)
+    fixed = _constrained(deck, geometry, spc) if spc is not None else set()
+    free = np.array(sorted(set(range(size)) - fixed), dtype=int)
+    return FiniteElements(geometry, stiffness.matrix(), weight * mass.matrix(), free, spc)
+
+
+def normal_modes(fe: FiniteElements, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The `count` lowest normal modes, K φ = ω² M φ on the free components: frequencies (rad/s in the
+    deck's time unit, ascending) and shapes (6g × count, zero on the constrained components), each of unit
+    generalized mass. Solved by ARPACK in shift-invert mode about 0 (massless rotations stay out of
+    reach), checked by its residual."""
+    k = fe.stiffness[fe.free][:, fe.free].tocsc()
+    m = fe.mass[fe.free][:, fe.free].tocsc()
+    n = k.shape[0]
+    if not 1 <= count < n:
+        raise ParameterError(f"modes = {count}: must be from 1 to {n - 1} (the free components less one)")
+    singular = NumericalError(
+        "the structure's stiffness is singular on its free components: it is unconstrained or has a mechanism; "
+        "constrain it (SPC, SPC1) or give every grid a stiffness"
+    )
+    try:
+        values, vectors = spla.eigsh(k, count, m, sigma=0.0, which="LM")
+    except (RuntimeError, ValueError):  # K cannot be factored
+        raise singular from None
+    order = np.argsort(values)
+    values, vectors = values[order], vectors[:, order]
+    if not values[0] > SINGULAR * values[-1]:  # rigid-body motion or a mechanism at round-off
+        raise singular
+    residual = np.linalg.norm(k @ vectors - (m @ vectors) * values, axis=0)
+    scale = np.linalg.norm(k @ vectors, axis=0) + np.abs(values) * np.linalg.norm(m @ vectors, axis=0)
+    if not np.all(residual <= 1e-8 * np.maximum(scale, 1e-300)) or np.any(values <= 0):
+        raise NumericalError("the structure's normal modes did not converge (ARPACK's residual)")
+    generalized = np.einsum("ij,ij->j", vectors, m @ vectors)
+    shapes = np.zeros((fe.stiffness.shape[0], count))
+    shapes[fe.free] = vectors / np.sqrt(generalized)
+    return np.sqrt(values), shapes
+
+
+class _Triplets:
+    """A sparse matrix built entry by entry."""
+
+    def __init__(self, size: int):
+        self.size, self.rows, self.cols, self.values = size, [], [], []
+
+    def add(self, dofs: np.ndarray, block: np.ndarray) -> None:
+        self.rows.append(np.repeat(dofs, len(dofs)))
+        self.cols.append(np.tile(dofs, len(dofs)))
+        self.values.append(np.asarray(block, dtype=float).ravel())
+
+    def matrix(self) -> sp.csr_matrix:
+        if not self.rows:
+            return sp.csr_matrix((self.size, self.size))
+        data = (np.concatenate(self.values), (np.concatenate(self.rows), np.concatenate(self.cols)))
+        return sp.coo_matrix(data, shape=(self.size, self.size)).tocsr()
+
+
+def _params(deck: Deck) -> dict[str, float]:
+    out = {}
+    for card in deck.named("PARAM"):
+        name = card.word(0)
+        if name in ("WTMASS", "COUPMASS"):
+            out[name] = card.real(1)
+    return out
+
+
+def _by_id(deck: Deck, name: str) -> dict[int, Card]:
+    out: dict[int, Card] = {}
+    for card in deck.named(name):
+        ident = card.integer(0)
+        if ident in out:
+            raise ParameterError(f"{card.where(0)}: {name} {ident} is defined twice")
+        out[ident] = card
+    return out
+
+
+def _grid_dofs(geometry: Geometry, grid: int, card: Card, field: int) -> np.ndarray:
+    return DOF_PER_GRID * geometry.index(grid, card, field) + np.arange(DOF_PER_GRID)
+
+
+def _to_grid(geometry: Geometry, rows: list[int]) -> np.ndarray:
+    """The block-diagonal rotation from basic components to the grids' CD components (6n × 6n)."""
+    blocks = [geometry.frames[r] for r in rows for _ in range(2)]
+    out = np.zeros((3 * len(blocks), 3 * len(blocks)))
+    for i, frame in enumerate(blocks):
+        out[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] = frame.T
+    return out
+
+
+def _bar(card: Card, geometry: Geometry, properties, materials, coupled: bool, stiffness, mass) -> None:
+    """One CBAR: its 12 × 12 stiffness and mass in its element axes, rotated to the grids' CD axes."""
+    for index, what in ((7, "OFFT"), (8, "pin flags PA"), (9, "pin flags PB")):
+        if card.given(index) and not (index == 7 and card.word(7) == "GGG"):
+            raise ParameterError(f"{card.where(index)}: {what} are not read yet; give them blank")
+    if any(card.given(i) for i in range(10, 16)):
+        raise ParameterError(f"{card.where(10)}: offsets W1A .. W3B are not read yet; give them blank")
+    pid, ga, gb = card.integer(1), card.integer(2), card.integer(3)
+    if pid not in properties:
+        raise ParameterError(f"{card.where(1)}: PBAR {pid} is not in the deck")
+    prop = properties[pid]
+    mid = prop.integer(1)
+    if mid not in materials:
+        raise ParameterError(f"{prop.where(1)}: MAT1 {mid} is not in the deck")
+    e, g, rho = _material(materials[mid])
+    area, i1, i2, j, nsm = (prop.real(i, 0.0) for i in (2, 3, 4, 5, 6))
+    rows = [geometry.index(ga, card, 2), geometry.index(gb, card, 3)]
+    a, b = geometry.positions[rows[0]], geometry.positions[rows[1]]
+    length = float(np.linalg.norm(b - a))
+    if not length > 0:
+        raise ParameterError(
+            f"{card.where()}: its grids GA = {ga} and GB = {gb} coincide (a bar of zero length)"
+        )
+    x = (b - a) / length
+    v = _orientation(card, geometry, rows[0], a)
+    y = v - (v @ x) * x
+    if not np.linalg.norm(y) > 1e-9 * np.linalg.norm(v):
+        raise ParameterError(f"{card.where(4)}: the orientation vector lies along the bar")
+    y /= np.linalg.norm(y)
+    axes = np.stack([x, y, np.cross(x, y)])  # rows: the element axes in basic
+    rotation = np.kron(np.eye(4), axes)  # basic -> element, on 12 components
+    local_k = _bar_stiffness(e * area, g * j, e * i1, e * i2, length)
+    local_m = _bar_mass(rho * area + nsm, length, coupled)
+    to_cd = _to_grid(geometry, rows)  # basic -> CD
+    transform = rotation @ to_cd.T  # CD -> element
+    dofs = np.concatenate([_grid_dofs(geometry, ga, card, 2), _grid_dofs(geometry, gb, card, 3)])
+    stiffness.add(dofs, transform.T @ local_k @ transform)
+    mass.add(dofs, transform.T @ local_m @ transform)
+
+
+def _material(card: Card) -> tuple[float, float, float]:
+    """E, G and ρ of a MAT1, by NASTRAN's rule: a blank one of E, G and ν from E = 2 (1 + ν) G, and
+    where ν is blank with one of E and G, that one 0."""
+    e, g, nu = (card.real(i, math.nan) for i in (1, 2, 3))
+    rho = card.real(4, 0.0)
+    if math.isnan(e) and math.isnan(g):
+        raise ParameterError(f"{card.where(1)}: MAT1 needs E or G")
+    if math.isnan(g):
+        g = 0.0 if math.isnan(nu) else e / (2 * (1 + nu))
+    if math.isnan(e):
+        e = 0.0 if math.isnan(nu) else 2 * (1 + nu) * g
+    return e, g, rho
+
+
+def _orientation(card: Card, geometry: Geometry, row_a: int, a: np.ndarray) -> np.ndarray:
+    """The orientation vector in basic: G0's position less GA's, or X1..X3 in GA's CD system."""
+    if card.given(4) and re.fullmatch(r"[+-]?\d+", card.fields[4]):  # an integer: the grid G0
+        g0 = card.integer(4)
+        return geometry.positions[geometry.index(g0, card, 4)] - a
+    return geometry.frames[row_a] @ np.array([card.real(i, 0.0) for i in (4, 5, 6)])
+
+
+def _bar_stiffness(ea: float, gj: float, ei1: float, ei2: float, length: float) -> np.ndarray:
+    """The Euler–Bernoulli beam's 12 × 12 stiffness on [u, v, w, θx, θy, θz] at each end."""
+    k = np.zeros((12, 12))
+    L = length
+    for (i, j), value in {(0, 0): ea / L, (3, 3): gj / L}.items():
+        k[np.ix_([i, i + 6], [j, j + 6])] += value * np.array([[1, -1], [-1, 1]])
+    bending = np.array([[12, 6 * L, -12, 6 * L], [6 * L, 4 * L * L, -6 * L, 2 * L * L]])
+    bending = np.vstack([bending, [[-12, -6 * L, 12, -6 * L], [6 * L, 2 * L * L, -6 * L, 4 * L * L]]]) / L**3
+    plane1 = [1, 5, 7, 11]  # v and θz: bending in plane 1
+    plane2 = [2, 4, 8, 10]  # w and θy: bending in plane 2, its rotations of the other sign
+    k[np.ix_(plane1, plane1)] += ei1 * bending
+    flip = np.diag([1, -1, 1, -1])
+    k[np.ix_(plane2, plane2)] += ei2 * flip @ bending @ flip
+    return k
+
+
+def _bar_mass(per_length: float, length: float, coupled: bool) -> np.ndarray:
+    """A bar's 12 × 12 mass: lumped (half at each end, translations) or coupled (consistent axial and
+    transverse), no rotary or torsional inertia, as NASTRAN's CBAR."""
+    m = np.zeros((12, 12))
+    total, L = per_length * length, length
+    if not coupled:
+        for i in (0, 1, 2, 6, 7, 8):
+            m[i, i] = total / 2
+        return m
+    m[np.ix_([0, 6], [0, 6])] = total / 6 * np.array([[2, 1], [1, 2]])
+    transverse = (
+        total
+        / 420
+        * np.array(
+            [
+                [156, 22 * L, 54, -13 * L],
+                [22 * L, 4 * L * L, 13 * L, -3 * L * L],
+                [54, 13 * L, 156, -22 * L],
+                [-13 * L, -3 * L * L, -22 * L, 4 * L * L],
+            ]
+        )
+    )
+    flip = np.diag([1, -1, 1, -1])
+    m[np.ix_([1, 5, 7, 11], [1, 5, 7, 11])] = transverse
+    m[np.ix_([2, 4, 8, 10], [2, 4, 8, 10])] = flip @ transverse @ flip
+    return m
+
+
+def _conm2(card: Card, geometry: Geometry, mass) -> None:
+    """One CONM2: its mass and inertia at its offset, carried rigidly to its grid's six components."""
+    grid, cid = card.integer(1), card.integer(2, 0)
+    if cid == -1:
+        raise ParameterError(f"{card.where(2)}: CID = -1 (offset to the centre in basic) is not read yet")
+    row = geometry.index(grid, card, 1)
+    if cid not in geometry.systems:
+        raise ParameterError(f"{card.where(2)}: coordinate system {cid} is not in the deck")
+    system = geometry.systems[cid]
+    if system.kind != "R":
+        raise ParameterError(f"{card.where(2)}: a CONM2 in a {system.kind} system is not read yet")
+    m = card.real(3, 0.0)
+    offset = system.axes @ np.array([card.real(i, 0.0) for i in (4, 5, 6)])
+    i11, i21, i22, i31, i32, i33 = (card.real(i, 0.0) for i in (8, 9, 10, 11, 12, 13))
+    inertia = (
+        system.axes @ np.array([[i11, -i21, -i31], [-i21, i22, -i32], [-i31, -i32, i33]]) @ system.axes.T
+    )
+    at_centre = np.zeros((6, 6))
+    at_centre[:3, :3], at_centre[3:, 3:] = m * np.eye(3), inertia
+    skew = np.array([[0, -offset[2], offset[1]], [offset[2], 0, -offset[0]], [-offset[1], offset[0], 0]])
+    rigid = np.eye(6)
+    rigid[:3, 3:] = -skew  # the centre moves by u + θ × r
+    to_cd = _to_grid(geometry, [row])[:6, :6]
+    transform = rigid @ to_cd.T
+    mass.add(_grid_dofs(geometry, grid, card, 1), transform.T @ at_centre @ transform)
+
+
+def _scalar(card: Card, geometry: Geometry, target) -> None:
+    """One CELAS2 or CMASS2: a value between two grid components (or one and the ground)."""
+    value = card.real(1)
+    ends = []
+    for gi, ci in ((2, 3), (4, 5)):
+        if card.given(gi):
+            component = card.integer(ci, 0)
+            if not 1 <= component <= DOF_PER_GRID:
+                raise ParameterError(f"{card.where(ci)} = {component}: a grid's component is 1 to 6")
+            ends.append(DOF_PER_GRID * geometry.index(card.integer(gi), card, gi) + component - 1)
+    if not ends:
+        raise ParameterError(f"{card.where(2)}: a {card.name} needs a grid")
+    block = value * (np.array([[1.0]]) if len(ends) == 1 else np.array([[1.0, -1.0], [-1.0, 1.0]]))
+    target.add(np.array(ends), block)
+
+
+def _selected_spc(deck: Deck) -> int | None:
+    """The SPC set of the case control (``SPC = n``), else the deck's only one, else none."""
+    for line in deck.case_control:
+        match = re.fullmatch(r"SPC\s*=\s*(\d+)", line.strip().upper())
+        if match:
+            return int(match.group(1))
+    sets = {c.integer(0) for c in deck.named("SPC1", "SPC", "SPCADD")}
+    if len(sets) > 1:
+        raise ParameterError(
+            f"SPC sets {', '.join(map(str, sorted(sets)))}: the case control selects none (SPC = n)"
+        )
+    return next(iter(sets), None)
+
+
+def _constrained(deck: Deck, geometry: Geometry, sid: int, seen: tuple[int, ...] = ()) -> set[int]:
+    """The components SPC set `sid` constrains (SPCADD combining others)."""
+    if sid in seen:
+        raise ParameterError(f"SPCADD {sid}: combines itself")
+    out: set[int] = set()
+    found = False
+    for card in deck.named("SPCADD"):
+        if card.integer(0) == sid:
+            found = True
+            for i in range(1, len(card)):
+                if card.given(i):
+                    out |= _constrained(deck, geometry, card.integer(i), (*seen, sid))
+    for card in deck.named("SPC1"):
+        if card.integer(0) == sid:
+            found = True
+            out |= _spc1(card, geometry)
+    for card in deck.named("SPC"):
+        if card.integer(0) == sid:
+            found = True
+            for start in (1, 4):
+                if card.given(start):
+                    if card.real(start + 2, 0.0) != 0:
+                        raise ParameterError(
+                            f"{card.where(start + 2)}: an enforced displacement has no place in modes"
+                        )
+                    out |= _components(card, geometry, card.integer(start), start + 1, start)
+    if not found:
+        raise ParameterError(
+            f"SPC set {sid}: the case control selects it and no SPC, SPC1 or SPCADD defines it"
+        )
+    return out
+
+
+def _spc1(card: Card, geometry: Geometry) -> set[int]:
+    """The components of one SPC1: its grids listed, or ``G1 THRU G2`` (the grids of the deck between)."""
+    rest = [card.fields[i] for i in range(2, len(card)) if card.given(i)]
+    if len(rest) == 3 and rest[1].upper() == "THRU":
+        lo, hi = card.integer(2), card.integer(4)
+        grids = [int(g) for g in geometry.ids if lo <= g <= hi]
+    else:
+        grids = [card.integer(i) for i in range(2, len(card)) if card.given(i)]
+    out: set[int] = set()
+    for grid in grids:
+        out |= _components(card, geometry, grid, 1, 2)
+    return out
+
+
+def _components(card: Card, geometry: Geometry, grid: int, field: int, grid_field: int) -> set[int]:
+    text = card.word(field)
+    if not re.fullmatch(r"[1-6]+", text):
+        raise ParameterError(f"{card.where(field)} = {text!r}: components are digits 1 to 6")
+    row = geometry.index(grid, card, grid_field)
+    return {DOF_PER_GRID * row + int(c) - 1 for c in text}
