@@ -29,6 +29,10 @@ __all__ = ["FiniteElements", "structure_of", "normal_modes", "DOF_PER_GRID"]
 DOF_PER_GRID = 6
 """Displacement components of a grid: x, y, z, and the rotations about them."""
 
+BACKWARD_ERROR = 1e-10
+"""Largest backward error of a normal mode that `normal_modes` accepts: its residual over the norms of
+K and M."""
+
 SINGULAR = 1e-10
 """A lowest ω² below this fraction of the highest one asked for is a zero: a rigid-body motion or a
 mechanism, not a mode of the constrained structure."""
@@ -106,9 +110,11 @@ def normal_modes(fe: FiniteElements, count: int) -> tuple[np.ndarray, np.ndarray
     values, vectors = values[order], vectors[:, order]
     if not values[0] > SINGULAR * values[-1]:  # rigid-body motion or a mechanism at round-off
         raise singular
+    # the backward error of each pair: its residual against the matrices' norms (stiff directions of a
+    # stick, far above its modes, make K ill-conditioned without making its modes any less accurate)
     residual = np.linalg.norm(k @ vectors - (m @ vectors) * values, axis=0)
-    scale = np.linalg.norm(k @ vectors, axis=0) + np.abs(values) * np.linalg.norm(m @ vectors, axis=0)
-    if not np.all(residual <= 1e-8 * np.maximum(scale, 1e-300)) or np.any(values <= 0):
+    scale = (spla.norm(k, 1) + np.abs(values) * spla.norm(m, 1)) * np.linalg.norm(vectors, axis=0)
+    if not np.all(residual <= BACKWARD_ERROR * np.maximum(scale, 1e-300)) or np.any(values <= 0):
         raise NumericalError("the structure's normal modes did not converge (ARPACK's residual)")
     generalized = np.einsum("ij,ij->j", vectors, m @ vectors)
     shapes = np.zeros((fe.stiffness.shape[0], count))
