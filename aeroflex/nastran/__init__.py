@@ -1,3 +1,4 @@
 """NASTRAN input: bulk-data decks read as cards (`aeroflex.nastran.bulk`), their grids and coordinate
 systems (`aeroflex.nastran.geometry`), their finite-element structure and its normal modes
-(`aeroflex.nastran.structure`) (docs/nastran.md)."""
+(`aeroflex.nastran.structure`), their lifting surfaces (`aeroflex.nastran.aerodynamics`), and an
+aeroflex wing written as a deck (`aeroflex.nastran.write`) (docs/nastran.md)."""
