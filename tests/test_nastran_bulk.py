@@ -147,3 +147,10 @@ def test_a_missing_deck_and_bad_fields_name_the_card_and_the_field(tmp_path):
         ParameterError, match=r"^CBAR 101 field 6 \(deck.bdf line 1\) is blank: must be a real"
     ):
         card.real(4)
+
+
+def test_id_lists_and_thru_ranges(tmp_path):
+    (tmp_path / "d.bdf").write_text("SET1,1,3,THRU,7\nSET1,2,4,9,2\n")
+    thru, listed = read_deck(tmp_path / "d.bdf").cards
+    assert thru.listed(1, [1, 3, 4, 6, 7, 8]) == [3, 4, 6, 7]  # the deck's ids between, not every integer
+    assert listed.listed(1, []) == [4, 9, 2]

@@ -271,9 +271,15 @@ def _panelaero_release() -> str:
 
 
 def _cache_key(grid: PanelGrid, mach: float, k: float, semichord: float, release: str) -> str:
-    """A digest of everything a pressure matrix depends on, panelaero's `release` included."""
-    data = {
-        "planform": asdict(grid.planform),
+    """A digest of everything a pressure matrix depends on, panelaero's `release` included: a lattice of
+    aeroflex's own by its planform and panels, one from outside (no planform: a NASTRAN deck's boxes)
+    by its panels' points."""
+    if grid.planform is None:
+        points = b"".join(np.ascontiguousarray(grid.aerogrid[key], dtype=float).tobytes() for key in _POINTS)
+        shape = {"boxes": hashlib.sha256(points).hexdigest()}
+    else:
+        shape = {"planform": asdict(grid.planform)}
+    data = shape | {
         "panels": [grid.chordwise, grid.spanwise, grid.full_span],
         "mach": mach,
         "k": k,
@@ -281,6 +287,10 @@ def _cache_key(grid: PanelGrid, mach: float, k: float, semichord: float, release
         "panelaero": release,
     }
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:32]
+
+
+_POINTS = ("offset_P1", "offset_P3", "offset_l", "offset_j", "offset_k", "N", "A", "l")
+"""The arrays of a panel grid that its pressure matrices depend on."""
 
 
 def _cached_pressure_matrix(

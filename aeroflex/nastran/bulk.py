@@ -102,6 +102,15 @@ class Card:
             return self._default(index, default, "given")
         return text.upper()
 
+    def listed(self, start: int, known) -> list[int]:
+        """The ids in the fields from `start` on: each given one, or for ``ID1 THRU ID2`` those of
+        `known` (the ids the deck has) from ID1 to ID2."""
+        items = [self.fields[i] for i in range(start, len(self.fields)) if self.given(i)]
+        if len(items) == 3 and items[1].upper() == "THRU":
+            lo, hi = self.integer(start), self.integer(start + 2)
+            return [int(i) for i in known if lo <= i <= hi]
+        return [self.integer(i) for i in range(start, len(self.fields)) if self.given(i)]
+
     def given(self, index: int) -> bool:
         """Whether data field `index` is not blank."""
         return self._raw(index) is not None

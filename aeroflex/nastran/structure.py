@@ -370,14 +370,8 @@ def _constrained(deck: Deck, geometry: Geometry, sid: int, seen: tuple[int, ...]
 
 def _spc1(card: Card, geometry: Geometry) -> set[int]:
     """The components of one SPC1: its grids listed, or ``G1 THRU G2`` (the grids of the deck between)."""
-    rest = [card.fields[i] for i in range(2, len(card)) if card.given(i)]
-    if len(rest) == 3 and rest[1].upper() == "THRU":
-        lo, hi = card.integer(2), card.integer(4)
-        grids = [int(g) for g in geometry.ids if lo <= g <= hi]
-    else:
-        grids = [card.integer(i) for i in range(2, len(card)) if card.given(i)]
     out: set[int] = set()
-    for grid in grids:
+    for grid in card.listed(2, geometry.ids):
         out |= _components(card, geometry, grid, 1, 2)
     return out
 

@@ -16,7 +16,7 @@ import numpy as np
 from ..core.errors import ParameterError
 from ..core.limits import check_integer
 from ..parameters import Parameters
-from ..spanwise import along_span
+from ..spanwise import Section, along_span
 
 __all__ = ["stick_deck", "MAX_ELEMENTS", "STIFF"]
 
@@ -28,9 +28,12 @@ STIFF = 1e6
 does not have (chordwise bending, extension)."""
 
 
-def stick_deck(parameters: Parameters, elements: int = 40) -> str:
+def stick_deck(parameters: Parameters, elements: int = 40, *, lattice: bool = False) -> str:
     """The bulk data of `parameters`' wing as `elements` CBARs (grids at even spacing and at every
-    point mass), its masses as CONM2s, clamped at the root (``SPC1`` set 1), in free field.
+    point mass), its masses as CONM2s, clamped at the root (``SPC1`` set 1), in free field; with
+    `lattice`, its planform as one CAERO1 of the parameter set's panels (a half model, ``SYMXZ = 1``,
+    REFC its chord, RHOREF its air density) tied to every grid by a SPLINE2 along the elastic axis
+    with the slopes and twist attached.
 
     Returns
     -------
@@ -70,8 +73,32 @@ def stick_deck(parameters: Parameters, elements: int = 40) -> str:
             roll=mass.roll_inertia,
             product=-mass.inertia_product,
         )
-    lines += ["SPC1,1,123456,1", "ENDDATA"]
+    lines.append("SPC1,1,123456,1")
+    if lattice:
+        lines += _lifting_surface(parameters, y.size)
+    lines.append("ENDDATA")
     return "\n".join(lines) + "\n"
+
+
+def _lifting_surface(parameters: Parameters, grids: int) -> list[str]:
+    """AERO, PAERO1, CAERO1, SET1 and SPLINE2 of a uniform wing's planform about its elastic axis at x = 0."""
+    a = parameters.aero
+    if isinstance(a.chord, Section) or isinstance(a.elastic_axis, Section):
+        raise ParameterError(
+            "lattice with a chord or elastic axis that varies along the span: not written yet"
+        )
+    chord, span = float(a.chord), parameters.wing.l
+    lead = -0.5 * chord * (1 + float(a.elastic_axis))
+    boxes = a.panels_chordwise * a.panels_spanwise
+    return [
+        f"AERO,0,,{chord!r},{float(a.air_density)!r},1",
+        "PAERO1,1",
+        f"CAERO1,1001,1,0,{a.panels_spanwise},{a.panels_chordwise},,,1",
+        f",{lead!r},0.,0.,{chord!r},{lead!r},{span!r},0.,{chord!r}",
+        f"SET1,1,1,THRU,{grids}",
+        f"SPLINE2,2001,1001,1001,{1000 + boxes},1,0.,1.,0",
+        ",0.,0.",
+    ]
 
 
 class _Conm2:
