@@ -28,17 +28,27 @@ STIFF = 1e6
 does not have (chordwise bending, extension)."""
 
 
-def stick_deck(parameters: Parameters, elements: int = 40, *, lattice: bool = False) -> str:
+def stick_deck(
+    parameters: Parameters,
+    elements: int = 40,
+    *,
+    lattice: bool = False,
+    velocities=None,
+    reduced_frequencies=None,
+    modes: int = 8,
+) -> str:
     """The bulk data of `parameters`' wing as `elements` CBARs (grids at even spacing and at every
     point mass), its masses as CONM2s, clamped at the root (``SPC1`` set 1), in free field; with
     `lattice`, its planform as one CAERO1 of the parameter set's panels (a half model, ``SYMXZ = 1``,
     REFC its chord, RHOREF its air density) tied to every grid by a SPLINE2 along the elastic axis
-    with the slopes and twist attached.
+    with the slopes and twist attached; with `velocities` (m/s) too, a SOL 145 of `modes` modes: one
+    FLUTTER card (PK at density ratio 1 and the parameter set's Mach number) at those velocities, the
+    forces at `reduced_frequencies` (MKAERO1, k = ω (REFC/2) / V).
 
     Returns
     -------
     str
-        The deck's text, ``BEGIN BULK`` to ``ENDDATA``.
+        The deck's text: executive and case control, then the bulk data to ``ENDDATA``.
     """
     if not isinstance(parameters, Parameters):
         raise ParameterError(
@@ -51,7 +61,13 @@ def stick_deck(parameters: Parameters, elements: int = 40, *, lattice: bool = Fa
     length = np.diff(y)
     ei, gj, rho, i_w, x_c = (along_span(v, middle) for v in (w.EI, w.GJ, w.rho, w.I_w, w.x_c))
     big = STIFF * max(float(ei.max()), float(gj.max()))
-    lines = ["BEGIN BULK", "PARAM,COUPMASS,-1", "MAT1,1,1.,1.,,0."]
+    flutter = velocities is not None
+    if flutter and not lattice:
+        raise ParameterError(
+            "velocities without lattice: a flutter deck needs its lifting surface (lattice=True)"
+        )
+    control = ["SOL 145", "CEND", "SPC = 1"] + (["METHOD = 10", "FMETHOD = 30"] if flutter else [])
+    lines = [*control, "BEGIN BULK", "PARAM,COUPMASS,-1", "MAT1,1,1.,1.,,0."]
     lines += [f"GRID,{i + 1},,0.,{float(yi)!r},0." for i, yi in enumerate(y)]
     for e in range(y.size - 1):
         lines.append(f"PBAR,{e + 1},1,{big!r},{big!r},{float(ei[e])!r},{float(gj[e])!r}")
@@ -76,8 +92,31 @@ def stick_deck(parameters: Parameters, elements: int = 40, *, lattice: bool = Fa
     lines.append("SPC1,1,123456,1")
     if lattice:
         lines += _lifting_surface(parameters, y.size)
+    if flutter:
+        lines += _flutter_cards(parameters, velocities, reduced_frequencies, modes)
     lines.append("ENDDATA")
     return "\n".join(lines) + "\n"
+
+
+def _flutter_cards(parameters: Parameters, velocities, reduced_frequencies, modes: int) -> list[str]:
+    """EIGRL, MKAERO1, FLFACT and FLUTTER of one PK analysis at density ratio 1."""
+    if reduced_frequencies is None:
+        raise ParameterError("velocities without reduced_frequencies: the MKAERO1 cards need them")
+    mach = float(parameters.aero.mach)
+    ks = [float(k) for k in np.atleast_1d(reduced_frequencies)]
+    speeds = [float(v) for v in np.atleast_1d(velocities)]
+    lines = [f"EIGRL,10,,,{check_integer('modes', modes, 1)}"]
+    for start in range(0, len(ks), 8):
+        lines.append(f"MKAERO1,{mach!r}\n," + ",".join(repr(k) for k in ks[start : start + 8]))
+    lines += ["FLFACT,1,1.", f"FLFACT,2,{mach!r}", _free_list("FLFACT,3", speeds), "FLUTTER,30,PK,1,2,3,L"]
+    return lines
+
+
+def _free_list(head: str, values: list[float]) -> str:
+    """A free-field card of a head and a list of values, continued every eight fields."""
+    fields = [head.split(",", 1)[1], *(repr(v) for v in values)]
+    rows = [fields[i : i + 8] for i in range(0, len(fields), 8)]
+    return "\n".join(("FLFACT," if i == 0 else ",") + ",".join(row) for i, row in enumerate(rows))
 
 
 def _lifting_surface(parameters: Parameters, grids: int) -> list[str]:

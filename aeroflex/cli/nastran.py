@@ -1,0 +1,55 @@
+"""``aeroflex nastran DECK.bdf``: the deck's SOL 145 as NASTRAN's flutter summary."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..core.io import OutputFiles
+from .options import FLAGS, print_json
+
+
+def run(args: argparse.Namespace) -> None:
+    from ..nastran.sol145 import sol145
+    from ..plotting.figures import figure_png
+
+    with OutputFiles() as out:
+        png = out.add(args.plot, "--plot") if args.plot is not None else None
+        result = sol145(args.deck, progress=not args.quiet)
+        if png is not None:
+            out.write(png, figure_png(result.plot().figure))
+    if args.json:
+        print_json(result.to_dict())
+        return
+    for subcase in result.subcases:
+        print(
+            f"FLUTTER {subcase.flutter}, {subcase.method} method, density ratio {subcase.density_ratio:g} "
+            f"(density {subcase.density:.6g}), Mach {subcase.mach:g}; velocities in the deck's units"
+        )
+        print(subcase.summary.text())
+    crossings = result.crossings()
+    print(
+        f"crossings of g = 0 in {result.deck} ({result.modes} modes):"
+        if crossings
+        else "no crossing of g = 0"
+    )
+    for c in crossings:
+        print(
+            f"  FLUTTER {c['flutter']}, density ratio {c['density_ratio']:g}, Mach {c['mach']:g}: {c['mode']} "
+            f"{c['direction']} at velocity {c['velocity']:.6g}, {c['frequency_hz']:.5g} Hz, slope {c['slope']:.4g}"
+        )
+    if args.plot is not None:
+        print(f"wrote {args.plot}")
+    for note in result.notes:
+        print(f"note: {note}")
+
+
+def add_parser(sub) -> None:
+    """The subcommand's parser."""
+    p = sub.add_parser(
+        "nastran", help="a NASTRAN deck's SOL 145 (its FLUTTER cards) as NASTRAN's flutter summary"
+    )
+    p.add_argument("deck", metavar="DECK.bdf", help="the bulk-data deck (with its INCLUDE files)")
+    p.add_argument("--plot", metavar="FILE.png", help="also draw V-g and V-f by mode (the first subcase)")
+    p.add_argument("--json", **FLAGS["json"])
+    p.add_argument("--quiet", **FLAGS["quiet"])
+    p.set_defaults(run=run, command="nastran", parser=p)

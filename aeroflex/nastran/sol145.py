@@ -1,0 +1,380 @@
+"""A deck's SOL 145: its FLUTTER cards run on the deck as a modal model, each as NASTRAN's flutter
+summary (docs/nastran.md, "Running SOL 145").
+
+The case control's ``METHOD`` selects the EIGRL or EIGR card whose ND gives the modes kept (or
+``PARAM,LMODES``), and ``FMETHOD`` the FLUTTER card (without it every FLUTTER card runs). A FLUTTER card
+names its method, and three FLFACT lists: density ratios (to the AERO card's RHOREF), Mach numbers and
+velocities (PK, PKNL) or reduced frequencies (K, KE). PK runs every combination; PKNL the lists taken
+together, point by point. The generalized forces are the lattice's at the MKAERO1 and MKAERO2 reduced
+frequencies of each Mach number, read linearly between them (IMETH = L) and held beyond them. The
+velocities and KFREQ = ω (REFC/2) / V are in the deck's units; ``PARAM,VREF`` divides the printed
+velocities (and a summary's ``semichord`` with them, so that its KFREQ stays ω (REFC/2) / V).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from control import ControlPlot
+
+from ..analysis.pk import k_sweep, pk_sweep
+from ..analysis.summary import FlutterSummary
+from ..core.errors import ParameterError
+from ..core.results import Result
+from .bulk import Card, Deck, read_deck
+from .route import deck_model
+
+__all__ = ["FlutterSubcase", "Sol145", "sol145", "flfact_values", "READ_CARDS", "OUTPUT_ONLY_PARAMS"]
+
+READ_CARDS = frozenset(
+    [
+        "GRID",
+        "CORD1R",
+        "CORD1C",
+        "CORD1S",
+        "CORD2R",
+        "CORD2C",
+        "CORD2S",
+        "CBAR",
+        "PBAR",
+        "MAT1",
+        "CONM2",
+        "CELAS2",
+        "CMASS2",
+        "SPC",
+        "SPC1",
+        "SPCADD",
+        "EIGR",
+        "EIGRL",
+        "PARAM",
+        "AERO",
+        "AEROS",
+        "CAERO1",
+        "PAERO1",
+        "AEFACT",
+        "SET1",
+        "SPLINE2",
+        "MKAERO1",
+        "MKAERO2",
+        "FLFACT",
+        "FLUTTER",
+    ]
+)
+"""The bulk-data cards aeroflex reads; any other would change the answer, and is refused by name."""
+
+OUTPUT_ONLY_PARAMS = frozenset({"POST", "PRTMAXIM", "AUTOSPC", "GRDPNT", "OPPHIPA", "NOCOMPS"})
+"""PARAMs that only ask for output: skipped, with a note that names them."""
+
+READ_PARAMS = frozenset({"WTMASS", "COUPMASS", "LMODES", "VREF"})
+"""PARAMs that aeroflex reads."""
+
+
+@dataclass(frozen=True, eq=False)
+class FlutterSubcase(Result):
+    """One FLUTTER card at one density and Mach number: NASTRAN's flutter summary.
+
+    Attributes
+    ----------
+    flutter : int
+        The FLUTTER card's SID.
+    method : str
+        ``PK``, ``PKNL``, ``K`` or ``KE``.
+    density_ratio, density, mach : float
+        The point's density ratio, its density (the deck's units) and Mach number.
+    summary : FlutterSummary
+        Per mode, the rows of the summary; velocities in the deck's units (over VREF).
+    """
+
+    flutter: int
+    method: str
+    density_ratio: float
+    density: float
+    mach: float
+    summary: FlutterSummary
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The summary's rows: ``mode``, ``velocity``, ``kfreq``, ``damping_g``, ``frequency_hz``, ``real``,
+        ``imag``."""
+        return self.summary.to_pandas()
+
+    def to_dict(self) -> dict:
+        """``flutter``, ``method``, ``density_ratio``, ``density``, ``mach``, ``modes`` (each ``mode`` and its
+        ``rows``: ``kfreq``, ``inverse_kfreq``, ``velocity``, ``damping_g``, ``frequency_hz``, ``real``,
+        ``imag``) and ``crossings`` (each ``velocity``, ``frequency_hz``, ``mode``, ``kfreq``, ``slope``,
+        ``direction``)."""
+        table = self.to_pandas()
+        with np.errstate(divide="ignore"):
+            table.insert(table.columns.get_loc("kfreq") + 1, "inverse_kfreq", 1.0 / table["kfreq"])
+        modes = [
+            {"mode": label, "rows": table[table["mode"] == label].drop(columns="mode").to_dict("records")}
+            for label in self.summary.labels
+        ]
+        return {
+            "flutter": self.flutter,
+            "method": self.method,
+            "density_ratio": self.density_ratio,
+            "density": self.density,
+            "mach": self.mach,
+            "modes": modes,
+            "crossings": self.summary.crossings(),
+        }
+
+    def plot(self, ax=None, *, title: str | None = None) -> ControlPlot:
+        """V-g and V-f by mode (`aeroflex.plotting.flutter.summary_plot`)."""
+        return self.summary.plot(ax, title=title)
+
+
+@dataclass(frozen=True, eq=False)
+class Sol145(Result):
+    """A deck's SOL 145 (`sol145`).
+
+    Attributes
+    ----------
+    deck : str
+        The deck read.
+    subcases : tuple of FlutterSubcase
+        Each FLUTTER card at each of its densities and Mach numbers.
+    modes : int
+        The normal modes kept.
+    notes : tuple of str
+        What was skipped (output requests) and what was assumed.
+    """
+
+    deck: str
+    subcases: tuple[FlutterSubcase, ...]
+    modes: int
+    notes: tuple[str, ...]
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Every subcase's rows, with its ``flutter``, ``method``, ``density_ratio`` and ``mach`` first."""
+        frames = [
+            s.to_pandas().assign(
+                flutter=s.flutter, method=s.method, density_ratio=s.density_ratio, mach=s.mach
+            )
+            for s in self.subcases
+        ]
+        table = pd.concat(frames, ignore_index=True)
+        first = ["flutter", "method", "density_ratio", "mach"]
+        return table[first + [c for c in table.columns if c not in first]]
+
+    def to_dict(self) -> dict:
+        """``deck``, ``units`` (the deck's own), ``modes``, ``subcases`` (`FlutterSubcase.to_dict`) and
+        ``notes``."""
+        return {
+            "deck": self.deck,
+            "units": "the deck's own",
+            "modes": self.modes,
+            "subcases": [s.to_dict() for s in self.subcases],
+            "notes": list(self.notes),
+        }
+
+    def crossings(self) -> list[dict]:
+        """Every subcase's g = 0 crossings, with its ``flutter``, ``density_ratio`` and ``mach``."""
+        return [
+            {"flutter": s.flutter, "density_ratio": s.density_ratio, "mach": s.mach} | c
+            for s in self.subcases
+            for c in s.summary.crossings()
+        ]
+
+    def plot(self, ax=None, *, title: str | None = None) -> ControlPlot:
+        """The first subcase's V-g and V-f by mode."""
+        return self.subcases[0].plot(
+            ax, title=title or f"{Path(self.deck).name}: FLUTTER {self.subcases[0].flutter}"
+        )
+
+
+def sol145(path: str | Path, *, progress: bool = False) -> Sol145:
+    """Read a deck and run its SOL 145 (`Sol145`): every selected FLUTTER card at each of its densities
+    and Mach numbers on the deck's normal modes and lattice. A card aeroflex does not read, a FLUTTER
+    card with a missing FLFACT, a Mach number without MKAERO reduced frequencies and a method it does
+    not run are each one line naming the card."""
+    deck = read_deck(path)
+    notes = _check_cards(deck)
+    params = {c.word(0): c for c in deck.named("PARAM")}
+    modes = _modes(deck, params)
+    rhoref = _rhoref(deck)
+    vref = params["VREF"].real(1) if "VREF" in params else 1.0
+    tables = _mkaero(deck)
+    models: dict[float, object] = {}
+    subcases = []
+    for card in _flutter_cards(deck):
+        method = card.word(1)
+        if method not in ("PK", "PKNL", "K", "KE"):
+            raise ParameterError(f"{card.where(1)} = {method!r}: the methods run are PK, PKNL, K and KE")
+        ratios, machs, third = (flfact_values(deck, card, i) for i in (2, 3, 4))
+        for ratio, mach, values in _points(method, ratios, machs, third, card):
+            if mach not in models:
+                models[mach] = deck_model(
+                    deck,
+                    modes=modes,
+                    reduced_frequencies=_ks(tables, mach, card),
+                    mach=mach,
+                    air_density=rhoref,
+                )
+            aero = dataclasses.replace(
+                models[mach].frequency_domain, air_density=ratio * rhoref, interpolation="linear"
+            )
+            summary = _summary(method, aero, values, modes, vref)
+            subcases.append(FlutterSubcase(card.integer(0), method, ratio, ratio * rhoref, mach, summary))
+    if vref != 1.0:
+        notes.append(f"velocities printed over VREF = {vref:g}")
+    return Sol145(str(path), tuple(subcases), modes, tuple(notes))
+
+
+def flfact_values(deck: Deck, card: Card, field: int) -> np.ndarray:
+    """The values of the FLFACT that field `field` of `card` names: its list, or its linear form
+    ``F1 THRU FNF NF FMID`` (spaced as NASTRAN spaces them, evenly where FMID is blank)."""
+    sid = card.integer(field)
+    found = [c for c in deck.named("FLFACT") if c.integer(0) == sid]
+    if not found:
+        raise ParameterError(f"{card.where(field)}: FLFACT {sid} is not in the deck")
+    f = found[0]
+    if len(f) > 2 and f.given(2) and f.word(2) == "THRU":
+        first, last, count = f.real(1), f.real(3), f.integer(4)
+        middle = f.real(5, 0.5 * (first + last))
+        if count < 2:
+            raise ParameterError(f"{f.where(4)} = {count}: NF must be at least 2")
+        i = np.arange(1, count + 1)
+        a, b = (last - middle) * (count - i), (middle - first) * (i - 1)
+        return (first * a + last * b) / (a + b)
+    values = np.array([f.real(i) for i in range(1, len(f)) if f.given(i)])
+    if not values.size:
+        raise ParameterError(f"{f.where()}: an FLFACT needs at least one value")
+    return values
+
+
+def _points(method: str, ratios, machs, third, card: Card):
+    """(density ratio, Mach, values) of each summary: PK and K every density and Mach with the whole
+    third list; PKNL the three lists point by point, grouped by density and Mach."""
+    if method != "PKNL":
+        return [(float(r), float(m), third) for r in ratios for m in machs]
+    if not (len(ratios) == len(machs) == len(third)):
+        raise ParameterError(
+            f"{card.where()}: PKNL takes its density, Mach and velocity lists point by point; they have "
+            f"{len(ratios)}, {len(machs)} and {len(third)} values"
+        )
+    groups: dict[tuple[float, float], list[float]] = {}
+    for r, m, v in zip(ratios, machs, third):
+        groups.setdefault((float(r), float(m)), []).append(float(v))
+    return [(r, m, np.array(v)) for (r, m), v in groups.items()]
+
+
+def _summary(method: str, aero, values: np.ndarray, modes: int, vref: float) -> FlutterSummary:
+    """The flutter summary of p-k at the velocities `values`, or of the k method at the reduced
+    frequencies `values`."""
+    b = aero.semichord
+    if method in ("PK", "PKNL"):
+        speeds = np.sort(np.abs(values))  # a negative velocity only asks NASTRAN for eigenvectors
+        roots = pk_sweep(aero, speeds, modes=modes)[0]
+        velocity = np.repeat(speeds[:, None], roots.shape[1], axis=1)
+        labels = aero.vacuum[2][: roots.shape[1]]
+        return FlutterSummary(method.lower(), labels, velocity / vref, roots, b / vref, "the deck's units")
+    ks = np.sort(values[values > 0])[::-1]
+    table = k_sweep(aero, ks, modes=modes)
+    wide = table.pivot(index="k", columns="mode").sort_index(ascending=False)
+    velocity, omega, g = (wide[name].to_numpy() for name in ("airspeed", "frequency", "damping_g"))
+    labels = aero.vacuum[2][: velocity.shape[1]]
+    return FlutterSummary("k", labels, velocity / vref, omega * (g / 2 + 1j), b / vref, "the deck's units")
+
+
+def _check_cards(deck: Deck) -> list[str]:
+    """Refuse a card that would change the answer; name the output-only PARAMs skipped."""
+    skipped = []
+    for card in deck.cards:
+        if card.name not in READ_CARDS:
+            raise ParameterError(
+                f"{card.where()}: {card.name} is not read by aeroflex, and would change the answer"
+            )
+        if card.name == "PARAM":
+            name = card.word(0)
+            if name in OUTPUT_ONLY_PARAMS:
+                skipped.append(name)
+            elif name not in READ_PARAMS:
+                raise ParameterError(
+                    f"{card.where(0)}: PARAM {name} is not read by aeroflex, and may change the answer"
+                )
+    notes = []
+    if skipped:
+        notes.append(f"output requests skipped: PARAM {', '.join(sorted(set(skipped)))}")
+    requests = [
+        line.split("=")[0].strip()
+        for line in deck.case_control
+        if re.match(r"(DISP|OUTPUT|PLOT|XYPLOT|ECHO|SET )", line)
+    ]
+    if requests:
+        notes.append(f"case-control output requests skipped: {', '.join(sorted(set(requests)))}")
+    return notes
+
+
+def _modes(deck: Deck, params: dict) -> int:
+    """The modes kept: PARAM,LMODES, else ND of the EIGRL or EIGR the case control's METHOD selects (or the
+    deck's only one)."""
+    if "LMODES" in params:
+        return params["LMODES"].integer(1)
+    sid = _selected(deck, "METHOD")
+    cards = [c for c in deck.named("EIGRL", "EIGR") if sid is None or c.integer(0) == sid]
+    if len(cards) != 1:
+        raise ParameterError(
+            f"the deck's modes: {len(cards)} EIGRL or EIGR cards {'with SID ' + str(sid) if sid else ''}; give one "
+            "(with ND), or PARAM,LMODES"
+        )
+    card = cards[0]
+    field = 3 if card.name == "EIGRL" else 5
+    count = card.integer(field, 0)
+    if count < 1:
+        raise ParameterError(f"{card.where(field)}: ND, the number of modes, must be given and at least 1")
+    return count
+
+
+def _selected(deck: Deck, name: str) -> int | None:
+    for line in deck.case_control:
+        match = re.fullmatch(rf"{name}\s*(\(\w+\))?\s*=\s*(\d+)", line.strip().upper())
+        if match:
+            return int(match.group(2))
+    return None
+
+
+def _flutter_cards(deck: Deck) -> list[Card]:
+    sid = _selected(deck, "FMETHOD")
+    cards = [c for c in deck.named("FLUTTER") if sid is None or c.integer(0) == sid]
+    if not cards:
+        raise ParameterError(f"the deck has no FLUTTER card{' ' + str(sid) if sid else ''} to run")
+    return cards
+
+
+def _rhoref(deck: Deck) -> float:
+    cards = deck.named("AERO")
+    if not cards or not cards[0].given(3):
+        raise ParameterError("the deck's reference density: SOL 145 needs RHOREF on an AERO card")
+    return cards[0].real(3)
+
+
+def _mkaero(deck: Deck) -> dict[float, list[float]]:
+    """The reduced frequencies of each Mach number of the MKAERO1 and MKAERO2 cards."""
+    out: dict[float, set[float]] = {}
+    for card in deck.named("MKAERO1"):
+        machs = [card.real(i) for i in range(8) if card.given(i)]
+        ks = [card.real(i) for i in range(8, len(card)) if card.given(i)]
+        for m in machs:
+            out.setdefault(m, set()).update(ks)
+    for card in deck.named("MKAERO2"):
+        for i in range(0, len(card), 2):
+            if card.given(i):
+                out.setdefault(card.real(i), set()).add(card.real(i + 1))
+    return {m: sorted(ks) for m, ks in out.items()}
+
+
+def _ks(tables: dict[float, list[float]], mach: float, card: Card) -> list[float]:
+    for m, ks in tables.items():
+        if math.isclose(m, mach, rel_tol=1e-9, abs_tol=1e-12):
+            return ks
+    raise ParameterError(
+        f"{card.where(3)}: Mach {mach:g} has no reduced frequencies on the MKAERO1/MKAERO2 cards "
+        f"(they give Mach {', '.join(f'{m:g}' for m in sorted(tables)) or 'none'})"
+    )

@@ -1,0 +1,130 @@
+"""A deck's SOL 145 through ``aeroflex nastran``: FLFACT lists, the PK and KE methods on the written Goland
+deck against the native route, the JSON contract, and bad decks (docs/nastran.md, "Running SOL 145")."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from helpers import run, strict
+
+from aeroflex import Model, ParameterError, preset
+from aeroflex.analysis.flutter import flutter_analysis
+from aeroflex.nastran.bulk import read_deck
+from aeroflex.nastran.sol145 import flfact_values, sol145
+from aeroflex.nastran.write import stick_deck
+
+KS = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0]
+
+
+@pytest.fixture(scope="module")
+def deck_path(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sol145") / "goland.bdf"
+    p = preset("goland").replace(aerodynamics="dlm")
+    path.write_text(
+        stick_deck(p, 20, lattice=True, velocities=np.arange(120.0, 301.0, 5.0), reduced_frequencies=KS)
+    )
+    return path
+
+
+def test_flfact_lists_and_nastrans_linear_form(tmp_path):
+    (tmp_path / "f.bdf").write_text(
+        "FLFACT,1,.5,1.,2.\nFLFACT,2,1.,THRU,10.,4\nFLFACT,3,1.,THRU,10.,5,3.\nFLUTTER,9,PK,1,2,3\n"
+    )
+    deck = read_deck(tmp_path / "f.bdf")
+    (card,) = deck.named("FLUTTER")
+    np.testing.assert_array_equal(flfact_values(deck, card, 2), [0.5, 1.0, 2.0])
+    np.testing.assert_allclose(flfact_values(deck, card, 3), [1.0, 4.0, 7.0, 10.0])  # FMID blank: even
+    spaced = flfact_values(deck, card, 4)
+    assert spaced[[0, 2, 4]].tolist() == pytest.approx([1.0, 3.0, 10.0])  # the middle one is FMID
+    assert np.all(np.diff(spaced) > 0)
+
+
+def test_the_written_goland_decks_pk_flutter_is_the_native_routes(deck_path):
+    native = flutter_analysis(
+        Model.build(preset("goland").replace(aerodynamics="dlm"), 8), (120.0, 300.0), method="pk"
+    )
+    """Its one crossing, interpolated between velocities 5 apart and read off a table of ten k, lies
+    within 2e-3 of the Galerkin beam's flutter under the same lattice (the stick's 20 elements give
+    9.5e-4 by themselves)."""
+    result = sol145(deck_path)
+    (crossing,) = result.crossings()
+    assert crossing["direction"] == "unstable" and crossing["mode"] == "mode 2"
+    assert crossing["velocity"] == pytest.approx(native.speed, rel=2e-3)
+    assert result.modes == 8 and len(result.subcases) == 1
+
+
+def test_the_k_method_crosses_where_p_k_does(tmp_path, deck_path):
+    """Where g = 0 the k method's eigenproblem is p-k's: KE at reduced frequencies 0.01 apart about the
+    flutter k finds the p-k crossing to the interpolation's accuracy."""
+    text = deck_path.read_text().replace("FLUTTER,30,PK,1,2,3,L", "FLUTTER,30,KE,1,2,4,L")
+    text = text.replace("ENDDATA", "FLFACT,4,.30,THRU,.55,26\nENDDATA")
+    (tmp_path / "ke.bdf").write_text(text)
+    pk = sol145(deck_path).crossings()[0]
+    ke = [c for c in sol145(tmp_path / "ke.bdf").crossings() if c["direction"] == "unstable"]
+    assert ke and ke[0]["velocity"] == pytest.approx(pk["velocity"], rel=5e-3)
+    assert ke[0]["frequency_hz"] == pytest.approx(pk["frequency_hz"], rel=5e-3)
+
+
+def test_the_command_line_prints_the_summary_and_the_json_contract(capsys, tmp_path, deck_path):
+    status, out, err = run(capsys, "nastran", str(deck_path), "--quiet", "--plot", str(tmp_path / "vg.png"))
+    assert status == 0 and "FLUTTER SUMMARY, PK METHOD" in out and "unstable at velocity 154" in out
+    assert (tmp_path / "vg.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    status, out, _ = run(capsys, "nastran", str(deck_path), "--json", "--quiet")
+    data = strict(out)
+    assert status == 0 and set(data) == {"deck", "units", "modes", "subcases", "notes"}
+    subcase = data["subcases"][0]
+    assert set(subcase) == {"flutter", "method", "density_ratio", "density", "mach", "modes", "crossings"}
+    assert {"velocity", "frequency_hz", "mode"} <= set(subcase["crossings"][0])
+    assert set(subcase["modes"][0]["rows"][0]) == {
+        "kfreq",
+        "inverse_kfreq",
+        "velocity",
+        "damping_g",
+        "frequency_hz",
+        "real",
+        "imag",
+    }
+    json.dumps(data, allow_nan=False)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (
+            lambda t: t.replace("ENDDATA", "CQUAD4,1,1,1,2,3,4\nENDDATA"),
+            r"CQUAD4 1 \(.*\): CQUAD4 is not read",
+        ),
+        (
+            lambda t: t.replace("FLFACT,1,1.", "FLFACT,7,1."),
+            r"^FLUTTER 30 field 4 .*: FLFACT 1 is not in the deck",
+        ),
+        (lambda t: t.replace("FLFACT,2,0.0", "FLFACT,2,0.5"), r"Mach 0.5 has no reduced frequencies"),
+        (lambda t: t.replace("EIGRL,10,,,8", "EIGRL,11,,,8"), r"the deck's modes: 0 EIGRL or EIGR cards"),
+        (lambda t: t.replace(",PK,", ",PKS,"), r"= 'PKS': the methods run are PK, PKNL, K and KE"),
+        (
+            lambda t: t.replace(",PK,", ",PKNL,"),
+            r"PKNL takes its density, Mach and velocity lists point by point",
+        ),
+        (
+            lambda t: t.replace("ENDDATA", "PARAM,OPTEXIT,4\nENDDATA"),
+            r"PARAM OPTEXIT is not read by aeroflex",
+        ),
+    ],
+)
+def test_a_bad_flutter_deck_is_one_line(tmp_path, deck_path, change, message):
+    (tmp_path / "bad.bdf").write_text(change(deck_path.read_text()))
+    with pytest.raises(ParameterError, match=message):
+        sol145(tmp_path / "bad.bdf")
+
+
+def test_output_requests_are_skipped_with_a_note(tmp_path, deck_path):
+    text = (
+        deck_path.read_text()
+        .replace("CEND\n", "CEND\nDISP = ALL\n")
+        .replace("ENDDATA", "PARAM,POST,-1\nENDDATA")
+    )
+    (tmp_path / "out.bdf").write_text(text)
+    notes = sol145(tmp_path / "out.bdf").notes
+    assert notes == ("output requests skipped: PARAM POST", "case-control output requests skipped: DISP")
