@@ -154,3 +154,11 @@ def test_id_lists_and_thru_ranges(tmp_path):
     thru, listed = read_deck(tmp_path / "d.bdf").cards
     assert thru.listed(1, [1, 3, 4, 6, 7, 8]) == [3, 4, 6, 7]  # the deck's ids between, not every integer
     assert listed.listed(1, []) == [4, 9, 2]
+
+
+def test_a_number_beyond_floating_point_is_refused(tmp_path):
+    card = _card(tmp_path, "GRID,1,,1e400,0.,0.\n")
+    with pytest.raises(
+        ParameterError, match=r"^GRID 1 field 4 \(deck.bdf line 1\) = '1e400': must be a finite"
+    ):
+        card.real(2)

@@ -128,3 +128,23 @@ def test_output_requests_are_skipped_with_a_note(tmp_path, deck_path):
     (tmp_path / "out.bdf").write_text(text)
     notes = sol145(tmp_path / "out.bdf").notes
     assert notes == ("output requests skipped: PARAM POST", "case-control output requests skipped: DISP")
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"", r"^deck '.*empty.bdf': it holds no bulk data$"),
+        (
+            b"root:x:0:0:root:/root:/bin/bash\n",
+            r"^empty.bdf line 1: 'ROOT:X:0' is not the name of a bulk-data card$",
+        ),
+        (bytes(range(256)) * 4, r"^empty.bdf line \d+: .* is not the name of a bulk-data card$"),
+    ],
+)
+def test_what_is_not_a_deck_is_one_line(capsys, tmp_path, content, message):
+    path = tmp_path / "empty.bdf"
+    path.write_bytes(content)
+    status, out, err = run(capsys, "nastran", str(path), "--quiet")
+    assert status == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    with pytest.raises(ParameterError, match=message):
+        sol145(path)

@@ -18,6 +18,7 @@ field, the file and the line.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -93,6 +94,8 @@ class Card:
         value = nastran_real(text)
         if value is None:
             raise ParameterError(f"{self.where(index)} = {text!r}: must be a real number")
+        if not math.isfinite(value):
+            raise ParameterError(f"{self.where(index)} = {text!r}: must be a finite real number")
         return value
 
     def word(self, index: int, default: str | None = None) -> str:
@@ -132,7 +135,7 @@ def nastran_real(text: str) -> float | None:
         return None
     mantissa, signed, unsigned = match.groups()
     exponent = signed or unsigned
-    return float(mantissa) * 10.0 ** int(exponent) if exponent else float(mantissa)
+    return float(f"{mantissa}e{int(exponent)}") if exponent else float(mantissa)  # inf past the range
 
 
 @dataclass(frozen=True)

@@ -285,8 +285,14 @@ def _summary(method: str, aero, values: np.ndarray, modes: int, vref: float) -> 
 
 def _check_cards(deck: Deck) -> list[str]:
     """Refuse a card that would change the answer; name the output-only PARAMs skipped."""
+    if not deck.cards:
+        raise ParameterError(f"deck {deck.files[0]!r}: it holds no bulk data")
     skipped = []
     for card in deck.cards:
+        if not re.fullmatch(r"[A-Z][A-Z0-9]{0,15}", card.name):
+            raise ParameterError(
+                f"{Path(card.source).name} line {card.line}: {card.name[:16]!r} is not the name of a bulk-data card"
+            )
         if card.name not in READ_CARDS:
             raise ParameterError(
                 f"{card.where()}: {card.name} is not read by aeroflex, and would change the answer"
@@ -321,8 +327,8 @@ def _modes(deck: Deck, params: dict) -> int:
     cards = [c for c in deck.named("EIGRL", "EIGR") if sid is None or c.integer(0) == sid]
     if len(cards) != 1:
         raise ParameterError(
-            f"the deck's modes: {len(cards)} EIGRL or EIGR cards {'with SID ' + str(sid) if sid else ''}; give one "
-            "(with ND), or PARAM,LMODES"
+            f"the deck's modes: {len(cards)} EIGRL or EIGR cards{' with SID ' + str(sid) if sid else ''}; give "
+            "one (with ND), or PARAM,LMODES"
         )
     card = cards[0]
     field = 3 if card.name == "EIGRL" else 5
