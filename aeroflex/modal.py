@@ -18,6 +18,8 @@ Nothing converts the units: a run names its speeds without "m/s" unless the file
 from __future__ import annotations
 
 import dataclasses
+import io
+import json
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -33,7 +35,15 @@ from .model import AffineFamily, tip_law
 from .parameters import Controller, check_range, range_pair
 from .structure.modal import DAMPING_KINDS, ModalStructure
 
-__all__ = ["ModalModel", "load_modal", "load_source", "is_modal_file", "modal_model_of"]
+__all__ = [
+    "ModalModel",
+    "load_modal",
+    "load_source",
+    "is_modal_file",
+    "modal_model_of",
+    "modal_files",
+    "modal_file_paths",
+]
 
 _KEYS = {"title", "units", "modal", "aerodynamics", "controller"}
 _CONTROLLER_KEYS = ("k1", "k2", "eps1", "eps2")
@@ -380,6 +390,40 @@ def modal_model_of(data: dict, path: str | Path) -> ModalModel:
         str(path),
         controller,
     )
+
+
+def modal_files(model: ModalModel, path: str | Path) -> dict[Path, bytes]:
+    """The modal parameter file `path` of `model` and its two arrays files beside it (``STEM_modes.npz``,
+    ``STEM_qhh.npz``), as the bytes to write: the contract `load_modal` reads (a controller is not
+    written). Read back, they give the same model."""
+    path = Path(path)
+    names = {key: p.name for key, p in modal_file_paths(path).items()}
+    arrays = {"modes": model.structure.to_arrays(), "qhh": model.forces.to_arrays()}
+    files = {}
+    for key in ("modes", "qhh"):
+        buffer = io.BytesIO()
+        np.savez(buffer, **arrays[key])
+        files[path.with_name(names[key])] = buffer.getvalue()
+    head = [f"title = {_toml_string(model.title)}"] + (['units = "SI"'] if model.units == "SI" else [])
+    text = "\n".join(
+        head
+        + ["", "[modal]", f"file = {_toml_string(names['modes'])}", "", "[aerodynamics]"]
+        + [f"tabulated = {_toml_string(names['qhh'])}"]
+        + [f"semichord = {float(model.semichord)!r}", f"air_density = {float(model.air_density)!r}", ""]
+    )
+    files[path] = text.encode("utf-8")
+    return files
+
+
+def modal_file_paths(path: str | Path) -> dict[str, Path]:
+    """Where `modal_files` writes the arrays of the parameter file `path`: ``modes`` and ``qhh``."""
+    path = Path(path)
+    return {"modes": path.with_name(f"{path.stem}_modes.npz"), "qhh": path.with_name(f"{path.stem}_qhh.npz")}
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string of `text` (a JSON string is one: the same escapes)."""
+    return json.dumps(text)
 
 
 def load_source(path: str | Path):

@@ -148,3 +148,27 @@ def test_what_is_not_a_deck_is_one_line(capsys, tmp_path, content, message):
     assert status == 2 and out == "" and len(err.strip().splitlines()) == 1, err
     with pytest.raises(ParameterError, match=message):
         sol145(path)
+
+
+def test_the_written_parameter_file_is_the_deck_for_every_other_subcommand(capsys, tmp_path, deck_path):
+    """``--write-params``: the modal parameter file of the deck (its modes, grids and shapes, its Q_hh at
+    the MKAERO k), read back as the same model; `flutter --method pk` on it finds the deck's crossing (its
+    cubic reading of the table against the linear one, and its refined point against the interpolated)."""
+    from aeroflex.modal import load_modal
+
+    params = tmp_path / "wing.toml"
+    status, out, err = run(capsys, "nastran", str(deck_path), "--quiet", "--write-params", str(params))
+    assert status == 0 and f"wrote {params}" in out, err
+    written, result = load_modal(params), sol145(deck_path)
+    np.testing.assert_allclose(written.forces.forces, result.model.forces.forces, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        written.structure.shapes, result.model.structure.shapes, rtol=1e-12, atol=1e-15
+    )
+    assert written.units is None and written.air_density == 1.225
+    status, out, _ = run(
+        capsys, "flutter", "--params", str(params), "--method", "pk", "--speed-range", "120:300", "--json"
+    )
+    speed = strict(out)["speed"]
+    assert status == 0 and speed == pytest.approx(result.crossings()[0]["velocity"], rel=2e-3)
+    status, _, err = run(capsys, "nastran", str(deck_path), "--write-params", str(tmp_path / "wing.json"))
+    assert status == 2 and "--write-params" in err and ".toml" in err

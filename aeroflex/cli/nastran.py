@@ -5,18 +5,28 @@ from __future__ import annotations
 import argparse
 
 from ..core.io import OutputFiles
-from .options import FLAGS, print_json
+from .options import FLAGS, CLIError, print_json
 
 
 def run(args: argparse.Namespace) -> None:
+    if args.write_params is not None and not str(args.write_params).endswith(".toml"):
+        raise CLIError(f"--write-params {args.write_params!r}: must name a .toml file")
+    from ..modal import modal_file_paths, modal_files
     from ..nastran.sol145 import sol145
     from ..plotting.figures import figure_png
 
     with OutputFiles() as out:
         png = out.add(args.plot, "--plot") if args.plot is not None else None
+        params = out.add(args.write_params, "--write-params") if args.write_params is not None else None
+        if params is not None:
+            for beside in modal_file_paths(params).values():
+                out.add(beside, "--write-params")
         result = sol145(args.deck, progress=not args.quiet)
         if png is not None:
             out.write(png, figure_png(result.plot().figure))
+        if params is not None:
+            for path, data in modal_files(result.model, params).items():
+                out.write(path, data)
     if args.json:
         print_json(result.to_dict())
         return
@@ -37,8 +47,9 @@ def run(args: argparse.Namespace) -> None:
             f"  FLUTTER {c['flutter']}, density ratio {c['density_ratio']:g}, Mach {c['mach']:g}: {c['mode']} "
             f"{c['direction']} at velocity {c['velocity']:.6g}, {c['frequency_hz']:.5g} Hz, slope {c['slope']:.4g}"
         )
-    if args.plot is not None:
-        print(f"wrote {args.plot}")
+    for written in (args.plot, args.write_params):
+        if written is not None:
+            print(f"wrote {written}")
     for note in result.notes:
         print(f"note: {note}")
 
@@ -50,6 +61,12 @@ def add_parser(sub) -> None:
     )
     p.add_argument("deck", metavar="DECK.bdf", help="the bulk-data deck (with its INCLUDE files)")
     p.add_argument("--plot", metavar="FILE.png", help="also draw V-g and V-f by mode (the first subcase)")
+    p.add_argument(
+        "--write-params",
+        metavar="FILE.toml",
+        help="also write the deck as a modal parameter file (and FILE_modes.npz, FILE_qhh.npz beside it) at the "
+        "first subcase's Mach number and density, for every other subcommand",
+    )
     p.add_argument("--json", **FLAGS["json"])
     p.add_argument("--quiet", **FLAGS["quiet"])
     p.set_defaults(run=run, command="nastran", parser=p)

@@ -27,6 +27,7 @@ from ..analysis.pk import k_sweep, pk_sweep
 from ..analysis.summary import FlutterSummary
 from ..core.errors import ParameterError
 from ..core.results import Result
+from ..modal import ModalModel
 from .bulk import Card, Deck, read_deck
 from .route import deck_model
 
@@ -144,12 +145,16 @@ class Sol145(Result):
         The normal modes kept.
     notes : tuple of str
         What was skipped (output requests) and what was assumed.
+    model : ModalModel
+        The deck as a modal model at the first subcase's Mach number and density (its forces at that
+        Mach number's MKAERO reduced frequencies): what `aeroflex.modal.modal_files` writes.
     """
 
     deck: str
     subcases: tuple[FlutterSubcase, ...]
     modes: int
     notes: tuple[str, ...]
+    model: ModalModel
 
     def to_pandas(self) -> pd.DataFrame:
         """Every subcase's rows, with its ``flutter``, ``method``, ``density_ratio`` and ``mach`` first."""
@@ -201,8 +206,8 @@ def sol145(path: str | Path, *, progress: bool = False) -> Sol145:
     rhoref = _rhoref(deck)
     vref = params["VREF"].real(1) if "VREF" in params else 1.0
     tables = _mkaero(deck)
-    models: dict[float, object] = {}
-    subcases = []
+    models: dict[float, ModalModel] = {}
+    subcases, first = [], None
     for card in _flutter_cards(deck):
         method = card.word(1)
         if method not in ("PK", "PKNL", "K", "KE"):
@@ -222,9 +227,10 @@ def sol145(path: str | Path, *, progress: bool = False) -> Sol145:
             )
             summary = _summary(method, aero, values, modes, vref)
             subcases.append(FlutterSubcase(card.integer(0), method, ratio, ratio * rhoref, mach, summary))
+            first = first or dataclasses.replace(models[mach], air_density=ratio * rhoref)
     if vref != 1.0:
         notes.append(f"velocities printed over VREF = {vref:g}")
-    return Sol145(str(path), tuple(subcases), modes, tuple(notes))
+    return Sol145(str(path), tuple(subcases), modes, tuple(notes), first)
 
 
 def flfact_values(deck: Deck, card: Card, field: int) -> np.ndarray:

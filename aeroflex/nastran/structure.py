@@ -91,8 +91,8 @@ def structure_of(deck: Deck, geometry: Geometry) -> FiniteElements:
 def normal_modes(fe: FiniteElements, count: int) -> tuple[np.ndarray, np.ndarray]:
     """The `count` lowest normal modes, K φ = ω² M φ on the free components: frequencies (rad/s in the
     deck's time unit, ascending) and shapes (6g × count, zero on the constrained components), each of unit
-    generalized mass. Solved by ARPACK in shift-invert mode about 0 (massless rotations stay out of
-    reach), checked by its residual."""
+    generalized mass and its largest component positive. Solved by ARPACK in shift-invert mode about 0
+    (massless rotations stay out of reach) from the same start every run, checked by its backward error."""
     k = fe.stiffness[fe.free][:, fe.free].tocsc()
     m = fe.mass[fe.free][:, fe.free].tocsc()
     n = k.shape[0]
@@ -103,7 +103,7 @@ def normal_modes(fe: FiniteElements, count: int) -> tuple[np.ndarray, np.ndarray
         "constrain it (SPC, SPC1) or give every grid a stiffness"
     )
     try:
-        values, vectors = spla.eigsh(k, count, m, sigma=0.0, which="LM")
+        values, vectors = spla.eigsh(k, count, m, sigma=0.0, which="LM", v0=np.ones(n))  # the same every run
     except (RuntimeError, ValueError):  # K cannot be factored
         raise singular from None
     order = np.argsort(values)
@@ -116,6 +116,8 @@ def normal_modes(fe: FiniteElements, count: int) -> tuple[np.ndarray, np.ndarray
     scale = (spla.norm(k, 1) + np.abs(values) * spla.norm(m, 1)) * np.linalg.norm(vectors, axis=0)
     if not np.all(residual <= BACKWARD_ERROR * np.maximum(scale, 1e-300)) or np.any(values <= 0):
         raise NumericalError("the structure's normal modes did not converge (ARPACK's residual)")
+    largest = vectors[np.argmax(np.abs(vectors), axis=0), np.arange(count)]
+    vectors = vectors * np.sign(largest)  # each shape's largest component positive: a sign of its own
     generalized = np.einsum("ij,ij->j", vectors, m @ vectors)
     shapes = np.zeros((fe.stiffness.shape[0], count))
     shapes[fe.free] = vectors / np.sqrt(generalized)
