@@ -83,7 +83,7 @@ def test_the_modes_do_not_depend_on_the_coordinate_system(tmp_path):
         ),
         (
             lambda t: t.replace("CBAR,1001,1,1,2", "CBAR,1001,1,1,1"),
-            r"^CBAR 1001 \(.*\): its grids GA = 1 and GB = 1",
+            r"^CBAR 1001 \(.*\): its grids 1 and 1 coincide",
         ),
         (
             lambda t: t.replace("CBAR,1001,1,1,2,1.,0.,0.", "CBAR,1001,1,1,2,0.,1.,0."),
@@ -108,3 +108,63 @@ def test_a_bad_structure_is_one_line_naming_the_card(tmp_path, change, message):
 def test_an_unconstrained_structure_is_refused(tmp_path):
     with pytest.raises(NumericalError, match="unconstrained or has a mechanism"):
         _modes(tmp_path, stick_deck(4).replace("SPC1,1,123456,1\n", ""))
+
+
+OFFSET_MASS = (0.5, 0.3, -0.2)
+"""A tip body's centre from the tip grid, basic axes (m)."""
+
+
+def _tip_body(text: str, how: str, elements: int) -> str:
+    """The stick with a 40 kg body (inertias 2, 3, 4 kg m²) off its tip: a CONM2 offset from the tip grid,
+    or a CONM2 on a grid of its own tied to the tip by an RBE2 or an RBAR."""
+    tip, (x, y, z) = elements + 1, OFFSET_MASS
+    inertia = "+\n+,2.,0.,3.,0.,0.,4."
+    if how == "offset":
+        return text + f"CONM2,9001,{tip},,40.,{x!r},{y!r},{z!r},,{inertia}\n"
+    body = f"GRID,999,,{x!r},{SPAN + y!r},{z!r}\nCONM2,9001,999,,40.,,,,,{inertia}\n"
+    link = f"RBE2,9002,{tip},123456,999\n" if how == "rbe2" else f"RBAR,9002,{tip},999,123456,,,123456\n"
+    return text + body + link
+
+
+@pytest.mark.parametrize("how", ["rbe2", "rbar"])
+def test_a_rigid_element_carries_a_body_as_a_conm2_offset_does(tmp_path, how):
+    """Two routes to one body: the CONM2's own rigid offset, and a grid of its own made dependent on the
+    tip by a rigid element (the reduction T^T K T, T^T M T) give the same modes."""
+    offset = _modes(tmp_path, _tip_body(stick_deck(10), "offset", 10), 8)[0]
+    linked = _modes(tmp_path, _tip_body(stick_deck(10), how, 10), 8)[0]
+    np.testing.assert_allclose(linked, offset, rtol=1e-10)
+    assert offset[0] < 0.9 * _modes(tmp_path, stick_deck(10), 8)[0][0]  # and the body does matter
+
+
+def test_a_rod_meets_the_exact_axial_frequencies(tmp_path):
+    """A clamped rod of CRODs with coupled mass, its other motions constrained: (2k − 1) π/(2L) √(E/ρ)."""
+    n, length, e, rho = 40, 2.0, 7e10, 2700.0
+    lines = ["PARAM,COUPMASS,1", f"MAT1,1,{e!r},,0.3,{rho!r}", "PROD,1,1,1e-4,1e-8"]
+    lines += [f"GRID,{i + 1},,{length * i / n!r},0.,0." for i in range(n + 1)]
+    lines += [f"CROD,{i + 1},1,{i + 1},{i + 2}" for i in range(n)]
+    lines += ["SPCADD,1,2,3", "SPC1,2,123456,1", f"SPC1,3,23456,2,THRU,{n + 1}"]
+    found = _modes(tmp_path, "CEND\nSPC = 1\nBEGIN BULK\n" + "\n".join(lines) + "\n", 3)[0]
+    exact = (2 * np.arange(1, 4) - 1) * np.pi / (2 * length) * np.sqrt(e / rho)
+    np.testing.assert_allclose(found, exact, rtol=2e-3)
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (
+            "RBE2,9002,11,123456,999\nSPC1,1,3,999\n",
+            r"component 3 of GRID 999 is dependent and constrained by SPC",
+        ),
+        (
+            "RBE2,9002,11,123456,999\nRBE2,9003,999,123,11\n",
+            r"its independent GRID 11 is dependent in another rigid element",
+        ),
+        ("RBAR,9002,11,999,12,,,123456\n", r"an RBAR is read with CNA = 123456"),
+    ],
+)
+def test_a_bad_rigid_element_is_one_line(tmp_path, extra, message):
+    path = tmp_path / "stick.bdf"
+    path.write_text(stick_deck(10) + "GRID,999,,0.5,6.,0.\n" + extra)
+    deck = read_deck(path)
+    with pytest.raises(ParameterError, match=message):
+        structure_of(deck, geometry_of(deck))

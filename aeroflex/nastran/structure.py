@@ -48,8 +48,9 @@ class FiniteElements:
         Its grids.
     stiffness, mass : scipy.sparse.csr_matrix, shape (6g, 6g)
         On every grid's six CD components, the deck's units (force/length, mass).
-    free : ndarray of int
-        The components not constrained by the selected SPC set.
+    reduction : scipy.sparse.csr_matrix, shape (6g, f)
+        Every component in terms of the f free, independent ones: zero where the selected SPC set
+        constrains it, the rigid motion of its independent grid where an RBE2 or RBAR makes it dependent.
     spc : int or None
         The SPC set applied (None: none).
     """
@@ -57,7 +58,7 @@ class FiniteElements:
     geometry: Geometry
     stiffness: sp.csr_matrix
     mass: sp.csr_matrix
-    free: np.ndarray
+    reduction: sp.csr_matrix
     spc: int | None
 
     def dof(self, grid: int, component: int) -> int:
@@ -66,8 +67,9 @@ class FiniteElements:
 
 
 def structure_of(deck: Deck, geometry: Geometry) -> FiniteElements:
-    """Assemble the deck's CBAR (PBAR, MAT1), CELAS2, CMASS2 and CONM2 cards on its grids, and find the
-    free components under the SPC set its case control selects (or its only one)."""
+    """Assemble the deck's CBAR (PBAR), CROD (PROD), CELAS2, CMASS2 and CONM2 cards (with MAT1) on its
+    grids, and reduce them to the components left free and independent by the SPC set its case control
+    selects (or its only one) and by its RBE2 and RBAR cards."""
     size = DOF_PER_GRID * geometry.ids.size
     params = _params(deck)
     stiffness, mass = _Triplets(size), _Triplets(size)
@@ -76,6 +78,9 @@ def structure_of(deck: Deck, geometry: Geometry) -> FiniteElements:
     coupled = params.get("COUPMASS", -1.0) > 0
     for card in deck.named("CBAR"):
         _bar(card, geometry, properties, materials, coupled, stiffness, mass)
+    rods = _by_id(deck, "PROD")
+    for card in deck.named("CROD"):
+        _rod(card, geometry, rods, materials, coupled, stiffness, mass)
     for card in deck.named("CONM2"):
         _conm2(card, geometry, mass)
     for name, target in (("CELAS2", stiffness), ("CMASS2", mass)):
@@ -84,17 +89,19 @@ def structure_of(deck: Deck, geometry: Geometry) -> FiniteElements:
     weight = params.get("WTMASS", 1.0)
     spc = _selected_spc(deck)
     fixed = _constrained(deck, geometry, spc) if spc is not None else set()
-    free = np.array(sorted(set(range(size)) - fixed), dtype=int)
-    return FiniteElements(geometry, stiffness.matrix(), weight * mass.matrix(), free, spc)
+    reduction = _reduction(deck, geometry, fixed)
+    return FiniteElements(geometry, stiffness.matrix(), weight * mass.matrix(), reduction, spc)
 
 
 def normal_modes(fe: FiniteElements, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """The `count` lowest normal modes, K φ = ω² M φ on the free components: frequencies (rad/s in the
-    deck's time unit, ascending) and shapes (6g × count, zero on the constrained components), each of unit
+    """The `count` lowest normal modes, K φ = ω² M φ on the free, independent components: frequencies
+    (rad/s in the deck's time unit, ascending) and shapes (6g × count: zero on the constrained
+    components, rigid with their independent grid on the dependent ones), each of unit
     generalized mass and its largest component positive. Solved by ARPACK in shift-invert mode about 0
     (massless rotations stay out of reach) from the same start every run, checked by its backward error."""
-    k = fe.stiffness[fe.free][:, fe.free].tocsc()
-    m = fe.mass[fe.free][:, fe.free].tocsc()
+    t = fe.reduction
+    k = (t.T @ fe.stiffness @ t).tocsc()
+    m = (t.T @ fe.mass @ t).tocsc()
     n = k.shape[0]
     if not 1 <= count < n:
         raise ParameterError(f"modes = {count}: must be from 1 to {n - 1} (the free components less one)")
@@ -119,9 +126,7 @@ def normal_modes(fe: FiniteElements, count: int) -> tuple[np.ndarray, np.ndarray
     largest = vectors[np.argmax(np.abs(vectors), axis=0), np.arange(count)]
     vectors = vectors * np.sign(largest)  # each shape's largest component positive: a sign of its own
     generalized = np.einsum("ij,ij->j", vectors, m @ vectors)
-    shapes = np.zeros((fe.stiffness.shape[0], count))
-    shapes[fe.free] = vectors / np.sqrt(generalized)
-    return np.sqrt(values), shapes
+    return np.sqrt(values), t @ (vectors / np.sqrt(generalized))
 
 
 class _Triplets:
@@ -174,6 +179,44 @@ def _to_grid(geometry: Geometry, rows: list[int]) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True)
+class _Line:
+    """A two-grid element: its property card, the E, G and ρ of its MAT1, its grids' rows, its axis (unit,
+    basic) and length, and its twelve components."""
+
+    prop: Card
+    material: tuple[float, float, float]
+    rows: list[int]
+    axis: np.ndarray
+    length: float
+    dofs: np.ndarray
+
+    def add(self, geometry: Geometry, axes: np.ndarray, local_k, local_m, stiffness, mass) -> None:
+        """Its 12 × 12 stiffness and mass on element `axes` (rows, basic), rotated to the grids' CD axes."""
+        transform = np.kron(np.eye(4), axes) @ _to_grid(geometry, self.rows).T  # CD -> element
+        stiffness.add(self.dofs, transform.T @ local_k @ transform)
+        mass.add(self.dofs, transform.T @ local_m @ transform)
+
+
+def _line(card: Card, geometry: Geometry, properties: dict, materials: dict, kind: str) -> _Line:
+    """The CBAR's or CROD's property (`kind`) and material, its grids (fields 4, 5) and its length; a
+    missing card or grid and a zero length are one line each."""
+    pid, ga, gb = card.integer(1), card.integer(2), card.integer(3)
+    if pid not in properties:
+        raise ParameterError(f"{card.where(1)}: {kind} {pid} is not in the deck")
+    prop = properties[pid]
+    mid = prop.integer(1)
+    if mid not in materials:
+        raise ParameterError(f"{prop.where(1)}: MAT1 {mid} is not in the deck")
+    rows = [geometry.index(ga, card, 2), geometry.index(gb, card, 3)]
+    a, b = geometry.positions[rows[0]], geometry.positions[rows[1]]
+    length = float(np.linalg.norm(b - a))
+    if not length > 0:
+        raise ParameterError(f"{card.where()}: its grids {ga} and {gb} coincide (an element of zero length)")
+    dofs = np.concatenate([_grid_dofs(geometry, ga, card, 2), _grid_dofs(geometry, gb, card, 3)])
+    return _Line(prop, _material(materials[mid]), rows, (b - a) / length, length, dofs)
+
+
 def _bar(card: Card, geometry: Geometry, properties, materials, coupled: bool, stiffness, mass) -> None:
     """One CBAR: its 12 × 12 stiffness and mass in its element axes, rotated to the grids' CD axes."""
     for index, what in ((7, "OFFT"), (8, "pin flags PA"), (9, "pin flags PB")):
@@ -181,37 +224,112 @@ def _bar(card: Card, geometry: Geometry, properties, materials, coupled: bool, s
             raise ParameterError(f"{card.where(index)}: {what} are not read yet; give them blank")
     if any(card.given(i) for i in range(10, 16)):
         raise ParameterError(f"{card.where(10)}: offsets W1A .. W3B are not read yet; give them blank")
-    pid, ga, gb = card.integer(1), card.integer(2), card.integer(3)
-    if pid not in properties:
-        raise ParameterError(f"{card.where(1)}: PBAR {pid} is not in the deck")
-    prop = properties[pid]
-    mid = prop.integer(1)
-    if mid not in materials:
-        raise ParameterError(f"{prop.where(1)}: MAT1 {mid} is not in the deck")
-    e, g, rho = _material(materials[mid])
-    area, i1, i2, j, nsm = (prop.real(i, 0.0) for i in (2, 3, 4, 5, 6))
-    rows = [geometry.index(ga, card, 2), geometry.index(gb, card, 3)]
-    a, b = geometry.positions[rows[0]], geometry.positions[rows[1]]
-    length = float(np.linalg.norm(b - a))
-    if not length > 0:
-        raise ParameterError(
-            f"{card.where()}: its grids GA = {ga} and GB = {gb} coincide (a bar of zero length)"
-        )
-    x = (b - a) / length
-    v = _orientation(card, geometry, rows[0], a)
+    line = _line(card, geometry, properties, materials, "PBAR")
+    e, g, rho = line.material
+    area, i1, i2, j, nsm = (line.prop.real(i, 0.0) for i in (2, 3, 4, 5, 6))
+    x, length = line.axis, line.length
+    v = _orientation(card, geometry, line.rows[0], geometry.positions[line.rows[0]])
     y = v - (v @ x) * x
     if not np.linalg.norm(y) > 1e-9 * np.linalg.norm(v):
         raise ParameterError(f"{card.where(4)}: the orientation vector lies along the bar")
     y /= np.linalg.norm(y)
     axes = np.stack([x, y, np.cross(x, y)])  # rows: the element axes in basic
-    rotation = np.kron(np.eye(4), axes)  # basic -> element, on 12 components
     local_k = _bar_stiffness(e * area, g * j, e * i1, e * i2, length)
-    local_m = _bar_mass(rho * area + nsm, length, coupled)
-    to_cd = _to_grid(geometry, rows)  # basic -> CD
-    transform = rotation @ to_cd.T  # CD -> element
-    dofs = np.concatenate([_grid_dofs(geometry, ga, card, 2), _grid_dofs(geometry, gb, card, 3)])
-    stiffness.add(dofs, transform.T @ local_k @ transform)
-    mass.add(dofs, transform.T @ local_m @ transform)
+    line.add(geometry, axes, local_k, _bar_mass(rho * area + nsm, length, coupled), stiffness, mass)
+
+
+def _rod(card: Card, geometry: Geometry, properties, materials, coupled: bool, stiffness, mass) -> None:
+    """One CROD: axial E A / L and torsion G J / L along it; its mass lumped (half at each end) or coupled
+    (the consistent [2 1; 1 2] m/6 in each translation), as NASTRAN's."""
+    line = _line(card, geometry, properties, materials, "PROD")
+    e, g, rho = line.material
+    area, j, nsm = line.prop.real(2, 0.0), line.prop.real(3, 0.0), line.prop.real(5, 0.0)
+    length = line.length
+    pair = np.array([[1.0, -1.0], [-1.0, 1.0]])
+    local = np.zeros((12, 12))
+    local[np.ix_([0, 6], [0, 6])] = e * area / length * pair
+    local[np.ix_([3, 9], [3, 9])] = g * j / length * pair
+    total = (rho * area + nsm) * length
+    masses = np.zeros((12, 12))
+    for i in range(3):
+        block = total / 6 * np.array([[2.0, 1.0], [1.0, 2.0]]) if coupled else total / 2 * np.eye(2)
+        masses[np.ix_([i, i + 6], [i, i + 6])] = block
+    line.add(geometry, _frame_along(line.axis), local, masses, stiffness, mass)
+
+
+def _frame_along(x: np.ndarray) -> np.ndarray:
+    """Rows: a right-handed frame whose first axis is `x` (the other two any, for an element that has no
+    bending)."""
+    helper = np.eye(3)[np.argmin(np.abs(x))]
+    y = np.cross(x, helper)
+    y /= np.linalg.norm(y)
+    return np.stack([x, y, np.cross(x, y)])
+
+
+def _reduction(deck: Deck, geometry: Geometry, fixed: set[int]) -> sp.csr_matrix:
+    """All components in terms of the free, independent ones: each dependent component of an RBE2 or
+    RBAR as the rigid motion of its independent grid (u_m = u_n + θ_n × (x_m − x_n), θ_m = θ_n, in
+    the grids' CD axes), each constrained one zero."""
+    size = DOF_PER_GRID * geometry.ids.size
+    rigid: dict[int, np.ndarray] = {}  # a dependent component: its row over the 6g components
+    independent_grids = set()
+    for card in deck.named("RBE2", "RBAR"):
+        gn, components, dependent = _rigid_element(card, geometry)
+        independent_grids.add(gn)
+        n = geometry.index(gn, card, 1)
+        frame_n = geometry.frames[n]
+        for gm in dependent:
+            m = geometry.index(gm, card, 3)
+            arm = geometry.positions[m] - geometry.positions[n]
+            skew = np.array([[0, -arm[2], arm[1]], [arm[2], 0, -arm[0]], [-arm[1], arm[0], 0]])
+            motion = np.block([[frame_n, -skew @ frame_n], [np.zeros((3, 3)), frame_n]])  # basic, of n's CD
+            to_m = np.kron(np.eye(2), geometry.frames[m].T) @ motion
+            for c in components:
+                dof = DOF_PER_GRID * m + c - 1
+                if dof in rigid:
+                    raise ParameterError(
+                        f"{card.where(3)}: component {c} of GRID {gm} is made dependent twice"
+                    )
+                if dof in fixed:
+                    raise ParameterError(
+                        f"{card.where(3)}: component {c} of GRID {gm} is dependent and constrained by SPC"
+                    )
+                row = np.zeros(size)
+                row[DOF_PER_GRID * n : DOF_PER_GRID * (n + 1)] = to_m[c - 1]
+                rigid[dof] = row
+    for card in deck.named("RBE2", "RBAR"):
+        gn = _rigid_element(card, geometry)[0]
+        n = geometry.index(gn, card, 1)
+        if any(DOF_PER_GRID * n + c in rigid for c in range(DOF_PER_GRID)):
+            raise ParameterError(
+                f"{card.where(1)}: its independent GRID {gn} is dependent in another rigid element"
+            )
+    keep = [d for d in range(size) if d not in fixed and d not in rigid]
+    column = {d: i for i, d in enumerate(keep)}
+    t = sp.lil_matrix((size, len(keep)))
+    for d in keep:
+        t[d, column[d]] = 1.0
+    for dof, row in rigid.items():
+        for source in np.flatnonzero(row):
+            if source in column:  # a constrained component of the independent grid moves nothing
+                t[dof, column[source]] = row[source]
+    return t.tocsr()
+
+
+def _rigid_element(card: Card, geometry: Geometry) -> tuple[int, list[int], list[int]]:
+    """(independent grid, dependent components, dependent grids) of an RBE2, or of an RBAR in the form
+    ``GA GB 123456`` (GA's six independent, GB's CMB dependent)."""
+    if card.name == "RBE2":
+        gn, text, dependent = card.integer(1), card.word(2), card.listed(3, geometry.ids)
+    else:
+        if card.word(3, "") != "123456" or card.given(4) or card.given(5):
+            raise ParameterError(f"{card.where(3)}: an RBAR is read with CNA = 123456 and CNB, CMA blank")
+        gn, text, dependent = card.integer(1), card.word(6), [card.integer(2)]
+    if not re.fullmatch(r"[1-6]+", text):
+        raise ParameterError(
+            f"{card.where(2 if card.name == 'RBE2' else 6)} = {text!r}: components are digits 1 to 6"
+        )
+    return gn, sorted({int(c) for c in text}), dependent
 
 
 def _material(card: Card) -> tuple[float, float, float]:
