@@ -80,3 +80,51 @@ def test_aefact_divisions_number_the_boxes_chordwise_first(tmp_path):
 def test_a_bad_lifting_surface_is_one_line_naming_the_card(tmp_path, change, message):
     with pytest.raises(ParameterError, match=message):
         _boxes(tmp_path, change(caero1(6.096, 1.8288, 1.8288, 0.0)))
+
+
+def _plate_deck(grid_rows: int = 3) -> str:
+    """A 2 x 1 panel of 4 x 4 boxes over a 4 x `grid_rows` array of grids (off the panel's corners too),
+    tied by a SPLINE1."""
+    grids = [
+        f"GRID,{10 * i + j + 1},,{-0.2 + 0.8 * i!r},{-0.1 + 0.55 * j!r},0."
+        for i in range(4)
+        for j in range(grid_rows)
+    ]
+    return (
+        "AERO,,,1.,1.225,0\nPAERO1,1\nCAERO1,1001,1,,4,4,,,1\n,0.,0.,0.,2.,0.,1.,0.,2.\n"
+        + "\n".join(grids)
+        + "\nSET1,5,1,THRU,40\nSPLINE1,2001,1001,1001,1016,5\n"
+    )
+
+
+def test_the_plate_spline_reproduces_a_plane_exactly(tmp_path):
+    """Grid displacements w = c0 + c1 x + c2 y (normal to the panel) move every box's points on that
+    plane, with slope c1, to round-off: the infinite plate spline holds the linear functions exactly."""
+    from aeroflex.nastran.splines import splines_of
+
+    path = tmp_path / "plate.bdf"
+    path.write_text(_plate_deck())
+    deck = read_deck(path)
+    geometry = geometry_of(deck)
+    boxes = boxes_of(deck, geometry)
+    splined = splines_of(deck, geometry, boxes)
+    c0, c1, c2 = 0.3, -0.7, 0.45
+    u = np.zeros(6 * geometry.ids.size)
+    u[2::6] = c0 + c1 * geometry.positions[:, 0] + c2 * geometry.positions[:, 1]
+    for points, z in (
+        (boxes.aerogrid["offset_j"], splined.downwash_z @ u),
+        (boxes.aerogrid["offset_l"], splined.doublet_z @ u),
+    ):
+        np.testing.assert_allclose(z, c0 + c1 * points[:, 0] + c2 * points[:, 1], atol=1e-12)
+    np.testing.assert_allclose(splined.downwash_slope @ u, c1, atol=1e-12)
+
+
+def test_a_plate_spline_on_a_line_of_grids_is_refused(tmp_path):
+    from aeroflex.nastran.splines import splines_of
+
+    path = tmp_path / "plate.bdf"
+    path.write_text(_plate_deck(grid_rows=1))
+    deck = read_deck(path)
+    geometry = geometry_of(deck)
+    with pytest.raises(ParameterError, match="the plate spline's grids lie on one line"):
+        splines_of(deck, geometry, boxes_of(deck, geometry))

@@ -64,6 +64,7 @@ READ_CARDS = frozenset(
         "PAERO1",
         "AEFACT",
         "SET1",
+        "SPLINE1",
         "SPLINE2",
         "MKAERO1",
         "MKAERO2",

@@ -1,5 +1,7 @@
-"""A deck's beam splines: the boxes' normal displacement and slope from the grids' six components, and
-so the generalized aerodynamic forces on the structure's modes (docs/nastran.md, "Splines").
+"""A deck's splines: the boxes' normal displacement and slope from the grids' six components, and so the
+generalized aerodynamic forces on the structure's modes (docs/nastran.md, "Splines"). SPLINE1 is the
+infinite plate spline through the grids' displacements normal to its panel (`_plate_motion`); SPLINE2
+the beam spline below.
 
 A SPLINE2 ties the boxes ID1 to ID2 of one CAERO1 to the grids of a SET1 along the y axis of its
 rectangular system CID. Along that axis the grids' vertical displacements are bent as a beam and their
@@ -59,7 +61,7 @@ def splines_of(deck: Deck, geometry: Geometry, boxes: Boxes) -> Splined:
     covered = np.zeros(boxes.size, bool)
     sets = {c.integer(0): c for c in deck.named("SET1")}
     g = boxes.aerogrid
-    for card in deck.named("SPLINE2"):
+    for card in deck.named("SPLINE1", "SPLINE2"):
         rows = _boxes_of(card, boxes)
         if covered[rows].any():
             raise ParameterError(
@@ -67,17 +69,11 @@ def splines_of(deck: Deck, geometry: Geometry, boxes: Boxes) -> Splined:
             )
         covered[rows] = True
         grids = _set1(card, sets, geometry)
-        axes, origin = _axes(card, geometry)
-        bend, twist = _beam(card, geometry, grids, axes, origin)
-        for points, out_z, out_slope in (
-            (g["offset_j"][rows], z_j, slope_j),
-            (g["offset_l"][rows], z_l, None),
-        ):
-            local = (points - origin) @ axes
-            w, theta = bend(local[:, 1]), twist(local[:, 1])
-            out_z[rows] = w - local[:, :1] * theta
-            if out_slope is not None:
-                out_slope[rows] = -theta
+        motion = (_beam_motion if card.name == "SPLINE2" else _plate_motion)(
+            card, geometry, grids, boxes, rows
+        )
+        z_j[rows], slope_j[rows] = motion(g["offset_j"][rows])
+        z_l[rows] = motion(g["offset_l"][rows])[0]
     if boxes.mirrored:
         z_j, slope_j = np.vstack([z_j, z_j]), np.vstack([slope_j, slope_j])
     return Splined(z_j, slope_j, z_l)
@@ -114,6 +110,76 @@ def _set1(card: Card, sets: dict, geometry: Geometry) -> np.ndarray:
     if len(ids) < 2:
         raise ParameterError(f"{s.where()}: a beam spline needs at least two grids")
     return np.array([geometry.index(i, s, 1) for i in ids])
+
+
+def _beam_motion(card: Card, geometry: Geometry, grids: np.ndarray, boxes: Boxes, rows: np.ndarray):
+    """A SPLINE2's motion of points: (z, slope along the flow) per unit grid displacement."""
+    axes, origin = _axes(card, geometry)
+    bend, twist = _beam(card, geometry, grids, axes, origin)
+
+    def motion(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        local = (points - origin) @ axes
+        w, theta = bend(local[:, 1]), twist(local[:, 1])
+        return w - local[:, :1] * theta, -theta
+
+    return motion
+
+
+def _plate_motion(card: Card, geometry: Geometry, grids: np.ndarray, boxes: Boxes, rows: np.ndarray):
+    """A SPLINE1's motion of points: the infinite plate spline (Harder and Desmarais) through the grids'
+    displacements normal to the panel, w = a₀ + a₁x + a₂y + Σ Fᵢ rᵢ² ln rᵢ² with Σ Fᵢ = Σ Fᵢxᵢ = Σ Fᵢyᵢ = 0,
+    in the panel's plane (x along its chord, the flow's direction), and its slope ∂w/∂x."""
+    dz, method = card.real(5, 0.0), card.word(6, "IPS")
+    if dz != 0.0 or method != "IPS":
+        raise ParameterError(
+            f"{card.where(5)}: DZ = {dz:g}, METH = {method}: only DZ = 0 and IPS are read yet"
+        )
+    corners = boxes.corners[rows[0]]
+    x_axis = 0.5 * (corners[1] + corners[2] - corners[0] - corners[3])
+    x_axis /= np.linalg.norm(x_axis)
+    normal = boxes.aerogrid["N"][rows[0]]
+    axes = np.stack([x_axis, np.cross(normal, x_axis), normal], axis=1)
+    origin = corners[0]
+    at = (geometry.positions[grids] - origin) @ axes[:, :2]
+    n, size = grids.size, DOF_PER_GRID * geometry.ids.size
+    system = np.zeros((n + 3, n + 3))
+    system[:n, :n] = _kernel(at[:, None] - at[None])
+    linear = np.column_stack([np.ones(n), at])
+    system[:n, n:], system[n:, :n] = linear, linear.T
+    if np.linalg.matrix_rank(system) < n + 3:
+        raise ParameterError(
+            f"{card.where(4)}: the plate spline's grids lie on one line (or repeat); a stick needs a SPLINE2"
+        )
+    solve = np.linalg.solve(system, np.vstack([np.eye(n), np.zeros((3, n))]))  # values -> F, a
+    normal_rows = np.zeros((n, size))
+    for i, row in enumerate(grids):
+        normal_rows[i, DOF_PER_GRID * row : DOF_PER_GRID * row + 3] = normal @ geometry.frames[row]
+
+    def motion(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        p = (points - origin) @ axes[:, :2]
+        d = p[:, None] - at[None]
+        values = np.hstack([_kernel(d), np.ones((len(p), 1)), p]) @ solve
+        slopes = (
+            np.hstack([_kernel_x(d), np.zeros((len(p), 1)), np.ones((len(p), 1)), np.zeros((len(p), 1))])
+            @ solve
+        )
+        return values @ normal_rows, slopes @ normal_rows
+
+    return motion
+
+
+def _kernel(d: np.ndarray) -> np.ndarray:
+    """r² ln r² of the offsets `d` (…, 2), 0 at r = 0."""
+    r2 = np.sum(d * d, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(r2 > 0, r2 * np.log(r2), 0.0)
+
+
+def _kernel_x(d: np.ndarray) -> np.ndarray:
+    """∂(r² ln r²)/∂x = 2 Δx (ln r² + 1), 0 at r = 0."""
+    r2 = np.sum(d * d, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(r2 > 0, 2 * d[..., 0] * (np.log(r2) + 1), 0.0)
 
 
 def _axes(card: Card, geometry: Geometry) -> tuple[np.ndarray, np.ndarray]:
