@@ -172,3 +172,24 @@ def test_the_written_parameter_file_is_the_deck_for_every_other_subcommand(capsy
     assert status == 0 and speed == pytest.approx(result.crossings()[0]["velocity"], rel=2e-3)
     status, _, err = run(capsys, "nastran", str(deck_path), "--write-params", str(tmp_path / "wing.json"))
     assert status == 2 and "--write-params" in err and ".toml" in err
+
+
+def test_modal_damping_from_tabdmp1_and_the_eigrl_band(tmp_path, deck_path):
+    """TABDMP1 (SDAMP) of g = 0.03 in nearly no air (density ratio 1e-9): each mode is a viscous one of
+    ζ = g/2 (KDAMP = 1), whose p-k damping is 2 Re p / |Im p| = -2ζ / √(1 - ζ²), to 1e-9; EIGRL's V2
+    keeps the modes below it."""
+    text = deck_path.read_text().replace("FLFACT,1,1.", "FLFACT,1,1e-9")
+    (tmp_path / "still.bdf").write_text(text)
+    undamped = sol145(tmp_path / "still.bdf").subcases[0].summary.damping
+    damped_text = text.replace("CEND\n", "CEND\nSDAMP = 7\n").replace(
+        "ENDDATA", "TABDMP1,7,G\n,0.,0.03,1000.,0.03,ENDT\nENDDATA"
+    )
+    (tmp_path / "damped.bdf").write_text(damped_text)
+    damped = sol145(tmp_path / "damped.bdf").subcases[0].summary.damping
+    assert np.abs(undamped).max() < 1e-6
+    zeta = 0.015
+    np.testing.assert_allclose(damped, -2 * zeta / np.sqrt(1 - zeta**2), atol=1e-9)
+    banded = text.replace("EIGRL,10,,,8", "EIGRL,10,,20.,8")
+    (tmp_path / "banded.bdf").write_text(banded)
+    frequencies = np.abs(sol145(tmp_path / "still.bdf").model.structure.modes[0]) / (2 * np.pi)
+    assert sol145(tmp_path / "banded.bdf").modes == int(np.sum(frequencies <= 20.0)) < 8

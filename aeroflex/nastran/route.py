@@ -7,6 +7,8 @@ The model is an `aeroflex.modal.ModalModel` in the deck's own units, so every an
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from ..aero.dlm import PanelGrid, pressure_matrices
@@ -31,14 +33,23 @@ def deck_model(
     mach: float = 0.0,
     air_density: float | None = None,
     units: str | None = None,
+    band: tuple[float, float] = (-np.inf, np.inf),
     progress: bool = False,
 ) -> ModalModel:
-    """The deck's `modes` lowest normal modes with the generalized forces of its CAERO1 boxes through its
-    SPLINE2 cards at `reduced_frequencies` (k = ω (REFC/2) / V) and Mach `mach`, in the air of
-    `air_density` (default the AERO card's RHOREF), the deck's units (`units="SI"` where they are)."""
+    """The deck's `modes` lowest normal modes (those of them with frequencies in `band`, Hz) with the
+    generalized forces of its CAERO1 boxes through its splines at `reduced_frequencies`
+    (k = ω (REFC/2) / V) and Mach `mach`, in the air of `air_density` (default the AERO card's RHOREF),
+    the deck's units (`units="SI"` where they are); with the modal damping of the TABDMP1 that the case
+    control's SDAMP selects."""
     geometry = geometry_of(deck)
     fe = structure_of(deck, geometry)
     frequencies, shapes = normal_modes(fe, modes)
+    inside = (frequencies / (2 * np.pi) >= band[0]) & (frequencies / (2 * np.pi) <= band[1])
+    if not inside.any():
+        raise ParameterError(
+            f"the deck's modes: none of its {modes} lowest lies from {band[0]:g} to {band[1]:g} Hz"
+        )
+    frequencies, shapes, modes = frequencies[inside], shapes[:, inside], int(inside.sum())
     boxes = boxes_of(deck, geometry)
     splined = splines_of(deck, geometry, boxes)
     ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
@@ -62,8 +73,51 @@ def deck_model(
         },
         where=f"deck {deck.files[0]!r}",
     )
+    damping = _damping_table(deck)
+    if damping is not None:
+        structure = structure.with_modal_damping(*damping)
     table = TabulatedForces.from_arrays({"k": ks, "Q": forces}, modes, where=f"deck {deck.files[0]!r}")
     return ModalModel(structure, table, b, density, title=f"NASTRAN deck {deck.files[0]}", units=units)
+
+
+DAMPING_TYPES = {"G": "g", "CRIT": "critical", "Q": "q"}
+"""TABDMP1's TYPE and the kind of `ModalStructure.with_modal_damping` it gives."""
+
+
+def _damping_table(deck: Deck):
+    """(frequencies Hz, values, kind) of the TABDMP1 the case control's ``SDAMP = n`` selects; None without
+    one. PARAM,KDAMP = -1 (damping as complex stiffness) is not read yet."""
+    sid = next(
+        (
+            int(m.group(1))
+            for line in deck.case_control
+            if (m := re.fullmatch(r"SDAMP\s*=\s*(\d+)", line.strip().upper()))
+        ),
+        None,
+    )
+    for card in deck.named("PARAM"):
+        if card.word(0) == "KDAMP" and card.integer(1) != 1:
+            raise ParameterError(
+                f"{card.where(1)}: KDAMP = {card.integer(1)} (complex stiffness) is not read yet"
+            )
+    if sid is None:
+        return None
+    tables = [c for c in deck.named("TABDMP1") if c.integer(0) == sid]
+    if not tables:
+        raise ParameterError(f"SDAMP = {sid}: the case control selects TABDMP1 {sid}, which the deck lacks")
+    card = tables[0]
+    kind = card.word(1, "G")
+    if kind not in DAMPING_TYPES:
+        raise ParameterError(f"{card.where(1)} = {kind!r}: TYPE must be G, CRIT or Q")
+    pairs = []
+    for i in range(8, len(card), 2):
+        if card.given(i) and card.word(i) == "ENDT":
+            break
+        pairs.append((card.real(i), card.real(i + 1)))
+    if not pairs:
+        raise ParameterError(f"{card.where()}: a damping table needs at least one (f, g) pair before ENDT")
+    f, v = np.array(pairs).T
+    return f, v, DAMPING_TYPES[kind]
 
 
 def _rhoref(deck: Deck) -> float:

@@ -62,6 +62,7 @@ READ_CARDS = frozenset(
         "AEROS",
         "CAERO1",
         "PAERO1",
+        "TABDMP1",
         "AEFACT",
         "SET1",
         "SPLINE1",
@@ -77,7 +78,7 @@ READ_CARDS = frozenset(
 OUTPUT_ONLY_PARAMS = frozenset({"POST", "PRTMAXIM", "AUTOSPC", "GRDPNT", "OPPHIPA", "NOCOMPS"})
 """PARAMs that only ask for output: skipped, with a note that names them."""
 
-READ_PARAMS = frozenset({"WTMASS", "COUPMASS", "LMODES", "VREF"})
+READ_PARAMS = frozenset({"WTMASS", "COUPMASS", "LMODES", "VREF", "KDAMP"})
 """PARAMs that aeroflex reads."""
 
 
@@ -207,7 +208,7 @@ def sol145(path: str | Path, *, progress: bool = False) -> Sol145:
     deck = read_deck(path)
     notes = _check_cards(deck)
     params = {c.word(0): c for c in deck.named("PARAM")}
-    modes = _modes(deck, params)
+    modes, band = _modes(deck, params)
     rhoref = _rhoref(deck)
     vref = params["VREF"].real(1) if "VREF" in params else 1.0
     tables = _mkaero(deck)
@@ -226,16 +227,17 @@ def sol145(path: str | Path, *, progress: bool = False) -> Sol145:
                     reduced_frequencies=_ks(tables, mach, card),
                     mach=mach,
                     air_density=rhoref,
+                    band=band,
                 )
             aero = dataclasses.replace(
                 models[mach].frequency_domain, air_density=ratio * rhoref, interpolation="linear"
             )
-            summary = _summary(method, aero, values, modes, vref)
+            summary = _summary(method, aero, values, aero.stiffness.shape[0], vref)
             subcases.append(FlutterSubcase(card.integer(0), method, ratio, ratio * rhoref, mach, summary))
             first = first or dataclasses.replace(models[mach], air_density=ratio * rhoref)
     if vref != 1.0:
         notes.append(f"velocities printed over VREF = {vref:g}")
-    return Sol145(str(path), tuple(subcases), modes, tuple(notes), first)
+    return Sol145(str(path), tuple(subcases), first.structure.size, tuple(notes), first)
 
 
 def flfact_values(deck: Deck, card: Card, field: int) -> np.ndarray:
@@ -329,11 +331,11 @@ def _check_cards(deck: Deck) -> list[str]:
     return notes
 
 
-def _modes(deck: Deck, params: dict) -> int:
-    """The modes kept: PARAM,LMODES, else ND of the EIGRL or EIGR the case control's METHOD selects (or the
-    deck's only one)."""
+def _modes(deck: Deck, params: dict) -> tuple[int, tuple[float, float]]:
+    """The modes kept and their band (Hz): PARAM,LMODES, else ND of the EIGRL (V1, V2) or EIGR (F1, F2) the
+    case control's METHOD selects (or the deck's only one)."""
     if "LMODES" in params:
-        return params["LMODES"].integer(1)
+        return params["LMODES"].integer(1), (-np.inf, np.inf)
     sid = _selected(deck, "METHOD")
     cards = [c for c in deck.named("EIGRL", "EIGR") if sid is None or c.integer(0) == sid]
     if len(cards) != 1:
@@ -342,11 +344,11 @@ def _modes(deck: Deck, params: dict) -> int:
             "one (with ND), or PARAM,LMODES"
         )
     card = cards[0]
-    field = 3 if card.name == "EIGRL" else 5
+    field, low, high = (3, 1, 2) if card.name == "EIGRL" else (5, 2, 3)
     count = card.integer(field, 0)
     if count < 1:
         raise ParameterError(f"{card.where(field)}: ND, the number of modes, must be given and at least 1")
-    return count
+    return count, (card.real(low, -np.inf), card.real(high, np.inf))
 
 
 def _selected(deck: Deck, name: str) -> int | None:
