@@ -41,6 +41,7 @@ STUDY_NAMES = (
     "flaps",
     "clearance",
     "optimization",
+    "nastran",
 )
 """The studies of `aeroflex.studies`, in page order (a test checks that the two lists agree). The process
 that runs a report names them without importing the studies and the analyses under them: only the

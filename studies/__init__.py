@@ -15,6 +15,7 @@ from . import (
     gusts,
     loci,
     margins,
+    nastran,
     optimization,
     simulation,
     spanwise,
@@ -41,5 +42,6 @@ STUDIES = {
     "flaps": flaps,
     "clearance": clearance,
     "optimization": optimization,
+    "nastran": nastran,
 }
 """Study modules of the default report by name, in page order."""
