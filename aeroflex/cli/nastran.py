@@ -21,7 +21,7 @@ def run(args: argparse.Namespace) -> None:
         if params is not None:
             for beside in modal_file_paths(params).values():
                 out.add(beside, "--write-params")
-        result = sol145(args.deck, progress=not args.quiet)
+        result = sol145(args.deck, matrices=args.matrices, progress=not args.quiet)
         if png is not None:
             out.write(png, figure_png(result.plot().figure))
         if params is not None:
@@ -61,6 +61,12 @@ def add_parser(sub) -> None:
     )
     p.add_argument("deck", metavar="DECK.bdf", help="the bulk-data deck (with its INCLUDE files)")
     p.add_argument("--plot", metavar="FILE.png", help="also draw V-g and V-f by mode (the first subcase)")
+    p.add_argument(
+        "--matrices",
+        metavar="FILE.op4",
+        help="run the flutter cards on NASTRAN's own KHH, MHH and QHH of this ASCII OUTPUT4 file instead of the "
+        "deck's modes and lattice",
+    )
     p.add_argument(
         "--write-params",
         metavar="FILE.toml",

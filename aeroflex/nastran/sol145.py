@@ -23,12 +23,15 @@ import numpy as np
 import pandas as pd
 from control import ControlPlot
 
+from ..aero.tabulated import TabulatedForces
 from ..analysis.pk import k_sweep, pk_sweep
 from ..analysis.summary import FlutterSummary
 from ..core.errors import ParameterError
 from ..core.results import Result
 from ..modal import ModalModel
+from ..structure.modal import ModalStructure
 from .bulk import Card, Deck, read_deck
+from .op4 import read_op4
 from .route import deck_model
 
 __all__ = ["FlutterSubcase", "Sol145", "sol145", "flfact_values", "READ_CARDS", "OUTPUT_ONLY_PARAMS"]
@@ -200,12 +203,14 @@ class Sol145(Result):
         )
 
 
-def sol145(path: str | Path, *, progress: bool = False) -> Sol145:
+def sol145(path: str | Path, *, matrices: str | Path | None = None, progress: bool = False) -> Sol145:
     """Read a deck and run its SOL 145 (`Sol145`): every selected FLUTTER card at each of its densities
-    and Mach numbers on the deck's normal modes and lattice. A card aeroflex does not read, a FLUTTER
-    card with a missing FLFACT, a Mach number without MKAERO reduced frequencies and a method it does
-    not run are each one line naming the card."""
+    and Mach numbers on the deck's normal modes and lattice, or on NASTRAN's own generalized matrices
+    KHH, MHH and QHH of the OUTPUT4 file `matrices` (`matrices_model`). A card aeroflex does not read, a
+    FLUTTER card with a missing FLFACT, a Mach number without MKAERO reduced frequencies and a method it
+    does not run are each one line naming the card."""
     deck = read_deck(path)
+    given = None if matrices is None else read_op4(matrices)
     notes = _check_cards(deck)
     params = {c.word(0): c for c in deck.named("PARAM")}
     modes, band = _modes(deck, params)
@@ -220,6 +225,8 @@ def sol145(path: str | Path, *, progress: bool = False) -> Sol145:
             raise ParameterError(f"{card.where(1)} = {method!r}: the methods run are PK, PKNL, K and KE")
         ratios, machs, third = (flfact_values(deck, card, i) for i in (2, 3, 4))
         for ratio, mach, values in _points(method, ratios, machs, third, card):
+            if mach not in models and given is not None:
+                models[mach] = matrices_model(deck, given, mach, rhoref, str(matrices))
             if mach not in models:
                 models[mach] = deck_model(
                     deck,
@@ -238,6 +245,53 @@ def sol145(path: str | Path, *, progress: bool = False) -> Sol145:
     if vref != 1.0:
         notes.append(f"velocities printed over VREF = {vref:g}")
     return Sol145(str(path), tuple(subcases), first.structure.size, tuple(notes), first)
+
+
+def matrices_model(
+    deck: Deck, matrices: dict[str, np.ndarray], mach: float, density: float, source: str
+) -> ModalModel:
+    """The modal model of NASTRAN's KHH, MHH (any mass normalization) and QHH (per unit dynamic pressure,
+    one n × n block a reduced frequency, in the order of the deck's MKAERO pairs at this Mach number),
+    with the deck's REFC/2 as the semichord; it has no grids or shapes."""
+    where = f"OUTPUT4 file {source!r}"
+    missing = [n for n in ("KHH", "MHH", "QHH") if n not in matrices]
+    if missing:
+        raise ParameterError(f"{where}: no {', '.join(missing)} (it holds {', '.join(sorted(matrices))})")
+    k, m, q = (matrices[n] for n in ("KHH", "MHH", "QHH"))
+    n = k.shape[0]
+    pairs = _mkaero_pairs(deck)
+    ks = [kk for mm, kk in pairs if math.isclose(mm, mach, rel_tol=1e-9, abs_tol=1e-12)]
+    if q.shape != (n, n * len(pairs)):
+        raise ParameterError(
+            f"{where}: QHH is {q.shape[0]} x {q.shape[1]}; with {n} modes and the deck's {len(pairs)} MKAERO "
+            f"pairs it must be {n} x {n * len(pairs)}"
+        )
+    blocks = [
+        q[:, i * n : (i + 1) * n]
+        for i, (mm, _) in enumerate(pairs)
+        if math.isclose(mm, mach, rel_tol=1e-9, abs_tol=1e-12)
+    ]
+    order = np.argsort(ks)
+    structure = ModalStructure.from_arrays({"mass": np.real(m), "stiffness": np.real(k)}, where=where)
+    forces = TabulatedForces.from_arrays(
+        {"k": np.array(ks)[order], "Q": np.array(blocks)[order]}, n, where=where
+    )
+    reference = deck.named("AERO", "AEROS")[0].real(2)
+    return ModalModel(structure, forces, 0.5 * reference, density, title=f"NASTRAN matrices {source}")
+
+
+def _mkaero_pairs(deck: Deck) -> list[tuple[float, float]]:
+    """The (Mach, k) pairs of the MKAERO1 and MKAERO2 cards, in NASTRAN's order: card by card, each
+    MKAERO1 Mach by Mach and k by k."""
+    pairs = []
+    for card in deck.cards:
+        if card.name == "MKAERO1":
+            machs = [card.real(i) for i in range(8) if card.given(i)]
+            ks = [card.real(i) for i in range(8, len(card)) if card.given(i)]
+            pairs += [(m, k) for m in machs for k in ks]
+        elif card.name == "MKAERO2":
+            pairs += [(card.real(i), card.real(i + 1)) for i in range(0, len(card), 2) if card.given(i)]
+    return pairs
 
 
 def flfact_values(deck: Deck, card: Card, field: int) -> np.ndarray:
@@ -375,17 +429,10 @@ def _rhoref(deck: Deck) -> float:
 
 
 def _mkaero(deck: Deck) -> dict[float, list[float]]:
-    """The reduced frequencies of each Mach number of the MKAERO1 and MKAERO2 cards."""
+    """The reduced frequencies of each Mach number of the MKAERO1 and MKAERO2 cards, ascending."""
     out: dict[float, set[float]] = {}
-    for card in deck.named("MKAERO1"):
-        machs = [card.real(i) for i in range(8) if card.given(i)]
-        ks = [card.real(i) for i in range(8, len(card)) if card.given(i)]
-        for m in machs:
-            out.setdefault(m, set()).update(ks)
-    for card in deck.named("MKAERO2"):
-        for i in range(0, len(card), 2):
-            if card.given(i):
-                out.setdefault(card.real(i), set()).add(card.real(i + 1))
+    for mach, k in _mkaero_pairs(deck):
+        out.setdefault(mach, set()).add(k)
     return {m: sorted(ks) for m, ks in out.items()}
 
 

@@ -1,0 +1,108 @@
+"""NASTRAN's own generalized matrices from an ASCII OUTPUT4 file: the deck's flutter cards on KHH, MHH and
+QHH, against the deck route, under any mass normalization (docs/nastran.md, "NASTRAN's own matrices")."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aeroflex import ParameterError, preset
+from aeroflex.nastran.op4 import read_op4
+from aeroflex.nastran.sol145 import sol145
+from aeroflex.nastran.write import stick_deck
+
+KS = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0]
+
+
+def op4_text(matrices: dict[str, np.ndarray]) -> str:
+    """An ASCII OUTPUT4 file as the format is written: per matrix a header (4I8, the name, the format
+    1P,3E23.16), each column's record (3I8: column, first row, words) and its words three to a line
+    (a complex value as real and imaginary words), and the closing column NCOL + 1."""
+    lines = []
+    for name, matrix in matrices.items():
+        nrow, ncol = matrix.shape
+        complex_ = np.iscomplexobj(matrix)
+        lines.append(
+            f"{ncol:8d}{nrow:8d}{1 if nrow == ncol else 2:8d}{4 if complex_ else 2:8d}{name:<8s}1P,3E23.16"
+        )
+        for j in range(ncol):
+            column = matrix[:, j]
+            words = np.column_stack([column.real, column.imag]).ravel() if complex_ else column
+            lines.append(f"{j + 1:8d}{1:8d}{words.size:8d}")
+            lines += ["".join(f"{w:23.16E}" for w in words[i : i + 3]) for i in range(0, words.size, 3)]
+        lines += [f"{ncol + 1:8d}{1:8d}{1:8d}", f"{1.0:23.16E}"]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.fixture(scope="module")
+def deck_route(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("op4")
+    path = folder / "goland.bdf"
+    wing = preset("goland").replace(aerodynamics="dlm")
+    path.write_text(
+        stick_deck(wing, 10, lattice=True, velocities=np.arange(120.0, 301.0, 5.0), reduced_frequencies=KS)
+    )
+    return path, sol145(path)
+
+
+def _matrices(model, scale=None):
+    """KHH, MHH, QHH of the deck's modal model, its modes rescaled by D = diag(`scale`) if given."""
+    d = np.diag(np.ones(model.structure.size) if scale is None else scale)
+    q = np.hstack([d @ block @ d for block in model.forces.forces])
+    return {"KHH": d @ model.structure.stiffness @ d, "MHH": d @ model.structure.mass @ d, "QHH": q}
+
+
+@pytest.mark.parametrize("scale", [None, np.geomspace(0.1, 10.0, 8)], ids=["unit mass", "rescaled"])
+def test_nastrans_own_matrices_give_the_deck_routes_flutter(tmp_path, deck_route, scale):
+    """The deck's own KHH, MHH and QHH written as NASTRAN writes them and read back: the same crossing to
+    1e-9, and to 1e-8 with the modes rescaled (M -> DMD, K -> DKD, Q -> DQD; p-k on any mass)."""
+    path, route = deck_route
+    op4 = tmp_path / "matrices.op4"
+    op4.write_text(op4_text(_matrices(route.model, scale)))
+    found = sol145(path, matrices=op4).crossings()[0]
+    expected = route.crossings()[0]
+    assert found["velocity"] == pytest.approx(expected["velocity"], rel=1e-9 if scale is None else 1e-8)
+    assert found["frequency_hz"] == pytest.approx(expected["frequency_hz"], rel=1e-8)
+
+
+def test_the_reader_reads_what_the_format_says(tmp_path):
+    a = np.arange(6.0).reshape(2, 3) - 2.5
+    b = np.array([[1 + 2j, -3e-20j], [4.5e10, 0]])
+    (tmp_path / "m.op4").write_text(op4_text({"A": a, "BB": b}))
+    found = read_op4(tmp_path / "m.op4")
+    np.testing.assert_array_equal(found["A"], a)
+    np.testing.assert_array_equal(found["BB"], b)
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"\x00\x00\x00\x18binary", r"a binary OUTPUT4 file, not read yet"),
+        (b"       2      -2       1       2KHH     1P,3E23.16\n", r"matrix KHH: a sparse \(BIGMAT\) matrix"),
+        (
+            b"       2       2       1       2KHH     1P,3E23.16\n       1       1       2\n",
+            r"ends inside column 1",
+        ),
+        (b"not a header\n", r"line 1: not a matrix header"),
+        (b"", r"holds no matrix"),
+    ],
+)
+def test_a_bad_output4_file_is_one_line(tmp_path, content, message):
+    (tmp_path / "bad.op4").write_bytes(content)
+    with pytest.raises(ParameterError, match=message):
+        read_op4(tmp_path / "bad.op4")
+
+
+def test_matrices_that_do_not_fit_the_deck_are_one_line(tmp_path, deck_route):
+    path, route = deck_route
+    matrices = _matrices(route.model)
+    matrices["QHH"] = matrices["QHH"][:, :-8]
+    (tmp_path / "short.op4").write_text(op4_text(matrices))
+    with pytest.raises(
+        ParameterError, match=r"QHH is 8 x 72; with 8 modes and the deck's 10 MKAERO pairs it must be 8 x 80"
+    ):
+        sol145(path, matrices=tmp_path / "short.op4")
+    del matrices["MHH"]
+    (tmp_path / "no_mass.op4").write_text(op4_text(matrices))
+    with pytest.raises(ParameterError, match=r"no MHH"):
+        sol145(path, matrices=tmp_path / "no_mass.op4")
