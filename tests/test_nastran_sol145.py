@@ -193,3 +193,28 @@ def test_modal_damping_from_tabdmp1_and_the_eigrl_band(tmp_path, deck_path):
     (tmp_path / "banded.bdf").write_text(banded)
     frequencies = np.abs(sol145(tmp_path / "still.bdf").model.structure.modes[0]) / (2 * np.pi)
     assert sol145(tmp_path / "banded.bdf").modes == int(np.sum(frequencies <= 20.0)) < 8
+
+
+def test_a_swept_stick_wing_runs_end_to_end(tmp_path, deck_path):
+    """The issue's deck: the Goland stick swept back 20° in a CORD2R (CBAR, PBAR, MAT1, CONM2, SPC1, a
+    SPLINE2 to one CAERO1, FLUTTER PK and KE). Its modes are the straight wing's (a rigid turn of the
+    structure), to 1e-9; its lattice follows the sweep, so its flutter does not; KE crosses where PK does."""
+    import math
+
+    wing = preset("goland").replace(aerodynamics="dlm")
+    velocities = np.arange(120.0, 401.0, 5.0)
+    text = stick_deck(
+        wing, 20, lattice=True, velocities=velocities, reduced_frequencies=KS, sweep=math.radians(20)
+    )
+    (tmp_path / "swept.bdf").write_text(text)
+    swept = sol145(tmp_path / "swept.bdf")
+    straight = sol145(deck_path)
+    np.testing.assert_allclose(swept.model.structure.modes[0], straight.model.structure.modes[0], rtol=1e-9)
+    pk = [c for c in swept.crossings() if c["direction"] == "unstable"][0]
+    assert abs(pk["velocity"] / straight.crossings()[0]["velocity"] - 1) > 0.01
+    ke_text = text.replace("FLUTTER,30,PK,1,2,3,L", "FLUTTER,30,KE,1,2,4,L").replace(
+        "ENDDATA", "FLFACT,4,.20,THRU,.60,41\nENDDATA"
+    )
+    (tmp_path / "swept_ke.bdf").write_text(ke_text)
+    ke = [c for c in sol145(tmp_path / "swept_ke.bdf").crossings() if c["direction"] == "unstable"][0]
+    assert ke["velocity"] == pytest.approx(pk["velocity"], rel=5e-3)

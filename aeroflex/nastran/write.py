@@ -11,6 +11,8 @@ and the point masses are CONM2s at their own grids. The root is clamped; the uni
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..core.errors import ParameterError
@@ -36,6 +38,7 @@ def stick_deck(
     velocities=None,
     reduced_frequencies=None,
     modes: int = 8,
+    sweep: float = 0.0,
 ) -> str:
     """The bulk data of `parameters`' wing as `elements` CBARs (grids at even spacing and at every
     point mass), its masses as CONM2s, clamped at the root (``SPC1`` set 1), in free field; with
@@ -43,7 +46,9 @@ def stick_deck(
     REFC its chord, RHOREF its air density) tied to every grid by a SPLINE2 along the elastic axis
     with the slopes and twist attached; with `velocities` (m/s) too, a SOL 145 of `modes` modes: one
     FLUTTER card (PK at density ratio 1 and the parameter set's Mach number) at those velocities, the
-    forces at `reduced_frequencies` (MKAERO1, k = ω (REFC/2) / V).
+    forces at `reduced_frequencies` (MKAERO1, k = ω (REFC/2) / V). With `sweep` (rad, back positive)
+    the same wing is swept: its grids, masses and spline axis given in a CORD2R (id 9) turned by the sweep
+    about z, its panel's edges along that axis and its chords still along the flow.
 
     Returns
     -------
@@ -68,11 +73,12 @@ def stick_deck(
         )
     control = ["SOL 145", "CEND", "SPC = 1"] + (["METHOD = 10", "FMETHOD = 30"] if flutter else [])
     lines = [*control, "BEGIN BULK", "PARAM,COUPMASS,-1", "MAT1,1,1.,1.,,0."]
-    lines += [f"GRID,{i + 1},,0.,{float(yi)!r},0." for i, yi in enumerate(y)]
+    cid = _swept_system(lines, sweep)
+    lines += [f"GRID,{i + 1},{cid},0.,{float(yi)!r},0.,{cid}" for i, yi in enumerate(y)]
     for e in range(y.size - 1):
         lines.append(f"PBAR,{e + 1},1,{big!r},{big!r},{float(ei[e])!r},{float(gj[e])!r}")
         lines.append(f"CBAR,{e + 1},{e + 1},{e + 1},{e + 2},1.,0.,0.")
-    conm2 = _Conm2(lines)
+    conm2 = _Conm2(lines, cid)
     for e in range(y.size - 1):
         for grid in (e + 1, e + 2):
             half = 0.5 * length[e]
@@ -91,7 +97,7 @@ def stick_deck(
         )
     lines.append("SPC1,1,123456,1")
     if lattice:
-        lines += _lifting_surface(parameters, y.size)
+        lines += _lifting_surface(parameters, y.size, sweep)
     if flutter:
         lines += _flutter_cards(parameters, velocities, reduced_frequencies, modes)
     lines.append("ENDDATA")
@@ -119,8 +125,20 @@ def _free_list(head: str, values: list[float]) -> str:
     return "\n".join(("FLFACT," if i == 0 else ",") + ",".join(row) for i, row in enumerate(rows))
 
 
-def _lifting_surface(parameters: Parameters, grids: int) -> list[str]:
-    """AERO, PAERO1, CAERO1, SET1 and SPLINE2 of a uniform wing's planform about its elastic axis at x = 0."""
+def _swept_system(lines: list[str], sweep: float) -> str:
+    """The CORD2R of a sweep (its x along the section, y along the swept axis) appended to `lines`, and
+    the CP/CD/CID field it gives (blank without a sweep)."""
+    if not (math.isfinite(sweep) and abs(sweep) < math.radians(80)):
+        raise ParameterError(f"sweep = {sweep!r} rad: must lie within ±80 degrees")
+    if sweep == 0.0:
+        return ""
+    lines.append(f"CORD2R,9,,0.,0.,0.,0.,0.,1.\n,{math.cos(sweep)!r},{-math.sin(sweep)!r},0.")
+    return "9"
+
+
+def _lifting_surface(parameters: Parameters, grids: int, sweep: float) -> list[str]:
+    """AERO, PAERO1, CAERO1, SET1 and SPLINE2 of a uniform wing's planform about its elastic axis at x = 0
+    (swept by `sweep`: its edges along the swept axis, its chords along the flow)."""
     a = parameters.aero
     if isinstance(a.chord, Section) or isinstance(a.elastic_axis, Section):
         raise ParameterError(
@@ -129,13 +147,16 @@ def _lifting_surface(parameters: Parameters, grids: int) -> list[str]:
     chord, span = float(a.chord), parameters.wing.l
     lead = -0.5 * chord * (1 + float(a.elastic_axis))
     boxes = a.panels_chordwise * a.panels_spanwise
+    c, s = math.cos(sweep), math.sin(sweep)
+    root = (lead * c, -lead * s)
+    tip = (root[0] + span * s, root[1] + span * c)
     return [
         f"AERO,0,,{chord!r},{float(a.air_density)!r},1",
         "PAERO1,1",
         f"CAERO1,1001,1,0,{a.panels_spanwise},{a.panels_chordwise},,,1",
-        f",{lead!r},0.,0.,{chord!r},{lead!r},{span!r},0.,{chord!r}",
+        f",{root[0]!r},{root[1]!r},0.,{chord!r},{tip[0]!r},{tip[1]!r},0.,{chord!r}",
         f"SET1,1,1,THRU,{grids}",
-        f"SPLINE2,2001,1001,1001,{1000 + boxes},1,0.,1.,0",
+        f"SPLINE2,2001,1001,1001,{1000 + boxes},1,0.,1.,{9 if sweep else 0}",
         ",0.,0.",
     ]
 
@@ -143,8 +164,8 @@ def _lifting_surface(parameters: Parameters, grids: int) -> list[str]:
 class _Conm2:
     """CONM2 cards appended to a deck's lines, numbered from 100001."""
 
-    def __init__(self, lines: list[str]):
-        self.lines, self.count = lines, 0
+    def __init__(self, lines: list[str], cid: str = ""):
+        self.lines, self.count, self.cid = lines, 0, cid
 
     def add(
         self, grid: int, mass: float, x: float, y: float, z: float, *, pitch: float, roll=0.0, product=0.0
@@ -153,6 +174,6 @@ class _Conm2:
         about x (I11), `pitch` about y (I22) and the product I21 = ∫ x y dm (x aft)."""
         self.count += 1
         self.lines.append(
-            f"CONM2,{100000 + self.count},{grid},,{mass!r},{x!r},{y!r},{z!r},,+\n"
+            f"CONM2,{100000 + self.count},{grid},{self.cid},{mass!r},{x!r},{y!r},{z!r},,+\n"
             f"+,{float(roll)!r},{float(product)!r},{float(pitch)!r},0.,0.,0."
         )
