@@ -37,6 +37,7 @@ _EXPORTS = {
     "k_flutter": "analysis.pk",
     "airspeed_locus": "analysis.locus",
     "gain_locus": "analysis.locus",
+    "sol145": "nastran.sol145",
     "margins_table": "analysis.margins",
     "design": "design.synthesis",
     "certify": "certify.comparison",
