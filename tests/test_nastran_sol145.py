@@ -218,3 +218,52 @@ def test_a_swept_stick_wing_runs_end_to_end(tmp_path, deck_path):
     (tmp_path / "swept_ke.bdf").write_text(ke_text)
     ke = [c for c in sol145(tmp_path / "swept_ke.bdf").crossings() if c["direction"] == "unstable"][0]
     assert ke["velocity"] == pytest.approx(pk["velocity"], rel=5e-3)
+
+
+def f06_text(result, scale: float = 1.0) -> str:
+    """The flutter summary of a `Sol145` as NASTRAN's f06 lays it out (velocities times `scale`): per point
+    a line ``POINT = n  MACH NUMBER = m  DENSITY RATIO = r  METHOD = PK``, the column header, and rows of
+    KFREQ, 1/KFREQ, velocity, damping, frequency and the complex eigenvalue to five digits."""
+    lines = [
+        "1    AEROELASTIC WING                                     PAGE     9",
+        "",
+        " " * 34 + "FLUTTER  SUMMARY",
+    ]
+    for s in result.subcases:
+        table = s.to_pandas()
+        for j, label in enumerate(s.summary.labels, start=1):
+            lines += [
+                " CONFIGURATION = AEROSG2D     XY-SYMMETRY = ASYMMETRIC     XZ-SYMMETRY = SYMMETRIC",
+                f" POINT = {j:3d}    MACH NUMBER = {s.mach:6.4f}     DENSITY RATIO = {s.density_ratio:10.4E}     METHOD = PK",
+                "",
+                "     KFREQ       1./KFREQ      VELOCITY      DAMPING     FREQUENCY         COMPLEX   EIGENVALUE",
+            ]
+            for row in table[table["mode"] == label].itertuples():
+                lines.append(
+                    f" {row.kfreq:10.4f} {1 / row.kfreq:13.4E} {scale * row.velocity:13.4E} {row.damping_g:13.4E} "
+                    f"{row.frequency_hz:13.4E} {row.real:14.5E} {row.imag:14.5E}"
+                )
+    return "\n".join(lines) + "\n"
+
+
+def test_nastrans_answer_beside_aeroflexs_crossing_by_crossing(capsys, tmp_path, deck_path):
+    """``--compare RUN.f06``: the f06's summary read back finds the same crossing to its five printed digits;
+    an f06 whose velocities are 1 % higher shows that difference; a file with no summary is one line."""
+    from aeroflex.nastran.f06 import compare_crossings, read_f06
+
+    result = sol145(deck_path)
+    (tmp_path / "same.f06").write_text(f06_text(result))
+    (tmp_path / "faster.f06").write_text(f06_text(result, 1.01))
+    same = compare_crossings(result, read_f06(tmp_path / "same.f06")).to_pandas()
+    assert len(same) == 1 and abs(same["velocity_difference"][0]) < 2e-4
+    faster = compare_crossings(result, read_f06(tmp_path / "faster.f06")).to_pandas()
+    assert faster["velocity_difference"][0] == pytest.approx(1 / 1.01 - 1, abs=2e-4)
+    status, out, _ = run(
+        capsys, "nastran", str(deck_path), "--quiet", "--json", "--compare", str(tmp_path / "faster.f06")
+    )
+    assert status == 0 and strict(out)["comparison"][0]["f06_velocity"] == pytest.approx(
+        faster["f06_velocity"][0]
+    )
+    (tmp_path / "none.f06").write_text("NASTRAN RUN\nNO FLUTTER HERE\n")
+    status, out, err = run(capsys, "nastran", str(deck_path), "--compare", str(tmp_path / "none.f06"))
+    assert status == 2 and out == "" and "holds no flutter summary" in err

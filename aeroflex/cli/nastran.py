@@ -5,13 +5,14 @@ from __future__ import annotations
 import argparse
 
 from ..core.io import OutputFiles
-from .options import FLAGS, CLIError, print_json
+from .options import FLAGS, CLIError, format_table, print_json
 
 
 def run(args: argparse.Namespace) -> None:
     if args.write_params is not None and not str(args.write_params).endswith(".toml"):
         raise CLIError(f"--write-params {args.write_params!r}: must name a .toml file")
     from ..modal import modal_file_paths, modal_files
+    from ..nastran.f06 import compare_crossings, read_f06
     from ..nastran.sol145 import sol145
     from ..plotting.figures import figure_png
 
@@ -21,15 +22,25 @@ def run(args: argparse.Namespace) -> None:
         if params is not None:
             for beside in modal_file_paths(params).values():
                 out.add(beside, "--write-params")
+        answer = read_f06(args.compare) if args.compare is not None else None  # a bad f06 before any work
         result = sol145(args.deck, matrices=args.matrices, progress=not args.quiet)
+        comparison = None if answer is None else compare_crossings(result, answer)
         if png is not None:
             out.write(png, figure_png(result.plot().figure))
         if params is not None:
             for path, data in modal_files(result.model, params).items():
                 out.write(path, data)
     if args.json:
-        print_json(result.to_dict())
+        print_json(
+            result.to_dict()
+            | ({} if comparison is None else {"comparison": comparison.to_dict()["crossings"]})
+        )
         return
+    _print_summary(args, result, comparison)
+
+
+def _print_summary(args: argparse.Namespace, result, comparison) -> None:
+    """The flutter summaries, the crossings, the comparison with the f06, what was written and the notes."""
     for subcase in result.subcases:
         print(
             f"FLUTTER {subcase.flutter}, {subcase.method} method, density ratio {subcase.density_ratio:g} "
@@ -47,6 +58,9 @@ def run(args: argparse.Namespace) -> None:
             f"  FLUTTER {c['flutter']}, density ratio {c['density_ratio']:g}, Mach {c['mach']:g}: {c['mode']} "
             f"{c['direction']} at velocity {c['velocity']:.6g}, {c['frequency_hz']:.5g} Hz, slope {c['slope']:.4g}"
         )
+    if comparison is not None:
+        print(f"beside {args.compare} (velocity difference relative to NASTRAN's):")
+        print(format_table(comparison.to_pandas(), floatfmt=".6g"))
     for written in (args.plot, args.write_params):
         if written is not None:
             print(f"wrote {written}")
@@ -66,6 +80,11 @@ def add_parser(sub) -> None:
         metavar="FILE.op4",
         help="run the flutter cards on NASTRAN's own KHH, MHH and QHH of this ASCII OUTPUT4 file instead of the "
         "deck's modes and lattice",
+    )
+    p.add_argument(
+        "--compare",
+        metavar="RUN.f06",
+        help="put the flutter summary of NASTRAN's own run (its .f06) beside aeroflex's, crossing by crossing",
     )
     p.add_argument(
         "--write-params",

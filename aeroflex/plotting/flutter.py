@@ -215,3 +215,23 @@ def loop_stability_plot(data, ax: plt.Axes | None = None, *, label: str | None =
     ax.grid(True, alpha=0.3)
     legend = ax.legend(fontsize=8) if label else None
     return control_plot([lines], [ax], legend)
+
+
+def crossings_comparison_plot(data, ax: plt.Axes | None = None, *, title: str | None = None) -> ControlPlot:
+    """aeroflex's g = 0 crossings against an f06's: each pair's velocities, on the line of agreement.
+
+    Parameters
+    ----------
+    data : Comparison
+        Or anything with a ``table`` of ``f06_velocity`` and ``aeroflex_velocity``.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.5, 5), layout="constrained")
+    pairs = data.table.dropna(subset=["f06_velocity", "aeroflex_velocity"])
+    both = np.concatenate([pairs["f06_velocity"], pairs["aeroflex_velocity"]])
+    span = (both.min(), both.max()) if both.size else (0.0, 1.0)
+    diagonal = ax.plot(span, span, color="grey", lw=0.8, label="agreement")
+    points = ax.plot(pairs["f06_velocity"], pairs["aeroflex_velocity"], "r*", ms=9, label="crossings")
+    ax.set(xlabel="NASTRAN (f06) velocity", ylabel="aeroflex velocity", title=title or "g = 0 crossings")
+    ax.grid(True, alpha=0.3)
+    return control_plot([points + diagonal], [ax], ax.legend(fontsize=8))
