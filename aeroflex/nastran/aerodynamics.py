@@ -64,8 +64,7 @@ def boxes_of(deck: Deck, geometry: Geometry) -> Boxes:
     symmetry. A missing AEFACT, PAERO1 or system, a degenerate panel, bodies on a PAERO1, ground effect
     (``SYMXY``) and antisymmetry (``SYMXZ = -1``) are each one line naming the card."""
     reference, mirrored, flow = _reference(deck, geometry)
-    factors = {c.integer(0): c for c in deck.named("AEFACT")}
-    properties = {c.integer(0): c for c in deck.named("PAERO1")}
+    factors, properties = deck.by_id("AEFACT"), deck.by_id("PAERO1")
     ids, corners = [], []
     for card in deck.named("CAERO1"):
         box_ids, box_corners = _caero1(card, geometry, factors, properties, flow)

@@ -162,6 +162,27 @@ class Deck:
         wanted = {n.upper() for n in names}
         return [c for c in self.cards if c.name in wanted]
 
+    def by_id(self, name: str) -> dict[int, Card]:
+        """The cards of `name` by their id (field 2); an id given twice is one line naming both cards."""
+        out: dict[int, Card] = {}
+        for card in self.named(name):
+            ident = card.integer(0)
+            if ident in out:
+                raise ParameterError(
+                    f"{card.where(0)}: {name} {ident} is defined twice (also {out[ident].where()})"
+                )
+            out[ident] = card
+        return out
+
+    def selected(self, request: str) -> int | None:
+        """The set the case control selects by `request` (``SPC = 1``, ``METHOD(SORT1) = 10``); None
+        without one."""
+        for line in self.case_control:
+            match = re.fullmatch(rf"{request}\s*(\(\w+\))?\s*=\s*(\d+)", line.strip().upper())
+            if match:
+                return int(match.group(2))
+        return None
+
 
 def read_deck(path: str | Path) -> Deck:
     """Read a NASTRAN deck and its INCLUDE files (paths relative to the file that includes them).

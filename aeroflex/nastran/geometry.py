@@ -120,7 +120,7 @@ def geometry_of(deck: Deck) -> Geometry:
     """The deck's coordinate systems and grid points (`Geometry`). A reference to a system or grid the
     deck does not define, a system defined in terms of itself, degenerate defining points and a
     repeated id are each one line naming the card."""
-    grids = _grid_cards(deck)
+    grids = deck.by_id("GRID")
     definitions = _system_cards(deck)
     systems: dict[int, CoordinateSystem] = {0: BASIC}
     positions: dict[int, np.ndarray] = {}
@@ -159,16 +159,6 @@ def geometry_of(deck: Deck) -> Geometry:
     for cid, card in definitions.items():
         system(cid, card, 0)
     return Geometry(ids, out_positions, frames.reshape(-1, 3, 3), dict(systems))
-
-
-def _grid_cards(deck: Deck) -> dict[int, Card]:
-    grids: dict[int, Card] = {}
-    for card in deck.named("GRID"):
-        gid = card.integer(0)
-        if gid in grids:
-            raise ParameterError(f"{card.where(0)}: GRID {gid} is defined twice (also {grids[gid].where()})")
-        grids[gid] = card
-    return grids
 
 
 def _system_cards(deck: Deck) -> dict[int, Card]:

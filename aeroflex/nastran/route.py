@@ -7,8 +7,6 @@ The model is an `aeroflex.modal.ModalModel` in the deck's own units, so every an
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 
 from ..aero.dlm import PanelGrid, pressure_matrices
@@ -87,14 +85,7 @@ DAMPING_TYPES = {"G": "g", "CRIT": "critical", "Q": "q"}
 def _damping_table(deck: Deck):
     """(frequencies Hz, values, kind) of the TABDMP1 the case control's ``SDAMP = n`` selects; None without
     one. PARAM,KDAMP = -1 (damping as complex stiffness) is not read yet."""
-    sid = next(
-        (
-            int(m.group(1))
-            for line in deck.case_control
-            if (m := re.fullmatch(r"SDAMP\s*=\s*(\d+)", line.strip().upper()))
-        ),
-        None,
-    )
+    sid = deck.selected("SDAMP")
     for card in deck.named("PARAM"):
         if card.word(0) == "KDAMP" and card.integer(1) != 1:
             raise ParameterError(
@@ -102,10 +93,9 @@ def _damping_table(deck: Deck):
             )
     if sid is None:
         return None
-    tables = [c for c in deck.named("TABDMP1") if c.integer(0) == sid]
-    if not tables:
+    card = deck.by_id("TABDMP1").get(sid)
+    if card is None:
         raise ParameterError(f"SDAMP = {sid}: the case control selects TABDMP1 {sid}, which the deck lacks")
-    card = tables[0]
     kind = card.word(1, "G")
     if kind not in DAMPING_TYPES:
         raise ParameterError(f"{card.where(1)} = {kind!r}: TYPE must be G, CRIT or Q")

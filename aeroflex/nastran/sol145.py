@@ -298,10 +298,9 @@ def flfact_values(deck: Deck, card: Card, field: int) -> np.ndarray:
     """The values of the FLFACT that field `field` of `card` names: its list, or its linear form
     ``F1 THRU FNF NF FMID`` (spaced as NASTRAN spaces them, evenly where FMID is blank)."""
     sid = card.integer(field)
-    found = [c for c in deck.named("FLFACT") if c.integer(0) == sid]
-    if not found:
+    f = deck.by_id("FLFACT").get(sid)
+    if f is None:
         raise ParameterError(f"{card.where(field)}: FLFACT {sid} is not in the deck")
-    f = found[0]
     if len(f) > 2 and f.given(2) and f.word(2) == "THRU":
         first, last, count = f.real(1), f.real(3), f.integer(4)
         middle = f.real(5, 0.5 * (first + last))
@@ -390,7 +389,7 @@ def _modes(deck: Deck, params: dict) -> tuple[int, tuple[float, float]]:
     case control's METHOD selects (or the deck's only one)."""
     if "LMODES" in params:
         return params["LMODES"].integer(1), (-np.inf, np.inf)
-    sid = _selected(deck, "METHOD")
+    sid = deck.selected("METHOD")
     cards = [c for c in deck.named("EIGRL", "EIGR") if sid is None or c.integer(0) == sid]
     if len(cards) != 1:
         raise ParameterError(
@@ -405,16 +404,8 @@ def _modes(deck: Deck, params: dict) -> tuple[int, tuple[float, float]]:
     return count, (card.real(low, -np.inf), card.real(high, np.inf))
 
 
-def _selected(deck: Deck, name: str) -> int | None:
-    for line in deck.case_control:
-        match = re.fullmatch(rf"{name}\s*(\(\w+\))?\s*=\s*(\d+)", line.strip().upper())
-        if match:
-            return int(match.group(2))
-    return None
-
-
 def _flutter_cards(deck: Deck) -> list[Card]:
-    sid = _selected(deck, "FMETHOD")
+    sid = deck.selected("FMETHOD")
     cards = [c for c in deck.named("FLUTTER") if sid is None or c.integer(0) == sid]
     if not cards:
         raise ParameterError(f"the deck has no FLUTTER card{' ' + str(sid) if sid else ''} to run")

@@ -59,7 +59,7 @@ def splines_of(deck: Deck, geometry: Geometry, boxes: Boxes) -> Splined:
     size = DOF_PER_GRID * geometry.ids.size
     z_j, slope_j, z_l = (np.zeros((boxes.size, size)) for _ in range(3))
     covered = np.zeros(boxes.size, bool)
-    sets = {c.integer(0): c for c in deck.named("SET1")}
+    sets = deck.by_id("SET1")
     g = boxes.aerogrid
     for card in deck.named("SPLINE1", "SPLINE2"):
         rows = _boxes_of(card, boxes)

@@ -73,12 +73,12 @@ def structure_of(deck: Deck, geometry: Geometry) -> FiniteElements:
     size = DOF_PER_GRID * geometry.ids.size
     params = _params(deck)
     stiffness, mass = _Triplets(size), _Triplets(size)
-    materials = _by_id(deck, "MAT1")
-    properties = _by_id(deck, "PBAR")
+    materials = deck.by_id("MAT1")
+    properties = deck.by_id("PBAR")
     coupled = params.get("COUPMASS", -1.0) > 0
     for card in deck.named("CBAR"):
         _bar(card, geometry, properties, materials, coupled, stiffness, mass)
-    rods = _by_id(deck, "PROD")
+    rods = deck.by_id("PROD")
     for card in deck.named("CROD"):
         _rod(card, geometry, rods, materials, coupled, stiffness, mass)
     for card in deck.named("CONM2"):
@@ -153,16 +153,6 @@ def _params(deck: Deck) -> dict[str, float]:
         name = card.word(0)
         if name in ("WTMASS", "COUPMASS"):
             out[name] = card.real(1)
-    return out
-
-
-def _by_id(deck: Deck, name: str) -> dict[int, Card]:
-    out: dict[int, Card] = {}
-    for card in deck.named(name):
-        ident = card.integer(0)
-        if ident in out:
-            raise ParameterError(f"{card.where(0)}: {name} {ident} is defined twice")
-        out[ident] = card
     return out
 
 
@@ -443,10 +433,9 @@ def _scalar(card: Card, geometry: Geometry, target) -> None:
 
 def _selected_spc(deck: Deck) -> int | None:
     """The SPC set of the case control (``SPC = n``), else the deck's only one, else none."""
-    for line in deck.case_control:
-        match = re.fullmatch(r"SPC\s*=\s*(\d+)", line.strip().upper())
-        if match:
-            return int(match.group(1))
+    selected = deck.selected("SPC")
+    if selected is not None:
+        return selected
     sets = {c.integer(0) for c in deck.named("SPC1", "SPC", "SPCADD")}
     if len(sets) > 1:
         raise ParameterError(
