@@ -21,7 +21,7 @@ from ..core.errors import ParameterError
 from .bulk import Card, Deck
 from .geometry import Geometry
 
-__all__ = ["Boxes", "boxes_of", "MAX_BOXES"]
+__all__ = ["Boxes", "boxes_of", "reference_density", "MAX_BOXES"]
 
 MAX_BOXES = 4000
 """Most boxes of one deck, both halves counted (its pressure matrices are dense: boxes² a frequency)."""
@@ -83,6 +83,12 @@ def boxes_of(deck: Deck, geometry: Geometry) -> Boxes:
         raise ParameterError(f"box {repeated[0]}: two CAERO1 cards number a box alike (their EIDs overlap)")
     every = np.concatenate([corners, _mirror(corners)]) if mirrored else corners
     return Boxes(ids, corners, _aerogrid(every), mirrored, reference)
+
+
+def reference_density(deck: Deck) -> float | None:
+    """RHOREF of the deck's AERO card, in its units; None where it gives none (or the deck has AEROS)."""
+    cards = deck.named("AERO")
+    return cards[0].real(3) if cards and cards[0].given(3) else None
 
 
 def _reference(deck: Deck, geometry: Geometry) -> tuple[float, bool, np.ndarray]:

@@ -7,6 +7,8 @@ The model is an `aeroflex.modal.ModalModel` in the deck's own units, so every an
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..aero.dlm import PanelGrid, pressure_matrices
@@ -14,13 +16,84 @@ from ..aero.tabulated import TabulatedForces
 from ..core.errors import ParameterError
 from ..modal import ModalModel
 from ..structure.modal import ModalStructure
-from .aerodynamics import boxes_of
+from .aerodynamics import Boxes, boxes_of, reference_density
 from .bulk import Deck
 from .geometry import geometry_of
-from .splines import modal_forces, splines_of
+from .splines import Splined, modal_forces, splines_of
 from .structure import DOF_PER_GRID, normal_modes, structure_of
 
-__all__ = ["deck_model"]
+__all__ = ["deck_model", "deck_parts", "DeckParts"]
+
+
+@dataclass(frozen=True, eq=False)
+class DeckParts:
+    """What a deck's modal models at any Mach number share: its modes (unit generalized mass, their shapes
+    on the grids' CD components and as a `ModalStructure` in the basic system) and its boxes moved by its
+    splines. `model` adds the lattice's forces at one Mach number."""
+
+    deck: Deck
+    shapes: np.ndarray
+    structure: ModalStructure
+    boxes: Boxes
+    splined: Splined
+
+    def model(
+        self,
+        reduced_frequencies,
+        *,
+        mach: float = 0.0,
+        air_density: float | None = None,
+        units: str | None = None,
+        progress: bool = False,
+    ) -> ModalModel:
+        """The modal model with the generalized forces at `reduced_frequencies` (k = ω (REFC/2) / V) and Mach
+        `mach`, in the air of `air_density` (default the AERO card's RHOREF), in the deck's units."""
+        ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
+        if not (ks.size and np.all(np.isfinite(ks)) and ks[0] >= 0 and np.all(np.diff(ks) > 0)):
+            raise ParameterError(f"reduced_frequencies = {ks.tolist()}: must increase from k >= 0")
+        density = reference_density(self.deck) if air_density is None else air_density
+        if density is None:
+            raise ParameterError("the deck's air density: give air_density, or RHOREF on its AERO card")
+        lattice = PanelGrid(None, 0, 0, self.boxes.mirrored, self.boxes.aerogrid)
+        b = 0.5 * self.boxes.reference_chord
+        pressures = pressure_matrices(lattice, ks, mach=mach, semichord=b, progress=progress)
+        forces = modal_forces(pressures, self.splined, self.boxes, self.shapes, ks)
+        where = f"deck {self.deck.files[0]!r}"
+        table = TabulatedForces.from_arrays({"k": ks, "Q": forces}, self.structure.size, where=where)
+        return ModalModel(
+            self.structure, table, b, density, title=f"NASTRAN deck {self.deck.files[0]}", units=units
+        )
+
+
+def deck_parts(deck: Deck, *, modes: int, band: tuple[float, float] = (-np.inf, np.inf)) -> DeckParts:
+    """The deck's `modes` lowest normal modes (those of them with frequencies in `band`, Hz), with the modal
+    damping of the TABDMP1 that the case control's SDAMP selects, and its CAERO1 boxes moved by its splines."""
+    geometry = geometry_of(deck)
+    frequencies, shapes = normal_modes(structure_of(deck, geometry), modes)
+    inside = (frequencies / (2 * np.pi) >= band[0]) & (frequencies / (2 * np.pi) <= band[1])
+    if not inside.any():
+        raise ParameterError(
+            f"the deck's modes: none of its {modes} lowest lies from {band[0]:g} to {band[1]:g} Hz"
+        )
+    frequencies, shapes, modes = frequencies[inside], shapes[:, inside], int(inside.sum())
+    boxes = boxes_of(deck, geometry)
+    splined = splines_of(deck, geometry, boxes)
+    g = geometry.ids.size
+    cd = shapes.T.reshape(modes, g, 2, 3)
+    basic = np.einsum("gij,mgkj->mgki", geometry.frames, cd).reshape(modes, g, DOF_PER_GRID)
+    structure = ModalStructure.from_arrays(
+        {
+            "mass": np.eye(modes),
+            "stiffness": np.diag(frequencies**2),
+            "grids": geometry.positions,
+            "shapes": basic,
+        },
+        where=f"deck {deck.files[0]!r}",
+    )
+    damping = _damping_table(deck)
+    if damping is not None:
+        structure = structure.with_modal_damping(*damping)
+    return DeckParts(deck, shapes, structure, boxes, splined)
 
 
 def deck_model(
@@ -38,44 +111,11 @@ def deck_model(
     generalized forces of its CAERO1 boxes through its splines at `reduced_frequencies`
     (k = ω (REFC/2) / V) and Mach `mach`, in the air of `air_density` (default the AERO card's RHOREF),
     the deck's units (`units="SI"` where they are); with the modal damping of the TABDMP1 that the case
-    control's SDAMP selects."""
-    geometry = geometry_of(deck)
-    fe = structure_of(deck, geometry)
-    frequencies, shapes = normal_modes(fe, modes)
-    inside = (frequencies / (2 * np.pi) >= band[0]) & (frequencies / (2 * np.pi) <= band[1])
-    if not inside.any():
-        raise ParameterError(
-            f"the deck's modes: none of its {modes} lowest lies from {band[0]:g} to {band[1]:g} Hz"
-        )
-    frequencies, shapes, modes = frequencies[inside], shapes[:, inside], int(inside.sum())
-    boxes = boxes_of(deck, geometry)
-    splined = splines_of(deck, geometry, boxes)
-    ks = np.atleast_1d(np.asarray(reduced_frequencies, dtype=float))
-    if not (ks.size and np.all(np.isfinite(ks)) and ks[0] >= 0 and np.all(np.diff(ks) > 0)):
-        raise ParameterError(f"reduced_frequencies = {ks.tolist()}: must increase from k >= 0")
-    lattice = PanelGrid(None, 0, 0, boxes.mirrored, boxes.aerogrid)
-    b = 0.5 * boxes.reference_chord
-    pressures = pressure_matrices(lattice, ks, mach=mach, semichord=b, progress=progress)
-    forces = modal_forces(pressures, splined, boxes, shapes, ks)
-    density = _rhoref(deck) if air_density is None else air_density
-    g = geometry.ids.size
-    frames = geometry.frames
-    cd = shapes.T.reshape(modes, g, 2, 3)
-    basic = np.einsum("gij,mgkj->mgki", frames, cd).reshape(modes, g, DOF_PER_GRID)
-    structure = ModalStructure.from_arrays(
-        {
-            "mass": np.eye(modes),
-            "stiffness": np.diag(frequencies**2),
-            "grids": geometry.positions,
-            "shapes": basic,
-        },
-        where=f"deck {deck.files[0]!r}",
+    control's SDAMP selects (`deck_parts`, then `DeckParts.model`)."""
+    parts = deck_parts(deck, modes=modes, band=band)
+    return parts.model(
+        reduced_frequencies, mach=mach, air_density=air_density, units=units, progress=progress
     )
-    damping = _damping_table(deck)
-    if damping is not None:
-        structure = structure.with_modal_damping(*damping)
-    table = TabulatedForces.from_arrays({"k": ks, "Q": forces}, modes, where=f"deck {deck.files[0]!r}")
-    return ModalModel(structure, table, b, density, title=f"NASTRAN deck {deck.files[0]}", units=units)
 
 
 DAMPING_TYPES = {"G": "g", "CRIT": "critical", "Q": "q"}
@@ -108,10 +148,3 @@ def _damping_table(deck: Deck):
         raise ParameterError(f"{card.where()}: a damping table needs at least one (f, g) pair before ENDT")
     f, v = np.array(pairs).T
     return f, v, DAMPING_TYPES[kind]
-
-
-def _rhoref(deck: Deck) -> float:
-    (card,) = deck.named("AERO") or [None]
-    if card is None or not card.given(3):
-        raise ParameterError("the deck's air density: give air_density, or RHOREF on its AERO card")
-    return card.real(3)

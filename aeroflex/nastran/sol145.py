@@ -30,9 +30,10 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..modal import ModalModel
 from ..structure.modal import ModalStructure
+from .aerodynamics import reference_density
 from .bulk import Card, Deck, read_deck
 from .op4 import read_op4
-from .route import deck_model
+from .route import deck_parts
 
 __all__ = ["FlutterSubcase", "Sol145", "sol145", "flfact_values", "READ_CARDS", "OUTPUT_ONLY_PARAMS"]
 
@@ -214,11 +215,13 @@ def sol145(path: str | Path, *, matrices: str | Path | None = None, progress: bo
     notes = _check_cards(deck)
     params = {c.word(0): c for c in deck.named("PARAM")}
     modes, band = _modes(deck, params)
-    rhoref = _rhoref(deck)
+    rhoref = reference_density(deck)
+    if rhoref is None:
+        raise ParameterError("the deck's reference density: SOL 145 needs RHOREF on an AERO card")
     vref = params["VREF"].real(1) if "VREF" in params else 1.0
     tables = _mkaero(deck)
     models: dict[float, ModalModel] = {}
-    subcases, first = [], None
+    subcases, first, parts = [], None, None
     for card in _flutter_cards(deck):
         method = card.word(1)
         if method not in ("PK", "PKNL", "K", "KE"):
@@ -227,15 +230,9 @@ def sol145(path: str | Path, *, matrices: str | Path | None = None, progress: bo
         for ratio, mach, values in _points(method, ratios, machs, third, card):
             if mach not in models and given is not None:
                 models[mach] = matrices_model(deck, given, mach, rhoref, str(matrices))
-            if mach not in models:
-                models[mach] = deck_model(
-                    deck,
-                    modes=modes,
-                    reduced_frequencies=_ks(tables, mach, card),
-                    mach=mach,
-                    air_density=rhoref,
-                    band=band,
-                )
+            if mach not in models:  # the modes and splines once, the lattice at each Mach number
+                parts = parts or deck_parts(deck, modes=modes, band=band)
+                models[mach] = parts.model(_ks(tables, mach, card), mach=mach, air_density=rhoref)
             aero = dataclasses.replace(
                 models[mach].frequency_domain, air_density=ratio * rhoref, interpolation="linear"
             )
@@ -410,13 +407,6 @@ def _flutter_cards(deck: Deck) -> list[Card]:
     if not cards:
         raise ParameterError(f"the deck has no FLUTTER card{' ' + str(sid) if sid else ''} to run")
     return cards
-
-
-def _rhoref(deck: Deck) -> float:
-    cards = deck.named("AERO")
-    if not cards or not cards[0].given(3):
-        raise ParameterError("the deck's reference density: SOL 145 needs RHOREF on an AERO card")
-    return cards[0].real(3)
 
 
 def _mkaero(deck: Deck) -> dict[float, list[float]]:
