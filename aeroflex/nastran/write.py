@@ -114,15 +114,15 @@ def _flutter_cards(parameters: Parameters, velocities, reduced_frequencies, mode
     lines = [f"EIGRL,10,,,{check_integer('modes', modes, 1)}"]
     for start in range(0, len(ks), 8):
         lines.append(f"MKAERO1,{mach!r}\n," + ",".join(repr(k) for k in ks[start : start + 8]))
-    lines += ["FLFACT,1,1.", f"FLFACT,2,{mach!r}", _free_list("FLFACT,3", speeds), "FLUTTER,30,PK,1,2,3,L"]
+    lines += ["FLFACT,1,1.", f"FLFACT,2,{mach!r}", _free_list("FLFACT", 3, speeds), "FLUTTER,30,PK,1,2,3,L"]
     return lines
 
 
-def _free_list(head: str, values: list[float]) -> str:
-    """A free-field card of a head and a list of values, continued every eight fields."""
-    fields = [head.split(",", 1)[1], *(repr(v) for v in values)]
-    rows = [fields[i : i + 8] for i in range(0, len(fields), 8)]
-    return "\n".join(("FLFACT," if i == 0 else ",") + ",".join(row) for i, row in enumerate(rows))
+def _free_list(name: str, sid: int, values: list[float]) -> str:
+    """A free-field card `name` of id `sid` and a list of values, continued every eight fields."""
+    fields = [str(sid), *(repr(v) for v in values)]
+    rows = [",".join(fields[i : i + 8]) for i in range(0, len(fields), 8)]
+    return f"{name}," + "\n,".join(rows)
 
 
 def _swept_system(lines: list[str], sweep: float) -> str:
