@@ -11,6 +11,7 @@ g is the artificial damping, physical only where it is zero.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -23,7 +24,7 @@ from .flutter import Boundary
 from .locus import airspeed_locus
 from .pk import KFlutter, PkResult, k_table, speed_unit
 
-__all__ = ["FlutterSummary", "flutter_summary", "ZERO_DAMPING"]
+__all__ = ["FlutterSummary", "flutter_summary", "k_sweep_summary", "ZERO_DAMPING"]
 
 ZERO_DAMPING = 1e-9
 """``|g|`` below which a point is on neither side of zero (an undamped structure at rest)."""
@@ -176,16 +177,26 @@ def _semichord(model) -> float:
     return float(model.parameters.aero.reference_semichord)
 
 
-def _k_summary(model, speed_range, modes: int) -> FlutterSummary:
-    (lo, hi), aero, table = k_table(model, speed_range, modes=modes)
+def k_sweep_summary(aero, table: pd.DataFrame) -> FlutterSummary:
+    """The flutter summary of a k-method table (`aeroflex.analysis.pk.k_sweep` on `aero`): each mode's
+    points in the order of their velocities, its root p = ω (g/2 + i)."""
     wide = table.pivot(index="k", columns="mode")  # one row per k, one column per mode and quantity
     velocity, omega, g = (wide[name].to_numpy() for name in ("airspeed", "frequency", "damping_g"))
     order = np.argsort(velocity[:, 0])  # k falls as the velocity grows
     labels = aero.vacuum[2][: velocity.shape[1]]
     roots = omega * (g / 2 + 1j)
-    outside = (velocity < lo) | (velocity > hi)  # the k grid reaches past the range: its points are left out
-    velocity, roots = np.where(outside, np.nan, velocity), np.where(outside, np.nan, roots)
     return FlutterSummary("k", labels, velocity[order], roots[order], aero.semichord, aero.speed_unit)
+
+
+def _k_summary(model, speed_range, modes: int) -> FlutterSummary:
+    (lo, hi), aero, table = k_table(model, speed_range, modes=modes)
+    summary = k_sweep_summary(aero, table)
+    outside = (summary.velocity < lo) | (summary.velocity > hi)  # the k grid reaches past the range: left out
+    return dataclasses.replace(
+        summary,
+        velocity=np.where(outside, np.nan, summary.velocity),
+        roots=np.where(outside, np.nan, summary.roots),
+    )
 
 
 def _state_space_summary(model, result: Boundary, modes: int) -> FlutterSummary:

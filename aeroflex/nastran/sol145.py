@@ -25,7 +25,7 @@ from control import ControlPlot
 
 from ..aero.tabulated import TabulatedForces
 from ..analysis.pk import k_sweep, pk_sweep
-from ..analysis.summary import FlutterSummary
+from ..analysis.summary import FlutterSummary, k_sweep_summary
 from ..core.errors import ParameterError
 from ..core.results import Result
 from ..modal import ModalModel
@@ -331,19 +331,21 @@ def _points(method: str, ratios, machs, third, card: Card):
 def _summary(method: str, aero, values: np.ndarray, modes: int, vref: float) -> FlutterSummary:
     """The flutter summary of p-k at the velocities `values`, or of the k method at the reduced
     frequencies `values`."""
-    b = aero.semichord
     if method in ("PK", "PKNL"):
         speeds = np.sort(np.abs(values))  # a negative velocity only asks NASTRAN for eigenvectors
         roots = pk_sweep(aero, speeds, modes=modes)[0]
         velocity = np.repeat(speeds[:, None], roots.shape[1], axis=1)
-        labels = aero.vacuum[2][: roots.shape[1]]
-        return FlutterSummary(method.lower(), labels, velocity / vref, roots, b / vref, "the deck's units")
-    ks = np.sort(values[values > 0])[::-1]
-    table = k_sweep(aero, ks, modes=modes)
-    wide = table.pivot(index="k", columns="mode").sort_index(ascending=False)
-    velocity, omega, g = (wide[name].to_numpy() for name in ("airspeed", "frequency", "damping_g"))
-    labels = aero.vacuum[2][: velocity.shape[1]]
-    return FlutterSummary("k", labels, velocity / vref, omega * (g / 2 + 1j), b / vref, "the deck's units")
+        summary = FlutterSummary(
+            method.lower(), aero.vacuum[2][: roots.shape[1]], velocity, roots, aero.semichord
+        )
+    else:
+        summary = k_sweep_summary(aero, k_sweep(aero, np.sort(values[values > 0]), modes=modes))
+    return dataclasses.replace(  # velocities over VREF, KFREQ kept: b over VREF too
+        summary,
+        velocity=summary.velocity / vref,
+        semichord=summary.semichord / vref,
+        speed_unit="the deck's units",
+    )
 
 
 def _check_cards(deck: Deck) -> list[str]:
