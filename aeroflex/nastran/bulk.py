@@ -25,7 +25,16 @@ from pathlib import Path
 
 from ..core.errors import ParameterError
 
-__all__ = ["Card", "Deck", "read_deck", "nastran_real", "MAX_INCLUDE_DEPTH", "MAX_DECK_LINES"]
+__all__ = [
+    "Card",
+    "Deck",
+    "read_deck",
+    "nastran_real",
+    "FORTRAN_REAL",
+    "fortran_float",
+    "MAX_INCLUDE_DEPTH",
+    "MAX_DECK_LINES",
+]
 
 MAX_INCLUDE_DEPTH = 16
 """Most INCLUDE files nested in one another (a deck that includes itself is refused by name)."""
@@ -122,6 +131,15 @@ class Card:
         if default is None:
             raise ParameterError(f"{self.where(index)} is blank: must be {what}")
         return default
+
+
+FORTRAN_REAL = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[EeDd][+-]?\d+)?"
+"""A real number as Fortran writes it in NASTRAN's output files (an E or D exponent): a regular expression."""
+
+
+def fortran_float(text: str) -> float:
+    """The value of a `FORTRAN_REAL` (``1.5D-03`` as ``1.5E-03``)."""
+    return float(text.replace("D", "E").replace("d", "e"))
 
 
 _REAL = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+))(?:[EeDd]?([+-]\d+)|[EeDd](\d+))?")

@@ -22,11 +22,11 @@ from ..analysis.summary import FlutterSummary
 from ..core.errors import ParameterError
 from ..core.results import Result
 from ..plotting.flutter import crossings_comparison_plot
+from .bulk import FORTRAN_REAL, fortran_float
 
 __all__ = ["F06Point", "read_f06", "Comparison", "compare_crossings"]
 
-_NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[EeDd][+-]?\d+)?"
-_ROW = re.compile(rf"^\s*(?:{_NUMBER}\s+){{6}}{_NUMBER}\s*$")
+_ROW = re.compile(rf"^\s*(?:{FORTRAN_REAL}\s+){{6}}{FORTRAN_REAL}\s*$")
 
 
 @dataclass(frozen=True)
@@ -65,18 +65,18 @@ def read_f06(path: str | Path) -> list[F06Point]:
         if head and "METHOD" in line.upper():
             if current is not None and rows:
                 points.append(F06Point(*current, np.array(rows)))
-            mach = re.search(rf"MACH NUMBER\s*=\s*({_NUMBER})", line)
-            ratio = re.search(rf"DENSITY RATIO\s*=\s*({_NUMBER})", line)
+            mach = re.search(rf"MACH NUMBER\s*=\s*({FORTRAN_REAL})", line)
+            ratio = re.search(rf"DENSITY RATIO\s*=\s*({FORTRAN_REAL})", line)
             method = re.search(r"METHOD\s*=\s*(\w+)", line)
             current = (
                 int(head.group(1)),
-                float(mach.group(1)) if mach else math.nan,
-                float(ratio.group(1).replace("D", "E")) if ratio else math.nan,
+                fortran_float(mach.group(1)) if mach else math.nan,
+                fortran_float(ratio.group(1)) if ratio else math.nan,
                 method.group(1).upper() if method else "PK",
             )
             rows = []
         elif current is not None and _ROW.match(line):
-            rows.append([float(v.replace("D", "E")) for v in line.split()])
+            rows.append([fortran_float(v) for v in line.split()])
     if current is not None and rows:
         points.append(F06Point(*current, np.array(rows)))
     if not points:

@@ -16,13 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import ParameterError
+from .bulk import FORTRAN_REAL, fortran_float
 
 __all__ = ["read_op4", "MAX_OP4_ENTRIES"]
 
 MAX_OP4_ENTRIES = 50_000_000
 """Most entries of the matrices of one file."""
 
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[EeDd][+-]?\d+)?")
+_NUMBER = re.compile(FORTRAN_REAL)
 
 
 def read_op4(path: str | Path) -> dict[str, np.ndarray]:
@@ -89,7 +90,7 @@ def _matrix(lines: list[str], at: int, path: Path) -> tuple[str, np.ndarray, int
         while len(values) < words:
             if at >= len(lines):
                 raise ParameterError(f"{where}: the file ends inside column {column}")
-            values += [float(v.replace("D", "E").replace("d", "e")) for v in _NUMBER.findall(lines[at])]
+            values += [fortran_float(v) for v in _NUMBER.findall(lines[at])]
             at += 1
         if column > ncol:
             return name, matrix, at
