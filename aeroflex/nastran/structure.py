@@ -261,12 +261,14 @@ def _reduction(deck: Deck, geometry: Geometry, fixed: set[int]) -> sp.csr_matrix
     RBAR as the rigid motion of its independent grid (u_m = u_n + θ_n × (x_m − x_n), θ_m = θ_n, in
     the grids' CD axes), each constrained one zero."""
     size = DOF_PER_GRID * geometry.ids.size
-    rigid: dict[int, np.ndarray] = {}  # a dependent component: its row over the 6g components
-    independent_grids = set()
+    rigid: dict[
+        int, tuple[int, np.ndarray]
+    ] = {}  # a dependent component: its independent grid's row, 6 weights
+    independent: list[tuple[Card, int, int]] = []
     for card in deck.named("RBE2", "RBAR"):
         gn, components, dependent = _rigid_element(card, geometry)
-        independent_grids.add(gn)
         n = geometry.index(gn, card, 1)
+        independent.append((card, gn, n))
         frame_n = geometry.frames[n]
         for gm in dependent:
             m = geometry.index(gm, card, 3)
@@ -284,26 +286,25 @@ def _reduction(deck: Deck, geometry: Geometry, fixed: set[int]) -> sp.csr_matrix
                     raise ParameterError(
                         f"{card.where(3)}: component {c} of GRID {gm} is dependent and constrained by SPC"
                     )
-                row = np.zeros(size)
-                row[DOF_PER_GRID * n : DOF_PER_GRID * (n + 1)] = to_m[c - 1]
-                rigid[dof] = row
-    for card in deck.named("RBE2", "RBAR"):
-        gn = _rigid_element(card, geometry)[0]
-        n = geometry.index(gn, card, 1)
+                rigid[dof] = (n, to_m[c - 1])
+    for card, gn, n in independent:
         if any(DOF_PER_GRID * n + c in rigid for c in range(DOF_PER_GRID)):
             raise ParameterError(
                 f"{card.where(1)}: its independent GRID {gn} is dependent in another rigid element"
             )
     keep = [d for d in range(size) if d not in fixed and d not in rigid]
     column = {d: i for i, d in enumerate(keep)}
-    t = sp.lil_matrix((size, len(keep)))
-    for d in keep:
-        t[d, column[d]] = 1.0
-    for dof, row in rigid.items():
-        for source in np.flatnonzero(row):
-            if source in column:  # a constrained component of the independent grid moves nothing
-                t[dof, column[source]] = row[source]
-    return t.tocsr()
+    rows, cols, values = list(keep), list(range(len(keep))), [1.0] * len(keep)
+    for dof, (n, weights) in rigid.items():
+        for j, weight in enumerate(weights):
+            source = DOF_PER_GRID * n + j
+            if (
+                weight != 0 and source in column
+            ):  # a constrained component of the independent grid moves nothing
+                rows.append(dof)
+                cols.append(column[source])
+                values.append(weight)
+    return sp.csr_matrix((values, (rows, cols)), shape=(size, len(keep)))
 
 
 def _rigid_element(card: Card, geometry: Geometry) -> tuple[int, list[int], list[int]]:
