@@ -111,6 +111,19 @@ def test_the_command_line_prints_the_summary_and_the_json_contract(capsys, tmp_p
             lambda t: t.replace("ENDDATA", "PARAM,OPTEXIT,4\nENDDATA"),
             r"PARAM OPTEXIT is not read by aeroflex",
         ),
+        (lambda t: t.replace("FLFACT,1,1.", "FLFACT,1,-1."), r"the density must be a finite number > 0"),
+        (
+            lambda t: t.replace("FLFACT,1,1.", "FLFACT,1,1e308"),
+            r"at density 1.225e\+308 overflows the dynamic pressure",
+        ),
+        (
+            lambda t: t.replace("FLFACT,3,120.0", "FLFACT,3,1e308"),
+            r"velocity 1e\+308 at density 1.225 overflows",
+        ),
+        (
+            lambda t: t.replace("MAT1,1,1.,1.", "MAT1,1,1e-300,1e-300"),
+            r"largest stiffness .* lie outside 1e-150 to 1e\+150",
+        ),
     ],
 )
 def test_a_bad_flutter_deck_is_one_line(tmp_path, deck_path, change, message):

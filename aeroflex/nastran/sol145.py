@@ -233,6 +233,7 @@ def sol145(path: str | Path, *, matrices: str | Path | None = None, progress: bo
             if mach not in models:  # the modes and splines once, the lattice at each Mach number
                 parts = parts or deck_parts(deck, modes=modes, band=band)
                 models[mach] = parts.model(_ks(tables, mach, card), mach=mach, air_density=rhoref)
+            _check_point(card, method, ratio * rhoref, values, models[mach])
             aero = dataclasses.replace(
                 models[mach].frequency_domain, air_density=ratio * rhoref, interpolation="linear"
             )
@@ -242,6 +243,28 @@ def sol145(path: str | Path, *, matrices: str | Path | None = None, progress: bo
     if vref != 1.0:
         notes.append(f"velocities printed over VREF = {vref:g}")
     return Sol145(str(path), tuple(subcases), first.structure.size, tuple(notes), first)
+
+
+def _check_point(card: Card, method: str, density: float, values: np.ndarray, model: ModalModel) -> None:
+    """A point's density, and the dynamic pressure of its fastest velocity (PK) or of the velocity of its
+    highest mode at its lowest reduced frequency (K), must be finite numbers above zero: one line naming
+    the FLUTTER card otherwise."""
+    if not (math.isfinite(density) and density > 0):
+        raise ParameterError(
+            f"{card.where(2)}: density ratio times RHOREF = {density:g}; the density must be a finite number > 0"
+        )
+    if method in ("PK", "PKNL"):
+        fastest = float(np.max(np.abs(values)))
+    else:
+        if not np.all(values > 0):
+            raise ParameterError(f"{card.where(4)}: the K method's reduced frequencies must be > 0")
+        fastest = float(np.max(model.vacuum_modes[0]) * model.semichord / np.min(values))
+    pressure = 0.5 * density * fastest * fastest  # inf past the range, not an OverflowError
+    if not math.isfinite(pressure):
+        raise ParameterError(
+            f"{card.where(4)}: velocity {fastest:g} at density {density:g} overflows the dynamic pressure "
+            f"({pressure:g}); give velocities or reduced frequencies the deck's units can hold"
+        )
 
 
 def matrices_model(

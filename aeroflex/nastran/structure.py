@@ -33,6 +33,10 @@ BACKWARD_ERROR = 1e-10
 """Largest backward error of a normal mode that `normal_modes` accepts: its residual over the norms of
 K and M."""
 
+SCALE_RANGE = (1e-150, 1e150)
+"""Where the largest stiffness and mass of a structure must lie (the deck's units) for its eigenproblem to
+stay inside floating point."""
+
 SINGULAR = 1e-10
 """A lowest ω² below this fraction of the highest one asked for is a zero: a rigid-body motion or a
 mechanism, not a mode of the constrained structure."""
@@ -105,6 +109,12 @@ def normal_modes(fe: FiniteElements, count: int) -> tuple[np.ndarray, np.ndarray
     n = k.shape[0]
     if not 1 <= count < n:
         raise ParameterError(f"modes = {count}: must be from 1 to {n - 1} (the free components less one)")
+    scales = [float(abs(matrix).max()) if matrix.nnz else 0.0 for matrix in (k, m)]
+    if not all(SCALE_RANGE[0] < s < SCALE_RANGE[1] for s in scales):
+        raise NumericalError(
+            f"the structure's largest stiffness {scales[0]:g} and mass {scales[1]:g} (the deck's units) lie outside "
+            f"{SCALE_RANGE[0]:g} to {SCALE_RANGE[1]:g}: no eigensolver resolves them; give the deck in other units"
+        )
     singular = NumericalError(
         "the structure's stiffness is singular on its free components: it is unconstrained or has a mechanism; "
         "constrain it (SPC, SPC1) or give every grid a stiffness"
