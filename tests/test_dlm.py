@@ -386,3 +386,18 @@ def test_without_panelaero_the_dlm_asks_for_it_in_one_line(monkeypatch):
         match=r"aerodynamics = 'dlm': needs panelaero, a dependency of aeroflex \(pip install panelaero\)",
     ):
         pressure_matrices(panel_grid(rectangular(4.0), 2, 2), [0.0, 0.3], cache=True)
+
+
+def test_a_cache_entry_is_not_one_of_the_commands_outputs(tmp_path, monkeypatch):
+    """An interrupt names the output files already renamed into place (`COMMITTED`); a pressure matrix the
+    run cached meanwhile is not one of them (it had been named so, after a Ctrl-C in a lattice run)."""
+    from aeroflex.aero.cache import write_entry
+    from aeroflex.core.io import COMMITTED, write_bytes
+
+    monkeypatch.setenv("AEROFLEX_CACHE", str(tmp_path / "cache"))
+    COMMITTED.clear()
+    write_entry("key", np.eye(2))
+    assert not COMMITTED and len(list((tmp_path / "cache").glob("*.npy"))) == 1
+    write_bytes(tmp_path / "out.bin", b"x")
+    assert list(COMMITTED) == [str(tmp_path / "out.bin")]
+    COMMITTED.clear()

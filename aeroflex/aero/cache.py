@@ -141,7 +141,7 @@ def write_entry(key: str, matrix: np.ndarray) -> None:
     name = f"{key}.{_digest(data)}.npy"
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        write_bytes(folder / name, data)
+        write_bytes(folder / name, data, counted=False)  # an entry, not one of the command's outputs
     except (OSError, ParameterError):
         return
     if str(folder) in _INDEX:

@@ -107,7 +107,8 @@ class OutputFiles:
     """The files one command writes: checked first, staged beside their targets, renamed at the end.
 
     Use as a context manager: the staged files are committed when the block ends normally and
-    discarded when it raises.
+    discarded when it raises. With ``counted=False`` (a cache's entries) they are not the command's
+    outputs, and an interrupt does not name them among the files written (`COMMITTED`).
 
     Examples
     --------
@@ -117,8 +118,9 @@ class OutputFiles:
     ...     out.write(png, figure_bytes)
     """
 
-    def __init__(self) -> None:
+    def __init__(self, counted: bool = True) -> None:
         self._staged: dict[Path, Path] = {}
+        self._counted = counted
 
     def add(self, path: str | Path, name: str = "path") -> Path:
         """Check an output and stage a temporary file for it; returns the target path."""
@@ -148,7 +150,8 @@ class OutputFiles:
             for target, tmp in self._staged.items():
                 os.chmod(tmp, file_mode(target))
                 os.replace(tmp, target)
-                COMMITTED.append(str(target))
+                if self._counted:
+                    COMMITTED.append(str(target))
             self._staged.clear()
 
     def discard(self) -> None:
@@ -168,9 +171,10 @@ class OutputFiles:
             self.discard()
 
 
-def write_bytes(path: str | Path, data: bytes, name: str = "path") -> None:
-    """Write one file whole: `path` is either the old file or the whole new one."""
-    with OutputFiles() as out:
+def write_bytes(path: str | Path, data: bytes, name: str = "path", *, counted: bool = True) -> None:
+    """Write one file whole: `path` is either the old file or the whole new one (`counted`: as
+    `OutputFiles`)."""
+    with OutputFiles(counted) as out:
         out.write(out.add(path, name), data)
 
 
