@@ -73,18 +73,20 @@ def test_goland_pk_flutter(goland_model):
 
 
 def test_pk_counts_its_solves_and_converges_to_what_it_claims(goland_model, monkeypatch):
-    """`iterations` counts root updates (one quadratic eigenvalue solve each, counted here at the
-    solver), `solves` adds the divergence solve; the speed at rtol 1e-6 is the tightly converged one to
-    1e-6, and the Goland run costs the problem's price (at most 400 solves)."""
+    """`iterations` counts root updates (one state matrix each, a full eigenvalue solve or an inverse
+    iteration, counted here where the matrix is built), `solves` adds the divergence solve; the speed at
+    rtol 1e-6 is the tightly converged one to 1e-6, and the Goland run costs the problem's price (at most
+    400 solves, at most half of them in full)."""
     tight = pk_flutter(goland_model, (0.0, 300.0), rtol=1e-11)
-    calls = []
-    real = ModalAerodynamics.eigenpairs
+    calls, full = [], []
+    real, eig = ModalAerodynamics.state_matrix, np.linalg.eig
     monkeypatch.setattr(
-        ModalAerodynamics, "eigenpairs", lambda self, u, k: calls.append(u) or real(self, u, k)
+        ModalAerodynamics, "state_matrix", lambda self, u, k: calls.append(u) or real(self, u, k)
     )
+    monkeypatch.setattr(np.linalg, "eig", lambda a: full.append(a.shape) or eig(a))
     result = pk_flutter(goland_model, (0.0, 300.0))
     assert result.iterations == len(calls) and result.solves == len(calls) + 1
-    assert result.solves <= 400
+    assert result.solves <= 400 and 0 < len(full) <= result.solves / 2
     assert result.speed == pytest.approx(tight.speed, rel=1e-6)
     assert result.frequency == pytest.approx(tight.frequency, rel=1e-6)
 

@@ -48,7 +48,9 @@ def test_the_galerkin_wing_written_out_flutters_where_exact_strip_theory_does(tm
 
 
 def test_other_coordinates_in_the_file_give_the_same_flutter(tmp_path, tabulated):
-    """NASTRAN's MHH after MAX normalization: the modes scaled from 0.1 to 10 and mixed (a full mass)."""
+    """NASTRAN's MHH after MAX normalization: the modes scaled from 0.1 to 10 and mixed (a full mass).
+    The flutter speed agrees to 1e-7: the matrices in those coordinates carry round-off that moves the
+    leading roots by up to 3e-8 (next test)."""
     n = tabulated.stiffness.shape[0]
     rng = np.random.default_rng(3)
     t = np.diag(np.geomspace(0.1, 10.0, n)) @ np.linalg.qr(rng.standard_normal((n, n)))[0]
@@ -56,21 +58,24 @@ def test_other_coordinates_in_the_file_give_the_same_flutter(tmp_path, tabulated
     (tmp_path / "other").mkdir()
     other = load_modal(write_modal(tmp_path / "other", tabulated, t))
     assert np.abs(other.structure.mass - np.diag(np.diag(other.structure.mass))).max() > 0.1
-    assert pk_flutter(other, (0.0, 300.0), rtol=1e-10).speed == pytest.approx(plain.speed, rel=1e-8)
+    assert pk_flutter(other, (0.0, 300.0), rtol=1e-10).speed == pytest.approx(plain.speed, rel=1e-7)
 
 
-@pytest.mark.parametrize("seed", [3, 4])
+@pytest.mark.parametrize("seed", [3, 4, 5, 6])
 def test_a_tolerance_below_the_round_off_of_ill_scaled_coordinates_still_converges(tmp_path, tabulated, seed):
     """In coordinates scaled over two decades and mixed, the p-k roots wander at 1e-9 from solve to solve:
     asked for 1e-11, the iteration settles at its round-off (`ROUND_OFF`) instead of failing, and the
-    flutter speed is the plain coordinates' to 1e-8."""
+    flutter speed is the plain coordinates' to 1e-7. The matrices written in those coordinates carry
+    their round-off, which the eigenvalue problem amplifies: at a fixed (U, k) near flutter, their
+    leading roots already differ from the plain coordinates' by up to 3e-8, in a full solve as in the
+    inverse iteration."""
     n = tabulated.stiffness.shape[0]
     rng = np.random.default_rng(seed)
     t = np.diag(np.geomspace(0.1, 10.0, n)) @ np.linalg.qr(rng.standard_normal((n, n)))[0]
     plain = pk_flutter(load_modal(write_modal(tmp_path, tabulated)), (0.0, 300.0), rtol=1e-11)
     (tmp_path / "other").mkdir()
     other = load_modal(write_modal(tmp_path / "other", tabulated, t))
-    assert pk_flutter(other, (0.0, 300.0), rtol=1e-11).speed == pytest.approx(plain.speed, rel=1e-8)
+    assert pk_flutter(other, (0.0, 300.0), rtol=1e-11).speed == pytest.approx(plain.speed, rel=1e-7)
 
 
 def test_the_command_line_runs_p_k_and_k_on_a_modal_file(tmp_path, capsys, tabulated):

@@ -12,15 +12,18 @@ import dataclasses
 
 import numpy as np
 import pytest
+import scipy.linalg
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from aeroflex import Model, preset
 from aeroflex.analysis.pk import (
     DISTINCT,
+    INVERSE_RESIDUAL,
     ModalAerodynamics,
     k_flutter,
     modal_aerodynamics,
+    nearest_eigenpair,
     pk_flutter,
     pk_solutions,
     pk_sweep,
@@ -223,3 +226,36 @@ def test_p_k_with_its_check_at_every_airspeed(capsys):
         == 0
     )
     assert "check against every p-k solution at" in capsys.readouterr().out
+
+
+def _matrix_with_roots(roots, seed: int = 3) -> np.ndarray:
+    """A real, non-normal matrix with the complex pairs `roots` (and their conjugates) as eigenvalues."""
+    blocks = [np.array([[r.real, r.imag], [-r.imag, r.real]]) for r in roots]
+    rng = np.random.default_rng(seed)
+    basis = rng.normal(size=(2 * len(roots),) * 2)
+    return basis @ scipy.linalg.block_diag(*blocks) @ np.linalg.inv(basis)
+
+
+def test_inverse_iteration_follows_a_root_to_a_full_solves_accuracy():
+    """A root of a perturbed matrix, followed from the unperturbed one's eigenpair, is the full solve's
+    root to 1e-12, at the backward error a full solve has."""
+    roots = [-0.1 + 3.0j, -0.5 + 10.0j, 0.2 + 31.0j, -2.0 + 100.0j]
+    a = _matrix_with_roots(roots)
+    values, vectors = np.linalg.eig(a)
+    j = int(np.argmin(np.abs(values - roots[1])))
+    moved = a + 1e-5 * np.linalg.norm(a) * np.random.default_rng(5).normal(size=a.shape) / a.shape[0]
+    value, vector = nearest_eigenpair(moved, values[j], vectors[:, j], gap=abs(roots[1] - roots[0]))
+    exact = np.linalg.eigvals(moved)
+    assert abs(value - exact[np.argmin(np.abs(exact - value))]) <= 1e-12 * abs(value)
+    assert np.linalg.norm(moved @ vector - value * vector) <= INVERSE_RESIDUAL * np.linalg.norm(moved)
+
+
+def test_inverse_iteration_declines_a_root_that_is_not_clearly_the_same():
+    """Two roots closer than the step moves them: the followed one is not told from its neighbour, and
+    the caller must solve in full."""
+    a = _matrix_with_roots([-0.1 + 10.0j, -0.1 + 10.02j, -1.0 + 50.0j])
+    values, vectors = np.linalg.eig(a)
+    j = int(np.argmin(np.abs(values - (-0.1 + 10.0j))))
+    shifted = a + 0.05 * np.eye(a.shape[0])  # every root moves by 0.05, more than a third of the 0.02 gap
+    assert nearest_eigenpair(shifted, values[j], vectors[:, j], gap=0.02) is None
+    assert nearest_eigenpair(shifted, values[j], vectors[:, j], gap=1.0) is not None

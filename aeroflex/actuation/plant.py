@@ -9,6 +9,7 @@ moment is an output. Under the paper's coefficient law the flap loads are the st
 from __future__ import annotations
 
 import dataclasses
+import weakref
 from collections.abc import Mapping
 from functools import partial
 
@@ -81,8 +82,19 @@ def as_built(parameters, flaps) -> tuple[Flap, ...]:
     return tuple(built)
 
 
+_STRIPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+"""`_strips` of each model, per flap: they do not depend on the airspeed, and sweeps ask again at each."""
+
+
 def _strips(model: Model, flap: Flap) -> tuple[FlapStrip, FlapStrip]:
-    """The flap's loads on the Galerkin tests and on the root tests."""
+    """The flap's loads on the Galerkin tests and on the root tests, built once per model (`_STRIPS`)."""
+    kept = _STRIPS.setdefault(model, {})
+    if flap not in kept:
+        kept[flap] = _built_strips(model, flap)
+    return kept[flap]
+
+
+def _built_strips(model: Model, flap: Flap) -> tuple[FlapStrip, FlapStrip]:
     aero, assembly = model.parameters.aero, model.assembly
     options = dict(
         air_density=aero.air_density,

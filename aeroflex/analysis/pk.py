@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -135,8 +136,12 @@ class FrequencyDomainModel:
     def eigenpairs(self, airspeed: float, k: float) -> tuple[np.ndarray, np.ndarray]:
         """The roots p (1/s) at (U, k) and their modal shapes z (columns, unit length)."""
         values, vectors = np.linalg.eig(self.state_matrix(airspeed, k))
+        return values, self.shapes_of(vectors)
+
+    def shapes_of(self, vectors: np.ndarray) -> np.ndarray:
+        """The modal shapes z (unit length) of state eigenvectors (columns, or one vector)."""
         shapes = vectors[: self.stiffness.shape[0]]
-        return values, shapes / np.maximum(np.linalg.norm(shapes, axis=0), np.finfo(float).tiny)
+        return shapes / np.maximum(np.linalg.norm(shapes, axis=0), np.finfo(float).tiny)
 
     @cached_property
     def vacuum(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
@@ -425,22 +430,32 @@ def _pk_root(
     `tol` relative), its modal shape, and the eigenvalue solves used, one per root update. The reduced
     frequency follows the fixed point ``k = |Im p(k)| b / U``, accelerated by the secant step on its
     residual (the plain iteration crawls where the fixed point's rate is near one, for modes near
-    divergence)."""
+    divergence). The first update solves every root and picks the mode's (`Reference.pick`); the next
+    ones follow that root by inverse iteration (`nearest_eigenpair`) while it stays clear of the others,
+    and solve every root again where it does not."""
     p = complex(reference.roots[mode])
     scale = aero.semichord / airspeed if airspeed > 0 else 0.0
     k = abs(p.imag) * scale
     previous: tuple[float, float] | None = None
-    best, settled = None, 0
+    best, settled, followed = None, 0, None
     for solves in range(1, MAX_PK_ITERATIONS + 1):
-        values, shapes = aero.eigenpairs(airspeed, k)
-        index = reference.pick(values, shapes, mode)
-        new = complex(values[index])
+        a = aero.state_matrix(airspeed, k)
+        local = None if followed is None else nearest_eigenpair(a, p, followed[0], followed[1])
+        if local is None:
+            values, vectors = np.linalg.eig(a)
+            index = reference.pick(values, aero.shapes_of(vectors), mode)
+            new, vector = complex(values[index]), vectors[:, index]
+            followed = (vector, _gap(values, index))
+        else:
+            new, vector = local
+            followed = (vector, followed[1])
+        shape = aero.shapes_of(vector)
         change = abs(new - p) / max(abs(new), 1.0)
         if change <= tol:
-            return new, shapes[:, index], solves
+            return new, shape, solves
         settled = settled + 1 if change <= ROUND_OFF else 0
         if best is None or change < best[0]:
-            best = (change, new, shapes[:, index])
+            best = (change, new, shape)
         if settled >= SETTLED_ITERATIONS:  # at the round-off of the eigenvalue solves: no closer
             return best[1], best[2], solves
         residual = abs(new.imag) * scale - k
@@ -453,6 +468,76 @@ def _pk_root(
         f"p-k iteration at {airspeed:.6g} {aero.speed_unit}: the root near {complex(reference.roots[mode]):.4g} 1/s did not "
         f"converge in {MAX_PK_ITERATIONS} iterations"
     )
+
+
+def _gap(values: np.ndarray, index: int) -> float:
+    """Distance from root `index` to the nearest other root (inf when it is alone)."""
+    others = np.delete(values, index)
+    return float(np.abs(others - values[index]).min()) if others.size else math.inf
+
+
+INVERSE_STEPS = 8
+"""Most inverse-iteration steps of one `nearest_eigenpair`."""
+
+INVERSE_RESIDUAL = 64 * np.finfo(float).eps
+"""Backward error ``‖A x − λ x‖ / ‖A‖_F`` at which an inverse iteration has converged: that of a full
+eigenvalue solve of the sizes p-k meets (a few hundred states)."""
+
+INVERSE_RATE = 1e-2
+"""An inverse-iteration step that reduces the residual by less than this factor moves its shift to the
+latest Rayleigh quotient (a new factorization)."""
+
+INVERSE_OVERLAP = 0.9
+"""Least ``|x_oldᴴ x|`` of a root followed by inverse iteration: below it the eigenvector has turned
+too far for the root to be known as the same one."""
+
+
+def nearest_eigenpair(
+    a: np.ndarray, shift: complex, vector: np.ndarray, gap: float
+) -> tuple[complex, np.ndarray] | None:
+    """The eigenpair of `a` that continues the root near `shift` with unit eigenvector `vector` (of a
+    neighbouring matrix), by inverse iteration on the right and the left eigenvector at once: the
+    eigenvalue (their two-sided Rayleigh quotient, as accurate as a full solve's where the matrix is far
+    from normal) and the unit right eigenvector, its residual at a full solve's (`INVERSE_RESIDUAL`).
+
+    None unless it converges within `INVERSE_STEPS`, stays within a third of `gap` (the distance from the
+    root to the nearest other one, where it was last solved in full) and its eigenvector overlaps
+    `vector` by `INVERSE_OVERLAP`: then another root may be as near, and only a full solve tells them
+    apart.
+    """
+    _, (scale, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
+    a = a * scale[None, :] / scale[:, None]  # balanced, D⁻¹ A D, as a full solve balances it
+    x = u = _unit(vector / scale)
+    size, value, lu, previous = np.linalg.norm(a), shift, None, math.inf
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)  # a shift on a root: as it should be
+        for _ in range(INVERSE_STEPS):
+            if lu is None:
+                lu = scipy.linalg.lu_factor(a - value * np.eye(a.shape[0]), check_finite=False)
+            x, u = (
+                _unit(scipy.linalg.lu_solve(lu, v, trans=t, check_finite=False)) for v, t in ((x, 0), (u, 2))
+            )
+            if x is None or u is None:
+                return None
+            ax = a @ x
+            value = complex(np.vdot(u, ax) / np.vdot(u, x))
+            residual = np.linalg.norm(ax - value * x)
+            if not np.isfinite(residual):
+                return None
+            if residual <= INVERSE_RESIDUAL * size:
+                x = _unit(scale * x)
+                clear = abs(value - shift) <= gap / 3 and abs(np.vdot(vector, x)) >= INVERSE_OVERLAP
+                return (value, x) if clear else None
+            if residual > INVERSE_RATE * previous:  # slow: shift to the latest value
+                lu = None
+            previous = residual
+    return None
+
+
+def _unit(y: np.ndarray) -> np.ndarray | None:
+    """`y` over its length, or None where that is zero or not finite."""
+    norm = np.linalg.norm(y)
+    return y / norm if np.isfinite(norm) and norm > 0 else None
 
 
 def _extrapolate(speeds: np.ndarray, roots: np.ndarray, airspeed: float) -> np.ndarray:

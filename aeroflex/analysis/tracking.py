@@ -156,25 +156,11 @@ def _track(matrices, grid, bar, min_overlap, max_jump, min_step, max_points, rig
     # Jumps are measured against |λ|, but never against less than the smallest nonzero |λ| at the start.
     start = np.abs(values[0][watched_branches])
     floor = start[start > 0].min() if (start > 0).any() else 1.0
+    matched = np.zeros(grid.size - 1, bool)  # steps whose two ends were matched in an earlier pass
     while True:
-        refine = []
-        for i in range(grid.size - 1):
-            perm = _match(values[i], vectors[i], values[i + 1], vectors[i + 1])
-            # Reorder the next point at once so that the following step compares matched columns.
-            values[i + 1], vectors[i + 1] = values[i + 1][perm], vectors[i + 1][:, perm]
-            watched = watched_branches & (np.maximum(values[i].real, values[i + 1].real) > right_of)
-            scale = np.maximum(np.abs(values[i]), floor)
-            overlap = np.abs(np.sum(vectors[i].conj() * vectors[i + 1], axis=0))
-            jump = np.abs(values[i + 1] - values[i]) / scale
-            # Eigenvectors of two nearly equal eigenvalues (near a coalescence, where they become
-            # parallel) cannot tell the branches apart, and need not: either pairing is continuous.
-            gap = np.abs(values[i][:, None] - values[i][None, :])
-            np.fill_diagonal(gap, np.inf)
-            isolated = gap.min(axis=1) / scale > max_jump
-            lost = watched & isolated & (overlap < min_overlap)
-            unclear = lost.any() or (jump[watched] > max_jump).any()
-            if unclear and grid[i + 1] - grid[i] > min_step:
-                refine.append(i)
+        _align(values, vectors, matched)
+        unclear = _unclear(values, vectors, watched_branches, floor, right_of, min_overlap, max_jump)
+        refine = list(np.flatnonzero(unclear & (np.diff(grid) > min_step)))
         if also_refine is not None:
             extra = [i for i in also_refine(grid, values) if grid[i + 1] - grid[i] > min_step]
             refine = sorted(set(refine) | set(extra))
@@ -190,3 +176,38 @@ def _track(matrices, grid, bar, min_overlap, max_jump, min_step, max_points, rig
         grid = np.concatenate([grid, new])[order]
         values = np.concatenate([values, new_values])[order]
         vectors = np.concatenate([vectors, new_vectors])[order]
+        old = order < grid.size - new.size  # the points that were there before
+        matched = old[:-1] & old[1:]
+
+
+def _align(values: np.ndarray, vectors: np.ndarray, matched: np.ndarray) -> None:
+    """Order each point's eigenpairs (in place) to follow the point before it: a step not `matched` yet
+    by `_match`, a matched one by the reordering its left end received (so the two stay matched)."""
+    carry = None
+    for i in np.arange(matched.size):
+        if matched[i]:
+            if carry is None:
+                continue
+            perm = carry
+        else:
+            perm = _match(values[i], vectors[i], values[i + 1], vectors[i + 1])
+        values[i + 1], vectors[i + 1] = values[i + 1][perm], vectors[i + 1][:, perm]
+        carry = perm
+    matched[:] = True
+
+
+def _unclear(values, vectors, watched_branches, floor, right_of, min_overlap, max_jump) -> np.ndarray:
+    """Per step of the aligned branches, whether a watched branch right of `right_of` jumps by more than
+    `max_jump` or, isolated from the other eigenvalues, turns its eigenvector below `min_overlap`."""
+    left, right = values[:-1], values[1:]
+    watched = watched_branches & (np.maximum(left.real, right.real) > right_of)
+    scale = np.maximum(np.abs(left), floor)
+    overlap = np.abs(np.sum(vectors[:-1].conj() * vectors[1:], axis=1))
+    jump = np.abs(right - left) / scale
+    # Eigenvectors of two nearly equal eigenvalues (near a coalescence, where they become parallel)
+    # cannot tell the branches apart, and need not: either pairing is continuous.
+    gap = np.abs(left[:, :, None] - left[:, None, :])
+    gap[:, np.arange(gap.shape[1]), np.arange(gap.shape[1])] = np.inf
+    isolated = gap.min(axis=2) / scale > max_jump
+    lost = watched & isolated & (overlap < min_overlap)
+    return lost.any(axis=1) | (watched & (jump > max_jump)).any(axis=1)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -470,26 +471,87 @@ def _optimise(
     const = constants(parameters)
     if not free_eps and not (0 < eps1 < const.eps1_max and 0 < eps2 < const.eps2_max):
         return evaluate(parameters, eps1=eps1, eps2=eps2, airspeed=airspeed)  # no multipliers can help
-    program = _Program(_Problem.of(parameters, speed_ratio), const, None if free_eps else (eps1, eps2))
-    point = program.best() or program.least_violation()
+    compiled = program(_Problem.of(parameters, speed_ratio), const, None if free_eps else (eps1, eps2))
+    point = compiled.best() or compiled.least_violation()
     if point is None:
         return evaluate(parameters, eps1=eps1, eps2=eps2, airspeed=airspeed)
     r, a1, a2 = point
     return evaluate(parameters, eps1=a1, eps2=a2, multipliers=r, airspeed=airspeed)
 
 
-def _posynomial(*terms):
-    """The sum of ``coefficient · monomial`` over the terms whose coefficient is not zero (a geometric
-    program takes positive coefficients only; a zero one is a term that is not there)."""
-    kept = [c * m for c, m in terms if c != 0]
-    return sum(kept[1:], kept[0])
+def _coefficients(k: _Problem, const: Constants) -> list[tuple[list[float], float]]:
+    """Per inequality of Assumption 1 (docs/certificate.md), the coefficients of its posynomial's terms
+    and of its monomial bound, in the order of `_Program._monomials`: λ1 ≥ τ, λ4 ≥ τ, (p3 λ3* − λ2)/λ_M ≥ τ,
+    (p6 λ6* − λ5)/λ_M ≥ τ, b3(λ3 − λ3*) ≥ τ and b6(λ6 − λ6*) ≥ τ."""
+    l, rho, I_w, x = k.l, k.rho, k.I_w, k.x
+    aw, bw, gw, ap, bp, gp = k.alpha_w, k.beta_w, k.gamma_w, k.alpha_phi, k.beta_phi, k.gamma_phi
+    a, ms_max = const.lambda_max_M, const.lambda_max_Ms
+    c1 = 8 * l**4 / (PI**4 * rho * k.c_w_sq)
+    c4 = 4 * l**2 / (PI**2 * I_w * k.c_phi_sq)
+    top3, top6 = rho * k.eta_w * k.c_w_sq, I_w * k.eta_phi * k.c_phi_sq
+    return [
+        ([1.0, k.eta_w / 2, c1 * aw, c1 * bw, c1 * gw], 1.0),
+        ([1.0, k.eta_phi / 2, c4 * aw / 2, c4 * gp / 2, c4 * ap / 2, c4 * bp / 2, c4 * aw / 2, c4 * ap], 1.0),
+        ([a, gw, aw / 2, gp / 2, gw / 2, (bw + gp) / 2], PI**4 / (16 * l**4)),
+        ([a, bp, (bw + gp) / 2, ap / 2, bp / 2, bw / 2], PI**2 / (4 * l**2)),
+        (
+            [
+                4 * l**3 * ms_max / PI**2,
+                1.0,
+                rho * 2 * l**3 * x / PI**2 * (4 * l / PI**2 + k.m_s / rho),
+                rho * (8 * l**4 * (2 + x) / PI**4 + 2 * l**3 * (2 + x) * k.m_s / (PI**2 * rho)),
+                top3 / 2,
+            ],
+            top3,
+        ),
+        (
+            [
+                l * ms_max,
+                1.0,
+                l * x * (2 * l * rho / PI**2 + k.m_s / 2),
+                2 * l**2 * (2 * k.I_w_star + x * rho) / PI**2 + l * (2 * k.J_s_star + x * k.m_s) / 2,
+                top6 / 2,
+            ],
+            top6,
+        ),
+    ]
+
+
+PROGRAMS_KEPT = 16
+"""Compiled programs `program` keeps, the least recently used dropped first."""
+
+_PROGRAMS: OrderedDict = OrderedDict()
+
+
+def program(problem: _Problem, const: Constants, eps: tuple[float, float] | None) -> _Program:
+    """The geometric program of one `_Problem` (ε fixed, or free when `eps` is None): compiled once for
+    the wing, its ε and the coefficients that are zero, and kept (`PROGRAMS_KEPT`), its coefficients set
+    to this problem's."""
+    coefficients = _coefficients(problem, const)
+    pattern = tuple(tuple(c != 0 for c in [*terms, bound]) for terms, bound in coefficients)
+    key = (pattern, eps, const.eps1_max, const.eps2_max, const.K_m1, const.K_m2)
+    if key not in _PROGRAMS:
+        _PROGRAMS[key] = _Program(pattern, const, eps)
+        while len(_PROGRAMS) > PROGRAMS_KEPT:
+            _PROGRAMS.popitem(last=False)
+    _PROGRAMS.move_to_end(key)
+    compiled = _PROGRAMS[key]
+    values = [c for terms, bound in coefficients for c in [*terms, bound] if c != 0]
+    for parameter, value in zip(compiled.parameters, values, strict=True):
+        parameter.value = value
+    return compiled
 
 
 class _Program:
-    """Assumption 1 and μ_m as a geometric program on one `_Problem` (docs/certificate.md): unknowns r1…r8,
-    the splits λ3*, λ6*, τ = μ_m/2 and, with ε free, ε1, ε2 and σ ≥ 1 + α."""
+    """Assumption 1 and μ_m as a geometric program (docs/certificate.md): unknowns r1…r8, the splits λ3*,
+    λ6*, τ = μ_m/2 and, with ε free, ε1, ε2 and σ ≥ 1 + α. Its coefficients are cvxpy parameters, so that
+    cvxpy compiles it once and solves it again at each airspeed of a sweep (`program`); a coefficient
+    that is zero is a term that is not there (a geometric program takes positive ones only), so which
+    are zero (`pattern`) is part of what is compiled."""
 
-    def __init__(self, problem: _Problem, const: Constants, eps: tuple[float, float] | None):
+    def __init__(
+        self, pattern: tuple[tuple[bool, ...], ...], const: Constants, eps: tuple[float, float] | None
+    ):
         import cvxpy as cp
 
         self.cp, self.eps = cp, eps
@@ -497,7 +559,7 @@ class _Program:
         self.rate, self.l3, self.l6 = (cp.Variable(pos=True) for _ in range(3))
         if eps is None:
             self.e1, self.e2, self.sigma = (cp.Variable(pos=True) for _ in range(3))
-            self.bounds = [
+            bounds = [
                 self.e1 <= FREE_EPS_MARGIN * const.eps1_max,
                 self.e2 <= FREE_EPS_MARGIN * const.eps2_max,
                 1 + self.e1 / const.K_m1 <= self.sigma,
@@ -506,72 +568,46 @@ class _Program:
         else:
             self.e1, self.e2 = eps
             self.sigma = 1 + max(eps[0] / const.K_m1, eps[1] / const.K_m2)
-            self.bounds = []
-        self.sides = self._sides(problem, const)
+            bounds = []
+        self.parameters: list = []
+        sides = []
+        for (terms, bound), kept in zip(self._monomials(), pattern):
+            *inside, rhs = (self._term(m, present) for m, present in zip([*terms, bound], kept))
+            inside = [t for t in inside if t is not None]
+            sides.append((sum(inside[1:], inside[0]), 0.0 if rhs is None else rhs))
+        worst = cp.Variable(pos=True)
+        self._best = cp.Problem(
+            cp.Maximize(self.rate / self.sigma), [lhs <= rhs for lhs, rhs in sides] + bounds
+        )
+        self._least = cp.Problem(
+            cp.Minimize(worst),
+            [lhs <= worst * rhs for lhs, rhs in sides] + [self.rate >= RATE_FLOOR] + bounds,
+        )
 
-    def _sides(self, k: _Problem, const: Constants) -> list[tuple]:
-        """Each inequality as ``(posynomial, monomial)``, the first at most the second: λ1 ≥ τ, λ4 ≥ τ,
-        (p3 λ3* − λ2)/λ_M ≥ τ, (p6 λ6* − λ5)/λ_M ≥ τ, b3(λ3 − λ3*) ≥ τ and b6(λ6 − λ6*) ≥ τ."""
+    def _term(self, monomial, present: bool):
+        """``c · monomial`` with c a new parameter, or None for a zero coefficient."""
+        if not present:
+            return None
+        c = self.cp.Parameter(pos=True)
+        self.parameters.append(c)
+        return c * monomial
+
+    def _monomials(self) -> list[tuple[list, object]]:
+        """Per inequality the monomials of its terms and of its bound (the order of `_coefficients`)."""
         r1, r2, r3, r4, r5, r6, r7, r8 = (self.r[i] for i in range(8))
         e1, e2, t, l3, l6 = self.e1, self.e2, self.rate, self.l3, self.l6
-        l, rho, I_w, x = k.l, k.rho, k.I_w, k.x
-        aw, bw, gw, ap, bp, gp = k.alpha_w, k.beta_w, k.gamma_w, k.alpha_phi, k.beta_phi, k.gamma_phi
-        a, ms_max = const.lambda_max_M, const.lambda_max_Ms
-        c1 = 8 * l**4 / (PI**4 * rho * k.c_w_sq)
-        c4 = 4 * l**2 / (PI**2 * I_w * k.c_phi_sq)
-        top3, top6 = rho * k.eta_w * k.c_w_sq, I_w * k.eta_phi * k.c_phi_sq
-        lam2 = [(gw, 1.0), (aw / 2, 1 / r6), (gp / 2, e2 / r6), (gw / 2, e1 * r3), ((bw + gp) / 2, 1 / r7)]
-        lam5 = [(bp, 1.0), ((bw + gp) / 2, r7), (ap / 2, r8), (bp / 2, e2 * r8), (bw / 2, e1 * r5)]
-        p = _posynomial
         return [
-            (
-                p((1, t), (k.eta_w / 2, e1 / r1), (c1 * aw, e1 / r4), (c1 * bw, e1 / r5), (c1 * gw, e1 / r3)),
-                e1,
-            ),
-            (
-                p(
-                    (1, t),
-                    (k.eta_phi / 2, e2 / r2),
-                    (c4 * aw / 2, r6),
-                    (c4 * gp / 2, e2 * r6),
-                    (c4 * ap / 2, 1 / r8),
-                    (c4 * bp / 2, e2 / r8),
-                    (c4 * aw / 2, e1 * r4),
-                    (c4 * ap, e2),
-                ),
-                e2,
-            ),
-            (p((a, t), *lam2), PI**4 / (16 * l**4) * l3),
-            (p((a, t), *lam5), PI**2 / (4 * l**2) * l6),
-            (
-                p(
-                    (4 * l**3 * ms_max / PI**2, t),
-                    (1, l3),
-                    (rho * 2 * l**3 * x / PI**2 * (4 * l / PI**2 + k.m_s / rho), e2),
-                    (rho * (8 * l**4 * (2 + x) / PI**4 + 2 * l**3 * (2 + x) * k.m_s / (PI**2 * rho)), e1),
-                    (top3 / 2, e1 * r1),
-                ),
-                top3,
-            ),
-            (
-                p(
-                    (l * ms_max, t),
-                    (1, l6),
-                    (l * x * (2 * l * rho / PI**2 + k.m_s / 2), e1),
-                    (
-                        2 * l**2 * (2 * k.I_w_star + x * rho) / PI**2 + l * (2 * k.J_s_star + x * k.m_s) / 2,
-                        e2,
-                    ),
-                    (top6 / 2, e2 * r2),
-                ),
-                top6,
-            ),
+            ([t, e1 / r1, e1 / r4, e1 / r5, e1 / r3], e1),
+            ([t, e2 / r2, r6, e2 * r6, 1 / r8, e2 / r8, e1 * r4, e2], e2),
+            ([t, 1.0, 1 / r6, e2 / r6, e1 * r3, 1 / r7], l3),
+            ([t, 1.0, r7, r8, e2 * r8, e1 * r5], l6),
+            ([t, l3, e2, e1, e1 * r1], 1.0),
+            ([t, l6, e1, e2, e2 * r2], 1.0),
         ]
 
-    def _solve(self, objective, constraints) -> tuple[np.ndarray, float, float] | None:
-        """``(r, ε1, ε2)`` at the program's optimum, or None where the solver finds none."""
+    def _solve(self, problem) -> tuple[np.ndarray, float, float] | None:
+        """``(r, ε1, ε2)`` at the optimum of `problem`, or None where the solver finds none."""
         cp = self.cp
-        problem = cp.Problem(objective, constraints + self.bounds)
         try:
             with warnings.catch_warnings():  # an inaccurate optimum is still a point: `evaluate` checks it
                 warnings.filterwarnings("ignore", "Solution may be inaccurate", UserWarning)
@@ -587,14 +623,12 @@ class _Program:
 
     def best(self) -> tuple[np.ndarray, float, float] | None:
         """The point of the best rate 2τ/σ, or None where Assumption 1 cannot hold."""
-        return self._solve(self.cp.Maximize(self.rate / self.sigma), [lhs <= rhs for lhs, rhs in self.sides])
+        return self._solve(self._best)
 
     def least_violation(self) -> tuple[np.ndarray, float, float] | None:
         """The point where the largest ratio of an inequality's two sides is least (≥ 1 where they
         cannot all hold), τ kept above `RATE_FLOOR`."""
-        worst = self.cp.Variable(pos=True)
-        constraints = [lhs <= worst * rhs for lhs, rhs in self.sides] + [self.rate >= RATE_FLOOR]
-        return self._solve(self.cp.Minimize(worst), constraints)
+        return self._solve(self._least)
 
 
 def certified_speed(

@@ -15,9 +15,12 @@ __all__ = ["figure_png", "control_plot", "BlittingGifWriter"]
 
 
 def figure_png(fig: plt.Figure, dpi: int = 120) -> bytes:
-    """The figure as PNG bytes; closes the figure."""
+    """The figure as PNG bytes, trimmed to what it shows; closes the figure. A figure with a layout
+    engine (constrained or tight) is laid out already and is drawn once: trimming it would draw it twice,
+    its layout computed each time."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
+    trim = {} if fig.get_layout_engine() is not None else {"bbox_inches": "tight"}
+    fig.savefig(buffer, format="png", dpi=dpi, **trim)
     plt.close(fig)
     return buffer.getvalue()
 
