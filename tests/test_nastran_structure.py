@@ -83,7 +83,7 @@ def test_the_modes_do_not_depend_on_the_coordinate_system(tmp_path):
         ),
         (
             lambda t: t.replace("CBAR,1001,1,1,2", "CBAR,1001,1,1,1"),
-            r"^CBAR 1001 \(.*\): its grids 1 and 1 coincide",
+            r"^CBAR 1001 \(.*\): its ends at grids 1 and 1 coincide",
         ),
         (
             lambda t: t.replace("CBAR,1001,1,1,2,1.,0.,0.", "CBAR,1001,1,1,2,0.,1.,0."),
@@ -168,3 +168,126 @@ def test_a_bad_rigid_element_is_one_line(tmp_path, extra, message):
     deck = read_deck(path)
     with pytest.raises(ParameterError, match=message):
         structure_of(deck, geometry_of(deck))
+
+
+# --- offsets, pin flags and CONM1 -------------------------------------------------------------------------
+
+BAR_E, BAR_A, BAR_I1, BAR_I2, BAR_J, BAR_L = 7e10, 3e-3, 4e-5, 2e-6, 1e-6, 1.5
+"""One aluminium bar along y with unequal bending inertias (m, Pa)."""
+
+
+def _compliance(tmp_path, cbar: str, grid_b=(0.0, BAR_L, 0.0), spc_b: str = "") -> tuple[np.ndarray, object]:
+    """The static compliance (m/N, rad/N·m) at grid 2 of the bar `cbar` from grid 1 (clamped) to grid 2
+    at `grid_b`, with grid 2's components `spc_b` held: rows and columns its free components."""
+    lines = [
+        f"MAT1,1,{BAR_E!r},,0.3,2700.",
+        f"PBAR,1,1,{BAR_A!r},{BAR_I1!r},{BAR_I2!r},{BAR_J!r}",
+        "GRID,1,,0.,0.,0.",
+        "GRID,2,,{!r},{!r},{!r}".format(*grid_b),
+        cbar,
+        "SPC1,1,123456,1",
+    ]
+    if spc_b:
+        lines.append(f"SPC1,1,{spc_b},2")
+    path = tmp_path / "bar.bdf"
+    path.write_text("\n".join(lines) + "\n")
+    deck = read_deck(path)
+    fe = structure_of(deck, geometry_of(deck))
+    t = fe.reduction.toarray()
+    k = t.T @ fe.stiffness.toarray() @ t
+    return t @ np.linalg.solve(k, t.T), fe
+
+
+def test_an_offset_end_carries_the_bar_rigidly(tmp_path):
+    """Grid 2 lies h above the bar's tip, WB = (0, 0, −h) bringing the end back: a force F along the bar
+    at grid 2 stretches it by F L/EA and bends it by the moment h F, so grid 2 moves F L/EA + h² F L/(E I2)
+    along y and −h F L²/(2 E I2) in z (the cantilever under a tip moment)."""
+    h = 0.4
+    c, fe = _compliance(tmp_path, f"CBAR,10,1,1,2,1.,0.,0.,,+\n+,,,,,,0.,0.,{-h!r}", grid_b=(0.0, BAR_L, h))
+    y, z = fe.dof(2, 2), fe.dof(2, 3)
+    ei2 = BAR_E * BAR_I2
+    assert c[y, y] == pytest.approx(BAR_L / (BAR_E * BAR_A) + h**2 * BAR_L / ei2, rel=1e-10)
+    assert c[z, y] == pytest.approx(-h * BAR_L**2 / (2 * ei2), rel=1e-10)
+    plain, fe0 = _compliance(tmp_path, "CBAR,10,1,1,2,1.,0.,0.")
+    assert plain[fe0.dof(2, 3), fe0.dof(2, 3)] == pytest.approx(
+        c[z, z], rel=1e-10
+    )  # w at grid 2 = w at the end
+
+
+@pytest.mark.parametrize("plane, held, flag, inertia", [(1, "6", "6", BAR_I1), (3, "4", "5", BAR_I2)])
+def test_a_pin_flag_frees_the_end_rotation(tmp_path, plane, held, flag, inertia):
+    """Grid 2 held against rotating: the bar is guided, 12 EI/L³; its end's rotation released by PB, the
+    hold no longer reaches the bar and it is a cantilever again, 3 EI/L³ (plane 1 with I1 along x, plane 2
+    with I2 along z)."""
+    guided, fe = _compliance(tmp_path, "CBAR,10,1,1,2,1.,0.,0.", spc_b=held)
+    pinned, _ = _compliance(tmp_path, f"CBAR,10,1,1,2,1.,0.,0.,,+\n+,,{flag}", spc_b=held)
+    i = fe.dof(2, plane)
+    ei = BAR_E * inertia
+    assert 1 / guided[i, i] == pytest.approx(12 * ei / BAR_L**3, rel=1e-10)
+    assert 1 / pinned[i, i] == pytest.approx(3 * ei / BAR_L**3, rel=1e-10)
+
+
+def test_pin_flags_on_a_stick_give_the_pinned_beams_frequencies(tmp_path):
+    """Both ends of the stick clamped, its first bar released in bending rotations at A and its last at B:
+    the pinned–pinned beam, ω_n = (nπ/L)² √(EI/m), to the elements' h⁴."""
+    n = 40
+    text = stick_deck(n).replace("SPC1,1,123456,1", f"SPC1,1,123456,1,{n + 1}")
+    text = text.replace("CBAR,1001,1,1,2,1.,0.,0.", "CBAR,1001,1,1,2,1.,0.,0.,,+\n+,56")
+    text = text.replace(
+        f"CBAR,{1000 + n},1,{n},{n + 1},1.,0.,0.", f"CBAR,{1000 + n},1,{n},{n + 1},1.,0.,0.,,+\n+,,56"
+    )
+    found = _modes(tmp_path, text, 8)[0]
+    exact = (np.arange(1, 3) * np.pi / SPAN) ** 2 * np.sqrt(EI / MASS)
+    bending = found[np.argmin(np.abs(found[:, None] - exact[None, :]), axis=0)]
+    np.testing.assert_allclose(bending, exact, rtol=1e-6)
+
+
+def test_a_conm1_is_the_mass_matrix_a_conm2_makes(tmp_path):
+    """The 6 × 6 mass a CONM2 with an offset and inertias puts on its grid, written out as a CONM1 (its
+    lower triangle row by row), assembles to the same matrix; and likewise in a rotated system."""
+    system = "CORD2R,9,,1.,-2.,3.,1.6,-1.2,3.5\n,0.2,-1.7,2.1"
+    for cid in ("", "9"):
+        conm2 = f"CONM2,7,3,{cid},12.,0.3,-0.2,0.5,,+\n+,2.,0.1,3.,-0.2,0.05,4."
+        base = f"{system}\nGRID,3,,1.,2.,0.\n"
+        one = _assembled_mass(tmp_path, base + conm2)
+        block = one if cid == "" else _in_system(tmp_path, base, one)
+        lower = block[np.tril_indices(6)]
+        fields = [f"{v!r}" for v in lower.tolist()]
+        conm1 = "CONM1,8,3,{},{}\n,{}\n,{}".format(
+            cid, ",".join(fields[:5]), ",".join(fields[5:13]), ",".join(fields[13:])
+        )
+        np.testing.assert_allclose(_assembled_mass(tmp_path, base + conm1), one, rtol=1e-12, atol=1e-12)
+
+
+def _assembled_mass(tmp_path, text: str) -> np.ndarray:
+    path = tmp_path / "mass.bdf"
+    path.write_text(text + "\n")
+    deck = read_deck(path)
+    return structure_of(deck, geometry_of(deck)).mass.toarray()
+
+
+def _in_system(tmp_path, base: str, matrix: np.ndarray) -> np.ndarray:
+    """`matrix` (on basic axes, the grid's CD) on the axes of system 9."""
+    path = tmp_path / "axes.bdf"
+    path.write_text(base)
+    axes = geometry_of(read_deck(path)).systems[9].axes
+    rotation = np.kron(np.eye(2), axes)  # system-9 components -> basic
+    return rotation.T @ matrix @ rotation
+
+
+@pytest.mark.parametrize(
+    "cbar, message",
+    [
+        (
+            "CBAR,10,1,1,2,1.,0.,0.,GOO",
+            r"^CBAR 10 field 9 .*: OFFT = GOO: offsets in the element system are not read yet; GGG and BGG are",
+        ),
+        ("CBAR,10,1,1,2,1.,0.,0.,,+\n+,77", r"pin flags '77': up to five distinct digits 1 to 6"),
+        ("CBAR,10,1,1,2,1.,0.,0.,,+\n+,123456", r"pin flags '123456': up to five"),
+        ("CBAR,10,1,1,2,1.,0.,0.,,+\n+,26,26", r"release components the bar has no stiffness in"),
+        ("CBAR,10,1,1,2,1.,0.,0.,,+\n+,,,,,,0.,-1.5,0.", r"its ends at grids 1 and 2 coincide"),
+    ],
+)
+def test_a_bad_cbar_continuation_is_one_line(tmp_path, cbar, message):
+    with pytest.raises(ParameterError, match=message):
+        _compliance(tmp_path, cbar)

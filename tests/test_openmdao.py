@@ -113,6 +113,13 @@ def test_ks_lies_above_the_maximum_by_at_most_its_tolerance_and_tends_to_it():
     assert (ks(moved, 50.0) - ks(values, 50.0)) / step == pytest.approx(weights[2], rel=1e-5)
 
 
+STEP = 1e-5
+"""The central differences' relative step. The damping g = 2 Re p / Im p is small beside |p|, so the p-k
+roots' convergence (1e-12) reaches its differences divided by the step: at 1e-6 that round-off is near
+1e-5 of the derivative, at 1e-5 it is ten times less, and the truncation (the step squared) stays below
+1e-9. Measured on the grid test: the worst disagreement 8e-6 at 1e-6, 1e-6 at 1e-5."""
+
+
 def _check(component, **inputs) -> dict:
     prob = om.Problem(reports=False)
     prob.model.add_subsystem("c", component, promotes=["*"])
@@ -121,7 +128,7 @@ def _check(component, **inputs) -> dict:
         prob.set_val(name, value)
     prob.run_model()
     data = prob.check_partials(
-        method="fd", form="central", step=1e-6, step_calc="rel_element", out_stream=None
+        method="fd", form="central", step=STEP, step_calc="rel_element", out_stream=None
     )
     return {key: value for item in data.values() for key, value in item.items()}, prob
 

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -498,25 +497,26 @@ def nearest_eigenpair(
     """The eigenpair of `a` that continues the root near `shift` with unit eigenvector `vector` (of a
     neighbouring matrix), by inverse iteration on the right and the left eigenvector at once: the
     eigenvalue (their two-sided Rayleigh quotient, as accurate as a full solve's where the matrix is far
-    from normal) and the unit right eigenvector, its residual at a full solve's (`INVERSE_RESIDUAL`).
+    from normal) and the unit right eigenvector, one step past the one whose residual reached a full
+    solve's (`INVERSE_RESIDUAL`), so that it lies at the round-off of the arithmetic.
 
     None unless it converges within `INVERSE_STEPS`, stays within a third of `gap` (the distance from the
     root to the nearest other one, where it was last solved in full) and its eigenvector overlaps
     `vector` by `INVERSE_OVERLAP`: then another root may be as near, and only a full solve tells them
     apart.
     """
-    _, (scale, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
+    gebal, getrf, getrs = _LAPACK
+    a = np.asarray(a, dtype=complex)
+    _, _, _, scale, _ = gebal(a, scale=1, permute=0)
     a = a * scale[None, :] / scale[:, None]  # balanced, D⁻¹ A D, as a full solve balances it
     x = u = _unit(vector / scale)
-    size, value, lu, previous = np.linalg.norm(a), shift, None, math.inf
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)  # a shift on a root: as it should be
+    size, value, lu, previous, met = np.linalg.norm(a), shift, None, math.inf, False
+    identity = np.eye(a.shape[0])
+    with np.errstate(all="ignore"):
         for _ in range(INVERSE_STEPS):
-            if lu is None:
-                lu = scipy.linalg.lu_factor(a - value * np.eye(a.shape[0]), check_finite=False)
-            x, u = (
-                _unit(scipy.linalg.lu_solve(lu, v, trans=t, check_finite=False)) for v, t in ((x, 0), (u, 2))
-            )
+            if lu is None:  # a shift on a root leaves a zero pivot: inverse iteration still converges
+                lu, pivots, _ = getrf(a - value * identity)
+            x, u = (_unit(getrs(lu, pivots, v, trans=t)[0]) for v, t in ((x, 0), (u, 2)))
             if x is None or u is None:
                 return None
             ax = a @ x
@@ -524,20 +524,27 @@ def nearest_eigenpair(
             residual = np.linalg.norm(ax - value * x)
             if not np.isfinite(residual):
                 return None
-            if residual <= INVERSE_RESIDUAL * size:
+            if residual <= INVERSE_RESIDUAL * size and not met:
+                met = True  # one step more takes the residual down to the round-off of the arithmetic
+            elif met:
                 x = _unit(scale * x)
                 clear = abs(value - shift) <= gap / 3 and abs(np.vdot(vector, x)) >= INVERSE_OVERLAP
                 return (value, x) if clear else None
-            if residual > INVERSE_RATE * previous:  # slow: shift to the latest value
+            if residual > INVERSE_RATE * previous and not met:  # slow: shift to the latest value
                 lu = None
             previous = residual
     return None
 
 
+_LAPACK = scipy.linalg.get_lapack_funcs(("gebal", "getrf", "getrs"), dtype=complex)
+"""LAPACK's balancing, LU factorization and solve (complex), called directly: `nearest_eigenpair` runs
+thousands of times a sweep on small matrices, where scipy's checking wrappers cost more than the work."""
+
+
 def _unit(y: np.ndarray) -> np.ndarray | None:
     """`y` over its length, or None where that is zero or not finite."""
-    norm = np.linalg.norm(y)
-    return y / norm if np.isfinite(norm) and norm > 0 else None
+    norm = math.sqrt(np.vdot(y, y).real)
+    return y / norm if math.isfinite(norm) and norm > 0 else None
 
 
 def _extrapolate(speeds: np.ndarray, roots: np.ndarray, airspeed: float) -> np.ndarray:

@@ -53,6 +53,7 @@ READ_CARDS = frozenset(
         "RBAR",
         "PBAR",
         "MAT1",
+        "CONM1",
         "CONM2",
         "CELAS2",
         "CMASS2",

@@ -5,7 +5,8 @@ structure").
 Every matrix is on the grids' displacement (CD) components, six per grid in id order (three
 translations, three rotations), in the deck's own units. Bars are Euler–Bernoulli beams in 3-D: axial,
 torsion (G J / L) and bending in their two planes (E I1 in plane 1, the plane of the orientation vector,
-E I2 in plane 2), no shear flexibility. Their mass is lumped (half at each end, translations only), or
+E I2 in plane 2), no shear flexibility, between ends that offsets may set off their grids and whose
+components pin flags may release. Their mass is lumped (half at each end, translations only), or
 coupled (the consistent matrix of axial and transverse motion) where ``PARAM,COUPMASS`` is positive,
 as NASTRAN's are; ``PARAM,WTMASS`` scales every mass.
 """
@@ -71,7 +72,7 @@ class FiniteElements:
 
 
 def structure_of(deck: Deck, geometry: Geometry) -> FiniteElements:
-    """Assemble the deck's CBAR (PBAR), CROD (PROD), CELAS2, CMASS2 and CONM2 cards (with MAT1) on its
+    """Assemble the deck's CBAR (PBAR), CROD (PROD), CELAS2, CMASS2, CONM1 and CONM2 cards (with MAT1) on its
     grids, and reduce them to the components left free and independent by the SPC set its case control
     selects (or its only one) and by its RBE2 and RBAR cards."""
     size = DOF_PER_GRID * geometry.ids.size
@@ -87,6 +88,8 @@ def structure_of(deck: Deck, geometry: Geometry) -> FiniteElements:
         _rod(card, geometry, rods, materials, coupled, stiffness, mass)
     for card in deck.named("CONM2"):
         _conm2(card, geometry, mass)
+    for card in deck.named("CONM1"):
+        _conm1(card, geometry, mass)
     for name, target in (("CELAS2", stiffness), ("CMASS2", mass)):
         for card in deck.named(name):
             _scalar(card, geometry, target)
@@ -182,7 +185,8 @@ def _to_grid(geometry: Geometry, rows: list[int]) -> np.ndarray:
 @dataclass(frozen=True)
 class _Line:
     """A two-grid element: its property card, the E, G and ρ of its MAT1, its grids' rows, its axis (unit,
-    basic) and length, and its twelve components."""
+    basic) and length between its ends, its twelve components, and the offsets of its ends from its grids
+    (basic; zero for a rod)."""
 
     prop: Card
     material: tuple[float, float, float]
@@ -190,17 +194,33 @@ class _Line:
     axis: np.ndarray
     length: float
     dofs: np.ndarray
+    offsets: tuple[np.ndarray, np.ndarray]
 
     def add(self, geometry: Geometry, axes: np.ndarray, local_k, local_m, stiffness, mass) -> None:
-        """Its 12 × 12 stiffness and mass on element `axes` (rows, basic), rotated to the grids' CD axes."""
-        transform = np.kron(np.eye(4), axes) @ _to_grid(geometry, self.rows).T  # CD -> element
+        """Its 12 × 12 stiffness and mass on element `axes` (rows, basic) at its ends, carried rigidly to
+        its grids and rotated to their CD axes."""
+        ends = np.zeros((12, 12))
+        for i, offset in enumerate(self.offsets):
+            ends[6 * i : 6 * i + 6, 6 * i : 6 * i + 6] = rigid_offset(offset)
+        transform = np.kron(np.eye(4), axes) @ ends @ _to_grid(geometry, self.rows).T  # CD -> element
         stiffness.add(self.dofs, transform.T @ local_k @ transform)
         mass.add(self.dofs, transform.T @ local_m @ transform)
 
 
-def _line(card: Card, geometry: Geometry, properties: dict, materials: dict, kind: str) -> _Line:
-    """The CBAR's or CROD's property (`kind`) and material, its grids (fields 4, 5) and its length; a
-    missing card or grid and a zero length are one line each."""
+def rigid_offset(offset: np.ndarray) -> np.ndarray:
+    """The motion (6, basic) of a point at `offset` (basic) from a grid, rigidly carried by the grid's
+    translation u and rotation θ: u + θ × r."""
+    skew = np.array([[0, -offset[2], offset[1]], [offset[2], 0, -offset[0]], [-offset[1], offset[0], 0]])
+    rigid = np.eye(6)
+    rigid[:3, 3:] = -skew
+    return rigid
+
+
+def _line(
+    card: Card, geometry: Geometry, properties: dict, materials: dict, kind: str, offsets=None
+) -> _Line:
+    """The CBAR's or CROD's property (`kind`) and material, its grids (fields 4, 5), the `offsets` of its
+    ends (basic; default none) and its length; a missing card or grid and a zero length are one line each."""
     pid, ga, gb = card.integer(1), card.integer(2), card.integer(3)
     if pid not in properties:
         raise ParameterError(f"{card.where(1)}: {kind} {pid} is not in the deck")
@@ -209,33 +229,85 @@ def _line(card: Card, geometry: Geometry, properties: dict, materials: dict, kin
     if mid not in materials:
         raise ParameterError(f"{prop.where(1)}: MAT1 {mid} is not in the deck")
     rows = [geometry.index(ga, card, 2), geometry.index(gb, card, 3)]
-    a, b = geometry.positions[rows[0]], geometry.positions[rows[1]]
+    offsets = offsets or (np.zeros(3), np.zeros(3))
+    a, b = (geometry.positions[row] + offset for row, offset in zip(rows, offsets))
     length = float(np.linalg.norm(b - a))
     if not length > 0:
-        raise ParameterError(f"{card.where()}: its grids {ga} and {gb} coincide (an element of zero length)")
+        raise ParameterError(
+            f"{card.where()}: its ends at grids {ga} and {gb} coincide (an element of zero length)"
+        )
     dofs = np.concatenate([_grid_dofs(geometry, ga, card, 2), _grid_dofs(geometry, gb, card, 3)])
-    return _Line(prop, _material(materials[mid]), rows, (b - a) / length, length, dofs)
+    return _Line(prop, _material(materials[mid]), rows, (b - a) / length, length, dofs, offsets)
+
+
+OFFT_READ = ("GGG", "BGG")
+"""The CBAR's OFFT codes read: offsets in the grids' CD systems, the orientation vector in GA's CD system
+(G) or in basic (B). Offsets in the element system (O) are refused in one line."""
 
 
 def _bar(card: Card, geometry: Geometry, properties, materials, coupled: bool, stiffness, mass) -> None:
-    """One CBAR: its 12 × 12 stiffness and mass in its element axes, rotated to the grids' CD axes."""
-    for index, what in ((7, "OFFT"), (8, "pin flags PA"), (9, "pin flags PB")):
-        if card.given(index) and not (index == 7 and card.word(7) == "GGG"):
-            raise ParameterError(f"{card.where(index)}: {what} are not read yet; give them blank")
-    if any(card.given(i) for i in range(10, 16)):
-        raise ParameterError(f"{card.where(10)}: offsets W1A .. W3B are not read yet; give them blank")
-    line = _line(card, geometry, properties, materials, "PBAR")
+    """One CBAR: its 12 × 12 stiffness and mass in its element axes between its ends (its grids, or the
+    points its offsets WA, WB give), its pin flags PA, PB released, carried to the grids' CD axes."""
+    offt = card.word(7) if card.given(7) else "GGG"
+    if offt not in OFFT_READ:
+        raise ParameterError(
+            f"{card.where(7)}: OFFT = {offt}: offsets in the element system are not read yet; "
+            f"{' and '.join(OFFT_READ)} are"
+        )
+    rows = [geometry.index(card.integer(i), card, i) for i in (2, 3)]
+    offsets = tuple(
+        geometry.frames[row] @ np.array([card.real(i, 0.0) for i in fields])
+        for row, fields in zip(rows, ((10, 11, 12), (13, 14, 15)))
+    )
+    line = _line(card, geometry, properties, materials, "PBAR", offsets)
     e, g, rho = line.material
     area, i1, i2, j, nsm = (line.prop.real(i, 0.0) for i in (2, 3, 4, 5, 6))
     x, length = line.axis, line.length
-    v = _orientation(card, geometry, line.rows[0], geometry.positions[line.rows[0]])
+    v = _orientation(card, geometry, line.rows[0], geometry.positions[line.rows[0]], basic=offt[0] == "B")
     y = v - (v @ x) * x
     if not np.linalg.norm(y) > 1e-9 * np.linalg.norm(v):
         raise ParameterError(f"{card.where(4)}: the orientation vector lies along the bar")
     y /= np.linalg.norm(y)
     axes = np.stack([x, y, np.cross(x, y)])  # rows: the element axes in basic
     local_k = _bar_stiffness(e * area, g * j, e * i1, e * i2, length)
-    line.add(geometry, axes, local_k, _bar_mass(rho * area + nsm, length, coupled), stiffness, mass)
+    local_m = _bar_mass(rho * area + nsm, length, coupled)
+    released = _pin_flags(card)
+    if released.size:
+        local_k, condense = _released(card, local_k, released)
+        local_m = condense.T @ local_m @ condense if coupled else local_m
+    line.add(geometry, axes, local_k, local_m, stiffness, mass)
+
+
+def _pin_flags(card: Card) -> np.ndarray:
+    """The element components (0 to 11) that the CBAR's pin flags PA (field 9) and PB (field 10) release:
+    up to five distinct digits 1 to 6 each."""
+    out = []
+    for index, end in ((8, 0), (9, 6)):
+        if not card.given(index):
+            continue
+        digits = card.fields[index].strip()
+        if not re.fullmatch(r"[1-6]{1,5}", digits) or len(set(digits)) != len(digits):
+            raise ParameterError(
+                f"{card.where(index)}: pin flags {digits!r}: up to five distinct digits 1 to 6"
+            )
+        out += [end + int(d) - 1 for d in digits]
+    return np.array(sorted(out), dtype=int)
+
+
+def _released(card: Card, local_k: np.ndarray, released: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The bar's stiffness with the `released` components condensed out (their forces zero), and the
+    12 × 12 map from the element's components to its ends' motion that does it (released ones follow the
+    others as K_rr⁻¹ K_rk says; the consistent mass is condensed with it)."""
+    kept = np.setdiff1d(np.arange(12), released)
+    k_rr = local_k[np.ix_(released, released)]
+    if np.linalg.matrix_rank(k_rr, tol=1e-12 * np.abs(local_k).max()) < released.size:
+        raise ParameterError(
+            f"{card.where(8)}: the pin flags release components the bar has no stiffness in (PBAR A, I1, I2 or J zero), or all of an end's"
+        )
+    condense = np.zeros((12, 12))
+    condense[kept, kept] = 1.0
+    condense[np.ix_(released, kept)] = -np.linalg.solve(k_rr, local_k[np.ix_(released, kept)])
+    return condense.T @ local_k @ condense, condense
 
 
 def _rod(card: Card, geometry: Geometry, properties, materials, coupled: bool, stiffness, mass) -> None:
@@ -347,12 +419,16 @@ def _material(card: Card) -> tuple[float, float, float]:
     return e, g, rho
 
 
-def _orientation(card: Card, geometry: Geometry, row_a: int, a: np.ndarray) -> np.ndarray:
-    """The orientation vector in basic: G0's position less GA's, or X1..X3 in GA's CD system."""
+def _orientation(
+    card: Card, geometry: Geometry, row_a: int, a: np.ndarray, basic: bool = False
+) -> np.ndarray:
+    """The orientation vector in basic: G0's position less GA's, or X1..X3 in GA's CD system (in basic
+    with `basic`)."""
     if card.given(4) and re.fullmatch(r"[+-]?\d+", card.fields[4]):  # an integer: the grid G0
         g0 = card.integer(4)
         return geometry.positions[geometry.index(g0, card, 4)] - a
-    return geometry.frames[row_a] @ np.array([card.real(i, 0.0) for i in (4, 5, 6)])
+    v = np.array([card.real(i, 0.0) for i in (4, 5, 6)])
+    return v if basic else geometry.frames[row_a] @ v
 
 
 def _bar_stiffness(ea: float, gj: float, ei1: float, ei2: float, length: float) -> np.ndarray:
@@ -405,11 +481,7 @@ def _conm2(card: Card, geometry: Geometry, mass) -> None:
     if cid == -1:
         raise ParameterError(f"{card.where(2)}: CID = -1 (offset to the centre in basic) is not read yet")
     row = geometry.index(grid, card, 1)
-    if cid not in geometry.systems:
-        raise ParameterError(f"{card.where(2)}: coordinate system {cid} is not in the deck")
-    system = geometry.systems[cid]
-    if system.kind != "R":
-        raise ParameterError(f"{card.where(2)}: a CONM2 in a {system.kind} system is not read yet")
+    system = _rectangular(card, geometry, cid, "CONM2")
     m = card.real(3, 0.0)
     offset = system.axes @ np.array([card.real(i, 0.0) for i in (4, 5, 6)])
     i11, i21, i22, i31, i32, i33 = (card.real(i, 0.0) for i in (8, 9, 10, 11, 12, 13))
@@ -418,12 +490,32 @@ def _conm2(card: Card, geometry: Geometry, mass) -> None:
     )
     at_centre = np.zeros((6, 6))
     at_centre[:3, :3], at_centre[3:, 3:] = m * np.eye(3), inertia
-    skew = np.array([[0, -offset[2], offset[1]], [offset[2], 0, -offset[0]], [-offset[1], offset[0], 0]])
-    rigid = np.eye(6)
-    rigid[:3, 3:] = -skew  # the centre moves by u + θ × r
-    to_cd = _to_grid(geometry, [row])[:6, :6]
-    transform = rigid @ to_cd.T
+    transform = rigid_offset(offset) @ _to_grid(geometry, [row])[:6, :6].T  # the centre moves by u + θ × r
     mass.add(_grid_dofs(geometry, grid, card, 1), transform.T @ at_centre @ transform)
+
+
+def _rectangular(card: Card, geometry: Geometry, cid: int, name: str):
+    """The rectangular coordinate system `cid` of a mass card (field 3), or one line why not."""
+    if cid not in geometry.systems:
+        raise ParameterError(f"{card.where(2)}: coordinate system {cid} is not in the deck")
+    system = geometry.systems[cid]
+    if system.kind != "R":
+        raise ParameterError(f"{card.where(2)}: a {name} in a {system.kind} system is not read yet")
+    return system
+
+
+def _conm1(card: Card, geometry: Geometry, mass) -> None:
+    """One CONM1: its symmetric 6 × 6 mass matrix (lower triangle row by row, M11 to M66) on the axes of
+    its rectangular system CID (default basic) at its grid, rotated to the grid's CD axes."""
+    grid, cid = card.integer(1), card.integer(2, 0)
+    row = geometry.index(grid, card, 1)
+    system = _rectangular(card, geometry, cid, "CONM1")
+    lower = np.zeros((6, 6))
+    lower[np.tril_indices(6)] = [card.real(i, 0.0) for i in range(3, 24)]
+    matrix = lower + np.tril(lower, -1).T
+    rotation = np.kron(np.eye(2), system.axes.T)  # basic -> CID components
+    transform = rotation @ _to_grid(geometry, [row])[:6, :6].T
+    mass.add(_grid_dofs(geometry, grid, card, 1), transform.T @ matrix @ transform)
 
 
 def _scalar(card: Card, geometry: Geometry, target) -> None:
