@@ -128,3 +128,57 @@ def test_a_plate_spline_on_a_line_of_grids_is_refused(tmp_path):
     geometry = geometry_of(deck)
     with pytest.raises(ParameterError, match="the plate spline's grids lie on one line"):
         splines_of(deck, geometry, boxes_of(deck, geometry))
+
+
+@pytest.mark.parametrize(
+    "aelist",
+    [
+        "AELIST,7,1001,THRU,1016",
+        "AELIST,7,1001,1002,1003,1004,1005,1006,1007,+\n+,1008,1009,1010,1011,1012,1013,1014,1015,+\n+,1016",
+    ],
+)
+def test_a_spline4_on_an_aelist_is_the_plate_spline_of_its_boxes(tmp_path, aelist):
+    """SPLINE4 (IPS) over an AELIST of the panel's boxes moves them as the SPLINE1 over the same boxes."""
+    from aeroflex.nastran.splines import splines_of
+
+    matrices = []
+    for text in (
+        _plate_deck(),
+        _plate_deck().replace("SPLINE1,2001,1001,1001,1016,5", f"{aelist}\nSPLINE4,2001,1001,7,,5"),
+    ):
+        path = tmp_path / "plate.bdf"
+        path.write_text(text)
+        deck = read_deck(path)
+        geometry = geometry_of(deck)
+        splined = splines_of(deck, geometry, boxes_of(deck, geometry))
+        matrices.append([splined.downwash_z, splined.downwash_slope, splined.doublet_z])
+    for four, one in zip(*matrices):
+        np.testing.assert_array_equal(four, one)
+    assert np.abs(matrices[0][0]).max() > 0
+
+
+@pytest.mark.parametrize(
+    "spline, message",
+    [
+        ("SPLINE4,2001,1001,8,,5", r"^SPLINE4 2001 field 4 .*: AELIST 8 is not in the deck"),
+        (
+            "AELIST,7,1001,1017\nSPLINE4,2001,1001,7,,5",
+            r"^AELIST 7 field 3 .*: box 1017 is not a box of CAERO1 1001",
+        ),
+        ("AELIST,7,1001,1016\nSPLINE4,2001,1001,7,,5,,TPS", r"METH = TPS: only DZ = 0 and IPS are read yet"),
+        (
+            "AELIST,7,1001,1016\nSPLINE4,2001,1001,7,,5,,,FORCE",
+            r"USAGE = FORCE: only BOTH \(the default\) is read",
+        ),
+        ("SPLINE1,2001,1001,1001,1016,5,,,DISP", r"USAGE = DISP: only BOTH"),
+    ],
+)
+def test_a_bad_spline4_is_one_line(tmp_path, spline, message):
+    from aeroflex.nastran.splines import splines_of
+
+    path = tmp_path / "plate.bdf"
+    path.write_text(_plate_deck().replace("SPLINE1,2001,1001,1001,1016,5", spline))
+    deck = read_deck(path)
+    geometry = geometry_of(deck)
+    with pytest.raises(ParameterError, match=message):
+        splines_of(deck, geometry, boxes_of(deck, geometry))

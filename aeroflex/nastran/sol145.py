@@ -72,6 +72,8 @@ READ_CARDS = frozenset(
         "SET1",
         "SPLINE1",
         "SPLINE2",
+        "SPLINE4",
+        "AELIST",
         "MKAERO1",
         "MKAERO2",
         "FLFACT",

@@ -1,7 +1,7 @@
 """A deck's splines: the boxes' normal displacement and slope from the grids' six components, and so the
 generalized aerodynamic forces on the structure's modes (docs/nastran.md, "Splines"). SPLINE1 is the
-infinite plate spline through the grids' displacements normal to its panel (`_plate_motion`); SPLINE2
-the beam spline below.
+infinite plate spline through the grids' displacements normal to its panel (`_plate_motion`), and so is
+SPLINE4 over the boxes of an AELIST; SPLINE2 the beam spline below.
 
 A SPLINE2 ties the boxes ID1 to ID2 of one CAERO1 to the grids of a SET1 along the y axis of its
 rectangular system CID. Along that axis the grids' vertical displacements are bent as a beam and their
@@ -52,17 +52,26 @@ class Splined:
     doublet_z: np.ndarray
 
 
+USAGE_FIELD = {"SPLINE1": 7, "SPLINE2": 11, "SPLINE4": 7}
+"""Where each spline card keeps its USAGE (FORCE, DISP or BOTH), as a data field index."""
+
+
 def splines_of(deck: Deck, geometry: Geometry, boxes: Boxes) -> Splined:
-    """The deck's SPLINE2 cards as `Splined` matrices. A box that two splines move, a missing SET1,
+    """The deck's SPLINE1, SPLINE2 and SPLINE4 cards as `Splined` matrices. A box that two splines move, a missing SET1,
     CAERO1 box or system, grids that share a station on the spline axis and unread options are one line
     each, naming the card."""
     size = DOF_PER_GRID * geometry.ids.size
     z_j, slope_j, z_l = (np.zeros((boxes.size, size)) for _ in range(3))
     covered = np.zeros(boxes.size, bool)
-    sets = deck.by_id("SET1")
+    sets, aelists = deck.by_id("SET1"), deck.by_id("AELIST")
     g = boxes.aerogrid
-    for card in deck.named("SPLINE1", "SPLINE2"):
-        rows = _boxes_of(card, boxes)
+    for card in deck.named("SPLINE1", "SPLINE2", "SPLINE4"):
+        usage = USAGE_FIELD[card.name]
+        if card.given(usage) and card.word(usage) != "BOTH":
+            raise ParameterError(
+                f"{card.where(usage)}: USAGE = {card.word(usage)}: only BOTH (the default) is read"
+            )
+        rows = _listed_boxes(card, aelists, boxes) if card.name == "SPLINE4" else _boxes_of(card, boxes)
         if covered[rows].any():
             raise ParameterError(
                 f"{card.where(2)}: box {boxes.ids[rows[covered[rows]][0]]} is moved by two splines"
@@ -100,6 +109,23 @@ def _boxes_of(card: Card, boxes: Boxes) -> np.ndarray:
     return rows
 
 
+def _listed_boxes(card: Card, aelists: dict, boxes: Boxes) -> np.ndarray:
+    """The rows of the boxes of a SPLINE4's AELIST (field 3): a list of box ids, or ``ID1 THRU ID2`` (the
+    boxes from ID1 to ID2), each a box of its CAERO1 (whose EID is the first)."""
+    caero, sid = card.integer(1), card.integer(2)
+    if sid not in aelists:
+        raise ParameterError(f"{card.where(2)}: AELIST {sid} is not in the deck")
+    aelist = aelists[sid]
+    ids = aelist.listed(1, boxes.ids)
+    known = {int(b): row for row, b in enumerate(boxes.ids)}
+    missing = [i for i in ids if i not in known or i < caero]
+    if missing or not ids:
+        raise ParameterError(
+            f"{aelist.where(1)}: box {missing[0] if missing else sid} is not a box of CAERO1 {caero}"
+        )
+    return np.array(sorted(known[i] for i in set(ids)))
+
+
 def _set1(card: Card, sets: dict, geometry: Geometry) -> np.ndarray:
     """The rows of the spline's grids (its SET1: a list, or ``G1 THRU G2``)."""
     sid = card.integer(4)
@@ -126,7 +152,7 @@ def _beam_motion(card: Card, geometry: Geometry, grids: np.ndarray, boxes: Boxes
 
 
 def _plate_motion(card: Card, geometry: Geometry, grids: np.ndarray, boxes: Boxes, rows: np.ndarray):
-    """A SPLINE1's motion of points: the infinite plate spline (Harder and Desmarais) through the grids'
+    """A SPLINE1's or SPLINE4's motion of points: the infinite plate spline (Harder and Desmarais) through the grids'
     displacements normal to the panel, w = a₀ + a₁x + a₂y + Σ Fᵢ rᵢ² ln rᵢ² with Σ Fᵢ = Σ Fᵢxᵢ = Σ Fᵢyᵢ = 0,
     in the panel's plane (x along its chord, the flow's direction), and its slope ∂w/∂x."""
     dz, method = card.real(5, 0.0), card.word(6, "IPS")
