@@ -27,6 +27,9 @@ DESIGN_MODES = 2
 GOLAND_LAW = dict(k1=3000.0, k2=3000.0)
 """Tip-rate feedback on the Goland wing (the gains of the Goland page)."""
 GOLAND_RANGE = (10.0, 400.0)
+ROBUST_SAMPLES = 64
+"""Quasi-Monte Carlo samples of the robust-flutter section, in 8 replicates of 8 (128 before: the mean's
+interval is √2 wider, and the page twice as fast, for a report that must stay within a minute)."""
 
 
 def run(page: Page) -> None:
@@ -44,7 +47,7 @@ def run(page: Page) -> None:
     _comparison(page, params, cfg.order)
     _spillover_by_modes(page, params, cfg.order, 3 if cfg.quick else 5)
     _scheduling(page, cfg.order, cfg.quick)
-    _robust(page, cfg.order, 16 if cfg.quick else 128)
+    _robust(page, cfg.order, 16 if cfg.quick else ROBUST_SAMPLES)
 
 
 def _comparison(page: Page, params, order: int) -> None:
