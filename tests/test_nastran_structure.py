@@ -286,6 +286,10 @@ def _in_system(tmp_path, base: str, matrix: np.ndarray) -> np.ndarray:
         ("CBAR,10,1,1,2,1.,0.,0.,,+\n+,123456", r"pin flags '123456': up to five"),
         ("CBAR,10,1,1,2,1.,0.,0.,,+\n+,26,26", r"release components the bar has no stiffness in"),
         ("CBAR,10,1,1,2,1.,0.,0.,,+\n+,,,,,,0.,-1.5,0.", r"its ends at grids 1 and 2 coincide"),
+        (
+            "CBAR,10,1,1,2,1.,0.,0.,,+\n+,,,1e308,1e308,1e308",
+            r"its length 1.73205e\+308 lies outside 1e-75 to 1e\+75",
+        ),
     ],
 )
 def test_a_bad_cbar_continuation_is_one_line(tmp_path, cbar, message):

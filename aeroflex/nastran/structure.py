@@ -38,6 +38,9 @@ SCALE_RANGE = (1e-150, 1e150)
 """Where the largest stiffness and mass of a structure must lie (the deck's units) for its eigenproblem to
 stay inside floating point."""
 
+LENGTH_RANGE = (1e-75, 1e75)
+"""Where an element's length must lie (the deck's units): its matrices hold powers of it up to the fourth."""
+
 SINGULAR = 1e-10
 """A lowest ω² below this fraction of the highest one asked for is a zero: a rigid-body motion or a
 mechanism, not a mode of the constrained structure."""
@@ -230,8 +233,14 @@ def _line(
         raise ParameterError(f"{prop.where(1)}: MAT1 {mid} is not in the deck")
     rows = [geometry.index(ga, card, 2), geometry.index(gb, card, 3)]
     offsets = offsets or (np.zeros(3), np.zeros(3))
-    a, b = (geometry.positions[row] + offset for row, offset in zip(rows, offsets))
-    length = float(np.linalg.norm(b - a))
+    with np.errstate(over="ignore", invalid="ignore"):
+        a, b = (geometry.positions[row] + offset for row, offset in zip(rows, offsets))
+        length = float(math.hypot(*(b - a)))
+    if not length <= LENGTH_RANGE[1] or 0 < length < LENGTH_RANGE[0]:  # NaN too
+        raise ParameterError(
+            f"{card.where()}: its length {length:.6g} lies outside {LENGTH_RANGE[0]:g} to {LENGTH_RANGE[1]:g} "
+            "(the deck's units): its stiffness and mass, to L⁴, would leave floating point"
+        )
     if not length > 0:
         raise ParameterError(
             f"{card.where()}: its ends at grids {ga} and {gb} coincide (an element of zero length)"
