@@ -184,7 +184,7 @@ def _align(values: np.ndarray, vectors: np.ndarray, matched: np.ndarray) -> None
     """Order each point's eigenpairs (in place) to follow the point before it: a step not `matched` yet
     by `_match`, a matched one by the reordering its left end received (so the two stay matched)."""
     carry = None
-    for i in np.arange(matched.size):
+    for i in range(matched.size):
         if matched[i]:
             if carry is None:
                 continue

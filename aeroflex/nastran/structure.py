@@ -220,10 +220,11 @@ def rigid_offset(offset: np.ndarray) -> np.ndarray:
 
 
 def _line(
-    card: Card, geometry: Geometry, properties: dict, materials: dict, kind: str, offsets=None
+    card: Card, geometry: Geometry, properties: dict, materials: dict, kind: str, offset_fields=None
 ) -> _Line:
-    """The CBAR's or CROD's property (`kind`) and material, its grids (fields 4, 5), the `offsets` of its
-    ends (basic; default none) and its length; a missing card or grid and a zero length are one line each."""
+    """The CBAR's or CROD's property (`kind`) and material, its grids (fields 4, 5), the offsets of its
+    ends (the data fields `offset_fields` of each end, in its grid's CD system; default none) and its
+    length; a missing card or grid and a zero length are one line each."""
     pid, ga, gb = card.integer(1), card.integer(2), card.integer(3)
     if pid not in properties:
         raise ParameterError(f"{card.where(1)}: {kind} {pid} is not in the deck")
@@ -232,7 +233,12 @@ def _line(
     if mid not in materials:
         raise ParameterError(f"{prop.where(1)}: MAT1 {mid} is not in the deck")
     rows = [geometry.index(ga, card, 2), geometry.index(gb, card, 3)]
-    offsets = offsets or (np.zeros(3), np.zeros(3))
+    offsets = (np.zeros(3), np.zeros(3))
+    if offset_fields is not None:
+        offsets = tuple(
+            geometry.frames[row] @ np.array([card.real(i, 0.0) for i in fields])
+            for row, fields in zip(rows, offset_fields)
+        )
     with np.errstate(over="ignore", invalid="ignore"):
         a, b = (geometry.positions[row] + offset for row, offset in zip(rows, offsets))
         length = float(math.hypot(*(b - a)))
@@ -263,12 +269,7 @@ def _bar(card: Card, geometry: Geometry, properties, materials, coupled: bool, s
             f"{card.where(7)}: OFFT = {offt}: offsets in the element system are not read yet; "
             f"{' and '.join(OFFT_READ)} are"
         )
-    rows = [geometry.index(card.integer(i), card, i) for i in (2, 3)]
-    offsets = tuple(
-        geometry.frames[row] @ np.array([card.real(i, 0.0) for i in fields])
-        for row, fields in zip(rows, ((10, 11, 12), (13, 14, 15)))
-    )
-    line = _line(card, geometry, properties, materials, "PBAR", offsets)
+    line = _line(card, geometry, properties, materials, "PBAR", ((10, 11, 12), (13, 14, 15)))  # WA, WB
     e, g, rho = line.material
     area, i1, i2, j, nsm = (line.prop.real(i, 0.0) for i in (2, 3, 4, 5, 6))
     x, length = line.axis, line.length
@@ -364,8 +365,7 @@ def _reduction(deck: Deck, geometry: Geometry, fixed: set[int]) -> sp.csr_matrix
         for gm in dependent:
             m = geometry.index(gm, card, 3)
             arm = geometry.positions[m] - geometry.positions[n]
-            skew = np.array([[0, -arm[2], arm[1]], [arm[2], 0, -arm[0]], [-arm[1], arm[0], 0]])
-            motion = np.block([[frame_n, -skew @ frame_n], [np.zeros((3, 3)), frame_n]])  # basic, of n's CD
+            motion = rigid_offset(arm) @ np.kron(np.eye(2), frame_n)  # basic, of n's CD
             to_m = np.kron(np.eye(2), geometry.frames[m].T) @ motion
             for c in components:
                 dof = DOF_PER_GRID * m + c - 1
